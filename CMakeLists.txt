@@ -1,0 +1,125 @@
+cmake_minimum_required(VERSION 3.10)
+project(deformable_gf VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp std_msgs geometry_msgs visualization_msgs rosbag message_generation)
+find_package(Eigen3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(assimp REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(ZLIB REQUIRED)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+find_library(TETGEN_LIBRARY tet REQUIRED)
+
+add_message_files(FILES ContactConstraints.msg SurfaceTopology.msg DeformedSurface.msg SolveStats.msg)
+add_service_files(FILES LoadModel.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES deformable_gf_core deformable_gf_precompute
+  CATKIN_DEPENDS message_runtime std_msgs geometry_msgs visualization_msgs
+)
+
+# ---------------------------------------------------------------------------
+# core: meshes, GF models and files, the CMA. No ROS headers (as tf2 is to tf2_ros).
+add_library(deformable_gf_core
+  src/mesh/triangle_mesh.cpp
+  src/mesh/loop_subdivision.cpp
+  src/mesh/mesh_io.cpp
+  src/mesh/vertex_selection.cpp
+  src/mesh/default_models.cpp
+  src/model/gf_matrix.cpp
+  src/model/gf_model.cpp
+  src/model/model_file.cpp
+  src/cma/capacitance_solver.cpp
+)
+target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DIRS}
+  PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(deformable_gf_core PRIVATE DEFORMABLE_GF_VERSION="${PROJECT_VERSION}")
+target_link_libraries(deformable_gf_core PRIVATE ${HDF5_C_LIBRARIES} assimp OpenSSL::Crypto ZLIB::ZLIB)
+
+# precompute: TetGen volume meshing, FEM assembly, CHOLMOD factorisation, GF columns.
+add_library(deformable_gf_precompute
+  src/precompute/tet_mesh.cpp
+  src/precompute/linear_elasticity.cpp
+  src/precompute/fem_precompute.cpp
+)
+target_include_directories(deformable_gf_precompute PUBLIC ${CHOLMOD_INCLUDE_DIR}
+  PRIVATE ${TETGEN_INCLUDE_DIR})
+target_link_libraries(deformable_gf_precompute PUBLIC deformable_gf_core ${CHOLMOD_LIBRARY}
+  PRIVATE ${TETGEN_LIBRARY})
+
+# command-line tools
+add_executable(gf_precompute src/tools/gf_precompute.cpp)
+target_link_libraries(gf_precompute deformable_gf_precompute)
+add_executable(gf_info src/tools/gf_info.cpp)
+target_link_libraries(gf_info deformable_gf_core)
+set_target_properties(gf_precompute gf_info PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# The embedded default model, made at build time and remade only when gf_precompute changes.
+set(DGF_DEFAULT_MODEL ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/models/nodule.h5)
+add_custom_command(OUTPUT ${DGF_DEFAULT_MODEL}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/models
+  COMMAND $<TARGET_FILE:gf_precompute> --builtin nodule --output ${DGF_DEFAULT_MODEL} --quiet
+  DEPENDS gf_precompute
+  COMMENT "Precomputing the default nodule GF model")
+add_custom_target(default_model ALL DEPENDS ${DGF_DEFAULT_MODEL})
+
+# ---------------------------------------------------------------------------
+# ros: the thin node.
+add_executable(deformable_sim src/ros/deformable_sim_node.cpp src/ros/ros_conversions.cpp)
+target_include_directories(deformable_sim PRIVATE ${catkin_INCLUDE_DIRS})
+target_compile_definitions(deformable_sim PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
+target_link_libraries(deformable_sim deformable_gf_core ${catkin_LIBRARIES})
+add_dependencies(deformable_sim ${PROJECT_NAME}_generate_messages_cpp default_model)
+
+# tool that writes the shipped demo bag (run by hand; the bag is committed)
+add_executable(make_demo_bag src/tools/make_demo_bag.cpp)
+target_include_directories(make_demo_bag PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(make_demo_bag deformable_gf_core ${catkin_LIBRARIES})
+add_dependencies(make_demo_bag ${PROJECT_NAME}_generate_messages_cpp)
+
+# benchmark
+add_executable(bench_precompute_cma bench/bench_precompute_cma.cpp)
+target_link_libraries(bench_precompute_cma deformable_gf_precompute)
+target_compile_definitions(bench_precompute_cma PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+catkin_install_python(PROGRAMS scripts/play_contact_bag.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# ---------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  catkin_add_gtest(test_core
+    test/core/test_mesh.cpp
+    test/core/test_model_file.cpp
+    test/core/test_fem.cpp
+    test/core/test_cma.cpp
+    test/core/test_tools.cpp)
+  target_link_libraries(test_core deformable_gf_precompute)
+  target_compile_definitions(test_core PRIVATE
+    DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
+    DGF_GF_PRECOMPUTE="$<TARGET_FILE:gf_precompute>"
+    DGF_GF_INFO="$<TARGET_FILE:gf_info>")
+  add_dependencies(test_core gf_precompute gf_info)
+
+  add_rostest_gtest(test_node test/ros/node.test test/ros/test_node.cpp)
+  target_include_directories(test_node PRIVATE ${catkin_INCLUDE_DIRS})
+  target_compile_definitions(test_node PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}"
+    DGF_GF_PRECOMPUTE="$<TARGET_FILE:gf_precompute>"
+    DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
+    DGF_DEMO_BAG="${CMAKE_CURRENT_SOURCE_DIR}/data/nodule_poke.bag")
+  target_link_libraries(test_node deformable_gf_core ${catkin_LIBRARIES})
+  add_dependencies(test_node deformable_sim gf_precompute ${PROJECT_NAME}_generate_messages_cpp)
+endif()

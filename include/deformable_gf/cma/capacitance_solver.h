@@ -1,0 +1,85 @@
+// Capacitance matrix algorithm (CMA), thesis 2.2.3-2.2.6 and 4.1.1.
+//
+// Switching the free vertices S from traction to prescribed displacement turns the
+// reference BVP into a new one whose solution follows from the precomputed GFs and
+// the s x s (3s x 3s scalar) capacitance matrix C = -E^T Xi E (eq. 2.36):
+//   v = v0 + (E + Xi E) C^-1 E^T v0                                (eq. 2.35)
+// On S this reduces to the contact tractions p_S = C^-1 E^T v0 (eq. 4.4), and with
+// only displacement constraints p_S = -C^-1 u_S (eq. 4.10), force f = a_S^T p_S
+// (eq. 4.11). Displacements anywhere are the superposition u = Xi_:L p_L over all
+// loaded free vertices L = S u T (eq. 2.15), computed in full or selectively (2.39).
+//
+// One solver is one mutable state over an immutable, shared GFModel: a haptic loop
+// and a graphics loop each own their own solver.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "deformable_gf/model/gf_model.h"
+
+namespace deformable_gf {
+
+/// Result of one CMA solve, in SI units.
+struct ContactSolution {
+  std::vector<int> constrained;  ///< S (vertex ids), in the order given
+  Eigen::Matrix3Xd tractions;    ///< p_S [Pa], column i belongs to constrained[i]
+  Eigen::Matrix3Xd nodal_forces; ///< f_j = a_j p_j [N] (eq. 2.5)
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();   ///< sum of f_j: force the contacts exert on the object [N]
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();  ///< sum of x_j x f_j about the model origin [N m]
+
+  // Nondimensional loads on free-vertex columns (S then T) for the deformation sum.
+  std::vector<Eigen::Index> load_columns;
+  Eigen::VectorXd loads;
+};
+
+class CapacitanceSolver {
+ public:
+  /// `shear_modulus_pa` scales the unit-G GFs to the material at run time (footnote 9).
+  /// Throws std::invalid_argument if it is not a positive finite number or the model is invalid.
+  CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa);
+
+  /// Switches the vertices S to prescribed displacement, forms C = -Xi_SS (eq. 2.36) and
+  /// factors it (LU with partial pivoting, O(s^3)). Throws std::invalid_argument naming
+  /// the offending id if a vertex is out of range, fixed by the support, or repeated,
+  /// and std::runtime_error if C is numerically singular. On throw the previous
+  /// constraint set and factorization stay in force.
+  void set_constraints(const std::vector<int>& S);
+
+  const std::vector<int>& constrained() const { return S_; }
+
+  /// Solves the current BVP type for prescribed displacements u_S [m] (3 x s, columns in
+  /// the order of constrained()) and optional tractions [Pa] at other free vertices.
+  /// Cost O(s^2 + s |T|). Throws std::invalid_argument on wrong sizes, non-finite
+  /// values, or a traction vertex that is fixed, constrained or repeated.
+  ContactSolution solve(const Eigen::Matrix3Xd& u_S, const std::vector<int>& traction_ids = {},
+                        const Eigen::Matrix3Xd& tractions = Eigen::Matrix3Xd()) const;
+
+  /// Displacements [m] of every vertex (3 x n; fixed vertices are zero), O(n s).
+  Eigen::Matrix3Xd displacements(const ContactSolution& sol) const;
+
+  /// Displacements [m] of the vertices D only (selective evaluation, eq. 2.39).
+  Eigen::Matrix3Xd displacements(const ContactSolution& sol, const std::vector<int>& D) const;
+
+  /// Support tractions [Pa] at the fixed vertices (3 x |fixed|), from Xi_up.
+  Eigen::Matrix3Xd support_tractions(const ContactSolution& sol) const;
+
+  /// Reciprocal condition estimate of the current capacitance matrix (1 if S is empty).
+  double capacitance_rcond() const { return rcond_; }
+
+  const GFModel& model() const { return *model_; }
+  double shear_modulus() const { return G_; }
+
+ private:
+  std::shared_ptr<const GFModel> model_;
+  double G_;
+  std::vector<int> S_;
+  std::vector<Eigen::Index> S_cols_;  // scalar free-block indices of S
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  double rcond_ = 1.0;
+};
+
+}  // namespace deformable_gf

@@ -1,0 +1,39 @@
+// Triangle surface mesh: vertices, faces, per-vertex areas (thesis eq. 2.5) and normals.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace deformable_gf {
+
+/// A triangle mesh. Columns of `vertices` are positions; columns of `faces` are
+/// counter-clockwise (outward-facing) vertex triples.
+struct TriangleMesh {
+  Eigen::Matrix3Xd vertices;
+  Eigen::Matrix3Xi faces;
+
+  int num_vertices() const { return static_cast<int>(vertices.cols()); }
+  int num_faces() const { return static_cast<int>(faces.cols()); }
+};
+
+/// Nodal areas a_j = integral of the hat function phi_j over the surface (eq. 2.5):
+/// one third of the area of every incident triangle. Returns one entry per vertex.
+Eigen::VectorXd vertex_areas(const TriangleMesh& mesh);
+
+/// Area-weighted unit vertex normals (zero vector for an isolated vertex).
+Eigen::Matrix3Xd vertex_normals(const TriangleMesh& mesh);
+
+/// Checks that the mesh is a closed, edge-manifold, consistently oriented surface
+/// with valid indices and finite coordinates, as the FEM/BEM precompute needs.
+/// Returns an empty string when it is, otherwise a message naming the first problem
+/// (e.g. "open mesh: edge (3,7) has 1 incident face").
+std::string check_closed_manifold(const TriangleMesh& mesh);
+
+/// Signed enclosed volume (positive for outward-oriented closed meshes).
+double enclosed_volume(const TriangleMesh& mesh);
+
+/// Axis-aligned bounding box.
+void bounding_box(const TriangleMesh& mesh, Eigen::Vector3d& lo, Eigen::Vector3d& hi);
+
+}  // namespace deformable_gf

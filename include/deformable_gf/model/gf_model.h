@@ -1,0 +1,66 @@
+// The Green's-function model of one reference boundary-value problem (RBVP,
+// thesis 2.2.1): immutable after loading and shared by every solver state.
+//
+// Units (thesis 2.2.5, footnote 9): everything inside is nondimensional. Lengths
+// are in units of `length_scale_m` metres, tractions in units of the shear
+// modulus G (the GFs are computed with G = 1). Physical quantities follow as
+//   x [m] = L x^,   p [Pa] = G p^,   a [m^2] = L^2 a^,   f [N] = G L^2 f^.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "deformable_gf/mesh/triangle_mesh.h"
+#include "deformable_gf/model/gf_matrix.h"
+
+namespace deformable_gf {
+
+/// Where a model came from (written to and read from the model file).
+struct Provenance {
+  std::string method;        ///< "fem"
+  std::string mesh_hash;     ///< SHA-256 of the nondimensional mesh and the RBVP partition
+  std::string tool_version;  ///< deformable_gf version that wrote the model
+  std::string created_utc;   ///< ISO 8601
+  std::string source;        ///< input mesh file or built-in name
+  std::string details;       ///< free text, e.g. the tetrahedral mesh size
+};
+
+struct GFModel {
+  TriangleMesh mesh;         ///< rest surface, nondimensional
+  double length_scale_m = 1; ///< L: metres per model length unit
+  double poisson_ratio = 0;  ///< nu, fixed at precompute time
+
+  std::vector<int> fixed;    ///< Lambda_u^0: vertices held by the support (sorted)
+  std::vector<int> free;     ///< Lambda_p^0: free (traction) vertices (sorted)
+  std::vector<int> free_index;   ///< vertex id -> position in `free`, or -1
+  std::vector<int> fixed_index;  ///< vertex id -> position in `fixed`, or -1
+  Eigen::VectorXd areas;     ///< nodal areas a_j (eq. 2.5), nondimensional
+
+  /// Xi_pp: 3|free| x 3|free|. Block (i, j) = displacement at free[i] due to a unit
+  /// traction at free[j] (nodal force a_j e_k), eq. 2.16.
+  GFMatrix xi_pp;
+  /// Xi_up: 3|fixed| x 3|free|. Block (i, j) = support traction at fixed[i] due to a
+  /// unit traction at free[j]; the reaction half of the same GF columns.
+  GFMatrix xi_up;
+
+  Provenance provenance;
+
+  int num_vertices() const { return mesh.num_vertices(); }
+  bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index[v] >= 0; }
+
+  /// Rebuilds free_index / fixed_index from `fixed` and `free`.
+  void index_partition();
+
+  /// Consistency of sizes, partition, areas and finiteness; empty string if valid,
+  /// otherwise the first problem found.
+  std::string validate() const;
+};
+
+/// SHA-256 (hex) over mesh vertices, faces and the fixed set: identifies the geometry
+/// and support a model was computed for.
+std::string mesh_hash(const TriangleMesh& mesh, const std::vector<int>& fixed);
+
+/// The version string of this build of deformable_gf.
+const char* tool_version();
+
+}  // namespace deformable_gf

@@ -1,0 +1,28 @@
+// GF model files: versioned, self-describing HDF5 (layout in README "Model file format").
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "deformable_gf/model/gf_model.h"
+
+namespace deformable_gf {
+
+/// Raised for every problem reading or writing a model file; what() names the file
+/// and the problem (not an HDF5 file, truncated, unknown version, checksum mismatch...).
+class ModelFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Current layout version written by save_model; load_model reads exactly this one.
+constexpr int kModelFormatVersion = 1;
+
+/// Writes `model` to `path` (atomically: a temporary file renamed into place).
+void save_model(const GFModel& model, const std::string& path);
+
+/// Reads and fully verifies a model file: format tag, version, dataset shapes,
+/// CRC-32 of every array, mesh hash, and GFModel::validate().
+GFModel load_model(const std::string& path);
+
+}  // namespace deformable_gf

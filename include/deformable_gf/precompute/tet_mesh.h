@@ -1,0 +1,26 @@
+// Tetrahedral meshing of a closed surface with TetGen.
+#pragma once
+
+#include "deformable_gf/mesh/triangle_mesh.h"
+
+namespace deformable_gf {
+
+/// Volume mesh whose first `num_surface_nodes` nodes are the surface vertices, in order.
+struct TetMesh {
+  Eigen::Matrix3Xd nodes;
+  Eigen::Matrix4Xi tets;
+  int num_surface_nodes = 0;
+};
+
+struct TetOptions {
+  double max_radius_edge_ratio = 1.5;  ///< TetGen -q quality bound
+  double max_volume = 0;               ///< TetGen -a bound in mesh units^3; <= 0: none
+};
+
+/// Tetrahedralises the interior of `surface` with TetGen ("pYQq..."): -Y keeps the
+/// surface triangulation exactly, so every surface vertex is a node and the surface
+/// gets no Steiner points. Throws std::runtime_error naming the problem if the
+/// surface is not closed and manifold, self-intersects, or TetGen fails.
+TetMesh tetrahedralize_surface(const TriangleMesh& surface, const TetOptions& options = {});
+
+}  // namespace deformable_gf

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package deformable_gf needs to build, test and run.
+# Idempotent: when everything is present it only runs dpkg-query (seconds).
+set -euo pipefail
+
+PKGS=(
+  # build tools and the catkin/ROS 1 stack as Debian packages it (under /usr)
+  build-essential cmake pkg-config catkin
+  libroscpp-dev ros-message-generation ros-message-runtime
+  libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev libstd-srvs-dev
+  ros-std-msgs ros-geometry-msgs ros-visualization-msgs ros-std-srvs ros-sensor-msgs
+  python3-std-msgs python3-geometry-msgs python3-visualization-msgs python3-std-srvs python3-sensor-msgs
+  librostest-dev python3-rostest librosbag-dev python3-rosbag python3-roslaunch
+  python3-rostopic python3-rosservice python3-rospy python3-rosnode rospack-tools rosbash
+  python3-genmsg python3-gencpp python3-genpy
+  # core numerics, model files, mesh I/O
+  libeigen3-dev libhdf5-dev hdf5-tools libassimp-dev zlib1g-dev libssl-dev
+  # FEM precompute
+  libsuitesparse-dev libtet1.5-dev tetgen
+  # optimised BLAS/LAPACK (Debian alternatives then point libblas.so.3 at OpenBLAS)
+  libopenblas-dev
+  # tests and benchmarks
+  libgtest-dev googletest libbenchmark-dev
+  # the demo's picture
+  python3-numpy python3-matplotlib
+)
+
+missing=()
+for p in "${PKGS[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PKGS[@]} packages present"
+  exit 0
+fi
+
+echo "install_deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

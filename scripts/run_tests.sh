@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# The whole test suite: core unit tests (GoogleTest, no ROS master) and rostest
+# integration tests. Exits non-zero if anything fails to build or any test fails.
+set -euo pipefail
+source "$(dirname "$0")/env.sh"
+bash "${DGF_REPO}/scripts/build.sh" tests
+cd "${DGF_WS}"
+rm -rf build/test_results
+# catkin_make run_tests exits 0 even when tests fail; the verdict comes from
+# catkin_test_results below.
+catkin_make run_tests -j1 || true
+echo "================ test results ================"
+catkin_test_results --verbose build/test_results > build/test_summary.txt 2>&1 && status=0 || status=$?
+grep -E "^(Summary|  .*\.xml)|FAILURE|ERROR" build/test_summary.txt || true
+tail -n 1 build/test_summary.txt
+# xunit files for the core and node tests must all be there: a test binary that
+# crashed before writing results counts as a failure.
+for name in gtest-test_core rostest-test_ros_node; do
+  if ! ls build/test_results/deformable_gf/${name}*.xml >/dev/null 2>&1; then
+    echo "missing test results for ${name}"; status=1
+  fi
+done
+python3 "${DGF_REPO}/scripts/count_test_results.py" build/test_results || status=1
+exit ${status}

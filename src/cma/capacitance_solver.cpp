@@ -1,0 +1,140 @@
+#include "deformable_gf/cma/capacitance_solver.h"
+
+#include <cmath>
+#include <string>
+
+namespace deformable_gf {
+namespace {
+
+// Below this reciprocal condition number C is treated as singular: in double the
+// solve would lose all significant digits (thesis 2.2.5 on conditioning).
+constexpr double kMinRcond = 1e-13;
+
+std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, const char* what,
+                                std::vector<char>& used) {
+  std::vector<int> pos;
+  pos.reserve(ids.size());
+  for (int v : ids) {
+    if (v < 0 || v >= m.num_vertices())
+      throw std::invalid_argument(std::string(what) + " vertex id " + std::to_string(v) +
+                                  " is out of range [0, " + std::to_string(m.num_vertices()) + ")");
+    if (m.free_index[v] < 0)
+      throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
+                                  " is fixed by the support and cannot be constrained or loaded");
+    if (used[v]++)
+      throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
+                                  " appears more than once");
+    pos.push_back(m.free_index[v]);
+  }
+  return pos;
+}
+
+}  // namespace
+
+CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa)
+    : model_(std::move(model)), G_(shear_modulus_pa) {
+  if (!model_) throw std::invalid_argument("CapacitanceSolver: null model");
+  if (!(std::isfinite(G_) && G_ > 0))
+    throw std::invalid_argument("shear modulus must be a positive number of pascals, got " +
+                                std::to_string(G_));
+  const std::string problem = model_->validate();
+  if (!problem.empty()) throw std::invalid_argument("CapacitanceSolver: invalid model: " + problem);
+}
+
+void CapacitanceSolver::set_constraints(const std::vector<int>& S) {
+  std::vector<char> used(model_->num_vertices(), 0);
+  const std::vector<Eigen::Index> cols = scalar_indices(free_positions(*model_, S, "constrained", used));
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  double rcond = 1.0;
+  if (!cols.empty()) {
+    const Eigen::MatrixXd C = -model_->xi_pp.gather(cols, cols);  // eq. 2.36
+    lu.compute(C);
+    rcond = lu.rcond();
+    if (!(rcond > kMinRcond))
+      throw std::runtime_error("capacitance matrix for the " + std::to_string(S.size()) +
+                               " constrained vertices is numerically singular (rcond " +
+                               std::to_string(rcond) + ")");
+  }
+  S_ = S;
+  S_cols_ = cols;
+  lu_ = std::move(lu);
+  rcond_ = rcond;
+}
+
+ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S,
+                                         const std::vector<int>& traction_ids,
+                                         const Eigen::Matrix3Xd& tractions) const {
+  const GFModel& m = *model_;
+  const double L = m.length_scale_m;
+  if (u_S.cols() != static_cast<Eigen::Index>(S_.size()))
+    throw std::invalid_argument("got " + std::to_string(u_S.cols()) + " displacements for " +
+                                std::to_string(S_.size()) + " constrained vertices");
+  if (!u_S.allFinite()) throw std::invalid_argument("prescribed displacement is not finite");
+  if (tractions.cols() != static_cast<Eigen::Index>(traction_ids.size()))
+    throw std::invalid_argument("got " + std::to_string(tractions.cols()) + " tractions for " +
+                                std::to_string(traction_ids.size()) + " traction vertices");
+  if (!tractions.allFinite()) throw std::invalid_argument("applied traction is not finite");
+  std::vector<char> used(m.num_vertices(), 0);
+  for (int v : S_) used[v] = 1;
+  const std::vector<Eigen::Index> T_cols =
+      scalar_indices(free_positions(m, traction_ids, "traction", used));
+  const Eigen::VectorXd pT = Eigen::Map<const Eigen::VectorXd>(tractions.data(), tractions.size()) / G_;
+
+  ContactSolution sol;
+  sol.constrained = S_;
+  const Eigen::Index s3 = static_cast<Eigen::Index>(S_cols_.size());
+  Eigen::VectorXd pS(s3);
+  if (s3 > 0) {
+    // E^T v0 = Xi_ST pbar_T - u_S (eq. 2.37), then p_S = C^-1 E^T v0 (eq. 4.4).
+    Eigen::VectorXd y = -Eigen::Map<const Eigen::VectorXd>(u_S.data(), u_S.size()) / L;
+    if (!T_cols.empty()) y += m.xi_pp.multiply_block(S_cols_, T_cols, pT);
+    pS = lu_.solve(y);
+  }
+  sol.load_columns = S_cols_;
+  sol.load_columns.insert(sol.load_columns.end(), T_cols.begin(), T_cols.end());
+  sol.loads.resize(s3 + pT.size());
+  sol.loads << pS, pT;
+
+  const Eigen::Index s = static_cast<Eigen::Index>(S_.size());
+  sol.tractions = Eigen::Map<const Eigen::Matrix3Xd>(pS.data(), 3, s) * G_;
+  sol.nodal_forces.resize(3, s);
+  for (Eigen::Index i = 0; i < s; ++i) {
+    const int v = S_[i];
+    sol.nodal_forces.col(i) = m.areas(v) * L * L * sol.tractions.col(i);  // eq. 2.5
+    sol.force += sol.nodal_forces.col(i);                                 // eq. 4.11
+    sol.torque += (L * m.mesh.vertices.col(v)).cross(sol.nodal_forces.col(i));
+  }
+  return sol;
+}
+
+Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol) const {
+  const GFModel& m = *model_;
+  const Eigen::VectorXd u_free = m.xi_pp.multiply_columns(sol.load_columns, sol.loads);
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, m.num_vertices());
+  for (size_t i = 0; i < m.free.size(); ++i)
+    u.col(m.free[i]) = u_free.segment<3>(3 * i) * m.length_scale_m;
+  return u;
+}
+
+Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol,
+                                                  const std::vector<int>& D) const {
+  const GFModel& m = *model_;
+  std::vector<int> free_D;
+  for (int v : D) {
+    if (v < 0 || v >= m.num_vertices())
+      throw std::invalid_argument("requested vertex id " + std::to_string(v) + " is out of range");
+    if (m.free_index[v] >= 0) free_D.push_back(m.free_index[v]);
+  }
+  const Eigen::VectorXd uD = m.xi_pp.multiply_block(scalar_indices(free_D), sol.load_columns, sol.loads);
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, D.size());
+  for (size_t i = 0, k = 0; i < D.size(); ++i)
+    if (m.free_index[D[i]] >= 0) u.col(i) = uD.segment<3>(3 * k++) * m.length_scale_m;
+  return u;
+}
+
+Eigen::Matrix3Xd CapacitanceSolver::support_tractions(const ContactSolution& sol) const {
+  const Eigen::VectorXd p = model_->xi_up.multiply_columns(sol.load_columns, sol.loads) * G_;
+  return Eigen::Map<const Eigen::Matrix3Xd>(p.data(), 3, model_->fixed.size());
+}
+
+}  // namespace deformable_gf

@@ -1,0 +1,78 @@
+#include "deformable_gf/model/gf_model.h"
+
+#include <openssl/evp.h>
+
+#include <iomanip>
+#include <sstream>
+
+#ifndef DEFORMABLE_GF_VERSION
+#define DEFORMABLE_GF_VERSION "unknown"
+#endif
+
+namespace deformable_gf {
+
+const char* tool_version() { return DEFORMABLE_GF_VERSION; }
+
+void GFModel::index_partition() {
+  free_index.assign(num_vertices(), -1);
+  fixed_index.assign(num_vertices(), -1);
+  for (size_t i = 0; i < free.size(); ++i)
+    if (free[i] >= 0 && free[i] < num_vertices()) free_index[free[i]] = static_cast<int>(i);
+  for (size_t i = 0; i < fixed.size(); ++i)
+    if (fixed[i] >= 0 && fixed[i] < num_vertices()) fixed_index[fixed[i]] = static_cast<int>(i);
+}
+
+std::string GFModel::validate() const {
+  std::ostringstream m;
+  const int n = num_vertices();
+  if (n == 0) return "model has no vertices";
+  if (fixed.empty())
+    return "model has an empty fixed region: the reference problem needs at least one "
+           "displacement constraint (thesis 2.1.3)";
+  if (fixed.size() + free.size() != static_cast<size_t>(n)) {
+    m << "fixed (" << fixed.size() << ") and free (" << free.size()
+      << ") vertex sets do not partition the " << n << " vertices";
+    return m.str();
+  }
+  std::vector<int> seen(n, 0);
+  for (int v : fixed) {
+    if (v < 0 || v >= n || seen[v]++) return "fixed vertex list has an invalid or repeated id";
+  }
+  for (int v : free) {
+    if (v < 0 || v >= n || seen[v]++) return "free vertex list overlaps the fixed list or repeats";
+  }
+  if (areas.size() != n) return "areas has the wrong length";
+  if (!(areas.array() > 0).all()) return "a nodal area is not positive";
+  if (!(length_scale_m > 0)) return "length scale is not positive";
+  if (!(poisson_ratio > -1.0 && poisson_ratio < 0.5)) return "Poisson's ratio outside (-1, 0.5)";
+  const Eigen::Index np = 3 * static_cast<Eigen::Index>(free.size());
+  const Eigen::Index nu = 3 * static_cast<Eigen::Index>(fixed.size());
+  if (xi_pp.rows() != np || xi_pp.cols() != np) {
+    m << "Xi_pp is " << xi_pp.rows() << "x" << xi_pp.cols() << ", expected " << np << "x" << np;
+    return m.str();
+  }
+  if (xi_up.rows() != nu || xi_up.cols() != np) {
+    m << "Xi_up is " << xi_up.rows() << "x" << xi_up.cols() << ", expected " << nu << "x" << np;
+    return m.str();
+  }
+  return {};
+}
+
+std::string mesh_hash(const TriangleMesh& mesh, const std::vector<int>& fixed) {
+  EVP_MD_CTX* ctx = EVP_MD_CTX_new();
+  EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr);
+  const int32_t counts[3] = {mesh.num_vertices(), mesh.num_faces(), static_cast<int32_t>(fixed.size())};
+  EVP_DigestUpdate(ctx, counts, sizeof(counts));
+  EVP_DigestUpdate(ctx, mesh.vertices.data(), sizeof(double) * mesh.vertices.size());
+  EVP_DigestUpdate(ctx, mesh.faces.data(), sizeof(int) * mesh.faces.size());
+  EVP_DigestUpdate(ctx, fixed.data(), sizeof(int) * fixed.size());
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned len = 0;
+  EVP_DigestFinal_ex(ctx, digest, &len);
+  EVP_MD_CTX_free(ctx);
+  std::ostringstream hex;
+  for (unsigned i = 0; i < len; ++i) hex << std::hex << std::setw(2) << std::setfill('0') << int(digest[i]);
+  return hex.str();
+}
+
+}  // namespace deformable_gf

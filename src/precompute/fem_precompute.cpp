@@ -1,0 +1,183 @@
+#include "deformable_gf/precompute/fem_precompute.h"
+
+#include <Eigen/CholmodSupport>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <sstream>
+#include <stdexcept>
+
+#include "deformable_gf/precompute/linear_elasticity.h"
+
+namespace deformable_gf {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string utc_now() {
+  char buf[32];
+  const std::time_t t = std::time(nullptr);
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+}  // namespace
+
+FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions& tet,
+                     FemReport* report) {
+  if (!(nu > -1.0 && nu < 0.5))
+    throw std::invalid_argument("Poisson's ratio must lie in (-1, 0.5), got " + std::to_string(nu));
+  const std::string problem = check_closed_manifold(surface_m);
+  if (!problem.empty())
+    throw std::invalid_argument("surface mesh is not closed and manifold: " + problem);
+  FemSetup s;
+  Eigen::Vector3d lo, hi;
+  bounding_box(surface_m, lo, hi);
+  s.length_scale_m = (hi - lo).maxCoeff();
+  TriangleMesh unit = surface_m;
+  unit.vertices /= s.length_scale_m;  // nondimensionalise (thesis 2.2.5); origin kept
+  TetOptions tet_unit = tet;
+  if (tet.max_volume > 0) {
+    tet_unit.max_volume = tet.max_volume / std::pow(s.length_scale_m, 3);
+  } else if (tet.max_volume == 0) {
+    // Default interior resolution: a regular tetrahedron on the mean surface edge,
+    // so the volume mesh is as fine inside as on the surface.
+    double edge = 0;
+    for (int f = 0; f < unit.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k)
+        edge += (unit.vertices.col(unit.faces(k, f)) - unit.vertices.col(unit.faces((k + 1) % 3, f))).norm();
+    edge /= 3.0 * unit.num_faces();
+    tet_unit.max_volume = edge * edge * edge / (6.0 * std::sqrt(2.0));
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  s.tets = tetrahedralize_surface(unit, tet_unit);
+  if (report) report->mesh_seconds = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  s.K = assemble_stiffness(s.tets, 1.0, nu);
+  if (report) {
+    report->assemble_seconds = seconds_since(t0);
+    report->tet_nodes = static_cast<int>(s.tets.nodes.cols());
+    report->tets = static_cast<int>(s.tets.tets.cols());
+  }
+  s.areas = vertex_areas(unit);
+  return s;
+}
+
+GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fixed_in,
+                       double nu, const FemOptions& opt, FemReport* report, FemSetup* setup_out) {
+  const int n = surface_m.num_vertices();
+  std::vector<int> fixed = fixed_in;
+  std::sort(fixed.begin(), fixed.end());
+  fixed.erase(std::unique(fixed.begin(), fixed.end()), fixed.end());
+  if (fixed.empty())
+    throw std::invalid_argument("the fixed region is empty: the reference problem needs at least "
+                                "one displacement-constrained vertex (thesis 2.1.3)");
+  for (int v : fixed)
+    if (v < 0 || v >= n)
+      throw std::invalid_argument("fixed vertex id " + std::to_string(v) + " is out of range [0, " +
+                                  std::to_string(n) + ")");
+  if (static_cast<int>(fixed.size()) == n)
+    throw std::invalid_argument("every vertex is fixed: there are no free vertices to compute GFs for");
+  if (opt.block_columns < 1) throw std::invalid_argument("block_columns must be >= 1");
+
+  FemReport local_report;
+  FemReport& rep = report ? *report : local_report;
+  FemSetup setup = prepare_fem(surface_m, nu, opt.tet, &rep);
+
+  GFModel model;
+  model.mesh = surface_m;
+  model.mesh.vertices /= setup.length_scale_m;
+  model.length_scale_m = setup.length_scale_m;
+  model.poisson_ratio = nu;
+  model.fixed = fixed;
+  for (int v = 0, k = 0; v < n; ++v) {
+    if (k < static_cast<int>(fixed.size()) && fixed[k] == v) ++k;
+    else model.free.push_back(v);
+  }
+  model.index_partition();
+  model.areas = setup.areas;
+
+  const int N = static_cast<int>(setup.tets.nodes.cols());
+  std::vector<int> free_dofs, fixed_dofs, dof_to_free;
+  partition_dofs(N, fixed, free_dofs, fixed_dofs, dof_to_free);
+
+  // K_ff and K_uf (support rows), built in one pass over K.
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<int> dof_to_fixed(3 * N, -1);
+  for (size_t i = 0; i < fixed_dofs.size(); ++i) dof_to_fixed[fixed_dofs[i]] = static_cast<int>(i);
+  std::vector<Eigen::Triplet<double>> tff, tuf;
+  for (int c = 0; c < setup.K.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(setup.K, c); it; ++it) {
+      const int cf = dof_to_free[it.col()];
+      if (cf < 0) continue;
+      if (dof_to_free[it.row()] >= 0) tff.emplace_back(dof_to_free[it.row()], cf, it.value());
+      else tuf.emplace_back(dof_to_fixed[it.row()], cf, it.value());
+    }
+  const Eigen::Index nf = static_cast<Eigen::Index>(free_dofs.size());
+  Eigen::SparseMatrix<double> Kff(nf, nf), Kuf(fixed_dofs.size(), nf);
+  Kff.setFromTriplets(tff.begin(), tff.end());
+  Kuf.setFromTriplets(tuf.begin(), tuf.end());
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> chol(Kff);
+  if (chol.info() != Eigen::Success)
+    throw std::runtime_error("sparse Cholesky of the free stiffness block failed: the fixed "
+                             "region does not hold the object against rigid motion");
+  rep.factor_seconds = seconds_since(t0);
+
+  const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(model.free.size());
+  const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(fixed.size());
+  const bool f32 = opt.precision == GFPrecision::Float32;
+  Eigen::MatrixXf pp_f, up_f;
+  Eigen::MatrixXd pp_d, up_d;
+  if (f32) { pp_f.resize(np3, np3); up_f.resize(nu3, np3); }
+  else { pp_d.resize(np3, np3); up_d.resize(nu3, np3); }
+  // Rows of the free-DOF solution that are free surface DOFs, in GF row order.
+  std::vector<int> surface_rows(np3);
+  for (size_t i = 0; i < model.free.size(); ++i)
+    for (int k = 0; k < 3; ++k) surface_rows[3 * i + k] = dof_to_free[3 * model.free[i] + k];
+
+  t0 = std::chrono::steady_clock::now();
+  rep.gf_columns = static_cast<int>(np3);
+  for (Eigen::Index c0 = 0; c0 < np3; c0 += opt.block_columns) {
+    const Eigen::Index nb = std::min<Eigen::Index>(opt.block_columns, np3 - c0);
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, nb);
+    for (Eigen::Index b = 0; b < nb; ++b) {
+      const Eigen::Index c = c0 + b;  // free vertex c/3, direction c%3
+      rhs(surface_rows[c], b) = model.areas(model.free[c / 3]);  // nodal force a_j e_k
+    }
+    const Eigen::MatrixXd U = chol.solve(rhs);
+    const Eigen::MatrixXd R = Kuf * U;  // support nodal forces
+    for (Eigen::Index b = 0; b < nb; ++b) {
+      const Eigen::Index c = c0 + b;
+      for (Eigen::Index r = 0; r < np3; ++r) {
+        if (f32) pp_f(r, c) = static_cast<float>(U(surface_rows[r], b));
+        else pp_d(r, c) = U(surface_rows[r], b);
+      }
+      for (Eigen::Index r = 0; r < nu3; ++r) {
+        const double p = R(r, b) / model.areas(fixed[r / 3]);  // traction = force / area
+        if (f32) up_f(r, c) = static_cast<float>(p);
+        else up_d(r, c) = p;
+      }
+    }
+    if (opt.progress) opt.progress(static_cast<int>(c0 + nb), static_cast<int>(np3));
+  }
+  rep.solve_seconds = seconds_since(t0);
+  if (f32) { model.xi_pp = GFMatrix(std::move(pp_f)); model.xi_up = GFMatrix(std::move(up_f)); }
+  else { model.xi_pp = GFMatrix(std::move(pp_d)); model.xi_up = GFMatrix(std::move(up_d)); }
+
+  model.provenance.method = "fem";
+  model.provenance.mesh_hash = mesh_hash(model.mesh, model.fixed);
+  model.provenance.tool_version = tool_version();
+  model.provenance.created_utc = utc_now();
+  model.provenance.source = opt.source;
+  std::ostringstream details;
+  details << "linear tetrahedra: " << rep.tet_nodes << " nodes, " << rep.tets
+          << " tets (TetGen q" << opt.tet.max_radius_edge_ratio << "); CHOLMOD supernodal LLT";
+  model.provenance.details = details.str();
+  if (setup_out) *setup_out = std::move(setup);
+  return model;
+}
+
+}  // namespace deformable_gf

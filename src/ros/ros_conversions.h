@@ -1,0 +1,41 @@
+// Conversions between deformable_gf messages and the ROS-free core.
+#pragma once
+
+#include <deformable_gf/ContactConstraints.h>
+#include <deformable_gf/DeformedSurface.h>
+#include <deformable_gf/SurfaceTopology.h>
+#include <geometry_msgs/Wrench.h>
+#include <visualization_msgs/Marker.h>
+
+#include <string>
+#include <vector>
+
+#include "deformable_gf/cma/capacitance_solver.h"
+
+namespace deformable_gf {
+
+/// Contact constraints unpacked from a message (SI units, object frame).
+struct ContactInput {
+  std::vector<int> constrained;
+  Eigen::Matrix3Xd displacements;
+  std::vector<int> traction_ids;
+  Eigen::Matrix3Xd tractions;
+};
+
+/// Unpacks `msg`; returns an empty string on success, else what is wrong with it
+/// (array length mismatch, NaN/Inf, vertex id beyond the model). Fixed and repeated
+/// ids are caught by the solver with its own message.
+std::string contacts_from_msg(const ContactConstraints& msg, int num_vertices, ContactInput& out);
+
+SurfaceTopology topology_msg(const GFModel& model, const std::string& path, uint32_t generation);
+
+/// Deformed positions x = L x^ + u.
+void fill_positions(const GFModel& model, const Eigen::Matrix3Xd& u, std::vector<geometry_msgs::Point>& out);
+
+/// RViz TRIANGLE_LIST of the deformed surface.
+void fill_marker(const GFModel& model, const std::vector<geometry_msgs::Point>& positions,
+                 visualization_msgs::Marker& marker);
+
+geometry_msgs::Wrench wrench_msg(const ContactSolution& sol);
+
+}  // namespace deformable_gf

@@ -1,0 +1,51 @@
+// gf_info: what a GF model file holds; exits non-zero if it is not a valid model.
+#include <algorithm>
+#include <cstdio>
+#include <random>
+
+#include "deformable_gf/model/model_file.h"
+
+using namespace deformable_gf;
+
+int main(int argc, char** argv) {
+  if (argc != 2 || std::string(argv[1]) == "--help") {
+    std::fprintf(stderr, "usage: gf_info MODEL_FILE\n");
+    return 2;
+  }
+  try {
+    const GFModel m = load_model(argv[1]);
+    const Provenance& p = m.provenance;
+    std::printf("model file      %s (format version %d, valid: checksums and mesh hash verified)\n", argv[1],
+                kModelFormatVersion);
+    std::printf("method          %s\n", p.method.c_str());
+    std::printf("source          %s\n", p.source.c_str());
+    std::printf("details         %s\n", p.details.c_str());
+    std::printf("written by      deformable_gf %s at %s\n", p.tool_version.c_str(), p.created_utc.c_str());
+    std::printf("mesh hash       %s\n", p.mesh_hash.c_str());
+    std::printf("vertices        %d (%zu free, %zu fixed), %d triangles\n", m.num_vertices(), m.free.size(),
+                m.fixed.size(), m.mesh.num_faces());
+    std::printf("length scale    %g m\n", m.length_scale_m);
+    std::printf("Poisson ratio   %g (GFs for unit shear modulus)\n", m.poisson_ratio);
+    std::printf("GF storage      %s; Xi_pp %ldx%ld, Xi_up %ldx%ld\n",
+                m.xi_pp.precision() == GFPrecision::Float32 ? "float32" : "float64", (long)m.xi_pp.rows(),
+                (long)m.xi_pp.cols(), (long)m.xi_up.rows(), (long)m.xi_up.cols());
+    // Maxwell-Betti reciprocity on sampled blocks: Xi_ij / a_j = (Xi_ji / a_i)^T.
+    std::mt19937 rng(1);
+    std::uniform_int_distribution<int> pick(0, static_cast<int>(m.free.size()) - 1);
+    double num = 0, den = 0;
+    for (int s = 0; s < 500; ++s) {
+      const int i = pick(rng), j = pick(rng);
+      const std::vector<Eigen::Index> ri = {3 * i, 3 * i + 1, 3 * i + 2}, rj = {3 * j, 3 * j + 1, 3 * j + 2};
+      const Eigen::MatrixXd a = m.xi_pp.gather(ri, rj) / m.areas(m.free[j]);
+      const Eigen::MatrixXd b = m.xi_pp.gather(rj, ri).transpose() / m.areas(m.free[i]);
+      num = std::max(num, (a - b).norm());
+      den = std::max(den, a.norm());
+    }
+    std::printf("reciprocity     max |Xi_ij/a_j - (Xi_ji/a_i)^T| / max |Xi_ij/a_j| = %.2e (500 sampled pairs)\n",
+                den > 0 ? num / den : 0.0);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gf_info: invalid model: %s\n", e.what());
+    return 1;
+  }
+}

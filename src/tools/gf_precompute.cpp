@@ -1,0 +1,165 @@
+// gf_precompute: closed surface mesh + fixed region + Poisson's ratio -> GF model file.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "cli_args.h"
+#include "deformable_gf/mesh/default_models.h"
+#include "deformable_gf/mesh/mesh_io.h"
+#include "deformable_gf/mesh/vertex_selection.h"
+#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/precompute/fem_precompute.h"
+
+using namespace deformable_gf;
+
+namespace {
+
+const char* kUsage = R"(usage: gf_precompute (--mesh FILE | --builtin nodule|icosphere) --output FILE [options]
+
+Input
+  --mesh FILE           closed triangle mesh (OBJ, PLY, STL, OFF, ... via assimp)
+  --scale S             multiply mesh coordinates by S to get metres (default 1)
+  --builtin NAME        nodule: Loop-subdivided octahedron, radius 5 cm (the default model)
+                        icosphere: Loop-subdivided icosahedron, radius 5 cm
+  --levels L            subdivision levels of a builtin (nodule: 3 -> 258 vertices;
+                        icosphere: 3 -> 642, 4 -> 2562)
+Fixed region (the support of the reference BVP; pick one; builtins default to the bottom)
+  --fix-bottom F        vertices in the lowest fraction F of the extent along --axis
+  --axis x|y|z          axis for --fix-bottom (default z)
+  --fix-below nx,ny,nz,d   vertices with n.x <= d (metres)
+  --fix-box x0,y0,z0,x1,y1,z1   vertices inside the box (metres)
+  --fix-vertices FILE   text file of vertex ids
+Material and discretisation
+  --poisson NU          Poisson's ratio, fixed in the model (default 0.4)
+  --quality Q           TetGen radius-edge bound (default 1.5)
+  --max-volume V        TetGen maximum tetrahedron volume in m^3 (default: a regular
+                        tetrahedron on the mean surface edge; negative: no bound)
+  --precision P         GF storage: float32 (default) or float64
+Output
+  --output FILE         model file to write (HDF5)
+  --quiet               no progress bar
+)";
+
+double peak_rss_mib() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss / 1024.0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    auto args = cli::parse(argc, argv, {"--quiet", "--help"});
+    if (args.count("--help") || argc == 1) {
+      std::cout << kUsage;
+      return args.count("--help") ? 0 : 2;
+    }
+    for (const auto& [k, v] : args) {
+      static const std::vector<std::string> known = {
+          "--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
+          "--fix-box", "--fix-vertices", "--poisson", "--quality", "--max-volume", "--precision",
+          "--output", "--quiet", "--help"};
+      if (std::find(known.begin(), known.end(), k) == known.end())
+        throw std::invalid_argument(k == "_positional" ? "unexpected argument '" + v + "'"
+                                                       : "unknown option " + k);
+    }
+    if (!args.count("--output")) throw std::invalid_argument("--output FILE is required");
+    if (args.count("--mesh") == args.count("--builtin"))
+      throw std::invalid_argument("give exactly one of --mesh FILE or --builtin NAME");
+
+    TriangleMesh mesh;
+    std::string source;
+    std::vector<int> fixed;
+    bool default_fixed = false;
+    if (args.count("--mesh")) {
+      const double scale = args.count("--scale") ? cli::to_double("--scale", args["--scale"]) : 1.0;
+      if (!(scale > 0)) throw std::invalid_argument("--scale must be positive");
+      mesh = read_mesh(args["--mesh"], scale);
+      source = args["--mesh"];
+    } else {
+      const std::string name = args["--builtin"];
+      const int levels = args.count("--levels") ? static_cast<int>(cli::to_double("--levels", args["--levels"]))
+                                                : (name == "nodule" ? 3 : 3);
+      if (levels < 0 || levels > 6) throw std::invalid_argument("--levels must be in 0..6");
+      if (name == "nodule") {
+        mesh = nodule(levels).mesh;
+      } else if (name == "icosphere") {
+        TriangleMesh c = icosahedron();
+        c.vertices *= 0.05;
+        mesh = loop_subdivide(c, levels).mesh;
+      } else {
+        throw std::invalid_argument("unknown builtin '" + name + "' (use nodule or icosphere)");
+      }
+      source = "builtin:" + name + ":levels=" + std::to_string(levels);
+      default_fixed = true;
+    }
+
+    int selections = 0;
+    for (const char* k : {"--fix-bottom", "--fix-below", "--fix-box", "--fix-vertices"})
+      selections += static_cast<int>(args.count(k));
+    if (selections > 1) throw std::invalid_argument("give only one fixed-region option");
+    if (args.count("--fix-bottom")) {
+      const std::string ax = args.count("--axis") ? args["--axis"] : "z";
+      if (ax != "x" && ax != "y" && ax != "z") throw std::invalid_argument("--axis must be x, y or z");
+      fixed = select_bottom_fraction(mesh, ax[0] - 'x', cli::to_double("--fix-bottom", args["--fix-bottom"]));
+    } else if (args.count("--fix-below")) {
+      const Eigen::VectorXd p = cli::to_vector("--fix-below", args["--fix-below"], 4);
+      fixed = select_below_plane(mesh, p.head<3>(), p(3));
+    } else if (args.count("--fix-box")) {
+      const Eigen::VectorXd b = cli::to_vector("--fix-box", args["--fix-box"], 6);
+      fixed = select_in_box(mesh, b.head<3>(), b.tail<3>());
+    } else if (args.count("--fix-vertices")) {
+      fixed = read_vertex_list(args["--fix-vertices"], mesh.num_vertices());
+    } else if (default_fixed) {
+      fixed = select_bottom_fraction(mesh, 2, 0.15);
+    } else {
+      throw std::invalid_argument("no fixed region: give --fix-bottom, --fix-below, --fix-box or --fix-vertices");
+    }
+    if (fixed.empty())
+      throw std::invalid_argument("the fixed region selects no vertex: the reference problem needs at "
+                                  "least one displacement-constrained vertex");
+
+    FemOptions opt;
+    opt.source = source;
+    const double nu = args.count("--poisson") ? cli::to_double("--poisson", args["--poisson"]) : 0.4;
+    if (args.count("--quality")) opt.tet.max_radius_edge_ratio = cli::to_double("--quality", args["--quality"]);
+    if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
+    if (args.count("--precision")) {
+      if (args["--precision"] == "float64") opt.precision = GFPrecision::Float64;
+      else if (args["--precision"] != "float32")
+        throw std::invalid_argument("--precision must be float32 or float64");
+    }
+    const bool quiet = args.count("--quiet") > 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!quiet) {
+      opt.progress = [t0](int done, int total) {
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double frac = static_cast<double>(done) / total;
+        const int width = 40, filled = static_cast<int>(frac * width);
+        std::fprintf(stderr, "\r  GF columns [%s%s] %5.1f%%  %d/%d  elapsed %.1fs  ETA %.1fs", 
+                     std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
+                     100 * frac, done, total, el, frac > 0 ? el * (1 - frac) / frac : 0.0);
+        if (done == total) std::fprintf(stderr, "\n");
+      };
+      std::fprintf(stderr, "gf_precompute: %s: %d vertices, %zu fixed, nu = %g\n", source.c_str(),
+                   mesh.num_vertices(), fixed.size(), nu);
+    }
+    FemReport rep;
+    const GFModel model = precompute_fem(mesh, fixed, nu, opt, &rep);
+    save_model(model, args["--output"]);
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!quiet)
+      std::printf("wrote %s: %d vertices (%zu free, %zu fixed), %d tet nodes, %d tets; "
+                  "mesh %.2fs, assemble %.2fs, factor %.2fs, %d solves %.2fs, total %.2fs; peak memory %.0f MiB\n",
+                  args["--output"].c_str(), model.num_vertices(), model.free.size(), model.fixed.size(),
+                  rep.tet_nodes, rep.tets, rep.mesh_seconds, rep.assemble_seconds, rep.factor_seconds,
+                  rep.gf_columns, rep.solve_seconds, total, peak_rss_mib());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gf_precompute: error: %s\n", e.what());
+    return 1;
+  }
+}

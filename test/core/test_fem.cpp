@@ -1,0 +1,114 @@
+#include <gtest/gtest.h>
+
+#include "deformable_gf/precompute/linear_elasticity.h"
+#include "fixtures.h"
+
+using namespace deformable_gf;
+
+namespace {
+
+TriangleMesh unit_cube() {
+  TriangleMesh m;
+  m.vertices.resize(3, 8);
+  for (int i = 0; i < 8; ++i) m.vertices.col(i) << (i & 1), (i >> 1) & 1, (i >> 2) & 1;
+  m.faces.resize(3, 12);
+  m.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
+      2, 3, 5, 7, 1, 5, 6, 7, 4, 6, 3, 7,         //
+      3, 1, 7, 6, 5, 4, 7, 3, 6, 2, 7, 5;
+  return m;
+}
+
+}  // namespace
+
+TEST(FemPatchTest, UniformStretchIsReproducedExactly) {
+  const TriangleMesh cube = unit_cube();
+  ASSERT_EQ(check_closed_manifold(cube), "");
+  TetOptions opt;
+  opt.max_volume = 0.002;  // forces interior nodes
+  const TetMesh tm = tetrahedralize_surface(cube, opt);
+  ASSERT_GT(tm.nodes.cols(), 8 + 10) << "TetGen added no interior nodes";
+  const double G = 1.0, nu = 0.3;
+  const Eigen::SparseMatrix<double> K = assemble_stiffness(tm, G, nu);
+  // Linear field u = H x (stretch plus shear), prescribed on all boundary nodes.
+  Eigen::Matrix3d H;
+  H << 1e-3, 2e-4, 0, 0, -3e-4, 1e-4, 5e-5, 0, 2e-3;
+  std::vector<int> boundary;
+  for (int i = 0; i < tm.nodes.cols(); ++i) {
+    const Eigen::Vector3d x = tm.nodes.col(i);
+    if ((x.array().abs() < 1e-12).any() || ((x.array() - 1).abs() < 1e-12).any()) boundary.push_back(i);
+  }
+  ASSERT_LT(static_cast<Eigen::Index>(boundary.size()), tm.nodes.cols());
+  Eigen::Matrix3Xd values(3, boundary.size());
+  for (size_t i = 0; i < boundary.size(); ++i) values.col(i) = H * tm.nodes.col(boundary[i]);
+  const Eigen::Matrix3Xd u =
+      solve_dirichlet(K, boundary, values, Eigen::Matrix3Xd::Zero(3, tm.nodes.cols()));
+  const Eigen::Matrix3Xd exact = H * tm.nodes;
+  EXPECT_LT((u - exact).cwiseAbs().maxCoeff(), 1e-12);
+  // Uniform stress sigma = D eps with eps from the symmetric part of H.
+  Eigen::Matrix<double, 6, 1> eps;
+  eps << H(0, 0), H(1, 1), H(2, 2), H(0, 1) + H(1, 0), H(1, 2) + H(2, 1), H(2, 0) + H(0, 2);
+  const Eigen::Matrix<double, 6, 1> sigma = isotropic_elasticity(G, nu) * eps;
+  const auto s = tet_stresses(tm, G, nu, u);
+  for (int t = 0; t < s.cols(); ++t) EXPECT_LT((s.col(t) - sigma).norm(), 1e-10 * sigma.norm()) << "tet " << t;
+  // Analytic check of the elasticity matrix itself: sigma_xx for uniaxial strain.
+  EXPECT_NEAR(sigma(0), 2 * G * (eps(0) + nu / (1 - 2 * nu) * (eps(0) + eps(1) + eps(2))), 1e-15);
+}
+
+TEST(FemPrecompute, GreensFunctionsAreReciprocalBeforeFloatStorage) {
+  const auto& f = test::nodule_fixture(2, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  const Eigen::MatrixXd xi = m.xi_pp.to_double();
+  Eigen::MatrixXd flex = xi;  // Xi_ij / a_j = (K^-1)_ij: symmetric (Maxwell-Betti)
+  for (size_t j = 0; j < m.free.size(); ++j) flex.middleCols<3>(3 * j) /= m.areas(m.free[j]);
+  EXPECT_LT((flex - flex.transpose()).norm(), 1e-10 * flex.norm());
+  // and positive definite (the free surface flexibility of a supported body)
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (flex + flex.transpose()));
+  EXPECT_GT(es.eigenvalues().minCoeff(), 0);
+}
+
+TEST(FemPrecompute, SupportReactionsBalanceTheUnitLoad) {
+  const auto& f = test::nodule_fixture(2, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  const Eigen::MatrixXd up = m.xi_up.to_double();
+  double worst = 0;
+  for (Eigen::Index c = 0; c < up.cols(); ++c) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < m.fixed.size(); ++i) sum += m.areas(m.fixed[i]) * up.col(c).segment<3>(3 * i);
+    sum(c % 3) += m.areas(m.free[c / 3]);  // the applied nodal force a_j e_k
+    worst = std::max(worst, sum.norm() / m.areas(m.free[c / 3]));
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(FemPrecompute, ColumnsEqualFreshDirectSolves) {
+  const auto& f = test::nodule_fixture(2, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  const int j = 17, k = 2;  // free vertex index, direction
+  Eigen::Matrix3Xd forces = Eigen::Matrix3Xd::Zero(3, f.setup.tets.nodes.cols());
+  forces(k, m.free[j]) = m.areas(m.free[j]);
+  const Eigen::Matrix3Xd u =
+      solve_dirichlet(f.setup.K, m.fixed, Eigen::Matrix3Xd::Zero(3, m.fixed.size()), forces);
+  const Eigen::MatrixXd xi = m.xi_pp.to_double();
+  for (size_t i = 0; i < m.free.size(); ++i)
+    EXPECT_LT((xi.col(3 * j + k).segment<3>(3 * i) - u.col(m.free[i])).norm(), 1e-10 * u.norm());
+}
+
+TEST(FemPrecompute, BadInputIsRefusedWithAReason) {
+  const TriangleMesh mesh = nodule(1).mesh;
+  try {
+    precompute_fem(mesh, {}, 0.4);
+    FAIL() << "empty fixed region accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("fixed region is empty"), std::string::npos);
+  }
+  EXPECT_THROW(precompute_fem(mesh, {0, 1000}, 0.4), std::invalid_argument);
+  EXPECT_THROW(precompute_fem(mesh, {0}, 0.5), std::invalid_argument);
+  TriangleMesh open = mesh;
+  open.faces.conservativeResize(3, open.faces.cols() - 1);
+  try {
+    precompute_fem(open, {0}, 0.4);
+    FAIL() << "open mesh accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("open mesh"), std::string::npos);
+  }
+}
