@@ -84,7 +84,8 @@ target_compile_definitions(deformable_sim PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAU
 target_link_libraries(deformable_sim deformable_gf_core ${catkin_LIBRARIES})
 add_dependencies(deformable_sim ${PROJECT_NAME}_generate_messages_cpp default_model)
 
-# tool that writes the shipped demo bag (run by hand; the bag is committed)
+# tool that writes the shipped demo bag (run by hand; the bag is committed):
+#   make_demo_bag .ws/devel/share/deformable_gf/models/nodule.h5 data/nodule_poke.bag
 add_executable(make_demo_bag src/tools/make_demo_bag.cpp)
 target_include_directories(make_demo_bag PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(make_demo_bag deformable_gf_core ${catkin_LIBRARIES})
@@ -106,8 +107,10 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_model_file.cpp
     test/core/test_fem.cpp
     test/core/test_cma.cpp
-    test/core/test_tools.cpp)
-  target_link_libraries(test_core deformable_gf_precompute)
+    test/core/test_tools.cpp
+    test/core/main.cpp)
+  target_link_libraries(test_core deformable_gf_precompute ${HDF5_C_LIBRARIES})
+  target_include_directories(test_core PRIVATE ${HDF5_INCLUDE_DIRS})
   target_compile_definitions(test_core PRIVATE
     DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
     DGF_GF_PRECOMPUTE="$<TARGET_FILE:gf_precompute>"

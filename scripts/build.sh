@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs missing Debian packages, then builds the catkin workspace (Release).
-# The workspace lives in build/ws (override with DGF_WS); its src/ links to this repo.
+# The workspace lives in .ws (override with DGF_WS); its src/ links to this repo.
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 bash "${DGF_REPO}/scripts/install_deps.sh"

@@ -64,10 +64,14 @@ def draw(png, topo, surface, title):
     lo, hi = rest.min(axis=0), rest.max(axis=0)
     for k, (pts, name) in enumerate([(rest, "rest shape"), (deformed, title)]):
         ax = fig.add_subplot(1, 2, k + 1, projection="3d")
-        surf = ax.plot_trisurf(pts[:, 0], pts[:, 1], pts[:, 2], triangles=tri, cmap="viridis",
-                               linewidth=0.1, edgecolor="k", antialiased=True)
-        surf.set_array(face_disp if k == 1 else np.zeros(len(tri)))
-        surf.set_clim(0, max(disp.max(), 1e-9))
+        if k == 0:
+            ax.plot_trisurf(pts[:, 0], pts[:, 1], pts[:, 2], triangles=tri, color="0.8",
+                            linewidth=0.1, edgecolor="k", antialiased=True)
+        else:
+            surf = ax.plot_trisurf(pts[:, 0], pts[:, 1], pts[:, 2], triangles=tri, cmap="viridis",
+                                   linewidth=0.1, edgecolor="k", antialiased=True)
+            surf.set_array(face_disp)
+            surf.set_clim(0, max(disp.max(), 1e-9))
         ax.set_xlim(lo[0], hi[0]); ax.set_ylim(lo[1], hi[1]); ax.set_zlim(lo[2], hi[2])
         ax.set_box_aspect(hi - lo)
         ax.view_init(elev=15, azim=-60)

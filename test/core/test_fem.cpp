@@ -1,43 +1,26 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "deformable_gf/precompute/linear_elasticity.h"
 #include "fixtures.h"
 
 using namespace deformable_gf;
 
-namespace {
-
-TriangleMesh unit_cube() {
-  TriangleMesh m;
-  m.vertices.resize(3, 8);
-  for (int i = 0; i < 8; ++i) m.vertices.col(i) << (i & 1), (i >> 1) & 1, (i >> 2) & 1;
-  m.faces.resize(3, 12);
-  m.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
-      2, 3, 5, 7, 1, 5, 6, 7, 4, 6, 3, 7,         //
-      3, 1, 7, 6, 5, 4, 7, 3, 6, 2, 7, 5;
-  return m;
-}
-
-}  // namespace
 
 TEST(FemPatchTest, UniformStretchIsReproducedExactly) {
-  const TriangleMesh cube = unit_cube();
-  ASSERT_EQ(check_closed_manifold(cube), "");
+  const TriangleMesh surface = nodule(3, 0.5).mesh;
   TetOptions opt;
-  opt.max_volume = 0.002;  // forces interior nodes
-  const TetMesh tm = tetrahedralize_surface(cube, opt);
-  ASSERT_GT(tm.nodes.cols(), 8 + 10) << "TetGen added no interior nodes";
+  opt.max_volume = 2e-4;  // forces interior nodes
+  const TetMesh tm = tetrahedralize_surface(surface, opt);
+  ASSERT_GT(tm.nodes.cols(), tm.num_surface_nodes + 20) << "TetGen added too few interior nodes";
   const double G = 1.0, nu = 0.3;
   const Eigen::SparseMatrix<double> K = assemble_stiffness(tm, G, nu);
   // Linear field u = H x (stretch plus shear), prescribed on all boundary nodes.
   Eigen::Matrix3d H;
   H << 1e-3, 2e-4, 0, 0, -3e-4, 1e-4, 5e-5, 0, 2e-3;
-  std::vector<int> boundary;
-  for (int i = 0; i < tm.nodes.cols(); ++i) {
-    const Eigen::Vector3d x = tm.nodes.col(i);
-    if ((x.array().abs() < 1e-12).any() || ((x.array() - 1).abs() < 1e-12).any()) boundary.push_back(i);
-  }
-  ASSERT_LT(static_cast<Eigen::Index>(boundary.size()), tm.nodes.cols());
+  std::vector<int> boundary;  // all surface nodes; the interior nodes are solved for
+  for (int i = 0; i < tm.num_surface_nodes; ++i) boundary.push_back(i);
   Eigen::Matrix3Xd values(3, boundary.size());
   for (size_t i = 0; i < boundary.size(); ++i) values.col(i) = H * tm.nodes.col(boundary[i]);
   const Eigen::Matrix3Xd u =

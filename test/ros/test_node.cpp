@@ -180,7 +180,7 @@ TEST(DeformableSim, LoadModelSwapsModelsAndRefusesBadFiles) {
   ASSERT_TRUE(L->spin_until([&] { return L->topology_count > before; }, 10));
   EXPECT_EQ(L->topology.vertex_count, 66u);
 
-  for (const std::string bad : {"/nonexistent/model.h5", std::string(DGF_TEST_DATA) + "/bunny.obj"}) {
+  for (const std::string& bad : {std::string("/nonexistent/model.h5"), std::string(DGF_TEST_DATA) + "/bunny.obj"}) {
     srv.request.path = bad;
     ASSERT_TRUE(client.call(srv));
     EXPECT_FALSE(srv.response.success);
