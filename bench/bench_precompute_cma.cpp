@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
       Eigen::Matrix3Xd vals = Eigen::Matrix3Xd::Zero(3, dir.size());
       vals.rightCols(s) = u / model->length_scale_m;
       Eigen::Matrix3Xd reac, ud;
-      const Stats tdir = time_it(3, [&] {
+      const Stats tdir = time_it(5, [&] {
         ud = solve_dirichlet(setup.K, dir, vals, Eigen::Matrix3Xd::Zero(3, setup.tets.nodes.cols()), &reac);
       });
       Eigen::Vector3d f_dir = Eigen::Vector3d::Zero();

@@ -37,8 +37,7 @@ Eigen::VectorXd GFMatrix::multiply_columns(const std::vector<Eigen::Index>& cols
   return std::visit(
       [&](const auto& m) {
         using Scalar = typename std::decay_t<decltype(m)>::Scalar;
-        // Accumulate in the storage precision's natural SIMD width but sum in double:
-        // float GF columns are widened once per column.
+        // Sum in double whatever the storage: float columns are widened on the fly.
         Eigen::VectorXd y = Eigen::VectorXd::Zero(m.rows());
         for (size_t c = 0; c < cols.size(); ++c) {
           if (x(c) == 0.0) continue;

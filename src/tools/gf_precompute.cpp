@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     } else {
       const std::string name = args["--builtin"];
       const int levels = args.count("--levels") ? static_cast<int>(cli::to_double("--levels", args["--levels"]))
-                                                : (name == "nodule" ? 3 : 3);
+                                                : 3;
       if (levels < 0 || levels > 6) throw std::invalid_argument("--levels must be in 0..6");
       if (name == "nodule") {
         mesh = nodule(levels).mesh;

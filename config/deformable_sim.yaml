@@ -1,0 +1,6 @@
+# Default parameters of deformable_sim (loaded by launch/deformable_sim.launch;
+# launch args that are not empty override them).
+model_path: ""              # GF model file; empty: the embedded default nodule
+frame_id: deformable_object # object frame of wrench, surface and marker (REP 103)
+shear_modulus: 10000.0      # G [Pa]; GFs are stored for G = 1 and scaled at run time
+publish_rate: 30.0          # deformed-surface rate [Hz]; 0: after every solve
