@@ -11,7 +11,7 @@ rm -rf build/test_results
 catkin_make run_tests -j1 || true
 echo "================ test results ================"
 catkin_test_results --verbose build/test_results > build/test_summary.txt 2>&1 && status=0 || status=$?
-grep -E "^(Summary|  .*\.xml)|FAILURE|ERROR" build/test_summary.txt || true
+grep -E "FAILURE|ERROR" build/test_summary.txt || true
 tail -n 1 build/test_summary.txt
 # xunit files for the core and node tests must all be there: a test binary that
 # crashed before writing results counts as a failure.

@@ -84,7 +84,11 @@ class DeformableSimNode {
 
   void on_contacts(const ContactConstraints::ConstPtr& msg) {
     ContactInput in;
-    const std::string err = contacts_from_msg(*msg, model_->num_vertices(), in);
+    std::string err = contacts_from_msg(*msg, model_->num_vertices(), in);
+    // Without a transform the displacements would be misread in another frame.
+    if (err.empty() && !msg->header.frame_id.empty() && msg->header.frame_id != frame_id_)
+      err = "contacts message in frame '" + msg->header.frame_id + "', but the object frame is '" + frame_id_ +
+            "' (send it in the object frame or leave frame_id empty)";
     if (!err.empty()) {
       ROS_ERROR("deformable_sim: rejected %s; keeping the last good state", err.c_str());
       return;

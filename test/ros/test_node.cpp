@@ -87,7 +87,7 @@ TEST(DeformableSim, StartsWithTheDefaultModel) {
   EXPECT_EQ(L->topology.vertex_count, static_cast<uint32_t>(m.num_vertices()));
   EXPECT_EQ(L->topology.triangles.size(), 3u * m.mesh.num_faces());
   EXPECT_EQ(L->topology.fixed_vertex_ids.size(), m.fixed.size());
-  EXPECT_EQ(L->topology.header.frame_id, "nodule");
+  EXPECT_EQ(L->topology.header.frame_id, "deformable_object");
 }
 
 TEST(DeformableSim, ContactWrenchAndMeshEqualTheCoreComputation) {
@@ -104,7 +104,7 @@ TEST(DeformableSim, ContactWrenchAndMeshEqualTheCoreComputation) {
   L->contacts.publish(msg);
   ASSERT_TRUE(L->spin_until([&] { return L->wrenches.count(msg.header.stamp) && L->surfaces.count(msg.header.stamp); }, 10));
   const auto& w = L->wrenches[msg.header.stamp];
-  EXPECT_EQ(w.header.frame_id, "nodule");
+  EXPECT_EQ(w.header.frame_id, "deformable_object");
   const Eigen::Vector3d f(w.wrench.force.x, w.wrench.force.y, w.wrench.force.z);
   const Eigen::Vector3d t(w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z);
   EXPECT_GT(expect.force.norm(), 0.1);
@@ -133,6 +133,9 @@ TEST(DeformableSim, BadContactMessagesAreRejectedAndTheNodeKeepsRunning) {
   mismatch.displacements.pop_back();
   bad.push_back(mismatch);                                                     // length mismatch
   bad.push_back(contact_msg({model.free[2], model.free[2]}, Eigen::Matrix3Xd::Zero(3, 2)));  // repeated
+  ContactConstraints other_frame = contact_msg({model.free[0]}, u);
+  other_frame.header.frame_id = "world";
+  bad.push_back(other_frame);                                                  // foreign frame
   for (const auto& m : bad) L->contacts.publish(m);
   const ContactConstraints good = contact_msg({model.free[0]}, u);
   L->contacts.publish(good);
