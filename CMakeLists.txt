@@ -41,6 +41,7 @@ add_library(deformable_gf_core
   src/model/gf_matrix.cpp
   src/model/gf_model.cpp
   src/model/model_file.cpp
+  src/capacitance/principal_inverse.cpp
   src/cma/capacitance_solver.cpp
 )
 target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DIRS}
@@ -108,6 +109,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_fem.cpp
     test/core/test_cma.cpp
     test/core/test_tools.cpp
+    test/core/test_capacitance_updating.cpp
     test/core/main.cpp)
   target_link_libraries(test_core deformable_gf_precompute ${HDF5_C_LIBRARIES})
   target_include_directories(test_core PRIVATE ${HDF5_INCLUDE_DIRS})

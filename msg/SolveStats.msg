@@ -2,8 +2,8 @@
 Header header                           # stamp: of the ContactConstraints message answered
 uint32 model_generation
 uint32 constrained_vertices             # s
-bool refactored                         # false when the constraint set was unchanged
-float64 factor_seconds                  # forming and LU-factoring the 3s x 3s capacitance matrix
+bool refactored                         # the constraint set changed: C^-1 was updated or refactored
+float64 factor_seconds                  # updating (thesis 2.3) or refactoring the explicit 3s x 3s C^-1
 float64 force_seconds                   # contact tractions, force and torque
 float64 deformation_seconds             # full-surface summation in this callback (0: not done)
 float64 capacitance_rcond               # reciprocal condition estimate of C

@@ -6,10 +6,6 @@
 namespace deformable_gf {
 namespace {
 
-// Below this reciprocal condition number C is treated as singular: in double the
-// solve would lose all significant digits (thesis 2.2.5 on conditioning).
-constexpr double kMinRcond = 1e-13;
-
 std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, const char* what,
                                 std::vector<char>& used) {
   std::vector<int> pos;
@@ -29,10 +25,32 @@ std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, c
   return pos;
 }
 
+// The matrix whose principal submatrices are inverted: Xi_SS, or for reciprocal
+// models the SPD Xi_SS D_a^-1 (columns scaled by 1 / a_j).
+Eigen::MatrixXd capacitance_block(const GFModel& m, const std::vector<Eigen::Index>& r,
+                                  const std::vector<Eigen::Index>& c) {
+  Eigen::MatrixXd b = m.xi_pp.gather(r, c);
+  if (m.reciprocal())
+    for (size_t j = 0; j < c.size(); ++j) b.col(j) /= m.areas(m.free[c[j] / 3]);
+  return b;
+}
+
+PrincipalInverse::Options inverse_options(const GFModel& m) {
+  PrincipalInverse::Options o;
+  o.symmetric_positive_definite = m.reciprocal();
+  return o;
+}
+
 }  // namespace
 
 CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa)
-    : model_(std::move(model)), G_(shear_modulus_pa) {
+    : model_(std::move(model)),
+      G_(shear_modulus_pa),
+      inv_(
+          [m = model_.get()](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) {
+            return capacitance_block(*m, r, c);
+          },
+          model_ ? inverse_options(*model_) : PrincipalInverse::Options{}) {
   if (!model_) throw std::invalid_argument("CapacitanceSolver: null model");
   if (!(std::isfinite(G_) && G_ > 0))
     throw std::invalid_argument("shear modulus must be a positive number of pascals, got " +
@@ -44,21 +62,37 @@ CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, doubl
 void CapacitanceSolver::set_constraints(const std::vector<int>& S) {
   std::vector<char> used(model_->num_vertices(), 0);
   const std::vector<Eigen::Index> cols = scalar_indices(free_positions(*model_, S, "constrained", used));
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
-  double rcond = 1.0;
-  if (!cols.empty()) {
-    const Eigen::MatrixXd C = -model_->xi_pp.gather(cols, cols);  // eq. 2.36
-    lu.compute(C);
-    rcond = lu.rcond();
-    if (!(rcond > kMinRcond))
-      throw std::runtime_error("capacitance matrix for the " + std::to_string(S.size()) +
-                               " constrained vertices is numerically singular (rcond " +
-                               std::to_string(rcond) + ")");
+  // Difference to the current set, in scalar free-block indices.
+  std::vector<char> now(3 * model_->free.size(), 0), want(3 * model_->free.size(), 0);
+  for (Eigen::Index c : inv_.indices()) now[c] = 1;
+  for (Eigen::Index c : cols) want[c] = 1;
+  std::vector<Eigen::Index> add, remove;
+  for (Eigen::Index c : cols) if (!now[c]) add.push_back(c);
+  for (Eigen::Index c : inv_.indices()) if (!want[c]) remove.push_back(c);
+  try {
+    if (inv_.indices().empty() || add.size() + remove.size() >= cols.size() + inv_.indices().size())
+      inv_.reset(cols);  // nothing to keep
+    else
+      inv_.update(add, remove);
+  } catch (const SingularCapacitanceError& e) {
+    std::string ids;
+    for (size_t i = 0; i < S.size() && i < 20; ++i) ids += (i ? ", " : "") + std::to_string(S[i]);
+    throw SingularCapacitanceError(std::string(e.what()) + " for constrained vertices [" + ids +
+                                   (S.size() > 20 ? ", ..." : "") + "]");
   }
+  std::vector<Eigen::Index> where(3 * model_->free.size(), -1);
+  for (size_t i = 0; i < inv_.indices().size(); ++i) where[inv_.indices()[i]] = static_cast<Eigen::Index>(i);
+  perm_.resize(cols.size());
+  for (size_t k = 0; k < cols.size(); ++k) perm_[k] = where[cols[k]];
   S_ = S;
   S_cols_ = cols;
-  lu_ = std::move(lu);
-  rcond_ = rcond;
+  rcond_ = 1.0;
+  if (!cols.empty()) {
+    const Eigen::MatrixXd M = capacitance_block(*model_, cols, cols);
+    const double norm_m = M.cwiseAbs().colwise().sum().maxCoeff();
+    const double norm_q = inv_.inverse().cwiseAbs().colwise().sum().maxCoeff();
+    rcond_ = 1.0 / (norm_m * norm_q);
+  }
 }
 
 ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S,
@@ -88,7 +122,14 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S,
     // E^T v0 = Xi_ST pbar_T - u_S (eq. 2.37), then p_S = C^-1 E^T v0 (eq. 4.4).
     Eigen::VectorXd y = -Eigen::Map<const Eigen::VectorXd>(u_S.data(), u_S.size()) / L;
     if (!T_cols.empty()) y += m.xi_pp.multiply_block(S_cols_, T_cols, pT);
-    pS = lu_.solve(y);
+    // p_S = C^-1 y with C^-1 = -D^-1 Q (reciprocal) or -Q, applied in the inverse's order.
+    Eigen::VectorXd y_int(s3);
+    for (Eigen::Index k = 0; k < s3; ++k) y_int(perm_[k]) = y(k);
+    const Eigen::VectorXd q = inv_.inverse() * y_int;
+    for (Eigen::Index k = 0; k < s3; ++k) {
+      pS(k) = -q(perm_[k]);
+      if (m.reciprocal()) pS(k) /= m.areas(S_[k / 3]);
+    }
   }
   sol.load_columns = S_cols_;
   sol.load_columns.insert(sol.load_columns.end(), T_cols.begin(), T_cols.end());

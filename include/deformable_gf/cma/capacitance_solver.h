@@ -14,11 +14,11 @@
 #pragma once
 
 #include <Eigen/Geometry>
-#include <Eigen/LU>
 #include <memory>
 #include <stdexcept>
 #include <vector>
 
+#include "deformable_gf/capacitance/principal_inverse.h"
 #include "deformable_gf/model/gf_model.h"
 
 namespace deformable_gf {
@@ -42,11 +42,14 @@ class CapacitanceSolver {
   /// Throws std::invalid_argument if it is not a positive finite number or the model is invalid.
   CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa);
 
-  /// Switches the vertices S to prescribed displacement, forms C = -Xi_SS (eq. 2.36) and
-  /// factors it (LU with partial pivoting, O(s^3)). Throws std::invalid_argument naming
-  /// the offending id if a vertex is out of range, fixed by the support, or repeated,
-  /// and std::runtime_error if C is numerically singular. On throw the previous
-  /// constraint set and factorization stay in force.
+  /// Switches the vertices S to prescribed displacement (eq. 2.36, C = -Xi_SS) and keeps
+  /// C^-1 explicitly. A change from the previous S updates the inverse sequentially
+  /// (thesis 2.3, see PrincipalInverse) unless refactoring is predicted cheaper. For
+  /// reciprocal (FEM) models the SPD matrix Xi_SS D_a^-1 is inverted by Cholesky
+  /// (C^-1 = -D_a^-1 (Xi_SS D_a^-1)^-1); otherwise Xi_SS by LU. Throws
+  /// std::invalid_argument naming the offending id if a vertex is out of range, fixed by
+  /// the support, or repeated, and SingularCapacitanceError (naming the vertices) if C is
+  /// numerically singular. On throw the previous constraint set and inverse stay in force.
   void set_constraints(const std::vector<int>& S);
 
   const std::vector<int>& constrained() const { return S_; }
@@ -67,8 +70,11 @@ class CapacitanceSolver {
   /// Support tractions [Pa] at the fixed vertices (3 x |fixed|), from Xi_up.
   Eigen::Matrix3Xd support_tractions(const ContactSolution& sol) const;
 
-  /// Reciprocal condition estimate of the current capacitance matrix (1 if S is empty).
+  /// Reciprocal condition estimate 1 / (|M|_1 |M^-1|_1) of the inverted matrix (1 if S is empty).
   double capacitance_rcond() const { return rcond_; }
+  /// Drift residual of the explicit inverse after the last update, and update counters.
+  double inverse_residual() const { return inv_.last_residual(); }
+  const PrincipalInverse::Counters& inverse_counters() const { return inv_.counters(); }
 
   const GFModel& model() const { return *model_; }
   double shear_modulus() const { return G_; }
@@ -77,8 +83,9 @@ class CapacitanceSolver {
   std::shared_ptr<const GFModel> model_;
   double G_;
   std::vector<int> S_;
-  std::vector<Eigen::Index> S_cols_;  // scalar free-block indices of S
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  std::vector<Eigen::Index> S_cols_;  // scalar free-block indices of S, in the order of S_
+  PrincipalInverse inv_;
+  std::vector<Eigen::Index> perm_;    // S_cols_[k] sits at inv_ position perm_[k]
   double rcond_ = 1.0;
 };
 

@@ -46,6 +46,9 @@ struct GFModel {
   Provenance provenance;
 
   int num_vertices() const { return mesh.num_vertices(); }
+  /// True when Xi_pp D_a^-1 is symmetric positive definite (Maxwell-Betti: FEM GFs,
+  /// where Xi_ij = (K^-1)_ij a_j); false for BEM or measured GFs.
+  bool reciprocal() const { return provenance.method == "fem"; }
   bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index[v] >= 0; }
 
   /// Rebuilds free_index / fixed_index from `fixed` and `free`.

@@ -1,0 +1,177 @@
+#include "deformable_gf/capacitance/principal_inverse.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <sstream>
+#include <unordered_map>
+
+namespace deformable_gf {
+namespace {
+
+std::string list(const std::vector<Eigen::Index>& idx) {
+  std::ostringstream s;
+  for (size_t i = 0; i < idx.size() && i < 12; ++i) s << (i ? ", " : "") << idx[i];
+  if (idx.size() > 12) s << ", ... (" << idx.size() << " in all)";
+  return s.str();
+}
+
+}  // namespace
+
+PrincipalInverse::PrincipalInverse(BlockFn block, Options options) : block_(std::move(block)), opt_(options) {}
+
+Eigen::MatrixXd PrincipalInverse::block(const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) const {
+  return block_(r, c);
+}
+
+Eigen::MatrixXd PrincipalInverse::invert(const Eigen::MatrixXd& m, const std::vector<Eigen::Index>& idx,
+                                         const char* what) const {
+  const Eigen::Index n = m.rows();
+  if (n == 0) return Eigen::MatrixXd(0, 0);
+  if (opt_.symmetric_positive_definite) {
+    Eigen::LLT<Eigen::MatrixXd> llt(m);
+    if (llt.info() != Eigen::Success)
+      throw SingularCapacitanceError(std::string("capacitance matrix is not positive definite (") + what +
+                                     "; scalar indices " + list(idx) + ")");
+    // Positive but tiny pivots: relative to the largest, below double precision.
+    const Eigen::VectorXd d = llt.matrixLLT().diagonal();
+    if (d.minCoeff() * d.minCoeff() < 1e-14 * d.maxCoeff() * d.maxCoeff())
+      throw SingularCapacitanceError(std::string("capacitance matrix is numerically singular (") + what +
+                                     "; scalar indices " + list(idx) + ")");
+    return llt.solve(Eigen::MatrixXd::Identity(n, n));
+  }
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu(m);
+  if (!(lu.rcond() > opt_.min_rcond))
+    throw SingularCapacitanceError(std::string("capacitance matrix is numerically singular (") + what +
+                                   ", rcond " + std::to_string(lu.rcond()) + "; scalar indices " + list(idx) + ")");
+  return lu.inverse();
+}
+
+void PrincipalInverse::reset(const std::vector<Eigen::Index>& indices) {
+  Eigen::MatrixXd m = block(indices, indices);
+  if (opt_.symmetric_positive_definite) m = 0.5 * (m + m.transpose()).eval();
+  Q_ = invert(m, indices, "fresh inversion");
+  I_ = indices;
+  ++counters_.refactorizations;
+  last_residual_ = 0;
+}
+
+double PrincipalInverse::refactor_flops(double n) const {
+  // gather + factor + explicit inverse: LLT n^3/3 + inverse n^3; LU 2n^3/3 + inverse 4n^3/3
+  return opt_.symmetric_positive_definite ? (4.0 / 3.0) * n * n * n : 2.0 * n * n * n;
+}
+
+double PrincipalInverse::update_flops(double k, double a, double r) const {
+  // deletion: Q_KR Q_RR^-1 Q_RK (2 k^2 r + k r^2 + r^3/3); addition: X = Q M_KA (2 k^2 a),
+  // S (2 k a^2), rank-a correction (2 k^2 a), S^-1 (a^3), for the kept k = |I| - r.
+  const double del = 2 * k * k * r + k * r * r + r * r * r / 3;
+  const double add = 4 * k * k * a + 2 * k * a * a + a * a * a;
+  return (del + add) * (opt_.symmetric_positive_definite ? 0.75 : 1.0);
+}
+
+void PrincipalInverse::update(const std::vector<Eigen::Index>& add, const std::vector<Eigen::Index>& remove) {
+  if (add.empty() && remove.empty()) return;
+  std::unordered_map<Eigen::Index, Eigen::Index> pos;
+  for (size_t i = 0; i < I_.size(); ++i) pos[I_[i]] = static_cast<Eigen::Index>(i);
+  std::vector<char> drop(I_.size(), 0);
+  for (Eigen::Index r : remove) {
+    auto it = pos.find(r);
+    if (it == pos.end() || drop[it->second]) throw std::invalid_argument("index " + std::to_string(r) + " to remove is not in the set");
+    drop[it->second] = 1;
+  }
+  for (Eigen::Index a : add)
+    if (pos.count(a)) throw std::invalid_argument("index " + std::to_string(a) + " to add is already in the set");
+  std::vector<Eigen::Index> keep_pos, rem_pos, kept;
+  for (size_t i = 0; i < I_.size(); ++i) {
+    if (drop[i]) rem_pos.push_back(i);
+    else {
+      keep_pos.push_back(i);
+      kept.push_back(I_[i]);
+    }
+  }
+  std::vector<Eigen::Index> next = kept;
+  next.insert(next.end(), add.begin(), add.end());
+  const double k = static_cast<double>(kept.size());
+  if (update_flops(k, add.size(), rem_pos.size()) >= refactor_flops(next.size())) {
+    reset(next);
+    return;
+  }
+  // Deletion: Q_KK - Q_KR Q_RR^-1 Q_RK.
+  Eigen::MatrixXd Qk = Q_(keep_pos, keep_pos);
+  if (!rem_pos.empty()) {
+    const Eigen::MatrixXd Qkr = Q_(keep_pos, rem_pos);
+    const Eigen::MatrixXd Qrr = Q_(rem_pos, rem_pos);
+    const Eigen::MatrixXd Qrk = Q_(rem_pos, keep_pos);
+    if (opt_.symmetric_positive_definite) {
+      Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (Qrr + Qrr.transpose()));
+      if (llt.info() != Eigen::Success) throw SingularCapacitanceError("deletion: Q_RR is not positive definite");
+      Qk.noalias() -= Qkr * llt.solve(Qrk);
+      Qk = 0.5 * (Qk + Qk.transpose()).eval();
+    } else {
+      Qk.noalias() -= Qkr * Qrr.partialPivLu().solve(Qrk);
+    }
+  }
+  // Addition by bordering.
+  if (!add.empty()) {
+    const Eigen::MatrixXd Mka = block(kept, add);
+    const Eigen::MatrixXd Maa0 = block(add, add);
+    const Eigen::MatrixXd X = Qk * Mka;
+    Eigen::MatrixXd Y, S;
+    if (opt_.symmetric_positive_definite) {
+      Y = X.transpose();
+      S = 0.5 * (Maa0 + Maa0.transpose()) - Mka.transpose() * X;
+      S = 0.5 * (S + S.transpose()).eval();
+    } else {
+      const Eigen::MatrixXd Mak = block(add, kept);
+      Y = Mak * Qk;
+      S = Maa0 - Mak * X;
+    }
+    const Eigen::MatrixXd Sinv = invert(S, add, "adding vertices");
+    const Eigen::Index n0 = Qk.rows(), na = static_cast<Eigen::Index>(add.size());
+    Eigen::MatrixXd Qn(n0 + na, n0 + na);
+    const Eigen::MatrixXd XS = X * Sinv;
+    Qn.topLeftCorner(n0, n0) = Qk + XS * Y;
+    Qn.topRightCorner(n0, na) = -XS;
+    Qn.bottomLeftCorner(na, n0) = -Sinv * Y;
+    Qn.bottomRightCorner(na, na) = Sinv;
+    Qk = std::move(Qn);
+    ++counters_.additions;
+  }
+  if (!rem_pos.empty()) ++counters_.deletions;
+  // Drift guard on the candidate before committing, so that a failed refactorisation
+  // leaves the previous state intact.
+  const double res = residual_of(next, Qk, opt_.drift_columns);
+  if (res > opt_.drift_tolerance) {
+    reset(next);
+    ++counters_.drift_refactorizations;
+    last_residual_ = residual(opt_.drift_columns);
+    return;
+  }
+  Q_ = std::move(Qk);
+  I_ = std::move(next);
+  last_residual_ = res;
+}
+
+double PrincipalInverse::residual(int columns) const { return residual_of(I_, Q_, columns); }
+
+double PrincipalInverse::residual_of(const std::vector<Eigen::Index>& I, const Eigen::MatrixXd& Q, int columns) const {
+  const Eigen::Index n = static_cast<Eigen::Index>(I.size());
+  if (n == 0) return 0;
+  std::vector<Eigen::Index> cols;
+  if (columns <= 0 || columns >= n) {
+    for (Eigen::Index j = 0; j < n; ++j) cols.push_back(j);
+  } else {
+    std::uniform_int_distribution<Eigen::Index> pick(0, n - 1);
+    for (int c = 0; c < columns; ++c) cols.push_back(pick(rng_));
+  }
+  // Only the sampled columns of M_II Q are needed: gather the rows of M once.
+  Eigen::MatrixXd M = block_(I, I);
+  if (opt_.symmetric_positive_definite) M = 0.5 * (M + M.transpose()).eval();
+  double worst = 0;
+  for (Eigen::Index j : cols) {
+    Eigen::VectorXd r = M * Q.col(j);
+    r(j) -= 1.0;
+    worst = std::max(worst, r.cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+}  // namespace deformable_gf

@@ -1,0 +1,151 @@
+// Sequential capacitance inverse updating (thesis 2.3) against fresh inversions.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <random>
+#include <set>
+
+#include "deformable_gf/capacitance/principal_inverse.h"
+#include "deformable_gf/cma/capacitance_solver.h"
+#include "fixtures.h"
+
+using namespace deformable_gf;
+
+namespace {
+
+Eigen::MatrixXd random_matrix(int n, bool spd, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g;
+  Eigen::MatrixXd A(n, n);
+  for (Eigen::Index i = 0; i < A.size(); ++i) A.data()[i] = g(rng);
+  if (spd) return A * A.transpose() / n + 0.5 * Eigen::MatrixXd::Identity(n, n);
+  return A / std::sqrt(static_cast<double>(n)) + 3.0 * Eigen::MatrixXd::Identity(n, n);
+}
+
+PrincipalInverse::BlockFn lookup(const Eigen::MatrixXd& M) {
+  return [&M](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) {
+    return Eigen::MatrixXd(M(r, c));
+  };
+}
+
+double rel_to_fresh(const Eigen::MatrixXd& M, const PrincipalInverse& inv) {
+  const auto& I = inv.indices();
+  if (I.empty()) return 0;
+  const Eigen::MatrixXd fresh = Eigen::MatrixXd(M(I, I)).inverse();
+  return (inv.inverse() - fresh).cwiseAbs().maxCoeff() / fresh.cwiseAbs().maxCoeff();
+}
+
+// Random walk of additions and deletions of 3-index blocks (one vertex each).
+void random_walk(bool spd, int steps, int max_vertices, double tol, int initial = 0) {
+  const int nv = 150;
+  const Eigen::MatrixXd M = random_matrix(3 * nv, spd, spd ? 1 : 2);
+  PrincipalInverse::Options opt;
+  opt.symmetric_positive_definite = spd;
+  PrincipalInverse inv(lookup(M), opt);
+  std::mt19937 rng(99);
+  std::set<int> in;
+  std::vector<Eigen::Index> start;
+  while (static_cast<int>(in.size()) < initial) {
+    const int v = std::uniform_int_distribution<int>(0, nv - 1)(rng);
+    if (in.insert(v).second)
+      for (int d = 0; d < 3; ++d) start.push_back(3 * v + d);
+  }
+  inv.reset(start);
+  double worst = 0;
+  for (int step = 0; step < steps; ++step) {
+    std::vector<Eigen::Index> add, rem;
+    const int n_add = std::uniform_int_distribution<int>(0, 3)(rng);
+    const int n_rem = std::uniform_int_distribution<int>(0, 3)(rng);
+    std::vector<int> cur(in.begin(), in.end());
+    std::shuffle(cur.begin(), cur.end(), rng);
+    for (int k = 0; k < n_rem && k < static_cast<int>(cur.size()) - 1; ++k) {
+      for (int d = 0; d < 3; ++d) rem.push_back(3 * cur[k] + d);
+      in.erase(cur[k]);
+    }
+    for (int k = 0; k < n_add && static_cast<int>(in.size()) < max_vertices; ++k) {
+      const int v = std::uniform_int_distribution<int>(0, nv - 1)(rng);
+      if (in.count(v) || std::count(cur.begin(), cur.begin() + std::min<int>(n_rem, cur.size()), v)) continue;
+      in.insert(v);
+      for (int d = 0; d < 3; ++d) add.push_back(3 * v + d);
+    }
+    if (inv.indices().empty()) inv.reset(add);
+    else inv.update(add, rem);
+    ASSERT_EQ(inv.indices().size(), 3 * in.size());
+    if (step % 25 == 0) worst = std::max(worst, rel_to_fresh(M, inv));
+  }
+  EXPECT_LT(worst, tol);
+  EXPECT_LT(inv.last_residual(), 1e-9);
+  EXPECT_GT(inv.counters().additions + inv.counters().deletions, steps / 2) << "updates were not used";
+}
+
+}  // namespace
+
+TEST(CapacitanceUpdating, SPDRandomWalkMatchesFreshInversion) { random_walk(true, 20000, 60, 1e-10); }
+
+TEST(CapacitanceUpdating, GeneralRandomWalkMatchesFreshInversion) { random_walk(false, 2000, 60, 1e-10); }
+
+TEST(CapacitanceUpdating, LargeSetsStayAccurate) {
+  random_walk(true, 300, 150, 1e-10, 100);   // 300 to 450 scalar unknowns
+  random_walk(false, 300, 150, 1e-10, 100);
+}
+
+TEST(CapacitanceUpdating, DriftGuardRefactors) {
+  const Eigen::MatrixXd M = random_matrix(60, true, 3);
+  PrincipalInverse::Options opt;
+  opt.symmetric_positive_definite = true;
+  opt.drift_tolerance = 0.0;  // every update counts as drifted
+  PrincipalInverse inv(lookup(M), opt);
+  inv.reset({0, 1, 2, 3, 4, 5});
+  inv.update({10, 11, 12}, {2});
+  EXPECT_EQ(inv.counters().drift_refactorizations, 1);
+  EXPECT_LT(rel_to_fresh(M, inv), 1e-12);
+}
+
+TEST(CapacitanceUpdating, SingularAdditionIsRefusedNamingTheIndicesAndStateKept) {
+  Eigen::MatrixXd M = random_matrix(30, true, 4);
+  M.row(7) = M.row(3);  // index 7 duplicates 3: M_{3,7} block singular
+  M.col(7) = M.col(3);
+  PrincipalInverse::Options opt;
+  opt.symmetric_positive_definite = true;
+  PrincipalInverse inv(lookup(M), opt);
+  inv.reset({1, 3, 5});
+  const Eigen::MatrixXd before = inv.inverse();
+  try {
+    inv.update({7}, {});
+    FAIL() << "singular capacitance accepted";
+  } catch (const SingularCapacitanceError& e) {
+    EXPECT_NE(std::string(e.what()).find("7"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(inv.indices(), (std::vector<Eigen::Index>{1, 3, 5}));
+  EXPECT_EQ(inv.inverse(), before);
+  EXPECT_THROW(inv.reset({3, 7}), SingularCapacitanceError);
+}
+
+TEST(CapacitanceUpdating, SolverWithUpdatesEqualsFreshSolverOnFem) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  auto model = f.model;
+  CapacitanceSolver updated(model, 1e4);
+  std::mt19937 rng(5);
+  std::vector<int> S;
+  for (int step = 0; step < 60; ++step) {
+    // slide a contact window over the free vertices: some leave, some join
+    std::vector<int> next;
+    for (int v : S) if (std::uniform_real_distribution<double>()(rng) < 0.8) next.push_back(v);
+    for (int k = 0; k < 3; ++k) {
+      const int v = model->free[std::uniform_int_distribution<size_t>(0, model->free.size() - 1)(rng)];
+      if (!std::count(next.begin(), next.end(), v)) next.push_back(v);
+    }
+    S = next;
+    updated.set_constraints(S);
+    CapacitanceSolver fresh(model, 1e4);
+    fresh.set_constraints(S);
+    Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Random(3, S.size()) * 1e-3;
+    const ContactSolution a = updated.solve(u), b = fresh.solve(u);
+    ASSERT_LT((a.tractions - b.tractions).norm(), 1e-10 * b.tractions.norm()) << "step " << step;
+    ASSERT_LT((a.force - b.force).norm(), 1e-10 * b.force.norm() + 1e-300);
+  }
+  EXPECT_GT(updated.inverse_counters().additions, 10);
+  EXPECT_GT(updated.inverse_counters().deletions, 10);
+  EXPECT_LT(updated.inverse_residual(), 1e-9);
+}
