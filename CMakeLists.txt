@@ -31,8 +31,10 @@ catkin_package(
 )
 
 # ---------------------------------------------------------------------------
-# core: meshes, GF models and files, the CMA. No ROS headers (as tf2 is to tf2_ros).
+# core: meshes, GF models and files, the CMA, haptic models. No ROS headers (as tf2 is to tf2_ros).
+file(GLOB DGF_HAPTICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/haptics/*.cpp)
 add_library(deformable_gf_core
+  ${DGF_HAPTICS_SOURCES}
   src/mesh/triangle_mesh.cpp
   src/mesh/loop_subdivision.cpp
   src/mesh/mesh_io.cpp
@@ -43,6 +45,7 @@ add_library(deformable_gf_core
   src/model/model_file.cpp
   src/capacitance/principal_inverse.cpp
   src/cma/capacitance_solver.cpp
+  src/cma/incremental_deformation.cpp
 )
 target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DIRS}
   PRIVATE ${HDF5_INCLUDE_DIRS})
@@ -103,6 +106,7 @@ catkin_install_python(PROGRAMS scripts/play_contact_bag.py
 # ---------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
+  file(GLOB DGF_HAPTICS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/core/test_haptics*.cpp)
   catkin_add_gtest(test_core
     test/core/test_mesh.cpp
     test/core/test_model_file.cpp
@@ -110,6 +114,8 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_cma.cpp
     test/core/test_tools.cpp
     test/core/test_capacitance_updating.cpp
+    test/core/test_incremental_deformation.cpp
+    ${DGF_HAPTICS_TESTS}
     test/core/main.cpp)
   target_link_libraries(test_core deformable_gf_precompute ${HDF5_C_LIBRARIES})
   target_include_directories(test_core PRIVATE ${HDF5_INCLUDE_DIRS})

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <memory>
 
+#include "deformable_gf/cma/incremental_deformation.h"
 #include "deformable_gf/model/model_file.h"
 #include "ros_conversions.h"
 
@@ -65,6 +66,7 @@ class DeformableSimNode {
       model_ = std::move(model);
       solver_ = std::move(solver);
       solution_ = std::move(rest);
+      deformation_.reset();
       model_path_ = path;
       ++generation_;
       surface_dirty_ = true;
@@ -128,7 +130,8 @@ class DeformableSimNode {
     const bool want_marker = marker_pub_.getNumSubscribers() > 0;
     if (!want_surface && !want_marker) return 0.0;
     const auto t0 = Clock::now();
-    const Eigen::Matrix3Xd u = solver_->displacements(solution_);
+    // Only the GF columns whose loads changed since the last publish are summed (eq. 2.21).
+    const Eigen::Matrix3Xd& u = deformation_.update(*solver_, solution_);
     DeformedSurface s;
     fill_positions(*model_, u, s.positions);
     s.deformation_seconds = since(t0);
@@ -171,6 +174,7 @@ class DeformableSimNode {
   std::shared_ptr<const GFModel> model_;
   std::unique_ptr<CapacitanceSolver> solver_;
   ContactSolution solution_;
+  IncrementalDeformation deformation_;
   uint32_t generation_ = 0;
   bool surface_dirty_ = true;
   ros::Time stamp_;

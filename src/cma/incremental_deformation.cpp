@@ -1,0 +1,54 @@
+#include "deformable_gf/cma/incremental_deformation.h"
+
+#include <cmath>
+
+namespace deformable_gf {
+
+void IncrementalDeformation::reset() {
+  model_ = nullptr;
+  loads_.clear();
+}
+
+const Eigen::Matrix3Xd& IncrementalDeformation::update(const CapacitanceSolver& solver,
+                                                       const ContactSolution& sol) {
+  const GFModel& m = solver.model();
+  if (model_ != &m) {
+    model_ = &m;
+    loads_.clear();
+    u_free_ = Eigen::VectorXd::Zero(3 * m.free.size());
+    u_ = Eigen::Matrix3Xd::Zero(3, m.num_vertices());
+  }
+  // delta vbar over the union of old and new loaded columns (eq. 2.20)
+  std::unordered_map<Eigen::Index, double> next;
+  next.reserve(sol.load_columns.size());
+  for (size_t i = 0; i < sol.load_columns.size(); ++i) next[sol.load_columns[i]] = sol.loads(i);
+  std::vector<Eigen::Index> cols;
+  std::vector<double> delta, value;
+  auto consider = [&](Eigen::Index c, double now, double before) {
+    const double d = now - before;
+    if (std::abs(d) > threshold_ || (threshold_ == 0 && d != 0)) {
+      cols.push_back(c);
+      delta.push_back(d);
+      value.push_back(now);
+    }
+  };
+  for (const auto& [c, v] : next) {
+    auto it = loads_.find(c);
+    consider(c, v, it == loads_.end() ? 0.0 : it->second);
+  }
+  for (const auto& [c, v] : loads_)
+    if (!next.count(c)) consider(c, 0.0, v);
+  last_columns_ = static_cast<long>(cols.size());
+  if (cols.empty()) return u_;
+  // v_new = v_old + Xi delta (eq. 2.21); the applied loads become the new reference,
+  // so skipped sub-threshold changes do not accumulate.
+  u_free_ += m.xi_pp.multiply_columns(cols, Eigen::Map<const Eigen::VectorXd>(delta.data(), delta.size()));
+  for (size_t i = 0; i < cols.size(); ++i) {
+    if (value[i] == 0.0) loads_.erase(cols[i]);
+    else loads_[cols[i]] = value[i];
+  }
+  for (size_t i = 0; i < m.free.size(); ++i) u_.col(m.free[i]) = u_free_.segment<3>(3 * i) * m.length_scale_m;
+  return u_;
+}
+
+}  // namespace deformable_gf
