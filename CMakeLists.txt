@@ -32,7 +32,10 @@ catkin_package(
 
 # ---------------------------------------------------------------------------
 # core: meshes, GF models and files, the CMA, haptic models. No ROS headers (as tf2 is to tf2_ros).
-file(GLOB DGF_HAPTICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/haptics/*.cpp)
+option(DGF_WITH_HAPTICS "build the haptic stiffness models" ON)
+if(DGF_WITH_HAPTICS)
+  file(GLOB DGF_HAPTICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/haptics/*.cpp)
+endif()
 add_library(deformable_gf_core
   ${DGF_HAPTICS_SOURCES}
   src/mesh/triangle_mesh.cpp
@@ -106,7 +109,9 @@ catkin_install_python(PROGRAMS scripts/play_contact_bag.py
 # ---------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  file(GLOB DGF_HAPTICS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/core/test_haptics*.cpp)
+  if(DGF_WITH_HAPTICS)
+    file(GLOB DGF_HAPTICS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/core/test_haptics*.cpp)
+  endif()
   catkin_add_gtest(test_core
     test/core/test_mesh.cpp
     test/core/test_model_file.cpp
@@ -115,6 +120,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_tools.cpp
     test/core/test_capacitance_updating.cpp
     test/core/test_incremental_deformation.cpp
+    test/core/test_gravity.cpp
     ${DGF_HAPTICS_TESTS}
     test/core/main.cpp)
   target_link_libraries(test_core deformable_gf_precompute ${HDF5_C_LIBRARIES})

@@ -122,6 +122,8 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S,
     // E^T v0 = Xi_ST pbar_T - u_S (eq. 2.37), then p_S = C^-1 E^T v0 (eq. 4.4).
     Eigen::VectorXd y = -Eigen::Map<const Eigen::VectorXd>(u_S.data(), u_S.size()) / L;
     if (!T_cols.empty()) y += m.xi_pp.multiply_block(S_cols_, T_cols, pT);
+    if (!gamma_.isZero())  // body-force part of v0 (eq. 2.38)
+      for (Eigen::Index k = 0; k < s3; ++k) y(k) += m.gravity_pp.row(S_cols_[k]).dot(gamma_);
     // p_S = C^-1 y with C^-1 = -D^-1 Q (reciprocal) or -Q, applied in the inverse's order.
     Eigen::VectorXd y_int(s3);
     for (Eigen::Index k = 0; k < s3; ++k) y_int(perm_[k]) = y(k);
@@ -135,6 +137,7 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S,
   sol.load_columns.insert(sol.load_columns.end(), T_cols.begin(), T_cols.end());
   sol.loads.resize(s3 + pT.size());
   sol.loads << pS, pT;
+  sol.body_force = gamma_;
 
   const Eigen::Index s = static_cast<Eigen::Index>(S_.size());
   sol.tractions = Eigen::Map<const Eigen::Matrix3Xd>(pS.data(), 3, s) * G_;
@@ -148,9 +151,18 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S,
   return sol;
 }
 
+void CapacitanceSolver::set_gravity(const Eigen::Vector3d& g, double rho) {
+  if (!(std::isfinite(rho) && rho >= 0) || !g.allFinite())
+    throw std::invalid_argument("gravity needs a finite density >= 0 kg/m^3 and a finite acceleration");
+  if (rho > 0 && !model_->has_gravity())
+    throw std::invalid_argument("the model has no body-force response; recompute it with this gf_precompute");
+  gamma_ = rho * model_->length_scale_m / G_ * g;
+}
+
 Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol) const {
   const GFModel& m = *model_;
-  const Eigen::VectorXd u_free = m.xi_pp.multiply_columns(sol.load_columns, sol.loads);
+  Eigen::VectorXd u_free = m.xi_pp.multiply_columns(sol.load_columns, sol.loads);
+  if (!sol.body_force.isZero()) u_free += m.gravity_pp * sol.body_force;
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, m.num_vertices());
   for (size_t i = 0; i < m.free.size(); ++i)
     u.col(m.free[i]) = u_free.segment<3>(3 * i) * m.length_scale_m;
@@ -166,7 +178,10 @@ Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol,
       throw std::invalid_argument("requested vertex id " + std::to_string(v) + " is out of range");
     if (m.free_index[v] >= 0) free_D.push_back(m.free_index[v]);
   }
-  const Eigen::VectorXd uD = m.xi_pp.multiply_block(scalar_indices(free_D), sol.load_columns, sol.loads);
+  const std::vector<Eigen::Index> rows = scalar_indices(free_D);
+  Eigen::VectorXd uD = m.xi_pp.multiply_block(rows, sol.load_columns, sol.loads);
+  if (!sol.body_force.isZero())
+    for (size_t r = 0; r < rows.size(); ++r) uD(r) += m.gravity_pp.row(rows[r]).dot(sol.body_force);
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, D.size());
   for (size_t i = 0, k = 0; i < D.size(); ++i)
     if (m.free_index[D[i]] >= 0) u.col(i) = uD.segment<3>(3 * k++) * m.length_scale_m;
@@ -174,7 +189,9 @@ Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol,
 }
 
 Eigen::Matrix3Xd CapacitanceSolver::support_tractions(const ContactSolution& sol) const {
-  const Eigen::VectorXd p = model_->xi_up.multiply_columns(sol.load_columns, sol.loads) * G_;
+  Eigen::VectorXd p = model_->xi_up.multiply_columns(sol.load_columns, sol.loads);
+  if (!sol.body_force.isZero()) p += model_->gravity_up * sol.body_force;
+  p *= G_;
   return Eigen::Map<const Eigen::Matrix3Xd>(p.data(), 3, model_->fixed.size());
 }
 

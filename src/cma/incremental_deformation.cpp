@@ -15,6 +15,7 @@ const Eigen::Matrix3Xd& IncrementalDeformation::update(const CapacitanceSolver& 
   if (model_ != &m) {
     model_ = &m;
     loads_.clear();
+    gamma_.setZero();
     u_free_ = Eigen::VectorXd::Zero(3 * m.free.size());
     u_ = Eigen::Matrix3Xd::Zero(3, m.num_vertices());
   }
@@ -39,7 +40,12 @@ const Eigen::Matrix3Xd& IncrementalDeformation::update(const CapacitanceSolver& 
   for (const auto& [c, v] : loads_)
     if (!next.count(c)) consider(c, 0.0, v);
   last_columns_ = static_cast<long>(cols.size());
-  if (cols.empty()) return u_;
+  const Eigen::Vector3d dgamma = sol.body_force - gamma_;
+  if (cols.empty() && dgamma.isZero()) return u_;
+  if (!dgamma.isZero()) {
+    u_free_ += m.gravity_pp * dgamma;
+    gamma_ = sol.body_force;
+  }
   // v_new = v_old + Xi delta (eq. 2.21); the applied loads become the new reference,
   // so skipped sub-threshold changes do not accumulate.
   u_free_ += m.xi_pp.multiply_columns(cols, Eigen::Map<const Eigen::VectorXd>(delta.data(), delta.size()));

@@ -55,6 +55,11 @@ std::string GFModel::validate() const {
     m << "Xi_up is " << xi_up.rows() << "x" << xi_up.cols() << ", expected " << nu << "x" << np;
     return m.str();
   }
+  if (gravity_pp.size() || gravity_up.size()) {
+    if (gravity_pp.rows() != np || gravity_pp.cols() != 3 || gravity_up.rows() != nu || gravity_up.cols() != 3)
+      return "gravity response blocks have the wrong shape";
+    if (!gravity_pp.allFinite() || !gravity_up.allFinite()) return "gravity response is not finite";
+  }
   return {};
 }
 

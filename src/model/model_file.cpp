@@ -220,6 +220,12 @@ void save_model(const GFModel& model, const std::string& path) {
               model.areas.size(), 0, sizeof(double));
     write_gf(w, "/gf/xi_pp", model.xi_pp);
     write_gf(w, "/gf/xi_up", model.xi_up);
+    if (model.has_gravity()) {  // row k: response to the unit body force along axis k
+      w.dataset("/gf/gravity_pp", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.gravity_pp.data(), 3,
+                model.gravity_pp.rows(), sizeof(double));
+      w.dataset("/gf/gravity_up", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.gravity_up.data(), 3,
+                model.gravity_up.rows(), sizeof(double));
+    }
     if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("cannot flush '" + tmp + "'");
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
@@ -239,12 +245,13 @@ GFModel load_model(const std::string& path) {
   if (!r.has_attr(file, "format") || r.attr_string(file, "format") != kFormatTag)
     r.fail("not a deformable_gf GF model (no 'format' tag \"" + std::string(kFormatTag) + "\")");
   const int version = r.attr_scalar<int32_t>(file, "format_version", H5T_NATIVE_INT32);
-  if (version != kModelFormatVersion)
+  if (version < kOldestReadableModelFormatVersion || version > kModelFormatVersion)
     r.fail("format version " + std::to_string(version) + " is not supported; this build (" +
-           tool_version() + ") reads version " + std::to_string(kModelFormatVersion) +
-           "; recompute the model with this build's gf_precompute");
+           tool_version() + ") reads versions " + std::to_string(kOldestReadableModelFormatVersion) + " to " +
+           std::to_string(kModelFormatVersion) + "; recompute the model with this build's gf_precompute");
 
   GFModel m;
+  m.provenance.format_version = version;
   m.provenance.method = r.attr_string(file, "method");
   m.provenance.mesh_hash = r.attr_string(file, "mesh_hash");
   m.provenance.tool_version = r.attr_string(file, "tool_version");
@@ -290,6 +297,15 @@ GFModel load_model(const std::string& path) {
   }
   m.xi_pp = read_gf(r, "/gf/xi_pp", 3 * np, 3 * np, precision);
   m.xi_up = read_gf(r, "/gf/xi_up", 3 * nu, 3 * np, precision);
+  const bool pp = H5Lexists(file, "/gf/gravity_pp", H5P_DEFAULT) > 0, up = H5Lexists(file, "/gf/gravity_up", H5P_DEFAULT) > 0;
+  if (pp != up) r.fail("only one of /gf/gravity_pp and /gf/gravity_up is present");
+  if (pp && version < 2) r.fail("version 1 files have no gravity datasets, but this one does");
+  if (pp) {
+    m.gravity_pp.resize(3 * np, 3);
+    m.gravity_up.resize(3 * nu, 3);
+    r.dataset("/gf/gravity_pp", H5T_NATIVE_DOUBLE, m.gravity_pp.data(), 3, 3 * np, sizeof(double));
+    r.dataset("/gf/gravity_up", H5T_NATIVE_DOUBLE, m.gravity_up.data(), 3, 3 * nu, sizeof(double));
+  }
   m.index_partition();
   const std::string problem = m.validate();
   if (!problem.empty()) r.fail(problem);

@@ -163,6 +163,37 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     }
     if (opt.progress) opt.progress(static_cast<int>(c0 + nb), static_cast<int>(np3));
   }
+  // Body force (eq. 2.19): consistent nodal loads of a unit nondimensional body force,
+  // V/4 per node of every tetrahedron, in each direction.
+  {
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, 3);
+    Eigen::Matrix<double, 6, 12> B;
+    for (int t = 0; t < setup.tets.tets.cols(); ++t) {
+      double V = 0;
+      tet_strain_matrix(setup.tets, t, B, V);
+      for (int a = 0; a < 4; ++a)
+        for (int k = 0; k < 3; ++k) {
+          const int d = dof_to_free[3 * setup.tets.tets(a, t) + k];
+          if (d >= 0) rhs(d, k) += V / 4.0;
+        }
+    }
+    const Eigen::MatrixXd U = chol.solve(rhs);
+    Eigen::MatrixXd R = Kuf * U;
+    // support nodal force = (K u)_u - f_u: subtract the body load carried by the fixed nodes
+    for (int t = 0; t < setup.tets.tets.cols(); ++t) {
+      double V = 0;
+      tet_strain_matrix(setup.tets, t, B, V);
+      for (int a = 0; a < 4; ++a)
+        for (int k = 0; k < 3; ++k) {
+          const int d = dof_to_fixed[3 * setup.tets.tets(a, t) + k];
+          if (d >= 0) R(d, k) -= V / 4.0;
+        }
+    }
+    model.gravity_pp.resize(np3, 3);
+    model.gravity_up.resize(nu3, 3);
+    for (Eigen::Index r = 0; r < np3; ++r) model.gravity_pp.row(r) = U.row(surface_rows[r]);
+    for (Eigen::Index r = 0; r < nu3; ++r) model.gravity_up.row(r) = R.row(r) / model.areas(fixed[r / 3]);
+  }
   rep.solve_seconds = seconds_since(t0);
   if (f32) { model.xi_pp = GFMatrix(std::move(pp_f)); model.xi_up = GFMatrix(std::move(up_f)); }
   else { model.xi_pp = GFMatrix(std::move(pp_d)); model.xi_up = GFMatrix(std::move(up_d)); }

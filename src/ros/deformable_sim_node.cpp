@@ -25,6 +25,11 @@ class DeformableSimNode {
     pnh.param<std::string>("frame_id", frame_id_, "deformable_object");
     pnh.param("shear_modulus", shear_modulus_, 1.0e4);
     pnh.param("publish_rate", publish_rate_, 30.0);
+    pnh.param("density", density_, 0.0);
+    std::vector<double> g;
+    pnh.param("gravity", g, std::vector<double>{0.0, 0.0, -9.81});
+    if (g.size() != 3) throw std::invalid_argument("parameter ~gravity must be a list of 3 numbers [m/s^2]");
+    gravity_ << g[0], g[1], g[2];
     if (model_path_.empty()) model_path_ = DGF_DEFAULT_MODEL;
     if (!(shear_modulus_ > 0) || !std::isfinite(shear_modulus_))
       throw std::invalid_argument("parameter ~shear_modulus must be a positive number of pascals, got " +
@@ -62,6 +67,7 @@ class DeformableSimNode {
     try {
       auto model = std::make_shared<const GFModel>(load_model(path));
       auto solver = std::make_unique<CapacitanceSolver>(model, shear_modulus_);
+      solver->set_gravity(gravity_, density_);  // density 0: gravity off
       ContactSolution rest = solver->solve(Eigen::Matrix3Xd(3, 0));
       model_ = std::move(model);
       solver_ = std::move(solver);
@@ -170,7 +176,8 @@ class DeformableSimNode {
 
   ros::NodeHandle nh_;
   std::string model_path_, frame_id_;
-  double shear_modulus_ = 1e4, publish_rate_ = 30;
+  double shear_modulus_ = 1e4, publish_rate_ = 30, density_ = 0;
+  Eigen::Vector3d gravity_ = Eigen::Vector3d(0, 0, -9.81);
   std::shared_ptr<const GFModel> model_;
   std::unique_ptr<CapacitanceSolver> solver_;
   ContactSolution solution_;

@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
     const GFModel m = load_model(argv[1]);
     const Provenance& p = m.provenance;
     std::printf("model file      %s (format version %d, valid: checksums and mesh hash verified)\n", argv[1],
-                kModelFormatVersion);
+                p.format_version);
     std::printf("method          %s\n", p.method.c_str());
     std::printf("source          %s\n", p.source.c_str());
     std::printf("details         %s\n", p.details.c_str());
@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
     std::printf("GF storage      %s; Xi_pp %ldx%ld, Xi_up %ldx%ld\n",
                 m.xi_pp.precision() == GFPrecision::Float32 ? "float32" : "float64", (long)m.xi_pp.rows(),
                 (long)m.xi_pp.cols(), (long)m.xi_up.rows(), (long)m.xi_up.cols());
+    std::printf("body force      %s\n", m.has_gravity() ? "gravity response stored (eq. 2.19)" : "none");
     // Maxwell-Betti reciprocity on sampled blocks: Xi_ij / a_j = (Xi_ji / a_i)^T.
     std::mt19937 rng(1);
     std::uniform_int_distribution<int> pick(0, static_cast<int>(m.free.size()) - 1);

@@ -31,9 +31,11 @@ struct ContactSolution {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();   ///< sum of f_j: force the contacts exert on the object [N]
   Eigen::Vector3d torque = Eigen::Vector3d::Zero();  ///< sum of x_j x f_j about the model origin [N m]
 
-  // Nondimensional loads on free-vertex columns (S then T) for the deformation sum.
+  // Nondimensional loads on free-vertex columns (S then T) for the deformation sum,
+  // and the nondimensional body force gamma = rho g L / G in force for this solve.
   std::vector<Eigen::Index> load_columns;
   Eigen::VectorXd loads;
+  Eigen::Vector3d body_force = Eigen::Vector3d::Zero();
 };
 
 class CapacitanceSolver {
@@ -61,6 +63,13 @@ class CapacitanceSolver {
   ContactSolution solve(const Eigen::Matrix3Xd& u_S, const std::vector<int>& traction_ids = {},
                         const Eigen::Matrix3Xd& tractions = Eigen::Matrix3Xd()) const;
 
+  /// Turns gravity on (density > 0) or off (density == 0) for the following solves:
+  /// the body force rho g enters v0 through the precomputed response (eq. 2.38).
+  /// `gravity_mps2` is in the object frame. Throws std::invalid_argument for a negative
+  /// or non-finite density or gravity, or if density > 0 and the model has no
+  /// body-force response (models from gf_precompute before format version 2).
+  void set_gravity(const Eigen::Vector3d& gravity_mps2, double density_kgm3);
+
   /// Displacements [m] of every vertex (3 x n; fixed vertices are zero), O(n s).
   Eigen::Matrix3Xd displacements(const ContactSolution& sol) const;
 
@@ -87,6 +96,7 @@ class CapacitanceSolver {
   PrincipalInverse inv_;
   std::vector<Eigen::Index> perm_;    // S_cols_[k] sits at inv_ position perm_[k]
   double rcond_ = 1.0;
+  Eigen::Vector3d gamma_ = Eigen::Vector3d::Zero();  // rho g L / G
 };
 
 }  // namespace deformable_gf

@@ -30,6 +30,7 @@ class IncrementalDeformation {
   double threshold_;
   const GFModel* model_ = nullptr;
   std::unordered_map<Eigen::Index, double> loads_;  // scalar free column -> load in u_free_
+  Eigen::Vector3d gamma_ = Eigen::Vector3d::Zero();  // body force in u_free_
   Eigen::VectorXd u_free_;                          // nondimensional, 3 |free|
   Eigen::Matrix3Xd u_;                              // [m], all vertices
   long last_columns_ = 0;

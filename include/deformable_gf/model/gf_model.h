@@ -23,6 +23,7 @@ struct Provenance {
   std::string created_utc;   ///< ISO 8601
   std::string source;        ///< input mesh file or built-in name
   std::string details;       ///< free text, e.g. the tetrahedral mesh size
+  int format_version = 0;    ///< layout version of the file it was read from (0: not read)
 };
 
 struct GFModel {
@@ -42,6 +43,13 @@ struct GFModel {
   /// Xi_up: 3|fixed| x 3|free|. Block (i, j) = support traction at fixed[i] due to a
   /// unit traction at free[j]; the reaction half of the same GF columns.
   GFMatrix xi_up;
+
+  /// Body-force responses (thesis eq. 2.19, 2.38: the precomputed A0^-1 B for gravity),
+  /// one column per direction of a unit nondimensional body force gamma = rho g L / G.
+  /// gravity_pp: 3|free| x 3 free-vertex displacements; gravity_up: 3|fixed| x 3
+  /// support tractions. Empty when the model has no body-force response.
+  Eigen::MatrixXd gravity_pp, gravity_up;
+  bool has_gravity() const { return gravity_pp.cols() == 3; }
 
   Provenance provenance;
 

@@ -15,8 +15,10 @@ class ModelFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Current layout version written by save_model; load_model reads exactly this one.
-constexpr int kModelFormatVersion = 1;
+/// Layout version written by save_model. load_model reads versions 1 (no body-force
+/// response) and 2 (optional /gf/gravity_pp, /gf/gravity_up) and refuses any other.
+constexpr int kModelFormatVersion = 2;
+constexpr int kOldestReadableModelFormatVersion = 1;
 
 /// Writes `model` to `path` (atomically: a temporary file renamed into place).
 void save_model(const GFModel& model, const std::string& path);
