@@ -47,6 +47,8 @@ add_library(deformable_gf_core
   src/model/gf_model.cpp
   src/model/model_file.cpp
   src/capacitance/principal_inverse.cpp
+  src/capacitance/cost_model.cpp
+  src/capacitance/inverse_cache.cpp
   src/cma/capacitance_solver.cpp
   src/cma/incremental_deformation.cpp
 )

@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <iterator>
 #include <sstream>
 #include <unordered_map>
 
@@ -55,17 +56,22 @@ void PrincipalInverse::reset(const std::vector<Eigen::Index>& indices) {
   last_residual_ = 0;
 }
 
-double PrincipalInverse::refactor_flops(double n) const {
-  // gather + factor + explicit inverse: LLT n^3/3 + inverse n^3; LU 2n^3/3 + inverse 4n^3/3
-  return opt_.symmetric_positive_definite ? (4.0 / 3.0) * n * n * n : 2.0 * n * n * n;
+double PrincipalInverse::predicted_update_seconds(const std::vector<Eigen::Index>& from,
+                                                  const std::vector<Eigen::Index>& to) const {
+  std::vector<Eigen::Index> a = from, b = to;
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  std::vector<Eigen::Index> common;
+  std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(common));
+  const double k = static_cast<double>(common.size());
+  return opt_.cost.update_seconds(k, static_cast<double>(b.size()) - k, static_cast<double>(a.size()) - k);
 }
 
-double PrincipalInverse::update_flops(double k, double a, double r) const {
-  // deletion: Q_KR Q_RR^-1 Q_RK (2 k^2 r + k r^2 + r^3/3); addition: X = Q M_KA (2 k^2 a),
-  // S (2 k a^2), rank-a correction (2 k^2 a), S^-1 (a^3), for the kept k = |I| - r.
-  const double del = 2 * k * k * r + k * r * r + r * r * r / 3;
-  const double add = 4 * k * k * a + 2 * k * a * a + a * a * a;
-  return (del + add) * (opt_.symmetric_positive_definite ? 0.75 : 1.0);
+void PrincipalInverse::assign(std::vector<Eigen::Index> indices, Eigen::MatrixXd inverse) {
+  if (inverse.rows() != static_cast<Eigen::Index>(indices.size()) || inverse.cols() != inverse.rows())
+    throw std::invalid_argument("PrincipalInverse::assign: inverse size does not match the index set");
+  I_ = std::move(indices);
+  Q_ = std::move(inverse);
 }
 
 void PrincipalInverse::update(const std::vector<Eigen::Index>& add, const std::vector<Eigen::Index>& remove) {
@@ -91,7 +97,7 @@ void PrincipalInverse::update(const std::vector<Eigen::Index>& add, const std::v
   std::vector<Eigen::Index> next = kept;
   next.insert(next.end(), add.begin(), add.end());
   const double k = static_cast<double>(kept.size());
-  if (update_flops(k, add.size(), rem_pos.size()) >= refactor_flops(next.size())) {
+  if (opt_.cost.update_seconds(k, add.size(), rem_pos.size()) >= opt_.cost.refactor_seconds(next.size())) {
     reset(next);
     return;
   }

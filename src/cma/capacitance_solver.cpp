@@ -1,5 +1,6 @@
 #include "deformable_gf/cma/capacitance_solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -62,18 +63,37 @@ CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, doubl
 void CapacitanceSolver::set_constraints(const std::vector<int>& S) {
   std::vector<char> used(model_->num_vertices(), 0);
   const std::vector<Eigen::Index> cols = scalar_indices(free_positions(*model_, S, "constrained", used));
-  // Difference to the current set, in scalar free-block indices.
-  std::vector<char> now(3 * model_->free.size(), 0), want(3 * model_->free.size(), 0);
-  for (Eigen::Index c : inv_.indices()) now[c] = 1;
-  for (Eigen::Index c : cols) want[c] = 1;
-  std::vector<Eigen::Index> add, remove;
-  for (Eigen::Index c : cols) if (!now[c]) add.push_back(c);
-  for (Eigen::Index c : inv_.indices()) if (!want[c]) remove.push_back(c);
+  // Start from whichever is predicted cheapest (thesis 2.3.7-2.3.8): the current
+  // inverse, a cached inverse of this or a nearby set, or a fresh inversion.
+  const std::vector<Eigen::Index> before_I = inv_.indices();
+  std::vector<Eigen::Index> sorted_before = before_I, sorted_cols = cols;
+  std::sort(sorted_before.begin(), sorted_before.end());
+  std::sort(sorted_cols.begin(), sorted_cols.end());
+  const bool same_set = sorted_before == sorted_cols;  // only the order differs: nothing to do
+  const InverseCache::Entry* exact = (!same_set && cache_) ? cache_->find_exact(cols) : nullptr;
   try {
-    if (inv_.indices().empty() || add.size() + remove.size() >= cols.size() + inv_.indices().size())
-      inv_.reset(cols);  // nothing to keep
-    else
-      inv_.update(add, remove);
+    if (exact) {
+      inv_.assign(exact->order, exact->inverse);
+    } else if (!same_set) {
+      const double fresh = inv_.predicted_refactor_seconds(cols.size());
+      double best = before_I.empty() ? fresh : std::min(fresh, inv_.predicted_update_seconds(before_I, cols));
+      double near = 0;
+      const InverseCache::Entry* start = cache_ ? cache_->best_start(cols, inv_, best, &near) : nullptr;
+      PrincipalInverse backup = inv_;  // restored if the update below fails
+      if (start) {
+        inv_.assign(start->order, start->inverse);
+        cache_->count_near_hit();
+      } else if (cache_) {
+        cache_->count_miss();
+      }
+      try {
+        apply_difference(cols);
+      } catch (...) {
+        inv_ = std::move(backup);
+        throw;
+      }
+      if (cache_) cache_->insert(inv_.indices(), inv_.inverse());
+    }
   } catch (const SingularCapacitanceError& e) {
     std::string ids;
     for (size_t i = 0; i < S.size() && i < 20; ++i) ids += (i ? ", " : "") + std::to_string(S[i]);
@@ -157,6 +177,23 @@ void CapacitanceSolver::set_gravity(const Eigen::Vector3d& g, double rho) {
   if (rho > 0 && !model_->has_gravity())
     throw std::invalid_argument("the model has no body-force response; recompute it with this gf_precompute");
   gamma_ = rho * model_->length_scale_m / G_ * g;
+}
+
+void CapacitanceSolver::apply_difference(const std::vector<Eigen::Index>& cols) {
+  std::vector<char> now(3 * model_->free.size(), 0), want(3 * model_->free.size(), 0);
+  for (Eigen::Index c : inv_.indices()) now[c] = 1;
+  for (Eigen::Index c : cols) want[c] = 1;
+  std::vector<Eigen::Index> add, remove;
+  for (Eigen::Index c : cols) if (!now[c]) add.push_back(c);
+  for (Eigen::Index c : inv_.indices()) if (!want[c]) remove.push_back(c);
+  if (inv_.indices().empty() || add.size() + remove.size() >= cols.size() + inv_.indices().size())
+    inv_.reset(cols);  // nothing to keep
+  else
+    inv_.update(add, remove);  // refactors instead when that is predicted cheaper
+}
+
+void CapacitanceSolver::set_inverse_cache(size_t max_bytes, size_t nursery_entries) {
+  cache_ = max_bytes ? std::make_unique<InverseCache>(max_bytes, nursery_entries) : nullptr;
 }
 
 Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol) const {

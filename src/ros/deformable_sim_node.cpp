@@ -10,6 +10,7 @@
 #include <ros/ros.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <memory>
 
 #include "deformable_gf/cma/incremental_deformation.h"
@@ -37,6 +38,14 @@ class DeformableSimNode {
     if (!(publish_rate_ >= 0) || !std::isfinite(publish_rate_))
       throw std::invalid_argument("parameter ~publish_rate must be >= 0 Hz (0: publish every solve), got " +
                                   std::to_string(publish_rate_));
+    // Cost model for update-vs-refactor decisions (thesis 2.3.7): calibrated on this
+    // machine once, then reused from the file.
+    std::string cost_path;
+    const char* ros_home = std::getenv("ROS_HOME");
+    const char* home = std::getenv("HOME");
+    const std::string dir = ros_home ? ros_home : std::string(home ? home : "/tmp") + "/.ros";
+    pnh.param<std::string>("cost_model_file", cost_path, dir + "/deformable_gf_cost_model");
+    load_cost_model(cost_path);
     std::string err;
     if (!load(model_path_, err)) throw std::runtime_error(err);
 
@@ -62,12 +71,30 @@ class DeformableSimNode {
   using Clock = std::chrono::steady_clock;
   static double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+  void load_cost_model(const std::string& path) {
+    for (bool spd : {true, false}) {
+      CostModel& cm = spd ? cost_spd_ : cost_general_;
+      const std::string file = path + (spd ? ".spd" : ".general");
+      try {
+        cm = CostModel::load(file, spd);
+      } catch (const std::exception&) {
+        cm = CostModel::calibrate(spd);
+        try {
+          cm.save(file, spd);
+        } catch (const std::exception& e) {
+          ROS_WARN("deformable_sim: %s (the calibration is redone at the next start)", e.what());
+        }
+      }
+    }
+  }
+
   // Loads and swaps in a model; on failure nothing changes and `err` says why.
   bool load(const std::string& path, std::string& err) {
     try {
       auto model = std::make_shared<const GFModel>(load_model(path));
       auto solver = std::make_unique<CapacitanceSolver>(model, shear_modulus_);
       solver->set_gravity(gravity_, density_);  // density 0: gravity off
+      solver->set_cost_model(model->reciprocal() ? cost_spd_ : cost_general_);
       ContactSolution rest = solver->solve(Eigen::Matrix3Xd(3, 0));
       model_ = std::move(model);
       solver_ = std::move(solver);
@@ -178,6 +205,7 @@ class DeformableSimNode {
   std::string model_path_, frame_id_;
   double shear_modulus_ = 1e4, publish_rate_ = 30, density_ = 0;
   Eigen::Vector3d gravity_ = Eigen::Vector3d(0, 0, -9.81);
+  CostModel cost_spd_, cost_general_;
   std::shared_ptr<const GFModel> model_;
   std::unique_ptr<CapacitanceSolver> solver_;
   ContactSolution solution_;

@@ -3,6 +3,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <chrono>
 #include <random>
 #include <set>
 
@@ -29,6 +30,15 @@ PrincipalInverse::BlockFn lookup(const Eigen::MatrixXd& M) {
   };
 }
 
+// A cost model under which updating always wins, so that the update formulae are
+// what the tests exercise.
+CostModel always_update() {
+  CostModel c;
+  c.c3 = 1.0;
+  c.d1 = c.d3 = c.d0 = 0.0;
+  return c;
+}
+
 double rel_to_fresh(const Eigen::MatrixXd& M, const PrincipalInverse& inv) {
   const auto& I = inv.indices();
   if (I.empty()) return 0;
@@ -42,6 +52,7 @@ void random_walk(bool spd, int steps, int max_vertices, double tol, int initial 
   const Eigen::MatrixXd M = random_matrix(3 * nv, spd, spd ? 1 : 2);
   PrincipalInverse::Options opt;
   opt.symmetric_positive_definite = spd;
+  opt.cost = always_update();
   PrincipalInverse inv(lookup(M), opt);
   std::mt19937 rng(99);
   std::set<int> in;
@@ -95,6 +106,7 @@ TEST(CapacitanceUpdating, DriftGuardRefactors) {
   PrincipalInverse::Options opt;
   opt.symmetric_positive_definite = true;
   opt.drift_tolerance = 0.0;  // every update counts as drifted
+  opt.cost = always_update();
   PrincipalInverse inv(lookup(M), opt);
   inv.reset({0, 1, 2, 3, 4, 5});
   inv.update({10, 11, 12}, {2});
@@ -148,4 +160,67 @@ TEST(CapacitanceUpdating, SolverWithUpdatesEqualsFreshSolverOnFem) {
   EXPECT_GT(updated.inverse_counters().additions, 10);
   EXPECT_GT(updated.inverse_counters().deletions, 10);
   EXPECT_LT(updated.inverse_residual(), 1e-9);
+}
+
+TEST(CapacitanceUpdating, CostModelRefactorsWhenMostOfTheSetChanges) {
+  const Eigen::MatrixXd M = random_matrix(90, true, 6);
+  PrincipalInverse::Options opt;
+  opt.symmetric_positive_definite = true;
+  PrincipalInverse inv(lookup(M), opt);
+  std::vector<Eigen::Index> I(60);
+  for (int i = 0; i < 60; ++i) I[i] = i;
+  inv.reset(I);
+  inv.update({60, 61, 62}, {0, 1, 2});  // small change: updated
+  EXPECT_EQ(inv.counters().refactorizations, 1);
+  EXPECT_EQ(inv.counters().additions, 1);
+  std::vector<Eigen::Index> rem(I.begin() + 3, I.begin() + 57), add;
+  for (int i = 63; i < 90; ++i) add.push_back(i);
+  inv.update(add, rem);  // most of the set replaced: refactored
+  EXPECT_EQ(inv.counters().refactorizations, 2);
+  EXPECT_LT(rel_to_fresh(M, inv), 1e-12);
+}
+
+TEST(CostModel, CalibrationFitsThisMachineAndRoundTrips) {
+  const CostModel cm = CostModel::calibrate(true, 200);
+  EXPECT_TRUE(cm.calibrated);
+  EXPECT_GT(cm.c3, 0);
+  // predictions grow with size (timings themselves are checked by the benchmark, not here)
+  EXPECT_LT(cm.refactor_seconds(60), cm.refactor_seconds(240));
+  EXPECT_LT(cm.update_seconds(60, 3, 3), cm.update_seconds(240, 3, 3));
+  cm.save("/tmp/dgf_cost_model.txt", true);
+  const CostModel back = CostModel::load("/tmp/dgf_cost_model.txt", true);
+  EXPECT_EQ(back.c3, cm.c3);
+  EXPECT_EQ(back.d1, cm.d1);
+  EXPECT_THROW(CostModel::load("/tmp/dgf_cost_model.txt", false), std::runtime_error);
+  EXPECT_THROW(CostModel::load("/nonexistent", true), std::runtime_error);
+}
+
+TEST(InverseCache, RepeatedContactSequenceHitsAndMemoryStaysBounded) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  CapacitanceSolver cma(f.model, 1e4);
+  const size_t bound = 40 * 1024;  // about two of the larger inverses
+  cma.set_inverse_cache(bound, 2);
+  std::vector<std::vector<int>> sets;
+  for (int k = 0; k < 6; ++k) {
+    std::vector<int> S;
+    for (int j = 0; j < 5 + 3 * k; ++j) S.push_back(f.model->free[(7 * j + 11 * k) % f.model->free.size()]);
+    std::sort(S.begin(), S.end());
+    S.erase(std::unique(S.begin(), S.end()), S.end());
+    sets.push_back(S);
+  }
+  for (int pass = 0; pass < 3; ++pass)
+    for (const auto& S : sets) {
+      cma.set_constraints(S);
+      const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, S.size(), -1e-3);
+      CapacitanceSolver fresh(f.model, 1e4);
+      fresh.set_constraints(S);
+      ASSERT_LT((cma.solve(u).tractions - fresh.solve(u).tractions).norm(), 1e-10 * fresh.solve(u).tractions.norm());
+      ASSERT_LE(cma.inverse_cache()->bytes_beyond_nursery(), bound);
+      ASSERT_LE(cma.inverse_cache()->entries(), 6u);
+    }
+  const auto& c = cma.inverse_cache()->counters();
+  EXPECT_GT(c.hits, 0) << "a repeated sequence must hit the cache";
+  EXPECT_GT(c.evictions, 0) << "the bound must have forced evictions";
+  // 4 nursery entries of at most 57 scalar unknowns (8 bytes each) beyond the bound
+  EXPECT_LE(cma.inverse_cache()->bytes(), bound + 2 * (57 * 57 * 8 + 57 * 8));
 }

@@ -23,6 +23,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "deformable_gf/capacitance/cost_model.h"
+
 namespace deformable_gf {
 
 /// Thrown when M_II is (numerically) singular; what() names the indices involved.
@@ -42,6 +44,7 @@ class PrincipalInverse {
     double drift_tolerance = 1e-9;  ///< refactor when the residual max|M_II Q e_j - e_j| exceeds it
     int drift_columns = 4;          ///< random columns sampled per residual check
     double min_rcond = 1e-13;       ///< general path: refuse LU pivots below this reciprocal condition
+    CostModel cost;                 ///< decides update vs refactor (calibrate it for this machine)
   };
 
   struct Counters {
@@ -69,9 +72,16 @@ class PrincipalInverse {
   double last_residual() const { return last_residual_; }
   const Counters& counters() const { return counters_; }
 
-  /// Flop estimates used to choose between updating and refactoring (thesis 2.3.7).
-  double refactor_flops(double n) const;
-  double update_flops(double kept, double added, double removed) const;
+  /// Predicted seconds of updating from the index set `from` to `to`, or of a fresh
+  /// inversion of `to` (thesis 2.3.7), from the cost model.
+  double predicted_update_seconds(const std::vector<Eigen::Index>& from, const std::vector<Eigen::Index>& to) const;
+  double predicted_refactor_seconds(size_t n) const { return opt_.cost.refactor_seconds(static_cast<double>(n)); }
+
+  void set_cost_model(const CostModel& cost) { opt_.cost = cost; }
+  const CostModel& cost_model() const { return opt_.cost; }
+
+  /// Replaces the state by a known inverse (e.g. from a cache); no checks beyond sizes.
+  void assign(std::vector<Eigen::Index> indices, Eigen::MatrixXd inverse);
 
  private:
   Eigen::MatrixXd block(const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) const;

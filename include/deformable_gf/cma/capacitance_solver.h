@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "deformable_gf/capacitance/inverse_cache.h"
 #include "deformable_gf/capacitance/principal_inverse.h"
 #include "deformable_gf/model/gf_model.h"
 
@@ -63,6 +64,15 @@ class CapacitanceSolver {
   ContactSolution solve(const Eigen::Matrix3Xd& u_S, const std::vector<int>& traction_ids = {},
                         const Eigen::Matrix3Xd& tractions = Eigen::Matrix3Xd()) const;
 
+  /// Capacitance inverse cache (thesis 2.3.8): `max_bytes` 0 disables it. On by default
+  /// with 64 MiB and a nursery of 8 sets.
+  void set_inverse_cache(size_t max_bytes, size_t nursery_entries = 8);
+  const InverseCache* inverse_cache() const { return cache_.get(); }
+
+  /// Cost model that chooses between updating, starting from a cached inverse, and
+  /// refactoring (CostModel::calibrate measures one on this machine).
+  void set_cost_model(const CostModel& cost) { inv_.set_cost_model(cost); }
+
   /// Turns gravity on (density > 0) or off (density == 0) for the following solves:
   /// the body force rho g enters v0 through the precomputed response (eq. 2.38).
   /// `gravity_mps2` is in the object frame. Throws std::invalid_argument for a negative
@@ -89,11 +99,14 @@ class CapacitanceSolver {
   double shear_modulus() const { return G_; }
 
  private:
+  void apply_difference(const std::vector<Eigen::Index>& cols);
+
   std::shared_ptr<const GFModel> model_;
   double G_;
   std::vector<int> S_;
   std::vector<Eigen::Index> S_cols_;  // scalar free-block indices of S, in the order of S_
   PrincipalInverse inv_;
+  std::unique_ptr<InverseCache> cache_ = std::make_unique<InverseCache>();
   std::vector<Eigen::Index> perm_;    // S_cols_[k] sits at inv_ position perm_[k]
   double rcond_ = 1.0;
   Eigen::Vector3d gamma_ = Eigen::Vector3d::Zero();  // rho g L / G
