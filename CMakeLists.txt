@@ -123,6 +123,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_capacitance_updating.cpp
     test/core/test_incremental_deformation.cpp
     test/core/test_gravity.cpp
+    test/core/test_nondimensional.cpp
     ${DGF_HAPTICS_TESTS}
     test/core/main.cpp)
   target_link_libraries(test_core deformable_gf_precompute ${HDF5_C_LIBRARIES})

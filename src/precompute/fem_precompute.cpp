@@ -39,6 +39,12 @@ FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions&
   s.length_scale_m = (hi - lo).maxCoeff();
   TriangleMesh unit = surface_m;
   unit.vertices /= s.length_scale_m;  // nondimensionalise (thesis 2.2.5); origin kept
+  // Snap to a 2^-36 grid: the same object given in other units (metres, millimetres with
+  // --scale) then reaches TetGen bit for bit the same, so it gets the same volume mesh.
+  // (Symmetric surfaces have many cospherical points, where Delaunay decisions flip on
+  // round-off.) 2^-36 ~ 1.5e-11 of the object size is far below any modelling scale.
+  const double grid = std::ldexp(1.0, 36);
+  unit.vertices = (unit.vertices * grid).array().round() / grid;
   TetOptions tet_unit = tet;
   if (tet.max_volume > 0) {
     tet_unit.max_volume = tet.max_volume / std::pow(s.length_scale_m, 3);
@@ -89,7 +95,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
 
   GFModel model;
   model.mesh = surface_m;
-  model.mesh.vertices /= setup.length_scale_m;
+  model.mesh.vertices = setup.tets.nodes.leftCols(n);  // the (snapped) unit surface TetGen meshed
   model.length_scale_m = setup.length_scale_m;
   model.poisson_ratio = nu;
   model.fixed = fixed;
