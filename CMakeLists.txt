@@ -15,6 +15,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(assimp REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(yaml-cpp REQUIRED)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
@@ -51,11 +52,13 @@ add_library(deformable_gf_core
   src/capacitance/inverse_cache.cpp
   src/cma/capacitance_solver.cpp
   src/cma/incremental_deformation.cpp
+  src/io/constraint_file.cpp
+  src/io/solution_file.cpp
 )
 target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DIRS}
   PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(deformable_gf_core PRIVATE DEFORMABLE_GF_VERSION="${PROJECT_VERSION}")
-target_link_libraries(deformable_gf_core PRIVATE ${HDF5_C_LIBRARIES} assimp OpenSSL::Crypto ZLIB::ZLIB)
+target_link_libraries(deformable_gf_core PRIVATE ${HDF5_C_LIBRARIES} assimp OpenSSL::Crypto ZLIB::ZLIB yaml-cpp)
 
 # precompute: TetGen volume meshing, FEM assembly, CHOLMOD factorisation, GF columns.
 add_library(deformable_gf_precompute
@@ -73,7 +76,9 @@ add_executable(gf_precompute src/tools/gf_precompute.cpp)
 target_link_libraries(gf_precompute deformable_gf_precompute)
 add_executable(gf_info src/tools/gf_info.cpp)
 target_link_libraries(gf_info deformable_gf_core)
-set_target_properties(gf_precompute gf_info PROPERTIES
+add_executable(gf_solve src/tools/gf_solve.cpp)
+target_link_libraries(gf_solve deformable_gf_core)
+set_target_properties(gf_precompute gf_info gf_solve PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # The embedded default model, made at build time and remade only when gf_precompute changes.
@@ -124,6 +129,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_incremental_deformation.cpp
     test/core/test_gravity.cpp
     test/core/test_nondimensional.cpp
+    test/core/test_stress_updating.cpp
     ${DGF_HAPTICS_TESTS}
     test/core/main.cpp)
   target_link_libraries(test_core deformable_gf_precompute ${HDF5_C_LIBRARIES})
@@ -131,8 +137,9 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_core PRIVATE
     DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
     DGF_GF_PRECOMPUTE="$<TARGET_FILE:gf_precompute>"
-    DGF_GF_INFO="$<TARGET_FILE:gf_info>")
-  add_dependencies(test_core gf_precompute gf_info)
+    DGF_GF_INFO="$<TARGET_FILE:gf_info>"
+    DGF_GF_SOLVE="$<TARGET_FILE:gf_solve>")
+  add_dependencies(test_core gf_precompute gf_info gf_solve)
 
   add_rostest_gtest(test_node test/ros/node.test test/ros/test_node.cpp)
   target_include_directories(test_node PRIVATE ${catkin_INCLUDE_DIRS})

@@ -14,7 +14,7 @@ PKGS=(
   python3-rostopic python3-rosservice python3-rospy python3-rosnode rospack-tools rosbash
   python3-genmsg python3-gencpp python3-genpy
   # core numerics, model files, mesh I/O
-  libeigen3-dev libhdf5-dev hdf5-tools libassimp-dev zlib1g-dev libssl-dev
+  libeigen3-dev libhdf5-dev hdf5-tools libassimp-dev zlib1g-dev libssl-dev libyaml-cpp-dev
   # FEM precompute
   libsuitesparse-dev libtet1.5-dev tetgen
   # optimised BLAS/LAPACK (Debian alternatives then point libblas.so.3 at OpenBLAS)

@@ -130,6 +130,10 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S,
   if (!tractions.allFinite()) throw std::invalid_argument("applied traction is not finite");
   std::vector<char> used(m.num_vertices(), 0);
   for (int v : S_) used[v] = 1;
+  for (int v : traction_ids)
+    if (v >= 0 && v < m.num_vertices() && used[v])
+      throw std::invalid_argument("traction vertex " + std::to_string(v) +
+                                  " is also displacement-constrained; a vertex takes one or the other");
   const std::vector<Eigen::Index> T_cols =
       scalar_indices(free_positions(m, traction_ids, "traction", used));
   const Eigen::VectorXd pT = Eigen::Map<const Eigen::VectorXd>(tractions.data(), tractions.size()) / G_;

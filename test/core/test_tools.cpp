@@ -1,7 +1,9 @@
 // The command-line tools end to end: exit codes and the messages users see.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -67,4 +69,90 @@ TEST(Tools, BadInputGetsAClearErrorAndNonZeroExit) {
   r = run(std::string(DGF_GF_INFO) + " /tmp/dgf_tool_junk.h5");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("not an HDF5 file"), std::string::npos) << r.output;
+}
+
+#include <sstream>
+
+#include "deformable_gf/precompute/linear_elasticity.h"
+#include "fixtures.h"
+
+TEST(Tools, GfSolveAgreesWithTheDirectFemSolve) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  save_model(m, "/tmp/dgf_solve_model.h5");
+  const double G = 2e4, L = m.length_scale_m;
+  std::vector<int> S;
+  for (int v : m.free) if (m.mesh.vertices(2, v) > 0.4) S.push_back(v);
+  const int loaded = m.free[3];
+  int tri = 0;  // a triangle on the lower half, away from S and the support
+  for (int t = 0; t < m.mesh.num_faces(); ++t) {
+    bool ok = true;
+    for (int k = 0; k < 3; ++k) {
+      const int v = m.mesh.faces(k, t);
+      ok &= m.free_index[v] >= 0 && m.mesh.vertices(2, v) < -0.1 && v != loaded;
+    }
+    if (ok) { tri = t; break; }
+  }
+  const Eigen::Vector3d w(0.2, 0.3, 0.5), F(0.0, 0.5, -1.0), p_applied(10.0, 0.0, -40.0);
+  {
+    std::ofstream y("/tmp/dgf_solve.yaml");
+    y << "shear_modulus: " << G << "\ndisplacements:\n";
+    for (int v : S) y << "  - {vertex: " << v << ", u: [0.0002, 0, -0.001]}\n";
+    y << "tractions:\n  - {vertex: " << loaded << ", p: [" << p_applied.x() << ", 0, " << p_applied.z() << "]}\n";
+    y << "point_loads:\n  - {triangle: " << tri << ", barycentric: [0.2, 0.3, 0.5], force: [0, 0.5, -1]}\n";
+  }
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(m.free_index[m.mesh.faces(k, tri)] >= 0) << "no free triangle found";
+  const ToolRun r = run(std::string(DGF_GF_SOLVE) +
+                        " --model /tmp/dgf_solve_model.h5 --constraints /tmp/dgf_solve.yaml --output /tmp/dgf_solve.csv");
+  ASSERT_EQ(r.status, 0) << r.output;
+  // independent: direct FEM solve with S in the Dirichlet set and the loads as nodal forces
+  std::vector<int> dir = m.fixed;
+  dir.insert(dir.end(), S.begin(), S.end());
+  Eigen::Matrix3Xd vals = Eigen::Matrix3Xd::Zero(3, dir.size());
+  for (size_t i = 0; i < S.size(); ++i) vals.col(m.fixed.size() + i) = Eigen::Vector3d(0.0002, 0, -0.001) / L;
+  Eigen::Matrix3Xd forces = Eigen::Matrix3Xd::Zero(3, f.setup.tets.nodes.cols());
+  forces.col(loaded) += m.areas(loaded) * p_applied / G;
+  for (int k = 0; k < 3; ++k) forces.col(m.mesh.faces(k, tri)) += w(k) * F / (G * L * L);
+  Eigen::Matrix3Xd reac;
+  const Eigen::Matrix3Xd u = solve_dirichlet(f.setup.K, dir, vals, forces, &reac);
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < S.size(); ++i) force += reac.col(m.fixed.size() + i) * G * L * L;
+  // parse the CSV
+  std::ifstream in("/tmp/dgf_solve.csv");
+  std::string line;
+  Eigen::Vector3d csv_force = Eigen::Vector3d::Zero();
+  double err = 0, norm = 0;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ls(line);
+    if (line.rfind("# contact_force_N", 0) == 0) {
+      std::string tag;
+      ls >> tag >> tag >> csv_force.x() >> csv_force.y() >> csv_force.z();
+      continue;
+    }
+    if (line[0] == '#' || line.rfind("vertex", 0) == 0) continue;
+    int v;
+    std::string kind;
+    double x, y, z, ux, uy, uz;
+    ls >> v >> kind >> x >> y >> z >> ux >> uy >> uz;
+    err += (Eigen::Vector3d(ux, uy, uz) - u.col(v) * L).squaredNorm();
+    norm += (u.col(v) * L).squaredNorm();
+    ++rows;
+  }
+  EXPECT_EQ(rows, m.num_vertices());
+  EXPECT_LT(std::sqrt(err / norm), 1e-8);
+  EXPECT_LT((csv_force - force).norm(), 1e-8 * force.norm());
+  // HDF5 output is written too
+  EXPECT_EQ(run(std::string(DGF_GF_SOLVE) + " --model /tmp/dgf_solve_model.h5 --constraints /tmp/dgf_solve.yaml "
+                "--output /tmp/dgf_solve.h5").status, 0);
+  // a malformed file names the entry
+  std::ofstream("/tmp/dgf_solve_bad.yaml") << "shear_modulus: 1e4\ndisplacements:\n  - {vertex: 99999, u: [0, 0, 1]}\n";
+  const ToolRun bad = run(std::string(DGF_GF_SOLVE) + " --model /tmp/dgf_solve_model.h5 --constraints /tmp/dgf_solve_bad.yaml --output /tmp/x.csv");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.output.find("displacements[0].vertex"), std::string::npos) << bad.output;
+  std::ofstream("/tmp/dgf_solve_bad.yaml") << "shear_modulus: 1e4\ndisplacements:\n  - {vertex: " << m.fixed[0] << ", u: [0, 0, 1]}\n";
+  const ToolRun fixed = run(std::string(DGF_GF_SOLVE) + " --model /tmp/dgf_solve_model.h5 --constraints /tmp/dgf_solve_bad.yaml --output /tmp/x.csv");
+  EXPECT_EQ(fixed.status, 1);
+  EXPECT_NE(fixed.output.find("fixed by the support"), std::string::npos) << fixed.output;
 }

@@ -1,0 +1,60 @@
+#include "deformable_gf/io/solution_file.h"
+
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+#include "../model/h5_io.h"
+
+namespace deformable_gf {
+namespace {
+
+void write_csv(const std::string& path, const SolutionReport& r) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+  out.precision(12);
+  const auto& f = r.contact_force;
+  const auto& t = r.contact_torque;
+  out << "# contact_force_N," << f.x() << "," << f.y() << "," << f.z() << "\n";
+  out << "# contact_torque_Nm," << t.x() << "," << t.y() << "," << t.z() << "\n";
+  for (int i = 0; i < 3; ++i)
+    out << "# contact_stiffness_N_per_m_row" << i << "," << r.contact_stiffness(i, 0) << ","
+        << r.contact_stiffness(i, 1) << "," << r.contact_stiffness(i, 2) << "\n";
+  out << "vertex,kind,x,y,z,ux,uy,uz,px,py,pz\n";
+  for (Eigen::Index v = 0; v < r.rest.cols(); ++v)
+    out << v << "," << r.kind[v] << "," << r.rest(0, v) << "," << r.rest(1, v) << "," << r.rest(2, v) << ","
+        << r.displacement(0, v) << "," << r.displacement(1, v) << "," << r.displacement(2, v) << ","
+        << r.traction(0, v) << "," << r.traction(1, v) << "," << r.traction(2, v) << "\n";
+  if (!out) throw std::runtime_error("error writing '" + path + "'");
+}
+
+void write_h5(const std::string& path, const SolutionReport& r) {
+  h5::H5Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (file.id < 0) throw std::runtime_error("cannot create '" + path + "'");
+  h5::Writer w(file, path);
+  w.attr_string(file, "format", "deformable_gf solution");
+  auto mat = [&](const char* name, const Eigen::MatrixXd& m) {  // stored as rows of 3
+    w.dataset(name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, m.data(), m.cols(), m.rows(), sizeof(double));
+  };
+  mat("/rest_positions", r.rest);
+  mat("/displacements", r.displacement);
+  mat("/tractions", r.traction);
+  mat("/contact_force", r.contact_force);
+  mat("/contact_torque", r.contact_torque);
+  const Eigen::Matrix3d kt = r.contact_stiffness.transpose();  // row-major on disk
+  mat("/contact_stiffness", kt);
+  std::string kinds;
+  for (const auto& k : r.kind) kinds += (kinds.empty() ? "" : ",") + k;
+  w.attr_string(file, "vertex_kinds", kinds);  // comma-separated, one per vertex
+}
+
+}  // namespace
+
+void write_solution(const std::string& path, const SolutionReport& r) {
+  const std::string ext = path.size() > 3 ? path.substr(path.find_last_of('.') + 1) : "";
+  if (ext == "csv") write_csv(path, r);
+  else if (ext == "h5" || ext == "hdf5") write_h5(path, r);
+  else throw std::runtime_error("output '" + path + "': use a .csv or .h5 file name");
+}
+
+}  // namespace deformable_gf
