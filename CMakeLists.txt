@@ -33,12 +33,14 @@ catkin_package(
 
 # ---------------------------------------------------------------------------
 # core: meshes, GF models and files, the CMA, haptic models. No ROS headers (as tf2 is to tf2_ros).
-option(DGF_WITH_HAPTICS "build the haptic stiffness models" ON)
-if(DGF_WITH_HAPTICS)
-  file(GLOB DGF_HAPTICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/haptics/*.cpp)
-endif()
 add_library(deformable_gf_core
-  ${DGF_HAPTICS_SOURCES}
+  src/haptics/contact_stiffness.cpp
+  src/haptics/god_object.cpp
+  src/haptics/haptic_clamp.cpp
+  src/haptics/pressure_mask.cpp
+  src/haptics/surface_point.cpp
+  src/haptics/surface_stiffness.cpp
+  src/haptics/vertex_stiffness.cpp
   src/mesh/triangle_mesh.cpp
   src/mesh/loop_subdivision.cpp
   src/mesh/mesh_io.cpp
@@ -116,9 +118,6 @@ catkin_install_python(PROGRAMS scripts/play_contact_bag.py
 # ---------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  if(DGF_WITH_HAPTICS)
-    file(GLOB DGF_HAPTICS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/core/test_haptics*.cpp)
-  endif()
   catkin_add_gtest(test_core
     test/core/test_mesh.cpp
     test/core/test_model_file.cpp
@@ -130,7 +129,12 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_gravity.cpp
     test/core/test_nondimensional.cpp
     test/core/test_stress_updating.cpp
-    ${DGF_HAPTICS_TESTS}
+    test/core/test_haptics_clamp.cpp
+    test/core/test_haptics_contact_stiffness.cpp
+    test/core/test_haptics_god_object.cpp
+    test/core/test_haptics_pressure_mask.cpp
+    test/core/test_haptics_surface_stiffness.cpp
+    test/core/test_haptics_vertex_stiffness.cpp
     test/core/main.cpp)
   target_link_libraries(test_core deformable_gf_precompute ${HDF5_C_LIBRARIES})
   target_include_directories(test_core PRIVATE ${HDF5_INCLUDE_DIRS})

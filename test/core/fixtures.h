@@ -1,7 +1,11 @@
 // Models shared by the core tests, computed once per test binary.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <map>
+#include <stdexcept>
+#include <string>
 #include <memory>
 
 #include "deformable_gf/mesh/default_models.h"
@@ -26,6 +30,17 @@ inline const FemFixture& nodule_fixture(int levels, GFPrecision precision) {
   FemFixture f;
   f.model = std::make_shared<GFModel>(precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, nullptr, &f.setup));
   return cache.emplace(key, std::move(f)).first->second;
+}
+
+/// Expects `call()` to throw std::invalid_argument whose message contains `what`.
+template <class Call>
+void expect_msg(Call&& call, const std::string& what) {
+  try {
+    call();
+    FAIL() << "accepted " << what;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace deformable_gf::test

@@ -1,0 +1,34 @@
+// Argument checks shared by the haptics functions: each throws std::invalid_argument
+// with a message that starts with `what` and names the bad input.
+#pragma once
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "deformable_gf/model/gf_model.h"
+
+namespace deformable_gf::haptics_checks {
+
+/// A positive finite number (shear modulus, radius, stiffness).
+inline void positive(double value, const char* what, const char* name) {
+  if (!(std::isfinite(value) && value > 0))
+    throw std::invalid_argument(std::string(what) + ": " + name + " must be a positive finite number, got " +
+                                std::to_string(value));
+}
+
+inline void vertex_in_range(const GFModel& m, int v, const char* what) {
+  if (v < 0 || v >= m.num_vertices())
+    throw std::invalid_argument(std::string(what) + ": vertex id " + std::to_string(v) + " is out of range [0, " +
+                                std::to_string(m.num_vertices()) + ")");
+}
+
+/// In range and not held by the support (Lambda_p^0).
+inline void free_vertex(const GFModel& m, int v, const char* what) {
+  vertex_in_range(m, v, what);
+  if (m.free_index[v] < 0)
+    throw std::invalid_argument(std::string(what) + ": vertex " + std::to_string(v) +
+                                " is fixed by the support (free vertices only)");
+}
+
+}  // namespace deformable_gf::haptics_checks
