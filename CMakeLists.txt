@@ -60,7 +60,8 @@ add_library(deformable_gf_core
 target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DIRS}
   PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(deformable_gf_core PRIVATE DEFORMABLE_GF_VERSION="${PROJECT_VERSION}")
-target_link_libraries(deformable_gf_core PRIVATE ${HDF5_C_LIBRARIES} assimp OpenSSL::Crypto ZLIB::ZLIB yaml-cpp)
+find_package(LAPACK REQUIRED)
+target_link_libraries(deformable_gf_core PRIVATE ${HDF5_C_LIBRARIES} assimp OpenSSL::Crypto ZLIB::ZLIB yaml-cpp ${LAPACK_LIBRARIES})
 
 # precompute: TetGen volume meshing, FEM assembly, CHOLMOD factorisation, GF columns.
 add_library(deformable_gf_precompute
@@ -111,6 +112,8 @@ add_dependencies(make_demo_bag ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(bench_precompute_cma bench/bench_precompute_cma.cpp)
 target_link_libraries(bench_precompute_cma deformable_gf_precompute)
 target_compile_definitions(bench_precompute_cma PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_executable(bench_capacitance_updating bench/bench_capacitance_updating.cpp)
+target_link_libraries(bench_capacitance_updating deformable_gf_precompute)
 
 catkin_install_python(PROGRAMS scripts/play_contact_bag.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -24,15 +24,30 @@ double best_of(int reps, const std::function<void()>& f) {
   return best;
 }
 
-// Non-negative least squares would be ideal; plain least squares clamped at zero is
-// enough for these well-separated monomials.
+// Non-negative least squares in relative error, by trying every subset of the (three)
+// monomials and keeping the best fit whose coefficients are all >= 0.
 Eigen::VectorXd fit(const Eigen::MatrixXd& A, const Eigen::VectorXd& t) {
-  // weight rows by 1/t so that small sizes count as much as large ones (relative error)
   Eigen::MatrixXd W = A;
-  Eigen::VectorXd b = Eigen::VectorXd::Ones(t.size());
   for (Eigen::Index i = 0; i < t.size(); ++i) W.row(i) /= t(i);
-  Eigen::VectorXd c = W.colPivHouseholderQr().solve(b);
-  return c.cwiseMax(0.0);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(t.size());
+  const int k = static_cast<int>(A.cols());
+  Eigen::VectorXd best = Eigen::VectorXd::Zero(k);
+  double best_err = 1e300;
+  for (int mask = 1; mask < (1 << k); ++mask) {
+    std::vector<int> cols;
+    for (int j = 0; j < k; ++j) if (mask & (1 << j)) cols.push_back(j);
+    Eigen::MatrixXd Ws(W.rows(), cols.size());
+    for (size_t j = 0; j < cols.size(); ++j) Ws.col(j) = W.col(cols[j]);
+    const Eigen::VectorXd c = Ws.colPivHouseholderQr().solve(b);
+    if ((c.array() < 0).any()) continue;
+    const double err = (Ws * c - b).squaredNorm();
+    if (err < best_err) {
+      best_err = err;
+      best.setZero();
+      for (size_t j = 0; j < cols.size(); ++j) best(cols[j]) = c(j);
+    }
+  }
+  return best;
 }
 
 }  // namespace

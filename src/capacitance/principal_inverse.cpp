@@ -6,6 +6,15 @@
 #include <sstream>
 #include <unordered_map>
 
+extern "C" {  // LAPACK
+void dpotrf_(const char* uplo, const int* n, double* a, const int* lda, int* info);
+void dpotri_(const char* uplo, const int* n, double* a, const int* lda, int* info);
+void dgetrf_(const int* m, const int* n, double* a, const int* lda, int* ipiv, int* info);
+void dgecon_(const char* norm, const int* n, const double* a, const int* lda, const double* anorm, double* rcond,
+             double* work, int* iwork, int* info);
+void dgetri_(const int* n, double* a, const int* lda, const int* ipiv, double* work, const int* lwork, int* info);
+}
+
 namespace deformable_gf {
 namespace {
 
@@ -26,25 +35,45 @@ Eigen::MatrixXd PrincipalInverse::block(const std::vector<Eigen::Index>& r, cons
 
 Eigen::MatrixXd PrincipalInverse::invert(const Eigen::MatrixXd& m, const std::vector<Eigen::Index>& idx,
                                          const char* what) const {
-  const Eigen::Index n = m.rows();
+  // Explicit inverses through LAPACK (OpenBLAS on these machines): potrf/potri for SPD,
+  // getrf/gecon/getri otherwise.
+  int n = static_cast<int>(m.rows()), info = 0;
   if (n == 0) return Eigen::MatrixXd(0, 0);
+  Eigen::MatrixXd a = m;
+  const char uplo = 'L';
   if (opt_.symmetric_positive_definite) {
-    Eigen::LLT<Eigen::MatrixXd> llt(m);
-    if (llt.info() != Eigen::Success)
+    dpotrf_(&uplo, &n, a.data(), &n, &info);
+    if (info != 0)
       throw SingularCapacitanceError(std::string("capacitance matrix is not positive definite (") + what +
                                      "; scalar indices " + list(idx) + ")");
     // Positive but tiny pivots: relative to the largest, below double precision.
-    const Eigen::VectorXd d = llt.matrixLLT().diagonal();
+    const Eigen::VectorXd d = a.diagonal();
     if (d.minCoeff() * d.minCoeff() < 1e-14 * d.maxCoeff() * d.maxCoeff())
       throw SingularCapacitanceError(std::string("capacitance matrix is numerically singular (") + what +
                                      "; scalar indices " + list(idx) + ")");
-    return llt.solve(Eigen::MatrixXd::Identity(n, n));
+    dpotri_(&uplo, &n, a.data(), &n, &info);
+    if (info != 0) throw SingularCapacitanceError(std::string("LAPACK potri failed (") + what + ")");
+    a.triangularView<Eigen::StrictlyUpper>() = a.transpose();
+    return a;
   }
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu(m);
-  if (!(lu.rcond() > opt_.min_rcond))
+  std::vector<int> piv(n);
+  const char norm = '1';
+  const double anorm = m.cwiseAbs().colwise().sum().maxCoeff();
+  dgetrf_(&n, &n, a.data(), &n, piv.data(), &info);
+  double rcond = 0;
+  if (info == 0) {
+    std::vector<double> work(4 * n);
+    std::vector<int> iwork(n);
+    dgecon_(&norm, &n, a.data(), &n, &anorm, &rcond, work.data(), iwork.data(), &info);
+  }
+  if (!(rcond > opt_.min_rcond))
     throw SingularCapacitanceError(std::string("capacitance matrix is numerically singular (") + what +
-                                   ", rcond " + std::to_string(lu.rcond()) + "; scalar indices " + list(idx) + ")");
-  return lu.inverse();
+                                   ", rcond " + std::to_string(rcond) + "; scalar indices " + list(idx) + ")");
+  const int lwork = 64 * n;
+  std::vector<double> work(lwork);
+  dgetri_(&n, a.data(), &n, piv.data(), work.data(), &lwork, &info);
+  if (info != 0) throw SingularCapacitanceError(std::string("LAPACK getri failed (") + what + ")");
+  return a;
 }
 
 void PrincipalInverse::reset(const std::vector<Eigen::Index>& indices) {
@@ -102,7 +131,7 @@ void PrincipalInverse::update(const std::vector<Eigen::Index>& add, const std::v
     return;
   }
   // Deletion: Q_KK - Q_KR Q_RR^-1 Q_RK.
-  Eigen::MatrixXd Qk = Q_(keep_pos, keep_pos);
+  Eigen::MatrixXd Qk = rem_pos.empty() ? Q_ : Eigen::MatrixXd(Q_(keep_pos, keep_pos));
   if (!rem_pos.empty()) {
     const Eigen::MatrixXd Qkr = Q_(keep_pos, rem_pos);
     const Eigen::MatrixXd Qrr = Q_(rem_pos, rem_pos);
@@ -169,15 +198,15 @@ double PrincipalInverse::residual_of(const std::vector<Eigen::Index>& I, const E
     std::uniform_int_distribution<Eigen::Index> pick(0, n - 1);
     for (int c = 0; c < columns; ++c) cols.push_back(pick(rng_));
   }
-  // Only the sampled columns of M_II Q are needed: gather the rows of M once.
-  Eigen::MatrixXd M = block_(I, I);
-  if (opt_.symmetric_positive_definite) M = 0.5 * (M + M.transpose()).eval();
-  double worst = 0;
-  for (Eigen::Index j : cols) {
-    Eigen::VectorXd r = M * Q.col(j);
-    r(j) -= 1.0;
-    worst = std::max(worst, r.cwiseAbs().maxCoeff());
-  }
+  // Sampled rows of M_II Q - I: each needs one row of M (O(n) lookups) and a
+  // vector-matrix product, O(n^2) in all, below the cost of the update it checks.
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index j : cols) rows.push_back(I[j]);
+  Eigen::MatrixXd R = block_(rows, I);
+  if (opt_.symmetric_positive_definite) R = 0.5 * (R + block_(I, rows).transpose());
+  Eigen::MatrixXd E = R * Q;  // one matrix product for all sampled rows
+  for (size_t i = 0; i < cols.size(); ++i) E(i, cols[i]) -= 1.0;
+  const double worst = E.cwiseAbs().maxCoeff();
   return worst;
 }
 }  // namespace deformable_gf

@@ -183,7 +183,10 @@ TEST(CapacitanceUpdating, CostModelRefactorsWhenMostOfTheSetChanges) {
 TEST(CostModel, CalibrationFitsThisMachineAndRoundTrips) {
   const CostModel cm = CostModel::calibrate(true, 200);
   EXPECT_TRUE(cm.calibrated);
-  EXPECT_GT(cm.c3, 0);
+  EXPECT_GT(cm.refactor_seconds(300), 0);
+  EXPECT_GE(cm.c3, 0);
+  EXPECT_GE(cm.c2, 0);
+  EXPECT_GE(cm.d1, 0);
   // predictions grow with size (timings themselves are checked by the benchmark, not here)
   EXPECT_LT(cm.refactor_seconds(60), cm.refactor_seconds(240));
   EXPECT_LT(cm.update_seconds(60, 3, 3), cm.update_seconds(240, 3, 3));

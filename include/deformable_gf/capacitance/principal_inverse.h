@@ -41,8 +41,8 @@ class PrincipalInverse {
 
   struct Options {
     bool symmetric_positive_definite = false;  ///< M is SPD: Cholesky path
-    double drift_tolerance = 1e-9;  ///< refactor when the residual max|M_II Q e_j - e_j| exceeds it
-    int drift_columns = 4;          ///< random columns sampled per residual check
+    double drift_tolerance = 1e-9;  ///< refactor when the residual max|e_j^T M_II Q - e_j^T| exceeds it
+    int drift_columns = 4;          ///< random rows sampled per residual check
     double min_rcond = 1e-13;       ///< general path: refuse LU pivots below this reciprocal condition
     CostModel cost;                 ///< decides update vs refactor (calibrate it for this machine)
   };
@@ -67,7 +67,7 @@ class PrincipalInverse {
   /// Q = M_II^-1 in the order of indices().
   const Eigen::MatrixXd& inverse() const { return Q_; }
 
-  /// Residual max_j |M_II Q e_j - e_j|_inf over `columns` random j (all if <= 0).
+  /// Residual max_j |e_j^T M_II Q - e_j^T|_inf over `columns` random rows j (all if <= 0).
   double residual(int columns) const;
   double last_residual() const { return last_residual_; }
   const Counters& counters() const { return counters_; }
