@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -10,6 +11,7 @@
 
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/precompute/fem_precompute.h"
+#include "deformable_gf/precompute/linear_elasticity.h"
 
 namespace deformable_gf::test {
 
@@ -30,6 +32,44 @@ inline const FemFixture& nodule_fixture(int levels, GFPrecision precision) {
   FemFixture f;
   f.model = std::make_shared<GFModel>(precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, nullptr, &f.setup));
   return cache.emplace(key, std::move(f)).first->second;
+}
+
+struct DirectResult {
+  Eigen::Matrix3Xd u;   // surface displacements [m]
+  Eigen::Matrix3Xd pS;  // tractions at S [Pa]
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  // contact force on the object [N]
+};
+
+// Direct sparse FEM solve of the BVP "fixed u = 0, S u = u_S, tractions elsewhere",
+// in SI units for shear modulus G, from a fresh Cholesky factorisation.
+inline DirectResult direct_solve(const test::FemFixture& f, double G, const std::vector<int>& S,
+                          const Eigen::Matrix3Xd& uS, const std::vector<int>& T = {},
+                          const Eigen::Matrix3Xd& pT = Eigen::Matrix3Xd()) {
+  const GFModel& m = *f.model;
+  const double L = m.length_scale_m;
+  std::vector<int> dir = m.fixed;
+  dir.insert(dir.end(), S.begin(), S.end());
+  Eigen::Matrix3Xd vals = Eigen::Matrix3Xd::Zero(3, dir.size());
+  vals.rightCols(S.size()) = uS / L;
+  Eigen::Matrix3Xd forces = Eigen::Matrix3Xd::Zero(3, f.setup.tets.nodes.cols());
+  for (size_t i = 0; i < T.size(); ++i) forces.col(T[i]) = m.areas(T[i]) * pT.col(i) / G;
+  Eigen::Matrix3Xd reactions;
+  const Eigen::Matrix3Xd u = solve_dirichlet(f.setup.K, dir, vals, forces, &reactions);
+  DirectResult r;
+  r.u = u.leftCols(m.num_vertices()) * L;
+  r.pS.resize(3, S.size());
+  for (size_t i = 0; i < S.size(); ++i)
+    r.pS.col(i) = reactions.col(m.fixed.size() + i) / m.areas(S[i]) * G;
+  r.force = reactions.rightCols(S.size()).rowwise().sum() * G * L * L;  // f = G L^2 f^
+  return r;
+}
+
+/// The `count` free vertices with the largest z.
+inline std::vector<int> top_vertices(const GFModel& m, int count) {
+  std::vector<int> ids(m.free.begin(), m.free.end());
+  std::sort(ids.begin(), ids.end(), [&](int a, int b) { return m.mesh.vertices(2, a) > m.mesh.vertices(2, b); });
+  ids.resize(count);
+  return ids;
 }
 
 /// Expects `call()` to throw std::invalid_argument whose message contains `what`.

@@ -14,41 +14,6 @@ using namespace deformable_gf;
 
 namespace {
 
-struct DirectResult {
-  Eigen::Matrix3Xd u;   // surface displacements [m]
-  Eigen::Matrix3Xd pS;  // tractions at S [Pa]
-};
-
-// Direct sparse FEM solve of the BVP "fixed u = 0, S u = u_S, tractions elsewhere",
-// in SI units for shear modulus G, from a fresh Cholesky factorisation.
-DirectResult direct_solve(const test::FemFixture& f, double G, const std::vector<int>& S,
-                          const Eigen::Matrix3Xd& uS, const std::vector<int>& T = {},
-                          const Eigen::Matrix3Xd& pT = Eigen::Matrix3Xd()) {
-  const GFModel& m = *f.model;
-  const double L = m.length_scale_m;
-  std::vector<int> dir = m.fixed;
-  dir.insert(dir.end(), S.begin(), S.end());
-  Eigen::Matrix3Xd vals = Eigen::Matrix3Xd::Zero(3, dir.size());
-  vals.rightCols(S.size()) = uS / L;
-  Eigen::Matrix3Xd forces = Eigen::Matrix3Xd::Zero(3, f.setup.tets.nodes.cols());
-  for (size_t i = 0; i < T.size(); ++i) forces.col(T[i]) = m.areas(T[i]) * pT.col(i) / G;
-  Eigen::Matrix3Xd reactions;
-  const Eigen::Matrix3Xd u = solve_dirichlet(f.setup.K, dir, vals, forces, &reactions);
-  DirectResult r;
-  r.u = u.leftCols(m.num_vertices()) * L;
-  r.pS.resize(3, S.size());
-  for (size_t i = 0; i < S.size(); ++i)
-    r.pS.col(i) = reactions.col(m.fixed.size() + i) / m.areas(S[i]) * G;
-  return r;
-}
-
-std::vector<int> top_vertices(const GFModel& m, int count) {
-  std::vector<int> ids(m.free.begin(), m.free.end());
-  std::sort(ids.begin(), ids.end(), [&](int a, int b) { return m.mesh.vertices(2, a) > m.mesh.vertices(2, b); });
-  ids.resize(count);
-  return ids;
-}
-
 double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / b.norm(); }
 
 void expect_cma_equals_direct(const test::FemFixture& f, const std::vector<int>& S,
@@ -62,7 +27,7 @@ void expect_cma_equals_direct(const test::FemFixture& f, const std::vector<int>&
   CapacitanceSolver cma(f.model, G);
   cma.set_constraints(S);
   const ContactSolution sol = cma.solve(uS, T, pT);
-  const DirectResult d = direct_solve(f, G, S, uS, T, pT);
+  const test::DirectResult d = test::direct_solve(f, G, S, uS, T, pT);
   EXPECT_LT(rel(sol.tractions, d.pS), tol) << "contact tractions, s = " << S.size();
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
   const double L = f.model->length_scale_m;
@@ -80,12 +45,12 @@ void expect_cma_equals_direct(const test::FemFixture& f, const std::vector<int>&
 
 TEST(CMA, EqualsDirectSolveOnTheDoublePath) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
-  for (int s : {1, 10, 40}) expect_cma_equals_direct(f, top_vertices(*f.model, s), {}, 1e-8);
+  for (int s : {1, 10, 40}) expect_cma_equals_direct(f, test::top_vertices(*f.model, s), {}, 1e-8);
 }
 
 TEST(CMA, EqualsDirectSolveWithAppliedTractionsElsewhere) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
-  const std::vector<int> S = top_vertices(*f.model, 12);
+  const std::vector<int> S = test::top_vertices(*f.model, 12);
   std::vector<int> T;
   for (int v : f.model->free)
     if (f.model->mesh.vertices(0, v) > 0.3 && std::find(S.begin(), S.end(), v) == S.end()) T.push_back(v);
@@ -97,7 +62,7 @@ TEST(CMA, EqualsDirectSolveWithAppliedTractionsElsewhere) {
 // amplifies that by cond(C) (~10^2 here). 1e-5 is the stated bound.
 TEST(CMA, EqualsDirectSolveOnTheFloat32PathWithinTheStatedBound) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float32);
-  for (int s : {1, 10, 40}) expect_cma_equals_direct(f, top_vertices(*f.model, s), {}, 1e-5);
+  for (int s : {1, 10, 40}) expect_cma_equals_direct(f, test::top_vertices(*f.model, s), {}, 1e-5);
 }
 
 TEST(CMA, EqualsDirectSolveOnTheStanfordBunny) {
@@ -108,7 +73,7 @@ TEST(CMA, EqualsDirectSolveOnTheStanfordBunny) {
   f.model = std::make_shared<GFModel>(precompute_fem(bunny, select_bottom_fraction(bunny, 1, 0.08), 0.45,
                                                      opt, nullptr, &f.setup));
   // contact on the bunny's back (largest z among free vertices)
-  expect_cma_equals_direct(f, top_vertices(*f.model, 25), {}, 1e-8);
+  expect_cma_equals_direct(f, test::top_vertices(*f.model, 25), {}, 1e-8);
 }
 
 TEST(CMA, SingleConstraintIsTheInverseGFBlock) {
@@ -131,7 +96,7 @@ TEST(CMA, SingleConstraintIsTheInverseGFBlock) {
 TEST(CMA, SelectiveEvaluationEqualsFullEvaluation) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float32);
   CapacitanceSolver cma(f.model, 1e5);
-  const std::vector<int> S = top_vertices(*f.model, 8);
+  const std::vector<int> S = test::top_vertices(*f.model, 8);
   cma.set_constraints(S);
   const ContactSolution sol = cma.solve(Eigen::Matrix3Xd::Constant(3, S.size(), -1e-3));
   const Eigen::Matrix3Xd full = cma.displacements(sol);
@@ -144,7 +109,7 @@ TEST(CMA, SelectiveEvaluationEqualsFullEvaluation) {
 TEST(CMA, SupportTractionsBalanceTheContactForce) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
   CapacitanceSolver cma(f.model, 3e4);
-  const std::vector<int> S = top_vertices(*f.model, 15);
+  const std::vector<int> S = test::top_vertices(*f.model, 15);
   cma.set_constraints(S);
   const ContactSolution sol = cma.solve(Eigen::Matrix3Xd::Constant(3, S.size(), -2e-3));
   const Eigen::Matrix3Xd ps = cma.support_tractions(sol);

@@ -45,20 +45,6 @@ Eigen::Matrix3Xd random_displacements(size_t s, unsigned seed) {
   return u;
 }
 
-// Contact force [N] from a fresh sparse FEM solve with S added to the Dirichlet set.
-Eigen::Vector3d direct_contact_force(const test::FemFixture& f, double G, const std::vector<int>& S,
-                                     const Eigen::Matrix3Xd& uS) {
-  const GFModel& m = *f.model;
-  const double L = m.length_scale_m;
-  std::vector<int> dir = m.fixed;
-  dir.insert(dir.end(), S.begin(), S.end());
-  Eigen::Matrix3Xd vals = Eigen::Matrix3Xd::Zero(3, dir.size());
-  vals.rightCols(S.size()) = uS / L;
-  Eigen::Matrix3Xd reactions;
-  solve_dirichlet(f.setup.K, dir, vals, Eigen::Matrix3Xd::Zero(3, f.setup.tets.nodes.cols()), &reactions);
-  // Reactions are nondimensional nodal forces (G = 1, lengths in L): f = G L^2 f^.
-  return reactions.rightCols(S.size()).rowwise().sum() * G * L * L;
-}
 
 Eigen::VectorXd stacked(const Eigen::Matrix3Xd& u) { return Eigen::Map<const Eigen::VectorXd>(u.data(), u.size()); }
 
@@ -77,7 +63,7 @@ TEST(HapticContactStiffness, TimesDisplacementIsTheCmaAndTheDirectFemForce) {
     CapacitanceSolver cma(f.model, G);
     cma.set_constraints(S);
     const Eigen::Vector3d f_cma = cma.solve(uS).force;
-    const Eigen::Vector3d f_fem = direct_contact_force(f, G, S, uS);
+    const Eigen::Vector3d f_fem = test::direct_solve(f, G, S, uS).force;
     EXPECT_LT((force - f_cma).norm(), 1e-8 * f_cma.norm()) << "s = " << s;
     EXPECT_LT((force - f_fem).norm(), 1e-8 * f_fem.norm()) << "s = " << s;
   }

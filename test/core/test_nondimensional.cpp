@@ -7,16 +7,6 @@
 
 using namespace deformable_gf;
 
-namespace {
-
-std::vector<int> top(const GFModel& m, int count) {
-  std::vector<int> ids = m.free;
-  std::sort(ids.begin(), ids.end(), [&](int a, int b) { return m.mesh.vertices(2, a) > m.mesh.vertices(2, b); });
-  ids.resize(count);
-  return ids;
-}
-
-}  // namespace
 
 TEST(Nondimensional, MetresAndMillimetresAndAnyShearModulusGiveTheSameForces) {
   const TriangleMesh m = nodule(2).mesh;
@@ -26,7 +16,7 @@ TEST(Nondimensional, MetresAndMillimetresAndAnyShearModulusGiveTheSameForces) {
   back.vertices *= 0.001;  // ...and read with --scale 0.001
   auto a = std::make_shared<const GFModel>(precompute_fem(m, nodule_fixed_vertices(m), 0.4));
   auto b = std::make_shared<const GFModel>(precompute_fem(back, nodule_fixed_vertices(back), 0.4));
-  const std::vector<int> S = top(*a, 6);
+  const std::vector<int> S = test::top_vertices(*a, 6);
   const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, S.size(), 0.0).colwise() + Eigen::Vector3d(2e-4, 0, -1e-3);
   CapacitanceSolver ref(a, 1.0);
   ref.set_constraints(S);
@@ -49,23 +39,17 @@ TEST(Nondimensional, PoissonRatioUpToNearlyIncompressibleStaysStable) {
     FemSetup setup;
     FemOptions opt;
     opt.precision = GFPrecision::Float32;
-    auto model = std::make_shared<const GFModel>(precompute_fem(m, nodule_fixed_vertices(m), nu, opt, nullptr, &setup));
-    const std::vector<int> S = top(*model, 8);
-    const double G = 1e4, L = model->length_scale_m;
+    auto model_rw = std::make_shared<GFModel>(precompute_fem(m, nodule_fixed_vertices(m), nu, opt, nullptr, &setup));
+    std::shared_ptr<const GFModel> model = model_rw;
+    const std::vector<int> S = test::top_vertices(*model, 8);
+    const double G = 1e4;
     const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, S.size(), -1e-3);
     CapacitanceSolver cma(model, G);
     cma.set_constraints(S);
     const ContactSolution sol = cma.solve(u);
     ASSERT_TRUE(sol.tractions.allFinite()) << "nu = " << nu;
     EXPECT_GT(cma.capacitance_rcond(), 1e-8) << "nu = " << nu;
-    std::vector<int> dir = model->fixed;
-    dir.insert(dir.end(), S.begin(), S.end());
-    Eigen::Matrix3Xd vals = Eigen::Matrix3Xd::Zero(3, dir.size());
-    vals.rightCols(S.size()) = u / L;
-    Eigen::Matrix3Xd reac;
-    solve_dirichlet(setup.K, dir, vals, Eigen::Matrix3Xd::Zero(3, setup.tets.nodes.cols()), &reac);
-    Eigen::Vector3d f = Eigen::Vector3d::Zero();
-    for (size_t i = 0; i < S.size(); ++i) f += reac.col(model->fixed.size() + i) * G * L * L;
+    const Eigen::Vector3d f = test::direct_solve(test::FemFixture{model_rw, setup}, G, S, u).force;
     EXPECT_LT((sol.force - f).norm(), 1e-5 * f.norm()) << "nu = " << nu;  // float32 GF storage
   }
 }
