@@ -172,29 +172,23 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   // Body force (eq. 2.19): consistent nodal loads of a unit nondimensional body force,
   // V/4 per node of every tetrahedron, in each direction.
   {
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, 3);
+    Eigen::VectorXd node_load = Eigen::VectorXd::Zero(N);  // V/4 summed per node
     Eigen::Matrix<double, 6, 12> B;
     for (int t = 0; t < setup.tets.tets.cols(); ++t) {
       double V = 0;
       tet_strain_matrix(setup.tets, t, B, V);
-      for (int a = 0; a < 4; ++a)
-        for (int k = 0; k < 3; ++k) {
-          const int d = dof_to_free[3 * setup.tets.tets(a, t) + k];
-          if (d >= 0) rhs(d, k) += V / 4.0;
-        }
+      for (int a = 0; a < 4; ++a) node_load(setup.tets.tets(a, t)) += V / 4.0;
     }
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, 3);
+    for (int i = 0; i < N; ++i)
+      for (int k = 0; k < 3; ++k)
+        if (dof_to_free[3 * i + k] >= 0) rhs(dof_to_free[3 * i + k], k) = node_load(i);
     const Eigen::MatrixXd U = chol.solve(rhs);
-    Eigen::MatrixXd R = Kuf * U;
     // support nodal force = (K u)_u - f_u: subtract the body load carried by the fixed nodes
-    for (int t = 0; t < setup.tets.tets.cols(); ++t) {
-      double V = 0;
-      tet_strain_matrix(setup.tets, t, B, V);
-      for (int a = 0; a < 4; ++a)
-        for (int k = 0; k < 3; ++k) {
-          const int d = dof_to_fixed[3 * setup.tets.tets(a, t) + k];
-          if (d >= 0) R(d, k) -= V / 4.0;
-        }
-    }
+    Eigen::MatrixXd R = Kuf * U;
+    for (int i = 0; i < N; ++i)
+      for (int k = 0; k < 3; ++k)
+        if (dof_to_fixed[3 * i + k] >= 0) R(dof_to_fixed[3 * i + k], k) -= node_load(i);
     model.gravity_pp.resize(np3, 3);
     model.gravity_up.resize(nu3, 3);
     for (Eigen::Index r = 0; r < np3; ++r) model.gravity_pp.row(r) = U.row(surface_rows[r]);
