@@ -131,6 +131,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_incremental_deformation.cpp
     test/core/test_gravity.cpp
     test/core/test_nondimensional.cpp
+    test/core/test_mixed_conditions.cpp
     test/core/test_stress_updating.cpp
     test/core/test_haptics_clamp.cpp
     test/core/test_haptics_contact_stiffness.cpp

@@ -55,6 +55,18 @@ void InverseCache::insert(const std::vector<Eigen::Index>& order, const Eigen::M
   evict();
 }
 
+void InverseCache::erase_containing(Eigen::Index index) {
+  for (auto it = lru_.begin(); it != lru_.end();) {
+    if (std::find(it->order.begin(), it->order.end(), index) != it->order.end()) {
+      bytes_ -= it->bytes();
+      index_.erase(key(it->order));
+      it = lru_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
 void InverseCache::evict() {
   // The nursery (the nursery_entries_ most recently used) is spared; the rest is
   // bounded by max_bytes_, least recently used evicted first.

@@ -26,13 +26,41 @@ std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, c
   return pos;
 }
 
-// The matrix whose principal submatrices are inverted: Xi_SS, or for reciprocal
-// models the SPD Xi_SS D_a^-1 (columns scaled by 1 / a_j).
-Eigen::MatrixXd capacitance_block(const GFModel& m, const std::vector<Eigen::Index>& r,
-                                  const std::vector<Eigen::Index>& c) {
-  Eigen::MatrixXd b = m.xi_pp.gather(r, c);
+// Constraint ids: 3f + k is the axis-k displacement of free vertex f (a whole-vertex
+// constraint is three of them); 3|free| + f is the displacement of free vertex f along
+// its normal n_f alone, with zero tangential traction (a mixed condition, 2.1.3).
+// The matrix whose principal submatrices are inverted is M = E_d^T Xi E_d, or for
+// reciprocal models the SPD E_d^T Xi D_a^-1 E_d, where column k of E_d is the unit
+// direction of constraint k placed at its vertex.
+Eigen::MatrixXd capacitance_block(const GFModel& m, const std::vector<Eigen::Vector3d>& normal,
+                                  const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) {
+  const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(m.free.size());
+  auto base = [&](Eigen::Index id) { return id < np3 ? id : 3 * (id - np3); };
+  auto is_axis = [&](const std::vector<Eigen::Index>& v) {
+    return std::all_of(v.begin(), v.end(), [&](Eigen::Index id) { return id < np3; });
+  };
+  auto area = [&](Eigen::Index id) { return m.areas(m.free[base(id) / 3]); };
+  Eigen::MatrixXd b;
+  if (is_axis(r) && is_axis(c)) {
+    b = m.xi_pp.gather(r, c);
+  } else {
+    // gather the 3x3 blocks and contract with the directions
+    std::vector<Eigen::Index> r3, c3;
+    for (Eigen::Index id : r) for (int k = 0; k < 3; ++k) r3.push_back(3 * (base(id) / 3) + k);
+    for (Eigen::Index id : c) for (int k = 0; k < 3; ++k) c3.push_back(3 * (base(id) / 3) + k);
+    const Eigen::MatrixXd g = m.xi_pp.gather(r3, c3);
+    auto dir = [&](Eigen::Index id) -> Eigen::Vector3d {
+      if (id >= np3) return normal[id - np3];
+      return Eigen::Vector3d::Unit(id % 3);
+    };
+    b.resize(r.size(), c.size());
+    for (size_t j = 0; j < c.size(); ++j) {
+      const Eigen::Vector3d dj = dir(c[j]);
+      for (size_t i = 0; i < r.size(); ++i) b(i, j) = dir(r[i]).dot(g.block<3, 3>(3 * i, 3 * j) * dj);
+    }
+  }
   if (m.reciprocal())
-    for (size_t j = 0; j < c.size(); ++j) b.col(j) /= m.areas(m.free[c[j] / 3]);
+    for (size_t j = 0; j < c.size(); ++j) b.col(j) /= area(c[j]);
   return b;
 }
 
@@ -47,9 +75,10 @@ PrincipalInverse::Options inverse_options(const GFModel& m) {
 CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa)
     : model_(std::move(model)),
       G_(shear_modulus_pa),
+      normal_(model_ ? model_->free.size() : 0, Eigen::Vector3d::Zero()),
       inv_(
-          [m = model_.get()](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) {
-            return capacitance_block(*m, r, c);
+          [this](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) {
+            return capacitance_block(*model_, normal_, r, c);
           },
           model_ ? inverse_options(*model_) : PrincipalInverse::Options{}) {
   if (!model_) throw std::invalid_argument("CapacitanceSolver: null model");
@@ -60,9 +89,56 @@ CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, doubl
   if (!problem.empty()) throw std::invalid_argument("CapacitanceSolver: invalid model: " + problem);
 }
 
-void CapacitanceSolver::set_constraints(const std::vector<int>& S) {
-  std::vector<char> used(model_->num_vertices(), 0);
-  const std::vector<Eigen::Index> cols = scalar_indices(free_positions(*model_, S, "constrained", used));
+void CapacitanceSolver::set_constraints(const std::vector<int>& S) { set_constraints(S, {}, Eigen::Matrix3Xd(3, 0)); }
+
+void CapacitanceSolver::set_constraints(const std::vector<int>& S, const std::vector<int>& S_normal,
+                                        const Eigen::Matrix3Xd& normals) {
+  const GFModel& m = *model_;
+  const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(m.free.size());
+  if (normals.cols() != static_cast<Eigen::Index>(S_normal.size()))
+    throw std::invalid_argument("got " + std::to_string(normals.cols()) + " normals for " +
+                                std::to_string(S_normal.size()) + " normal-constrained vertices");
+  std::vector<char> used(m.num_vertices(), 0);
+  std::vector<Eigen::Index> cols = scalar_indices(free_positions(m, S, "constrained", used));
+  const std::vector<int> npos = free_positions(m, S_normal, "normal-constrained", used);
+  std::vector<Eigen::Vector3d> unit(S_normal.size());
+  for (size_t k = 0; k < S_normal.size(); ++k) {
+    const double len = normals.col(k).norm();
+    if (!std::isfinite(len) || len < 1e-12)
+      throw std::invalid_argument("normal of vertex " + std::to_string(S_normal[k]) + " is zero or not finite");
+    unit[k] = normals.col(k) / len;
+    cols.push_back(np3 + npos[k]);
+  }
+  // A normal constraint whose direction changed is a different constraint: drop it from
+  // the inverse and the cache before its direction is overwritten.
+  PrincipalInverse backup = inv_;
+  const std::vector<Eigen::Vector3d> normal_backup = normal_;
+  try {
+    std::vector<Eigen::Index> stale;
+    for (size_t k = 0; k < npos.size(); ++k)
+      if (normal_[npos[k]] != unit[k]) stale.push_back(np3 + npos[k]);
+    if (!stale.empty()) {
+      std::vector<Eigen::Index> in_set;
+      for (Eigen::Index id : stale) {
+        if (std::count(inv_.indices().begin(), inv_.indices().end(), id)) in_set.push_back(id);
+        if (cache_) cache_->erase_containing(id);
+      }
+      if (!in_set.empty()) {
+        if (in_set.size() == inv_.indices().size()) inv_.reset({});
+        else inv_.update({}, in_set);
+      }
+      for (size_t k = 0; k < npos.size(); ++k) normal_[npos[k]] = unit[k];
+    }
+    set_constraint_ids(cols, S, S_normal);
+  } catch (...) {
+    inv_ = std::move(backup);
+    normal_ = normal_backup;
+    throw;
+  }
+}
+
+void CapacitanceSolver::set_constraint_ids(const std::vector<Eigen::Index>& cols, const std::vector<int>& S,
+                                           const std::vector<int>& S_normal) {
   // Start from whichever is predicted cheapest (thesis 2.3.7-2.3.8): the current
   // inverse, a cached inverse of this or a nearby set, or a fresh inversion.
   const std::vector<Eigen::Index> before_I = inv_.indices();
@@ -96,40 +172,53 @@ void CapacitanceSolver::set_constraints(const std::vector<int>& S) {
     }
   } catch (const SingularCapacitanceError& e) {
     std::string ids;
-    for (size_t i = 0; i < S.size() && i < 20; ++i) ids += (i ? ", " : "") + std::to_string(S[i]);
+    std::vector<int> all = S;
+    all.insert(all.end(), S_normal.begin(), S_normal.end());
+    for (size_t i = 0; i < all.size() && i < 20; ++i) ids += (i ? ", " : "") + std::to_string(all[i]);
     throw SingularCapacitanceError(std::string(e.what()) + " for constrained vertices [" + ids +
-                                   (S.size() > 20 ? ", ..." : "") + "]");
+                                   (all.size() > 20 ? ", ..." : "") + "]");
   }
-  std::vector<Eigen::Index> where(3 * model_->free.size(), -1);
+  std::vector<Eigen::Index> where(4 * model_->free.size(), -1);
   for (size_t i = 0; i < inv_.indices().size(); ++i) where[inv_.indices()[i]] = static_cast<Eigen::Index>(i);
   perm_.resize(cols.size());
   for (size_t k = 0; k < cols.size(); ++k) perm_[k] = where[cols[k]];
   S_ = S;
+  S_normal_ = S_normal;
   S_cols_ = cols;
   rcond_ = 1.0;
   if (!cols.empty()) {
-    const Eigen::MatrixXd M = capacitance_block(*model_, cols, cols);
+    const Eigen::MatrixXd M = capacitance_block(*model_, normal_, cols, cols);
     const double norm_m = M.cwiseAbs().colwise().sum().maxCoeff();
     const double norm_q = inv_.inverse().cwiseAbs().colwise().sum().maxCoeff();
     rcond_ = 1.0 / (norm_m * norm_q);
   }
 }
 
-ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S,
+ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S, const std::vector<int>& traction_ids,
+                                         const Eigen::Matrix3Xd& tractions) const {
+  return solve(u_S, Eigen::VectorXd(0), traction_ids, tractions);
+}
+
+ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S, const Eigen::VectorXd& u_normal,
                                          const std::vector<int>& traction_ids,
                                          const Eigen::Matrix3Xd& tractions) const {
   const GFModel& m = *model_;
   const double L = m.length_scale_m;
+  const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(m.free.size());
   if (u_S.cols() != static_cast<Eigen::Index>(S_.size()))
     throw std::invalid_argument("got " + std::to_string(u_S.cols()) + " displacements for " +
                                 std::to_string(S_.size()) + " constrained vertices");
-  if (!u_S.allFinite()) throw std::invalid_argument("prescribed displacement is not finite");
+  if (u_normal.size() != static_cast<Eigen::Index>(S_normal_.size()))
+    throw std::invalid_argument("got " + std::to_string(u_normal.size()) + " normal displacements for " +
+                                std::to_string(S_normal_.size()) + " normal-constrained vertices");
+  if (!u_S.allFinite() || !u_normal.allFinite()) throw std::invalid_argument("prescribed displacement is not finite");
   if (tractions.cols() != static_cast<Eigen::Index>(traction_ids.size()))
     throw std::invalid_argument("got " + std::to_string(tractions.cols()) + " tractions for " +
                                 std::to_string(traction_ids.size()) + " traction vertices");
   if (!tractions.allFinite()) throw std::invalid_argument("applied traction is not finite");
   std::vector<char> used(m.num_vertices(), 0);
   for (int v : S_) used[v] = 1;
+  for (int v : S_normal_) used[v] = 1;
   for (int v : traction_ids)
     if (v >= 0 && v < m.num_vertices() && used[v])
       throw std::invalid_argument("traction vertex " + std::to_string(v) +
@@ -138,41 +227,87 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S,
       scalar_indices(free_positions(m, traction_ids, "traction", used));
   const Eigen::VectorXd pT = Eigen::Map<const Eigen::VectorXd>(tractions.data(), tractions.size()) / G_;
 
-  ContactSolution sol;
-  sol.constrained = S_;
-  const Eigen::Index s3 = static_cast<Eigen::Index>(S_cols_.size());
-  Eigen::VectorXd pS(s3);
-  if (s3 > 0) {
-    // E^T v0 = Xi_ST pbar_T - u_S (eq. 2.37), then p_S = C^-1 E^T v0 (eq. 4.4).
-    Eigen::VectorXd y = -Eigen::Map<const Eigen::VectorXd>(u_S.data(), u_S.size()) / L;
-    if (!T_cols.empty()) y += m.xi_pp.multiply_block(S_cols_, T_cols, pT);
-    if (!gamma_.isZero())  // body-force part of v0 (eq. 2.38)
-      for (Eigen::Index k = 0; k < s3; ++k) y(k) += m.gravity_pp.row(S_cols_[k]).dot(gamma_);
-    // p_S = C^-1 y with C^-1 = -D^-1 Q (reciprocal) or -Q, applied in the inverse's order.
-    Eigen::VectorXd y_int(s3);
-    for (Eigen::Index k = 0; k < s3; ++k) y_int(perm_[k]) = y(k);
+  // Per constraint id: its vertex's first GF index and its direction.
+  const Eigen::Index nc = static_cast<Eigen::Index>(S_cols_.size());
+  auto base = [&](Eigen::Index id) { return id < np3 ? id - id % 3 : 3 * (id - np3); };
+  auto dir = [&](Eigen::Index id) -> Eigen::Vector3d {
+    return id < np3 ? Eigen::Vector3d::Unit(id % 3) : normal_[id - np3];
+  };
+  Eigen::VectorXd lambda(nc);  // nondimensional traction along each constraint direction
+  if (nc > 0) {
+    // E_d^T v0 = E_d^T (Xi_:T pbar_T + body force) - prescribed values (eq. 2.37-2.38),
+    // then lambda = C^-1 E_d^T v0 (eq. 4.4).
+    Eigen::VectorXd y(nc);
+    y.head(u_S.size()) = -Eigen::Map<const Eigen::VectorXd>(u_S.data(), u_S.size()) / L;
+    y.tail(u_normal.size()) = -u_normal / L;
+    if (!T_cols.empty() || !gamma_.isZero()) {
+      std::vector<Eigen::Index> rows;  // the 3 GF rows of every constrained vertex
+      for (Eigen::Index k = 0; k < nc; ++k) for (int a = 0; a < 3; ++a) rows.push_back(base(S_cols_[k]) + a);
+      Eigen::VectorXd v0 = T_cols.empty() ? Eigen::VectorXd::Zero(rows.size())
+                                          : m.xi_pp.multiply_block(rows, T_cols, pT);
+      if (!gamma_.isZero())
+        for (size_t r = 0; r < rows.size(); ++r) v0(r) += m.gravity_pp.row(rows[r]).dot(gamma_);
+      for (Eigen::Index k = 0; k < nc; ++k) y(k) += dir(S_cols_[k]).dot(v0.segment<3>(3 * k));
+    }
+    // lambda = C^-1 y with C^-1 = -D^-1 Q (reciprocal) or -Q, in the inverse's order.
+    Eigen::VectorXd y_int(nc);
+    for (Eigen::Index k = 0; k < nc; ++k) y_int(perm_[k]) = y(k);
     const Eigen::VectorXd q = inv_.inverse() * y_int;
-    for (Eigen::Index k = 0; k < s3; ++k) {
-      pS(k) = -q(perm_[k]);
-      if (m.reciprocal()) pS(k) /= m.areas(S_[k / 3]);
+    for (Eigen::Index k = 0; k < nc; ++k) {
+      lambda(k) = -q(perm_[k]);
+      if (m.reciprocal()) lambda(k) /= m.areas(m.free[base(S_cols_[k]) / 3]);
     }
   }
-  sol.load_columns = S_cols_;
+  ContactSolution sol;
+  sol.constrained = S_;
+  sol.constrained.insert(sol.constrained.end(), S_normal_.begin(), S_normal_.end());
+  const Eigen::Index s = static_cast<Eigen::Index>(sol.constrained.size());
+  // traction vectors: three lambdas of a whole vertex, or lambda n of a normal one
+  Eigen::Matrix3Xd p(3, s);
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(S_.size()); ++i) p.col(i) = lambda.segment<3>(3 * i);
+  for (size_t i = 0; i < S_normal_.size(); ++i) {
+    const Eigen::Index k = 3 * static_cast<Eigen::Index>(S_.size()) + static_cast<Eigen::Index>(i);
+    p.col(S_.size() + i) = lambda(k) * dir(S_cols_[k]);
+  }
+  sol.load_columns.clear();
+  sol.loads.resize(3 * s + pT.size());
+  for (Eigen::Index i = 0; i < s; ++i) {
+    const Eigen::Index b = 3 * static_cast<Eigen::Index>(m.free_index[sol.constrained[i]]);
+    for (int a = 0; a < 3; ++a) {
+      sol.load_columns.push_back(b + a);
+      sol.loads(3 * i + a) = p(a, i);
+    }
+  }
   sol.load_columns.insert(sol.load_columns.end(), T_cols.begin(), T_cols.end());
-  sol.loads.resize(s3 + pT.size());
-  sol.loads << pS, pT;
+  sol.loads.tail(pT.size()) = pT;
   sol.body_force = gamma_;
 
-  const Eigen::Index s = static_cast<Eigen::Index>(S_.size());
-  sol.tractions = Eigen::Map<const Eigen::Matrix3Xd>(pS.data(), 3, s) * G_;
+  sol.tractions = p * G_;
   sol.nodal_forces.resize(3, s);
   for (Eigen::Index i = 0; i < s; ++i) {
-    const int v = S_[i];
+    const int v = sol.constrained[i];
     sol.nodal_forces.col(i) = m.areas(v) * L * L * sol.tractions.col(i);  // eq. 2.5
     sol.force += sol.nodal_forces.col(i);                                 // eq. 4.11
     sol.torque += (L * m.mesh.vertices.col(v)).cross(sol.nodal_forces.col(i));
   }
   return sol;
+}
+
+Eigen::MatrixXd CapacitanceSolver::contact_stiffness() const {
+  const GFModel& m = *model_;
+  const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(m.free.size());
+  const Eigen::Index nc = static_cast<Eigen::Index>(S_cols_.size());
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(3, nc);
+  const double GL = G_ * m.length_scale_m;
+  for (Eigen::Index j = 0; j < nc; ++j) {
+    const Eigen::Index id = S_cols_[j];
+    const Eigen::Vector3d d = id < np3 ? Eigen::Vector3d::Unit(id % 3) : normal_[id - np3];
+    // unit value of constraint k gives lambda_j = Q_jk / (L a_j) (reciprocal) or Q_jk / L,
+    // i.e. nodal force G L Q_jk d_j (times a_j when Q is not area-scaled)
+    const double w = m.reciprocal() ? 1.0 : m.areas(m.free[(id < np3 ? id : 3 * (id - np3)) / 3]);
+    for (Eigen::Index k = 0; k < nc; ++k) K.col(k) += GL * w * inv_.inverse()(perm_[j], perm_[k]) * d;
+  }
+  return K;
 }
 
 void CapacitanceSolver::set_gravity(const Eigen::Vector3d& g, double rho) {
@@ -184,7 +319,7 @@ void CapacitanceSolver::set_gravity(const Eigen::Vector3d& g, double rho) {
 }
 
 void CapacitanceSolver::apply_difference(const std::vector<Eigen::Index>& cols) {
-  std::vector<char> now(3 * model_->free.size(), 0), want(3 * model_->free.size(), 0);
+  std::vector<char> now(4 * model_->free.size(), 0), want(4 * model_->free.size(), 0);
   for (Eigen::Index c : inv_.indices()) now[c] = 1;
   for (Eigen::Index c : cols) want[c] = 1;
   std::vector<Eigen::Index> add, remove;

@@ -44,6 +44,9 @@ class InverseCache {
   /// Stores a copy (replacing an entry of the same set) and evicts down to the bound.
   void insert(const std::vector<Eigen::Index>& order, const Eigen::MatrixXd& inverse);
 
+  /// Drops every entry whose set contains `index` (its meaning changed).
+  void erase_containing(Eigen::Index index);
+
   void count_near_hit() { ++counters_.near_hits; }
   void count_miss() { ++counters_.misses; }
   const Counters& counters() const { return counters_; }

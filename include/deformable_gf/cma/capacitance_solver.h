@@ -55,6 +55,17 @@ class CapacitanceSolver {
   /// numerically singular. On throw the previous constraint set and inverse stay in force.
   void set_constraints(const std::vector<int>& S);
 
+  /// Mixed conditions (2.1.3): as above for the whole-vertex set S, plus vertices
+  /// S_normal whose displacement is prescribed only along their normal (columns of
+  /// `normals`, any length > 0), with zero tangential traction: frictionless contact.
+  /// The CMA then switches one scalar degree of freedom per such vertex, in its own
+  /// direction; updating and caching work on these scalar constraints too (a changed
+  /// normal is a new constraint).
+  void set_constraints(const std::vector<int>& S, const std::vector<int>& S_normal, const Eigen::Matrix3Xd& normals);
+
+  CapacitanceSolver(const CapacitanceSolver&) = delete;  // the inverse's lookup refers to this object
+  CapacitanceSolver& operator=(const CapacitanceSolver&) = delete;
+
   const std::vector<int>& constrained() const { return S_; }
 
   /// Solves the current BVP type for prescribed displacements u_S [m] (3 x s, columns in
@@ -63,6 +74,11 @@ class CapacitanceSolver {
   /// values, or a traction vertex that is fixed, constrained or repeated.
   ContactSolution solve(const Eigen::Matrix3Xd& u_S, const std::vector<int>& traction_ids = {},
                         const Eigen::Matrix3Xd& tractions = Eigen::Matrix3Xd()) const;
+
+  /// As above with normal displacements [m] `u_normal` for the S_normal vertices. The
+  /// solution lists S then S_normal; a normal vertex's traction is lambda n.
+  ContactSolution solve(const Eigen::Matrix3Xd& u_S, const Eigen::VectorXd& u_normal,
+                        const std::vector<int>& traction_ids, const Eigen::Matrix3Xd& tractions) const;
 
   /// Capacitance inverse cache (thesis 2.3.8): `max_bytes` 0 disables it. On by default
   /// with 64 MiB and a nursery of 8 sets.
@@ -79,6 +95,11 @@ class CapacitanceSolver {
   /// or non-finite density or gravity, or if density > 0 and the model has no
   /// body-force response (models from gf_precompute before format version 2).
   void set_gravity(const Eigen::Vector3d& gravity_mps2, double density_kgm3);
+
+  /// Contact stiffness of the current constraint set from the explicit C^-1 (eq. 4.11,
+  /// K_S = -a_S^T C^-1, generalised to mixed conditions): 3 x (3|S| + |S_normal|) [N/m],
+  /// force = K [u_S stacked; u_normal]. O(s^2), no factorisation.
+  Eigen::MatrixXd contact_stiffness() const;
 
   /// Displacements [m] of every vertex (3 x n; fixed vertices are zero), O(n s).
   Eigen::Matrix3Xd displacements(const ContactSolution& sol) const;
@@ -100,11 +121,14 @@ class CapacitanceSolver {
 
  private:
   void apply_difference(const std::vector<Eigen::Index>& cols);
+  void set_constraint_ids(const std::vector<Eigen::Index>& cols, const std::vector<int>& S,
+                          const std::vector<int>& S_normal);
 
   std::shared_ptr<const GFModel> model_;
   double G_;
-  std::vector<int> S_;
-  std::vector<Eigen::Index> S_cols_;  // scalar free-block indices of S, in the order of S_
+  std::vector<int> S_, S_normal_;
+  std::vector<Eigen::Vector3d> normal_;  // direction of each free vertex's normal constraint id
+  std::vector<Eigen::Index> S_cols_;  // constraint ids of S then S_normal (see the .cpp)
   PrincipalInverse inv_;
   std::unique_ptr<InverseCache> cache_ = std::make_unique<InverseCache>();
   std::vector<Eigen::Index> perm_;    // S_cols_[k] sits at inv_ position perm_[k]
