@@ -227,3 +227,23 @@ TEST(InverseCache, RepeatedContactSequenceHitsAndMemoryStaysBounded) {
   // 4 nursery entries of at most 57 scalar unknowns (8 bytes each) beyond the bound
   EXPECT_LE(cma.inverse_cache()->bytes(), bound + 2 * (57 * 57 * 8 + 57 * 8));
 }
+
+TEST(CapacitanceUpdating, GeneralLuPathEqualsTheSymmetricPathOnTheSameGFs) {
+  // The same GFs declared non-reciprocal (as BEM or measured models are) take the LU path.
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  auto general = std::make_shared<GFModel>(*f.model);
+  general->provenance.method = "measured";
+  ASSERT_FALSE(general->reciprocal());
+  CapacitanceSolver spd(f.model, 1e4), lu(general, 1e4);
+  std::vector<int> S;
+  for (int step = 0; step < 20; ++step) {
+    S.push_back(f.model->free[(37 * step) % f.model->free.size()]);
+    if (step % 3 == 2) S.erase(S.begin());
+    spd.set_constraints(S);
+    lu.set_constraints(S);
+    const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, S.size(), -1e-3);
+    const Eigen::Matrix3Xd a = spd.solve(u).tractions, b = lu.solve(u).tractions;
+    ASSERT_LT((a - b).norm(), 1e-10 * a.norm()) << "step " << step;
+  }
+  EXPECT_GT(lu.inverse_counters().additions, 0);
+}
