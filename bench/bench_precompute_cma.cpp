@@ -52,9 +52,10 @@ std::string fmt_us(const Stats& s) {
   return b;
 }
 
-Stats time_it(int reps, const std::function<void()>& f) {
+Stats time_it(int reps, const std::function<void()>& f, const std::function<void()>& setup = [] {}) {
   std::vector<double> t;
   for (int r = 0; r < reps; ++r) {
+    setup();
     const auto t0 = Clock::now();
     f();
     t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
@@ -151,11 +152,12 @@ int main(int argc, char** argv) {
     auto model = std::make_shared<const GFModel>(load_model(paths[i]));
     const FemSetup setup = prepare_fem(cases[i].mesh, cases[i].nu, TetOptions{});
     CapacitanceSolver cma(model, G);
+    cma.set_inverse_cache(0);  // every factorisation below is a fresh one
     for (int s : {1, 10, 100}) {
       const std::vector<int> S = patch(*model, s);
       const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, s, 0.0).colwise() + Eigen::Vector3d(0, 0, -1e-3);
       const int reps = s == 100 ? 100 : 1000;
-      const Stats tf = time_it(reps, [&] { cma.set_constraints(S); });
+      const Stats tf = time_it(reps, [&] { cma.set_constraints(S); }, [&] { cma.set_constraints({}); });
       ContactSolution sol;
       const Stats ts = time_it(reps, [&] { sol = cma.solve(u); });
       Eigen::Matrix3Xd disp;
