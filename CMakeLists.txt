@@ -16,6 +16,8 @@ find_package(assimp REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
@@ -27,7 +29,7 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES deformable_gf_core deformable_gf_precompute
+  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs visualization_msgs
 )
 
@@ -73,6 +75,13 @@ target_include_directories(deformable_gf_precompute PUBLIC ${CHOLMOD_INCLUDE_DIR
   PRIVATE ${TETGEN_INCLUDE_DIR})
 target_link_libraries(deformable_gf_precompute PUBLIC deformable_gf_core ${CHOLMOD_LIBRARY}
   PRIVATE ${TETGEN_LIBRARY})
+
+# contact: rigid tools through Bullet (double precision) and node-based unilateral contact.
+add_library(deformable_gf_contact
+  src/contact/rigid_tool.cpp
+  src/contact/unilateral_contact.cpp
+)
+target_link_libraries(deformable_gf_contact PUBLIC deformable_gf_core PRIVATE PkgConfig::BULLET)
 
 # command-line tools
 add_executable(gf_precompute src/tools/gf_precompute.cpp)
@@ -132,6 +141,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_gravity.cpp
     test/core/test_nondimensional.cpp
     test/core/test_mixed_conditions.cpp
+    test/core/test_contact.cpp
     test/core/test_stress_updating.cpp
     test/core/test_haptics_clamp.cpp
     test/core/test_haptics_contact_stiffness.cpp
@@ -140,7 +150,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_haptics_surface_stiffness.cpp
     test/core/test_haptics_vertex_stiffness.cpp
     test/core/main.cpp)
-  target_link_libraries(test_core deformable_gf_precompute ${HDF5_C_LIBRARIES})
+  target_link_libraries(test_core deformable_gf_precompute deformable_gf_contact ${HDF5_C_LIBRARIES})
   target_include_directories(test_core PRIVATE ${HDF5_INCLUDE_DIRS})
   target_compile_definitions(test_core PRIVATE
     DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"

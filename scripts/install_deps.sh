@@ -15,6 +15,8 @@ PKGS=(
   python3-genmsg python3-gencpp python3-genpy
   # core numerics, model files, mesh I/O
   libeigen3-dev libhdf5-dev hdf5-tools libassimp-dev zlib1g-dev libssl-dev libyaml-cpp-dev
+  # collision queries (contact generation)
+  libbullet-dev
   # FEM precompute
   libsuitesparse-dev libtet1.5-dev tetgen
   # optimised BLAS/LAPACK (Debian alternatives then point libblas.so.3 at OpenBLAS)

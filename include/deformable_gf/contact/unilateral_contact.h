@@ -1,0 +1,40 @@
+// Node-based unilateral contact with rigid tools (thesis 5.3, D.3.2): surface
+// vertices that penetrate a tool become displacement-constrained onto its surface
+// (sticking: the whole displacement; frictionless: the normal displacement only, with
+// zero tangential traction), vertices the tool would pull are released, and the
+// active set is iterated to consistency within a bounded number of passes.
+#pragma once
+
+#include <vector>
+
+#include "deformable_gf/cma/capacitance_solver.h"
+#include "deformable_gf/contact/rigid_tool.h"
+
+namespace deformable_gf {
+
+enum class ContactMode { Sticking, Frictionless };
+
+struct ContactOptions {
+  ContactMode mode = ContactMode::Frictionless;
+  int max_passes = 10;             ///< active-set iterations per call
+  double penetration_tolerance = 1e-7;  ///< [m]: deeper than this counts as penetrating
+};
+
+struct ContactResult {
+  std::vector<int> vertices;       ///< constrained vertices, in the solution's order
+  std::vector<int> tool_of_vertex; ///< index into the tools, per constrained vertex
+  ContactSolution solution;        ///< forces on the object, tractions, loads
+  std::vector<Eigen::Vector3d> tool_force;   ///< [N] on each tool (the object's reaction), tool frame
+  std::vector<Eigen::Vector3d> tool_torque;  ///< [N m] on each tool about its origin, tool frame
+  int passes = 0;
+  bool converged = false;          ///< the last pass changed nothing
+};
+
+/// Solves contact of the model (at rest, in the object frame) with `tools` at their
+/// poses, starting from `warm_start` (last frame's vertices: temporal coherence; the
+/// solver's inverse is updated, not refactored, when the set changes little).
+/// Throws std::invalid_argument for an empty pass budget.
+ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vector<RigidTool>& tools,
+                                       const ContactOptions& options, const std::vector<int>& warm_start = {});
+
+}  // namespace deformable_gf

@@ -1,0 +1,86 @@
+#include "deformable_gf/contact/rigid_tool.h"
+
+#include <btBulletCollisionCommon.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace deformable_gf {
+
+struct RigidTool::Shape {
+  std::unique_ptr<btConvexShape> shape;
+};
+
+namespace {
+
+void positive(double v, const char* what) {
+  if (!(std::isfinite(v) && v > 0)) throw std::invalid_argument(std::string("tool ") + what + " must be a positive length [m]");
+}
+
+btTransform to_bt(const Eigen::Isometry3d& T) {
+  const Eigen::Matrix3d R = T.linear();
+  btTransform t;
+  t.setBasis(btMatrix3x3(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)));
+  t.setOrigin(btVector3(T.translation().x(), T.translation().y(), T.translation().z()));
+  return t;
+}
+
+Eigen::Vector3d to_eigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+template <class S, class... A>
+std::shared_ptr<const RigidTool::Shape> make(A&&... args) {
+  auto s = std::make_shared<RigidTool::Shape>();
+  s->shape = std::make_unique<S>(std::forward<A>(args)...);
+  s->shape->setMargin(0);  // exact surfaces: no rounded collision margin
+  return s;
+}
+
+}  // namespace
+
+RigidTool RigidTool::sphere(double r) {
+  positive(r, "sphere radius");
+  return RigidTool(make<btSphereShape>(r));
+}
+
+RigidTool RigidTool::box(const Eigen::Vector3d& h) {
+  for (int k = 0; k < 3; ++k) positive(h(k), "box half extent");
+  return RigidTool(make<btBoxShape>(btVector3(h.x(), h.y(), h.z())));
+}
+
+RigidTool RigidTool::cylinder(double r, double half_height) {
+  positive(r, "cylinder radius");
+  positive(half_height, "cylinder half height");
+  return RigidTool(make<btCylinderShapeZ>(btVector3(r, r, half_height)));
+}
+
+RigidTool RigidTool::convex_hull(const Eigen::Matrix3Xd& points) {
+  if (points.cols() < 4 || !points.allFinite())
+    throw std::invalid_argument("convex tool needs at least 4 finite points");
+  auto s = std::make_shared<RigidTool::Shape>();
+  auto hull = std::make_unique<btConvexHullShape>();
+  for (Eigen::Index i = 0; i < points.cols(); ++i) hull->addPoint(btVector3(points(0, i), points(1, i), points(2, i)), false);
+  hull->recalcLocalAabb();
+  hull->setMargin(0);
+  s->shape = std::move(hull);
+  return RigidTool(s);
+}
+
+ToolQuery RigidTool::query(const Eigen::Vector3d& p) const {
+  btGjkEpaSolver2::sResults r;
+  ToolQuery q;
+  q.signed_distance = btGjkEpaSolver2::SignedDistance(btVector3(p.x(), p.y(), p.z()), 0, shape_->shape.get(), to_bt(pose_), r);
+  q.surface_point = to_eigen(r.witnesses[0]);
+  q.normal = to_eigen(r.normal).normalized();
+  return q;
+}
+
+void RigidTool::bounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const {
+  btVector3 a, b;
+  shape_->shape->getAabb(to_bt(pose_), a, b);
+  lo = to_eigen(a);
+  hi = to_eigen(b);
+}
+
+}  // namespace deformable_gf

@@ -1,0 +1,99 @@
+#include "deformable_gf/contact/unilateral_contact.h"
+
+#include <algorithm>
+#include <map>
+#include <stdexcept>
+
+namespace deformable_gf {
+namespace {
+
+// Deepest-penetrated tool of a point, or -1.
+int penetrated_tool(const std::vector<RigidTool>& tools, const std::vector<Eigen::Vector3d>& lo,
+                    const std::vector<Eigen::Vector3d>& hi, const Eigen::Vector3d& x, double tol) {
+  int best = -1;
+  double depth = -tol;
+  for (size_t t = 0; t < tools.size(); ++t) {
+    if ((x.array() < lo[t].array()).any() || (x.array() > hi[t].array()).any()) continue;  // AABB cull
+    const double d = tools[t].query(x).signed_distance;
+    if (d < depth) {
+      depth = d;
+      best = static_cast<int>(t);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vector<RigidTool>& tools,
+                                       const ContactOptions& opt, const std::vector<int>& warm_start) {
+  if (opt.max_passes < 1) throw std::invalid_argument("contact needs max_passes >= 1");
+  const GFModel& m = solver.model();
+  const double L = m.length_scale_m;
+  std::vector<Eigen::Vector3d> lo(tools.size()), hi(tools.size());
+  for (size_t t = 0; t < tools.size(); ++t) tools[t].bounds(lo[t], hi[t]);
+  auto rest = [&](int v) { return Eigen::Vector3d(L * m.mesh.vertices.col(v)); };
+
+  // active set: vertex -> tool
+  std::map<int, int> active;
+  for (int v : m.free) {
+    const int t = penetrated_tool(tools, lo, hi, rest(v), opt.penetration_tolerance);
+    if (t >= 0) active[v] = t;
+  }
+  for (int v : warm_start)
+    if (m.is_free(v) && !active.count(v)) {
+      const int t = penetrated_tool(tools, lo, hi, rest(v), -1e30);  // nearest tool, any distance
+      if (t >= 0) active[v] = t;
+    }
+
+  ContactResult res;
+  for (res.passes = 1; res.passes <= opt.max_passes; ++res.passes) {
+    std::vector<int> S;
+    Eigen::Matrix3Xd targets(3, active.size()), normals(3, active.size());
+    for (const auto& [v, t] : active) {
+      const ToolQuery q = tools[t].query(rest(v));
+      targets.col(S.size()) = q.surface_point - rest(v);
+      normals.col(S.size()) = q.normal;
+      S.push_back(v);
+    }
+    if (opt.mode == ContactMode::Sticking) {
+      solver.set_constraints(S);
+      res.solution = solver.solve(targets);
+    } else {
+      Eigen::VectorXd delta(S.size());
+      for (size_t i = 0; i < S.size(); ++i) delta(i) = normals.col(i).dot(targets.col(i));
+      solver.set_constraints({}, S, normals);
+      res.solution = solver.solve(Eigen::Matrix3Xd(3, 0), delta, {}, Eigen::Matrix3Xd(3, 0));
+    }
+    // release vertices the tool would pull (force on the object against the tool normal),
+    // add free vertices whose deformed position penetrates a tool
+    std::map<int, int> next;
+    for (size_t i = 0; i < S.size(); ++i)
+      if (res.solution.nodal_forces.col(i).dot(normals.col(i)) >= 0) next[S[i]] = active[S[i]];
+    const Eigen::Matrix3Xd u = solver.displacements(res.solution);
+    for (int v : m.free) {
+      if (active.count(v)) continue;
+      const int t = penetrated_tool(tools, lo, hi, rest(v) + u.col(v), opt.penetration_tolerance);
+      if (t >= 0) next[v] = t;
+    }
+    res.converged = next == active;
+    if (res.converged || res.passes == opt.max_passes) break;  // `active` matches the solution
+    active = std::move(next);
+  }
+  res.vertices = res.solution.constrained;
+  res.tool_force.assign(tools.size(), Eigen::Vector3d::Zero());
+  res.tool_torque.assign(tools.size(), Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < res.vertices.size(); ++i) {
+    const int t = active.count(res.vertices[i]) ? active[res.vertices[i]] : -1;
+    res.tool_of_vertex.push_back(t);
+    if (t < 0) continue;
+    // reaction on the tool, in the tool frame, about its origin
+    const Eigen::Matrix3d Rt = tools[t].pose().linear().transpose();
+    const Eigen::Vector3d f = -res.solution.nodal_forces.col(i);
+    res.tool_force[t] += Rt * f;
+    res.tool_torque[t] += Rt * (rest(res.vertices[i]) - tools[t].pose().translation()).cross(f);
+  }
+  return res;
+}
+
+}  // namespace deformable_gf

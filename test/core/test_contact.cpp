@@ -1,0 +1,98 @@
+// Bullet-backed tools and node-based unilateral contact, checked with analytic
+// geometry that does not go through Bullet.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "deformable_gf/contact/unilateral_contact.h"
+#include "fixtures.h"
+
+using namespace deformable_gf;
+
+TEST(RigidTool, SignedDistancesMatchAnalyticGeometry) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> U(-0.1, 0.1);
+  RigidTool s = RigidTool::sphere(0.03), b = RigidTool::box(Eigen::Vector3d(0.01, 0.02, 0.03));
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() << 0.01, -0.02, 0.05;
+  T.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  s.set_pose(T);
+  b.set_pose(T);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d p(U(rng), U(rng), 0.05 + U(rng));
+    const double ds = (p - T.translation()).norm() - 0.03;
+    const ToolQuery qs = s.query(p);
+    EXPECT_NEAR(qs.signed_distance, ds, 1e-9);
+    EXPECT_NEAR((qs.surface_point - T.translation()).norm(), 0.03, 1e-9);
+    // box, outside points only (exterior distance in the box frame)
+    const Eigen::Vector3d l = T.inverse() * p;
+    const Eigen::Vector3d h(0.01, 0.02, 0.03);
+    const Eigen::Vector3d out = (l.cwiseAbs() - h).cwiseMax(0.0);
+    if (out.norm() > 1e-3) EXPECT_NEAR(b.query(p).signed_distance, out.norm(), 1e-8);
+  }
+  EXPECT_THROW(RigidTool::sphere(-1), std::invalid_argument);
+  EXPECT_THROW(RigidTool::convex_hull(Eigen::Matrix3Xd::Zero(3, 2)), std::invalid_argument);
+}
+
+namespace {
+// Independent of Bullet: signed distance to a sphere.
+double sphere_distance(const Eigen::Vector3d& x, const Eigen::Vector3d& c, double r) { return (x - c).norm() - r; }
+}  // namespace
+
+TEST(UnilateralContact, SpherePressedOnTheNoduleIsConsistentInBothModes) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  const double L = m.length_scale_m, r = 0.015, depth = 0.002;
+  const double z_top = L * m.mesh.vertices.row(2).maxCoeff();
+  const Eigen::Vector3d c(0.002, -0.001, z_top + r - depth);
+  RigidTool ball = RigidTool::sphere(r);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = c;
+  ball.set_pose(T);
+  for (ContactMode mode : {ContactMode::Frictionless, ContactMode::Sticking}) {
+    CapacitanceSolver cma(f.model, 1e4);
+    ContactOptions opt;
+    opt.mode = mode;
+    opt.max_passes = 20;
+    const ContactResult res = solve_unilateral_contact(cma, {ball}, opt);
+    ASSERT_GT(res.vertices.size(), 2u);
+    EXPECT_TRUE(res.converged) << "passes " << res.passes;
+    const Eigen::Matrix3Xd u = cma.displacements(res.solution);
+    for (int v : m.free) {
+      const Eigen::Vector3d x = L * m.mesh.vertices.col(v) + u.col(v);
+      const bool constrained = std::count(res.vertices.begin(), res.vertices.end(), v) > 0;
+      if (constrained && mode == ContactMode::Sticking) {
+        EXPECT_NEAR(sphere_distance(x, c, r), 0.0, 1e-9) << v;  // held at its projection
+      } else if (constrained) {
+        // on the tangent plane at its projection w: a slide t off w lifts it by
+        // sqrt(r^2 + t^2) - r <= t^2 / (2 r) off the sphere, never into it
+        const Eigen::Vector3d w = c + r * (L * m.mesh.vertices.col(v) - c).normalized();
+        const Eigen::Vector3d n = (w - c) / r;
+        const double t = ((x - w) - (x - w).dot(n) * n).norm();
+        EXPECT_NEAR((x - w).dot(n), 0.0, 1e-10) << v;
+        EXPECT_GE(sphere_distance(x, c, r), -1e-10) << v;
+        EXPECT_LE(sphere_distance(x, c, r), t * t / (2 * r) + 1e-10) << v;
+      } else {
+        EXPECT_GT(sphere_distance(x, c, r), -1e-6) << "free vertex " << v << " penetrates";
+      }
+    }
+    for (size_t i = 0; i < res.vertices.size(); ++i) {
+      const Eigen::Vector3d n = (L * m.mesh.vertices.col(res.vertices[i]) - c).normalized();
+      EXPECT_GE(res.solution.nodal_forces.col(i).dot(n), -1e-12) << "tensile contact kept";
+      if (mode == ContactMode::Frictionless) {  // zero tangential traction
+        const Eigen::Vector3d p = res.solution.tractions.col(i);
+        const Eigen::Vector3d nq = ball.query(L * m.mesh.vertices.col(res.vertices[i])).normal;
+        EXPECT_LT((p - p.dot(nq) * nq).norm(), 1e-9 * p.norm() + 1e-12);
+      }
+    }
+    EXPECT_LT(res.solution.force.z(), 0) << "the ball pushes the nodule down";
+    EXPECT_LT((res.tool_force[0] + res.solution.force).norm(), 1e-12 * res.solution.force.norm());
+  }
+  // far away: nothing
+  T.translation() << 0, 0, 1.0;
+  ball.set_pose(T);
+  CapacitanceSolver cma(f.model, 1e4);
+  const ContactResult none = solve_unilateral_contact(cma, {ball}, ContactOptions{});
+  EXPECT_TRUE(none.vertices.empty());
+  EXPECT_EQ(none.solution.force.norm(), 0.0);
+}
