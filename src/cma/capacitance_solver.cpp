@@ -111,24 +111,26 @@ void CapacitanceSolver::set_constraints(const std::vector<int>& S, const std::ve
   }
   // A normal constraint whose direction changed is a different constraint: drop it from
   // the inverse and the cache before its direction is overwritten.
+  std::vector<Eigen::Index> stale;
+  for (size_t k = 0; k < npos.size(); ++k)
+    if (normal_[npos[k]] != unit[k]) stale.push_back(np3 + npos[k]);
+  if (stale.empty()) {  // the common case: set_constraint_ids keeps its own state safe
+    set_constraint_ids(cols, S, S_normal);
+    return;
+  }
   PrincipalInverse backup = inv_;
   const std::vector<Eigen::Vector3d> normal_backup = normal_;
   try {
-    std::vector<Eigen::Index> stale;
-    for (size_t k = 0; k < npos.size(); ++k)
-      if (normal_[npos[k]] != unit[k]) stale.push_back(np3 + npos[k]);
-    if (!stale.empty()) {
-      std::vector<Eigen::Index> in_set;
-      for (Eigen::Index id : stale) {
-        if (std::count(inv_.indices().begin(), inv_.indices().end(), id)) in_set.push_back(id);
-        if (cache_) cache_->erase_containing(id);
-      }
-      if (!in_set.empty()) {
-        if (in_set.size() == inv_.indices().size()) inv_.reset({});
-        else inv_.update({}, in_set);
-      }
-      for (size_t k = 0; k < npos.size(); ++k) normal_[npos[k]] = unit[k];
+    std::vector<Eigen::Index> in_set;
+    for (Eigen::Index id : stale) {
+      if (std::count(inv_.indices().begin(), inv_.indices().end(), id)) in_set.push_back(id);
+      if (cache_) cache_->erase_containing(id);
     }
+    if (!in_set.empty()) {
+      if (in_set.size() == inv_.indices().size()) inv_.reset({});
+      else inv_.update({}, in_set);
+    }
+    for (size_t k = 0; k < npos.size(); ++k) normal_[npos[k]] = unit[k];
     set_constraint_ids(cols, S, S_normal);
   } catch (...) {
     inv_ = std::move(backup);
