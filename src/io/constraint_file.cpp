@@ -69,22 +69,18 @@ ConstraintFile read_constraint_file(const std::string& path, const GFModel& mode
     return n;
   };
   const YAML::Node d = list("displacements"), t = list("tractions"), pl = list("point_loads");
-  if (d) {
-    c.displacements.resize(3, d.size());
-    for (size_t i = 0; i < d.size(); ++i) {
-      const std::string w = "displacements[" + std::to_string(i) + "]";
-      c.displacement_ids.push_back(ctx.index(d[i]["vertex"], w + ".vertex", model.num_vertices(), "vertex"));
-      c.displacements.col(i) = ctx.vec3(d[i]["u"], w + ".u");
+  // {vertex: id, <value_key>: [x, y, z]} entries of the list `n` named `key`
+  auto vertex_vectors = [&](const YAML::Node& n, const std::string& key, const char* value_key,
+                            std::vector<int>& ids, Eigen::Matrix3Xd& values) {
+    values.resize(3, n ? n.size() : 0);
+    for (size_t i = 0; n && i < n.size(); ++i) {
+      const std::string w = key + "[" + std::to_string(i) + "]";
+      ids.push_back(ctx.index(n[i]["vertex"], w + ".vertex", model.num_vertices(), "vertex"));
+      values.col(i) = ctx.vec3(n[i][value_key], w + "." + value_key);
     }
-  }
-  if (t) {
-    c.tractions.resize(3, t.size());
-    for (size_t i = 0; i < t.size(); ++i) {
-      const std::string w = "tractions[" + std::to_string(i) + "]";
-      c.traction_ids.push_back(ctx.index(t[i]["vertex"], w + ".vertex", model.num_vertices(), "vertex"));
-      c.tractions.col(i) = ctx.vec3(t[i]["p"], w + ".p");
-    }
-  }
+  };
+  vertex_vectors(d, "displacements", "u", c.displacement_ids, c.displacements);
+  vertex_vectors(t, "tractions", "p", c.traction_ids, c.tractions);
   if (pl) {
     for (size_t i = 0; i < pl.size(); ++i) {
       const std::string w = "point_loads[" + std::to_string(i) + "]";
