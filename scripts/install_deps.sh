@@ -13,12 +13,20 @@ PKGS=(
   librostest-dev python3-rostest librosbag-dev python3-rosbag python3-roslaunch
   python3-rostopic python3-rosservice python3-rospy python3-rosnode rospack-tools rosbash
   python3-genmsg python3-gencpp python3-genpy
+  # tools as URDF, poses through tf2, diagnostics, shape_msgs/Mesh
+  liburdfdom-dev liburdfdom-headers-dev
+  libtf2-dev libtf2-ros-dev libtf2-msgs-dev libtf2-geometry-msgs-dev libtf2-eigen-dev
+  ros-tf2-msgs python3-tf2-msgs python3-tf2-ros python3-tf2-geometry-msgs
+  libdiagnostic-msgs-dev ros-diagnostic-msgs python3-diagnostic-msgs
+  libshape-msgs-dev ros-shape-msgs python3-shape-msgs
   # core numerics, model files, mesh I/O
   libeigen3-dev libhdf5-dev hdf5-tools libassimp-dev zlib1g-dev libssl-dev libyaml-cpp-dev
   # collision queries (contact generation)
-  libbullet-dev
+  libbullet-dev libbullet-extras-dev
   # FEM precompute
   libsuitesparse-dev libtet1.5-dev tetgen
+  # sharded precompute under MPI (the documented recipe and its test)
+  openmpi-bin libopenmpi-dev
   # optimised BLAS/LAPACK (Debian alternatives then point libblas.so.3 at OpenBLAS)
   libopenblas-dev
   # tests and benchmarks
