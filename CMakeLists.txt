@@ -9,7 +9,8 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs geometry_msgs visualization_msgs rosbag message_generation)
+  roscpp roslib std_msgs std_srvs geometry_msgs visualization_msgs shape_msgs diagnostic_msgs
+  tf2 tf2_ros rosbag message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(assimp REQUIRED)
@@ -23,14 +24,15 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 find_library(TETGEN_LIBRARY tet REQUIRED)
 
-add_message_files(FILES ContactConstraints.msg SurfaceTopology.msg DeformedSurface.msg SolveStats.msg)
-add_service_files(FILES LoadModel.srv)
+add_message_files(FILES ContactConstraints.msg SurfaceTopology.msg DeformedSurface.msg SolveStats.msg
+  ContactState.msg)
+add_service_files(FILES LoadModel.srv SetConstraintLevel.srv GetStiffness.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact
-  CATKIN_DEPENDS message_runtime std_msgs geometry_msgs visualization_msgs
+  CATKIN_DEPENDS message_runtime std_msgs geometry_msgs visualization_msgs shape_msgs diagnostic_msgs
 )
 
 # ---------------------------------------------------------------------------
@@ -80,6 +82,7 @@ target_link_libraries(deformable_gf_precompute PUBLIC deformable_gf_core ${CHOLM
 add_library(deformable_gf_contact
   src/contact/rigid_tool.cpp
   src/contact/unilateral_contact.cpp
+  src/contact/haptic_buffer.cpp
 )
 target_link_libraries(deformable_gf_contact PUBLIC deformable_gf_core PRIVATE PkgConfig::BULLET)
 
@@ -104,10 +107,17 @@ add_custom_target(default_model ALL DEPENDS ${DGF_DEFAULT_MODEL})
 
 # ---------------------------------------------------------------------------
 # ros: the thin node.
-add_executable(deformable_sim src/ros/deformable_sim_node.cpp src/ros/ros_conversions.cpp)
+find_package(Threads REQUIRED)
+add_executable(deformable_sim
+  src/ros/sim_node.cpp
+  src/ros/sim_contact.cpp
+  src/ros/sim_services.cpp
+  src/ros/haptic_loop.cpp
+  src/ros/tool_config.cpp
+  src/ros/ros_conversions.cpp)
 target_include_directories(deformable_sim PRIVATE ${catkin_INCLUDE_DIRS})
 target_compile_definitions(deformable_sim PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
-target_link_libraries(deformable_sim deformable_gf_core ${catkin_LIBRARIES})
+target_link_libraries(deformable_sim deformable_gf_contact ${catkin_LIBRARIES} Threads::Threads)
 add_dependencies(deformable_sim ${PROJECT_NAME}_generate_messages_cpp default_model)
 
 # tool that writes the shipped demo bag (run by hand; the bag is committed):
@@ -142,6 +152,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_nondimensional.cpp
     test/core/test_mixed_conditions.cpp
     test/core/test_contact.cpp
+    test/core/test_haptic_buffer.cpp
     test/core/test_stress_updating.cpp
     test/core/test_haptics_clamp.cpp
     test/core/test_haptics_contact_stiffness.cpp

@@ -6,7 +6,7 @@ set -euo pipefail
 PKGS=(
   # build tools and the catkin/ROS 1 stack as Debian packages it (under /usr)
   build-essential cmake pkg-config catkin
-  libroscpp-dev ros-message-generation ros-message-runtime
+  libroscpp-dev libroslib-dev ros-message-generation ros-message-runtime
   libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev libstd-srvs-dev
   ros-std-msgs ros-geometry-msgs ros-visualization-msgs ros-std-srvs ros-sensor-msgs
   python3-std-msgs python3-geometry-msgs python3-visualization-msgs python3-std-srvs python3-sensor-msgs

@@ -312,6 +312,45 @@ Eigen::MatrixXd CapacitanceSolver::contact_stiffness() const {
   return K;
 }
 
+Eigen::MatrixXd CapacitanceSolver::translation_stiffness(const std::vector<int>& group, int groups,
+                                                         const Eigen::Matrix3Xd& lever) const {
+  const GFModel& m = *model_;
+  const size_t nv = S_.size() + S_normal_.size();
+  if (group.size() != nv || groups < 0)
+    throw std::invalid_argument("translation_stiffness: " + std::to_string(group.size()) +
+                                " group ids for " + std::to_string(nv) + " constrained vertices");
+  if (lever.cols() != 0 && lever.cols() != static_cast<Eigen::Index>(nv))
+    throw std::invalid_argument("translation_stiffness: " + std::to_string(lever.cols()) + " lever arms for " +
+                                std::to_string(nv) + " constrained vertices");
+  for (int g : group)
+    if (g < -1 || g >= groups)
+      throw std::invalid_argument("translation_stiffness: group " + std::to_string(g) + " outside [-1, " +
+                                  std::to_string(groups) + ")");
+  const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(m.free.size());
+  const Eigen::Index nc = static_cast<Eigen::Index>(S_cols_.size());
+  const Eigen::Index s3 = 3 * static_cast<Eigen::Index>(S_.size());
+  auto vertex_of = [&](Eigen::Index k) { return k < s3 ? k / 3 : S_.size() + (k - s3); };
+  auto dir = [&](Eigen::Index id) -> Eigen::Vector3d {
+    return id < np3 ? Eigen::Vector3d::Unit(id % 3) : normal_[id - np3];
+  };
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(3 * groups, 3 * groups);
+  const double GL = G_ * m.length_scale_m;
+  for (Eigen::Index j = 0; j < nc; ++j) {  // force through constraint j (as in contact_stiffness)
+    const int gj = group[vertex_of(j)];
+    if (gj < 0) continue;
+    const Eigen::Index id = S_cols_[j];
+    const double w = m.reciprocal() ? 1.0 : m.areas(m.free[(id < np3 ? id : 3 * (id - np3)) / 3]);
+    Eigen::Vector3d fj = GL * w * dir(id);
+    if (lever.cols() != 0) fj = lever.col(vertex_of(j)).cross(fj);
+    for (Eigen::Index k = 0; k < nc; ++k) {  // per unit value of constraint k = dir_k . delta
+      const int gk = group[vertex_of(k)];
+      if (gk < 0) continue;
+      K.block<3, 3>(3 * gj, 3 * gk) += inv_.inverse()(perm_[j], perm_[k]) * fj * dir(S_cols_[k]).transpose();
+    }
+  }
+  return K;
+}
+
 void CapacitanceSolver::set_gravity(const Eigen::Vector3d& g, double rho) {
   if (!(std::isfinite(rho) && rho >= 0) || !g.allFinite())
     throw std::invalid_argument("gravity needs a finite density >= 0 kg/m^3 and a finite acceleration");

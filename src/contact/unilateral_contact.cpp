@@ -33,15 +33,21 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
   std::vector<Eigen::Vector3d> lo(tools.size()), hi(tools.size());
   for (size_t t = 0; t < tools.size(); ++t) tools[t].bounds(lo[t], hi[t]);
   auto rest = [&](int v) { return Eigen::Vector3d(L * m.mesh.vertices.col(v)); };
+  if (!opt.allowed.empty() && opt.allowed.size() != static_cast<size_t>(m.num_vertices()))
+    throw std::invalid_argument("contact: 'allowed' has " + std::to_string(opt.allowed.size()) +
+                                " entries for " + std::to_string(m.num_vertices()) + " vertices");
+  auto eligible = [&](int v) { return opt.allowed.empty() || opt.allowed[v]; };
+  const Eigen::Matrix3Xd object_n = opt.object_normals ? vertex_normals(m.mesh) : Eigen::Matrix3Xd();
 
   // active set: vertex -> tool
   std::map<int, int> active;
   for (int v : m.free) {
+    if (!eligible(v)) continue;
     const int t = penetrated_tool(tools, lo, hi, rest(v), opt.penetration_tolerance);
     if (t >= 0) active[v] = t;
   }
   for (int v : warm_start)
-    if (m.is_free(v) && !active.count(v)) {
+    if (m.is_free(v) && eligible(v) && !active.count(v)) {
       const int t = penetrated_tool(tools, lo, hi, rest(v), -1e30);  // nearest tool, any distance
       if (t >= 0) active[v] = t;
     }
@@ -49,11 +55,12 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
   ContactResult res;
   for (res.passes = 1; res.passes <= opt.max_passes; ++res.passes) {
     std::vector<int> S;
-    Eigen::Matrix3Xd targets(3, active.size()), normals(3, active.size());
+    Eigen::Matrix3Xd targets(3, active.size()), normals(3, active.size()), dirs(3, active.size());
     for (const auto& [v, t] : active) {
       const ToolQuery q = tools[t].query(rest(v));
       targets.col(S.size()) = q.surface_point - rest(v);
-      normals.col(S.size()) = q.normal;
+      normals.col(S.size()) = q.normal;  // pushing direction, for the release test
+      dirs.col(S.size()) = opt.object_normals ? Eigen::Vector3d(object_n.col(v)) : q.normal;
       S.push_back(v);
     }
     if (opt.mode == ContactMode::Sticking) {
@@ -61,8 +68,8 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
       res.solution = solver.solve(targets);
     } else {
       Eigen::VectorXd delta(S.size());
-      for (size_t i = 0; i < S.size(); ++i) delta(i) = normals.col(i).dot(targets.col(i));
-      solver.set_constraints({}, S, normals);
+      for (size_t i = 0; i < S.size(); ++i) delta(i) = dirs.col(i).dot(targets.col(i));
+      solver.set_constraints({}, S, dirs);
       res.solution = solver.solve(Eigen::Matrix3Xd(3, 0), delta, {}, Eigen::Matrix3Xd(3, 0));
     }
     // release vertices the tool would pull (force on the object against the tool normal),
@@ -72,7 +79,7 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
       if (res.solution.nodal_forces.col(i).dot(normals.col(i)) >= 0) next[S[i]] = active[S[i]];
     const Eigen::Matrix3Xd u = solver.displacements(res.solution);
     for (int v : m.free) {
-      if (active.count(v)) continue;
+      if (active.count(v) || !eligible(v)) continue;
       const int t = penetrated_tool(tools, lo, hi, rest(v) + u.col(v), opt.penetration_tolerance);
       if (t >= 0) next[v] = t;
     }

@@ -29,6 +29,11 @@ std::string GFModel::validate() const {
   if (fixed.empty())
     return "model has an empty fixed region: the reference problem needs at least one "
            "displacement constraint (thesis 2.1.3)";
+  if (!vertex_level.empty()) {
+    if (vertex_level.size() != static_cast<size_t>(n)) return "vertex_level does not have one entry per vertex";
+    for (int l : vertex_level)
+      if (l < 0 || l > 30) return "vertex_level has a level outside 0..30";
+  }
   if (fixed.size() + free.size() != static_cast<size_t>(n)) {
     m << "fixed (" << fixed.size() << ") and free (" << free.size()
       << ") vertex sets do not partition the " << n << " vertices";

@@ -79,6 +79,10 @@ void save_model(const GFModel& model, const std::string& path) {
     const Eigen::Matrix<int32_t, 3, Eigen::Dynamic> faces = model.mesh.faces.cast<int32_t>();
     w.dataset("/mesh/faces", H5T_STD_I32LE, H5T_NATIVE_INT32, faces.data(), faces.cols(), 3,
               sizeof(int32_t));
+    if (!model.vertex_level.empty()) {  // optional: readers without it see one level
+      const auto lv = to_i32(model.vertex_level);
+      w.dataset("/mesh/vertex_level", H5T_STD_I32LE, H5T_NATIVE_INT32, lv.data(), lv.size(), 0, sizeof(int32_t));
+    }
     const auto fixed = to_i32(model.fixed), free = to_i32(model.free);
     w.dataset("/rbvp/fixed", H5T_STD_I32LE, H5T_NATIVE_INT32, fixed.data(), fixed.size(), 0,
               sizeof(int32_t));
@@ -150,6 +154,12 @@ GFModel load_model(const std::string& path) {
   Eigen::Matrix<int32_t, 3, Eigen::Dynamic> faces(3, nf);
   r.dataset("/mesh/faces", H5T_NATIVE_INT32, faces.data(), nf, 3, sizeof(int32_t));
   m.mesh.faces = faces.cast<int>();
+  if (H5Lexists(file, "/mesh/vertex_level", H5P_DEFAULT) > 0) {
+    if (rows_of("/mesh/vertex_level") != n) r.fail("/mesh/vertex_level does not have one entry per vertex");
+    std::vector<int32_t> lv(n);
+    r.dataset("/mesh/vertex_level", H5T_NATIVE_INT32, lv.data(), n, 0, sizeof(int32_t));
+    m.vertex_level.assign(lv.begin(), lv.end());
+  }
   std::vector<int32_t> fixed(nu), free(np);
   r.dataset("/rbvp/fixed", H5T_NATIVE_INT32, fixed.data(), nu, 0, sizeof(int32_t));
   r.dataset("/rbvp/free", H5T_NATIVE_INT32, free.data(), np, 0, sizeof(int32_t));

@@ -100,4 +100,43 @@ geometry_msgs::Wrench wrench_msg(const ContactSolution& sol) {
   return w;
 }
 
+geometry_msgs::Wrench wrench_msg(const Eigen::Vector3d& f, const Eigen::Vector3d& t) {
+  geometry_msgs::Wrench w;
+  w.force.x = f.x();
+  w.force.y = f.y();
+  w.force.z = f.z();
+  w.torque.x = t.x();
+  w.torque.y = t.y();
+  w.torque.z = t.z();
+  return w;
+}
+
+shape_msgs::Mesh shape_mesh(const GFModel& model) {
+  shape_msgs::Mesh m;
+  m.vertices.resize(model.num_vertices());
+  for (int v = 0; v < model.num_vertices(); ++v) {
+    const Eigen::Vector3d x = model.length_scale_m * model.mesh.vertices.col(v);
+    m.vertices[v].x = x.x();
+    m.vertices[v].y = x.y();
+    m.vertices[v].z = x.z();
+  }
+  m.triangles.resize(model.mesh.num_faces());
+  for (int f = 0; f < model.mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) m.triangles[f].vertex_indices[k] = model.mesh.faces(k, f);
+  return m;
+}
+
+bool pose_from_msg(const geometry_msgs::Pose& p, Eigen::Isometry3d& out) {
+  const Eigen::Vector3d t(p.position.x, p.position.y, p.position.z);
+  Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
+  if (!t.allFinite() || !q.coeffs().allFinite()) return false;
+  const double n = q.norm();
+  if (!(n > 0.9 && n < 1.1)) return false;
+  q.normalize();
+  out = Eigen::Isometry3d::Identity();
+  out.linear() = q.toRotationMatrix();
+  out.translation() = t;
+  return true;
+}
+
 }  // namespace deformable_gf

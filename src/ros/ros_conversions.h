@@ -4,7 +4,9 @@
 #include <deformable_gf/ContactConstraints.h>
 #include <deformable_gf/DeformedSurface.h>
 #include <deformable_gf/SurfaceTopology.h>
+#include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Wrench.h>
+#include <shape_msgs/Mesh.h>
 #include <visualization_msgs/Marker.h>
 
 #include <string>
@@ -37,5 +39,13 @@ void fill_marker(const GFModel& model, const std::vector<geometry_msgs::Point>& 
                  visualization_msgs::Marker& marker);
 
 geometry_msgs::Wrench wrench_msg(const ContactSolution& sol);
+geometry_msgs::Wrench wrench_msg(const Eigen::Vector3d& force, const Eigen::Vector3d& torque);
+
+/// The rest surface as a shape_msgs/Mesh [m].
+shape_msgs::Mesh shape_mesh(const GFModel& model);
+
+/// A pose message as an isometry; returns false (out untouched) for NaN/Inf entries or
+/// a quaternion far from unit length (|q| outside [0.9, 1.1]); a near-unit q is normalised.
+bool pose_from_msg(const geometry_msgs::Pose& msg, Eigen::Isometry3d& out);
 
 }  // namespace deformable_gf

@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("give exactly one of --mesh FILE or --builtin NAME");
 
     TriangleMesh mesh;
+    std::vector<int> vertex_level;  // builtins: the Loop level of each vertex
     std::string source;
     std::vector<int> fixed;
     bool default_fixed = false;
@@ -85,11 +86,15 @@ int main(int argc, char** argv) {
                                                 : 3;
       if (levels < 0 || levels > 6) throw std::invalid_argument("--levels must be in 0..6");
       if (name == "nodule") {
-        mesh = nodule(levels).mesh;
+        const SubdivisionHierarchy h = nodule(levels);
+        mesh = h.mesh;
+        vertex_level = h.vertex_level;
       } else if (name == "icosphere") {
         TriangleMesh c = icosahedron();
         c.vertices *= 0.05;
-        mesh = loop_subdivide(c, levels).mesh;
+        const SubdivisionHierarchy h = loop_subdivide(c, levels);
+        mesh = h.mesh;
+        vertex_level = h.vertex_level;
       } else {
         throw std::invalid_argument("unknown builtin '" + name + "' (use nodule or icosphere)");
       }
@@ -148,7 +153,8 @@ int main(int argc, char** argv) {
                    mesh.num_vertices(), fixed.size(), nu);
     }
     FemReport rep;
-    const GFModel model = precompute_fem(mesh, fixed, nu, opt, &rep);
+    GFModel model = precompute_fem(mesh, fixed, nu, opt, &rep);
+    model.vertex_level = vertex_level;  // the Loop hierarchy: constraint levels
     save_model(model, args["--output"]);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!quiet)

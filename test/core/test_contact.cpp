@@ -96,3 +96,61 @@ TEST(UnilateralContact, SpherePressedOnTheNoduleIsConsistentInBothModes) {
   EXPECT_TRUE(none.vertices.empty());
   EXPECT_EQ(none.solution.force.norm(), 0.0);
 }
+
+TEST(UnilateralContact, ObjectNormalsKeepTheCapacitanceWhenTheActiveSetIsUnchanged) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  const double L = m.length_scale_m, r = 0.015;
+  const double z_top = L * m.mesh.vertices.row(2).maxCoeff();
+  RigidTool ball = RigidTool::sphere(r);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() << 0.0005, 0.0, z_top + r - 0.002;
+  ball.set_pose(T);
+  CapacitanceSolver cma(f.model, 1e4);
+  ContactOptions opt;
+  opt.object_normals = true;
+  opt.max_passes = 20;
+  const ContactResult a = solve_unilateral_contact(cma, {ball}, opt);
+  ASSERT_GT(a.vertices.size(), 2u);
+  const auto before = cma.inverse_counters();
+  T.translation().z() -= 2e-5;  // deeper by 20 um: same vertices, new displacements
+  ball.set_pose(T);
+  const ContactResult b = solve_unilateral_contact(cma, {ball}, opt, a.vertices);
+  ASSERT_EQ(a.vertices, b.vertices);
+  const auto after = cma.inverse_counters();
+  EXPECT_EQ(before.refactorizations, after.refactorizations);
+  EXPECT_EQ(before.additions, after.additions);
+  EXPECT_EQ(before.deletions, after.deletions);
+  EXPECT_GT(b.solution.force.norm(), a.solution.force.norm());
+  // the constrained normal displacement of each vertex is the object normal's component
+  // of its gap to the tool: checked on the deformed positions
+  const Eigen::Matrix3Xd n = vertex_normals(m.mesh), u = cma.displacements(b.solution);
+  for (int v : b.vertices) {
+    const Eigen::Vector3d x = L * m.mesh.vertices.col(v);
+    const Eigen::Vector3d gap = ball.query(x).surface_point - x;
+    EXPECT_NEAR(n.col(v).dot(u.col(v)), n.col(v).dot(gap), 1e-9);
+  }
+}
+
+TEST(UnilateralContact, OnlyAllowedVerticesAreConstrained) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  const double L = m.length_scale_m, r = 0.02;
+  const double z_top = L * m.mesh.vertices.row(2).maxCoeff();
+  RigidTool ball = RigidTool::sphere(r);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() << 0.0, 0.0, z_top + r - 0.004;
+  ball.set_pose(T);
+  CapacitanceSolver cma(f.model, 1e4);
+  ContactOptions opt;
+  opt.max_passes = 20;
+  const ContactResult all = solve_unilateral_contact(cma, {ball}, opt);
+  opt.allowed.assign(m.num_vertices(), 0);
+  for (size_t i = 0; i < all.vertices.size(); i += 2) opt.allowed[all.vertices[i]] = 1;
+  const ContactResult some = solve_unilateral_contact(cma, {ball}, opt);
+  ASSERT_FALSE(some.vertices.empty());
+  EXPECT_LT(some.vertices.size(), all.vertices.size());
+  for (int v : some.vertices) EXPECT_TRUE(opt.allowed[v]) << v;
+  opt.allowed.resize(3);
+  test::expect_msg([&] { solve_unilateral_contact(cma, {ball}, opt); }, "'allowed' has 3 entries");
+}

@@ -101,6 +101,19 @@ class CapacitanceSolver {
   /// force = K [u_S stacked; u_normal]. O(s^2), no factorisation.
   Eigen::MatrixXd contact_stiffness() const;
 
+  /// Rigid-translation stiffness of groups of constrained vertices (e.g. one group per
+  /// tool; the multi-patch coupling of eq. 4.14-4.16, from the maintained C^-1 in O(s^2)):
+  /// a 3g x 3g matrix whose block (t, t') is the force on the object through the
+  /// constraints of group t per unit translation of every vertex of group t' [N/m]
+  /// (a whole vertex moves by delta, a normal-only vertex by n.delta). `group` gives the
+  /// group of each vertex of the solution's order (constrained() then the normal-only
+  /// ones); -1 leaves a vertex out. Throws std::invalid_argument on a size mismatch or a
+  /// group outside [-1, groups). With `lever` (3 x vertices, same order), the blocks are
+  /// torque stiffnesses instead: sum over group t of lever_i x (force through i) per unit
+  /// translation of group t' [N m/m].
+  Eigen::MatrixXd translation_stiffness(const std::vector<int>& group, int groups,
+                                        const Eigen::Matrix3Xd& lever = Eigen::Matrix3Xd()) const;
+
   /// Displacements [m] of every vertex (3 x n; fixed vertices are zero), O(n s).
   Eigen::Matrix3Xd displacements(const ContactSolution& sol) const;
 

@@ -18,6 +18,13 @@ struct ContactOptions {
   ContactMode mode = ContactMode::Frictionless;
   int max_passes = 10;             ///< active-set iterations per call
   double penetration_tolerance = 1e-7;  ///< [m]: deeper than this counts as penetrating
+  /// Frictionless only: constrain each vertex along the object's own rest normal instead
+  /// of the tool's normal. The constraint directions then depend on the active set alone,
+  /// so a moving tool with an unchanged active set needs no capacitance update.
+  bool object_normals = false;
+  /// Vertices that may be constrained (e.g. those of the constraint level in force,
+  /// thesis 3.6.2); empty: every free vertex.
+  std::vector<char> allowed;
 };
 
 struct ContactResult {

@@ -36,6 +36,9 @@ struct GFModel {
   std::vector<int> free_index;   ///< vertex id -> position in `free`, or -1
   std::vector<int> fixed_index;  ///< vertex id -> position in `fixed`, or -1
   Eigen::VectorXd areas;     ///< nodal areas a_j (eq. 2.5), nondimensional
+  /// Subdivision level at which each vertex appears (Loop hierarchy, thesis 3.1): the
+  /// constraint levels of the node's set_constraint_level. Empty: a single level.
+  std::vector<int> vertex_level;
 
   /// Xi_pp: 3|free| x 3|free|. Block (i, j) = displacement at free[i] due to a unit
   /// traction at free[j] (nodal force a_j e_k), eq. 2.16.

@@ -1,0 +1,77 @@
+// The haptic loop (thesis 4.1): a thread at a fixed rate (1 kHz by default) that renders
+// the force on every tool from the local buffer model only, f(p) = f0 - K (p - p0),
+// with the tools' latest poses. Realtime-safe: fixed-size storage, seqlocks for its
+// inputs, a lock-free ring for its outputs; a second thread does the (blocking)
+// publishing.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <thread>
+
+#include "deformable_gf/contact/haptic_buffer.h"
+#include "loop_stats.h"
+#include "seqlock.h"
+
+namespace deformable_gf {
+
+struct ToolPose {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();   ///< tool origin, object frame [m]
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  ///< tool-to-object rotation
+  bool valid = false;
+};
+
+/// One rendered step: wrench on each tool in its own frame about its origin.
+struct HapticOutput {
+  long long wall_ns = 0;  ///< system clock at the step
+  int num_tools = 0;
+  std::array<Eigen::Vector3d, kMaxHapticTools> force{}, torque{};
+};
+
+class HapticLoop {
+ public:
+  using Publish = std::function<void(const HapticOutput&)>;
+  /// Throws std::invalid_argument for a rate outside (0, 20000] Hz.
+  HapticLoop(double rate_hz, Publish publish);
+  ~HapticLoop() { stop(); }
+  HapticLoop(const HapticLoop&) = delete;
+  HapticLoop& operator=(const HapticLoop&) = delete;
+
+  void start();
+  void stop();
+  void set_buffer(const HapticBuffer& b) { buffer_.write(b); }
+  /// One writer per tool (its pose source).
+  void set_pose(int tool, const ToolPose& pose) { poses_[tool].write(pose); }
+
+  double rate() const { return rate_; }
+  LoopStats& step_stats() { return step_stats_; }      ///< compute time per step
+  LoopStats& period_stats() { return period_stats_; }  ///< wake-up to wake-up
+  long overruns() const { return overruns_.load(); }   ///< steps that missed their slot
+  long dropped() const { return dropped_.load(); }     ///< outputs the publisher could not keep up with
+  bool realtime_priority() const { return rt_prio_; }
+
+ private:
+  void run();
+  void drain();
+
+  double rate_;
+  Publish publish_;
+  SeqLock<HapticBuffer> buffer_;
+  std::array<SeqLock<ToolPose>, kMaxHapticTools> poses_;
+  static constexpr size_t kRing = 1024;
+  std::array<HapticOutput, kRing> ring_{};
+  std::atomic<size_t> head_{0}, tail_{0};
+  std::atomic<bool> running_{false};
+  std::atomic<long> overruns_{0}, dropped_{0};
+  std::mutex wake_mutex_;
+  std::condition_variable wake_;
+  std::thread loop_thread_, publish_thread_;
+  LoopStats step_stats_, period_stats_;
+  bool rt_prio_ = false;
+};
+
+}  // namespace deformable_gf

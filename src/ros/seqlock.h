@@ -1,0 +1,38 @@
+// Single-writer sequence lock for plain data shared with the realtime haptic thread:
+// the reader never blocks the writer and never allocates; it retries while a write is
+// in progress. T must be safe to memcpy (fixed-size Eigen types, arrays, PODs).
+#pragma once
+
+#include <atomic>
+#include <cstring>
+
+namespace deformable_gf {
+
+template <class T>
+class SeqLock {
+ public:
+  void write(const T& value) {
+    const unsigned s = seq_.load(std::memory_order_relaxed);
+    seq_.store(s + 1, std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_release);
+    std::memcpy(static_cast<void*>(&data_), static_cast<const void*>(&value), sizeof(T));
+    std::atomic_thread_fence(std::memory_order_release);
+    seq_.store(s + 2, std::memory_order_release);
+  }
+  /// Copies the last complete write; returns its sequence number (even, 0: never written).
+  unsigned read(T& out) const {
+    for (;;) {
+      const unsigned s0 = seq_.load(std::memory_order_acquire);
+      if (s0 & 1u) continue;
+      std::memcpy(static_cast<void*>(&out), static_cast<const void*>(&data_), sizeof(T));
+      std::atomic_thread_fence(std::memory_order_acquire);
+      if (seq_.load(std::memory_order_relaxed) == s0) return s0;
+    }
+  }
+
+ private:
+  std::atomic<unsigned> seq_{0};
+  T data_{};
+};
+
+}  // namespace deformable_gf

@@ -1,0 +1,356 @@
+// deformable_sim: tool poses, the contact solve and what it publishes.
+#include <deformable_gf/ContactState.h>
+#include <deformable_gf/DeformedSurface.h>
+#include <deformable_gf/SolveStats.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <visualization_msgs/Marker.h>
+
+#include "ros_conversions.h"
+#include "sim_node.h"
+
+namespace deformable_gf {
+
+void DeformableSimNode::on_pose(int t, const geometry_msgs::PoseStamped::ConstPtr& msg) {
+  Eigen::Isometry3d pose;
+  if (!pose_from_msg(msg->pose, pose)) {
+    ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': pose on %s has NaN/Inf or a non-unit quaternion; keeping its last good pose",
+                      tools_[t].name.c_str(), tools_[t].pose_topic.c_str());
+    return;
+  }
+  const std::string& frame = msg->header.frame_id;
+  if (!frame.empty() && frame != frame_id_) {
+    try {  // a device's base frame, say: into the object frame through tf2
+      const geometry_msgs::TransformStamped T =
+          tf_buffer_.lookupTransform(frame_id_, frame, msg->header.stamp, ros::Duration(0));
+      pose = tf2::transformToEigen(T) * pose;
+    } catch (const tf2::TransformException& e) {
+      ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': no transform %s -> %s (%s); keeping its last good pose",
+                        tools_[t].name.c_str(), frame.c_str(), frame_id_.c_str(), e.what());
+      return;
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(pose_mutex_);
+    tool_pose_[t] = pose;
+    tool_seen_[t] = true;
+    tool_stamp_[t] = msg->header.stamp;
+    poses_changed_ = true;
+  }
+  if (haptic_) haptic_->set_pose(t, ToolPose{pose.translation(), pose.linear(), true});
+  if (solve_on_pose_) solve_contact(msg->header.stamp.isZero() ? ros::Time::now() : msg->header.stamp);
+}
+
+bool DeformableSimNode::update_tf_poses() {
+  bool any = false;
+  for (size_t t = 0; t < tools_.size(); ++t) {
+    if (!tools_[t].pose_topic.empty()) continue;
+    geometry_msgs::TransformStamped T;
+    try {
+      T = tf_buffer_.lookupTransform(frame_id_, tools_[t].frame, ros::Time(0));
+    } catch (const tf2::TransformException& e) {
+      ROS_WARN_THROTTLE(2.0, "deformable_sim: tool '%s': no transform %s -> %s yet (%s)", tools_[t].name.c_str(),
+                        tools_[t].frame.c_str(), frame_id_.c_str(), e.what());
+      continue;
+    }
+    // A static transform has stamp 0 and never goes stale.
+    if (!T.header.stamp.isZero() && (ros::Time::now() - T.header.stamp).toSec() > tf_timeout_) {
+      ROS_WARN_THROTTLE(2.0, "deformable_sim: tool '%s': transform %s -> %s is %.2f s old (> ~tf_timeout); keeping its last good pose",
+                        tools_[t].name.c_str(), tools_[t].frame.c_str(), frame_id_.c_str(),
+                        (ros::Time::now() - T.header.stamp).toSec());
+      continue;
+    }
+    const Eigen::Isometry3d pose = tf2::transformToEigen(T);
+    if (!pose.matrix().allFinite()) {
+      ROS_WARN_THROTTLE(2.0, "deformable_sim: tool '%s': transform has NaN/Inf; keeping its last good pose", tools_[t].name.c_str());
+      continue;
+    }
+    std::lock_guard<std::mutex> lock(pose_mutex_);
+    if (tool_seen_[t] && tool_pose_[t].isApprox(pose, 1e-15) && tool_stamp_[t] == T.header.stamp) continue;
+    tool_pose_[t] = pose;
+    tool_seen_[t] = true;
+    tool_stamp_[t] = T.header.stamp;
+    poses_changed_ = true;
+    any = true;
+    if (haptic_) haptic_->set_pose(static_cast<int>(t), ToolPose{pose.translation(), pose.linear(), true});
+  }
+  return any;
+}
+
+void DeformableSimNode::on_contact_timer() {
+  update_tf_poses();
+  bool changed;
+  {
+    std::lock_guard<std::mutex> lock(pose_mutex_);
+    changed = poses_changed_;
+  }
+  if (changed) solve_contact(ros::Time::now());
+  else ++solves_skipped_unchanged_;  // nothing moved: nothing to compute
+}
+
+void DeformableSimNode::solve_contact(const ros::Time& stamp) {
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<bool> seen;
+  {
+    std::lock_guard<std::mutex> lock(pose_mutex_);
+    poses = tool_pose_;
+    seen = tool_seen_;
+    poses_changed_ = false;
+  }
+  // Only tools whose pose is known take part; their pieces in the object frame.
+  std::vector<RigidTool> posed;
+  std::vector<int> posed_tool;
+  size_t k = 0;
+  for (size_t t = 0; t < tools_.size(); ++t)
+    for (const ToolPart& part : tools_[t].parts) {
+      if (seen[t]) {
+        posed.push_back(parts_[k]);
+        posed.back().set_pose(poses[t] * part.link_to_part);
+        posed_tool.push_back(static_cast<int>(t));
+      }
+      ++k;
+    }
+  const double L = model_->length_scale_m;
+  const double max_depth = max_penetration_ > 0 ? max_penetration_
+      : 0.25 * L * (model_->mesh.vertices.rowwise().maxCoeff() - model_->mesh.vertices.rowwise().minCoeff()).maxCoeff();
+  const auto t0 = Clock::now();
+  const std::vector<int> before = solver_->constrained();
+  const auto counters_before = solver_->inverse_counters();
+  ContactResult res;
+  for (;;) {
+    try {
+      res = solve_unilateral_contact(*solver_, posed, contact_options_, warm_start_);
+    } catch (const std::exception& e) {
+      ++rejected_;
+      ROS_ERROR_THROTTLE(1.0, "deformable_sim: contact solve failed: %s; keeping the last good state", e.what());
+      return;
+    }
+    if (static_cast<int>(res.vertices.size()) <= max_contact_vertices_) break;
+    ++budget_exceeded_;
+    if (level_ == 0) {
+      ROS_WARN_THROTTLE(1.0, "deformable_sim: %zu contact vertices exceed ~max_contact_vertices = %d at the coarsest "
+                        "constraint level; keeping the last good state", res.vertices.size(), max_contact_vertices_);
+      return;
+    }
+    --level_;  // graceful degradation (thesis 3.6.2): coarser constraints, fewer vertices
+    contact_options_.allowed = level_mask(level_);
+    ROS_WARN_THROTTLE(1.0, "deformable_sim: %zu contact vertices exceed ~max_contact_vertices = %d; constraint level "
+                      "lowered to %d", res.vertices.size(), max_contact_vertices_, level_);
+  }
+  // A tool deep inside the object is outside linear elasticity (and usually a pose error).
+  double depth = 0;
+  for (size_t i = 0; i < res.vertices.size(); ++i) {
+    const int p = res.tool_of_vertex[i];
+    if (p < 0) continue;
+    const Eigen::Vector3d x = L * model_->mesh.vertices.col(res.vertices[i]);
+    depth = std::max(depth, -posed[p].query(x).signed_distance);
+  }
+  if (depth > max_depth) {
+    ++rejected_;
+    ROS_WARN_THROTTLE(1.0, "deformable_sim: a tool is %.4f m deep inside the object (> %.4f m, ~max_penetration); "
+                      "keeping the last good state", depth, max_depth);
+    return;
+  }
+  last_solve_seconds_ = since(t0);
+  const auto& c = solver_->inverse_counters();
+  const bool factor_work = c.refactorizations != counters_before.refactorizations ||
+                           c.additions != counters_before.additions || c.deletions != counters_before.deletions;
+  if (!factor_work && before == solver_->constrained() && !before.empty()) ++refactor_skipped_;
+  ++solves_;
+  solve_stats_.record(std::chrono::duration<double>(t0.time_since_epoch()).count(), last_solve_seconds_);
+
+  // per-tool view: pieces -> tools
+  std::vector<int> tool_of_vertex(res.vertices.size(), -1);
+  for (size_t i = 0; i < res.vertices.size(); ++i)
+    if (res.tool_of_vertex[i] >= 0) tool_of_vertex[i] = posed_tool[res.tool_of_vertex[i]];
+  std::vector<Eigen::Vector3d> origins;
+  for (const auto& P : poses) origins.push_back(P.translation());
+  const HapticBuffer buffer = make_haptic_buffer(*solver_, res.solution, tool_of_vertex, origins, k_max_);
+  if (haptic_) haptic_->set_buffer(buffer);
+  std::vector<Eigen::Vector3d> f(tools_.size()), tau(tools_.size());
+  render_haptic_buffer(buffer, origins.data(), f.data(), tau.data());  // at the solve pose: exact
+  for (size_t t = 0; t < tools_.size(); ++t) {
+    tool_force_[t] = poses[t].linear().transpose() * f[t];
+    tool_torque_[t] = poses[t].linear().transpose() * tau[t];
+  }
+  res.tool_of_vertex = tool_of_vertex;
+  contact_ = std::move(res);
+  warm_start_ = contact_.vertices;
+  solution_ = contact_.solution;
+  stamp_ = stamp;
+  surface_dirty_ = true;
+  publish_solve_outputs(stamp);
+  if (publish_rate_ <= 0) publish_surface();
+}
+
+void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
+  geometry_msgs::WrenchStamped w;
+  w.header.stamp = stamp;
+  w.header.frame_id = frame_id_;
+  w.wrench = wrench_msg(solution_);
+  wrench_pub_.publish(w);
+  if (!haptic_)  // without a haptic loop every solve gives each tool its wrench
+    for (size_t t = 0; t < tools_.size(); ++t) {
+      geometry_msgs::WrenchStamped tw;
+      tw.header.stamp = stamp;
+      tw.header.frame_id = tools_[t].frame;
+      tw.wrench = wrench_msg(tool_force_[t], tool_torque_[t]);
+      tool_wrench_pub_[t].publish(tw);
+    }
+  if (support_pub_.getNumSubscribers() > 0) {
+    // what a force/torque sensor under the support reads: the force the object exerts on it
+    const Eigen::Matrix3Xd p = solver_->support_tractions(solution_);
+    const double L = model_->length_scale_m;
+    Eigen::Vector3d F = Eigen::Vector3d::Zero(), T = Eigen::Vector3d::Zero();
+    for (size_t j = 0; j < model_->fixed.size(); ++j) {
+      const int v = model_->fixed[j];
+      const Eigen::Vector3d fj = -model_->areas(v) * L * L * p.col(j);
+      F += fj;
+      T += (L * model_->mesh.vertices.col(v)).cross(fj);
+    }
+    geometry_msgs::WrenchStamped sw;
+    sw.header = w.header;
+    sw.wrench = wrench_msg(F, T);
+    support_pub_.publish(sw);
+  }
+  if (contact_state_pub_.getNumSubscribers() > 0) {
+    ContactState cs;
+    cs.header = w.header;
+    cs.model_generation = generation_;
+    cs.constraint_level = level_;
+    cs.frictionless = contact_options_.mode == ContactMode::Frictionless;
+    cs.passes = contact_.passes;
+    cs.converged = contact_.converged;
+    for (size_t t = 0; t < tools_.size(); ++t) {
+      cs.tool_names.push_back(tools_[t].name);
+      geometry_msgs::Point o;
+      std::lock_guard<std::mutex> lock(pose_mutex_);
+      o.x = tool_pose_[t].translation().x();
+      o.y = tool_pose_[t].translation().y();
+      o.z = tool_pose_[t].translation().z();
+      cs.tool_origins.push_back(o);
+      cs.tool_wrenches.push_back(wrench_msg(tool_force_[t], tool_torque_[t]));
+    }
+    for (size_t i = 0; i < solution_.constrained.size(); ++i) {
+      cs.vertex_ids.push_back(solution_.constrained[i]);
+      cs.vertex_tool.push_back(i < contact_.tool_of_vertex.size() ? std::max(0, contact_.tool_of_vertex[i]) : 0);
+      geometry_msgs::Vector3 v;
+      v.x = solution_.nodal_forces(0, i);
+      v.y = solution_.nodal_forces(1, i);
+      v.z = solution_.nodal_forces(2, i);
+      cs.vertex_forces.push_back(v);
+    }
+    if (!solution_.constrained.empty()) {
+      const Eigen::MatrixXd K = solver_->contact_stiffness();
+      cs.stiffness_cols = static_cast<uint32_t>(K.cols());
+      for (Eigen::Index r = 0; r < 3; ++r)
+        for (Eigen::Index c = 0; c < K.cols(); ++c) cs.contact_stiffness.push_back(K(r, c));
+      if (!tools_.empty() && contact_.tool_of_vertex.size() == solution_.constrained.size()) {
+        const Eigen::MatrixXd KT = solver_->translation_stiffness(contact_.tool_of_vertex, static_cast<int>(tools_.size()));
+        for (Eigen::Index r = 0; r < KT.rows(); ++r)
+          for (Eigen::Index c = 0; c < KT.cols(); ++c) cs.tool_stiffness.push_back(KT(r, c));
+      }
+    }
+    contact_state_pub_.publish(cs);
+  }
+}
+
+void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
+  ContactInput in;
+  std::string err = contacts_from_msg(*msg, model_->num_vertices(), in);
+  // Without a transform the displacements would be misread in another frame.
+  if (err.empty() && !msg->header.frame_id.empty() && msg->header.frame_id != frame_id_)
+    err = "contacts message in frame '" + msg->header.frame_id + "', but the object frame is '" + frame_id_ +
+          "' (send it in the object frame or leave frame_id empty)";
+  if (err.empty() && !tools_.empty())
+    err = "contacts message while ~tools are configured (the tools' contact owns the constraints)";
+  if (!err.empty()) {
+    ++rejected_;
+    ROS_ERROR("deformable_sim: rejected %s; keeping the last good state", err.c_str());
+    return;
+  }
+  SolveStats stats;
+  try {
+    auto t0 = Clock::now();
+    stats.refactored = in.constrained != solver_->constrained();
+    if (stats.refactored) solver_->set_constraints(in.constrained);
+    stats.factor_seconds = since(t0);
+    last_update_seconds_ = stats.factor_seconds;
+    t0 = Clock::now();
+    solution_ = solver_->solve(in.displacements, in.traction_ids, in.tractions);
+    stats.force_seconds = since(t0);
+    last_solve_seconds_ = stats.factor_seconds + stats.force_seconds;
+  } catch (const std::exception& e) {
+    ++rejected_;
+    ROS_ERROR("deformable_sim: rejected contacts message: %s; keeping the last good state", e.what());
+    return;
+  }
+  ++solves_;
+  stamp_ = msg->header.stamp.isZero() ? ros::Time::now() : msg->header.stamp;
+  contact_ = ContactResult();
+  publish_solve_outputs(stamp_);
+  surface_dirty_ = true;
+  if (publish_rate_ <= 0) stats.deformation_seconds = publish_surface();
+  stats.header.stamp = stamp_;
+  stats.header.frame_id = frame_id_;
+  stats.model_generation = generation_;
+  stats.constrained_vertices = static_cast<uint32_t>(in.constrained.size());
+  stats.capacitance_rcond = solver_->capacitance_rcond();
+  stats.wrench = wrench_msg(solution_);
+  stats_pub_.publish(stats);
+}
+
+// Sums the deformation only if someone listens, and only for the region of interest;
+// returns its time (0 if skipped).
+double DeformableSimNode::publish_surface() {
+  const bool want_surface = surface_pub_.getNumSubscribers() > 0;
+  const bool want_marker = marker_pub_.getNumSubscribers() > 0;
+  if (!want_surface && !want_marker) {
+    ++deformation_skipped_;
+    return 0.0;
+  }
+  const auto t0 = Clock::now();
+  DeformedSurface s;
+  std::vector<geometry_msgs::Point> all;
+  if (roi_.empty()) {
+    // Only the GF columns whose loads changed since the last publish are summed (eq. 2.21).
+    fill_positions(*model_, deformation_.update(*solver_, solution_), all);
+  } else {
+    const Eigen::Matrix3Xd u = solver_->displacements(solution_, roi_);  // selective (eq. 2.39)
+    Eigen::Matrix3Xd full = Eigen::Matrix3Xd::Zero(3, model_->num_vertices());
+    for (size_t i = 0; i < roi_.size(); ++i) full.col(roi_[i]) = u.col(i);
+    fill_positions(*model_, full, all);
+    s.vertex_ids.assign(roi_.begin(), roi_.end());
+  }
+  if (roi_.empty()) s.positions = all;
+  else for (int v : roi_) s.positions.push_back(all[v]);
+  s.deformation_seconds = since(t0);
+  s.header.stamp = stamp_.isZero() ? ros::Time::now() : stamp_;
+  s.header.frame_id = frame_id_;
+  s.model_generation = generation_;
+  if (want_surface) surface_pub_.publish(s);
+  if (want_marker) {
+    visualization_msgs::Marker m;
+    m.header = s.header;
+    fill_marker(*model_, all, m);
+    marker_pub_.publish(m);
+  }
+  ++deformations_;
+  graphics_stats_.record(std::chrono::duration<double>(t0.time_since_epoch()).count(), s.deformation_seconds);
+  surface_dirty_ = false;
+  return s.deformation_seconds;
+}
+
+void DeformableSimNode::publish_haptic(const HapticOutput& out) {
+  const ros::Time stamp = ros::Time::isSimTime() ? ros::Time::now()
+                                                 : ros::Time().fromNSec(static_cast<uint64_t>(out.wall_ns));
+  for (int t = 0; t < out.num_tools && t < static_cast<int>(tool_wrench_pub_.size()); ++t) {
+    geometry_msgs::WrenchStampedPtr w(new geometry_msgs::WrenchStamped);
+    w->header.stamp = stamp;
+    w->header.frame_id = tools_[t].frame;
+    w->wrench = wrench_msg(out.force[t], out.torque[t]);
+    tool_wrench_pub_[t].publish(w);
+  }
+}
+
+}  // namespace deformable_gf

@@ -1,0 +1,243 @@
+// deformable_sim: parameters, model loading, publishers and threads.
+#include "sim_node.h"
+
+#include <deformable_gf/ContactState.h>
+#include <deformable_gf/DeformedSurface.h>
+#include <deformable_gf/SolveStats.h>
+#include <deformable_gf/SurfaceTopology.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <shape_msgs/Mesh.h>
+#include <visualization_msgs/Marker.h>
+
+#include <cstdlib>
+
+#include "deformable_gf/model/model_file.h"
+#include "ros_conversions.h"
+
+namespace deformable_gf {
+namespace {
+
+double positive(ros::NodeHandle& pnh, const char* name, double fallback, bool allow_zero, const char* unit) {
+  double v;
+  pnh.param(name, v, fallback);
+  if (!std::isfinite(v) || v < 0 || (!allow_zero && v == 0))
+    throw std::invalid_argument(std::string("parameter ~") + name + " must be " + (allow_zero ? ">= 0" : "> 0") +
+                                " " + unit + ", got " + std::to_string(v));
+  return v;
+}
+
+}  // namespace
+
+void DeformableSimNode::read_parameters(ros::NodeHandle& pnh) {
+  pnh.param<std::string>("model_path", model_path_, "");
+  if (model_path_.empty()) model_path_ = DGF_DEFAULT_MODEL;
+  pnh.param<std::string>("frame_id", frame_id_, "deformable_object");
+  shear_modulus_ = positive(pnh, "shear_modulus", 1.0e4, false, "Pa");
+  publish_rate_ = positive(pnh, "publish_rate", 30.0, true, "Hz (0: publish every solve)");
+  density_ = positive(pnh, "density", 0.0, true, "kg/m^3");
+  std::vector<double> g;
+  pnh.param("gravity", g, std::vector<double>{0.0, 0.0, -9.81});
+  if (g.size() != 3) throw std::invalid_argument("parameter ~gravity must be a list of 3 numbers [m/s^2]");
+  gravity_ << g[0], g[1], g[2];
+  contact_rate_ = positive(pnh, "contact_rate", 100.0, false, "Hz");
+  haptic_rate_ = positive(pnh, "haptic_rate", 1000.0, true, "Hz (0: no haptic loop)");
+  k_max_ = positive(pnh, "haptic_max_stiffness", 0.0, true, "N/m (0: no clamp)");
+  tf_timeout_ = positive(pnh, "tf_timeout", 0.5, false, "s");
+  max_penetration_ = positive(pnh, "max_penetration", 0.0, true, "m (0: a quarter of the object size)");
+  probe_radius_ = positive(pnh, "probe_radius", 0.005, false, "m");
+  rigid_stiffness_ = positive(pnh, "rigid_stiffness", 5000.0, false, "N/m");
+  pnh.param("max_contact_vertices", max_contact_vertices_, 400);
+  if (max_contact_vertices_ < 1) throw std::invalid_argument("parameter ~max_contact_vertices must be >= 1");
+  pnh.param("solve_on_pose", solve_on_pose_, false);
+  std::string mode;
+  pnh.param<std::string>("contact_mode", mode, "frictionless");
+  if (mode == "frictionless") contact_options_.mode = ContactMode::Frictionless;
+  else if (mode == "sticking") contact_options_.mode = ContactMode::Sticking;
+  else throw std::invalid_argument("parameter ~contact_mode must be 'frictionless' or 'sticking', got '" + mode + "'");
+  contact_options_.object_normals = true;  // unchanged active set -> no capacitance update
+  pnh.param("max_passes", contact_options_.max_passes, 10);
+  if (contact_options_.max_passes < 1) throw std::invalid_argument("parameter ~max_passes must be >= 1");
+  std::vector<int> roi;
+  pnh.param("region_of_interest", roi, std::vector<int>{});
+  roi_ = roi;
+}
+
+DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
+  read_parameters(pnh);
+  // Cost model for update-vs-refactor decisions (thesis 2.3.7): calibrated on this
+  // machine once, then reused from the file.
+  const char* ros_home = std::getenv("ROS_HOME");
+  const char* home = std::getenv("HOME");
+  const std::string dir = ros_home ? ros_home : std::string(home ? home : "/tmp") + "/.ros";
+  std::string cost_path;
+  pnh.param<std::string>("cost_model_file", cost_path, dir + "/deformable_gf_cost_model");
+  load_cost_model(cost_path);
+  std::string err;
+  if (!load(model_path_, err)) throw std::runtime_error(err);
+  for (int v : roi_)
+    if (v < 0 || v >= model_->num_vertices())
+      throw std::invalid_argument("parameter ~region_of_interest: vertex " + std::to_string(v) +
+                                  " is not in the model (0.." + std::to_string(model_->num_vertices() - 1) + ")");
+
+  wrench_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("wrench", 10);
+  stats_pub_ = pnh_.advertise<SolveStats>("solve_stats", 10);
+  // A new subscriber gets the current surface at the next graphics tick.
+  auto resend = [this](const ros::SingleSubscriberPublisher&) { surface_dirty_ = true; };
+  surface_pub_ = pnh_.advertise<DeformedSurface>("deformed_mesh", 2, resend);
+  marker_pub_ = pnh_.advertise<visualization_msgs::Marker>("surface_marker", 2, resend);
+  topology_pub_ = pnh_.advertise<SurfaceTopology>("surface_topology", 1, /*latch=*/true);
+  mesh_pub_ = pnh_.advertise<shape_msgs::Mesh>("mesh", 1, /*latch=*/true);
+  contact_state_pub_ = pnh_.advertise<ContactState>("contact_state", 10);
+  support_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("support_wrench", 10);
+  diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+  publish_topology();
+
+  contacts_sub_ = pnh_.subscribe("contacts", 100, &DeformableSimNode::on_contacts, this,
+                                 ros::TransportHints().tcpNoDelay());
+  load_srv_ = pnh_.advertiseService("load_model", &DeformableSimNode::on_load_model, this);
+  level_srv_ = pnh_.advertiseService("set_constraint_level", &DeformableSimNode::on_set_level, this);
+  reset_srv_ = pnh_.advertiseService("reset", &DeformableSimNode::on_reset, this);
+  stiffness_srv_ = pnh_.advertiseService("get_stiffness", &DeformableSimNode::on_get_stiffness, this);
+  start_tools(pnh);
+  if (publish_rate_ > 0)
+    surface_timer_ = nh_.createTimer(ros::Duration(1.0 / publish_rate_), [this](const ros::TimerEvent&) {
+      if (surface_dirty_) publish_surface();
+    });
+  diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { publish_diagnostics(); });
+  ROS_INFO("deformable_sim: model %s (%d vertices, %zu fixed), G = %g Pa, frame '%s', %zu tool(s), haptic %g Hz",
+           model_path_.c_str(), model_->num_vertices(), model_->fixed.size(), shear_modulus_, frame_id_.c_str(),
+           tools_.size(), tools_.empty() ? 0.0 : haptic_rate_);
+}
+
+DeformableSimNode::~DeformableSimNode() {
+  if (haptic_) haptic_->stop();
+  if (pose_spinner_) pose_spinner_->stop();
+}
+
+void DeformableSimNode::load_cost_model(const std::string& path) {
+  for (bool spd : {true, false}) {
+    CostModel& cm = spd ? cost_spd_ : cost_general_;
+    const std::string file = path + (spd ? ".spd" : ".general");
+    try {
+      cm = CostModel::load(file, spd);
+    } catch (const std::exception&) {
+      cm = CostModel::calibrate(spd);
+      try {
+        cm.save(file, spd);
+      } catch (const std::exception& e) {
+        ROS_WARN("deformable_sim: %s (the calibration is redone at the next start)", e.what());
+      }
+    }
+  }
+}
+
+// Loads and swaps in a model; on failure nothing changes and `err` says why.
+bool DeformableSimNode::load(const std::string& path, std::string& err) {
+  try {
+    auto model = std::make_shared<const GFModel>(load_model(path));
+    auto solver = std::make_unique<CapacitanceSolver>(model, shear_modulus_);
+    solver->set_gravity(gravity_, density_);  // density 0: gravity off
+    solver->set_cost_model(model->reciprocal() ? cost_spd_ : cost_general_);
+    ContactSolution rest = solver->solve(Eigen::Matrix3Xd(3, 0));
+    for (int v : roi_)
+      if (v >= model->num_vertices())
+        throw std::invalid_argument("the region of interest has vertex " + std::to_string(v) + " but the model has " +
+                                    std::to_string(model->num_vertices()) + " vertices");
+    model_ = std::move(model);
+    solver_ = std::move(solver);
+    solution_ = std::move(rest);
+    deformation_.reset();
+    stiffness_model_.reset();
+    warm_start_.clear();
+    contact_ = ContactResult();
+    model_path_ = path;
+    level_ = finest_level();
+    contact_options_.allowed.clear();
+    ++generation_;
+    surface_dirty_ = true;
+    poses_changed_ = true;
+    if (haptic_) haptic_->set_buffer(HapticBuffer{});  // no stale forces from the old model
+    return true;
+  } catch (const std::exception& e) {
+    err = e.what();
+    return false;
+  }
+}
+
+void DeformableSimNode::publish_topology() {
+  SurfaceTopology t = topology_msg(*model_, model_path_, generation_);
+  t.header.stamp = ros::Time::now();
+  t.header.frame_id = frame_id_;
+  topology_pub_.publish(t);
+  mesh_pub_.publish(shape_mesh(*model_));
+}
+
+void DeformableSimNode::start_tools(ros::NodeHandle& pnh) {
+  XmlRpc::XmlRpcValue list;
+  pnh.getParam("tools", list);
+  std::string urdf;
+  pnh.param<std::string>("tool_description", urdf, "");
+  UrdfToolOptions uopt;
+  std::string mesh_mode;
+  pnh.param<std::string>("mesh_collision", mesh_mode, "auto");
+  if (mesh_mode == "hull") uopt.mesh = MeshCollision::ConvexHull;
+  else if (mesh_mode == "decompose") uopt.mesh = MeshCollision::Decompose;
+  else if (mesh_mode == "auto") uopt.mesh = MeshCollision::Auto;
+  else throw std::invalid_argument("parameter ~mesh_collision must be hull, decompose or auto, got '" + mesh_mode + "'");
+  tools_ = parse_tools(list, urdf, uopt);
+  if (tools_.empty()) return;
+  if (static_cast<int>(tools_.size()) > kMaxHapticTools)
+    throw std::invalid_argument("~tools: at most " + std::to_string(kMaxHapticTools) + " tools");
+  const size_t nt = tools_.size();
+  tool_pose_.assign(nt, Eigen::Isometry3d::Identity());
+  tool_seen_.assign(nt, false);
+  tool_stamp_.assign(nt, ros::Time());
+  tool_force_.assign(nt, Eigen::Vector3d::Zero());
+  tool_torque_.assign(nt, Eigen::Vector3d::Zero());
+  for (size_t t = 0; t < nt; ++t)
+    for (const ToolPart& p : tools_[t].parts) {
+      parts_.push_back(p.shape);
+      part_tool_.push_back(static_cast<int>(t));
+    }
+  if (haptic_rate_ > 0) haptic_ = std::make_unique<HapticLoop>(haptic_rate_, [this](const HapticOutput& o) { publish_haptic(o); });
+  for (size_t t = 0; t < nt; ++t)
+    tool_wrench_pub_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>(tools_[t].name + "/wrench", 100));
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
+  // Pose topics: in deterministic mode on the main queue (each pose is solved in
+  // order); otherwise on their own thread so that a slow solve never delays the haptic
+  // loop's view of the device.
+  ros::NodeHandle pose_nh(nh_);
+  if (!solve_on_pose_) pose_nh.setCallbackQueue(&pose_queue_);
+  for (size_t t = 0; t < nt; ++t) {
+    if (tools_[t].pose_topic.empty()) continue;
+    const int ti = static_cast<int>(t);
+    pose_subs_.push_back(pose_nh.subscribe<geometry_msgs::PoseStamped>(
+        tools_[t].pose_topic, 100, [this, ti](const geometry_msgs::PoseStamped::ConstPtr& m) { on_pose(ti, m); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+  }
+  if (!solve_on_pose_) {
+    pose_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &pose_queue_);
+    pose_spinner_->start();
+  }
+  contact_timer_ = nh_.createTimer(ros::Duration(1.0 / contact_rate_), [this](const ros::TimerEvent&) { on_contact_timer(); });
+  if (haptic_) haptic_->start();
+  for (const ToolSpec& t : tools_)
+    ROS_INFO("deformable_sim: tool '%s' (%zu convex piece(s)), frame '%s', pose from %s", t.name.c_str(),
+             t.parts.size(), t.frame.c_str(), t.pose_topic.empty() ? "tf2" : t.pose_topic.c_str());
+}
+
+}  // namespace deformable_gf
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "deformable_sim");
+  ros::NodeHandle nh, pnh("~");
+  try {
+    deformable_gf::DeformableSimNode node(nh, pnh);
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("deformable_sim: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,135 @@
+// deformable_sim: the ROS face of the engine. Thin: parameters, conversions, threads;
+// every computation is a call into the core libraries.
+//
+// Three paths, from fast to slow:
+//  - haptic loop (HapticLoop, ~haptic_rate, 1 kHz): force on each tool from the local
+//    buffer model only (thesis 4.1);
+//  - contact solve (~contact_rate, or on every tool pose with ~solve_on_pose): tool
+//    poses -> Bullet queries -> unilateral contact through the CMA with capacitance
+//    updating (5.3, 2.3) -> wrenches, contact state, support wrench, a new buffer model;
+//  - graphics (~publish_rate): the deformed surface, only while someone subscribes and
+//    only for the region of interest (selective evaluation, eq. 2.39).
+// Prescribed-displacement frames (~contacts, ContactConstraints) are the fourth input,
+// for replaying recorded constraint sequences when no tools are configured.
+#pragma once
+
+#include <deformable_gf/ContactConstraints.h>
+#include <deformable_gf/GetStiffness.h>
+#include <deformable_gf/LoadModel.h>
+#include <deformable_gf/SetConstraintLevel.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <chrono>
+#include <memory>
+#include <mutex>
+
+#include "deformable_gf/capacitance/cost_model.h"
+#include "deformable_gf/cma/incremental_deformation.h"
+#include "deformable_gf/contact/unilateral_contact.h"
+#include "deformable_gf/haptics/surface_stiffness.h"
+#include "haptic_loop.h"
+#include "loop_stats.h"
+#include "tool_config.h"
+
+namespace deformable_gf {
+
+class DeformableSimNode {
+ public:
+  /// Reads the parameters and loads the model; throws std::invalid_argument naming a
+  /// bad parameter, std::runtime_error if the model cannot be loaded.
+  DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh);
+  ~DeformableSimNode();
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+  // --- setup (sim_node.cpp)
+  void read_parameters(ros::NodeHandle& pnh);
+  void load_cost_model(const std::string& path);
+  bool load(const std::string& path, std::string& err);
+  void publish_topology();
+  void start_tools(ros::NodeHandle& pnh);
+
+  // --- contact (sim_contact.cpp)
+  void on_pose(int tool, const geometry_msgs::PoseStamped::ConstPtr& msg);
+  void on_contact_timer();
+  bool update_tf_poses();
+  void solve_contact(const ros::Time& stamp);
+  void publish_solve_outputs(const ros::Time& stamp);
+  void on_contacts(const ContactConstraints::ConstPtr& msg);
+  double publish_surface();
+  void publish_haptic(const HapticOutput& out);
+
+  // --- services and diagnostics (sim_services.cpp)
+  bool on_load_model(LoadModel::Request& req, LoadModel::Response& res);
+  bool on_set_level(SetConstraintLevel::Request& req, SetConstraintLevel::Response& res);
+  bool on_reset(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  bool on_get_stiffness(GetStiffness::Request& req, GetStiffness::Response& res);
+  void publish_diagnostics();
+  int finest_level() const;
+  std::vector<char> level_mask(int level) const;
+
+  ros::NodeHandle nh_, pnh_;
+  // parameters
+  std::string model_path_, frame_id_;
+  double shear_modulus_ = 1e4, publish_rate_ = 30, density_ = 0;
+  Eigen::Vector3d gravity_ = Eigen::Vector3d(0, 0, -9.81);
+  double contact_rate_ = 100, haptic_rate_ = 1000, k_max_ = 0, tf_timeout_ = 0.5;
+  double max_penetration_ = -1, probe_radius_ = 0.005, rigid_stiffness_ = 5000;
+  int max_contact_vertices_ = 400;
+  bool solve_on_pose_ = false;
+  ContactOptions contact_options_;
+  std::vector<int> roi_;  // region of interest (vertex ids); empty: all
+
+  // model and solver state (main thread only)
+  CostModel cost_spd_, cost_general_;
+  std::shared_ptr<const GFModel> model_;
+  std::unique_ptr<CapacitanceSolver> solver_;
+  ContactSolution solution_;
+  IncrementalDeformation deformation_;
+  std::unique_ptr<SurfaceStiffnessModel> stiffness_model_;  // built on the first get_stiffness
+  uint32_t generation_ = 0;
+  int level_ = 0;                 // constraint level in force
+  bool surface_dirty_ = true;
+  ros::Time stamp_;
+
+  // tools
+  std::vector<ToolSpec> tools_;
+  std::vector<RigidTool> parts_;  // every convex piece, posed in the object frame
+  std::vector<int> part_tool_;    // tool of each piece
+  std::vector<Eigen::Isometry3d> tool_pose_;  // tool-to-object, last good
+  std::vector<bool> tool_seen_;
+  std::vector<ros::Time> tool_stamp_;
+  bool poses_changed_ = false;
+  std::vector<int> warm_start_;
+  ContactResult contact_;
+  std::vector<Eigen::Vector3d> tool_force_, tool_torque_;  // last solve, tool frame
+  std::unique_ptr<HapticLoop> haptic_;
+  std::mutex pose_mutex_;  // tool_pose_ etc. between the pose thread and the main thread
+  ros::CallbackQueue pose_queue_;
+  std::unique_ptr<ros::AsyncSpinner> pose_spinner_;
+  tf2_ros::Buffer tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+
+  // measurements and what was skipped
+  LoopStats solve_stats_{1024}, graphics_stats_{1024};
+  long solves_ = 0, solves_skipped_unchanged_ = 0, refactor_skipped_ = 0, deformation_skipped_ = 0;
+  long deformations_ = 0, rejected_ = 0, budget_exceeded_ = 0;
+  double last_solve_seconds_ = 0, last_update_seconds_ = 0;
+
+  ros::Publisher wrench_pub_, stats_pub_, surface_pub_, marker_pub_, topology_pub_, mesh_pub_;
+  ros::Publisher contact_state_pub_, support_pub_, diag_pub_;
+  std::vector<ros::Publisher> tool_wrench_pub_;
+  std::vector<ros::Subscriber> pose_subs_;
+  ros::Subscriber contacts_sub_;
+  ros::ServiceServer load_srv_, level_srv_, reset_srv_, stiffness_srv_;
+  ros::Timer surface_timer_, contact_timer_, diag_timer_;
+};
+
+}  // namespace deformable_gf

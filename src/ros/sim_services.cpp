@@ -1,0 +1,182 @@
+// deformable_sim: services and diagnostics.
+#include <diagnostic_msgs/DiagnosticArray.h>
+
+#include <sstream>
+
+#include "deformable_gf/haptics/surface_point.h"
+#include "sim_node.h"
+
+namespace deformable_gf {
+
+int DeformableSimNode::finest_level() const {
+  return model_->vertex_level.empty() ? 0 : *std::max_element(model_->vertex_level.begin(), model_->vertex_level.end());
+}
+
+std::vector<char> DeformableSimNode::level_mask(int level) const {
+  if (level >= finest_level()) return {};  // every vertex
+  std::vector<char> allowed(model_->num_vertices(), 0);
+  for (int v = 0; v < model_->num_vertices(); ++v) allowed[v] = model_->vertex_level[v] <= level;
+  return allowed;
+}
+
+bool DeformableSimNode::on_load_model(LoadModel::Request& req, LoadModel::Response& res) {
+  std::string err;
+  if (req.path.empty()) {
+    res.success = false;
+    res.message = "load_model: empty path";
+  } else if (load(req.path, err)) {
+    res.success = true;
+    res.message = "loaded " + req.path + " (" + model_->provenance.source + ")";
+    publish_topology();
+    ROS_INFO("deformable_sim: %s", res.message.c_str());
+  } else {
+    res.success = false;
+    res.message = "load_model failed, keeping " + model_path_ + ": " + err;
+    ROS_ERROR("deformable_sim: %s", res.message.c_str());
+  }
+  res.vertex_count = model_->num_vertices();
+  return true;
+}
+
+bool DeformableSimNode::on_set_level(SetConstraintLevel::Request& req, SetConstraintLevel::Response& res) {
+  const int finest = finest_level();
+  res.finest_level = finest;
+  if (req.level < -1 || req.level > finest) {
+    res.success = false;
+    res.message = "constraint level " + std::to_string(req.level) + " is not in 0.." + std::to_string(finest) +
+                  (finest == 0 ? " (this model has a single level)" : "") + " (-1: finest)";
+  } else {
+    level_ = req.level < 0 ? finest : req.level;
+    contact_options_.allowed = level_mask(level_);
+    poses_changed_ = true;  // re-solve at the next contact tick with the new constraints
+    res.success = true;
+    res.message = "constraint level " + std::to_string(level_) + " of 0.." + std::to_string(finest);
+  }
+  res.level = level_;
+  return true;
+}
+
+bool DeformableSimNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  // Back to the rest state: no constraints, no warm start, empty buffer model.
+  try {
+    solver_->set_constraints({});
+    solution_ = solver_->solve(Eigen::Matrix3Xd(3, 0));
+  } catch (const std::exception& e) {
+    res.success = false;
+    res.message = std::string("reset failed: ") + e.what();
+    return true;
+  }
+  warm_start_.clear();
+  contact_ = ContactResult();
+  deformation_.reset();
+  for (auto& f : tool_force_) f.setZero();
+  for (auto& t : tool_torque_) t.setZero();
+  if (haptic_) haptic_->set_buffer(HapticBuffer{});
+  level_ = finest_level();
+  contact_options_.allowed.clear();
+  surface_dirty_ = true;
+  poses_changed_ = true;
+  res.success = true;
+  res.message = "reset to the rest state at constraint level " + std::to_string(level_);
+  return true;
+}
+
+bool DeformableSimNode::on_get_stiffness(GetStiffness::Request& req, GetStiffness::Response& res) {
+  const Eigen::Vector3d x(req.point.x, req.point.y, req.point.z);
+  if (!x.allFinite()) {
+    res.success = false;
+    res.message = "get_stiffness: the point has NaN/Inf coordinates";
+    return true;
+  }
+  try {
+    if (!stiffness_model_)  // O(n) pressure-mask solves, once per model
+      stiffness_model_ = std::make_unique<SurfaceStiffnessModel>(model_, shear_modulus_, probe_radius_, rigid_stiffness_);
+    const double L = model_->length_scale_m;
+    const SurfacePoint sp = closest_surface_point(model_->mesh, x / L);
+    const Eigen::Vector3d on = L * surface_position(model_->mesh, sp);
+    res.surface_point.x = on.x();
+    res.surface_point.y = on.y();
+    res.surface_point.z = on.z();
+    const Eigen::Matrix3d K = stiffness_model_->stiffness(sp), KH = stiffness_model_->haptic_stiffness(sp);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        res.stiffness[3 * r + c] = K(r, c);
+        res.haptic_stiffness[3 * r + c] = KH(r, c);
+      }
+    res.success = true;
+    res.message = "stiffness at the surface point closest to the query";
+  } catch (const std::exception& e) {
+    res.success = false;
+    res.message = std::string("get_stiffness failed: ") + e.what();
+  }
+  return true;
+}
+
+void DeformableSimNode::publish_diagnostics() {
+  diagnostic_msgs::DiagnosticArray arr;
+  arr.header.stamp = ros::Time::now();
+  diagnostic_msgs::DiagnosticStatus st;
+  st.name = ros::this_node::getName() + ": simulation";
+  st.hardware_id = model_path_;
+  st.level = diagnostic_msgs::DiagnosticStatus::OK;
+  std::vector<std::string> problems;
+  auto kv = [&](const std::string& k, const std::string& v) {
+    diagnostic_msgs::KeyValue p;
+    p.key = k;
+    p.value = v;
+    st.values.push_back(p);
+  };
+  auto num = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  kv("constraint level", std::to_string(level_) + " of 0.." + std::to_string(finest_level()));
+  kv("constrained vertices", std::to_string(solution_.constrained.size()));
+  kv("contact solves", std::to_string(solves_));
+  const LoopStats::Summary ss = solve_stats_.summary();
+  kv("contact solve rate [Hz]", num(ss.rate_hz));
+  kv("contact solve p50 [ms]", num(1e3 * ss.p50));
+  kv("contact solve p99 [ms]", num(1e3 * ss.p99));
+  kv("last solve [ms]", num(1e3 * last_solve_seconds_));
+  kv("last capacitance update [ms]", num(1e3 * last_update_seconds_));
+  const auto& c = solver_->inverse_counters();
+  kv("capacitance refactorizations", std::to_string(c.refactorizations));
+  kv("capacitance additions/deletions", std::to_string(c.additions) + "/" + std::to_string(c.deletions));
+  if (const InverseCache* cache = solver_->inverse_cache()) {
+    const auto& cc = cache->counters();
+    const long total = cc.hits + cc.near_hits + cc.misses;
+    kv("inverse cache hit rate", total ? num(double(cc.hits + cc.near_hits) / total) : "n/a");
+  }
+  kv("skipped: solves with nothing moved", std::to_string(solves_skipped_unchanged_));
+  kv("skipped: capacitance updates (unchanged active set)", std::to_string(refactor_skipped_));
+  kv("skipped: global deformation (no mesh subscriber)", std::to_string(deformation_skipped_));
+  kv("global deformations computed", std::to_string(deformations_));
+  kv("region of interest", roi_.empty() ? "all vertices" : std::to_string(roi_.size()) + " vertices");
+  const LoopStats::Summary gs = graphics_stats_.summary();
+  kv("deformation p50 [ms]", num(1e3 * gs.p50));
+  kv("rejected inputs", std::to_string(rejected_));
+  kv("contact budget exceeded", std::to_string(budget_exceeded_));
+  if (haptic_) {
+    const LoopStats::Summary hs = haptic_->step_stats().summary(), hp = haptic_->period_stats().summary();
+    kv("haptic rate requested [Hz]", num(haptic_->rate()));
+    kv("haptic rate achieved [Hz]", num(hp.rate_hz));
+    kv("haptic period p99 [ms]", num(1e3 * hp.p99));
+    kv("haptic period max [ms]", num(1e3 * hp.max));
+    kv("haptic step p50 [us]", num(1e6 * hs.p50));
+    kv("haptic step p99 [us]", num(1e6 * hs.p99));
+    kv("haptic step max [us]", num(1e6 * hs.max));
+    kv("haptic overruns", std::to_string(haptic_->overruns()));
+    kv("haptic outputs dropped", std::to_string(haptic_->dropped()));
+    kv("haptic realtime priority", haptic_->realtime_priority() ? "SCHED_FIFO" : "normal (no privilege)");
+    if (hp.count > 10 && hp.rate_hz < 0.95 * haptic_->rate())
+      problems.push_back("haptic loop below 95% of its rate");
+  }
+  if (budget_exceeded_ > 0) problems.push_back("contact budget exceeded");
+  if (!problems.empty()) st.level = diagnostic_msgs::DiagnosticStatus::WARN;
+  st.message = problems.empty() ? "ok" : problems.front();
+  arr.status.push_back(st);
+  diag_pub_.publish(arr);
+}
+
+}  // namespace deformable_gf

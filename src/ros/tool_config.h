@@ -1,0 +1,29 @@
+// The node's rigid tools from its parameters: each entry of ~tools names a tool, its
+// collision geometry (an inline shape or a link of the URDF in ~tool_description) and
+// where its pose comes from (a PoseStamped topic such as a haptic driver's
+// <device>/pose, or tf2: the tool frame in the object frame).
+#pragma once
+
+#include <ros/ros.h>
+
+#include <string>
+#include <vector>
+
+#include "deformable_gf/contact/urdf_tools.h"
+
+namespace deformable_gf {
+
+struct ToolSpec {
+  std::string name;        ///< used in topic names: ~<name>/wrench
+  std::string frame;       ///< the tool frame (tf child frame, frame of its wrench)
+  std::string pose_topic;  ///< geometry_msgs/PoseStamped; empty: the pose comes from tf2
+  std::vector<ToolPart> parts;  ///< convex pieces in the tool frame
+};
+
+/// Parses `tools` (the ~tools parameter: a list of dicts) with `urdf_xml` (the
+/// ~tool_description parameter, may be empty when no entry uses urdf_link). Throws
+/// std::invalid_argument naming the entry and the problem.
+std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& urdf_xml,
+                                  const UrdfToolOptions& urdf_options);
+
+}  // namespace deformable_gf
