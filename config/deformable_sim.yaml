@@ -1,8 +1,32 @@
 # Default parameters of deformable_sim (loaded by launch/deformable_sim.launch;
-# launch args that are not empty override them).
+# launch args that are not empty override them). Units: SI.
 model_path: ""              # GF model file; empty: the embedded default nodule
-frame_id: deformable_object # object frame of wrench, surface and marker (REP 103)
+frame_id: deformable_object # object frame of contacts, wrenches, surface and marker (REP 103)
 shear_modulus: 10000.0      # G [Pa]; GFs are stored for G = 1 and scaled at run time
-publish_rate: 30.0          # deformed-surface rate [Hz]; 0: after every solve
 density: 0.0                # [kg/m^3]; > 0 turns on gravity as a body force (eq. 2.38)
 gravity: [0.0, 0.0, -9.81]  # [m/s^2] in the object frame
+
+# rates
+publish_rate: 30.0          # graphics loop: deformed surface [Hz]; 0: after every solve
+contact_rate: 100.0         # contact solves for tf-driven tools / moved tools [Hz]
+haptic_rate: 1000.0         # haptic loop [Hz]; 0: no haptic loop, ~<tool>/wrench per solve
+solve_on_pose: false        # true: solve on every tool pose message, in order (deterministic replay)
+
+# contact
+contact_mode: frictionless  # frictionless | sticking (node-based, thesis 5.3)
+max_passes: 10              # active-set passes per solve
+max_contact_vertices: 400   # budget; above it the constraint level is lowered (3.6.2)
+max_penetration: 0.0        # [m] deeper tools are refused (0: a quarter of the object size)
+tf_timeout: 0.5             # [s] older tool transforms are stale
+haptic_max_stiffness: 0.0   # [N/m] clamp of the rendered stiffness (eq. 4.35); 0: none
+region_of_interest: []      # vertex ids to deform (selective evaluation); empty: all
+
+# get_stiffness (point probe, thesis 4.2)
+probe_radius: 0.005         # [m] pressure-mask radius
+rigid_stiffness: 5000.0     # [N/m] at support vertices and as the haptic clamp there
+
+# tools: none by default (then ~contacts carries prescribed displacements). See
+# config/tools_probe.yaml and config/tools_urdf.yaml.
+tools: []
+tool_description: ""        # URDF of the tools' links (for entries with urdf_link)
+mesh_collision: auto        # URDF meshes: hull | decompose | auto

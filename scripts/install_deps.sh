@@ -35,6 +35,9 @@ PKGS=(
   python3-numpy python3-matplotlib
 )
 
+# Optional: RViz for launch/demo_rviz.launch (large: Qt and Ogre).
+if [ "${1:-}" = "--with-rviz" ]; then PKGS+=(rviz); fi
+
 missing=()
 for p in "${PKGS[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

@@ -7,7 +7,8 @@ before the next, so no frame is dropped however slow the machine. To replay at t
 recorded rate instead, use `rosbag play BAG` and watch the topics.
 
 ROS parameters (private): ~bag (path), ~png (output picture), ~topic (contacts topic
-in the bag, default 'contacts'), ~answer_timeout (s, default 5).
+in the bag, default 'contacts'), ~answer_timeout (s, default 5), ~sim (namespace of the
+simulator node, default 'deformable_sim').
 """
 import os
 import statistics
@@ -23,14 +24,14 @@ def key(stamp):
 
 
 class Player:
-    def __init__(self):
+    def __init__(self, sim):
         self.topology = None
         self.stats = {}
         self.surfaces = {}
-        rospy.Subscriber("surface_topology", SurfaceTopology, self.on_topology)
-        rospy.Subscriber("solve_stats", SolveStats, self.on_stats)
-        rospy.Subscriber("deformed_surface", DeformedSurface, self.on_surface)
-        self.pub = rospy.Publisher("contacts", ContactConstraints, queue_size=100)
+        rospy.Subscriber(sim + "/surface_topology", SurfaceTopology, self.on_topology)
+        rospy.Subscriber(sim + "/solve_stats", SolveStats, self.on_stats)
+        rospy.Subscriber(sim + "/deformed_mesh", DeformedSurface, self.on_surface)
+        self.pub = rospy.Publisher(sim + "/contacts", ContactConstraints, queue_size=100)
 
     def on_topology(self, msg):
         self.topology = msg
@@ -93,7 +94,7 @@ def main():
     if not msgs:
         rospy.logfatal("bag %s has no messages on topic '%s'", bag_path, topic)
         sys.exit(1)
-    p = Player()
+    p = Player(rospy.get_param("~sim", "deformable_sim"))
     rospy.wait_for_service("load_model", timeout=30)
     if not p.wait(lambda: p.topology is not None and p.pub.get_num_connections() > 0, 30):
         rospy.logfatal("deformable_sim did not connect within 30 s")

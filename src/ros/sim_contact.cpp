@@ -105,7 +105,7 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
     for (const ToolPart& part : tools_[t].parts) {
       if (seen[t]) {
         posed.push_back(parts_[k]);
-        posed.back().set_pose(poses[t] * part.link_to_part);
+        posed.back().set_pose(poses[t] * part.part_to_link);
         posed_tool.push_back(static_cast<int>(t));
       }
       ++k;

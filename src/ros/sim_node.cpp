@@ -157,7 +157,7 @@ bool DeformableSimNode::load(const std::string& path, std::string& err) {
     ++generation_;
     surface_dirty_ = true;
     poses_changed_ = true;
-    if (haptic_) haptic_->set_buffer(HapticBuffer{});  // no stale forces from the old model
+    if (haptic_) haptic_->set_buffer(empty_buffer());  // no stale forces from the old model
     return true;
   } catch (const std::exception& e) {
     err = e.what();
@@ -221,7 +221,10 @@ void DeformableSimNode::start_tools(ros::NodeHandle& pnh) {
     pose_spinner_->start();
   }
   contact_timer_ = nh_.createTimer(ros::Duration(1.0 / contact_rate_), [this](const ros::TimerEvent&) { on_contact_timer(); });
-  if (haptic_) haptic_->start();
+  if (haptic_) {
+    haptic_->set_buffer(empty_buffer());
+    haptic_->start();
+  }
   for (const ToolSpec& t : tools_)
     ROS_INFO("deformable_sim: tool '%s' (%zu convex piece(s)), frame '%s', pose from %s", t.name.c_str(),
              t.parts.size(), t.frame.c_str(), t.pose_topic.empty() ? "tf2" : t.pose_topic.c_str());

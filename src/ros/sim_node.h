@@ -73,6 +73,7 @@ class DeformableSimNode {
   bool on_get_stiffness(GetStiffness::Request& req, GetStiffness::Response& res);
   void publish_diagnostics();
   int finest_level() const;
+  HapticBuffer empty_buffer() const;  // every tool out of contact
   std::vector<char> level_mask(int level) const;
 
   ros::NodeHandle nh_, pnh_;

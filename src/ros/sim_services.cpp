@@ -12,6 +12,14 @@ int DeformableSimNode::finest_level() const {
   return model_->vertex_level.empty() ? 0 : *std::max_element(model_->vertex_level.begin(), model_->vertex_level.end());
 }
 
+HapticBuffer DeformableSimNode::empty_buffer() const {
+  HapticBuffer b;
+  b.num_tools = static_cast<int>(tools_.size());
+  for (auto& k : b.K) k.setZero();
+  for (auto& k : b.KT) k.setZero();
+  return b;
+}
+
 std::vector<char> DeformableSimNode::level_mask(int level) const {
   if (level >= finest_level()) return {};  // every vertex
   std::vector<char> allowed(model_->num_vertices(), 0);
@@ -71,7 +79,7 @@ bool DeformableSimNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger:
   deformation_.reset();
   for (auto& f : tool_force_) f.setZero();
   for (auto& t : tool_torque_) t.setZero();
-  if (haptic_) haptic_->set_buffer(HapticBuffer{});
+  if (haptic_) haptic_->set_buffer(empty_buffer());
   level_ = finest_level();
   contact_options_.allowed.clear();
   surface_dirty_ = true;

@@ -44,12 +44,12 @@ RigidTool inline_shape(XmlRpc::XmlRpcValue& s) {
 // package://pkg/path through rospack, as robot_state_publisher and RViz resolve meshes.
 std::string resolve_package(const std::string& uri) {
   const std::string prefix = "package://";
-  if (uri.compare(0, prefix.size(), prefix) != 0) return uri;
+  if (uri.compare(0, prefix.size(), prefix) != 0) return "";  // another scheme: cannot resolve
   const std::string rest = uri.substr(prefix.size());
   const size_t slash = rest.find('/');
   const std::string pkg = rest.substr(0, slash);
   const std::string dir = ros::package::getPath(pkg);
-  if (dir.empty()) throw std::invalid_argument("package '" + pkg + "' of " + uri + " not found");
+  if (dir.empty()) return "";  // tools_from_urdf names the URI it could not resolve
   return dir + (slash == std::string::npos ? "" : rest.substr(slash));
 }
 
@@ -82,7 +82,7 @@ std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& 
         std::vector<ToolLink> links = tools_from_urdf(urdf_xml, {link}, resolve_package, urdf_options);
         t.parts = links.at(0).parts;
       } else {
-        t.parts.push_back(ToolPart{inline_shape(e["shape"]), Eigen::Isometry3d::Identity()});
+        t.parts.push_back(ToolPart{inline_shape(e["shape"]), Eigen::Isometry3d::Identity(), "tool '" + t.name + "' shape"});
       }
       t.frame = text(e, "frame", link.empty() ? t.name : link);
       const std::string device = text(e, "device", "");

@@ -24,16 +24,16 @@ constexpr double kShearModulus = 20000;  // as set in node.test
 
 struct Listener {
   ros::NodeHandle nh;
-  ros::Publisher contacts = nh.advertise<ContactConstraints>("contacts", 100);
+  ros::Publisher contacts = nh.advertise<ContactConstraints>("deformable_sim/contacts", 100);
   std::map<ros::Time, geometry_msgs::WrenchStamped> wrenches;
   std::map<ros::Time, DeformedSurface> surfaces;
   SurfaceTopology topology;
   int topology_count = 0;
   ros::Subscriber s1 = nh.subscribe<geometry_msgs::WrenchStamped>(
-      "wrench", 1000, [this](const geometry_msgs::WrenchStamped::ConstPtr& m) { wrenches[m->header.stamp] = *m; });
+      "deformable_sim/wrench", 1000, [this](const geometry_msgs::WrenchStamped::ConstPtr& m) { wrenches[m->header.stamp] = *m; });
   ros::Subscriber s2 = nh.subscribe<DeformedSurface>(
-      "deformed_surface", 1000, [this](const DeformedSurface::ConstPtr& m) { surfaces[m->header.stamp] = *m; });
-  ros::Subscriber s3 = nh.subscribe<SurfaceTopology>("surface_topology", 10, [this](const SurfaceTopology::ConstPtr& m) {
+      "deformable_sim/deformed_mesh", 1000, [this](const DeformedSurface::ConstPtr& m) { surfaces[m->header.stamp] = *m; });
+  ros::Subscriber s3 = nh.subscribe<SurfaceTopology>("deformable_sim/surface_topology", 10, [this](const SurfaceTopology::ConstPtr& m) {
     topology = *m;
     ++topology_count;
   });
@@ -49,7 +49,7 @@ struct Listener {
     return pred();
   }
   void connect() {
-    ASSERT_TRUE(ros::service::waitForService("load_model", ros::Duration(60)));
+    ASSERT_TRUE(ros::service::waitForService("deformable_sim/load_model", ros::Duration(60)));
     ASSERT_TRUE(spin_until([&] { return contacts.getNumSubscribers() > 0 && s1.getNumPublishers() > 0 &&
                                         s2.getNumPublishers() > 0 && topology_count > 0; }, 30));
   }
@@ -171,7 +171,7 @@ TEST(DeformableSim, PlayingTheShippedBagYieldsOneWrenchPerFrame) {
 }
 
 TEST(DeformableSim, LoadModelSwapsModelsAndRefusesBadFiles) {
-  ros::ServiceClient client = L->nh.serviceClient<LoadModel>("load_model");
+  ros::ServiceClient client = L->nh.serviceClient<LoadModel>("deformable_sim/load_model");
   const std::string second = "/tmp/dgf_rostest_second_model.h5";
   ASSERT_EQ(std::system((std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 2 --quiet --output " + second).c_str()), 0);
   const int before = L->topology_count;
