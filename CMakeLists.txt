@@ -18,6 +18,9 @@ find_package(ZLIB REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+# Bullet's HACD convex decomposition (Debian libbullet-extras-dev; its float64 build)
+find_library(HACD_LIBRARY HACD-float64 REQUIRED)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
@@ -76,12 +79,15 @@ target_include_directories(deformable_gf_precompute PUBLIC ${CHOLMOD_INCLUDE_DIR
 target_link_libraries(deformable_gf_precompute PUBLIC deformable_gf_core ${CHOLMOD_LIBRARY}
   PRIVATE ${TETGEN_LIBRARY})
 
-# contact: rigid tools through Bullet (double precision) and node-based unilateral contact.
+# contact: rigid tools through Bullet (double precision), tools from URDF (urdfdom, meshes
+# as hulls or HACD decompositions) and node-based unilateral contact.
 add_library(deformable_gf_contact
   src/contact/rigid_tool.cpp
   src/contact/unilateral_contact.cpp
+  src/contact/urdf_tools.cpp
 )
-target_link_libraries(deformable_gf_contact PUBLIC deformable_gf_core PRIVATE PkgConfig::BULLET)
+target_link_libraries(deformable_gf_contact PUBLIC deformable_gf_core
+  PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM ${HACD_LIBRARY})
 
 # command-line tools
 add_executable(gf_precompute src/tools/gf_precompute.cpp)
@@ -142,6 +148,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_nondimensional.cpp
     test/core/test_mixed_conditions.cpp
     test/core/test_contact.cpp
+    test/core/test_urdf_tools.cpp
     test/core/test_stress_updating.cpp
     test/core/test_haptics_clamp.cpp
     test/core/test_haptics_contact_stiffness.cpp

@@ -24,6 +24,7 @@
   <depend>tetgen</depend>
   <depend>openssl</depend>
   <depend>zlib</depend>
+  <depend>urdfdom</depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
