@@ -9,7 +9,10 @@
 #include <fstream>
 #include <map>
 #include <random>
+#include <set>
+#include <sstream>
 
+#include "deformable_gf/contact/unilateral_contact.h"
 #include "deformable_gf/contact/urdf_tools.h"
 #include "fixtures.h"
 
@@ -304,4 +307,32 @@ TEST(UrdfTools, BadInputIsRefusedWithItsReason) {
   opt.max_hulls = 0;
   expect_msg([&] { tools_from_urdf(robot(ball), {}, {}, opt); }, "max_hulls must be at least 1");
   fs::remove_all(dir);
+}
+
+TEST(UrdfTools, TwoPartLinkPressingTheNoduleCarriesTheObjectsReaction) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  const double L = m.length_scale_m, r = 0.008, depth = 0.0015;
+  const double z_top = L * m.mesh.vertices.row(2).maxCoeff();
+  // two balls side by side, 0.006 m either side of the link origin along its x
+  ToolLink probe = tools_from_urdf(robot(R"(<link name="probe">
+      <collision><origin xyz="0.006 0 0"/><geometry><sphere radius="0.008"/></geometry></collision>
+      <collision><origin xyz="-0.006 0 0"/><geometry><sphere radius="0.008"/></geometry></collision></link>)")).at(0);
+  const Eigen::Isometry3d link = pose(Eigen::Vector3d(0.001, 0.002, z_top + r - depth), Eigen::Vector3d(0, 0, 0.7));
+  set_link_pose(probe, link);
+  std::vector<RigidTool> shapes;
+  for (const ToolPart& p : probe.parts) shapes.push_back(p.shape);
+  CapacitanceSolver cma(f.model, 1e4);
+  ContactOptions opt;
+  opt.max_passes = 20;
+  const ContactResult res = solve_unilateral_contact(cma, shapes, opt);
+  ASSERT_EQ(std::set<int>(res.tool_of_vertex.begin(), res.tool_of_vertex.end()).size(), 2u) << "both balls touch";
+  Eigen::Vector3d F, T;
+  link_wrench(probe, res.tool_force, res.tool_torque, F, T);
+  // the link carries the object's reaction: -force, and about the link origin o, -(torque - o x force)
+  const Eigen::Vector3d o = link.translation();
+  const Eigen::Vector3d T_obj = -(res.solution.torque - o.cross(res.solution.force));
+  EXPECT_LT((link.linear() * F + res.solution.force).norm(), 1e-10 * res.solution.force.norm());
+  EXPECT_LT((link.linear() * T - T_obj).norm(), 1e-10 * T_obj.norm() + 1e-15);
+  EXPECT_GT(F.z(), 0) << "the object pushes the probe up";
 }
