@@ -21,6 +21,7 @@
   <depend>tf2_ros</depend>
   <depend>urdfdom</depend>
   <depend>bullet</depend>
+  <depend>tf2_eigen</depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>visualization_msgs</depend>
@@ -32,7 +33,6 @@
   <depend>tetgen</depend>
   <depend>openssl</depend>
   <depend>zlib</depend>
-  <depend>urdfdom</depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
