@@ -25,6 +25,13 @@ int main(int argc, char** argv) {
     std::printf("vertices        %d (%zu free, %zu fixed), %d triangles\n", m.num_vertices(), m.free.size(),
                 m.fixed.size(), m.mesh.num_faces());
     std::printf("length scale    %g m\n", m.length_scale_m);
+    const Eigen::Vector3d lo = m.length_scale_m * m.mesh.vertices.rowwise().minCoeff();
+    const Eigen::Vector3d hi = m.length_scale_m * m.mesh.vertices.rowwise().maxCoeff();
+    std::printf("bounding box    x [%.6g, %.6g]  y [%.6g, %.6g]  z [%.6g, %.6g] m\n", lo.x(), hi.x(), lo.y(), hi.y(),
+                lo.z(), hi.z());
+    if (!m.vertex_level.empty())
+      std::printf("levels          0..%d (Loop hierarchy: constraint levels)\n",
+                  *std::max_element(m.vertex_level.begin(), m.vertex_level.end()));
     std::printf("Poisson ratio   %g (GFs for unit shear modulus)\n", m.poisson_ratio);
     std::printf("GF storage      %s; Xi_pp %ldx%ld, Xi_up %ldx%ld\n",
                 m.xi_pp.precision() == GFPrecision::Float32 ? "float32" : "float64", (long)m.xi_pp.rows(),
