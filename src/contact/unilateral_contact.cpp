@@ -77,11 +77,26 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     std::map<int, int> next;
     for (size_t i = 0; i < S.size(); ++i)
       if (res.solution.nodal_forces.col(i).dot(normals.col(i)) >= 0) next[S[i]] = active[S[i]];
-    const Eigen::Matrix3Xd u = solver.displacements(res.solution);
+    // Only vertices near a tool can end up inside it: the deformation is evaluated for
+    // those alone (selective evaluation, eq. 2.39), within the tools' bounds grown by
+    // twice the largest prescribed displacement (the surface moves no further than the
+    // contact pushes it, with a safety factor).
+    double reach = opt.penetration_tolerance;
+    for (Eigen::Index i = 0; i < targets.cols(); ++i) reach = std::max(reach, 2.0 * targets.col(i).norm());
+    std::vector<int> near;
     for (int v : m.free) {
       if (active.count(v) || !eligible(v)) continue;
-      const int t = penetrated_tool(tools, lo, hi, rest(v) + u.col(v), opt.penetration_tolerance);
-      if (t >= 0) next[v] = t;
+      const Eigen::Vector3d x = rest(v);
+      for (size_t t = 0; t < tools.size(); ++t)
+        if (((x.array() >= lo[t].array() - reach) && (x.array() <= hi[t].array() + reach)).all()) {
+          near.push_back(v);
+          break;
+        }
+    }
+    const Eigen::Matrix3Xd u = solver.displacements(res.solution, near);
+    for (size_t k = 0; k < near.size(); ++k) {
+      const int t = penetrated_tool(tools, lo, hi, rest(near[k]) + u.col(k), opt.penetration_tolerance);
+      if (t >= 0) next[near[k]] = t;
     }
     res.converged = next == active;
     if (res.converged || res.passes == opt.max_passes) break;  // `active` matches the solution

@@ -89,6 +89,10 @@ void DeformableSimNode::on_contact_timer() {
 }
 
 void DeformableSimNode::solve_contact(const ros::Time& stamp) {
+  if (!model_) {
+    ROS_WARN_THROTTLE(5.0, "deformable_sim: no model loaded; tool poses are not solved (call ~load_model)");
+    return;
+  }
   std::vector<Eigen::Isometry3d> poses;
   std::vector<bool> seen;
   {
@@ -256,6 +260,10 @@ void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
 }
 
 void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
+  if (!model_) {
+    ROS_WARN_THROTTLE(5.0, "deformable_sim: no model loaded; contacts message ignored (call ~load_model)");
+    return;
+  }
   ContactInput in;
   std::string err = contacts_from_msg(*msg, model_->num_vertices(), in);
   // Without a transform the displacements would be misread in another frame.
@@ -303,6 +311,7 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
 // Sums the deformation only if someone listens, and only for the region of interest;
 // returns its time (0 if skipped).
 double DeformableSimNode::publish_surface() {
+  if (!model_) return 0.0;
   const bool want_surface = surface_pub_.getNumSubscribers() > 0;
   const bool want_marker = marker_pub_.getNumSubscribers() > 0;
   if (!want_surface && !want_marker) {

@@ -73,12 +73,11 @@ DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) 
   std::string cost_path;
   pnh.param<std::string>("cost_model_file", cost_path, dir + "/deformable_gf_cost_model");
   load_cost_model(cost_path);
-  std::string err;
-  if (!load(model_path_, err)) throw std::runtime_error(err);
   for (int v : roi_)
-    if (v < 0 || v >= model_->num_vertices())
-      throw std::invalid_argument("parameter ~region_of_interest: vertex " + std::to_string(v) +
-                                  " is not in the model (0.." + std::to_string(model_->num_vertices() - 1) + ")");
+    if (v < 0) throw std::invalid_argument("parameter ~region_of_interest has a negative vertex id");
+  std::string err;
+  if (!load(model_path_, err))  // keep running: ~load_model can bring one
+    ROS_ERROR("deformable_sim: no model loaded (%s); waiting for ~load_model", err.c_str());
 
   wrench_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("wrench", 10);
   stats_pub_ = pnh_.advertise<SolveStats>("solve_stats", 10);
@@ -106,8 +105,8 @@ DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) 
     });
   diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { publish_diagnostics(); });
   ROS_INFO("deformable_sim: model %s (%d vertices, %zu fixed), G = %g Pa, frame '%s', %zu tool(s), haptic %g Hz",
-           model_path_.c_str(), model_->num_vertices(), model_->fixed.size(), shear_modulus_, frame_id_.c_str(),
-           tools_.size(), tools_.empty() ? 0.0 : haptic_rate_);
+           model_path_.c_str(), model_ ? model_->num_vertices() : 0, model_ ? model_->fixed.size() : 0,
+           shear_modulus_, frame_id_.c_str(), tools_.size(), tools_.empty() ? 0.0 : haptic_rate_);
 }
 
 DeformableSimNode::~DeformableSimNode() {
@@ -166,6 +165,7 @@ bool DeformableSimNode::load(const std::string& path, std::string& err) {
 }
 
 void DeformableSimNode::publish_topology() {
+  if (!model_) return;
   SurfaceTopology t = topology_msg(*model_, model_path_, generation_);
   t.header.stamp = ros::Time::now();
   t.header.frame_id = frame_id_;
@@ -185,7 +185,8 @@ void DeformableSimNode::start_tools(ros::NodeHandle& pnh) {
   else if (mesh_mode == "decompose") uopt.mesh = MeshCollision::Decompose;
   else if (mesh_mode == "auto") uopt.mesh = MeshCollision::Auto;
   else throw std::invalid_argument("parameter ~mesh_collision must be hull, decompose or auto, got '" + mesh_mode + "'");
-  tools_ = parse_tools(list, urdf, uopt);
+  tools_ = parse_tools(list, urdf, uopt, tool_problems_);
+  for (const std::string& p : tool_problems_) ROS_ERROR("deformable_sim: tool left out: %s", p.c_str());
   if (tools_.empty()) return;
   if (static_cast<int>(tools_.size()) > kMaxHapticTools)
     throw std::invalid_argument("~tools: at most " + std::to_string(kMaxHapticTools) + " tools");

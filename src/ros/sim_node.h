@@ -41,7 +41,8 @@ namespace deformable_gf {
 class DeformableSimNode {
  public:
   /// Reads the parameters and loads the model; throws std::invalid_argument naming a
-  /// bad parameter, std::runtime_error if the model cannot be loaded.
+  /// bad parameter. A model that cannot be loaded is reported and the node waits for
+  /// ~load_model; a bad ~tools entry is reported and left out.
   DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh);
   ~DeformableSimNode();
 
@@ -102,6 +103,7 @@ class DeformableSimNode {
 
   // tools
   std::vector<ToolSpec> tools_;
+  std::vector<std::string> tool_problems_;  // entries of ~tools left out, and why
   std::vector<RigidTool> parts_;  // every convex piece, posed in the object frame
   std::vector<int> part_tool_;    // tool of each piece
   std::vector<Eigen::Isometry3d> tool_pose_;  // tool-to-object, last good

@@ -9,7 +9,7 @@
 namespace deformable_gf {
 
 int DeformableSimNode::finest_level() const {
-  return model_->vertex_level.empty() ? 0 : *std::max_element(model_->vertex_level.begin(), model_->vertex_level.end());
+  return !model_ || model_->vertex_level.empty() ? 0 : *std::max_element(model_->vertex_level.begin(), model_->vertex_level.end());
 }
 
 HapticBuffer DeformableSimNode::empty_buffer() const {
@@ -39,14 +39,19 @@ bool DeformableSimNode::on_load_model(LoadModel::Request& req, LoadModel::Respon
     ROS_INFO("deformable_sim: %s", res.message.c_str());
   } else {
     res.success = false;
-    res.message = "load_model failed, keeping " + model_path_ + ": " + err;
+    res.message = "load_model failed, keeping " + (model_ ? model_path_ : std::string("no model")) + ": " + err;
     ROS_ERROR("deformable_sim: %s", res.message.c_str());
   }
-  res.vertex_count = model_->num_vertices();
+  res.vertex_count = model_ ? model_->num_vertices() : 0;
   return true;
 }
 
 bool DeformableSimNode::on_set_level(SetConstraintLevel::Request& req, SetConstraintLevel::Response& res) {
+  if (!model_) {
+    res.success = false;
+    res.message = "no model loaded (call ~load_model)";
+    return true;
+  }
   const int finest = finest_level();
   res.finest_level = finest;
   if (req.level < -1 || req.level > finest) {
@@ -65,6 +70,11 @@ bool DeformableSimNode::on_set_level(SetConstraintLevel::Request& req, SetConstr
 }
 
 bool DeformableSimNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  if (!model_) {
+    res.success = false;
+    res.message = "no model loaded (call ~load_model)";
+    return true;
+  }
   // Back to the rest state: no constraints, no warm start, empty buffer model.
   try {
     solver_->set_constraints({});
@@ -91,6 +101,11 @@ bool DeformableSimNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger:
 
 bool DeformableSimNode::on_get_stiffness(GetStiffness::Request& req, GetStiffness::Response& res) {
   const Eigen::Vector3d x(req.point.x, req.point.y, req.point.z);
+  if (!model_) {
+    res.success = false;
+    res.message = "no model loaded (call ~load_model)";
+    return true;
+  }
   if (!x.allFinite()) {
     res.success = false;
     res.message = "get_stiffness: the point has NaN/Inf coordinates";
@@ -128,6 +143,8 @@ void DeformableSimNode::publish_diagnostics() {
   st.hardware_id = model_path_;
   st.level = diagnostic_msgs::DiagnosticStatus::OK;
   std::vector<std::string> problems;
+  if (!model_) problems.push_back("no model loaded");
+  for (const std::string& p : tool_problems_) problems.push_back("tool left out: " + p);
   auto kv = [&](const std::string& k, const std::string& v) {
     diagnostic_msgs::KeyValue p;
     p.key = k;
@@ -139,6 +156,13 @@ void DeformableSimNode::publish_diagnostics() {
     o << v;
     return o.str();
   };
+  if (!model_) {
+    st.level = diagnostic_msgs::DiagnosticStatus::ERROR;
+    st.message = problems.front();
+    arr.status.push_back(st);
+    diag_pub_.publish(arr);
+    return;
+  }
   kv("constraint level", std::to_string(level_) + " of 0.." + std::to_string(finest_level()));
   kv("constrained vertices", std::to_string(solution_.constrained.size()));
   kv("contact solves", std::to_string(solves_));
@@ -162,7 +186,9 @@ void DeformableSimNode::publish_diagnostics() {
   kv("global deformations computed", std::to_string(deformations_));
   kv("region of interest", roi_.empty() ? "all vertices" : std::to_string(roi_.size()) + " vertices");
   const LoopStats::Summary gs = graphics_stats_.summary();
+  kv("graphics (deformation) rate [Hz]", num(gs.rate_hz));
   kv("deformation p50 [ms]", num(1e3 * gs.p50));
+  kv("deformation p99 [ms]", num(1e3 * gs.p99));
   kv("rejected inputs", std::to_string(rejected_));
   kv("contact budget exceeded", std::to_string(budget_exceeded_));
   if (haptic_) {

@@ -56,7 +56,7 @@ std::string resolve_package(const std::string& uri) {
 }  // namespace
 
 std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& urdf_xml,
-                                  const UrdfToolOptions& urdf_options) {
+                                  const UrdfToolOptions& urdf_options, std::vector<std::string>& problems) {
   std::vector<ToolSpec> out;
   if (tools.getType() == XmlRpc::XmlRpcValue::TypeInvalid) return out;  // no tools: contacts topic only
   if (tools.getType() != XmlRpc::XmlRpcValue::TypeArray)
@@ -90,7 +90,7 @@ std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& 
       if (t.parts.size() > 64) throw std::invalid_argument("has more than 64 convex pieces");
       out.push_back(std::move(t));
     } catch (const std::exception& ex) {
-      throw std::invalid_argument(where + ": " + ex.what());
+      problems.push_back(where + ": " + ex.what());
     }
   }
   return out;

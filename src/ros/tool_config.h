@@ -21,9 +21,11 @@ struct ToolSpec {
 };
 
 /// Parses `tools` (the ~tools parameter: a list of dicts) with `urdf_xml` (the
-/// ~tool_description parameter, may be empty when no entry uses urdf_link). Throws
-/// std::invalid_argument naming the entry and the problem.
+/// ~tool_description parameter, may be empty when no entry uses urdf_link). A bad entry
+/// (e.g. a URDF link without collision geometry) is left out and its problem, naming the
+/// entry, appended to `problems`; a ~tools value that is not a list throws
+/// std::invalid_argument.
 std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& urdf_xml,
-                                  const UrdfToolOptions& urdf_options);
+                                  const UrdfToolOptions& urdf_options, std::vector<std::string>& problems);
 
 }  // namespace deformable_gf
