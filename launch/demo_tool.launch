@@ -11,6 +11,6 @@
     <arg name="tools" value="$(find deformable_gf)/config/tools_urdf.yaml"/>
     <arg name="tool_description" value="$(find deformable_gf)/urdf/probe_tool.urdf"/>
   </include>
-  <node pkg="rosbag" type="play" name="play_tool_bag" args="--clock -r $(arg rate) -d 1 $(arg bag)" required="true"/>
+  <node pkg="rosbag" type="play" name="play_tool_bag" args="--clock -r $(arg rate) -d 3 $(arg bag)" required="true"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find deformable_gf)/rviz/deformable_gf.rviz"/>
 </launch>
