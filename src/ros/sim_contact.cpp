@@ -6,6 +6,8 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <visualization_msgs/Marker.h>
 
+#include <algorithm>
+
 #include "ros_conversions.h"
 #include "sim_node.h"
 
@@ -118,8 +120,8 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
   const double max_depth = max_penetration_ > 0 ? max_penetration_
       : 0.25 * L * (model_->mesh.vertices.rowwise().maxCoeff() - model_->mesh.vertices.rowwise().minCoeff()).maxCoeff();
   const auto t0 = Clock::now();
-  const std::vector<int> before = solver_->constrained();
-  const auto counters_before = solver_->inverse_counters();
+  std::vector<int> before = contact_.vertices;  // last frame's active set
+  std::sort(before.begin(), before.end());
   ContactResult res;
   for (;;) {
     try {
@@ -156,10 +158,10 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
     return;
   }
   last_solve_seconds_ = since(t0);
-  const auto& c = solver_->inverse_counters();
-  const bool factor_work = c.refactorizations != counters_before.refactorizations ||
-                           c.additions != counters_before.additions || c.deletions != counters_before.deletions;
-  if (!factor_work && before == solver_->constrained() && !before.empty()) ++refactor_skipped_;
+  std::vector<int> after = res.vertices;
+  std::sort(after.begin(), after.end());
+  // the same set (and, frictionless, the same object normals): C^-1 is reused as it is
+  if (!after.empty() && after == before) ++refactor_skipped_;
   ++solves_;
   solve_stats_.record(std::chrono::duration<double>(t0.time_since_epoch()).count(), last_solve_seconds_);
 
