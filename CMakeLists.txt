@@ -87,6 +87,7 @@ add_library(deformable_gf_contact
   src/contact/rigid_tool.cpp
   src/contact/unilateral_contact.cpp
   src/contact/haptic_buffer.cpp
+  src/contact/vertex_broadphase.cpp
   src/contact/urdf_tools.cpp
 )
 target_link_libraries(deformable_gf_contact PUBLIC deformable_gf_core

@@ -7,13 +7,11 @@
 namespace deformable_gf {
 namespace {
 
-// Deepest-penetrated tool of a point, or -1.
-int penetrated_tool(const std::vector<RigidTool>& tools, const std::vector<Eigen::Vector3d>& lo,
-                    const std::vector<Eigen::Vector3d>& hi, const Eigen::Vector3d& x, double tol) {
+// Deepest-penetrated tool of a point (Bullet GJK/EPA per tool), or -1.
+int penetrated_tool(const std::vector<RigidTool>& tools, const Eigen::Vector3d& x, double tol) {
   int best = -1;
   double depth = -tol;
   for (size_t t = 0; t < tools.size(); ++t) {
-    if ((x.array() < lo[t].array()).any() || (x.array() > hi[t].array()).any()) continue;  // AABB cull
     const double d = tools[t].query(x).signed_distance;
     if (d < depth) {
       depth = d;
@@ -21,6 +19,16 @@ int penetrated_tool(const std::vector<RigidTool>& tools, const std::vector<Eigen
     }
   }
   return best;
+}
+
+// Vertices near any tool (Bullet's AABB tree), sorted and unique.
+std::vector<int> near_tools(const VertexBroadphase& bp, const std::vector<Eigen::Vector3d>& lo,
+                            const std::vector<Eigen::Vector3d>& hi, double margin) {
+  std::vector<int> v;
+  for (size_t t = 0; t < lo.size(); ++t) bp.query(lo[t], hi[t], margin, v);
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
 }
 
 }  // namespace
@@ -37,18 +45,22 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     throw std::invalid_argument("contact: 'allowed' has " + std::to_string(opt.allowed.size()) +
                                 " entries for " + std::to_string(m.num_vertices()) + " vertices");
   auto eligible = [&](int v) { return opt.allowed.empty() || opt.allowed[v]; };
+  if (opt.broadphase && opt.broadphase->num_vertices() != m.num_vertices())
+    throw std::invalid_argument("contact: the broadphase was built for another model");
+  const std::shared_ptr<const VertexBroadphase> bp =
+      opt.broadphase ? opt.broadphase : std::make_shared<const VertexBroadphase>(m);
   const Eigen::Matrix3Xd object_n = opt.object_normals ? vertex_normals(m.mesh) : Eigen::Matrix3Xd();
 
   // active set: vertex -> tool
   std::map<int, int> active;
-  for (int v : m.free) {
+  for (int v : near_tools(*bp, lo, hi, 0.0)) {
     if (!eligible(v)) continue;
-    const int t = penetrated_tool(tools, lo, hi, rest(v), opt.penetration_tolerance);
+    const int t = penetrated_tool(tools, rest(v), opt.penetration_tolerance);
     if (t >= 0) active[v] = t;
   }
   for (int v : warm_start)
     if (m.is_free(v) && eligible(v) && !active.count(v)) {
-      const int t = penetrated_tool(tools, lo, hi, rest(v), -1e30);  // nearest tool, any distance
+      const int t = penetrated_tool(tools, rest(v), -1e30);  // nearest tool, any distance
       if (t >= 0) active[v] = t;
     }
 
@@ -84,18 +96,11 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     double reach = opt.penetration_tolerance;
     for (Eigen::Index i = 0; i < targets.cols(); ++i) reach = std::max(reach, 2.0 * targets.col(i).norm());
     std::vector<int> near;
-    for (int v : m.free) {
-      if (active.count(v) || !eligible(v)) continue;
-      const Eigen::Vector3d x = rest(v);
-      for (size_t t = 0; t < tools.size(); ++t)
-        if (((x.array() >= lo[t].array() - reach) && (x.array() <= hi[t].array() + reach)).all()) {
-          near.push_back(v);
-          break;
-        }
-    }
+    for (int v : near_tools(*bp, lo, hi, reach))
+      if (!active.count(v) && eligible(v)) near.push_back(v);
     const Eigen::Matrix3Xd u = solver.displacements(res.solution, near);
     for (size_t k = 0; k < near.size(); ++k) {
-      const int t = penetrated_tool(tools, lo, hi, rest(near[k]) + u.col(k), opt.penetration_tolerance);
+      const int t = penetrated_tool(tools, rest(near[k]) + u.col(k), opt.penetration_tolerance);
       if (t >= 0) next[near[k]] = t;
     }
     res.converged = next == active;

@@ -153,6 +153,7 @@ bool DeformableSimNode::load(const std::string& path, std::string& err) {
     model_path_ = path;
     level_ = finest_level();
     contact_options_.allowed.clear();
+    contact_options_.broadphase = std::make_shared<const VertexBroadphase>(*model_);
     ++generation_;
     surface_dirty_ = true;
     poses_changed_ = true;

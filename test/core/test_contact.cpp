@@ -154,3 +154,26 @@ TEST(UnilateralContact, OnlyAllowedVerticesAreConstrained) {
   opt.allowed.resize(3);
   test::expect_msg([&] { solve_unilateral_contact(cma, {ball}, opt); }, "'allowed' has 3 entries");
 }
+
+TEST(VertexBroadphase, FindsExactlyTheFreeVerticesInABox) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  const VertexBroadphase bp(m);
+  EXPECT_EQ(bp.num_vertices(), m.num_vertices());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-0.03, 0.03);
+  for (int k = 0; k < 50; ++k) {
+    Eigen::Vector3d a(U(rng), U(rng), U(rng)), b(U(rng), U(rng), U(rng));
+    const Eigen::Vector3d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
+    const double margin = k % 2 ? 0.002 : 0.0;
+    std::vector<int> got;
+    bp.query(lo, hi, margin, got);
+    std::sort(got.begin(), got.end());
+    std::vector<int> want;  // brute force
+    for (int v : m.free) {
+      const Eigen::Vector3d x = m.length_scale_m * m.mesh.vertices.col(v);
+      if ((x.array() >= lo.array() - margin).all() && (x.array() <= hi.array() + margin).all()) want.push_back(v);
+    }
+    EXPECT_EQ(got, want) << k;
+  }
+}

@@ -9,6 +9,7 @@
 
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/contact/rigid_tool.h"
+#include "deformable_gf/contact/vertex_broadphase.h"
 
 namespace deformable_gf {
 
@@ -25,6 +26,9 @@ struct ContactOptions {
   /// Vertices that may be constrained (e.g. those of the constraint level in force,
   /// thesis 3.6.2); empty: every free vertex.
   std::vector<char> allowed;
+  /// Bullet broadphase of the model's vertices; null: one is built for the call (keep one
+  /// per model in a running loop).
+  std::shared_ptr<const VertexBroadphase> broadphase;
 };
 
 struct ContactResult {

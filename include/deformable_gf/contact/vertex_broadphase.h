@@ -1,0 +1,34 @@
+// Broadphase for node-based contact: the object's rest vertices in Bullet's dynamic
+// AABB tree (btDbvt), so that finding the vertices near a tool costs O(log n + k)
+// instead of a pass over every vertex. Built once per model and shared.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "deformable_gf/model/gf_model.h"
+
+namespace deformable_gf {
+
+class VertexBroadphase {
+ public:
+  /// The free vertices of `model` at their rest positions [m].
+  explicit VertexBroadphase(const GFModel& model);
+  ~VertexBroadphase();
+  VertexBroadphase(const VertexBroadphase&) = delete;
+  VertexBroadphase& operator=(const VertexBroadphase&) = delete;
+
+  /// Free vertices whose rest position lies in the box [lo - margin, hi + margin] [m],
+  /// appended to `out` (unsorted).
+  void query(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double margin, std::vector<int>& out) const;
+
+  int num_vertices() const { return n_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int n_ = 0;
+};
+
+}  // namespace deformable_gf
