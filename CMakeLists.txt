@@ -82,12 +82,15 @@ target_link_libraries(deformable_gf_precompute PUBLIC deformable_gf_core ${CHOLM
   PRIVATE ${TETGEN_LIBRARY})
 
 # contact: rigid tools through Bullet (double precision), tools from URDF (urdfdom, meshes
-# as hulls or HACD decompositions) and node-based unilateral contact.
+# as hulls or HACD decompositions), node-based unilateral contact, and the point probe
+# (god object whose contacts start from Bullet ray tests on the surface BVH).
 add_library(deformable_gf_contact
   src/contact/rigid_tool.cpp
   src/contact/unilateral_contact.cpp
   src/contact/haptic_buffer.cpp
   src/contact/urdf_tools.cpp
+  src/contact/surface_ray_caster.cpp
+  src/contact/point_probe.cpp
 )
 target_link_libraries(deformable_gf_contact PUBLIC deformable_gf_core
   PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM ${HACD_LIBRARY})
@@ -167,8 +170,10 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_haptics_pressure_mask.cpp
     test/core/test_haptics_surface_stiffness.cpp
     test/core/test_haptics_vertex_stiffness.cpp
+    test/core/test_point_probe.cpp
     test/core/main.cpp)
-  target_link_libraries(test_core deformable_gf_precompute deformable_gf_contact ${HDF5_C_LIBRARIES})
+  # Bullet only to count its allocations (test_point_probe)
+  target_link_libraries(test_core deformable_gf_precompute deformable_gf_contact ${HDF5_C_LIBRARIES} PkgConfig::BULLET)
   target_include_directories(test_core PRIVATE ${HDF5_INCLUDE_DIRS})
   target_compile_definitions(test_core PRIVATE
     DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"

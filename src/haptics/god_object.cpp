@@ -8,8 +8,11 @@
 namespace deformable_gf {
 
 GodObject::GodObject(std::shared_ptr<const SurfaceStiffnessModel> stiffness, double static_friction,
-                     double kinetic_friction)
-    : stiffness_(std::move(stiffness)), mu_s_(static_friction), mu_k_(kinetic_friction) {
+                     double kinetic_friction, bool external_collision)
+    : stiffness_(std::move(stiffness)),
+      mu_s_(static_friction),
+      mu_k_(kinetic_friction),
+      external_collision_(external_collision) {
   if (!stiffness_) throw std::invalid_argument("GodObject: null surface stiffness model");
   if (!(std::isfinite(mu_s_) && mu_s_ >= 0))
     throw std::invalid_argument("GodObject: static friction coefficient must be finite and >= 0, got " +
@@ -91,6 +94,7 @@ const GodObjectState& GodObject::update(const Eigen::Vector3d& device_position_m
   const GFModel& m = stiffness_->model();
   const Eigen::Vector3d x_H = device_position_m / m.length_scale_m;
   if (!state_.in_contact) {
+    if (external_collision_) return state_;  // the caller's collision detector starts contact
     const SurfacePoint p = closest_surface_point(m.mesh, x_H);
     const auto f = m.mesh.faces.col(p.triangle);
     const Eigen::Vector3d n =

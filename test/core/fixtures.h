@@ -9,6 +9,7 @@
 #include <string>
 #include <memory>
 
+#include "deformable_gf/haptics/surface_stiffness.h"
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 #include "deformable_gf/precompute/linear_elasticity.h"
@@ -70,6 +71,45 @@ inline std::vector<int> top_vertices(const GFModel& m, int count) {
   std::sort(ids.begin(), ids.end(), [&](int a, int b) { return m.mesh.vertices(2, a) > m.mesh.vertices(2, b); });
   ids.resize(count);
   return ids;
+}
+
+/// A point-contact scene on the 2-level nodule (G = 10 kPa, mask radius 2 cm, k_rigid
+/// 1e5 N/m): its top triangle and an edge neighbour.
+struct TopTriangleScene {
+  std::shared_ptr<const SurfaceStiffnessModel> sm;
+  double L;
+  int t0, t1;                   // top triangle and an edge neighbour, all corners free
+  Eigen::Vector3d x0, n0;       // centroid of t0 [m], its outward normal
+  Eigen::Vector3d tangent;      // unit, in the plane of t0
+};
+
+inline const TopTriangleScene& top_triangle_scene() {
+  static TopTriangleScene s = [] {
+    const auto& f = nodule_fixture(2, GFPrecision::Float64);
+    const GFModel& m = *f.model;
+    TopTriangleScene s;
+    s.sm = std::make_shared<SurfaceStiffnessModel>(f.model, 1e4, 0.02, 1e5);
+    s.L = m.length_scale_m;
+    auto centroid = [&](int t) {
+      return Eigen::Vector3d((m.mesh.vertices.col(m.mesh.faces(0, t)) + m.mesh.vertices.col(m.mesh.faces(1, t)) +
+                              m.mesh.vertices.col(m.mesh.faces(2, t))) / 3.0);
+    };
+    s.t0 = 0;
+    for (int t = 1; t < m.mesh.num_faces(); ++t)
+      if (centroid(t).z() > centroid(s.t0).z()) s.t0 = t;
+    s.t1 = -1;
+    for (int t = 0; t < m.mesh.num_faces() && s.t1 < 0; ++t) {
+      int shared = 0;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) shared += m.mesh.faces(a, t) == m.mesh.faces(b, s.t0);
+      if (t != s.t0 && shared == 2) s.t1 = t;
+    }
+    s.x0 = centroid(s.t0) * s.L;
+    s.n0 = face_normal(m.mesh, s.t0);
+    s.tangent = (m.mesh.vertices.col(m.mesh.faces(1, s.t0)) - m.mesh.vertices.col(m.mesh.faces(0, s.t0))).normalized();
+    return s;
+  }();
+  return s;
 }
 
 /// Expects `call()` to throw std::invalid_argument whose message contains `what`.

@@ -14,42 +14,8 @@ using namespace deformable_gf;
 
 namespace {
 
-struct Scene {
-  std::shared_ptr<const SurfaceStiffnessModel> sm;
-  double L;
-  int t0, t1;                   // top triangle and an edge neighbour, all corners free
-  Eigen::Vector3d x0, n0;       // centroid of t0 [m], its outward normal
-  Eigen::Vector3d tangent;      // unit, in the plane of t0
-};
-
-const Scene& scene() {
-  static Scene s = [] {
-    const auto& f = test::nodule_fixture(2, GFPrecision::Float64);
-    const GFModel& m = *f.model;
-    Scene s;
-    s.sm = std::make_shared<SurfaceStiffnessModel>(f.model, 1e4, 0.02, 1e5);
-    s.L = m.length_scale_m;
-    auto centroid = [&](int t) {
-      return Eigen::Vector3d((m.mesh.vertices.col(m.mesh.faces(0, t)) + m.mesh.vertices.col(m.mesh.faces(1, t)) +
-                              m.mesh.vertices.col(m.mesh.faces(2, t))) / 3.0);
-    };
-    s.t0 = 0;
-    for (int t = 1; t < m.mesh.num_faces(); ++t)
-      if (centroid(t).z() > centroid(s.t0).z()) s.t0 = t;
-    s.t1 = -1;
-    for (int t = 0; t < m.mesh.num_faces() && s.t1 < 0; ++t) {
-      int shared = 0;
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) shared += m.mesh.faces(a, t) == m.mesh.faces(b, s.t0);
-      if (t != s.t0 && shared == 2) s.t1 = t;
-    }
-    s.x0 = centroid(s.t0) * s.L;
-    s.n0 = face_normal(m.mesh, s.t0);
-    s.tangent = (m.mesh.vertices.col(m.mesh.faces(1, s.t0)) - m.mesh.vertices.col(m.mesh.faces(0, s.t0))).normalized();
-    return s;
-  }();
-  return s;
-}
+using Scene = test::TopTriangleScene;
+const Scene& scene() { return test::top_triangle_scene(); }
 
 // Normal load N and tangential force magnitude on the object, from the state.
 std::pair<double, double> split(const GodObjectState& st) {
@@ -169,4 +135,25 @@ TEST(HapticGodObject, BadInputIsRefusedWithItsName) {
   expect_msg([&] { go.update(Eigen::Vector3d(0, std::nan(""), 0)); }, "device position");
   EXPECT_EQ(go.state().proxy_position, before.proxy_position);
   EXPECT_EQ(go.state().contact_force, before.contact_force);
+}
+
+TEST(HapticGodObject, ExternalCollisionLeavesTheContactStartToTheCaller) {
+  const Scene& s = scene();
+  GodObject go(s.sm, 0.0, 0.0, /*external_collision=*/true);
+  EXPECT_TRUE(go.external_collision());
+  EXPECT_FALSE(GodObject(s.sm, 0.0, 0.0).external_collision());
+  const Eigen::Vector3d below = s.x0 - 1e-3 * s.n0;
+  EXPECT_FALSE(go.update(below).in_contact);  // no closest-point search of its own
+  EXPECT_EQ(go.state().device_force, Eigen::Vector3d::Zero());
+  // Begun by the caller, the contact is the same as the default god object's.
+  GodObject ref(s.sm, 0.0, 0.0);
+  go.begin_contact({s.t0, Eigen::Vector3d::Constant(1.0 / 3)});
+  const GodObjectState& st = go.update(below);
+  const GodObjectState& r = ref.update(below);
+  ASSERT_TRUE(st.in_contact);
+  ASSERT_TRUE(r.in_contact);
+  EXPECT_LT((st.contact_force - r.contact_force).norm(), 1e-12 * r.contact_force.norm());
+  // Released by its own unilateral test, it stays released until begun again.
+  EXPECT_FALSE(go.update(s.x0 + 1e-4 * s.n0).in_contact);
+  EXPECT_FALSE(go.update(below).in_contact);
 }

@@ -12,7 +12,9 @@
 //  1. Not in contact: the closest surface point x* to x_H (brute force, O(triangles));
 //     contact starts there if x_H is below the surface, (x_H - x*) . n < 0. n is the face
 //     normal if x* is inside a face, else the interpolated vertex normal (reliable on
-//     smooth meshes; a real collision detector can call begin_contact instead).
+//     smooth meshes; a real collision detector can call begin_contact instead, and with
+//     external_collision this search is off: contact starts only through begin_contact,
+//     as PointProbe does with Bullet ray tests).
 //  2. In contact: with n_C the face normal at x_C, contact ends when u_H . n_C >= 0 (the
 //     device left the surface: unilateral contact). Otherwise split f into the normal
 //     load N = -f . n_C and the tangential part f_t = f + N n_C. The proxy sticks while
@@ -52,8 +54,11 @@ struct GodObjectState {
 class GodObject {
  public:
   /// Coulomb coefficients: 0 <= kinetic_friction <= static_friction, finite. Throws
-  /// std::invalid_argument otherwise or for a null stiffness model.
-  GodObject(std::shared_ptr<const SurfaceStiffnessModel> stiffness, double static_friction, double kinetic_friction);
+  /// std::invalid_argument otherwise or for a null stiffness model. With
+  /// `external_collision` the caller starts every contact with begin_contact: update()
+  /// out of contact then does nothing (no brute-force closest-point search).
+  GodObject(std::shared_ptr<const SurfaceStiffnessModel> stiffness, double static_friction, double kinetic_friction,
+            bool external_collision = false);
 
   /// One haptic step for the device position [m]; returns the new state. Throws
   /// std::invalid_argument for a non-finite position (the state is unchanged then).
@@ -73,6 +78,7 @@ class GodObject {
 
   double static_friction() const { return mu_s_; }
   double kinetic_friction() const { return mu_k_; }
+  bool external_collision() const { return external_collision_; }
 
  private:
   bool within_cone(const SurfacePoint& x, const Eigen::Vector3d& x_H, double mu) const;
@@ -82,6 +88,7 @@ class GodObject {
 
   std::shared_ptr<const SurfaceStiffnessModel> stiffness_;
   double mu_s_, mu_k_;
+  bool external_collision_;
   std::vector<std::vector<int>> incident_;
   Eigen::Matrix3Xd vertex_normals_;
   bool stuck_ = true;
