@@ -302,6 +302,22 @@ TEST(PointProbe, FrictionlessSlidingFollowsTheClosestPoint) {
   }
 }
 
+TEST(PointProbe, AFastMoveThroughTheObjectStartsContactWhereItEnters) {
+  // From above the top to below the whole object in one step: the device ends outside,
+  // where a closest-point test sees no contact; the ray test finds the entry at the top.
+  const Scene& s = scene();
+  PointProbe probe(s.sm, 100.0, 100.0);
+  probe.update(s.x0 + 1e-3 * s.n0);
+  const Eigen::Vector3d device = s.x0 - 0.2 * s.n0;
+  ASSERT_FALSE(probe.ray_caster().contains(device));
+  const GodObjectState& st = probe.update(device);
+  ASSERT_TRUE(st.in_contact);
+  EXPECT_EQ(st.proxy.triangle, s.t0);
+  EXPECT_LT((st.proxy_position - s.x0).norm(), 1e-9 * s.L);
+  const Eigen::Vector3d f = s.sm->haptic_stiffness(st.proxy) * (device - s.x0);
+  EXPECT_LT((st.contact_force - f).norm(), 1e-8 * f.norm());
+}
+
 TEST(PointProbe, LeavingReleasesWithZeroForce) {
   const Scene& s = scene();
   PointProbe probe(s.sm, 0.5, 0.3);
