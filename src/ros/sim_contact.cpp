@@ -8,6 +8,7 @@
 
 #include <algorithm>
 
+#include "deformable_gf/haptics/haptic_clamp.h"
 #include "ros_conversions.h"
 #include "sim_node.h"
 
@@ -20,11 +21,27 @@ void DeformableSimNode::on_pose(int t, const geometry_msgs::PoseStamped::ConstPt
                       tools_[t].name.c_str(), tools_[t].pose_topic.c_str());
     return;
   }
-  const std::string& frame = msg->header.frame_id;
+  accept_pose(t, msg->header, pose);
+}
+
+void DeformableSimNode::on_point(int t, const geometry_msgs::PointStamped::ConstPtr& msg) {
+  const Eigen::Vector3d p(msg->point.x, msg->point.y, msg->point.z);
+  if (!p.allFinite()) {
+    ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': point on %s has NaN/Inf; keeping its last good position",
+                      tools_[t].name.c_str(), tools_[t].point_topic.c_str());
+    return;
+  }
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = p;
+  accept_pose(t, msg->header, pose);
+}
+
+void DeformableSimNode::accept_pose(int t, const std_msgs::Header& header, Eigen::Isometry3d pose) {
+  const std::string& frame = header.frame_id;
   if (!frame.empty() && frame != frame_id_) {
     try {  // a device's base frame, say: into the object frame through tf2
       const geometry_msgs::TransformStamped T =
-          tf_buffer_.lookupTransform(frame_id_, frame, msg->header.stamp, ros::Duration(0));
+          tf_buffer_.lookupTransform(frame_id_, frame, header.stamp, ros::Duration(0));
       pose = tf2::transformToEigen(T) * pose;
     } catch (const tf2::TransformException& e) {
       ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': no transform %s -> %s (%s); keeping its last good pose",
@@ -36,17 +53,52 @@ void DeformableSimNode::on_pose(int t, const geometry_msgs::PoseStamped::ConstPt
     std::lock_guard<std::mutex> lock(pose_mutex_);
     tool_pose_[t] = pose;
     tool_seen_[t] = true;
-    tool_stamp_[t] = msg->header.stamp;
+    tool_stamp_[t] = header.stamp;
     poses_changed_ = true;
   }
   if (haptic_) haptic_->set_pose(t, ToolPose{pose.translation(), pose.linear(), true});
-  if (solve_on_pose_) solve_contact(msg->header.stamp.isZero() ? ros::Time::now() : msg->header.stamp);
+  if (solve_on_pose_) solve_contact(header.stamp.isZero() ? ros::Time::now() : header.stamp);
+}
+
+void DeformableSimNode::make_probes() {
+  probes_.clear();
+  probes_.resize(tools_.size());
+  if (!model_) return;
+  for (size_t t = 0; t < tools_.size(); ++t) {
+    if (!tools_[t].point) continue;
+    try {
+      if (!stiffness_model_)
+        stiffness_model_ = std::make_shared<SurfaceStiffnessModel>(model_, shear_modulus_, probe_radius_, rigid_stiffness_);
+      probes_[t] = std::make_unique<PointProbe>(stiffness_model_, tools_[t].static_friction, tools_[t].kinetic_friction);
+    } catch (const std::exception& e) {
+      ROS_ERROR("deformable_sim: point probe '%s' cannot run on this model: %s", tools_[t].name.c_str(), e.what());
+    }
+  }
+}
+
+// The god object of every point probe at its device position (thesis 4.2.4), and its
+// local model for the haptic loop: f(p) = -K^H(x_C) (p - x_C), i.e. f0 at p0 with K^H.
+void DeformableSimNode::update_probes(const std::vector<Eigen::Isometry3d>& poses, const std::vector<bool>& seen,
+                                      HapticBuffer& b) {
+  for (size_t t = 0; t < probes_.size(); ++t) {
+    if (!probes_[t] || !seen[t]) continue;
+    const GodObjectState& st = probes_[t]->update(poses[t].translation());
+    HapticToolState& h = b.tool[t];
+    h = HapticToolState();
+    h.p0 = poses[t].translation();
+    if (!st.in_contact) continue;
+    h.in_contact = true;
+    h.f0 = st.device_force;
+    Eigen::Matrix3d K = stiffness_model_->haptic_stiffness(st.proxy);
+    if (k_max_ > 0) K = clamp_stiffness(K, k_max_);
+    b.K[t * kMaxHapticTools + t] = K;
+  }
 }
 
 bool DeformableSimNode::update_tf_poses() {
   bool any = false;
   for (size_t t = 0; t < tools_.size(); ++t) {
-    if (!tools_[t].pose_topic.empty()) continue;
+    if (!tools_[t].pose_topic.empty() || !tools_[t].point_topic.empty()) continue;
     geometry_msgs::TransformStamped T;
     try {
       T = tf_buffer_.lookupTransform(frame_id_, tools_[t].frame, ros::Time(0));
@@ -171,7 +223,8 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
     if (res.tool_of_vertex[i] >= 0) tool_of_vertex[i] = posed_tool[res.tool_of_vertex[i]];
   std::vector<Eigen::Vector3d> origins;
   for (const auto& P : poses) origins.push_back(P.translation());
-  const HapticBuffer buffer = make_haptic_buffer(*solver_, res.solution, tool_of_vertex, origins, k_max_);
+  HapticBuffer buffer = make_haptic_buffer(*solver_, res.solution, tool_of_vertex, origins, k_max_);
+  update_probes(poses, seen, buffer);
   if (haptic_) haptic_->set_buffer(buffer);
   std::vector<Eigen::Vector3d> f(tools_.size()), tau(tools_.size());
   render_haptic_buffer(buffer, origins.data(), f.data(), tau.data());  // at the solve pose: exact
@@ -323,16 +376,21 @@ double DeformableSimNode::publish_surface() {
   const auto t0 = Clock::now();
   DeformedSurface s;
   std::vector<geometry_msgs::Point> all;
+  Eigen::Matrix3Xd full;
   if (roi_.empty()) {
     // Only the GF columns whose loads changed since the last publish are summed (eq. 2.21).
-    fill_positions(*model_, deformation_.update(*solver_, solution_), all);
+    full = deformation_.update(*solver_, solution_);
   } else {
     const Eigen::Matrix3Xd u = solver_->displacements(solution_, roi_);  // selective (eq. 2.39)
-    Eigen::Matrix3Xd full = Eigen::Matrix3Xd::Zero(3, model_->num_vertices());
+    full = Eigen::Matrix3Xd::Zero(3, model_->num_vertices());
     for (size_t i = 0; i < roi_.size(); ++i) full.col(roi_[i]) = u.col(i);
-    fill_positions(*model_, full, all);
     s.vertex_ids.assign(roi_.begin(), roi_.end());
   }
+  // point probes' loads (eq. 4.34), superposed: exact alone, an approximation next to
+  // rigid-tool constraints (the point load does not see those constraints)
+  for (const auto& p : probes_)
+    if (p && p->state().in_contact) full += p->deformation();
+  fill_positions(*model_, full, all);
   if (roi_.empty()) s.positions = all;
   else for (int v : roi_) s.positions.push_back(all[v]);
   s.deformation_seconds = since(t0);

@@ -154,6 +154,7 @@ bool DeformableSimNode::load(const std::string& path, std::string& err) {
     level_ = finest_level();
     contact_options_.allowed.clear();
     contact_options_.broadphase = std::make_shared<const VertexBroadphase>(*model_);
+    make_probes();
     ++generation_;
     surface_dirty_ = true;
     poses_changed_ = true;
@@ -211,9 +212,14 @@ void DeformableSimNode::start_tools(ros::NodeHandle& pnh) {
   // loop's view of the device.
   ros::NodeHandle pose_nh(nh_);
   if (!solve_on_pose_) pose_nh.setCallbackQueue(&pose_queue_);
+  make_probes();
   for (size_t t = 0; t < nt; ++t) {
-    if (tools_[t].pose_topic.empty()) continue;
     const int ti = static_cast<int>(t);
+    if (!tools_[t].point_topic.empty())
+      pose_subs_.push_back(pose_nh.subscribe<geometry_msgs::PointStamped>(
+          tools_[t].point_topic, 100, [this, ti](const geometry_msgs::PointStamped::ConstPtr& m) { on_point(ti, m); },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+    if (tools_[t].pose_topic.empty()) continue;
     pose_subs_.push_back(pose_nh.subscribe<geometry_msgs::PoseStamped>(
         tools_[t].pose_topic, 100, [this, ti](const geometry_msgs::PoseStamped::ConstPtr& m) { on_pose(ti, m); },
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
@@ -228,8 +234,9 @@ void DeformableSimNode::start_tools(ros::NodeHandle& pnh) {
     haptic_->start();
   }
   for (const ToolSpec& t : tools_)
-    ROS_INFO("deformable_sim: tool '%s' (%zu convex piece(s)), frame '%s', pose from %s", t.name.c_str(),
-             t.parts.size(), t.frame.c_str(), t.pose_topic.empty() ? "tf2" : t.pose_topic.c_str());
+    ROS_INFO("deformable_sim: tool '%s' (%s), frame '%s', pose from %s", t.name.c_str(),
+             t.point ? "point probe" : (std::to_string(t.parts.size()) + " convex piece(s)").c_str(), t.frame.c_str(),
+             !t.pose_topic.empty() ? t.pose_topic.c_str() : !t.point_topic.empty() ? t.point_topic.c_str() : "tf2");
 }
 
 }  // namespace deformable_gf

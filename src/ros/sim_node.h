@@ -17,6 +17,7 @@
 #include <deformable_gf/GetStiffness.h>
 #include <deformable_gf/LoadModel.h>
 #include <deformable_gf/SetConstraintLevel.h>
+#include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
@@ -30,6 +31,7 @@
 
 #include "deformable_gf/capacitance/cost_model.h"
 #include "deformable_gf/cma/incremental_deformation.h"
+#include "deformable_gf/contact/point_probe.h"
 #include "deformable_gf/contact/unilateral_contact.h"
 #include "deformable_gf/haptics/surface_stiffness.h"
 #include "haptic_loop.h"
@@ -59,6 +61,10 @@ class DeformableSimNode {
 
   // --- contact (sim_contact.cpp)
   void on_pose(int tool, const geometry_msgs::PoseStamped::ConstPtr& msg);
+  void on_point(int tool, const geometry_msgs::PointStamped::ConstPtr& msg);
+  void accept_pose(int tool, const std_msgs::Header& header, Eigen::Isometry3d pose);
+  void make_probes();  // one PointProbe per point tool, on the current model
+  void update_probes(const std::vector<Eigen::Isometry3d>& poses, const std::vector<bool>& seen, HapticBuffer& b);
   void on_contact_timer();
   bool update_tf_poses();
   void solve_contact(const ros::Time& stamp);
@@ -95,7 +101,8 @@ class DeformableSimNode {
   std::unique_ptr<CapacitanceSolver> solver_;
   ContactSolution solution_;
   IncrementalDeformation deformation_;
-  std::unique_ptr<SurfaceStiffnessModel> stiffness_model_;  // built on the first get_stiffness
+  std::shared_ptr<SurfaceStiffnessModel> stiffness_model_;  // built on the first get_stiffness or for point probes
+  std::vector<std::unique_ptr<PointProbe>> probes_;  // per tool; null for rigid tools
   uint32_t generation_ = 0;
   int level_ = 0;                 // constraint level in force
   bool surface_dirty_ = true;

@@ -87,6 +87,8 @@ bool DeformableSimNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger:
   warm_start_.clear();
   contact_ = ContactResult();
   deformation_.reset();
+  for (auto& p : probes_)
+    if (p) p->reset();
   for (auto& f : tool_force_) f.setZero();
   for (auto& t : tool_torque_) t.setZero();
   if (haptic_) haptic_->set_buffer(empty_buffer());
@@ -113,7 +115,7 @@ bool DeformableSimNode::on_get_stiffness(GetStiffness::Request& req, GetStiffnes
   }
   try {
     if (!stiffness_model_)  // O(n) pressure-mask solves, once per model
-      stiffness_model_ = std::make_unique<SurfaceStiffnessModel>(model_, shear_modulus_, probe_radius_, rigid_stiffness_);
+      stiffness_model_ = std::make_shared<SurfaceStiffnessModel>(model_, shear_modulus_, probe_radius_, rigid_stiffness_);
     const double L = model_->length_scale_m;
     const SurfacePoint sp = closest_surface_point(model_->mesh, x / L);
     const Eigen::Vector3d on = L * surface_position(model_->mesh, sp);

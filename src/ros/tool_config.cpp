@@ -38,7 +38,7 @@ RigidTool inline_shape(XmlRpc::XmlRpcValue& s) {
     for (int i = 0; i < 3; ++i) h(i) = 0.5 * number(s["size"][i], "shape.size");
     return RigidTool::box(h);
   }
-  throw std::invalid_argument("shape type '" + type + "' is not sphere, box or cylinder");
+  throw std::invalid_argument("shape type '" + type + "' is not sphere, box, cylinder or point");
 }
 
 // package://pkg/path through rospack, as robot_state_publisher and RViz resolve meshes.
@@ -81,12 +81,24 @@ std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& 
           throw std::invalid_argument("uses urdf_link '" + link + "' but ~tool_description (URDF) is empty");
         std::vector<ToolLink> links = tools_from_urdf(urdf_xml, {link}, resolve_package, urdf_options);
         t.parts = links.at(0).parts;
+      } else if (e["shape"].getType() == XmlRpc::XmlRpcValue::TypeStruct && e["shape"].hasMember("type") &&
+                 e["shape"]["type"].getType() == XmlRpc::XmlRpcValue::TypeString &&
+                 static_cast<std::string>(e["shape"]["type"]) == "point") {
+        t.point = true;
+        if (e.hasMember("static_friction")) t.static_friction = number(e["static_friction"], "static_friction");
+        if (e.hasMember("kinetic_friction")) t.kinetic_friction = number(e["kinetic_friction"], "kinetic_friction");
+        if (!(t.kinetic_friction >= 0 && t.kinetic_friction <= t.static_friction && std::isfinite(t.static_friction)))
+          throw std::invalid_argument("needs 0 <= kinetic_friction <= static_friction");
       } else {
         t.parts.push_back(ToolPart{inline_shape(e["shape"]), Eigen::Isometry3d::Identity(), "tool '" + t.name + "' shape"});
       }
       t.frame = text(e, "frame", link.empty() ? t.name : link);
       const std::string device = text(e, "device", "");
       t.pose_topic = text(e, "pose_topic", device.empty() ? "" : device + "/pose");
+      t.point_topic = text(e, "point_topic", "");
+      if (!t.point_topic.empty() && !t.point) throw std::invalid_argument("'point_topic' is for shape type 'point' only");
+      if (!t.point_topic.empty() && !t.pose_topic.empty())
+        throw std::invalid_argument("give one of 'point_topic' and 'pose_topic'/'device'");
       if (t.parts.size() > 64) throw std::invalid_argument("has more than 64 convex pieces");
       out.push_back(std::move(t));
     } catch (const std::exception& ex) {

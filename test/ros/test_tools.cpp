@@ -6,6 +6,7 @@
 #include <deformable_gf/SetConstraintLevel.h>
 #include <deformable_gf/SurfaceTopology.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <gtest/gtest.h>
@@ -18,6 +19,7 @@
 #include <limits>
 
 #include "deformable_gf/contact/haptic_buffer.h"
+#include "deformable_gf/contact/point_probe.h"
 #include "deformable_gf/contact/unilateral_contact.h"
 #include "deformable_gf/haptics/surface_point.h"
 #include "deformable_gf/haptics/surface_stiffness.h"
@@ -138,7 +140,7 @@ TEST(Tools, TfDrivenToolGivesTheCoreWrench) {
   const ContactResult core = core_contact(pose, cma);
   ASSERT_FALSE(core.vertices.empty());
   const ContactState& s = F->state;
-  ASSERT_EQ(s.tool_names.size(), 2u);
+  ASSERT_EQ(s.tool_names.size(), 3u);
   EXPECT_EQ(s.tool_names[0], "probe");
   std::vector<uint32_t> core_ids(core.vertices.begin(), core.vertices.end()), node_ids = s.vertex_ids;
   std::sort(core_ids.begin(), core_ids.end());
@@ -157,9 +159,9 @@ TEST(Tools, TfDrivenToolGivesTheCoreWrench) {
             1e-9 * core.tool_force[0].norm());
   // the stiffness the contact state carries is the core's
   const HapticBuffer b = make_haptic_buffer(cma, core, {RigidTool::sphere(kProbeRadius)});
-  ASSERT_EQ(s.tool_stiffness.size(), 36u);  // 2 tools: 6 x 6
+  ASSERT_EQ(s.tool_stiffness.size(), 81u);  // 3 tools: 9 x 9
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(s.tool_stiffness[6 * r + c], b.K[0](r, c), 1e-9 * b.K[0].norm());
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(s.tool_stiffness[9 * r + c], b.K[0](r, c), 1e-9 * b.K[0].norm());
   ASSERT_EQ(s.contact_stiffness.size(), 3 * s.stiffness_cols);
   EXPECT_EQ(s.stiffness_cols, core.vertices.size());  // frictionless: one normal per vertex
 }
@@ -233,6 +235,44 @@ TEST(Tools, PoseTopicToolThroughATfFrameAndBadPoses) {
   p.header.stamp = ros::Time::now();
   F->phantom.publish(p);
   ASSERT_TRUE(F->spin_until([&] { return stylus_vertices() == 0; }, 10));
+}
+
+TEST(Tools, PointProbeFromAPointStampedEqualsTheCoreGodObject) {
+  ros::Publisher pub = F->nh.advertise<geometry_msgs::PointStamped>("tip/point", 10);
+  ros::WallTime end = ros::WallTime::now() + ros::WallDuration(10);
+  while (pub.getNumSubscribers() == 0 && ros::WallTime::now() < end) ros::WallDuration(0.01).sleep();
+  ASSERT_GT(pub.getNumSubscribers(), 0u);
+  auto tip_force = [] { return F->state.tool_wrenches.size() == 3 ? F->state.tool_wrenches[2].force : geometry_msgs::Vector3(); };
+  auto send = [&](const Eigen::Vector3d& x, auto pred) {
+    const int start = F->states;
+    const ros::WallTime stop = ros::WallTime::now() + ros::WallDuration(10);
+    while (ros::WallTime::now() < stop) {
+      geometry_msgs::PointStamped m;
+      m.header.stamp = ros::Time::now();
+      m.header.frame_id = "deformable_object";
+      m.point.x = x.x();
+      m.point.y = x.y();
+      m.point.z = x.z();
+      pub.publish(m);
+      F->spin_until([] { return false; }, 0.05);
+      if (F->states > start + 2 && pred()) return true;
+    }
+    return false;
+  };
+  const Eigen::Vector3d above(0.001, 0.0005, F->z_top + 0.003), inside(0.001, 0.0005, F->z_top - 0.001);
+  ASSERT_TRUE(send(above, [&] { return tip_force().z == 0.0; }));
+  ASSERT_TRUE(send(inside, [&] { return tip_force().z != 0.0; }));
+  // the same two device positions through the core: ray test from above, god object
+  auto stiff = std::make_shared<const SurfaceStiffnessModel>(F->model, kG, 0.005, 5000);
+  PointProbe core(stiff, 0.3, 0.2);
+  core.update(above);
+  const GodObjectState& st = core.update(inside);
+  ASSERT_TRUE(st.in_contact);
+  const geometry_msgs::Vector3 f = tip_force();
+  EXPECT_LT((Eigen::Vector3d(f.x, f.y, f.z) - st.device_force).norm(), 1e-9 * st.device_force.norm())
+      << f.x << " " << f.y << " " << f.z << " vs " << st.device_force.transpose();
+  EXPECT_GT(f.z, 0.0);  // the surface pushes the tip out
+  ASSERT_TRUE(send(above, [&] { return tip_force().z == 0.0; }));  // lifted off: released
 }
 
 TEST(Tools, GetStiffnessEqualsTheCoreAndRefusesNaN) {
