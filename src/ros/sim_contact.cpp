@@ -9,6 +9,7 @@
 #include <algorithm>
 
 #include "deformable_gf/haptics/haptic_clamp.h"
+#include "deformable_gf/haptics/surface_point.h"
 #include "ros_conversions.h"
 #include "sim_node.h"
 
@@ -195,8 +196,18 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
     ROS_WARN_THROTTLE(1.0, "deformable_sim: %zu contact vertices exceed ~max_contact_vertices = %d; constraint level "
                       "lowered to %d", res.vertices.size(), max_contact_vertices_, level_);
   }
-  // A tool deep inside the object is outside linear elasticity (and usually a pose error).
+  // A tool deep inside the object is outside linear elasticity (and usually a pose error):
+  // its origin inside and far from the surface (Bullet ray and distance queries), or a
+  // vertex deep inside it.
   double depth = 0;
+  for (size_t t = 0; t < tools_.size(); ++t) {
+    if (!seen[t]) continue;
+    const Eigen::Vector3d o = poses[t].translation();
+    if (!surface_rays_->contains(o)) continue;
+    const auto c = surface_rays_->closest_point(o, max_depth);
+    // no surface point within max_depth: deeper than that (the value is only compared)
+    depth = std::max(depth, c ? (L * surface_position(model_->mesh, *c) - o).norm() : 2 * max_depth);
+  }
   for (size_t i = 0; i < res.vertices.size(); ++i) {
     const int p = res.tool_of_vertex[i];
     if (p < 0) continue;
@@ -205,8 +216,8 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
   }
   if (depth > max_depth) {
     ++rejected_;
-    ROS_WARN_THROTTLE(1.0, "deformable_sim: a tool is %.4f m deep inside the object (> %.4f m, ~max_penetration); "
-                      "keeping the last good state", depth, max_depth);
+    ROS_WARN_THROTTLE(1.0, "deformable_sim: a tool is more than %.4f m (~max_penetration) deep inside the object; "
+                      "keeping the last good state", max_depth);
     return;
   }
   last_solve_seconds_ = since(t0);

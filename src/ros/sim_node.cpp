@@ -154,6 +154,7 @@ bool DeformableSimNode::load(const std::string& path, std::string& err) {
     level_ = finest_level();
     contact_options_.allowed.clear();
     contact_options_.broadphase = std::make_shared<const VertexBroadphase>(*model_);
+    surface_rays_ = std::make_unique<SurfaceRayCaster>(model_->mesh, model_->length_scale_m);
     make_probes();
     ++generation_;
     surface_dirty_ = true;

@@ -103,6 +103,7 @@ class DeformableSimNode {
   IncrementalDeformation deformation_;
   std::shared_ptr<SurfaceStiffnessModel> stiffness_model_;  // built on the first get_stiffness or for point probes
   std::vector<std::unique_ptr<PointProbe>> probes_;  // per tool; null for rigid tools
+  std::unique_ptr<SurfaceRayCaster> surface_rays_;   // Bullet queries on the rest surface (tool-depth check)
   uint32_t generation_ = 0;
   int level_ = 0;                 // constraint level in force
   bool surface_dirty_ = true;

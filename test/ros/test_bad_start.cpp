@@ -63,21 +63,41 @@ TEST(BadStart, NoModelAndAToolWithoutCollisionGeometry) {
 
   // the remaining tool ('probe', now tool 0) presses the object through tf
   tf2_ros::TransformBroadcaster tf;
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(20);
-  while (ros::WallTime::now() < end && (states == 0 || state.vertex_ids.empty())) {
-    geometry_msgs::TransformStamped T;
-    T.header.stamp = ros::Time::now();
-    T.header.frame_id = "deformable_object";
-    T.child_frame_id = "probe_tip";
-    T.transform.translation.z = 0.0218966 + 0.01 - 0.002;  // the nodule's top, 2 mm deep
-    T.transform.rotation.w = 1;
-    tf.sendTransform(T);
-    spin_until([] { return false; }, 0.05);
-  }
+  auto press = [&](double depth, double seconds, auto done) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+    while (ros::WallTime::now() < end && !done()) {
+      geometry_msgs::TransformStamped T;
+      T.header.stamp = ros::Time::now();
+      T.header.frame_id = "deformable_object";
+      T.child_frame_id = "probe_tip";
+      T.transform.translation.z = 0.0218966 + 0.01 - depth;  // below the nodule's top
+      T.transform.rotation.w = 1;
+      tf.sendTransform(T);
+      spin_until([] { return false; }, 0.05);
+    }
+  };
+  press(0.003, 20, [&] { return states > 0 && !state.vertex_ids.empty(); });
   ASSERT_FALSE(state.vertex_ids.empty());
   ASSERT_EQ(state.tool_names.size(), 1u);
   EXPECT_EQ(state.tool_names[0], "probe");
   EXPECT_GT(state.tool_wrenches[0].force.z, 0.0);
+  // over the budget of 3 vertices at the finest level: the level was lowered, and said so
+  EXPECT_LE(state.vertex_ids.size(), 3u);
+  EXPECT_LT(state.constraint_level, 3);
+  const int d1 = diags;
+  ASSERT_TRUE(spin_until([&] { return diags > d1; }, 10));
+  bool budget = false;
+  for (const auto& kv : diag.values)
+    if (kv.key == "contact budget exceeded") budget = std::stol(kv.value) > 0;
+  EXPECT_TRUE(budget);
+  EXPECT_EQ(diag.level, diagnostic_msgs::DiagnosticStatus::WARN);
+  // a tool whose centre is 2 cm inside (beyond a quarter of the object) is refused: no new state
+  const int n = states;
+  const double fz = state.tool_wrenches[0].force.z;
+  press(0.03, 1.0, [] { return false; });
+  spin_until([] { return false; }, 0.2);
+  EXPECT_EQ(states, n);
+  EXPECT_EQ(state.tool_wrenches[0].force.z, fz);
 }
 
 int main(int argc, char** argv) {
