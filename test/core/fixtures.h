@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "deformable_gf/haptics/surface_stiffness.h"
+#include "deformable_gf/contact/rigid_tool.h"
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 #include "deformable_gf/precompute/linear_elasticity.h"
@@ -110,6 +111,17 @@ inline const TopTriangleScene& top_triangle_scene() {
     return s;
   }();
   return s;
+}
+
+/// A ball of radius r whose lowest point is `depth` below the top of the model, its centre
+/// offset (dx, dy) from the vertical axis [m]; `T` receives its pose.
+inline RigidTool ball_on_top(const GFModel& m, double r, double depth, double dx, double dy, Eigen::Isometry3d& T) {
+  const double z_top = m.length_scale_m * m.mesh.vertices.row(2).maxCoeff();
+  RigidTool ball = RigidTool::sphere(r);
+  T = Eigen::Isometry3d::Identity();
+  T.translation() << dx, dy, z_top + r - depth;
+  ball.set_pose(T);
+  return ball;
 }
 
 /// Expects `call()` to throw std::invalid_argument whose message contains `what`.

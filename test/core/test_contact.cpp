@@ -28,7 +28,9 @@ TEST(RigidTool, SignedDistancesMatchAnalyticGeometry) {
     const Eigen::Vector3d l = T.inverse() * p;
     const Eigen::Vector3d h(0.01, 0.02, 0.03);
     const Eigen::Vector3d out = (l.cwiseAbs() - h).cwiseMax(0.0);
-    if (out.norm() > 1e-3) EXPECT_NEAR(b.query(p).signed_distance, out.norm(), 1e-8);
+    if (out.norm() > 1e-3) {
+      EXPECT_NEAR(b.query(p).signed_distance, out.norm(), 1e-8);
+    }
   }
   EXPECT_THROW(RigidTool::sphere(-1), std::invalid_argument);
   EXPECT_THROW(RigidTool::convex_hull(Eigen::Matrix3Xd::Zero(3, 2)), std::invalid_argument);
@@ -101,11 +103,8 @@ TEST(UnilateralContact, ObjectNormalsKeepTheCapacitanceWhenTheActiveSetIsUnchang
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
   const GFModel& m = *f.model;
   const double L = m.length_scale_m, r = 0.015;
-  const double z_top = L * m.mesh.vertices.row(2).maxCoeff();
-  RigidTool ball = RigidTool::sphere(r);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() << 0.0005, 0.0, z_top + r - 0.002;
-  ball.set_pose(T);
+  Eigen::Isometry3d T;
+  RigidTool ball = test::ball_on_top(m, r, 0.002, 0.0005, 0.0, T);
   CapacitanceSolver cma(f.model, 1e4);
   ContactOptions opt;
   opt.object_normals = true;
@@ -135,12 +134,9 @@ TEST(UnilateralContact, ObjectNormalsKeepTheCapacitanceWhenTheActiveSetIsUnchang
 TEST(UnilateralContact, OnlyAllowedVerticesAreConstrained) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
   const GFModel& m = *f.model;
-  const double L = m.length_scale_m, r = 0.02;
-  const double z_top = L * m.mesh.vertices.row(2).maxCoeff();
-  RigidTool ball = RigidTool::sphere(r);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() << 0.0, 0.0, z_top + r - 0.004;
-  ball.set_pose(T);
+  const double r = 0.02;
+  Eigen::Isometry3d T;
+  RigidTool ball = test::ball_on_top(m, r, 0.004, 0.0, 0.0, T);
   CapacitanceSolver cma(f.model, 1e4);
   ContactOptions opt;
   opt.max_passes = 20;

@@ -77,11 +77,8 @@ TEST(HapticBuffer, RendersTheExactForceOfATranslatedStickingTool) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
   const GFModel& m = *f.model;
   const double L = m.length_scale_m, r = 0.015;
-  const double z_top = L * m.mesh.vertices.row(2).maxCoeff();
-  RigidTool ball = RigidTool::sphere(r);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() << 0.001, 0.0, z_top + r - 0.002;
-  ball.set_pose(T);
+  Eigen::Isometry3d T;
+  RigidTool ball = test::ball_on_top(m, r, 0.002, 0.001, 0.0, T);
   CapacitanceSolver cma(f.model, 1e4);
   ContactOptions opt;
   opt.mode = ContactMode::Sticking;

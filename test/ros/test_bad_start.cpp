@@ -12,6 +12,8 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include "spin_until.h"
+
 TEST(BadStart, NoModelAndAToolWithoutCollisionGeometry) {
   ros::NodeHandle nh;
   diagnostic_msgs::DiagnosticStatus diag;
@@ -32,14 +34,7 @@ TEST(BadStart, NoModelAndAToolWithoutCollisionGeometry) {
         ++states;
       });
   ASSERT_TRUE(ros::service::waitForService("deformable_sim/load_model", ros::Duration(60)));
-  auto spin_until = [](auto pred, double s) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(s);
-    while (!pred() && ros::WallTime::now() < end) {
-      ros::spinOnce();
-      ros::WallDuration(0.005).sleep();
-    }
-    return pred();
-  };
+  using deformable_gf::test::spin_until;
   ASSERT_TRUE(spin_until([&] { return diags > 0; }, 10));
   EXPECT_EQ(diag.level, diagnostic_msgs::DiagnosticStatus::ERROR);
   EXPECT_EQ(diag.message, "no model loaded");

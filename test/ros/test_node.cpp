@@ -15,6 +15,7 @@
 
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/model/model_file.h"
+#include "spin_until.h"
 
 using namespace deformable_gf;
 
@@ -40,13 +41,7 @@ struct Listener {
 
   template <class Pred>
   bool spin_until(Pred pred, double seconds) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-    while (ros::ok() && !pred() && ros::WallTime::now() < end) {
-      ros::spinOnce();
-      ros::WallDuration(0.002).sleep();
-    }
-    ros::spinOnce();
-    return pred();
+    return test::spin_until(pred, seconds);
   }
   void connect() {
     ASSERT_TRUE(ros::service::waitForService("deformable_sim/load_model", ros::Duration(60)));

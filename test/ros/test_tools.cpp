@@ -24,6 +24,7 @@
 #include "deformable_gf/haptics/surface_point.h"
 #include "deformable_gf/haptics/surface_stiffness.h"
 #include "deformable_gf/model/model_file.h"
+#include "spin_until.h"
 
 using namespace deformable_gf;
 
@@ -70,13 +71,7 @@ struct Fixture {
 
   template <class Pred>
   bool spin_until(Pred pred, double seconds) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-    while (ros::ok() && !pred() && ros::WallTime::now() < end) {
-      ros::spinOnce();
-      ros::WallDuration(0.002).sleep();
-    }
-    ros::spinOnce();
-    return pred();
+    return test::spin_until(pred, seconds);
   }
   // Broadcasts the probe frame at `p` until the node has answered with a contact state
   // computed after `after` states and with `pred` true.
