@@ -204,6 +204,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_bag_replay ${catkin_LIBRARIES})
   add_dependencies(test_bag_replay deformable_sim)
 
+  add_rostest(test/ros/demo.test DEPENDENCIES deformable_sim ${PROJECT_NAME}_generate_messages_py)
+
   add_rostest_gtest(test_bad_start test/ros/bad_start.test test/ros/test_bad_start.cpp)
   target_include_directories(test_bad_start PRIVATE ${catkin_INCLUDE_DIRS})
   target_compile_definitions(test_bad_start PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")

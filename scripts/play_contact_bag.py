@@ -95,7 +95,7 @@ def main():
         rospy.logfatal("bag %s has no messages on topic '%s'", bag_path, topic)
         sys.exit(1)
     p = Player(rospy.get_param("~sim", "deformable_sim"))
-    rospy.wait_for_service("load_model", timeout=30)
+    rospy.wait_for_service(rospy.get_param("~sim", "deformable_sim") + "/load_model", timeout=30)
     if not p.wait(lambda: p.topology is not None and p.pub.get_num_connections() > 0, 30):
         rospy.logfatal("deformable_sim did not connect within 30 s")
         sys.exit(1)
