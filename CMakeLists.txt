@@ -143,6 +143,8 @@ target_link_libraries(bench_precompute_cma deformable_gf_precompute)
 target_compile_definitions(bench_precompute_cma PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_executable(bench_capacitance_updating bench/bench_capacitance_updating.cpp)
 target_link_libraries(bench_capacitance_updating deformable_gf_precompute)
+add_executable(bench_fem_baseline bench/bench_fem_baseline.cpp)
+target_link_libraries(bench_fem_baseline deformable_gf_precompute deformable_gf_contact)
 
 catkin_install_python(PROGRAMS scripts/play_contact_bag.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -180,8 +182,9 @@ if(CATKIN_ENABLE_TESTING)
     DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
     DGF_GF_PRECOMPUTE="$<TARGET_FILE:gf_precompute>"
     DGF_GF_INFO="$<TARGET_FILE:gf_info>"
-    DGF_GF_SOLVE="$<TARGET_FILE:gf_solve>")
-  add_dependencies(test_core gf_precompute gf_info gf_solve)
+    DGF_GF_SOLVE="$<TARGET_FILE:gf_solve>"
+    DGF_BENCH_FEM_BASELINE="$<TARGET_FILE:bench_fem_baseline>")
+  add_dependencies(test_core gf_precompute gf_info gf_solve bench_fem_baseline)
 
   add_rostest_gtest(test_node test/ros/node.test test/ros/test_node.cpp)
   target_include_directories(test_node PRIVATE ${catkin_INCLUDE_DIRS})

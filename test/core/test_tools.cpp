@@ -156,3 +156,20 @@ TEST(Tools, GfSolveAgreesWithTheDirectFemSolve) {
   EXPECT_EQ(fixed.status, 1);
   EXPECT_NE(fixed.output.find("fixed by the support"), std::string::npos) << fixed.output;
 }
+
+// The short mode of the peer-baseline benchmark runs in CI, so a broken benchmark is
+// caught; its CMA-vs-FEM-re-solve errors must be those of float32 GF storage.
+TEST(Tools, FemBaselineBenchmarkQuickMode) {
+  const ToolRun b = run(std::string(DGF_BENCH_FEM_BASELINE) + " --quick");
+  ASSERT_EQ(b.status, 0) << b.output;
+  const size_t row = b.output.find("| nodule L3 |");
+  ASSERT_NE(row, std::string::npos) << b.output;
+  const std::string line = b.output.substr(row, b.output.find('\n', row) - row);
+  std::vector<std::string> cells;
+  for (size_t a = 1, e; (e = line.find('|', a)) != std::string::npos; a = e + 1) cells.push_back(line.substr(a, e - a));
+  ASSERT_GE(cells.size(), 12u) << line;
+  EXPECT_LT(std::stod(cells[10]), 1e-5) << line;  // max relative displacement error
+  EXPECT_LT(std::stod(cells[11]), 1e-5) << line;  // max relative force error
+  EXPECT_GT(std::stod(cells[8]), 1.0) << line;    // the CMA frame is faster than a re-solve
+  EXPECT_EQ(run(std::string(DGF_BENCH_FEM_BASELINE) + " --frames 0").status, 2);
+}
