@@ -48,6 +48,7 @@ add_library(deformable_gf_core
   src/mesh/mesh_io.cpp
   src/mesh/vertex_selection.cpp
   src/mesh/default_models.cpp
+  src/mesh/box_surface.cpp
   src/model/gf_matrix.cpp
   src/model/gf_model.cpp
   src/model/model_file.cpp
@@ -70,11 +71,15 @@ add_library(deformable_gf_precompute
   src/precompute/tet_mesh.cpp
   src/precompute/linear_elasticity.cpp
   src/precompute/fem_precompute.cpp
+  src/precompute/rbvp_setup.cpp
+  src/precompute/bem_integrals.cpp
+  src/precompute/bem_precompute.cpp
 )
 target_include_directories(deformable_gf_precompute PUBLIC ${CHOLMOD_INCLUDE_DIR}
   PRIVATE ${TETGEN_INCLUDE_DIR})
+find_package(OpenMP REQUIRED)  # BEM assembly: one collocation row per thread
 target_link_libraries(deformable_gf_precompute PUBLIC deformable_gf_core ${CHOLMOD_LIBRARY}
-  PRIVATE ${TETGEN_LIBRARY})
+  PRIVATE ${TETGEN_LIBRARY} ${LAPACK_LIBRARIES} OpenMP::OpenMP_CXX)
 
 # contact: rigid tools through Bullet (double precision) and node-based unilateral contact.
 add_library(deformable_gf_contact
@@ -134,6 +139,8 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_mesh.cpp
     test/core/test_model_file.cpp
     test/core/test_fem.cpp
+    test/core/test_bem.cpp
+    test/core/test_verification.cpp
     test/core/test_cma.cpp
     test/core/test_tools.cpp
     test/core/test_capacitance_updating.cpp

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "deformable_gf/precompute/linear_elasticity.h"
+#include "deformable_gf/precompute/rbvp_setup.h"
 
 namespace deformable_gf {
 namespace {
@@ -17,34 +18,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string utc_now() {
-  char buf[32];
-  const std::time_t t = std::time(nullptr);
-  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
 }  // namespace
 
 FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions& tet,
                      FemReport* report) {
-  if (!(nu > -1.0 && nu < 0.5))
-    throw std::invalid_argument("Poisson's ratio must lie in (-1, 0.5), got " + std::to_string(nu));
-  const std::string problem = check_closed_manifold(surface_m);
-  if (!problem.empty())
-    throw std::invalid_argument("surface mesh is not closed and manifold: " + problem);
+  check_precompute_input(surface_m, nu);
   FemSetup s;
-  Eigen::Vector3d lo, hi;
-  bounding_box(surface_m, lo, hi);
-  s.length_scale_m = (hi - lo).maxCoeff();
-  TriangleMesh unit = surface_m;
-  unit.vertices /= s.length_scale_m;  // nondimensionalise (thesis 2.2.5); origin kept
-  // Snap to a 2^-36 grid: the same object given in other units (metres, millimetres with
-  // --scale) then reaches TetGen bit for bit the same, so it gets the same volume mesh.
-  // (Symmetric surfaces have many cospherical points, where Delaunay decisions flip on
-  // round-off.) 2^-36 ~ 1.5e-11 of the object size is far below any modelling scale.
-  const double grid = std::ldexp(1.0, 36);
-  unit.vertices = (unit.vertices * grid).array().round() / grid;
+  const TriangleMesh unit = unit_surface(surface_m, &s.length_scale_m);
   TetOptions tet_unit = tet;
   if (tet.max_volume > 0) {
     tet_unit.max_volume = tet.max_volume / std::pow(s.length_scale_m, 3);
@@ -75,36 +55,17 @@ FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions&
 GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fixed_in,
                        double nu, const FemOptions& opt, FemReport* report, FemSetup* setup_out) {
   const int n = surface_m.num_vertices();
-  std::vector<int> fixed = fixed_in;
-  std::sort(fixed.begin(), fixed.end());
-  fixed.erase(std::unique(fixed.begin(), fixed.end()), fixed.end());
-  if (fixed.empty())
-    throw std::invalid_argument("the fixed region is empty: the reference problem needs at least "
-                                "one displacement-constrained vertex (thesis 2.1.3)");
-  for (int v : fixed)
-    if (v < 0 || v >= n)
-      throw std::invalid_argument("fixed vertex id " + std::to_string(v) + " is out of range [0, " +
-                                  std::to_string(n) + ")");
-  if (static_cast<int>(fixed.size()) == n)
-    throw std::invalid_argument("every vertex is fixed: there are no free vertices to compute GFs for");
+  const std::vector<int> fixed = checked_fixed_set(fixed_in, n);
   if (opt.block_columns < 1) throw std::invalid_argument("block_columns must be >= 1");
 
   FemReport local_report;
   FemReport& rep = report ? *report : local_report;
   FemSetup setup = prepare_fem(surface_m, nu, opt.tet, &rep);
 
-  GFModel model;
-  model.mesh = surface_m;
-  model.mesh.vertices = setup.tets.nodes.leftCols(n);  // the (snapped) unit surface TetGen meshed
-  model.length_scale_m = setup.length_scale_m;
-  model.poisson_ratio = nu;
-  model.fixed = fixed;
-  for (int v = 0, k = 0; v < n; ++v) {
-    if (k < static_cast<int>(fixed.size()) && fixed[k] == v) ++k;
-    else model.free.push_back(v);
-  }
-  model.index_partition();
-  model.areas = setup.areas;
+  // the (snapped) unit surface TetGen meshed: its first n nodes
+  TriangleMesh unit = surface_m;
+  unit.vertices = setup.tets.nodes.leftCols(n);
+  GFModel model = model_skeleton(unit, setup.length_scale_m, nu, fixed);
 
   const int N = static_cast<int>(setup.tets.nodes.cols());
   std::vector<int> free_dofs, fixed_dofs, dof_to_free;
@@ -198,15 +159,10 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   if (f32) { model.xi_pp = GFMatrix(std::move(pp_f)); model.xi_up = GFMatrix(std::move(up_f)); }
   else { model.xi_pp = GFMatrix(std::move(pp_d)); model.xi_up = GFMatrix(std::move(up_d)); }
 
-  model.provenance.method = "fem";
-  model.provenance.mesh_hash = mesh_hash(model.mesh, model.fixed);
-  model.provenance.tool_version = tool_version();
-  model.provenance.created_utc = utc_now();
-  model.provenance.source = opt.source;
   std::ostringstream details;
   details << "linear tetrahedra: " << rep.tet_nodes << " nodes, " << rep.tets
           << " tets (TetGen q" << opt.tet.max_radius_edge_ratio << "); CHOLMOD supernodal LLT";
-  model.provenance.details = details.str();
+  stamp_provenance(model, "fem", opt.source, details.str());
   if (setup_out) *setup_out = std::move(setup);
   return model;
 }

@@ -10,6 +10,7 @@
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/vertex_selection.h"
 #include "deformable_gf/model/model_file.h"
+#include "deformable_gf/precompute/bem_precompute.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 
 using namespace deformable_gf;
@@ -32,8 +33,10 @@ Fixed region (the support of the reference BVP; pick one; builtins default to th
   --fix-box x0,y0,z0,x1,y1,z1   vertices inside the box (metres)
   --fix-vertices FILE   text file of vertex ids
 Material and discretisation
+  --method fem|bem      fem (default): TetGen + linear tetrahedra + CHOLMOD;
+                        bem: Kelvin boundary elements on the surface, dense LAPACK LU
   --poisson NU          Poisson's ratio, fixed in the model (default 0.4)
-  --quality Q           TetGen radius-edge bound (default 1.5)
+  --quality Q           TetGen radius-edge bound (default 1.5; fem only)
   --max-volume V        TetGen maximum tetrahedron volume in m^3 (default: a regular
                         tetrahedron on the mean surface edge; negative: no bound)
   --precision P         GF storage: float32 (default) or float64
@@ -60,7 +63,7 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : args) {
       static const std::vector<std::string> known = {
           "--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
-          "--fix-box", "--fix-vertices", "--poisson", "--quality", "--max-volume", "--precision",
+          "--fix-box", "--fix-vertices", "--method", "--poisson", "--quality", "--max-volume", "--precision",
           "--output", "--quiet", "--help"};
       if (std::find(known.begin(), known.end(), k) == known.end())
         throw std::invalid_argument(k == "_positional" ? "unexpected argument '" + v + "'"
@@ -122,6 +125,10 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("the fixed region selects no vertex: the reference problem needs at "
                                   "least one displacement-constrained vertex");
 
+    const std::string method = args.count("--method") ? args["--method"] : "fem";
+    if (method != "fem" && method != "bem") throw std::invalid_argument("--method must be fem or bem");
+    if (method == "bem" && (args.count("--quality") || args.count("--max-volume")))
+      throw std::invalid_argument("--quality and --max-volume set the tetrahedral mesh: fem only");
     FemOptions opt;
     opt.source = source;
     const double nu = args.count("--poisson") ? cli::to_double("--poisson", args["--poisson"]) : 0.4;
@@ -139,24 +146,39 @@ int main(int argc, char** argv) {
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double frac = static_cast<double>(done) / total;
         const int width = 40, filled = static_cast<int>(frac * width);
-        std::fprintf(stderr, "\r  GF columns [%s%s] %5.1f%%  %d/%d  elapsed %.1fs  ETA %.1fs", 
+        std::fprintf(stderr, "\r  GF columns [%s%s] %5.1f%%  %d/%d  elapsed %.1fs  ETA %.1fs",
                      std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
                      100 * frac, done, total, el, frac > 0 ? el * (1 - frac) / frac : 0.0);
         if (done == total) std::fprintf(stderr, "\n");
       };
-      std::fprintf(stderr, "gf_precompute: %s: %d vertices, %zu fixed, nu = %g\n", source.c_str(),
-                   mesh.num_vertices(), fixed.size(), nu);
+      std::fprintf(stderr, "gf_precompute: %s: %d vertices, %zu fixed, nu = %g, method %s\n", source.c_str(),
+                   mesh.num_vertices(), fixed.size(), nu, method.c_str());
     }
-    FemReport rep;
-    const GFModel model = precompute_fem(mesh, fixed, nu, opt, &rep);
+    GFModel model;
+    char timing[256];
+    if (method == "fem") {
+      FemReport rep;
+      model = precompute_fem(mesh, fixed, nu, opt, &rep);
+      std::snprintf(timing, sizeof(timing), "%d tet nodes, %d tets; mesh %.2fs, assemble %.2fs, factor %.2fs, %d solves %.2fs",
+                    rep.tet_nodes, rep.tets, rep.mesh_seconds, rep.assemble_seconds, rep.factor_seconds,
+                    rep.gf_columns, rep.solve_seconds);
+    } else {
+      BemOptions bopt;
+      bopt.precision = opt.precision;
+      bopt.source = opt.source;
+      bopt.progress = opt.progress;
+      BemReport rep;
+      model = precompute_bem(mesh, fixed, nu, bopt, &rep);
+      std::snprintf(timing, sizeof(timing), "%d boundary elements; assemble %.2fs, LU %.2fs, %d solves %.2fs",
+                    model.mesh.num_faces(), rep.assemble_seconds, rep.factor_seconds, rep.gf_columns,
+                    rep.solve_seconds);
+    }
     save_model(model, args["--output"]);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!quiet)
-      std::printf("wrote %s: %d vertices (%zu free, %zu fixed), %d tet nodes, %d tets; "
-                  "mesh %.2fs, assemble %.2fs, factor %.2fs, %d solves %.2fs, total %.2fs; peak memory %.0f MiB\n",
-                  args["--output"].c_str(), model.num_vertices(), model.free.size(), model.fixed.size(),
-                  rep.tet_nodes, rep.tets, rep.mesh_seconds, rep.assemble_seconds, rep.factor_seconds,
-                  rep.gf_columns, rep.solve_seconds, total, peak_rss_mib());
+      std::printf("wrote %s (%s): %d vertices (%zu free, %zu fixed), %s, total %.2fs; peak memory %.0f MiB\n",
+                  args["--output"].c_str(), method.c_str(), model.num_vertices(), model.free.size(),
+                  model.fixed.size(), timing, total, peak_rss_mib());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_precompute: error: %s\n", e.what());

@@ -1,0 +1,80 @@
+// BEM precompute of the reference-BVP Green's functions (thesis 6.1, Appendices A-B):
+// boundary-only elastostatics with the Kelvin fundamental solution (eq. A.8) on the
+// surface mesh itself, no volume mesh.
+//
+// Discretisation: linear, vertex-based triangle elements (displacement and traction
+// interpolated by the hat functions phi_j), collocation at the vertices, giving
+// H u = G p (eq. B.4). Regular integrals by adaptive Gauss quadrature, the weakly
+// singular g_ii by a Duffy transform, the strongly singular h_ii (with the free term
+// c_i) by the rigid-body identity (eq. B.6). Mixed conditions: fixed vertices have
+// u = 0 and unknown traction, free vertices given traction and unknown u, so the
+// system A v = z (eq. B.5) has A = [H_:free, -G_:fixed], factored once by dense LU
+// (LAPACK dgetrf through OpenBLAS, multithreaded).
+//
+// GF column (j, k) is the response to the traction field phi_j e_k (nodal traction
+// value e_k at vertex j, zero at the other vertices). Its resultant is a_j e_k with
+// a_j = int phi_j (eq. 2.5), the nodal force of the FEM columns, so the CMA treats
+// both backends alike. Xi_up holds the nodal support tractions p_u. The body-force
+// response is not computed (gravity_pp / gravity_up stay empty).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "deformable_gf/model/gf_model.h"
+
+namespace deformable_gf {
+
+struct BemOptions {
+  GFPrecision precision = GFPrecision::Float32;  ///< GF storage
+  int block_vertices = 32;                       ///< free vertices (x3 columns) solved together
+  std::string source;                            ///< recorded in the provenance
+  std::function<void(int done, int total)> progress;  ///< scalar columns done, after every block
+};
+
+struct BemReport {
+  int gf_columns = 0;
+  double assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0;
+};
+
+/// The factored BEM system of one RBVP on the unit surface: what precompute_bem uses,
+/// also usable for direct solves (verification). Holds A's LU factors (3n x 3n doubles).
+class BemSolver {
+ public:
+  /// Assembles A (eq. B.5) on `unit` (nondimensional; see unit_surface) for the sorted
+  /// fixed set, and factors it. Throws std::runtime_error if A is singular.
+  BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, double poisson_ratio);
+
+  /// Solves for the nodal tractions `p` (3 x n; the columns of fixed vertices are
+  /// ignored, G = 1). Returns 3 x n: displacement at free vertices, support traction at
+  /// fixed vertices.
+  Eigen::Matrix3Xd solve(const Eigen::Matrix3Xd& p) const;
+
+  /// GF columns of the free vertices `vertices` (3n x 3|vertices|, vertex-major rows as
+  /// in solve): column 3b + k answers the traction phi_{vertices[b]} e_k.
+  Eigen::MatrixXd unit_columns(const std::vector<int>& vertices) const;
+
+  double assemble_seconds() const { return assemble_seconds_; }
+  double factor_seconds() const { return factor_seconds_; }
+
+ private:
+  void solve_in_place(Eigen::MatrixXd& rhs) const;
+  TriangleMesh unit_;
+  std::vector<char> is_fixed_;
+  double nu_;
+  std::vector<std::vector<int>> star_;  // faces around each vertex (support of phi_j)
+  Eigen::MatrixXd lu_;
+  std::vector<int> ipiv_;
+  double assemble_seconds_ = 0, factor_seconds_ = 0;
+};
+
+/// Computes the GF model of the RBVP "vertices `fixed` held, rest free" for a surface
+/// in metres, provenance.method = "bem". Throws std::invalid_argument for the same bad
+/// input as precompute_fem (empty / out-of-range fixed set, open, non-manifold or
+/// inverted surface, nu outside (-1, 0.5)) and std::runtime_error if LU finds A singular.
+GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fixed,
+                       double poisson_ratio, const BemOptions& options = {},
+                       BemReport* report = nullptr);
+
+}  // namespace deformable_gf

@@ -1,0 +1,138 @@
+#include "bem_integrals.h"
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cmath>
+
+namespace deformable_gf::bem {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Gauss-Legendre nodes / weights on [0, 1] (Newton on P_n, computed once per order).
+struct GaussLegendre {
+  std::array<double, 16> x{}, w{};
+  int n = 0;
+  explicit GaussLegendre(int order) : n(order) {
+    for (int i = 0; i < n; ++i) {
+      double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 0;
+      for (int it = 0; it < 100; ++it) {
+        double p0 = 1, p1 = z;
+        for (int k = 2; k <= n; ++k) {
+          const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+          p0 = p1;
+          p1 = p2;
+        }
+        dp = n * (z * p1 - p0) / (z * z - 1);
+        const double dz = p1 / dp;
+        z -= dz;
+        if (std::abs(dz) < 1e-15) break;
+      }
+      x[i] = 0.5 * (1 - z);
+      w[i] = 1.0 / ((1 - z * z) * dp * dp);  // = 2/((1-z^2)P'^2) / 2 for [0, 1]
+    }
+  }
+};
+
+// Strang-Fix / Dunavant 7-point rule, degree 5: barycentric points, weights sum to 1.
+const double kTriA1 = 0.0597158717897698, kTriB1 = 0.4701420641051151, kTriW1 = 0.1323941527885062;
+const double kTriA2 = 0.7974269853530873, kTriB2 = 0.1012865073234563, kTriW2 = 0.1259391805448271;
+
+struct Accumulator {
+  const Eigen::Vector3d& x;
+  Eigen::Vector3d n;
+  double nu;
+  bool with_h;
+  ElementIntegrals out;
+  // One quadrature point y with weight w (area element included) and shape values phi.
+  void add(const Eigen::Vector3d& y, double w, const Eigen::Vector3d& phi) {
+    const Eigen::Vector3d r = y - x;
+    const Eigen::Matrix3d u = kelvin_u(r, nu) * w;
+    for (int a = 0; a < 3; ++a) out.g[a] += phi(a) * u;
+    if (with_h) {
+      const Eigen::Matrix3d p = kelvin_p(r, n, nu) * w;
+      for (int a = 0; a < 3; ++a) out.h[a] += phi(a) * p;
+    }
+  }
+};
+
+// Regular rule on the sub-triangle with barycentric corners b0, b1, b2 of the parent
+// (q0, q1, q2); splits into four while x is within 2.5 diameters of its centroid.
+void regular(Accumulator& acc, const Eigen::Matrix3d& Q, const Eigen::Vector3d& b0,
+             const Eigen::Vector3d& b1, const Eigen::Vector3d& b2, double parent_area, int depth) {
+  const Eigen::Vector3d p0 = Q * b0, p1 = Q * b1, p2 = Q * b2;
+  const double diam = std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()});
+  const double dist = ((p0 + p1 + p2) / 3.0 - acc.x).norm();
+  if (dist < 2.5 * diam && depth < 6) {
+    const Eigen::Vector3d m01 = 0.5 * (b0 + b1), m12 = 0.5 * (b1 + b2), m20 = 0.5 * (b2 + b0);
+    regular(acc, Q, b0, m01, m20, parent_area / 4, depth + 1);
+    regular(acc, Q, m01, b1, m12, parent_area / 4, depth + 1);
+    regular(acc, Q, m20, m12, b2, parent_area / 4, depth + 1);
+    regular(acc, Q, m01, m12, m20, parent_area / 4, depth + 1);
+    return;
+  }
+  auto point = [&](double l0, double l1, double l2, double w) {
+    const Eigen::Vector3d bary = l0 * b0 + l1 * b1 + l2 * b2;  // parent shape functions
+    acc.add(Q * bary, w * parent_area, bary);
+  };
+  point(1.0 / 3, 1.0 / 3, 1.0 / 3, 0.225);
+  for (int k = 0; k < 3; ++k) {
+    double l1[3] = {kTriA1, kTriB1, kTriB1}, l2[3] = {kTriA2, kTriB2, kTriB2};
+    point(l1[k], l1[(k + 1) % 3], l1[(k + 2) % 3], kTriW1);
+    point(l2[k], l2[(k + 1) % 3], l2[(k + 2) % 3], kTriW2);
+  }
+}
+
+}  // namespace
+
+Eigen::Matrix3d kelvin_u(const Eigen::Vector3d& r, double nu) {
+  const double d = r.norm();
+  const double c = 1.0 / (16.0 * kPi * (1.0 - nu) * d);
+  return c * ((3.0 - 4.0 * nu) * Eigen::Matrix3d::Identity() + r * r.transpose() / (d * d));
+}
+
+Eigen::Matrix3d kelvin_p(const Eigen::Vector3d& r, const Eigen::Vector3d& n, double nu) {
+  const double d = r.norm();
+  const Eigen::Vector3d e = r / d;
+  const double drdn = e.dot(n);
+  const double c = -1.0 / (8.0 * kPi * (1.0 - nu) * d * d);
+  // p*_ij = c [dr/dn ((1-2nu) delta_ij + 3 r,i r,j) - (1-2nu)(r,i n_j - r,j n_i)]  (A.8)
+  return c * (drdn * ((1.0 - 2.0 * nu) * Eigen::Matrix3d::Identity() + 3.0 * e * e.transpose()) -
+              (1.0 - 2.0 * nu) * (e * n.transpose() - n * e.transpose()));
+}
+
+ElementIntegrals integrate_element(const Eigen::Vector3d& x, const Eigen::Vector3d& q0,
+                                   const Eigen::Vector3d& q1, const Eigen::Vector3d& q2,
+                                   int singular_vertex, double nu, bool with_h) {
+  const Eigen::Vector3d cr = (q1 - q0).cross(q2 - q0);
+  const double area = 0.5 * cr.norm();
+  Accumulator acc{x, cr / (2 * area), nu, with_h, {}};
+  for (int a = 0; a < 3; ++a) acc.out.g[a].setZero(), acc.out.h[a].setZero();
+  if (singular_vertex < 0) {
+    Eigen::Matrix3d Q;
+    Q << q0, q1, q2;
+    regular(acc, Q, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), area, 0);
+    return acc.out;
+  }
+  // Duffy: y = P0 + s (P1 - P0) + s t (P2 - P1), (s, t) in [0,1]^2, dGamma = 2A s ds dt,
+  // with P0 = x the singular corner; barycentrics (1 - s, s (1 - t), s t).
+  static const GaussLegendre gl(10);
+  const Eigen::Vector3d* q[3] = {&q0, &q1, &q2};
+  const int a0 = singular_vertex, a1 = (a0 + 1) % 3, a2 = (a0 + 2) % 3;
+  const Eigen::Vector3d& P0 = *q[a0];
+  const Eigen::Vector3d& P1 = *q[a1];
+  const Eigen::Vector3d& P2 = *q[a2];
+  for (int i = 0; i < gl.n; ++i)
+    for (int j = 0; j < gl.n; ++j) {
+      const double s = gl.x[i], t = gl.x[j];
+      Eigen::Vector3d phi;
+      phi(a0) = 1 - s;
+      phi(a1) = s * (1 - t);
+      phi(a2) = s * t;
+      acc.add(P0 + s * (P1 - P0) + s * t * (P2 - P1), gl.w[i] * gl.w[j] * 2 * area * s, phi);
+    }
+  acc.out.h[a0].setZero();  // from the rigid-body identity instead (eq. B.6)
+  return acc.out;
+}
+
+}  // namespace deformable_gf::bem

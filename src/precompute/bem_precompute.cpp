@@ -1,0 +1,169 @@
+#include "deformable_gf/precompute/bem_precompute.h"
+
+#include <algorithm>
+#include <chrono>
+#include <sstream>
+#include <stdexcept>
+
+#include "bem_integrals.h"
+#include "deformable_gf/precompute/rbvp_setup.h"
+
+extern "C" {
+void dgetrf_(const int* m, const int* n, double* a, const int* lda, int* ipiv, int* info);
+void dgetrs_(const char* trans, const int* n, const int* nrhs, const double* a, const int* lda,
+             const int* ipiv, double* b, const int* ldb, int* info);
+}
+
+namespace deformable_gf {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int local_index(const TriangleMesh& m, int f, int v) {
+  for (int a = 0; a < 3; ++a)
+    if (m.faces(a, f) == v) return a;
+  return -1;
+}
+
+// All element integrals for collocation vertex i: calls use(v, g, h) for every vertex
+// v of every element (h is zero for v == i on i's own elements; see integrate_element).
+template <class Use>
+void for_row(const TriangleMesh& m, int i, double nu, Use&& use) {
+  const Eigen::Vector3d x = m.vertices.col(i);
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const auto I = bem::integrate_element(x, m.vertices.col(m.faces(0, f)), m.vertices.col(m.faces(1, f)),
+                                          m.vertices.col(m.faces(2, f)), local_index(m, f, i), nu);
+    for (int a = 0; a < 3; ++a) use(m.faces(a, f), I.g[a], I.h[a]);
+  }
+}
+
+// Column block g_:j (3n x 3) of eq. B.2: the displacement kernel against phi_j, which
+// lives on the faces around j only.
+void g_column(const TriangleMesh& m, const std::vector<std::vector<int>>& star, int j, double nu,
+              Eigen::Ref<Eigen::MatrixXd> out) {
+  out.setZero();
+  for (int i = 0; i < m.num_vertices(); ++i) {
+    const Eigen::Vector3d x = m.vertices.col(i);
+    for (int f : star[j]) {
+      const auto I = bem::integrate_element(x, m.vertices.col(m.faces(0, f)), m.vertices.col(m.faces(1, f)),
+                                            m.vertices.col(m.faces(2, f)), local_index(m, f, i), nu, false);
+      out.middleRows<3>(3 * i) += I.g[local_index(m, f, j)];
+    }
+  }
+}
+
+std::vector<std::vector<int>> vertex_stars(const TriangleMesh& m) {
+  std::vector<std::vector<int>> star(m.num_vertices());
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int a = 0; a < 3; ++a) star[m.faces(a, f)].push_back(f);
+  return star;
+}
+
+}  // namespace
+
+BemSolver::BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, double nu)
+    : unit_(unit), nu_(nu), star_(vertex_stars(unit)) {
+  const int n = unit.num_vertices(), N3 = 3 * n;
+  is_fixed_.assign(n, 0);
+  for (int v : fixed) is_fixed_.at(v) = 1;
+  const std::vector<char>& is_fixed = is_fixed_;
+  // A = [H_:free, -G_:fixed] (eq. B.5), unknowns ordered by vertex: u_v (free), p_v (fixed).
+  auto t0 = std::chrono::steady_clock::now();
+  lu_ = Eigen::MatrixXd::Zero(N3, N3);
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int i = 0; i < n; ++i) {
+    Eigen::Matrix3d rowsum = Eigen::Matrix3d::Zero();
+    for_row(unit, i, nu, [&](int v, const Eigen::Matrix3d& g, const Eigen::Matrix3d& h) {
+      if (v != i) rowsum += h;
+      if (!is_fixed[v]) {
+        if (v != i) lu_.block<3, 3>(3 * i, 3 * v) += h;
+      } else {
+        lu_.block<3, 3>(3 * i, 3 * v) -= g;
+      }
+    });
+    if (!is_fixed[i]) lu_.block<3, 3>(3 * i, 3 * i) = -rowsum;  // h_ii = c_i + hhat_ii by (B.6)
+  }
+  assemble_seconds_ = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  ipiv_.resize(N3);
+  int info = 0;
+  dgetrf_(&N3, &N3, lu_.data(), &N3, ipiv_.data(), &info);
+  if (info != 0)
+    throw std::runtime_error("BEM system matrix is singular (LAPACK dgetrf info " + std::to_string(info) +
+                             "): the fixed region does not hold the object, or the mesh is degenerate");
+  factor_seconds_ = seconds_since(t0);
+}
+
+void BemSolver::solve_in_place(Eigen::MatrixXd& rhs) const {
+  const int N3 = static_cast<int>(lu_.rows()), nrhs = static_cast<int>(rhs.cols());
+  int info = 0;
+  dgetrs_("N", &N3, &nrhs, lu_.data(), &N3, ipiv_.data(), rhs.data(), &N3, &info);
+  if (info != 0) throw std::runtime_error("LAPACK dgetrs failed with info " + std::to_string(info));
+}
+
+Eigen::MatrixXd BemSolver::unit_columns(const std::vector<int>& vertices) const {
+  const int nb = static_cast<int>(vertices.size());
+  Eigen::MatrixXd rhs(lu_.rows(), 3 * nb);  // z = G_:j e_k (prescribed u = 0 on the support)
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int b = 0; b < nb; ++b) g_column(unit_, star_, vertices[b], nu_, rhs.middleCols<3>(3 * b));
+  solve_in_place(rhs);
+  return rhs;
+}
+
+Eigen::Matrix3Xd BemSolver::solve(const Eigen::Matrix3Xd& p) const {
+  const int n = unit_.num_vertices();
+  if (p.cols() != n) throw std::invalid_argument("BemSolver::solve: need one traction per vertex");
+  Eigen::MatrixXd z = Eigen::MatrixXd::Zero(lu_.rows(), 1);
+  Eigen::MatrixXd g(lu_.rows(), 3);
+  for (int j = 0; j < n; ++j) {
+    if (is_fixed_[j] || p.col(j).isZero()) continue;
+    g_column(unit_, star_, j, nu_, g);
+    z += g * p.col(j);
+  }
+  solve_in_place(z);
+  return Eigen::Map<const Eigen::Matrix3Xd>(z.data(), 3, n);
+}
+
+GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fixed_in, double nu,
+                       const BemOptions& opt, BemReport* report) {
+  const int n = surface_m.num_vertices();
+  const std::vector<int> fixed = checked_fixed_set(fixed_in, n);
+  if (opt.block_vertices < 1) throw std::invalid_argument("block_vertices must be >= 1");
+  check_precompute_input(surface_m, nu);
+  BemReport local_report;
+  BemReport& rep = report ? *report : local_report;
+  double L = 1;
+  const TriangleMesh unit = unit_surface(surface_m, &L);
+  GFModel model = model_skeleton(unit, L, nu, fixed);
+  const BemSolver solver(unit, fixed, nu);
+  rep.assemble_seconds = solver.assemble_seconds();
+  rep.factor_seconds = solver.factor_seconds();
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(model.free.size());
+  const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(fixed.size());
+  Eigen::MatrixXd pp(np3, np3), up(nu3, np3);
+  rep.gf_columns = static_cast<int>(np3);
+  const int nfree = static_cast<int>(model.free.size());
+  for (int b0 = 0; b0 < nfree; b0 += opt.block_vertices) {
+    const int nb = std::min(opt.block_vertices, nfree - b0);
+    const std::vector<int> block(model.free.begin() + b0, model.free.begin() + b0 + nb);
+    const Eigen::MatrixXd x = solver.unit_columns(block);
+    for (int f = 0; f < nfree; ++f) pp.block(3 * f, 3 * b0, 3, 3 * nb) = x.middleRows<3>(3 * model.free[f]);
+    for (size_t u = 0; u < fixed.size(); ++u) up.block(3 * u, 3 * b0, 3, 3 * nb) = x.middleRows<3>(3 * fixed[u]);
+    if (opt.progress) opt.progress(3 * (b0 + nb), static_cast<int>(np3));
+  }
+  rep.solve_seconds = seconds_since(t0);
+  model.xi_pp = GFMatrix(pp, opt.precision);
+  model.xi_up = GFMatrix(up, opt.precision);
+
+  std::ostringstream details;
+  details << "linear vertex-collocated triangles: " << n << " nodes, " << unit.num_faces()
+          << " elements, Kelvin solution; LAPACK dgetrf LU of " << 3 * n << "x" << 3 * n;
+  stamp_provenance(model, "bem", opt.source, details.str());
+  return model;
+}
+
+}  // namespace deformable_gf

@@ -1,0 +1,90 @@
+// BEM backend: kernel identities, rigid-body diagonal, GF columns against the factored
+// system, and the model it writes.
+#include <gtest/gtest.h>
+
+#include "../../src/precompute/bem_integrals.h"
+#include "deformable_gf/mesh/default_models.h"
+#include "deformable_gf/precompute/bem_precompute.h"
+#include "deformable_gf/precompute/rbvp_setup.h"
+#include "fixtures.h"
+
+using namespace deformable_gf;
+
+namespace {
+
+// int_Gamma p*(x, y) dGamma_y over a closed polyhedron: -I for x inside, 0 outside
+// (the traction of a rigid translation, the identity behind eq. B.6).
+Eigen::Matrix3d traction_integral(const TriangleMesh& m, const Eigen::Vector3d& x, double nu) {
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const auto I = bem::integrate_element(x, m.vertices.col(m.faces(0, f)), m.vertices.col(m.faces(1, f)),
+                                          m.vertices.col(m.faces(2, f)), -1, nu);
+    sum += I.h[0] + I.h[1] + I.h[2];
+  }
+  return sum;
+}
+
+}  // namespace
+
+TEST(BemKernel, TractionOfRigidTranslationIsMinusIdentityInsideAndZeroOutside) {
+  const TriangleMesh m = nodule(2, 1.0).mesh;
+  for (double nu : {0.0, 0.3, 0.45}) {
+    // and close to the surface (the limit surface meets the x axis at 0.45): the adaptive subdivision must cope
+    for (const Eigen::Vector3d x : {Eigen::Vector3d(0.1, -0.05, 0.2), Eigen::Vector3d(0.38, 0, 0)}) {
+      const Eigen::Matrix3d in = traction_integral(m, x, nu);
+      EXPECT_LT((in + Eigen::Matrix3d::Identity()).norm(), 1e-5) << "nu " << nu << " x " << x.transpose();
+    }
+    EXPECT_LT(traction_integral(m, Eigen::Vector3d(2.0, 0.5, 0.1), nu).norm(), 1e-5);
+  }
+}
+
+TEST(BemKernel, KelvinDisplacementMatchesClosedForm) {
+  // u*_ij for r along e_z: diagonal ((3-4nu), (3-4nu), (4-4nu)) / (16 pi (1-nu) G r)  (A.8)
+  const double nu = 0.3, r = 0.7;
+  const Eigen::Matrix3d u = bem::kelvin_u(Eigen::Vector3d(0, 0, r), nu);
+  const double c = 1.0 / (16 * M_PI * (1 - nu) * r);
+  EXPECT_NEAR(u(0, 0), c * (3 - 4 * nu), 1e-15);
+  EXPECT_NEAR(u(2, 2), c * (4 - 4 * nu), 1e-15);
+  EXPECT_NEAR(u(0, 2), 0, 1e-15);
+}
+
+TEST(BemPrecompute, ModelColumnsEqualDirectSolvesAndBalanceTheLoad) {
+  const TriangleMesh mesh = nodule(2).mesh;
+  const std::vector<int> fixed = nodule_fixed_vertices(mesh);
+  BemOptions opt;
+  opt.precision = GFPrecision::Float64;
+  opt.block_vertices = 7;  // several blocks, the last one partial
+  const GFModel m = precompute_bem(mesh, fixed, 0.4, opt);
+  EXPECT_EQ(m.provenance.method, "bem");
+  EXPECT_FALSE(m.reciprocal());
+  EXPECT_EQ(m.validate(), "");
+  EXPECT_FALSE(m.has_gravity());
+  // Column (j, k) against a fresh direct solve of the traction field phi_j e_k.
+  const BemSolver solver(m.mesh, m.fixed, 0.4);
+  const int j = 17, k = 1;
+  Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Zero(3, m.num_vertices());
+  p(k, m.free[j]) = 1;
+  const Eigen::Matrix3Xd x = solver.solve(p);
+  const Eigen::MatrixXd xi = m.xi_pp.to_double(), up = m.xi_up.to_double();
+  for (size_t i = 0; i < m.free.size(); ++i)
+    EXPECT_LT((xi.col(3 * j + k).segment<3>(3 * i) - x.col(m.free[i])).norm(), 1e-10 * x.norm());
+  // Equilibrium: the support tractions (hat-function fields) carry the applied force
+  // a_j e_k; discretisation error of the linear traction field allows a few percent.
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < m.fixed.size(); ++i) sum += m.areas(m.fixed[i]) * up.col(3 * j + k).segment<3>(3 * i);
+  sum(k) += m.areas(m.free[j]);
+  EXPECT_LT(sum.norm(), 0.05 * m.areas(m.free[j])) << sum.transpose();
+}
+
+TEST(BemPrecompute, BadInputIsRefusedWithAReason) {
+  const TriangleMesh mesh = nodule(1).mesh;
+  test::expect_msg([&] { precompute_bem(mesh, {}, 0.4); }, "fixed region is empty");
+  test::expect_msg([&] { precompute_bem(mesh, {0}, 0.5); }, "Poisson");
+  TriangleMesh open = mesh;
+  open.faces.conservativeResize(3, open.faces.cols() - 1);
+  test::expect_msg([&] { precompute_bem(open, {0}, 0.4); }, "open mesh");
+  TriangleMesh inverted = mesh;
+  inverted.faces.row(1).swap(inverted.faces.row(2));
+  test::expect_msg([&] { precompute_bem(inverted, {0}, 0.4); }, "inverted");
+  test::expect_msg([&] { precompute_fem(inverted, {0}, 0.4); }, "inverted");
+}
