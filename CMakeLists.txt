@@ -52,6 +52,7 @@ add_library(deformable_gf_core
   src/model/gf_matrix.cpp
   src/model/gf_model.cpp
   src/model/model_file.cpp
+  src/model/model_checkpoint.cpp
   src/capacitance/principal_inverse.cpp
   src/capacitance/cost_model.cpp
   src/capacitance/inverse_cache.cpp
@@ -72,6 +73,7 @@ add_library(deformable_gf_precompute
   src/precompute/linear_elasticity.cpp
   src/precompute/fem_precompute.cpp
   src/precompute/rbvp_setup.cpp
+  src/precompute/column_plan.cpp
   src/precompute/bem_integrals.cpp
   src/precompute/bem_precompute.cpp
 )
@@ -91,11 +93,13 @@ target_link_libraries(deformable_gf_contact PUBLIC deformable_gf_core PRIVATE Pk
 # command-line tools
 add_executable(gf_precompute src/tools/gf_precompute.cpp)
 target_link_libraries(gf_precompute deformable_gf_precompute)
+add_executable(gf_merge src/tools/gf_merge.cpp)
+target_link_libraries(gf_merge deformable_gf_core)
 add_executable(gf_info src/tools/gf_info.cpp)
 target_link_libraries(gf_info deformable_gf_core)
 add_executable(gf_solve src/tools/gf_solve.cpp)
 target_link_libraries(gf_solve deformable_gf_core)
-set_target_properties(gf_precompute gf_info gf_solve PROPERTIES
+set_target_properties(gf_precompute gf_merge gf_info gf_solve PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # The embedded default model, made at build time and remade only when gf_precompute changes.
@@ -163,8 +167,9 @@ if(CATKIN_ENABLE_TESTING)
     DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
     DGF_GF_PRECOMPUTE="$<TARGET_FILE:gf_precompute>"
     DGF_GF_INFO="$<TARGET_FILE:gf_info>"
+    DGF_GF_MERGE="$<TARGET_FILE:gf_merge>"
     DGF_GF_SOLVE="$<TARGET_FILE:gf_solve>")
-  add_dependencies(test_core gf_precompute gf_info gf_solve)
+  add_dependencies(test_core gf_precompute gf_merge gf_info gf_solve)
 
   add_rostest_gtest(test_node test/ros/node.test test/ros/test_node.cpp)
   target_include_directories(test_node PRIVATE ${catkin_INCLUDE_DIRS})

@@ -18,6 +18,10 @@ std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, c
     if (m.free_index[v] < 0)
       throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
                                   " is fixed by the support and cannot be constrained or loaded");
+    if (!m.column_mask[v])
+      throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
+                                  " has no GF column: the model was precomputed for a contactable "
+                                  "subset that does not include it");
     if (used[v]++)
       throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
                                   " appears more than once");

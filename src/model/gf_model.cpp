@@ -20,6 +20,9 @@ void GFModel::index_partition() {
     if (free[i] >= 0 && free[i] < num_vertices()) free_index[free[i]] = static_cast<int>(i);
   for (size_t i = 0; i < fixed.size(); ++i)
     if (fixed[i] >= 0 && fixed[i] < num_vertices()) fixed_index[fixed[i]] = static_cast<int>(i);
+  column_mask.assign(num_vertices(), columns.empty() ? 1 : 0);
+  for (int v : columns)
+    if (v >= 0 && v < num_vertices()) column_mask[v] = 1;
 }
 
 std::string GFModel::validate() const {
@@ -39,8 +42,12 @@ std::string GFModel::validate() const {
     if (v < 0 || v >= n || seen[v]++) return "fixed vertex list has an invalid or repeated id";
   }
   for (int v : free) {
-    if (v < 0 || v >= n || seen[v]++) return "free vertex list overlaps the fixed list or repeats";
+    if (v < 0 || v >= n || seen[v]) return "free vertex list overlaps the fixed list or repeats";
+    seen[v] = 2;  // marks free vertices for the column check
   }
+  for (size_t i = 0; i < columns.size(); ++i)
+    if (columns[i] < 0 || columns[i] >= n || seen[columns[i]] != 2 || (i && columns[i] <= columns[i - 1]))
+      return "GF column list is not a sorted list of free vertices";
   if (areas.size() != n) return "areas has the wrong length";
   if (!(areas.array() > 0).all()) return "a nodal area is not positive";
   if (!(length_scale_m > 0)) return "length scale is not positive";

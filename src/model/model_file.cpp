@@ -1,6 +1,6 @@
 #include "deformable_gf/model/model_file.h"
 
-#include "h5_io.h"
+#include "model_layout.h"
 
 #include <hdf5.h>
 #include <zlib.h>
@@ -14,33 +14,46 @@ namespace {
 
 using namespace h5;
 
-constexpr const char* kFormatTag = "deformable_gf GF model";
-
 std::vector<int32_t> to_i32(const std::vector<int>& v) { return {v.begin(), v.end()}; }
 
-void write_gf(Writer& w, const char* name, const GFMatrix& m) {
-  // Dataset row r holds GF column r: Eigen's column-major buffer is written as is.
+// Positions in `free` of the stored column vertices (all of them when columns is empty).
+std::vector<int> column_positions(const GFModel& m) {
+  std::vector<int> pos;
+  for (int v : layout::stored_columns(m)) pos.push_back(m.free_index.at(v));
+  return pos;
+}
+
+void write_gf(Writer& w, const char* name, const GFMatrix& m, const std::vector<Eigen::Index>& cols) {
+  // Dataset row r holds stored GF column r: a column-major buffer is written as is.
   std::visit(
       [&](const auto& mat) {
         using Scalar = typename std::decay_t<decltype(mat)>::Scalar;
         const bool is_f = std::is_same_v<Scalar, float>;
-        w.dataset(name, is_f ? H5T_IEEE_F32LE : H5T_IEEE_F64LE,
-                  is_f ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE, mat.data(), mat.cols(), mat.rows(),
-                  sizeof(Scalar));
+        const bool all = static_cast<Eigen::Index>(cols.size()) == mat.cols();
+        const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> sub = all ? mat : mat(Eigen::all, cols);
+        w.dataset(name, is_f ? H5T_IEEE_F32LE : H5T_IEEE_F64LE, is_f ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE,
+                  sub.data(), sub.cols(), sub.rows(), sizeof(Scalar));
       },
       m.data());
 }
 
-GFMatrix read_gf(const Reader& r, const char* name, Eigen::Index rows, Eigen::Index cols,
-                 GFPrecision precision) {
-  if (precision == GFPrecision::Float32) {
-    Eigen::MatrixXf m(rows, cols);
-    r.dataset(name, H5T_NATIVE_FLOAT, m.data(), cols, rows, sizeof(float));
-    return GFMatrix(std::move(m));
-  }
-  Eigen::MatrixXd m(rows, cols);
-  r.dataset(name, H5T_NATIVE_DOUBLE, m.data(), cols, rows, sizeof(double));
-  return GFMatrix(std::move(m));
+// Reads the stored columns into a rows x 3|free| matrix (columns not stored stay zero).
+template <class Scalar>
+GFMatrix read_gf_as(const Reader& r, const char* name, Eigen::Index rows, const std::vector<Eigen::Index>& cols,
+                    Eigen::Index total_cols, hid_t mem_type) {
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> sub(rows, cols.size());
+  r.dataset(name, mem_type, sub.data(), cols.size(), rows, sizeof(Scalar));
+  if (static_cast<Eigen::Index>(cols.size()) == total_cols) return GFMatrix(std::move(sub));
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> full =
+      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(rows, total_cols);
+  for (size_t c = 0; c < cols.size(); ++c) full.col(cols[c]) = sub.col(c);
+  return GFMatrix(std::move(full));
+}
+
+GFMatrix read_gf(const Reader& r, const char* name, Eigen::Index rows, const std::vector<Eigen::Index>& cols,
+                 Eigen::Index total_cols, GFPrecision precision) {
+  return precision == GFPrecision::Float32 ? read_gf_as<float>(r, name, rows, cols, total_cols, H5T_NATIVE_FLOAT)
+                                           : read_gf_as<double>(r, name, rows, cols, total_cols, H5T_NATIVE_DOUBLE);
 }
 
 struct SilenceHdf5 {
@@ -48,6 +61,93 @@ struct SilenceHdf5 {
 };
 
 }  // namespace
+
+namespace layout {
+
+void write_metadata(Writer& w, hid_t file, const GFModel& model, GFPrecision precision) {
+  w.attr_string(file, "format", kFormatTag);
+  w.attr_scalar<int32_t>(file, "format_version", H5T_STD_I32LE, kModelFormatVersion);
+  w.attr_string(file, "method", model.provenance.method);
+  w.attr_string(file, "mesh_hash", model.provenance.mesh_hash);
+  w.attr_string(file, "tool_version", model.provenance.tool_version);
+  w.attr_string(file, "created_utc", model.provenance.created_utc);
+  w.attr_string(file, "source", model.provenance.source);
+  w.attr_string(file, "details", model.provenance.details);
+  w.attr_scalar<double>(file, "length_scale_m", H5T_IEEE_F64LE, model.length_scale_m);
+  w.attr_scalar<double>(file, "poisson_ratio", H5T_IEEE_F64LE, model.poisson_ratio);
+  w.attr_scalar<double>(file, "reference_shear_modulus", H5T_IEEE_F64LE, 1.0);
+  w.attr_string(file, "gf_precision", precision == GFPrecision::Float32 ? "float32" : "float64");
+  w.group("/mesh");
+  w.group("/rbvp");
+  w.group("/gf");
+  w.dataset("/mesh/vertices", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.mesh.vertices.data(),
+            model.mesh.vertices.cols(), 3, sizeof(double));
+  const Eigen::Matrix<int32_t, 3, Eigen::Dynamic> faces = model.mesh.faces.cast<int32_t>();
+  w.dataset("/mesh/faces", H5T_STD_I32LE, H5T_NATIVE_INT32, faces.data(), faces.cols(), 3, sizeof(int32_t));
+  const auto fixed = to_i32(model.fixed), free = to_i32(model.free), cols = to_i32(stored_columns(model));
+  w.dataset("/rbvp/fixed", H5T_STD_I32LE, H5T_NATIVE_INT32, fixed.data(), fixed.size(), 0, sizeof(int32_t));
+  w.dataset("/rbvp/free", H5T_STD_I32LE, H5T_NATIVE_INT32, free.data(), free.size(), 0, sizeof(int32_t));
+  w.dataset("/rbvp/areas", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.areas.data(), model.areas.size(), 0,
+            sizeof(double));
+  w.dataset("/gf/columns", H5T_STD_I32LE, H5T_NATIVE_INT32, cols.data(), cols.size(), 0, sizeof(int32_t));
+}
+
+size_t dataset_rows(const Reader& r, hid_t file, const char* name) {
+  if (H5Lexists(file, name, H5P_DEFAULT) <= 0) r.fail(std::string("missing dataset '") + name + "'");
+  H5Handle d(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+  H5Handle s(H5Dget_space(d), H5Sclose);
+  hsize_t dims[2] = {0, 0};
+  H5Sget_simple_extent_dims(s, dims, nullptr);
+  return dims[0];
+}
+
+GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m) {
+  if (!r.has_attr(file, "format") || r.attr_string(file, "format") != kFormatTag)
+    r.fail("not a deformable_gf GF model (no 'format' tag \"" + std::string(kFormatTag) + "\")");
+  const int version = r.attr_scalar<int32_t>(file, "format_version", H5T_NATIVE_INT32);
+  if (version < kOldestReadableModelFormatVersion || version > kModelFormatVersion)
+    r.fail("format version " + std::to_string(version) + " is not supported; this build (" +
+           tool_version() + ") reads versions " + std::to_string(kOldestReadableModelFormatVersion) + " to " +
+           std::to_string(kModelFormatVersion) + "; recompute the model with this build's gf_precompute");
+  m.provenance.format_version = version;
+  m.provenance.method = r.attr_string(file, "method");
+  m.provenance.mesh_hash = r.attr_string(file, "mesh_hash");
+  m.provenance.tool_version = r.attr_string(file, "tool_version");
+  m.provenance.created_utc = r.attr_string(file, "created_utc");
+  m.provenance.source = r.attr_string(file, "source");
+  m.provenance.details = r.attr_string(file, "details");
+  m.length_scale_m = r.attr_scalar<double>(file, "length_scale_m", H5T_NATIVE_DOUBLE);
+  m.poisson_ratio = r.attr_scalar<double>(file, "poisson_ratio", H5T_NATIVE_DOUBLE);
+  const std::string prec = r.attr_string(file, "gf_precision");
+  if (prec != "float32" && prec != "float64") r.fail("unknown gf_precision '" + prec + "'");
+  if (H5Lexists(file, "/mesh", H5P_DEFAULT) <= 0 || H5Lexists(file, "/rbvp", H5P_DEFAULT) <= 0 ||
+      H5Lexists(file, "/gf", H5P_DEFAULT) <= 0)
+    r.fail("missing group /mesh, /rbvp or /gf");
+  const size_t n = dataset_rows(r, file, "/mesh/vertices"), nf = dataset_rows(r, file, "/mesh/faces");
+  const size_t nu = dataset_rows(r, file, "/rbvp/fixed"), np = dataset_rows(r, file, "/rbvp/free");
+  m.mesh.vertices.resize(3, n);
+  r.dataset("/mesh/vertices", H5T_NATIVE_DOUBLE, m.mesh.vertices.data(), n, 3, sizeof(double));
+  Eigen::Matrix<int32_t, 3, Eigen::Dynamic> faces(3, nf);
+  r.dataset("/mesh/faces", H5T_NATIVE_INT32, faces.data(), nf, 3, sizeof(int32_t));
+  m.mesh.faces = faces.cast<int>();
+  std::vector<int32_t> fixed(nu), free(np);
+  r.dataset("/rbvp/fixed", H5T_NATIVE_INT32, fixed.data(), nu, 0, sizeof(int32_t));
+  r.dataset("/rbvp/free", H5T_NATIVE_INT32, free.data(), np, 0, sizeof(int32_t));
+  m.fixed.assign(fixed.begin(), fixed.end());
+  m.free.assign(free.begin(), free.end());
+  m.areas.resize(n);
+  r.dataset("/rbvp/areas", H5T_NATIVE_DOUBLE, m.areas.data(), n, 0, sizeof(double));
+  m.columns.clear();
+  if (version >= 3) {
+    const size_t nc = dataset_rows(r, file, "/gf/columns");
+    std::vector<int32_t> cols(nc);
+    r.dataset("/gf/columns", H5T_NATIVE_INT32, cols.data(), nc, 0, sizeof(int32_t));
+    if (cols.size() != m.free.size()) m.columns.assign(cols.begin(), cols.end());
+  }
+  return prec == "float32" ? GFPrecision::Float32 : GFPrecision::Float64;
+}
+
+}  // namespace layout
 
 void save_model(const GFModel& model, const std::string& path) {
   static SilenceHdf5 silence;
@@ -58,36 +158,11 @@ void save_model(const GFModel& model, const std::string& path) {
     H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (file.id < 0) throw ModelFileError("cannot create model file '" + tmp + "'");
     Writer w(file, path);
-    w.attr_string(file, "format", kFormatTag);
-    w.attr_scalar<int32_t>(file, "format_version", H5T_STD_I32LE, kModelFormatVersion);
-    w.attr_string(file, "method", model.provenance.method);
-    w.attr_string(file, "mesh_hash", model.provenance.mesh_hash);
-    w.attr_string(file, "tool_version", model.provenance.tool_version);
-    w.attr_string(file, "created_utc", model.provenance.created_utc);
-    w.attr_string(file, "source", model.provenance.source);
-    w.attr_string(file, "details", model.provenance.details);
-    w.attr_scalar<double>(file, "length_scale_m", H5T_IEEE_F64LE, model.length_scale_m);
-    w.attr_scalar<double>(file, "poisson_ratio", H5T_IEEE_F64LE, model.poisson_ratio);
-    w.attr_scalar<double>(file, "reference_shear_modulus", H5T_IEEE_F64LE, 1.0);
-    w.attr_string(file, "gf_precision",
-                  model.xi_pp.precision() == GFPrecision::Float32 ? "float32" : "float64");
-    w.group("/mesh");
-    w.group("/rbvp");
-    w.group("/gf");
-    w.dataset("/mesh/vertices", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.mesh.vertices.data(),
-              model.mesh.vertices.cols(), 3, sizeof(double));
-    const Eigen::Matrix<int32_t, 3, Eigen::Dynamic> faces = model.mesh.faces.cast<int32_t>();
-    w.dataset("/mesh/faces", H5T_STD_I32LE, H5T_NATIVE_INT32, faces.data(), faces.cols(), 3,
-              sizeof(int32_t));
-    const auto fixed = to_i32(model.fixed), free = to_i32(model.free);
-    w.dataset("/rbvp/fixed", H5T_STD_I32LE, H5T_NATIVE_INT32, fixed.data(), fixed.size(), 0,
-              sizeof(int32_t));
-    w.dataset("/rbvp/free", H5T_STD_I32LE, H5T_NATIVE_INT32, free.data(), free.size(), 0,
-              sizeof(int32_t));
-    w.dataset("/rbvp/areas", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.areas.data(),
-              model.areas.size(), 0, sizeof(double));
-    write_gf(w, "/gf/xi_pp", model.xi_pp);
-    write_gf(w, "/gf/xi_up", model.xi_up);
+    layout::write_metadata(w, file, model, model.xi_pp.precision());
+    // Only the stored columns (version 3): dataset row r is GF column r of the column list.
+    const std::vector<Eigen::Index> cols = scalar_indices(column_positions(model));
+    write_gf(w, "/gf/xi_pp", model.xi_pp, cols);
+    write_gf(w, "/gf/xi_up", model.xi_up, cols);
     if (model.has_gravity()) {  // row k: response to the unit body force along axis k
       w.dataset("/gf/gravity_pp", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.gravity_pp.data(), 3,
                 model.gravity_pp.rows(), sizeof(double));
@@ -110,61 +185,27 @@ GFModel load_model(const std::string& path) {
   if (file.id < 0)
     throw ModelFileError("model file '" + path + "' cannot be opened by HDF5 (truncated or corrupted)");
   Reader r(file, path);
-  if (!r.has_attr(file, "format") || r.attr_string(file, "format") != kFormatTag)
-    r.fail("not a deformable_gf GF model (no 'format' tag \"" + std::string(kFormatTag) + "\")");
-  const int version = r.attr_scalar<int32_t>(file, "format_version", H5T_NATIVE_INT32);
-  if (version < kOldestReadableModelFormatVersion || version > kModelFormatVersion)
-    r.fail("format version " + std::to_string(version) + " is not supported; this build (" +
-           tool_version() + ") reads versions " + std::to_string(kOldestReadableModelFormatVersion) + " to " +
-           std::to_string(kModelFormatVersion) + "; recompute the model with this build's gf_precompute");
-
+  if (r.has_attr(file, layout::kPartialAttr))
+    r.fail("is a partial model (checkpoint or shard computing columns " +
+           r.attr_string(file, layout::kPartialAttr) +
+           "): rerun the same gf_precompute command to resume it, or join shards with gf_merge");
   GFModel m;
-  m.provenance.format_version = version;
-  m.provenance.method = r.attr_string(file, "method");
-  m.provenance.mesh_hash = r.attr_string(file, "mesh_hash");
-  m.provenance.tool_version = r.attr_string(file, "tool_version");
-  m.provenance.created_utc = r.attr_string(file, "created_utc");
-  m.provenance.source = r.attr_string(file, "source");
-  m.provenance.details = r.attr_string(file, "details");
-  m.length_scale_m = r.attr_scalar<double>(file, "length_scale_m", H5T_NATIVE_DOUBLE);
-  m.poisson_ratio = r.attr_scalar<double>(file, "poisson_ratio", H5T_NATIVE_DOUBLE);
-  const std::string prec = r.attr_string(file, "gf_precision");
-  if (prec != "float32" && prec != "float64") r.fail("unknown gf_precision '" + prec + "'");
-  const GFPrecision precision = prec == "float32" ? GFPrecision::Float32 : GFPrecision::Float64;
-
-  auto rows_of = [&](const char* name) -> size_t {
-    if (H5Lexists(file, name, H5P_DEFAULT) <= 0) r.fail(std::string("missing dataset '") + name + "'");
-    H5Handle d(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
-    H5Handle s(H5Dget_space(d), H5Sclose);
-    hsize_t dims[2] = {0, 0};
-    H5Sget_simple_extent_dims(s, dims, nullptr);
-    return dims[0];
-  };
-  if (H5Lexists(file, "/mesh", H5P_DEFAULT) <= 0 || H5Lexists(file, "/rbvp", H5P_DEFAULT) <= 0 ||
-      H5Lexists(file, "/gf", H5P_DEFAULT) <= 0)
-    r.fail("missing group /mesh, /rbvp or /gf");
-  const size_t n = rows_of("/mesh/vertices"), nf = rows_of("/mesh/faces");
-  const size_t nu = rows_of("/rbvp/fixed"), np = rows_of("/rbvp/free");
-  m.mesh.vertices.resize(3, n);
-  r.dataset("/mesh/vertices", H5T_NATIVE_DOUBLE, m.mesh.vertices.data(), n, 3, sizeof(double));
-  Eigen::Matrix<int32_t, 3, Eigen::Dynamic> faces(3, nf);
-  r.dataset("/mesh/faces", H5T_NATIVE_INT32, faces.data(), nf, 3, sizeof(int32_t));
-  m.mesh.faces = faces.cast<int>();
-  std::vector<int32_t> fixed(nu), free(np);
-  r.dataset("/rbvp/fixed", H5T_NATIVE_INT32, fixed.data(), nu, 0, sizeof(int32_t));
-  r.dataset("/rbvp/free", H5T_NATIVE_INT32, free.data(), np, 0, sizeof(int32_t));
-  m.fixed.assign(fixed.begin(), fixed.end());
-  m.free.assign(free.begin(), free.end());
-  m.areas.resize(n);
-  r.dataset("/rbvp/areas", H5T_NATIVE_DOUBLE, m.areas.data(), n, 0, sizeof(double));
+  const GFPrecision precision = layout::read_metadata(r, file, m);
+  const std::string prec = precision == GFPrecision::Float32 ? "float32" : "float64";
+  const int version = m.provenance.format_version;
+  const size_t nu = m.fixed.size(), np = m.free.size();
+  m.index_partition();
+  for (int v : m.columns)
+    if (!m.is_free(v)) r.fail("GF column list names vertex " + std::to_string(v) + ", which is not free");
   for (const char* gf : {"/gf/xi_pp", "/gf/xi_up"}) {
     size_t size = 0;
     if (r.dataset_type_class_size(gf, size) != H5T_FLOAT ||
         size != (precision == GFPrecision::Float32 ? 4u : 8u))
       r.fail(std::string("dataset '") + gf + "' does not hold " + prec + " values");
   }
-  m.xi_pp = read_gf(r, "/gf/xi_pp", 3 * np, 3 * np, precision);
-  m.xi_up = read_gf(r, "/gf/xi_up", 3 * nu, 3 * np, precision);
+  const std::vector<Eigen::Index> cols = scalar_indices(column_positions(m));
+  m.xi_pp = read_gf(r, "/gf/xi_pp", 3 * np, cols, 3 * np, precision);
+  m.xi_up = read_gf(r, "/gf/xi_up", 3 * nu, cols, 3 * np, precision);
   const bool pp = H5Lexists(file, "/gf/gravity_pp", H5P_DEFAULT) > 0, up = H5Lexists(file, "/gf/gravity_up", H5P_DEFAULT) > 0;
   if (pp != up) r.fail("only one of /gf/gravity_pp and /gf/gravity_up is present");
   if (pp && version < 2) r.fail("version 1 files have no gravity datasets, but this one does");
@@ -174,7 +215,6 @@ GFModel load_model(const std::string& path) {
     r.dataset("/gf/gravity_pp", H5T_NATIVE_DOUBLE, m.gravity_pp.data(), 3, 3 * np, sizeof(double));
     r.dataset("/gf/gravity_up", H5T_NATIVE_DOUBLE, m.gravity_up.data(), 3, 3 * nu, sizeof(double));
   }
-  m.index_partition();
   const std::string problem = m.validate();
   if (!problem.empty()) r.fail(problem);
   const std::string problem_mesh = check_closed_manifold(m.mesh);

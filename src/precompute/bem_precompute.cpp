@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "bem_integrals.h"
+#include "deformable_gf/precompute/column_plan.h"
 #include "deformable_gf/precompute/rbvp_setup.h"
 
 extern "C" {
@@ -137,32 +138,28 @@ GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fi
   double L = 1;
   const TriangleMesh unit = unit_surface(surface_m, &L);
   GFModel model = model_skeleton(unit, L, nu, fixed);
+  apply_columns(model, opt.columns);
   const BemSolver solver(unit, fixed, nu);
   rep.assemble_seconds = solver.assemble_seconds();
   rep.factor_seconds = solver.factor_seconds();
-
-  const auto t0 = std::chrono::steady_clock::now();
-  const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(model.free.size());
-  const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(fixed.size());
-  Eigen::MatrixXd pp(np3, np3), up(nu3, np3);
-  rep.gf_columns = static_cast<int>(np3);
-  const int nfree = static_cast<int>(model.free.size());
-  for (int b0 = 0; b0 < nfree; b0 += opt.block_vertices) {
-    const int nb = std::min(opt.block_vertices, nfree - b0);
-    const std::vector<int> block(model.free.begin() + b0, model.free.begin() + b0 + nb);
-    const Eigen::MatrixXd x = solver.unit_columns(block);
-    for (int f = 0; f < nfree; ++f) pp.block(3 * f, 3 * b0, 3, 3 * nb) = x.middleRows<3>(3 * model.free[f]);
-    for (size_t u = 0; u < fixed.size(); ++u) up.block(3 * u, 3 * b0, 3, 3 * nb) = x.middleRows<3>(3 * fixed[u]);
-    if (opt.progress) opt.progress(3 * (b0 + nb), static_cast<int>(np3));
-  }
-  rep.solve_seconds = seconds_since(t0);
-  model.xi_pp = GFMatrix(pp, opt.precision);
-  model.xi_up = GFMatrix(up, opt.precision);
 
   std::ostringstream details;
   details << "linear vertex-collocated triangles: " << n << " nodes, " << unit.num_faces()
           << " elements, Kelvin solution; LAPACK dgetrf LU of " << 3 * n << "x" << 3 * n;
   stamp_provenance(model, "bem", opt.source, details.str());
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto solve_block = [&](const std::vector<int>& block, Eigen::MatrixXd& pp, Eigen::MatrixXd& up) {
+    const Eigen::MatrixXd x = solver.unit_columns(block);
+    pp.resize(3 * model.free.size(), x.cols());
+    up.resize(3 * fixed.size(), x.cols());
+    for (size_t f = 0; f < model.free.size(); ++f) pp.middleRows<3>(3 * f) = x.middleRows<3>(3 * model.free[f]);
+    for (size_t u = 0; u < fixed.size(); ++u) up.middleRows<3>(3 * u) = x.middleRows<3>(3 * fixed[u]);
+  };
+  const ColumnRunStats stats = run_columns(model, opt.columns, opt.block_vertices, opt.precision, opt.progress, solve_block);
+  rep.gf_columns = 3 * stats.computed;
+  rep.resumed_columns = 3 * stats.resumed;
+  rep.solve_seconds = seconds_since(t0);
+
   return model;
 }
 

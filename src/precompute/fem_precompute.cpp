@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "deformable_gf/precompute/linear_elasticity.h"
+#include "deformable_gf/precompute/column_plan.h"
 #include "deformable_gf/precompute/rbvp_setup.h"
 
 namespace deformable_gf {
@@ -66,6 +67,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   TriangleMesh unit = surface_m;
   unit.vertices = setup.tets.nodes.leftCols(n);
   GFModel model = model_skeleton(unit, setup.length_scale_m, nu, fixed);
+  apply_columns(model, opt.columns);
 
   const int N = static_cast<int>(setup.tets.nodes.cols());
   std::vector<int> free_dofs, fixed_dofs, dof_to_free;
@@ -95,41 +97,32 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
 
   const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(model.free.size());
   const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(fixed.size());
-  const bool f32 = opt.precision == GFPrecision::Float32;
-  Eigen::MatrixXf pp_f, up_f;
-  Eigen::MatrixXd pp_d, up_d;
-  if (f32) { pp_f.resize(np3, np3); up_f.resize(nu3, np3); }
-  else { pp_d.resize(np3, np3); up_d.resize(nu3, np3); }
   // Rows of the free-DOF solution that are free surface DOFs, in GF row order.
   std::vector<int> surface_rows(np3);
   for (size_t i = 0; i < model.free.size(); ++i)
     for (int k = 0; k < 3; ++k) surface_rows[3 * i + k] = dof_to_free[3 * model.free[i] + k];
 
+  std::ostringstream details;
+  details << "linear tetrahedra: " << rep.tet_nodes << " nodes, " << rep.tets
+          << " tets (TetGen q" << opt.tet.max_radius_edge_ratio << "); CHOLMOD supernodal LLT";
+  stamp_provenance(model, "fem", opt.source, details.str());
   t0 = std::chrono::steady_clock::now();
-  rep.gf_columns = static_cast<int>(np3);
-  for (Eigen::Index c0 = 0; c0 < np3; c0 += opt.block_columns) {
-    const Eigen::Index nb = std::min<Eigen::Index>(opt.block_columns, np3 - c0);
+  const auto solve_block = [&](const std::vector<int>& block, Eigen::MatrixXd& pp, Eigen::MatrixXd& up) {
+    const Eigen::Index nb = 3 * static_cast<Eigen::Index>(block.size());
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, nb);
-    for (Eigen::Index b = 0; b < nb; ++b) {
-      const Eigen::Index c = c0 + b;  // free vertex c/3, direction c%3
-      rhs(surface_rows[c], b) = model.areas(model.free[c / 3]);  // nodal force a_j e_k
-    }
+    for (Eigen::Index c = 0; c < nb; ++c)  // free vertex block[c/3], direction c%3
+      rhs(dof_to_free[3 * block[c / 3] + c % 3], c) = model.areas(block[c / 3]);  // nodal force a_j e_k
     const Eigen::MatrixXd U = chol.solve(rhs);
     const Eigen::MatrixXd R = Kuf * U;  // support nodal forces
-    for (Eigen::Index b = 0; b < nb; ++b) {
-      const Eigen::Index c = c0 + b;
-      for (Eigen::Index r = 0; r < np3; ++r) {
-        if (f32) pp_f(r, c) = static_cast<float>(U(surface_rows[r], b));
-        else pp_d(r, c) = U(surface_rows[r], b);
-      }
-      for (Eigen::Index r = 0; r < nu3; ++r) {
-        const double p = R(r, b) / model.areas(fixed[r / 3]);  // traction = force / area
-        if (f32) up_f(r, c) = static_cast<float>(p);
-        else up_d(r, c) = p;
-      }
-    }
-    if (opt.progress) opt.progress(static_cast<int>(c0 + nb), static_cast<int>(np3));
-  }
+    pp.resize(np3, nb);
+    for (Eigen::Index r = 0; r < np3; ++r) pp.row(r) = U.row(surface_rows[r]);
+    up.resize(nu3, nb);
+    for (Eigen::Index r = 0; r < nu3; ++r) up.row(r) = R.row(r) / model.areas(fixed[r / 3]);  // traction = force / area
+  };
+  const ColumnRunStats stats = run_columns(model, opt.columns, std::max(1, opt.block_columns / 3),
+                                           opt.precision, opt.progress, solve_block);
+  rep.gf_columns = 3 * stats.computed;
+  rep.resumed_columns = 3 * stats.resumed;
   // Body force (eq. 2.19): consistent nodal loads of a unit nondimensional body force,
   // V/4 per node of every tetrahedron, in each direction.
   {
@@ -156,13 +149,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     for (Eigen::Index r = 0; r < nu3; ++r) model.gravity_up.row(r) = R.row(r) / model.areas(fixed[r / 3]);
   }
   rep.solve_seconds = seconds_since(t0);
-  if (f32) { model.xi_pp = GFMatrix(std::move(pp_f)); model.xi_up = GFMatrix(std::move(up_f)); }
-  else { model.xi_pp = GFMatrix(std::move(pp_d)); model.xi_up = GFMatrix(std::move(up_d)); }
 
-  std::ostringstream details;
-  details << "linear tetrahedra: " << rep.tet_nodes << " nodes, " << rep.tets
-          << " tets (TetGen q" << opt.tet.max_radius_edge_ratio << "); CHOLMOD supernodal LLT";
-  stamp_provenance(model, "fem", opt.source, details.str());
   if (setup_out) *setup_out = std::move(setup);
   return model;
 }

@@ -29,13 +29,17 @@ int main(int argc, char** argv) {
     std::printf("GF storage      %s; Xi_pp %ldx%ld, Xi_up %ldx%ld\n",
                 m.xi_pp.precision() == GFPrecision::Float32 ? "float32" : "float64", (long)m.xi_pp.rows(),
                 (long)m.xi_pp.cols(), (long)m.xi_up.rows(), (long)m.xi_up.cols());
+    if (m.columns.empty()) std::printf("GF columns      all %zu free vertices\n", m.free.size());
+    else std::printf("GF columns      %zu of %zu free vertices (contactable subset)\n", m.columns.size(), m.free.size());
     std::printf("body force      %s\n", m.has_gravity() ? "gravity response stored (eq. 2.19)" : "none");
-    // Maxwell-Betti reciprocity on sampled blocks: Xi_ij / a_j = (Xi_ji / a_i)^T.
+    // Maxwell-Betti reciprocity on sampled blocks: Xi_ij / a_j = (Xi_ji / a_i)^T, over
+    // pairs of vertices that both have GF columns.
+    const std::vector<int>& cols = m.columns.empty() ? m.free : m.columns;
     std::mt19937 rng(1);
-    std::uniform_int_distribution<int> pick(0, static_cast<int>(m.free.size()) - 1);
+    std::uniform_int_distribution<int> pick(0, static_cast<int>(cols.size()) - 1);
     double num = 0, den = 0;
     for (int s = 0; s < 500; ++s) {
-      const int i = pick(rng), j = pick(rng);
+      const int i = m.free_index[cols[pick(rng)]], j = m.free_index[cols[pick(rng)]];
       const std::vector<Eigen::Index> ri = {3 * i, 3 * i + 1, 3 * i + 2}, rj = {3 * j, 3 * j + 1, 3 * j + 2};
       const Eigen::MatrixXd a = m.xi_pp.gather(ri, rj) / m.areas(m.free[j]);
       const Eigen::MatrixXd b = m.xi_pp.gather(rj, ri).transpose() / m.areas(m.free[i]);

@@ -1,7 +1,9 @@
 // gf_precompute: closed surface mesh + fixed region + Poisson's ratio -> GF model file.
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
+#include <memory>
 #include <cstdio>
 #include <iostream>
 
@@ -9,6 +11,7 @@
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/vertex_selection.h"
+#include "deformable_gf/model/model_checkpoint.h"
 #include "deformable_gf/model/model_file.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 #include "deformable_gf/precompute/fem_precompute.h"
@@ -32,6 +35,10 @@ Fixed region (the support of the reference BVP; pick one; builtins default to th
   --fix-below nx,ny,nz,d   vertices with n.x <= d (metres)
   --fix-box x0,y0,z0,x1,y1,z1   vertices inside the box (metres)
   --fix-vertices FILE   text file of vertex ids
+Contactable subset (thesis 2.1.6: GF columns only for vertices that can be touched)
+  --contactable-box x0,y0,z0,x1,y1,z1   free vertices inside the box (metres)
+  --contactable-below nx,ny,nz,d        free vertices with n.x <= d (metres)
+  --contactable-vertices FILE           text file of vertex ids (fixed ones are an error)
 Material and discretisation
   --method fem|bem      fem (default): TetGen + linear tetrahedra + CHOLMOD;
                         bem: Kelvin boundary elements on the surface, dense LAPACK LU
@@ -41,7 +48,11 @@ Material and discretisation
                         tetrahedron on the mean surface edge; negative: no bound)
   --precision P         GF storage: float32 (default) or float64
 Output
-  --output FILE         model file to write (HDF5)
+  --output FILE         model file to write (HDF5). Columns are checkpointed into it
+                        block by block; rerunning the same command on a partial file
+                        resumes it. An existing complete model there is replaced.
+  --columns A:B         compute only the column vertices A..B-1 of the (contactable)
+                        column list: a shard, joined with gf_merge OUT SHARD...
   --quiet               no progress bar
 )";
 
@@ -63,7 +74,7 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : args) {
       static const std::vector<std::string> known = {
           "--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
-          "--fix-box", "--fix-vertices", "--method", "--poisson", "--quality", "--max-volume", "--precision",
+          "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below", "--contactable-vertices", "--columns", "--poisson", "--quality", "--max-volume", "--precision",
           "--output", "--quiet", "--help"};
       if (std::find(known.begin(), known.end(), k) == known.end())
         throw std::invalid_argument(k == "_positional" ? "unexpected argument '" + v + "'"
@@ -125,6 +136,59 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("the fixed region selects no vertex: the reference problem needs at "
                                   "least one displacement-constrained vertex");
 
+    GFPrecision precision = GFPrecision::Float32;
+    if (args.count("--precision")) {
+      if (args["--precision"] == "float64") precision = GFPrecision::Float64;
+      else if (args["--precision"] != "float32")
+        throw std::invalid_argument("--precision must be float32 or float64");
+    }
+    ColumnPlan plan;
+    int contact_options = 0;
+    for (const char* k : {"--contactable-box", "--contactable-below", "--contactable-vertices"})
+      contact_options += static_cast<int>(args.count(k));
+    if (contact_options > 1) throw std::invalid_argument("give only one contactable-region option");
+    std::vector<int> contactable;
+    if (args.count("--contactable-box")) {
+      const Eigen::VectorXd b = cli::to_vector("--contactable-box", args["--contactable-box"], 6);
+      contactable = select_in_box(mesh, b.head<3>(), b.tail<3>());
+    } else if (args.count("--contactable-below")) {
+      const Eigen::VectorXd p = cli::to_vector("--contactable-below", args["--contactable-below"], 4);
+      contactable = select_below_plane(mesh, p.head<3>(), p(3));
+    } else if (args.count("--contactable-vertices")) {
+      plan.vertices = read_vertex_list(args["--contactable-vertices"], mesh.num_vertices());
+      if (plan.vertices.empty()) throw std::invalid_argument("--contactable-vertices lists no vertex");
+    }
+    if (args.count("--contactable-box") || args.count("--contactable-below")) {
+      // region options select geometry: drop the support's vertices from it
+      std::sort(fixed.begin(), fixed.end());
+      for (int v : contactable)
+        if (!std::binary_search(fixed.begin(), fixed.end(), v)) plan.vertices.push_back(v);
+      if (plan.vertices.empty()) throw std::invalid_argument("the contactable region selects no free vertex");
+    }
+    if (args.count("--columns")) {
+      const std::string c = args["--columns"];
+      const size_t colon = c.find(':');
+      if (colon == std::string::npos) throw std::invalid_argument("--columns takes A:B, got '" + c + "'");
+      plan.first = static_cast<int>(cli::to_double("--columns", c.substr(0, colon)));
+      plan.last = static_cast<int>(cli::to_double("--columns", c.substr(colon + 1)));
+    }
+    const std::string output = args["--output"];
+    std::unique_ptr<ModelCheckpoint> checkpoint;
+    int resumed = 0, range_total = 0;
+    plan.start = [&](const GFModel& skeleton) {
+      const int nc = static_cast<int>(skeleton.columns.empty() ? skeleton.free.size() : skeleton.columns.size());
+      const int last = plan.last < 0 ? nc : plan.last;
+      checkpoint = std::make_unique<ModelCheckpoint>(output, skeleton, precision, plan.first, last);
+      resumed = checkpoint->num_done();
+      range_total = last - plan.first;
+      if (resumed > 0 && !args.count("--quiet"))
+        std::fprintf(stderr, "gf_precompute: resuming %s: %d of %d column vertices already done\n", output.c_str(),
+                     resumed, range_total);
+    };
+    plan.done = [&](int i) { return checkpoint->done(i); };
+    plan.sink = [&](int first, const Eigen::MatrixXd& pp, const Eigen::MatrixXd& up) {
+      checkpoint->write_block(first, pp, up);
+    };
     const std::string method = args.count("--method") ? args["--method"] : "fem";
     if (method != "fem" && method != "bem") throw std::invalid_argument("--method must be fem or bem");
     if (method == "bem" && (args.count("--quality") || args.count("--max-volume")))
@@ -134,11 +198,8 @@ int main(int argc, char** argv) {
     const double nu = args.count("--poisson") ? cli::to_double("--poisson", args["--poisson"]) : 0.4;
     if (args.count("--quality")) opt.tet.max_radius_edge_ratio = cli::to_double("--quality", args["--quality"]);
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
-    if (args.count("--precision")) {
-      if (args["--precision"] == "float64") opt.precision = GFPrecision::Float64;
-      else if (args["--precision"] != "float32")
-        throw std::invalid_argument("--precision must be float32 or float64");
-    }
+    opt.precision = precision;
+    opt.columns = plan;
     const bool quiet = args.count("--quiet") > 0;
     const auto t0 = std::chrono::steady_clock::now();
     if (!quiet) {
@@ -167,18 +228,22 @@ int main(int argc, char** argv) {
       bopt.precision = opt.precision;
       bopt.source = opt.source;
       bopt.progress = opt.progress;
+      bopt.columns = plan;
       BemReport rep;
       model = precompute_bem(mesh, fixed, nu, bopt, &rep);
       std::snprintf(timing, sizeof(timing), "%d boundary elements; assemble %.2fs, LU %.2fs, %d solves %.2fs",
                     model.mesh.num_faces(), rep.assemble_seconds, rep.factor_seconds, rep.gf_columns,
                     rep.solve_seconds);
     }
-    save_model(model, args["--output"]);
+    checkpoint->write_gravity(model.gravity_pp, model.gravity_up);
+    const bool complete = checkpoint->finish();
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!quiet)
-      std::printf("wrote %s (%s): %d vertices (%zu free, %zu fixed), %s, total %.2fs; peak memory %.0f MiB\n",
-                  args["--output"].c_str(), method.c_str(), model.num_vertices(), model.free.size(),
-                  model.fixed.size(), timing, total, peak_rss_mib());
+      std::printf("wrote %s (%s%s): %d vertices (%zu free, %zu fixed), %d of %d column vertices resumed, %s, "
+                  "total %.2fs; peak memory %.0f MiB\n",
+                  output.c_str(), method.c_str(), complete ? "" : ", partial: join the shards with gf_merge",
+                  model.num_vertices(), model.free.size(), model.fixed.size(), resumed, range_total, timing, total,
+                  peak_rss_mib());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_precompute: error: %s\n", e.what());

@@ -51,7 +51,7 @@ class CapacitanceSolver {
   /// reciprocal (FEM) models the SPD matrix Xi_SS D_a^-1 is inverted by Cholesky
   /// (C^-1 = -D_a^-1 (Xi_SS D_a^-1)^-1); otherwise Xi_SS by LU. Throws
   /// std::invalid_argument naming the offending id if a vertex is out of range, fixed by
-  /// the support, or repeated, and SingularCapacitanceError (naming the vertices) if C is
+  /// the support, repeated, or has no GF column (outside a contactable subset), and SingularCapacitanceError (naming the vertices) if C is
   /// numerically singular. On throw the previous constraint set and inverse stay in force.
   void set_constraints(const std::vector<int>& S);
 

@@ -37,6 +37,13 @@ struct GFModel {
   std::vector<int> fixed_index;  ///< vertex id -> position in `fixed`, or -1
   Eigen::VectorXd areas;     ///< nodal areas a_j (eq. 2.5), nondimensional
 
+  /// Free vertices whose GF columns were computed (sorted; thesis 2.1.6: only the nodes
+  /// that may carry nonzero or changing boundary values). Empty: every free vertex. The
+  /// other free vertices' columns of Xi_pp / Xi_up are zero in memory and absent from the
+  /// file; asking the CMA to constrain or load such a vertex is an error.
+  std::vector<int> columns;
+  std::vector<char> column_mask;  ///< vertex id -> has a GF column (rebuilt by index_partition)
+
   /// Xi_pp: 3|free| x 3|free|. Block (i, j) = displacement at free[i] due to a unit
   /// traction at free[j] (nodal force a_j e_k), eq. 2.16.
   GFMatrix xi_pp;
@@ -58,8 +65,9 @@ struct GFModel {
   /// where Xi_ij = (K^-1)_ij a_j); false for BEM or measured GFs.
   bool reciprocal() const { return provenance.method == "fem"; }
   bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index[v] >= 0; }
+  bool has_column(int v) const { return is_free(v) && column_mask[v]; }
 
-  /// Rebuilds free_index / fixed_index from `fixed` and `free`.
+  /// Rebuilds free_index / fixed_index / column_mask from `fixed`, `free` and `columns`.
   void index_partition();
 
   /// Consistency of sizes, partition, areas and finiteness; empty string if valid,

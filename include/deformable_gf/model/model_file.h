@@ -16,8 +16,11 @@ class ModelFileError : public std::runtime_error {
 };
 
 /// Layout version written by save_model. load_model reads versions 1 (no body-force
-/// response) and 2 (optional /gf/gravity_pp, /gf/gravity_up) and refuses any other.
-constexpr int kModelFormatVersion = 2;
+/// response), 2 (optional /gf/gravity_pp, /gf/gravity_up) and 3 (/gf/columns: the free
+/// vertices whose GF columns are stored, the rows of /gf/xi_pp and /gf/xi_up) and
+/// refuses any other, and refuses partial files (checkpoints, shards: see
+/// model_checkpoint.h).
+constexpr int kModelFormatVersion = 3;
 constexpr int kOldestReadableModelFormatVersion = 1;
 
 /// Writes `model` to `path` (atomically: a temporary file renamed into place).

@@ -23,18 +23,21 @@
 #include <vector>
 
 #include "deformable_gf/model/gf_model.h"
+#include "deformable_gf/precompute/column_plan.h"
 
 namespace deformable_gf {
 
 struct BemOptions {
   GFPrecision precision = GFPrecision::Float32;  ///< GF storage
   int block_vertices = 32;                       ///< free vertices (x3 columns) solved together
+  ColumnPlan columns;                            ///< subset / shard / resume / streaming
   std::string source;                            ///< recorded in the provenance
   std::function<void(int done, int total)> progress;  ///< scalar columns done, after every block
 };
 
 struct BemReport {
-  int gf_columns = 0;
+  int gf_columns = 0;       ///< scalar columns solved in this run
+  int resumed_columns = 0;  ///< scalar columns skipped as already done
   double assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0;
 };
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "deformable_gf/model/gf_model.h"
+#include "deformable_gf/precompute/column_plan.h"
 #include "deformable_gf/precompute/tet_mesh.h"
 #include <Eigen/Sparse>
 
@@ -28,13 +29,15 @@ struct FemOptions {
   /// tetrahedron on the mean surface edge length; negative: no size bound.
   TetOptions tet;
   GFPrecision precision = GFPrecision::Float32; ///< GF storage
-  int block_columns = 96;                       ///< right-hand sides solved together
+  int block_columns = 96;                       ///< right-hand sides solved together (rounded to whole vertices)
+  ColumnPlan columns;                           ///< subset / shard / resume / streaming (all columns in memory by default)
   std::string source;                           ///< recorded in the provenance
   std::function<void(int done, int total)> progress;  ///< called after every block
 };
 
 struct FemReport {
   int tet_nodes = 0, tets = 0, gf_columns = 0;
+  int resumed_columns = 0;  ///< scalar columns skipped as already done (ColumnPlan::done)
   double mesh_seconds = 0, assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0;
 };
 

@@ -1,0 +1,267 @@
+#include "deformable_gf/model/model_checkpoint.h"
+
+#include <cstdio>
+#include <sys/stat.h>
+
+#include "model_layout.h"
+
+namespace deformable_gf {
+namespace {
+
+using namespace h5;
+
+constexpr int kChunkRows = 24;  // 8 column vertices per HDF5 chunk
+
+bool exists(const std::string& path) {
+  struct stat st{};
+  return stat(path.c_str(), &st) == 0;
+}
+
+hid_t file_type(GFPrecision p) { return p == GFPrecision::Float32 ? H5T_IEEE_F32LE : H5T_IEEE_F64LE; }
+
+void create_chunked(hid_t file, const char* name, hid_t type, hsize_t rows, hsize_t cols) {
+  hsize_t dims[2] = {rows, cols}, chunk[2] = {std::min<hsize_t>(rows, kChunkRows), std::max<hsize_t>(cols, 1)};
+  H5Handle space(H5Screate_simple(cols ? 2 : 1, dims, nullptr), H5Sclose);
+  H5Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_chunk(dcpl, cols ? 2 : 1, chunk);
+  H5Handle d(H5Dcreate2(file, name, type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
+  if (d.id < 0) throw ModelFileError(std::string("cannot create dataset '") + name + "'");
+}
+
+// Writes rows [r0, r0 + nrows) of a 2-D (or 1-D if cols == 0) dataset from C-order `data`.
+void write_rows(hid_t file, const char* name, hid_t mem_type, const void* data, hsize_t r0, hsize_t nrows,
+                hsize_t cols, const std::string& path) {
+  H5Handle d(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+  H5Handle fs(H5Dget_space(d), H5Sclose);
+  hsize_t start[2] = {r0, 0}, count[2] = {nrows, cols};
+  H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
+  H5Handle ms(H5Screate_simple(cols ? 2 : 1, count, nullptr), H5Sclose);
+  if (d.id < 0 || H5Dwrite(d, mem_type, ms, fs, H5P_DEFAULT, data) < 0)
+    throw ModelFileError("cannot write '" + std::string(name) + "' to '" + path + "' (disk full?)");
+}
+
+template <class Scalar>
+void read_rows(hid_t file, const char* name, hid_t mem_type, Scalar* out, hsize_t r0, hsize_t nrows, hsize_t cols) {
+  H5Handle d(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+  H5Handle fs(H5Dget_space(d), H5Sclose);
+  hsize_t start[2] = {r0, 0}, count[2] = {nrows, cols};
+  H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
+  H5Handle ms(H5Screate_simple(2, count, nullptr), H5Sclose);
+  if (H5Dread(d, mem_type, ms, fs, H5P_DEFAULT, out) < 0)
+    throw ModelFileError(std::string("cannot read '") + name + "'");
+}
+
+// CRC-32 of a whole GF dataset as load_model computes it, read a few chunks at a time.
+template <class Scalar>
+uint32_t dataset_crc(hid_t file, const char* name, hid_t mem_type, hsize_t rows, hsize_t cols) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  std::vector<Scalar> buf;
+  for (hsize_t r0 = 0; r0 < rows; r0 += 8 * kChunkRows) {
+    const hsize_t nr = std::min<hsize_t>(8 * kChunkRows, rows - r0);
+    buf.resize(nr * cols);
+    if (cols) read_rows(file, name, mem_type, buf.data(), r0, nr, cols);
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(buf.data()), static_cast<uInt>(buf.size() * sizeof(Scalar)));
+  }
+  return static_cast<uint32_t>(crc);
+}
+
+std::string range_string(int first, int last) { return std::to_string(first) + ":" + std::to_string(last); }
+
+// What a partial file says about its problem, to compare with the run or other parts.
+struct PartInfo {
+  GFModel meta;
+  GFPrecision precision;
+  std::string range;
+  std::vector<char> done;
+};
+
+PartInfo read_part(const Reader& r, hid_t file) {
+  PartInfo p;
+  if (!r.has_attr(file, layout::kPartialAttr))
+    r.fail("is a complete model, not a partial (checkpoint or shard) file");
+  p.precision = layout::read_metadata(r, file, p.meta);
+  p.range = r.attr_string(file, layout::kPartialAttr);
+  p.meta.index_partition();
+  const size_t nc = layout::stored_columns(p.meta).size();
+  p.done.resize(nc);
+  // no checksum: the mask changes with every block
+  if (layout::dataset_rows(r, file, "/gf/columns_done") != nc) r.fail("/gf/columns_done has the wrong length");
+  H5Handle d(H5Dopen2(file, "/gf/columns_done", H5P_DEFAULT), H5Dclose);
+  if (nc && H5Dread(d, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.done.data()) < 0)
+    r.fail("cannot read /gf/columns_done");
+  return p;
+}
+
+// Empty if `b` belongs to the same problem as `a`, otherwise what differs.
+std::string mismatch(const GFModel& a, GFPrecision pa, const GFModel& b, GFPrecision pb) {
+  if (a.provenance.mesh_hash != b.provenance.mesh_hash) return "mesh hash (a different mesh or fixed region)";
+  if (a.poisson_ratio != b.poisson_ratio)
+    return "material (Poisson's ratio " + std::to_string(b.poisson_ratio) + " vs " + std::to_string(a.poisson_ratio) + ")";
+  if (a.provenance.method != b.provenance.method)
+    return "method (" + b.provenance.method + " vs " + a.provenance.method + ")";
+  if (pa != pb) return "GF precision";
+  if (a.length_scale_m != b.length_scale_m) return "length scale";
+  if (layout::stored_columns(a) != layout::stored_columns(b)) return "GF column list (contactable region)";
+  return {};
+}
+
+// The done mask is kept fresh in the file; its crc32 attribute is written at finish only.
+void write_done(hid_t file, const std::vector<char>& done, int first, int nb, const std::string& path) {
+  write_rows(file, "/gf/columns_done", H5T_NATIVE_UINT8, done.data() + first, first, nb, 0, path);
+}
+
+}  // namespace
+
+struct ModelCheckpoint::File {
+  H5Handle h;
+  GFPrecision precision;
+  size_t np3, nu3, nc;
+  explicit File(hid_t id) : h(id, H5Fclose) {}
+};
+
+ModelCheckpoint::ModelCheckpoint(const std::string& path, const GFModel& skeleton, GFPrecision precision,
+                                 int first, int last)
+    : path_(path), first_(first), last_(last) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const size_t nc = layout::stored_columns(skeleton).size();
+  const std::string range = range_string(first, last);
+  if (exists(path)) {
+    if (H5Fis_hdf5(path.c_str()) <= 0)
+      throw ModelFileError("'" + path + "' exists and is not a model file; remove it or choose another --output");
+    file_ = std::make_unique<File>(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+    if (file_->h.id < 0) throw ModelFileError("cannot open '" + path + "' to resume it");
+    if (H5Aexists(file_->h, layout::kPartialAttr) <= 0) {  // a finished model: recompute it
+      file_.reset();
+      if (std::remove(path.c_str()) != 0) throw ModelFileError("cannot replace '" + path + "'");
+    }
+  }
+  if (file_) {
+    Reader r(file_->h, path);
+    PartInfo p = read_part(r, file_->h);
+    const std::string diff = mismatch(skeleton, precision, p.meta, p.precision);
+    if (!diff.empty())
+      throw ModelFileError("cannot resume '" + path + "': it is a partial model of another problem (different " +
+                           diff + "); remove it or choose another --output");
+    if (p.range != range)
+      throw ModelFileError("cannot resume '" + path + "': it computes columns " + p.range + ", this run " + range);
+    done_ = std::move(p.done);
+  } else {
+    file_ = std::make_unique<File>(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT));
+    if (file_->h.id < 0) throw ModelFileError("cannot create model file '" + path + "'");
+    Writer w(file_->h, path);
+    layout::write_metadata(w, file_->h, skeleton, precision);
+    w.attr_string(file_->h, layout::kPartialAttr, range);
+    create_chunked(file_->h, "/gf/xi_pp", file_type(precision), 3 * nc, 3 * skeleton.free.size());
+    create_chunked(file_->h, "/gf/xi_up", file_type(precision), 3 * nc, 3 * skeleton.fixed.size());
+    create_chunked(file_->h, "/gf/columns_done", H5T_STD_U8LE, nc, 0);
+    done_.assign(nc, 0);
+    if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("cannot flush '" + path + "' (disk full?)");
+  }
+  file_->precision = precision;
+  file_->np3 = 3 * skeleton.free.size();
+  file_->nu3 = 3 * skeleton.fixed.size();
+  file_->nc = nc;
+}
+
+ModelCheckpoint::~ModelCheckpoint() = default;
+
+int ModelCheckpoint::num_done() const {
+  int k = 0;
+  for (int i = first_; i < last_; ++i) k += done_[i] != 0;
+  return k;
+}
+
+void ModelCheckpoint::write_block(int first, const Eigen::MatrixXd& pp, const Eigen::MatrixXd& up) {
+  const hsize_t nb = pp.cols() / 3;
+  // column-major (rows x 3nb) = C-order (3nb x rows): dataset rows are GF columns
+  write_rows(file_->h, "/gf/xi_pp", H5T_NATIVE_DOUBLE, pp.data(), 3 * first, 3 * nb, file_->np3, path_);
+  write_rows(file_->h, "/gf/xi_up", H5T_NATIVE_DOUBLE, up.data(), 3 * first, 3 * nb, file_->nu3, path_);
+  if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("cannot flush '" + path_ + "' (disk full?)");
+  for (hsize_t b = 0; b < nb; ++b) done_[first + b] = 1;
+  write_done(file_->h, done_, first, static_cast<int>(nb), path_);
+  if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("cannot flush '" + path_ + "' (disk full?)");
+}
+
+void ModelCheckpoint::write_gravity(const Eigen::MatrixXd& gpp, const Eigen::MatrixXd& gup) {
+  if (gpp.cols() != 3) return;
+  for (const char* name : {"/gf/gravity_pp", "/gf/gravity_up"})
+    if (H5Lexists(file_->h, name, H5P_DEFAULT) > 0) H5Ldelete(file_->h, name, H5P_DEFAULT);
+  Writer w(file_->h, path_);
+  w.dataset("/gf/gravity_pp", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gpp.data(), 3, gpp.rows(), sizeof(double));
+  w.dataset("/gf/gravity_up", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gup.data(), 3, gup.rows(), sizeof(double));
+  H5Fflush(file_->h, H5F_SCOPE_GLOBAL);
+}
+
+bool ModelCheckpoint::finish() {
+  if (first_ != 0 || last_ != static_cast<int>(file_->nc) || num_done() != last_) return false;
+  Writer w(file_->h, path_);
+  const hsize_t rows = 3 * file_->nc;
+  for (auto [name, cols] : {std::pair<const char*, size_t>{"/gf/xi_pp", file_->np3}, {"/gf/xi_up", file_->nu3}}) {
+    const uint32_t crc = file_->precision == GFPrecision::Float32
+                             ? dataset_crc<float>(file_->h, name, H5T_NATIVE_FLOAT, rows, cols)
+                             : dataset_crc<double>(file_->h, name, H5T_NATIVE_DOUBLE, rows, cols);
+    H5Handle d(H5Dopen2(file_->h, name, H5P_DEFAULT), H5Dclose);
+    if (H5Aexists(d, "crc32") > 0) H5Adelete(d, "crc32");
+    w.attr_scalar<uint32_t>(d, "crc32", H5T_NATIVE_UINT32, crc);
+  }
+  H5Ldelete(file_->h, "/gf/columns_done", H5P_DEFAULT);
+  H5Adelete(file_->h, layout::kPartialAttr);  // last: until here a rerun finishes again
+  if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("cannot flush '" + path_ + "' (disk full?)");
+  return true;
+}
+
+void merge_models(const std::vector<std::string>& parts, const std::string& out) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (parts.empty()) throw ModelFileError("gf_merge: no parts given");
+  GFModel merged;
+  GFPrecision precision = GFPrecision::Float32;
+  std::vector<int> owner;  // column index -> part that has it
+  Eigen::MatrixXd pp, up;  // full-width GF blocks, filled part by part
+  for (size_t k = 0; k < parts.size(); ++k) {
+    if (!exists(parts[k]) || H5Fis_hdf5(parts[k].c_str()) <= 0)
+      throw ModelFileError("part '" + parts[k] + "' does not exist or is not an HDF5 file");
+    H5Handle file(H5Fopen(parts[k].c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    Reader r(file, parts[k]);
+    PartInfo p = read_part(r, file);
+    if (k == 0) {
+      merged = p.meta;
+      precision = p.precision;
+      owner.assign(p.done.size(), -1);
+      pp = Eigen::MatrixXd::Zero(3 * merged.free.size(), 3 * merged.free.size());
+      up = Eigen::MatrixXd::Zero(3 * merged.fixed.size(), 3 * merged.free.size());
+    } else {
+      const std::string diff = mismatch(merged, precision, p.meta, p.precision);
+      if (!diff.empty())
+        throw ModelFileError("part '" + parts[k] + "' does not belong with '" + parts[0] + "': different " + diff);
+    }
+    const auto& cols = layout::stored_columns(merged);
+    Eigen::MatrixXd rows_pp(pp.rows(), 3), rows_up(up.rows(), 3);
+    for (size_t c = 0; c < p.done.size(); ++c) {
+      if (!p.done[c]) continue;
+      if (owner[c] >= 0)
+        throw ModelFileError("column vertex " + std::to_string(cols[c]) + " (index " + std::to_string(c) +
+                             ") is in both '" + parts[owner[c]] + "' and '" + parts[k] + "': shards overlap");
+      owner[c] = static_cast<int>(k);
+      read_rows(file, "/gf/xi_pp", H5T_NATIVE_DOUBLE, rows_pp.data(), 3 * c, 3, pp.rows());
+      read_rows(file, "/gf/xi_up", H5T_NATIVE_DOUBLE, rows_up.data(), 3 * c, 3, up.rows());
+      pp.middleCols<3>(3 * merged.free_index[cols[c]]) = rows_pp;
+      up.middleCols<3>(3 * merged.free_index[cols[c]]) = rows_up;
+    }
+    if (!merged.has_gravity() && H5Lexists(file, "/gf/gravity_pp", H5P_DEFAULT) > 0) {
+      merged.gravity_pp.resize(pp.rows(), 3);
+      merged.gravity_up.resize(up.rows(), 3);
+      r.dataset("/gf/gravity_pp", H5T_NATIVE_DOUBLE, merged.gravity_pp.data(), 3, pp.rows(), sizeof(double));
+      r.dataset("/gf/gravity_up", H5T_NATIVE_DOUBLE, merged.gravity_up.data(), 3, up.rows(), sizeof(double));
+    }
+  }
+  for (size_t c = 0; c < owner.size(); ++c)
+    if (owner[c] < 0)
+      throw ModelFileError("no part has column vertex " + std::to_string(layout::stored_columns(merged)[c]) +
+                           " (index " + std::to_string(c) + " of " + std::to_string(owner.size()) +
+                           "): shards do not cover the column list");
+  merged.xi_pp = GFMatrix(pp, precision);
+  merged.xi_up = GFMatrix(up, precision);
+  save_model(merged, out);
+}
+
+}  // namespace deformable_gf
