@@ -145,6 +145,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_fem.cpp
     test/core/test_bem.cpp
     test/core/test_verification.cpp
+    test/core/test_precompute_runs.cpp
     test/core/test_cma.cpp
     test/core/test_tools.cpp
     test/core/test_capacitance_updating.cpp

@@ -5,6 +5,8 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "deformable_gf/precompute/tet_mesh.h"
+
 namespace deformable_gf {
 
 std::vector<int> checked_fixed_set(const std::vector<int>& fixed_in, int n) {
@@ -33,6 +35,8 @@ void check_precompute_input(const TriangleMesh& surface_m, double nu) {
                                 "normals point outwards");
   if (!problem.empty())
     throw std::invalid_argument("surface mesh is not closed and manifold: " + problem);
+  const std::string crossing = find_self_intersections(surface_m);
+  if (!crossing.empty()) throw std::invalid_argument("surface mesh self-intersects: " + crossing);
 }
 
 TriangleMesh unit_surface(const TriangleMesh& surface_m, double* length_scale_m) {

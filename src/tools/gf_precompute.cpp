@@ -47,6 +47,8 @@ Material and discretisation
   --max-volume V        TetGen maximum tetrahedron volume in m^3 (default: a regular
                         tetrahedron on the mean surface edge; negative: no bound)
   --precision P         GF storage: float32 (default) or float64
+  --block-vertices K    free vertices (3K columns) solved and checkpointed together
+                        (default 32); with the factorization, the memory bound
 Output
   --output FILE         model file to write (HDF5). Columns are checkpointed into it
                         block by block; rerunning the same command on a partial file
@@ -74,7 +76,7 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : args) {
       static const std::vector<std::string> known = {
           "--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
-          "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below", "--contactable-vertices", "--columns", "--poisson", "--quality", "--max-volume", "--precision",
+          "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below", "--contactable-vertices", "--columns", "--block-vertices", "--poisson", "--quality", "--max-volume", "--precision",
           "--output", "--quiet", "--help"};
       if (std::find(known.begin(), known.end(), k) == known.end())
         throw std::invalid_argument(k == "_positional" ? "unexpected argument '" + v + "'"
@@ -200,6 +202,10 @@ int main(int argc, char** argv) {
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
     opt.precision = precision;
     opt.columns = plan;
+    const int block = args.count("--block-vertices")
+                          ? static_cast<int>(cli::to_double("--block-vertices", args["--block-vertices"])) : 32;
+    if (block < 1) throw std::invalid_argument("--block-vertices must be >= 1");
+    opt.block_columns = 3 * block;
     const bool quiet = args.count("--quiet") > 0;
     const auto t0 = std::chrono::steady_clock::now();
     if (!quiet) {
@@ -229,6 +235,7 @@ int main(int argc, char** argv) {
       bopt.source = opt.source;
       bopt.progress = opt.progress;
       bopt.columns = plan;
+      bopt.block_vertices = block;
       BemReport rep;
       model = precompute_bem(mesh, fixed, nu, bopt, &rep);
       std::snprintf(timing, sizeof(timing), "%d boundary elements; assemble %.2fs, LU %.2fs, %d solves %.2fs",

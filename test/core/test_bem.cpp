@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "../../src/precompute/bem_integrals.h"
+#include "deformable_gf/mesh/box_surface.h"
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 #include "deformable_gf/precompute/rbvp_setup.h"
@@ -87,4 +88,27 @@ TEST(BemPrecompute, BadInputIsRefusedWithAReason) {
   inverted.faces.row(1).swap(inverted.faces.row(2));
   test::expect_msg([&] { precompute_bem(inverted, {0}, 0.4); }, "inverted");
   test::expect_msg([&] { precompute_fem(inverted, {0}, 0.4); }, "inverted");
+}
+
+// Two overlapping boxes in one mesh: closed, manifold and outward oriented, but
+// self-intersecting. Both backends and the mesher refuse it with TetGen's -d report
+// (the mesher must check first: libtet 1.5 crashes on its own error path).
+TEST(BadInput, SelfIntersectingSurfaceIsRefusedWithTetGensReport) {
+  const TriangleMesh a = box_surface({1, 1, 1}, {2, 2, 2});
+  TriangleMesh two;
+  two.vertices.resize(3, 2 * a.num_vertices());
+  two.vertices << a.vertices, (a.vertices.array() + 0.3).matrix();
+  two.faces.resize(3, 2 * a.num_faces());
+  two.faces << a.faces, (a.faces.array() + a.num_vertices()).matrix();
+  ASSERT_EQ(check_closed_manifold(two), "");
+  test::expect_msg([&] { precompute_bem(two, {0}, 0.3); }, "surface mesh self-intersects");
+  test::expect_msg([&] { precompute_fem(two, {0}, 0.3); }, "surface mesh self-intersects");
+  try {
+    tetrahedralize_surface(two);
+    FAIL() << "TetGen meshed a self-intersecting surface";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("the surface self-intersects (TetGen -d)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("faces intersect others"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(find_self_intersections(a), "");
 }

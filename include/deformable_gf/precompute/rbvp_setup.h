@@ -15,7 +15,8 @@ namespace deformable_gf {
 std::vector<int> checked_fixed_set(const std::vector<int>& fixed, int n);
 
 /// Throws std::invalid_argument naming the problem for a Poisson's ratio outside
-/// (-1, 0.5), an open / non-manifold / inconsistently oriented surface, or an inverted
+/// (-1, 0.5), an open / non-manifold / inconsistently oriented surface, a
+/// self-intersecting one (TetGen -d), or an inverted
 /// one (negative enclosed volume: refused, not silently flipped, because the fixed and
 /// contact regions the user chose refer to the given orientation).
 void check_precompute_input(const TriangleMesh& surface_m, double poisson_ratio);

@@ -1,6 +1,8 @@
 // Tetrahedral meshing of a closed surface with TetGen.
 #pragma once
 
+#include <string>
+
 #include "deformable_gf/mesh/triangle_mesh.h"
 
 namespace deformable_gf {
@@ -16,6 +18,13 @@ struct TetOptions {
   double max_radius_edge_ratio = 1.5;  ///< TetGen -q quality bound
   double max_volume = 0;               ///< TetGen -a bound in mesh units^3; <= 0: none
 };
+
+/// What TetGen's error code (the int it throws) means.
+std::string tetgen_reason(int code);
+
+/// TetGen's self-intersection detection (-d) on a closed surface: empty if no two faces
+/// intersect, otherwise how many do and one of them.
+std::string find_self_intersections(const TriangleMesh& surface);
 
 /// Tetrahedralises the interior of `surface` with TetGen ("pYQq..."): -Y keeps the
 /// surface triangulation exactly, so every surface vertex is a node and the surface

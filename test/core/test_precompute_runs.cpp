@@ -1,0 +1,199 @@
+// Precompute runs beyond "all columns in one go": contactable subsets, shards on two
+// processes joined by gf_merge, a SIGKILLed run resumed from its checkpoint, and the
+// errors for files that do not belong together.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <regex>
+
+#include "deformable_gf/cma/capacitance_solver.h"
+#include "deformable_gf/model/model_checkpoint.h"
+#include "deformable_gf/model/model_file.h"
+#include "fixtures.h"
+
+extern char** environ;
+
+using namespace deformable_gf;
+
+namespace {
+
+std::string sh(const std::string& cmd, int* status = nullptr) {
+  std::string out;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  std::array<char, 512> buf;
+  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = WEXITSTATUS(pclose(p));
+  if (status) *status = st;
+  return out;
+}
+
+double max_diff(const GFMatrix& a, const GFMatrix& b) {
+  return (a.to_double() - b.to_double()).cwiseAbs().maxCoeff();
+}
+
+const std::string kPre = std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 2 --quiet";
+
+}  // namespace
+
+TEST(ContactableSubset, ColumnsMatchTheFullModelAndMissingOnesAreRefused) {
+  const auto& f = test::nodule_fixture(2, GFPrecision::Float64);
+  const GFModel& full = *f.model;
+  const std::vector<int> top = test::top_vertices(full, 12);
+  FemOptions opt;
+  opt.precision = GFPrecision::Float64;
+  opt.columns.vertices = top;
+  const TriangleMesh mesh = nodule(2).mesh;
+  const GFModel sub = precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt);
+  EXPECT_EQ(sub.columns.size(), 12u);
+  const std::string path = "/tmp/dgf_test_contactable.h5";
+  save_model(sub, path);
+  const auto loaded = std::make_shared<const GFModel>(load_model(path));
+  EXPECT_EQ(loaded->provenance.format_version, 3);
+  EXPECT_EQ(loaded->columns, sub.columns);
+  const Eigen::MatrixXd a = loaded->xi_pp.to_double(), b = full.xi_pp.to_double();
+  for (int v : top) {
+    const Eigen::Index c = 3 * full.free_index[v];
+    EXPECT_LT((a.middleCols<3>(c) - b.middleCols<3>(c)).norm(), 1e-12 * b.norm()) << "vertex " << v;
+  }
+  // The CMA on the subset model answers as on the full model for S inside it...
+  CapacitanceSolver cs(loaded, 1e4), cf(f.model, 1e4);
+  const std::vector<int> S(top.begin(), top.begin() + 3);
+  cs.set_constraints(S);
+  cf.set_constraints(S);
+  const Eigen::Matrix3Xd uS = Eigen::Matrix3Xd::Constant(3, 3, -1e-4);
+  EXPECT_LT((cs.solve(uS).tractions - cf.solve(uS).tractions).norm(), 1e-9 * cf.solve(uS).tractions.norm());
+  // ...and refuses a free vertex without columns, naming it.
+  int outside = -1;
+  for (int v : full.free)
+    if (!loaded->has_column(v)) outside = v;
+  test::expect_msg([&] { cs.set_constraints({top[0], outside}); },
+                   "vertex " + std::to_string(outside) + " has no GF column");
+  EXPECT_EQ(cs.constrained(), S);  // the previous set stays in force
+  std::remove(path.c_str());
+}
+
+TEST(Sharding, TwoProcessesMergedEqualOneProcess) {
+  for (const char* method : {"fem", "bem"}) {
+    const std::string m = std::string(" --method ") + method;
+    const std::string single = "/tmp/dgf_test_single.h5", s0 = "/tmp/dgf_test_shard0.h5",
+                      s1 = "/tmp/dgf_test_shard1.h5", merged = "/tmp/dgf_test_merged.h5";
+    for (const auto& p : {single, s0, s1, merged}) std::remove(p.c_str());
+    int st = 0;
+    sh(kPre + m + " --output " + single, &st);
+    ASSERT_EQ(st, 0);
+    const GFModel ref = load_model(single);
+    const int n = static_cast<int>(ref.free.size()), half = n / 2;
+    // both shards at once, as two local processes
+    const std::string out = sh("(" + kPre + m + " --columns 0:" + std::to_string(half) + " --output " + s0 + " & " +
+                               kPre + m + " --columns " + std::to_string(half) + ":" + std::to_string(n) +
+                               " --output " + s1 + " & wait)", &st);
+    EXPECT_NE(sh(std::string(DGF_GF_INFO) + " " + s0, &st).find("partial model"), std::string::npos);
+    EXPECT_EQ(st, 1);
+    sh(std::string(DGF_GF_MERGE) + " " + merged + " " + s1 + " " + s0, &st);
+    ASSERT_EQ(st, 0) << out;
+    const GFModel got = load_model(merged);
+    // float32 storage; different block boundaries may change the last bits of a solve
+    EXPECT_LE(max_diff(got.xi_pp, ref.xi_pp), 1e-6 * ref.xi_pp.to_double().cwiseAbs().maxCoeff()) << method;
+    EXPECT_LE(max_diff(got.xi_up, ref.xi_up), 1e-6 * ref.xi_up.to_double().cwiseAbs().maxCoeff()) << method;
+    EXPECT_EQ(got.has_gravity(), ref.has_gravity());
+    EXPECT_EQ(got.provenance.mesh_hash, ref.provenance.mesh_hash);
+    // what does not belong together is named
+    const std::string missing = sh(std::string(DGF_GF_MERGE) + " " + merged + " " + s0, &st);
+    EXPECT_EQ(st, 1);
+    EXPECT_NE(missing.find("shards do not cover the column list"), std::string::npos) << missing;
+    const std::string twice = sh(std::string(DGF_GF_MERGE) + " " + merged + " " + s0 + " " + s0 + " " + s1, &st);
+    EXPECT_NE(twice.find("shards overlap"), std::string::npos) << twice;
+    for (const auto& p : {single, s0, s1, merged}) std::remove(p.c_str());
+  }
+}
+
+TEST(Sharding, MismatchedShardsAreNamed) {
+  const std::string a = "/tmp/dgf_test_mm_a.h5", b = "/tmp/dgf_test_mm_b.h5", c = "/tmp/dgf_test_mm_c.h5";
+  for (const auto& p : {a, b, c}) std::remove(p.c_str());
+  sh(kPre + " --columns 0:10 --output " + a);
+  sh(kPre + " --poisson 0.3 --columns 10:20 --output " + b);
+  int st = 0;
+  std::string out = sh(std::string(DGF_GF_MERGE) + " " + c + " " + a + " " + b, &st);
+  EXPECT_EQ(st, 1);
+  EXPECT_NE(out.find("different material"), std::string::npos) << out;
+  std::remove(b.c_str());
+  sh(std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 2 --fix-bottom 0.3 --quiet --columns 10:20 --output " + b);
+  out = sh(std::string(DGF_GF_MERGE) + " " + c + " " + a + " " + b, &st);
+  EXPECT_NE(out.find("different mesh hash"), std::string::npos) << out;
+  // resuming a partial file with another problem is refused too
+  out = sh(kPre + " --poisson 0.3 --columns 0:10 --output " + a, &st);
+  EXPECT_EQ(st, 1);
+  EXPECT_NE(out.find("partial model of another problem (different material"), std::string::npos) << out;
+  for (const auto& p : {a, b, c}) std::remove(p.c_str());
+}
+
+// SIGKILL part-way through the column solves, rerun the same command: the rerun says how
+// many columns it resumed, computes only the rest, and the result equals an
+// uninterrupted run.
+TEST(Resume, KilledRunResumesToTheUninterruptedResult) {
+  const std::string out = "/tmp/dgf_test_killed.h5", ref_path = "/tmp/dgf_test_unkilled.h5";
+  std::remove(out.c_str());
+  std::remove(ref_path.c_str());
+  const std::vector<std::string> args = {DGF_GF_PRECOMPUTE, "--builtin", "nodule", "--levels", "3", "--method",
+                                         "bem", "--block-vertices", "2", "--output", out};
+  int err[2];
+  ASSERT_EQ(pipe(err), 0);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, err[1], 2);
+  posix_spawn_file_actions_addclose(&fa, err[0]);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  close(err[1]);
+  // Read the progress bar until at least 10% of the columns are done, then kill.
+  std::string text;
+  std::regex done_re(R"((\d+)/(\d+) )");
+  char buf[256];
+  bool killed = false;
+  for (ssize_t k; !killed && (k = read(err[0], buf, sizeof(buf))) > 0;) {
+    text.append(buf, k);
+    std::smatch m;
+    std::string tail = text.substr(text.size() > 200 ? text.size() - 200 : 0);
+    for (std::sregex_iterator it(tail.begin(), tail.end(), done_re), end; it != end; ++it)
+      if (std::stoi((*it)[1]) * 10 >= std::stoi((*it)[2])) killed = kill(pid, SIGKILL) == 0;
+  }
+  close(err[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(killed) << text;
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  EXPECT_NE(sh(std::string(DGF_GF_INFO) + " " + out).find("partial model"), std::string::npos);
+
+  std::string cmd;
+  for (const auto& a : args) cmd += a + " ";
+  int st = 0;
+  const std::string rerun = sh(cmd, &st);
+  ASSERT_EQ(st, 0) << rerun;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(rerun, m, std::regex(R"(resuming \S+: (\d+) of (\d+) column vertices already done)")))
+      << rerun;
+  const int resumed = std::stoi(m[1]), total = std::stoi(m[2]);
+  EXPECT_GT(resumed, 0);
+  EXPECT_LT(resumed, total);
+  EXPECT_EQ(resumed % 2, 0) << "whole blocks only";
+  // the rerun solved exactly the remaining columns
+  ASSERT_TRUE(std::regex_search(rerun, m, std::regex(R"((\d+) solves)")));
+  EXPECT_EQ(std::stoi(m[1]), 3 * (total - resumed));
+
+  sh(std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 3 --method bem --quiet --output " + ref_path, &st);
+  ASSERT_EQ(st, 0);
+  const GFModel got = load_model(out), ref = load_model(ref_path);
+  EXPECT_LE(max_diff(got.xi_pp, ref.xi_pp), 1e-6 * ref.xi_pp.to_double().cwiseAbs().maxCoeff());
+  EXPECT_LE(max_diff(got.xi_up, ref.xi_up), 1e-6 * ref.xi_up.to_double().cwiseAbs().maxCoeff());
+  std::remove(out.c_str());
+  std::remove(ref_path.c_str());
+}
