@@ -57,7 +57,8 @@ struct Accumulator {
 };
 
 // Regular rule on the sub-triangle with barycentric corners b0, b1, b2 of the parent
-// (q0, q1, q2); splits into four while x is within 2.5 diameters of its centroid.
+// (q0, q1, q2); splits into four while x is within 2.5 diameters of its centroid, and
+// uses fewer points far away (most elements are far: this sets the assembly time).
 void regular(Accumulator& acc, const Eigen::Matrix3d& Q, const Eigen::Vector3d& b0,
              const Eigen::Vector3d& b1, const Eigen::Vector3d& b2, double parent_area, int depth) {
   const Eigen::Vector3d p0 = Q * b0, p1 = Q * b1, p2 = Q * b2;
@@ -75,6 +76,13 @@ void regular(Accumulator& acc, const Eigen::Matrix3d& Q, const Eigen::Vector3d& 
     const Eigen::Vector3d bary = l0 * b0 + l1 * b1 + l2 * b2;  // parent shape functions
     acc.add(Q * bary, w * parent_area, bary);
   };
+  if (dist > 6 * diam) {  // far: degree-2 rule (error ~ (diam/dist)^3, < 1e-4 relative)
+    for (int k = 0; k < 3; ++k) {
+      double l[3] = {2.0 / 3, 1.0 / 6, 1.0 / 6};
+      point(l[k], l[(k + 1) % 3], l[(k + 2) % 3], 1.0 / 3);
+    }
+    return;
+  }
   point(1.0 / 3, 1.0 / 3, 1.0 / 3, 0.225);
   for (int k = 0; k < 3; ++k) {
     double l1[3] = {kTriA1, kTriB1, kTriB1}, l2[3] = {kTriA2, kTriB2, kTriB2};
