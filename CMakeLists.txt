@@ -130,6 +130,8 @@ add_dependencies(make_demo_bag ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(bench_precompute_cma bench/bench_precompute_cma.cpp)
 target_link_libraries(bench_precompute_cma deformable_gf_precompute)
 target_compile_definitions(bench_precompute_cma PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_executable(bench_precompute_methods bench/bench_precompute_methods.cpp)
+target_link_libraries(bench_precompute_methods deformable_gf_precompute)
 add_executable(bench_capacitance_updating bench/bench_capacitance_updating.cpp)
 target_link_libraries(bench_capacitance_updating deformable_gf_precompute)
 
