@@ -246,13 +246,15 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S, const Eige
     Eigen::VectorXd y(nc);
     y.head(u_S.size()) = -Eigen::Map<const Eigen::VectorXd>(u_S.data(), u_S.size()) / L;
     y.tail(u_normal.size()) = -u_normal / L;
-    if (!T_cols.empty() || !gamma_.isZero()) {
+    if (!T_cols.empty() || !gamma_.isZero() || support_) {
       std::vector<Eigen::Index> rows;  // the 3 GF rows of every constrained vertex
       for (Eigen::Index k = 0; k < nc; ++k) for (int a = 0; a < 3; ++a) rows.push_back(base(S_cols_[k]) + a);
       Eigen::VectorXd v0 = T_cols.empty() ? Eigen::VectorXd::Zero(rows.size())
                                           : m.xi_pp.multiply_block(rows, T_cols, pT);
       if (!gamma_.isZero())
         for (size_t r = 0; r < rows.size(); ++r) v0(r) += m.gravity_pp.row(rows[r]).dot(gamma_);
+      if (support_)
+        for (size_t r = 0; r < rows.size(); ++r) v0(r) += support_->pp(rows[r]);
       for (Eigen::Index k = 0; k < nc; ++k) y(k) += dir(S_cols_[k]).dot(v0.segment<3>(3 * k));
     }
     // lambda = C^-1 y with C^-1 = -D^-1 Q (reciprocal) or -Q, in the inverse's order.
@@ -287,6 +289,7 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S, const Eige
   sol.load_columns.insert(sol.load_columns.end(), T_cols.begin(), T_cols.end());
   sol.loads.tail(pT.size()) = pT;
   sol.body_force = gamma_;
+  sol.support = support_;
 
   sol.tractions = p * G_;
   sol.nodal_forces.resize(3, s);
@@ -324,6 +327,27 @@ void CapacitanceSolver::set_gravity(const Eigen::Vector3d& g, double rho) {
   gamma_ = rho * model_->length_scale_m / G_ * g;
 }
 
+void CapacitanceSolver::set_support_displacement(const Eigen::Matrix3Xd& u) {
+  const GFModel& m = *model_;
+  if (u.cols() != static_cast<Eigen::Index>(m.fixed.size()) || !u.allFinite())
+    throw std::invalid_argument("support displacement must be finite and 3 x " + std::to_string(m.fixed.size()) +
+                                " (one column per fixed vertex)");
+  if (u.isZero()) {
+    support_.reset();
+    return;
+  }
+  if (!m.has_fixed_columns())
+    throw std::invalid_argument("the model has no fixed-vertex columns; recompute it with gf_precompute --fixed-columns");
+  auto s = std::make_shared<SupportMotion>();
+  s->u_m = u;
+  const Eigen::VectorXd ubar = Eigen::Map<const Eigen::VectorXd>(u.data(), u.size()) / m.length_scale_m;
+  std::vector<Eigen::Index> all(ubar.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<Eigen::Index>(i);
+  s->pp = m.xi_pu.multiply_columns(all, ubar);
+  s->up = m.xi_uu.multiply_columns(all, ubar);
+  support_ = std::move(s);
+}
+
 void CapacitanceSolver::apply_difference(const std::vector<Eigen::Index>& cols) {
   std::vector<char> now(4 * model_->free.size(), 0), want(4 * model_->free.size(), 0);
   for (Eigen::Index c : inv_.indices()) now[c] = 1;
@@ -345,9 +369,12 @@ Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol) co
   const GFModel& m = *model_;
   Eigen::VectorXd u_free = m.xi_pp.multiply_columns(sol.load_columns, sol.loads);
   if (!sol.body_force.isZero()) u_free += m.gravity_pp * sol.body_force;
+  if (sol.support) u_free += sol.support->pp;
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, m.num_vertices());
   for (size_t i = 0; i < m.free.size(); ++i)
     u.col(m.free[i]) = u_free.segment<3>(3 * i) * m.length_scale_m;
+  if (sol.support)
+    for (size_t i = 0; i < m.fixed.size(); ++i) u.col(m.fixed[i]) = sol.support->u_m.col(i);
   return u;
 }
 
@@ -364,15 +391,20 @@ Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol,
   Eigen::VectorXd uD = m.xi_pp.multiply_block(rows, sol.load_columns, sol.loads);
   if (!sol.body_force.isZero())
     for (size_t r = 0; r < rows.size(); ++r) uD(r) += m.gravity_pp.row(rows[r]).dot(sol.body_force);
+  if (sol.support)
+    for (size_t r = 0; r < rows.size(); ++r) uD(r) += sol.support->pp(rows[r]);
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, D.size());
-  for (size_t i = 0, k = 0; i < D.size(); ++i)
+  for (size_t i = 0, k = 0; i < D.size(); ++i) {
     if (m.free_index[D[i]] >= 0) u.col(i) = uD.segment<3>(3 * k++) * m.length_scale_m;
+    else if (sol.support) u.col(i) = sol.support->u_m.col(m.fixed_index[D[i]]);
+  }
   return u;
 }
 
 Eigen::Matrix3Xd CapacitanceSolver::support_tractions(const ContactSolution& sol) const {
   Eigen::VectorXd p = model_->xi_up.multiply_columns(sol.load_columns, sol.loads);
   if (!sol.body_force.isZero()) p += model_->gravity_up * sol.body_force;
+  if (sol.support) p += sol.support->up;
   p *= G_;
   return Eigen::Map<const Eigen::Matrix3Xd>(p.data(), 3, model_->fixed.size());
 }

@@ -62,6 +62,10 @@ std::string GFModel::validate() const {
     m << "Xi_up is " << xi_up.rows() << "x" << xi_up.cols() << ", expected " << nu << "x" << np;
     return m.str();
   }
+  if (xi_pu.cols() || xi_uu.cols()) {
+    if (xi_pu.rows() != np || xi_pu.cols() != nu || xi_uu.rows() != nu || xi_uu.cols() != nu)
+      return "fixed-vertex columns Xi_pu / Xi_uu have the wrong shape";
+  }
   if (gravity_pp.size() || gravity_up.size()) {
     if (gravity_pp.rows() != np || gravity_pp.cols() != 3 || gravity_up.rows() != nu || gravity_up.cols() != 3)
       return "gravity response blocks have the wrong shape";

@@ -113,9 +113,10 @@ class Reader {
     return v;
   }
   // Reads dataset `name`, checking its shape against {rows, cols} (cols = 0: 1-D) and
-  // its CRC-32; `elem_bytes` is the in-memory element size for mem_type.
+  // its CRC-32 (unless `check_crc` is false: read in another precision than stored);
+  // `elem_bytes` is the in-memory element size for mem_type.
   void dataset(const char* name, hid_t mem_type, void* out, size_t rows, size_t cols,
-               size_t elem_bytes) const {
+               size_t elem_bytes, bool check_crc = true) const {
     if (H5Lexists(file_, name, H5P_DEFAULT) <= 0) fail(std::string("missing dataset '") + name + "'");
     H5Handle d(H5Dopen2(file_, name, H5P_DEFAULT), H5Dclose);
     if (d.id < 0) fail(std::string("cannot open dataset '") + name + "'");
@@ -131,6 +132,7 @@ class Reader {
     const size_t count = rows * std::max<size_t>(cols, 1);
     if (count > 0 && H5Dread(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0)
       fail(std::string("cannot read dataset '") + name + "' (file truncated or corrupted)");
+    if (!check_crc) return;
     const uint32_t stored = attr_scalar<uint32_t>(d, "crc32", H5T_NATIVE_UINT32);
     if (crc_of(out, count * elem_bytes) != stored)
       fail(std::string("checksum mismatch in dataset '") + name + "': the file is corrupted");

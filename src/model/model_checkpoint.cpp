@@ -192,6 +192,18 @@ void ModelCheckpoint::write_gravity(const Eigen::MatrixXd& gpp, const Eigen::Mat
   H5Fflush(file_->h, H5F_SCOPE_GLOBAL);
 }
 
+void ModelCheckpoint::write_fixed_columns(const GFModel& m) {
+  if (!m.has_fixed_columns()) return;
+  std::vector<int> all(m.fixed.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  for (const char* name : {"/gf/xi_pu", "/gf/xi_uu"})
+    if (H5Lexists(file_->h, name, H5P_DEFAULT) > 0) H5Ldelete(file_->h, name, H5P_DEFAULT);
+  Writer w(file_->h, path_);
+  layout::write_gf(w, "/gf/xi_pu", m.xi_pu, scalar_indices(all));
+  layout::write_gf(w, "/gf/xi_uu", m.xi_uu, scalar_indices(all));
+  H5Fflush(file_->h, H5F_SCOPE_GLOBAL);
+}
+
 bool ModelCheckpoint::finish() {
   if (first_ != 0 || last_ != static_cast<int>(file_->nc) || num_done() != last_) return false;
   Writer w(file_->h, path_);
@@ -246,6 +258,14 @@ void merge_models(const std::vector<std::string>& parts, const std::string& out)
       read_rows(file, "/gf/xi_up", H5T_NATIVE_DOUBLE, rows_up.data(), 3 * c, 3, up.rows());
       pp.middleCols<3>(3 * merged.free_index[cols[c]]) = rows_pp;
       up.middleCols<3>(3 * merged.free_index[cols[c]]) = rows_up;
+    }
+    if (!merged.has_fixed_columns() && H5Lexists(file, "/gf/xi_pu", H5P_DEFAULT) > 0) {
+      const size_t np3 = pp.rows(), nu3 = up.rows();
+      Eigen::MatrixXd pu(np3, nu3), uu(nu3, nu3);
+      r.dataset("/gf/xi_pu", H5T_NATIVE_DOUBLE, pu.data(), nu3, np3, sizeof(double), false);
+      r.dataset("/gf/xi_uu", H5T_NATIVE_DOUBLE, uu.data(), nu3, nu3, sizeof(double), false);
+      merged.xi_pu = GFMatrix(pu, precision);
+      merged.xi_uu = GFMatrix(uu, precision);
     }
     if (!merged.has_gravity() && H5Lexists(file, "/gf/gravity_pp", H5P_DEFAULT) > 0) {
       merged.gravity_pp.resize(pp.rows(), 3);

@@ -16,25 +16,17 @@ using namespace h5;
 
 std::vector<int32_t> to_i32(const std::vector<int>& v) { return {v.begin(), v.end()}; }
 
+std::vector<int> iota(size_t n) {
+  std::vector<int> v(n);
+  for (size_t i = 0; i < n; ++i) v[i] = static_cast<int>(i);
+  return v;
+}
+
 // Positions in `free` of the stored column vertices (all of them when columns is empty).
 std::vector<int> column_positions(const GFModel& m) {
   std::vector<int> pos;
   for (int v : layout::stored_columns(m)) pos.push_back(m.free_index.at(v));
   return pos;
-}
-
-void write_gf(Writer& w, const char* name, const GFMatrix& m, const std::vector<Eigen::Index>& cols) {
-  // Dataset row r holds stored GF column r: a column-major buffer is written as is.
-  std::visit(
-      [&](const auto& mat) {
-        using Scalar = typename std::decay_t<decltype(mat)>::Scalar;
-        const bool is_f = std::is_same_v<Scalar, float>;
-        const bool all = static_cast<Eigen::Index>(cols.size()) == mat.cols();
-        const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> sub = all ? mat : mat(Eigen::all, cols);
-        w.dataset(name, is_f ? H5T_IEEE_F32LE : H5T_IEEE_F64LE, is_f ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE,
-                  sub.data(), sub.cols(), sub.rows(), sizeof(Scalar));
-      },
-      m.data());
 }
 
 // Reads the stored columns into a rows x 3|free| matrix (columns not stored stay zero).
@@ -63,6 +55,20 @@ struct SilenceHdf5 {
 }  // namespace
 
 namespace layout {
+
+void write_gf(Writer& w, const char* name, const GFMatrix& m, const std::vector<Eigen::Index>& cols) {
+  // Dataset row r holds stored GF column r: a column-major buffer is written as is.
+  std::visit(
+      [&](const auto& mat) {
+        using Scalar = typename std::decay_t<decltype(mat)>::Scalar;
+        const bool is_f = std::is_same_v<Scalar, float>;
+        const bool all = static_cast<Eigen::Index>(cols.size()) == mat.cols();
+        const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> sub = all ? mat : mat(Eigen::all, cols);
+        w.dataset(name, is_f ? H5T_IEEE_F32LE : H5T_IEEE_F64LE, is_f ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE,
+                  sub.data(), sub.cols(), sub.rows(), sizeof(Scalar));
+      },
+      m.data());
+}
 
 void write_metadata(Writer& w, hid_t file, const GFModel& model, GFPrecision precision) {
   w.attr_string(file, "format", kFormatTag);
@@ -161,8 +167,12 @@ void save_model(const GFModel& model, const std::string& path) {
     layout::write_metadata(w, file, model, model.xi_pp.precision());
     // Only the stored columns (version 3): dataset row r is GF column r of the column list.
     const std::vector<Eigen::Index> cols = scalar_indices(column_positions(model));
-    write_gf(w, "/gf/xi_pp", model.xi_pp, cols);
-    write_gf(w, "/gf/xi_up", model.xi_up, cols);
+    layout::write_gf(w, "/gf/xi_pp", model.xi_pp, cols);
+    layout::write_gf(w, "/gf/xi_up", model.xi_up, cols);
+    if (model.has_fixed_columns()) {  // row r: response to the unit displacement of fixed DOF r
+      layout::write_gf(w, "/gf/xi_pu", model.xi_pu, scalar_indices(iota(model.fixed.size())));
+      layout::write_gf(w, "/gf/xi_uu", model.xi_uu, scalar_indices(iota(model.fixed.size())));
+    }
     if (model.has_gravity()) {  // row k: response to the unit body force along axis k
       w.dataset("/gf/gravity_pp", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.gravity_pp.data(), 3,
                 model.gravity_pp.rows(), sizeof(double));
@@ -206,6 +216,11 @@ GFModel load_model(const std::string& path) {
   const std::vector<Eigen::Index> cols = scalar_indices(column_positions(m));
   m.xi_pp = read_gf(r, "/gf/xi_pp", 3 * np, cols, 3 * np, precision);
   m.xi_up = read_gf(r, "/gf/xi_up", 3 * nu, cols, 3 * np, precision);
+  if (H5Lexists(file, "/gf/xi_pu", H5P_DEFAULT) > 0) {
+    const std::vector<Eigen::Index> fcols = scalar_indices(iota(nu));
+    m.xi_pu = read_gf(r, "/gf/xi_pu", 3 * np, fcols, 3 * nu, precision);
+    m.xi_uu = read_gf(r, "/gf/xi_uu", 3 * nu, fcols, 3 * nu, precision);
+  }
   const bool pp = H5Lexists(file, "/gf/gravity_pp", H5P_DEFAULT) > 0, up = H5Lexists(file, "/gf/gravity_up", H5P_DEFAULT) > 0;
   if (pp != up) r.fail("only one of /gf/gravity_pp and /gf/gravity_up is present");
   if (pp && version < 2) r.fail("version 1 files have no gravity datasets, but this one does");

@@ -14,6 +14,9 @@ constexpr const char* kPartialAttr = "partial_columns";
 /// The column vertex list a model stores (every free vertex when model.columns is empty).
 inline const std::vector<int>& stored_columns(const GFModel& m) { return m.columns.empty() ? m.free : m.columns; }
 
+/// GF block `name` with dataset row r = column cols[r] of `m`, in m's precision, with CRC.
+void write_gf(h5::Writer& w, const char* name, const GFMatrix& m, const std::vector<Eigen::Index>& cols);
+
 /// Root attributes, /mesh, /rbvp and /gf/columns of the current format version.
 void write_metadata(h5::Writer& w, hid_t file, const GFModel& model, GFPrecision precision);
 

@@ -77,18 +77,23 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   auto t0 = std::chrono::steady_clock::now();
   std::vector<int> dof_to_fixed(3 * N, -1);
   for (size_t i = 0; i < fixed_dofs.size(); ++i) dof_to_fixed[fixed_dofs[i]] = static_cast<int>(i);
-  std::vector<Eigen::Triplet<double>> tff, tuf;
+  std::vector<Eigen::Triplet<double>> tff, tuf, tuu;
   for (int c = 0; c < setup.K.outerSize(); ++c)
     for (Eigen::SparseMatrix<double>::InnerIterator it(setup.K, c); it; ++it) {
       const int cf = dof_to_free[it.col()];
-      if (cf < 0) continue;
+      if (cf < 0) {
+        if (dof_to_fixed[it.row()] >= 0 && dof_to_fixed[it.col()] >= 0)
+          tuu.emplace_back(dof_to_fixed[it.row()], dof_to_fixed[it.col()], it.value());
+        continue;
+      }
       if (dof_to_free[it.row()] >= 0) tff.emplace_back(dof_to_free[it.row()], cf, it.value());
       else tuf.emplace_back(dof_to_fixed[it.row()], cf, it.value());
     }
   const Eigen::Index nf = static_cast<Eigen::Index>(free_dofs.size());
-  Eigen::SparseMatrix<double> Kff(nf, nf), Kuf(fixed_dofs.size(), nf);
+  Eigen::SparseMatrix<double> Kff(nf, nf), Kuf(fixed_dofs.size(), nf), Kuu(fixed_dofs.size(), fixed_dofs.size());
   Kff.setFromTriplets(tff.begin(), tff.end());
   Kuf.setFromTriplets(tuf.begin(), tuf.end());
+  Kuu.setFromTriplets(tuu.begin(), tuu.end());
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> chol(Kff);
   if (chol.info() != Eigen::Success)
     throw std::runtime_error("sparse Cholesky of the free stiffness block failed: the fixed "
@@ -123,6 +128,21 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
                                            opt.precision, opt.progress, solve_block);
   rep.gf_columns = 3 * stats.computed;
   rep.resumed_columns = 3 * stats.resumed;
+  // Fixed-vertex columns: unit displacement of support DOF r, K_ff u_f = -K_fu e_r, and
+  // the support nodal forces K_uu e_r + K_uf u_f, as tractions.
+  if (opt.fixed_columns) {
+    const Eigen::MatrixXd Kfu = Eigen::MatrixXd(Kuf.transpose());
+    Eigen::MatrixXd pu(np3, nu3), uu(nu3, nu3);
+    for (Eigen::Index c0 = 0; c0 < nu3; c0 += opt.block_columns) {
+      const Eigen::Index nb = std::min<Eigen::Index>(opt.block_columns, nu3 - c0);
+      const Eigen::MatrixXd U = chol.solve(-Kfu.middleCols(c0, nb));
+      const Eigen::MatrixXd R = Eigen::MatrixXd(Kuu.middleCols(c0, nb)) + Kuf * U;
+      for (Eigen::Index r = 0; r < np3; ++r) pu.block(r, c0, 1, nb) = U.row(surface_rows[r]);
+      for (Eigen::Index r = 0; r < nu3; ++r) uu.block(r, c0, 1, nb) = R.row(r) / model.areas(fixed[r / 3]);
+    }
+    model.xi_pu = GFMatrix(pu, opt.precision);
+    model.xi_uu = GFMatrix(uu, opt.precision);
+  }
   // Body force (eq. 2.19): consistent nodal loads of a unit nondimensional body force,
   // V/4 per node of every tetrahedron, in each direction.
   {

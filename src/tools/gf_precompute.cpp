@@ -53,6 +53,8 @@ Output
   --output FILE         model file to write (HDF5). Columns are checkpointed into it
                         block by block; rerunning the same command on a partial file
                         resumes it. An existing complete model there is replaced.
+  --fixed-columns       also the responses to unit displacements of the fixed vertices
+                        (moving supports; fem only; computed by the shard starting at 0)
   --columns A:B         compute only the column vertices A..B-1 of the (contactable)
                         column list: a shard, joined with gf_merge OUT SHARD...
   --quiet               no progress bar
@@ -68,7 +70,7 @@ double peak_rss_mib() {
 
 int main(int argc, char** argv) {
   try {
-    auto args = cli::parse(argc, argv, {"--quiet", "--help"});
+    auto args = cli::parse(argc, argv, {"--quiet", "--help", "--fixed-columns"});
     if (args.count("--help") || argc == 1) {
       std::cout << kUsage;
       return args.count("--help") ? 0 : 2;
@@ -76,7 +78,7 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : args) {
       static const std::vector<std::string> known = {
           "--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
-          "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below", "--contactable-vertices", "--columns", "--block-vertices", "--poisson", "--quality", "--max-volume", "--precision",
+          "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below", "--contactable-vertices", "--columns", "--block-vertices", "--fixed-columns", "--poisson", "--quality", "--max-volume", "--precision",
           "--output", "--quiet", "--help"};
       if (std::find(known.begin(), known.end(), k) == known.end())
         throw std::invalid_argument(k == "_positional" ? "unexpected argument '" + v + "'"
@@ -202,6 +204,9 @@ int main(int argc, char** argv) {
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
     opt.precision = precision;
     opt.columns = plan;
+    if (args.count("--fixed-columns") && method != "fem")
+      throw std::invalid_argument("--fixed-columns is implemented for --method fem only");
+    opt.fixed_columns = args.count("--fixed-columns") && plan.first == 0;
     const int block = args.count("--block-vertices")
                           ? static_cast<int>(cli::to_double("--block-vertices", args["--block-vertices"])) : 32;
     if (block < 1) throw std::invalid_argument("--block-vertices must be >= 1");
@@ -243,6 +248,7 @@ int main(int argc, char** argv) {
                     rep.solve_seconds);
     }
     checkpoint->write_gravity(model.gravity_pp, model.gravity_up);
+    checkpoint->write_fixed_columns(model);
     const bool complete = checkpoint->finish();
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!quiet)

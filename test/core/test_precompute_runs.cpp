@@ -197,3 +197,52 @@ TEST(Resume, KilledRunResumesToTheUninterruptedResult) {
   std::remove(out.c_str());
   std::remove(ref_path.c_str());
 }
+
+// A moving support: the fixed-vertex columns against a direct FEM solve with the support
+// displaced (and one contact held), through the CMA and the model file.
+TEST(FixedColumns, MovingSupportMatchesADirectSolve) {
+  const auto& f = test::nodule_fixture(2, GFPrecision::Float64);
+  FemOptions opt;
+  opt.precision = GFPrecision::Float64;
+  opt.fixed_columns = true;
+  const TriangleMesh mesh = nodule(2).mesh;
+  const std::string path = "/tmp/dgf_test_fixed_columns.h5";
+  save_model(precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt), path);
+  const auto m = std::make_shared<const GFModel>(load_model(path));
+  ASSERT_TRUE(m->has_fixed_columns());
+  const double G = 1e4, L = m->length_scale_m;
+  // support tilted and lifted: u = (1e-4 x_y, 0, 2e-4 + 1e-3 x_x) [m] at the fixed vertices
+  Eigen::Matrix3Xd ub(3, m->fixed.size());
+  for (size_t i = 0; i < m->fixed.size(); ++i) {
+    const Eigen::Vector3d x = L * m->mesh.vertices.col(m->fixed[i]);
+    ub.col(i) << 1e-4 * x.y() / L, 0, 2e-4 + 1e-3 * x.x();
+  }
+  const std::vector<int> S = test::top_vertices(*m, 1);
+  const Eigen::Matrix3Xd uS = Eigen::Matrix3Xd::Constant(3, 1, -5e-4);
+  CapacitanceSolver cma(m, G);
+  EXPECT_THROW(cma.set_support_displacement(Eigen::Matrix3Xd::Zero(3, 2)), std::invalid_argument);
+  cma.set_support_displacement(ub);
+  cma.set_constraints(S);
+  const ContactSolution sol = cma.solve(uS);
+  const Eigen::Matrix3Xd u = cma.displacements(sol);
+  // direct: Dirichlet on fixed (ub) and S (uS), nondimensional, G = 1 then scaled
+  std::vector<int> dir = m->fixed;
+  dir.push_back(S[0]);
+  Eigen::Matrix3Xd vals(3, dir.size());
+  vals.leftCols(m->fixed.size()) = ub / L;
+  vals.col(m->fixed.size()) = uS / L;
+  Eigen::Matrix3Xd reactions;
+  const Eigen::Matrix3Xd ud = solve_dirichlet(f.setup.K, dir, vals,
+                                              Eigen::Matrix3Xd::Zero(3, f.setup.tets.nodes.cols()), &reactions);
+  const Eigen::Matrix3Xd u_direct = ud.leftCols(m->num_vertices()) * L;
+  EXPECT_LT((u - u_direct).norm(), 1e-8 * u_direct.norm());
+  const Eigen::Vector3d pS = reactions.col(m->fixed.size()) / m->areas(S[0]) * G;
+  EXPECT_LT((sol.tractions.col(0) - pS).norm(), 1e-8 * pS.norm());
+  const Eigen::Matrix3Xd p_support = cma.support_tractions(sol);
+  for (size_t i = 0; i < m->fixed.size(); ++i)
+    EXPECT_LT((p_support.col(i) - reactions.col(i) / m->areas(m->fixed[i]) * G).norm(), 1e-8 * pS.norm());
+  // back to the reference support
+  cma.set_support_displacement(Eigen::Matrix3Xd::Zero(3, m->fixed.size()));
+  EXPECT_EQ(cma.solve(uS).support, nullptr);
+  std::remove(path.c_str());
+}

@@ -24,6 +24,14 @@
 
 namespace deformable_gf {
 
+/// A prescribed displacement of the support and its precomputed response (fixed-vertex
+/// columns): u_m [m] at the fixed vertices, pp the nondimensional free-vertex
+/// displacements Xi_pu u / L, up the nondimensional support tractions Xi_uu u / L.
+struct SupportMotion {
+  Eigen::Matrix3Xd u_m;
+  Eigen::VectorXd pp, up;
+};
+
 /// Result of one CMA solve, in SI units.
 struct ContactSolution {
   std::vector<int> constrained;  ///< S (vertex ids), in the order given
@@ -37,6 +45,7 @@ struct ContactSolution {
   std::vector<Eigen::Index> load_columns;
   Eigen::VectorXd loads;
   Eigen::Vector3d body_force = Eigen::Vector3d::Zero();
+  std::shared_ptr<const SupportMotion> support;  ///< support motion in force for this solve, or null
 };
 
 class CapacitanceSolver {
@@ -96,6 +105,14 @@ class CapacitanceSolver {
   /// body-force response (models from gf_precompute before format version 2).
   void set_gravity(const Eigen::Vector3d& gravity_mps2, double density_kgm3);
 
+  /// Moves the support for the following solves (a nonzero boundary value on Lambda_u^0,
+  /// thesis 2.1.6): `u_fixed_m` [m] is 3 x |fixed|, column i for fixed[i]; all zero
+  /// restores the reference support. It enters v0 (eq. 2.37) through the fixed-vertex
+  /// columns Xi_pu and the support tractions through Xi_uu. Throws std::invalid_argument
+  /// for a wrong size, non-finite values, or a model without fixed-vertex columns
+  /// (gf_precompute --fixed-columns).
+  void set_support_displacement(const Eigen::Matrix3Xd& u_fixed_m);
+
   /// Contact stiffness of the current constraint set from the explicit C^-1 (eq. 4.11,
   /// K_S = -a_S^T C^-1, generalised to mixed conditions): 3 x (3|S| + |S_normal|) [N/m],
   /// force = K [u_S stacked; u_normal]. O(s^2), no factorisation.
@@ -134,6 +151,7 @@ class CapacitanceSolver {
   std::vector<Eigen::Index> perm_;    // S_cols_[k] sits at inv_ position perm_[k]
   double rcond_ = 1.0;
   Eigen::Vector3d gamma_ = Eigen::Vector3d::Zero();  // rho g L / G
+  std::shared_ptr<const SupportMotion> support_;     // null: reference support
 };
 
 }  // namespace deformable_gf

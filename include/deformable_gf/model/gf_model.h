@@ -58,6 +58,13 @@ struct GFModel {
   Eigen::MatrixXd gravity_pp, gravity_up;
   bool has_gravity() const { return gravity_pp.cols() == 3; }
 
+  /// Fixed-vertex columns (moving supports): xi_pu, 3|free| x 3|fixed|, column (i, k) =
+  /// free-vertex displacements when fixed[i] is displaced by e_k (the other fixed
+  /// vertices held, zero traction elsewhere); xi_uu, 3|fixed| x 3|fixed|, the support
+  /// tractions of the same solve. Empty unless precomputed (gf_precompute --fixed-columns).
+  GFMatrix xi_pu, xi_uu;
+  bool has_fixed_columns() const { return xi_pu.cols() > 0; }
+
   Provenance provenance;
 
   int num_vertices() const { return mesh.num_vertices(); }

@@ -36,6 +36,8 @@ class ModelCheckpoint {
   /// flushes, then marks them done and flushes again, so a kill never marks unwritten data.
   void write_block(int first, const Eigen::MatrixXd& pp, const Eigen::MatrixXd& up);
   void write_gravity(const Eigen::MatrixXd& gravity_pp, const Eigen::MatrixXd& gravity_up);
+  /// Writes the fixed-vertex columns (GFModel::xi_pu, xi_uu) if `m` has them.
+  void write_fixed_columns(const GFModel& m);
 
   /// If this file covers the whole column list and all of it is done: writes the
   /// checksums and drops the partial marker, turning the file into a complete model.

@@ -31,6 +31,7 @@ struct FemOptions {
   GFPrecision precision = GFPrecision::Float32; ///< GF storage
   int block_columns = 96;                       ///< right-hand sides solved together (rounded to whole vertices)
   ColumnPlan columns;                           ///< subset / shard / resume / streaming (all columns in memory by default)
+  bool fixed_columns = false;                   ///< also Xi_pu, Xi_uu (responses to support displacements)
   std::string source;                           ///< recorded in the provenance
   std::function<void(int done, int total)> progress;  ///< called after every block
 };
