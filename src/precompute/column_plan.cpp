@@ -17,12 +17,23 @@ std::vector<int> resolve_columns(const ColumnPlan& plan, const GFModel& m) {
       throw std::invalid_argument("contactable vertex " + std::to_string(cols[i]) + " is listed twice");
   }
   if (cols.empty()) throw std::invalid_argument("the contactable region selects no free vertex");
-  const int n = static_cast<int>(cols.size()), last = plan.last < 0 ? n : plan.last;
-  if (plan.first < 0 || plan.first >= last || last > n)
-    throw std::invalid_argument("column range " + std::to_string(plan.first) + ":" + std::to_string(last) +
+  const int n = static_cast<int>(cols.size());
+  if (plan.shards && (plan.shard < 0 || plan.shard >= plan.shards || plan.shards > n))
+    throw std::invalid_argument("shard " + std::to_string(plan.shard) + "/" + std::to_string(plan.shards) +
+                                " does not exist for " + std::to_string(n) + " column vertices");
+  const auto [first, last] = column_range(plan, n);
+  if (first < 0 || first >= last || last > n)
+    throw std::invalid_argument("column range " + std::to_string(first) + ":" + std::to_string(last) +
                                 " is empty or outside the " + std::to_string(n) + " column vertices [0, " +
                                 std::to_string(n) + ")");
   return cols;
+}
+
+std::pair<int, int> column_range(const ColumnPlan& plan, int n) {
+  if (plan.shards > 0)
+    return {static_cast<int>(static_cast<long>(n) * plan.shard / plan.shards),
+            static_cast<int>(static_cast<long>(n) * (plan.shard + 1) / plan.shards)};
+  return {plan.first, plan.last < 0 ? n : plan.last};
 }
 
 void apply_columns(GFModel& model, const ColumnPlan& plan) {
@@ -38,7 +49,7 @@ ColumnRunStats run_columns(
   if (block_vertices < 1) throw std::invalid_argument("block size must be >= 1 vertex");
   const std::vector<int>& cols = model.columns.empty() ? model.free : model.columns;
   const int n = static_cast<int>(cols.size());
-  const int first = plan.first, last = plan.last < 0 ? n : plan.last;
+  const auto [first, last] = column_range(plan, n);
   const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(model.free.size());
   const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(model.fixed.size());
   Eigen::MatrixXf pp_f, up_f;

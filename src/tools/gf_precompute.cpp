@@ -57,6 +57,8 @@ Output
                         (moving supports; fem only; computed by the shard starting at 0)
   --columns A:B         compute only the column vertices A..B-1 of the (contactable)
                         column list: a shard, joined with gf_merge OUT SHARD...
+  --shard K/N           shard K (0-based) of N equal shares of the column list (for
+                        mpirun / batch arrays: K = rank, N = number of ranks)
   --quiet               no progress bar
 )";
 
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : args) {
       static const std::vector<std::string> known = {
           "--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
-          "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below", "--contactable-vertices", "--columns", "--block-vertices", "--fixed-columns", "--poisson", "--quality", "--max-volume", "--precision",
+          "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below", "--contactable-vertices", "--columns", "--shard", "--block-vertices", "--fixed-columns", "--poisson", "--quality", "--max-volume", "--precision",
           "--output", "--quiet", "--help"};
       if (std::find(known.begin(), known.end(), k) == known.end())
         throw std::invalid_argument(k == "_positional" ? "unexpected argument '" + v + "'"
@@ -169,6 +171,16 @@ int main(int argc, char** argv) {
         if (!std::binary_search(fixed.begin(), fixed.end(), v)) plan.vertices.push_back(v);
       if (plan.vertices.empty()) throw std::invalid_argument("the contactable region selects no free vertex");
     }
+    if (args.count("--columns") && args.count("--shard"))
+      throw std::invalid_argument("give --columns A:B or --shard K/N, not both");
+    if (args.count("--shard")) {
+      const std::string c = args["--shard"];
+      const size_t slash = c.find('/');
+      if (slash == std::string::npos) throw std::invalid_argument("--shard takes K/N, got '" + c + "'");
+      plan.shard = static_cast<int>(cli::to_double("--shard", c.substr(0, slash)));
+      plan.shards = static_cast<int>(cli::to_double("--shard", c.substr(slash + 1)));
+      if (plan.shards < 1) throw std::invalid_argument("--shard K/N needs N >= 1");
+    }
     if (args.count("--columns")) {
       const std::string c = args["--columns"];
       const size_t colon = c.find(':');
@@ -181,10 +193,10 @@ int main(int argc, char** argv) {
     int resumed = 0, range_total = 0;
     plan.start = [&](const GFModel& skeleton) {
       const int nc = static_cast<int>(skeleton.columns.empty() ? skeleton.free.size() : skeleton.columns.size());
-      const int last = plan.last < 0 ? nc : plan.last;
-      checkpoint = std::make_unique<ModelCheckpoint>(output, skeleton, precision, plan.first, last);
+      const auto [first, last] = column_range(plan, nc);
+      checkpoint = std::make_unique<ModelCheckpoint>(output, skeleton, precision, first, last);
       resumed = checkpoint->num_done();
-      range_total = last - plan.first;
+      range_total = last - first;
       if (resumed > 0 && !args.count("--quiet"))
         std::fprintf(stderr, "gf_precompute: resuming %s: %d of %d column vertices already done\n", output.c_str(),
                      resumed, range_total);
@@ -206,7 +218,7 @@ int main(int argc, char** argv) {
     opt.columns = plan;
     if (args.count("--fixed-columns") && method != "fem")
       throw std::invalid_argument("--fixed-columns is implemented for --method fem only");
-    opt.fixed_columns = args.count("--fixed-columns") && plan.first == 0;
+    opt.fixed_columns = args.count("--fixed-columns") && plan.first == 0 && plan.shard == 0;
     const int block = args.count("--block-vertices")
                           ? static_cast<int>(cli::to_double("--block-vertices", args["--block-vertices"])) : 32;
     if (block < 1) throw std::invalid_argument("--block-vertices must be >= 1");

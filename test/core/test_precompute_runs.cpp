@@ -89,10 +89,12 @@ TEST(Sharding, TwoProcessesMergedEqualOneProcess) {
     ASSERT_EQ(st, 0);
     const GFModel ref = load_model(single);
     const int n = static_cast<int>(ref.free.size()), half = n / 2;
-    // both shards at once, as two local processes
-    const std::string out = sh("(" + kPre + m + " --columns 0:" + std::to_string(half) + " --output " + s0 + " & " +
-                               kPre + m + " --columns " + std::to_string(half) + ":" + std::to_string(n) +
-                               " --output " + s1 + " & wait)", &st);
+    // both shards at once, as two local processes; BEM through --shard K/N (as under mpirun)
+    const bool by_range = std::string(method) == "fem";
+    const std::string r0 = by_range ? " --columns 0:" + std::to_string(half) : " --shard 0/2";
+    const std::string r1 = by_range ? " --columns " + std::to_string(half) + ":" + std::to_string(n) : " --shard 1/2";
+    const std::string out = sh("(" + kPre + m + r0 + " --output " + s0 + " & " + kPre + m + r1 + " --output " + s1 +
+                               " & wait)", &st);
     EXPECT_NE(sh(std::string(DGF_GF_INFO) + " " + s0, &st).find("partial model"), std::string::npos);
     EXPECT_EQ(st, 1);
     sh(std::string(DGF_GF_MERGE) + " " + merged + " " + s1 + " " + s0, &st);

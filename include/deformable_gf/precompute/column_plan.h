@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "deformable_gf/model/gf_model.h"
@@ -16,6 +17,9 @@ struct ColumnPlan {
   /// This run computes the column vertices with index in [first, last) of the sorted
   /// column list; last = -1: to the end.
   int first = 0, last = -1;
+  /// Alternatively shard `shard` of `shards` (0-based): the range is the shard's equal
+  /// share of the column list, resolved when its length is known. shards = 0: unused.
+  int shard = 0, shards = 0;
   /// Called once before the first solve with the model as it will be saved, without
   /// its GF blocks (mesh, partition, areas, columns, provenance): opens the checkpoint.
   std::function<void(const GFModel& skeleton)> start;
@@ -30,6 +34,9 @@ struct ColumnPlan {
 /// The model's sorted column vertex list (every free vertex if plan.vertices is empty).
 /// Throws std::invalid_argument naming a vertex that is not free, a repeat, or a bad range.
 std::vector<int> resolve_columns(const ColumnPlan& plan, const GFModel& skeleton);
+
+/// The plan's range [first, last) for a column list of length n (shards resolved).
+std::pair<int, int> column_range(const ColumnPlan& plan, int n);
 
 /// Sets model.columns from the plan (left empty when every free vertex gets columns)
 /// and re-indexes; throws as resolve_columns.
