@@ -64,7 +64,7 @@ std::vector<std::vector<int>> vertex_stars(const TriangleMesh& m) {
 
 }  // namespace
 
-BemSolver::BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, double nu)
+BemSolver::BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, double nu, const Fields* fields)
     : unit_(unit), nu_(nu), star_(vertex_stars(unit)) {
   const int n = unit.num_vertices(), N3 = 3 * n;
   is_fixed_.assign(n, 0);
@@ -73,6 +73,8 @@ BemSolver::BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, do
   // A = [H_:free, -G_:fixed] (eq. B.5), unknowns ordered by vertex: u_v (free), p_v (fixed).
   auto t0 = std::chrono::steady_clock::now();
   lu_ = Eigen::MatrixXd::Zero(N3, N3);
+  const Eigen::Index m = fields ? fields->p.cols() : 0;
+  field_rhs_ = Eigen::MatrixXd::Zero(N3, m);
 #pragma omp parallel for schedule(dynamic, 4)
   for (int i = 0; i < n; ++i) {
     Eigen::Matrix3d rowsum = Eigen::Matrix3d::Zero();
@@ -80,11 +82,14 @@ BemSolver::BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, do
       if (v != i) rowsum += h;
       if (!is_fixed[v]) {
         if (v != i) lu_.block<3, 3>(3 * i, 3 * v) += h;
+        if (m) field_rhs_.middleRows<3>(3 * i) += g * fields->p.middleRows<3>(3 * v);
       } else {
         lu_.block<3, 3>(3 * i, 3 * v) -= g;
+        if (m && v != i) field_rhs_.middleRows<3>(3 * i) -= h * fields->u.middleRows<3>(3 * v);
       }
     });
     if (!is_fixed[i]) lu_.block<3, 3>(3 * i, 3 * i) = -rowsum;  // h_ii = c_i + hhat_ii by (B.6)
+    else if (m) field_rhs_.middleRows<3>(3 * i) += rowsum * fields->u.middleRows<3>(3 * i);  // -h_ii u_i
   }
   assemble_seconds_ = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
@@ -102,6 +107,12 @@ void BemSolver::solve_in_place(Eigen::MatrixXd& rhs) const {
   int info = 0;
   dgetrs_("N", &N3, &nrhs, lu_.data(), &N3, ipiv_.data(), rhs.data(), &N3, &info);
   if (info != 0) throw std::runtime_error("LAPACK dgetrs failed with info " + std::to_string(info));
+}
+
+Eigen::MatrixXd BemSolver::solve_fields() const {
+  Eigen::MatrixXd z = field_rhs_;
+  if (z.cols()) solve_in_place(z);
+  return z;
 }
 
 Eigen::MatrixXd BemSolver::unit_columns(const std::vector<int>& vertices) const {
@@ -139,7 +150,36 @@ GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fi
   const TriangleMesh unit = unit_surface(surface_m, &L);
   GFModel model = model_skeleton(unit, L, nu, fixed);
   apply_columns(model, opt.columns);
-  const BemSolver solver(unit, fixed, nu);
+  // Unit body force e_k (gamma = 1, G = 1): particular solution u_p = -x_k^2 / (2 (lambda + 2)) e_k,
+  // sigma_p = -x_k / (lambda + 2) (lambda I + 2 e_k e_k^T), div sigma_p = -e_k. The homogeneous
+  // remainder has u = -u_p on the support and p = -sigma_p n on the free surface.
+  const double lambda = 2 * nu / (1 - 2 * nu);
+  const Eigen::Matrix3Xd normals = vertex_normals(unit);
+  BemSolver::Fields body;
+  body.p.setZero(3 * n, 3);
+  body.u.setZero(3 * n, 3);
+  Eigen::MatrixXd particular_u = Eigen::MatrixXd::Zero(3 * n, 3), particular_p = particular_u;
+  for (int v = 0; v < n; ++v)
+    for (int k = 0; k < 3; ++k) {
+      const double xk = unit.vertices(k, v);
+      Eigen::Matrix3d sigma = lambda * Eigen::Matrix3d::Identity();
+      sigma(k, k) += 2;
+      sigma *= -xk / (lambda + 2);
+      particular_u(3 * v + k, k) = -xk * xk / (2 * (lambda + 2));
+      particular_p.block<3, 1>(3 * v, k) = sigma * normals.col(v);
+    }
+  body.p = -particular_p;
+  body.u = -particular_u;
+  const BemSolver solver(unit, fixed, nu, &body);
+  {
+    const Eigen::MatrixXd x = solver.solve_fields();
+    model.gravity_pp.resize(3 * model.free.size(), 3);
+    model.gravity_up.resize(3 * fixed.size(), 3);
+    for (size_t f = 0; f < model.free.size(); ++f)
+      model.gravity_pp.middleRows<3>(3 * f) = x.middleRows<3>(3 * model.free[f]) + particular_u.middleRows<3>(3 * model.free[f]);
+    for (size_t u = 0; u < fixed.size(); ++u)
+      model.gravity_up.middleRows<3>(3 * u) = x.middleRows<3>(3 * fixed[u]) + particular_p.middleRows<3>(3 * fixed[u]);
+  }
   rep.assemble_seconds = solver.assemble_seconds();
   rep.factor_seconds = solver.factor_seconds();
 

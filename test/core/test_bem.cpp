@@ -59,7 +59,7 @@ TEST(BemPrecompute, ModelColumnsEqualDirectSolvesAndBalanceTheLoad) {
   EXPECT_EQ(m.provenance.method, "bem");
   EXPECT_FALSE(m.reciprocal());
   EXPECT_EQ(m.validate(), "");
-  EXPECT_FALSE(m.has_gravity());
+  EXPECT_TRUE(m.has_gravity());
   // Column (j, k) against a fresh direct solve of the traction field phi_j e_k.
   const BemSolver solver(m.mesh, m.fixed, 0.4);
   const int j = 17, k = 1;

@@ -215,3 +215,23 @@ TEST(Verification, FemAndBemXiPpAgreeBetterUnderRefinement) {
   EXPECT_LT(err[1], 0.25);
   EXPECT_LT(asym[1], 0.1);
 }
+
+// Body force (eq. 2.19): BEM's response through the particular solution against FEM's
+// consistent body loads on the same nodule, and the support carrying the weight.
+TEST(Verification, BemBodyForceResponseMatchesFemAndCarriesTheWeight) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const TriangleMesh mesh = nodule(3).mesh;
+  const GFModel bem = precompute_bem(mesh, nodule_fixed_vertices(mesh), 0.4, {});
+  ASSERT_TRUE(bem.has_gravity());
+  const double err = rms(bem.gravity_pp, f.model->gravity_pp);
+  const double V = enclosed_volume(bem.mesh);
+  double worst = 0;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d sum = V * Eigen::Vector3d::Unit(k);  // the unit body force's resultant
+    for (size_t i = 0; i < bem.fixed.size(); ++i) sum += bem.areas(bem.fixed[i]) * bem.gravity_up.col(k).segment<3>(3 * i);
+    worst = std::max(worst, sum.norm() / V);
+  }
+  std::printf("[ body force ] BEM vs FEM RMS %.4f, BEM support imbalance %.4f of the weight\n", err, worst);
+  EXPECT_LT(err, 0.15);
+  EXPECT_LT(worst, 0.05);
+}

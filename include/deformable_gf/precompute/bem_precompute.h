@@ -15,7 +15,9 @@
 // value e_k at vertex j, zero at the other vertices). Its resultant is a_j e_k with
 // a_j = int phi_j (eq. 2.5), the nodal force of the FEM columns, so the CMA treats
 // both backends alike. Xi_up holds the nodal support tractions p_u. The body-force
-// response is not computed (gravity_pp / gravity_up stay empty).
+// response (eq. 2.19) uses a particular solution of Navier's equation for a constant
+// body force (u_p quadratic, A.2.2), leaving a homogeneous BVP with u = -u_p on the
+// support and p = -p_p on the free surface. No fixed-vertex columns for BEM yet.
 #pragma once
 
 #include <functional>
@@ -47,7 +49,18 @@ class BemSolver {
  public:
   /// Assembles A (eq. B.5) on `unit` (nondimensional; see unit_surface) for the sorted
   /// fixed set, and factors it. Throws std::runtime_error if A is singular.
-  BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, double poisson_ratio);
+  /// `fields` (optional, 3n x m each): boundary data whose right-hand sides
+  /// z = G_:free p - H_:fixed u (eq. B.4) are accumulated in the same assembly pass —
+  /// `p` nodal tractions (read at free vertices), `u` nodal displacements (read at fixed
+  /// vertices). solve_fields() then solves them.
+  struct Fields {
+    Eigen::MatrixXd p, u;
+  };
+  BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, double poisson_ratio,
+            const Fields* fields = nullptr);
+
+  /// Solution for the construction's fields (3n x m, vertex-major as solve()).
+  Eigen::MatrixXd solve_fields() const;
 
   /// Solves for the nodal tractions `p` (3 x n; the columns of fixed vertices are
   /// ignored, G = 1). Returns 3 x n: displacement at free vertices, support traction at
@@ -67,7 +80,7 @@ class BemSolver {
   std::vector<char> is_fixed_;
   double nu_;
   std::vector<std::vector<int>> star_;  // faces around each vertex (support of phi_j)
-  Eigen::MatrixXd lu_;
+  Eigen::MatrixXd lu_, field_rhs_;
   std::vector<int> ipiv_;
   double assemble_seconds_ = 0, factor_seconds_ = 0;
 };
