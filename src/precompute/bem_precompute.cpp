@@ -73,8 +73,11 @@ BemSolver::BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, do
   // A = [H_:free, -G_:fixed] (eq. B.5), unknowns ordered by vertex: u_v (free), p_v (fixed).
   auto t0 = std::chrono::steady_clock::now();
   lu_ = Eigen::MatrixXd::Zero(N3, N3);
-  const Eigen::Index m = fields ? fields->p.cols() : 0;
-  field_rhs_ = Eigen::MatrixXd::Zero(N3, m);
+  std::vector<int> fixed_index(n, -1);
+  for (size_t k = 0; k < fixed.size(); ++k) fixed_index[fixed[k]] = static_cast<int>(k);
+  const bool unit_support = fields && fields->unit_support;
+  const Eigen::Index m = fields ? fields->p.cols() : 0;  // given fields, then the unit support ones
+  field_rhs_ = Eigen::MatrixXd::Zero(N3, m + (unit_support ? 3 * static_cast<Eigen::Index>(fixed.size()) : 0));
 #pragma omp parallel for schedule(dynamic, 4)
   for (int i = 0; i < n; ++i) {
     Eigen::Matrix3d rowsum = Eigen::Matrix3d::Zero();
@@ -82,14 +85,19 @@ BemSolver::BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, do
       if (v != i) rowsum += h;
       if (!is_fixed[v]) {
         if (v != i) lu_.block<3, 3>(3 * i, 3 * v) += h;
-        if (m) field_rhs_.middleRows<3>(3 * i) += g * fields->p.middleRows<3>(3 * v);
+        if (m) field_rhs_.block(3 * i, 0, 3, m) += g * fields->p.middleRows<3>(3 * v);
       } else {
         lu_.block<3, 3>(3 * i, 3 * v) -= g;
-        if (m && v != i) field_rhs_.middleRows<3>(3 * i) -= h * fields->u.middleRows<3>(3 * v);
+        if (v != i && m) field_rhs_.block(3 * i, 0, 3, m) -= h * fields->u.middleRows<3>(3 * v);
+        if (v != i && unit_support) field_rhs_.block<3, 3>(3 * i, m + 3 * fixed_index[v]) -= h;
       }
     });
-    if (!is_fixed[i]) lu_.block<3, 3>(3 * i, 3 * i) = -rowsum;  // h_ii = c_i + hhat_ii by (B.6)
-    else if (m) field_rhs_.middleRows<3>(3 * i) += rowsum * fields->u.middleRows<3>(3 * i);  // -h_ii u_i
+    if (!is_fixed[i]) {
+      lu_.block<3, 3>(3 * i, 3 * i) = -rowsum;  // h_ii = c_i + hhat_ii by (B.6)
+    } else {  // -h_ii times the support displacement
+      if (m) field_rhs_.block(3 * i, 0, 3, m) += rowsum * fields->u.middleRows<3>(3 * i);
+      if (unit_support) field_rhs_.block<3, 3>(3 * i, m + 3 * fixed_index[i]) += rowsum;
+    }
   }
   assemble_seconds_ = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
@@ -170,15 +178,24 @@ GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fi
     }
   body.p = -particular_p;
   body.u = -particular_u;
+  body.unit_support = opt.fixed_columns;
   const BemSolver solver(unit, fixed, nu, &body);
   {
-    const Eigen::MatrixXd x = solver.solve_fields();
+    const Eigen::MatrixXd x = solver.solve_fields();  // 3 body-force fields, then the support DOFs
     model.gravity_pp.resize(3 * model.free.size(), 3);
     model.gravity_up.resize(3 * fixed.size(), 3);
     for (size_t f = 0; f < model.free.size(); ++f)
       model.gravity_pp.middleRows<3>(3 * f) = x.middleRows<3>(3 * model.free[f]) + particular_u.middleRows<3>(3 * model.free[f]);
     for (size_t u = 0; u < fixed.size(); ++u)
       model.gravity_up.middleRows<3>(3 * u) = x.middleRows<3>(3 * fixed[u]) + particular_p.middleRows<3>(3 * fixed[u]);
+    if (opt.fixed_columns) {
+      const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(fixed.size());
+      Eigen::MatrixXd pu(3 * model.free.size(), nu3), uu(nu3, nu3);
+      for (size_t f = 0; f < model.free.size(); ++f) pu.middleRows<3>(3 * f) = x.block(3 * model.free[f], 3, 3, nu3);
+      for (size_t u = 0; u < fixed.size(); ++u) uu.middleRows<3>(3 * u) = x.block(3 * fixed[u], 3, 3, nu3);
+      model.xi_pu = GFMatrix(pu, opt.precision);
+      model.xi_uu = GFMatrix(uu, opt.precision);
+    }
   }
   rep.assemble_seconds = solver.assemble_seconds();
   rep.factor_seconds = solver.factor_seconds();

@@ -54,7 +54,7 @@ Output
                         block by block; rerunning the same command on a partial file
                         resumes it. An existing complete model there is replaced.
   --fixed-columns       also the responses to unit displacements of the fixed vertices
-                        (moving supports; fem only; computed by the shard starting at 0)
+                        (moving supports; computed by the shard starting at 0)
   --columns A:B         compute only the column vertices A..B-1 of the (contactable)
                         column list: a shard, joined with gf_merge OUT SHARD...
   --shard K/N           shard K (0-based) of N equal shares of the column list (for
@@ -216,8 +216,6 @@ int main(int argc, char** argv) {
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
     opt.precision = precision;
     opt.columns = plan;
-    if (args.count("--fixed-columns") && method != "fem")
-      throw std::invalid_argument("--fixed-columns is implemented for --method fem only");
     opt.fixed_columns = args.count("--fixed-columns") && plan.first == 0 && plan.shard == 0;
     const int block = args.count("--block-vertices")
                           ? static_cast<int>(cli::to_double("--block-vertices", args["--block-vertices"])) : 32;
@@ -253,6 +251,7 @@ int main(int argc, char** argv) {
       bopt.progress = opt.progress;
       bopt.columns = plan;
       bopt.block_vertices = block;
+      bopt.fixed_columns = opt.fixed_columns;
       BemReport rep;
       model = precompute_bem(mesh, fixed, nu, bopt, &rep);
       std::snprintf(timing, sizeof(timing), "%d boundary elements; assemble %.2fs, LU %.2fs, %d solves %.2fs",

@@ -15,6 +15,7 @@
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/model/model_checkpoint.h"
 #include "deformable_gf/model/model_file.h"
+#include "deformable_gf/precompute/bem_precompute.h"
 #include "fixtures.h"
 
 extern char** environ;
@@ -247,4 +248,27 @@ TEST(FixedColumns, MovingSupportMatchesADirectSolve) {
   cma.set_support_displacement(Eigen::Matrix3Xd::Zero(3, m->fixed.size()));
   EXPECT_EQ(cma.solve(uS).support, nullptr);
   std::remove(path.c_str());
+}
+
+// Translating the whole support by d moves the body rigidly: every free vertex by d, no
+// support traction. Exact for FEM, and for BEM too (H annihilates constants by (B.6)).
+TEST(FixedColumns, RigidSupportTranslationMovesTheBodyRigidly) {
+  const TriangleMesh mesh = nodule(2).mesh;
+  const std::vector<int> fixed = nodule_fixed_vertices(mesh);
+  FemOptions fo;
+  fo.precision = GFPrecision::Float64;
+  fo.fixed_columns = true;
+  BemOptions bo;
+  bo.precision = GFPrecision::Float64;
+  bo.fixed_columns = true;
+  const Eigen::Vector3d d(1e-3, -2e-3, 5e-4);
+  for (const GFModel& m : {precompute_fem(mesh, fixed, 0.4, fo), precompute_bem(mesh, fixed, 0.4, bo)}) {
+    ASSERT_TRUE(m.has_fixed_columns()) << m.provenance.method;
+    Eigen::VectorXd ub(3 * m.fixed.size());
+    for (size_t i = 0; i < m.fixed.size(); ++i) ub.segment<3>(3 * i) = d;
+    const Eigen::VectorXd u = m.xi_pu.to_double() * ub, p = m.xi_uu.to_double() * ub;
+    for (size_t i = 0; i < m.free.size(); ++i)
+      EXPECT_LT((u.segment<3>(3 * i) - d).norm(), 1e-9 * d.norm()) << m.provenance.method << " vertex " << m.free[i];
+    EXPECT_LT(p.cwiseAbs().maxCoeff(), 1e-8 * d.norm()) << m.provenance.method;
+  }
 }

@@ -17,7 +17,8 @@
 // both backends alike. Xi_up holds the nodal support tractions p_u. The body-force
 // response (eq. 2.19) uses a particular solution of Navier's equation for a constant
 // body force (u_p quadratic, A.2.2), leaving a homogeneous BVP with u = -u_p on the
-// support and p = -p_p on the free surface. No fixed-vertex columns for BEM yet.
+// support and p = -p_p on the free surface. Fixed-vertex columns (options.fixed_columns)
+// solve A x = -H_:fixed e_r for every support DOF r.
 #pragma once
 
 #include <functional>
@@ -33,6 +34,7 @@ struct BemOptions {
   GFPrecision precision = GFPrecision::Float32;  ///< GF storage
   int block_vertices = 32;                       ///< free vertices (x3 columns) solved together
   ColumnPlan columns;                            ///< subset / shard / resume / streaming
+  bool fixed_columns = false;                    ///< also Xi_pu, Xi_uu (responses to support displacements)
   std::string source;                            ///< recorded in the provenance
   std::function<void(int done, int total)> progress;  ///< scalar columns done, after every block
 };
@@ -53,8 +55,12 @@ class BemSolver {
   /// z = G_:free p - H_:fixed u (eq. B.4) are accumulated in the same assembly pass —
   /// `p` nodal tractions (read at free vertices), `u` nodal displacements (read at fixed
   /// vertices). solve_fields() then solves them.
+  /// unit_support: after the m given fields, one more per support DOF (3|fixed|, in
+  /// fixed order) with unit displacement there and zero elsewhere: the fixed-vertex
+  /// columns, accumulated without a dense 3n x 3|fixed| `u`.
   struct Fields {
     Eigen::MatrixXd p, u;
+    bool unit_support = false;
   };
   BemSolver(const TriangleMesh& unit, const std::vector<int>& fixed, double poisson_ratio,
             const Fields* fields = nullptr);
