@@ -24,6 +24,11 @@ void create_chunked(hid_t file, const char* name, hid_t type, hsize_t rows, hsiz
   H5Handle space(H5Screate_simple(cols ? 2 : 1, dims, nullptr), H5Sclose);
   H5Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   H5Pset_chunk(dcpl, cols ? 2 : 1, chunk);
+  // Reserve the whole dataset now (written with fill values): a full disk then fails
+  // here, before any column is solved, and the column blocks later only overwrite
+  // reserved space - the file does not grow while columns are checkpointed.
+  H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY);
+  H5Pset_fill_time(dcpl, H5D_FILL_TIME_ALLOC);
   H5Handle d(H5Dcreate2(file, name, type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
   if (d.id < 0) throw ModelFileError(std::string("cannot create dataset '") + name + "'");
 }
@@ -148,14 +153,22 @@ ModelCheckpoint::ModelCheckpoint(const std::string& path, const GFModel& skeleto
   } else {
     file_ = std::make_unique<File>(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT));
     if (file_->h.id < 0) throw ModelFileError("cannot create model file '" + path + "'");
-    Writer w(file_->h, path);
-    layout::write_metadata(w, file_->h, skeleton, precision);
-    w.attr_string(file_->h, layout::kPartialAttr, range);
-    create_chunked(file_->h, "/gf/xi_pp", file_type(precision), 3 * nc, 3 * skeleton.free.size());
-    create_chunked(file_->h, "/gf/xi_up", file_type(precision), 3 * nc, 3 * skeleton.fixed.size());
-    create_chunked(file_->h, "/gf/columns_done", H5T_STD_U8LE, nc, 0);
+    try {
+      Writer w(file_->h, path);
+      layout::write_metadata(w, file_->h, skeleton, precision);
+      w.attr_string(file_->h, layout::kPartialAttr, range);
+      create_chunked(file_->h, "/gf/xi_pp", file_type(precision), 3 * nc, 3 * skeleton.free.size());
+      create_chunked(file_->h, "/gf/xi_up", file_type(precision), 3 * nc, 3 * skeleton.fixed.size());
+      create_chunked(file_->h, "/gf/columns_done", H5T_STD_U8LE, nc, 0);
+      if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("flush failed");
+    } catch (const ModelFileError& e) {
+      // nothing computed yet: leave no broken file behind
+      file_.reset();
+      std::remove(path.c_str());
+      throw ModelFileError("cannot reserve the model file '" + path + "' (" + e.what() +
+                           "; disk full?): nothing was computed");
+    }
     done_.assign(nc, 0);
-    if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("cannot flush '" + path + "' (disk full?)");
   }
   file_->precision = precision;
   file_->np3 = 3 * skeleton.free.size();

@@ -1,5 +1,6 @@
 // gf_precompute: closed surface mesh + fixed region + Poisson's ratio -> GF model file.
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -271,6 +272,9 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_precompute: error: %s\n", e.what());
-    return 1;
+    // _exit: after a failed write (disk full) HDF5's own atexit shutdown crashes on the
+    // file it could not close; there is nothing left to flush that matters.
+    std::fflush(nullptr);
+    _exit(1);
   }
 }

@@ -272,3 +272,21 @@ TEST(FixedColumns, RigidSupportTranslationMovesTheBodyRigidly) {
     EXPECT_LT(p.cwiseAbs().maxCoeff(), 1e-8 * d.norm()) << m.provenance.method;
   }
 }
+
+// A full disk (emulated by a file-size limit with SIGXFSZ ignored, so writes fail with
+// EFBIG) while the checkpoint reserves its space: a clear error, exit status 1, no
+// broken file left, and the same command succeeds once there is room.
+TEST(Resume, FullDiskWhileReservingFailsCleanly) {
+  const std::string out = "/tmp/dgf_test_diskfull.h5";
+  std::remove(out.c_str());
+  const std::string cmd = kPre + " --method bem --output " + out;
+  int st = 0;
+  const std::string msg = sh("bash -c \"trap '' XFSZ; ulimit -f 64; " + cmd + "\"", &st);
+  EXPECT_EQ(st, 1) << msg;
+  EXPECT_NE(msg.find("disk full?): nothing was computed"), std::string::npos) << msg;
+  EXPECT_EQ(access(out.c_str(), F_OK), -1) << "a broken file was left behind";
+  sh(cmd, &st);
+  EXPECT_EQ(st, 0);
+  EXPECT_NO_THROW(load_model(out));
+  std::remove(out.c_str());
+}
