@@ -19,7 +19,7 @@ bool exists(const std::string& path) {
 
 hid_t file_type(GFPrecision p) { return p == GFPrecision::Float32 ? H5T_IEEE_F32LE : H5T_IEEE_F64LE; }
 
-void create_chunked(hid_t file, const char* name, hid_t type, hsize_t rows, hsize_t cols) {
+void create_chunked(hid_t file, const char* name, hid_t type, hsize_t rows, hsize_t cols, bool reserve) {
   hsize_t dims[2] = {rows, cols}, chunk[2] = {std::min<hsize_t>(rows, kChunkRows), std::max<hsize_t>(cols, 1)};
   H5Handle space(H5Screate_simple(cols ? 2 : 1, dims, nullptr), H5Sclose);
   H5Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
@@ -27,8 +27,11 @@ void create_chunked(hid_t file, const char* name, hid_t type, hsize_t rows, hsiz
   // Reserve the whole dataset now (written with fill values): a full disk then fails
   // here, before any column is solved, and the column blocks later only overwrite
   // reserved space - the file does not grow while columns are checkpointed.
-  H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY);
-  H5Pset_fill_time(dcpl, H5D_FILL_TIME_ALLOC);
+  // (Shards do not reserve: they would each take the whole column list's space.)
+  if (reserve) {
+    H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY);
+    H5Pset_fill_time(dcpl, H5D_FILL_TIME_ALLOC);
+  }
   H5Handle d(H5Dcreate2(file, name, type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
   if (d.id < 0) throw ModelFileError(std::string("cannot create dataset '") + name + "'");
 }
@@ -157,9 +160,10 @@ ModelCheckpoint::ModelCheckpoint(const std::string& path, const GFModel& skeleto
       Writer w(file_->h, path);
       layout::write_metadata(w, file_->h, skeleton, precision);
       w.attr_string(file_->h, layout::kPartialAttr, range);
-      create_chunked(file_->h, "/gf/xi_pp", file_type(precision), 3 * nc, 3 * skeleton.free.size());
-      create_chunked(file_->h, "/gf/xi_up", file_type(precision), 3 * nc, 3 * skeleton.fixed.size());
-      create_chunked(file_->h, "/gf/columns_done", H5T_STD_U8LE, nc, 0);
+      const bool whole = first == 0 && last == static_cast<int>(nc);
+      create_chunked(file_->h, "/gf/xi_pp", file_type(precision), 3 * nc, 3 * skeleton.free.size(), whole);
+      create_chunked(file_->h, "/gf/xi_up", file_type(precision), 3 * nc, 3 * skeleton.fixed.size(), whole);
+      create_chunked(file_->h, "/gf/columns_done", H5T_STD_U8LE, nc, 0, true);
       if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("flush failed");
     } catch (const ModelFileError& e) {
       // nothing computed yet: leave no broken file behind
