@@ -7,6 +7,7 @@ namespace deformable_gf {
 void IncrementalDeformation::reset() {
   model_ = nullptr;
   loads_.clear();
+  support_.reset();
 }
 
 const Eigen::Matrix3Xd& IncrementalDeformation::update(const CapacitanceSolver& solver,
@@ -16,6 +17,7 @@ const Eigen::Matrix3Xd& IncrementalDeformation::update(const CapacitanceSolver& 
     model_ = &m;
     loads_.clear();
     gamma_.setZero();
+    support_.reset();
     u_free_ = Eigen::VectorXd::Zero(3 * m.free.size());
     u_ = Eigen::Matrix3Xd::Zero(3, m.num_vertices());
   }
@@ -41,6 +43,17 @@ const Eigen::Matrix3Xd& IncrementalDeformation::update(const CapacitanceSolver& 
     if (!next.count(c)) consider(c, 0.0, v);
   last_columns_ = static_cast<long>(cols.size());
   const Eigen::Vector3d dgamma = sol.body_force - gamma_;
+  if (sol.support != support_) {  // a moved support: swap its response (and the fixed vertices' positions)
+    if (support_) u_free_ -= support_->pp;
+    if (sol.support) u_free_ += sol.support->pp;
+    for (size_t i = 0; i < m.fixed.size(); ++i)
+      u_.col(m.fixed[i]) = sol.support ? Eigen::Vector3d(sol.support->u_m.col(i)) : Eigen::Vector3d::Zero();
+    support_ = sol.support;
+    if (cols.empty() && dgamma.isZero()) {
+      for (size_t i = 0; i < m.free.size(); ++i) u_.col(m.free[i]) = u_free_.segment<3>(3 * i) * m.length_scale_m;
+      return u_;
+    }
+  }
   if (cols.empty() && dgamma.isZero()) return u_;
   if (!dgamma.isZero()) {
     u_free_ += m.gravity_pp * dgamma;

@@ -13,6 +13,7 @@
 #include <regex>
 
 #include "deformable_gf/cma/capacitance_solver.h"
+#include "deformable_gf/cma/incremental_deformation.h"
 #include "deformable_gf/model/model_checkpoint.h"
 #include "deformable_gf/model/model_file.h"
 #include "deformable_gf/precompute/bem_precompute.h"
@@ -244,9 +245,14 @@ TEST(FixedColumns, MovingSupportMatchesADirectSolve) {
   const Eigen::Matrix3Xd p_support = cma.support_tractions(sol);
   for (size_t i = 0; i < m->fixed.size(); ++i)
     EXPECT_LT((p_support.col(i) - reactions.col(i) / m->areas(m->fixed[i]) * G).norm(), 1e-8 * pS.norm());
+  // incremental summation follows the support in and out
+  IncrementalDeformation inc;
+  EXPECT_LT((inc.update(cma, sol) - u).norm(), 1e-12 * u.norm());
   // back to the reference support
   cma.set_support_displacement(Eigen::Matrix3Xd::Zero(3, m->fixed.size()));
-  EXPECT_EQ(cma.solve(uS).support, nullptr);
+  const ContactSolution ref = cma.solve(uS);
+  EXPECT_EQ(ref.support, nullptr);
+  EXPECT_LT((inc.update(cma, ref) - cma.displacements(ref)).norm(), 1e-12 * u.norm());
   std::remove(path.c_str());
 }
 

@@ -3,6 +3,7 @@
 // and nothing at all when no load changed.
 #pragma once
 
+#include <memory>
 #include <unordered_map>
 
 #include "deformable_gf/cma/capacitance_solver.h"
@@ -31,6 +32,7 @@ class IncrementalDeformation {
   const GFModel* model_ = nullptr;
   std::unordered_map<Eigen::Index, double> loads_;  // scalar free column -> load in u_free_
   Eigen::Vector3d gamma_ = Eigen::Vector3d::Zero();  // body force in u_free_
+  std::shared_ptr<const SupportMotion> support_;      // support motion in u_free_ and u_
   Eigen::VectorXd u_free_;                          // nondimensional, 3 |free|
   Eigen::Matrix3Xd u_;                              // [m], all vertices
   long last_columns_ = 0;

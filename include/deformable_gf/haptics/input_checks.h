@@ -23,12 +23,15 @@ inline void vertex_in_range(const GFModel& m, int v, const char* what) {
                                 std::to_string(m.num_vertices()) + ")");
 }
 
-/// In range and not held by the support (Lambda_p^0).
+/// In range, not held by the support (Lambda_p^0), and with GF columns.
 inline void free_vertex(const GFModel& m, int v, const char* what) {
   vertex_in_range(m, v, what);
   if (m.free_index[v] < 0)
     throw std::invalid_argument(std::string(what) + ": vertex " + std::to_string(v) +
                                 " is fixed by the support (free vertices only)");
+  if (!m.column_mask[v])
+    throw std::invalid_argument(std::string(what) + ": vertex " + std::to_string(v) +
+                                " has no GF column (outside the model's contactable subset)");
 }
 
 }  // namespace deformable_gf::haptics_checks
