@@ -53,9 +53,11 @@ add_library(deformable_gf_core
   src/mesh/mesh_io.cpp
   src/mesh/vertex_selection.cpp
   src/mesh/default_models.cpp
+  src/mesh/box_surface.cpp
   src/model/gf_matrix.cpp
   src/model/gf_model.cpp
   src/model/model_file.cpp
+  src/model/model_checkpoint.cpp
   src/capacitance/principal_inverse.cpp
   src/capacitance/cost_model.cpp
   src/capacitance/inverse_cache.cpp
@@ -75,11 +77,16 @@ add_library(deformable_gf_precompute
   src/precompute/tet_mesh.cpp
   src/precompute/linear_elasticity.cpp
   src/precompute/fem_precompute.cpp
+  src/precompute/rbvp_setup.cpp
+  src/precompute/column_plan.cpp
+  src/precompute/bem_integrals.cpp
+  src/precompute/bem_precompute.cpp
 )
 target_include_directories(deformable_gf_precompute PUBLIC ${CHOLMOD_INCLUDE_DIR}
   PRIVATE ${TETGEN_INCLUDE_DIR})
+find_package(OpenMP REQUIRED)  # BEM assembly: one collocation row per thread
 target_link_libraries(deformable_gf_precompute PUBLIC deformable_gf_core ${CHOLMOD_LIBRARY}
-  PRIVATE ${TETGEN_LIBRARY})
+  PRIVATE ${TETGEN_LIBRARY} ${LAPACK_LIBRARIES} OpenMP::OpenMP_CXX)
 
 # contact: rigid tools through Bullet (double precision), tools from URDF (urdfdom, meshes
 # as hulls or HACD decompositions), node-based unilateral contact, and the point probe
@@ -99,11 +106,13 @@ target_link_libraries(deformable_gf_contact PUBLIC deformable_gf_core
 # command-line tools
 add_executable(gf_precompute src/tools/gf_precompute.cpp)
 target_link_libraries(gf_precompute deformable_gf_precompute)
+add_executable(gf_merge src/tools/gf_merge.cpp)
+target_link_libraries(gf_merge deformable_gf_core)
 add_executable(gf_info src/tools/gf_info.cpp)
 target_link_libraries(gf_info deformable_gf_core)
 add_executable(gf_solve src/tools/gf_solve.cpp)
 target_link_libraries(gf_solve deformable_gf_core)
-set_target_properties(gf_precompute gf_info gf_solve PROPERTIES
+set_target_properties(gf_precompute gf_merge gf_info gf_solve PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # The embedded default model, made at build time and remade only when gf_precompute changes.
@@ -141,6 +150,8 @@ add_dependencies(make_demo_bag ${PROJECT_NAME}_generate_messages_cpp)
 add_executable(bench_precompute_cma bench/bench_precompute_cma.cpp)
 target_link_libraries(bench_precompute_cma deformable_gf_precompute)
 target_compile_definitions(bench_precompute_cma PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_executable(bench_precompute_methods bench/bench_precompute_methods.cpp)
+target_link_libraries(bench_precompute_methods deformable_gf_precompute)
 add_executable(bench_capacitance_updating bench/bench_capacitance_updating.cpp)
 target_link_libraries(bench_capacitance_updating deformable_gf_precompute)
 add_executable(bench_fem_baseline bench/bench_fem_baseline.cpp)
@@ -156,6 +167,9 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_mesh.cpp
     test/core/test_model_file.cpp
     test/core/test_fem.cpp
+    test/core/test_bem.cpp
+    test/core/test_verification.cpp
+    test/core/test_precompute_runs.cpp
     test/core/test_cma.cpp
     test/core/test_tools.cpp
     test/core/test_capacitance_updating.cpp
@@ -182,9 +196,10 @@ if(CATKIN_ENABLE_TESTING)
     DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
     DGF_GF_PRECOMPUTE="$<TARGET_FILE:gf_precompute>"
     DGF_GF_INFO="$<TARGET_FILE:gf_info>"
+    DGF_GF_MERGE="$<TARGET_FILE:gf_merge>"
     DGF_GF_SOLVE="$<TARGET_FILE:gf_solve>"
     DGF_BENCH_FEM_BASELINE="$<TARGET_FILE:bench_fem_baseline>")
-  add_dependencies(test_core gf_precompute gf_info gf_solve bench_fem_baseline)
+  add_dependencies(test_core gf_precompute gf_merge gf_info gf_solve bench_fem_baseline)
 
   add_rostest_gtest(test_node test/ros/node.test test/ros/test_node.cpp)
   target_include_directories(test_node PRIVATE ${catkin_INCLUDE_DIRS})

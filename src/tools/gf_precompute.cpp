@@ -1,7 +1,10 @@
 // gf_precompute: closed surface mesh + fixed region + Poisson's ratio -> GF model file.
 #include <sys/resource.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <memory>
 #include <cstdio>
 #include <iostream>
 
@@ -9,7 +12,9 @@
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/vertex_selection.h"
+#include "deformable_gf/model/model_checkpoint.h"
 #include "deformable_gf/model/model_file.h"
+#include "deformable_gf/precompute/bem_precompute.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 
 using namespace deformable_gf;
@@ -31,14 +36,30 @@ Fixed region (the support of the reference BVP; pick one; builtins default to th
   --fix-below nx,ny,nz,d   vertices with n.x <= d (metres)
   --fix-box x0,y0,z0,x1,y1,z1   vertices inside the box (metres)
   --fix-vertices FILE   text file of vertex ids
+Contactable subset (thesis 2.1.6: GF columns only for vertices that can be touched)
+  --contactable-box x0,y0,z0,x1,y1,z1   free vertices inside the box (metres)
+  --contactable-below nx,ny,nz,d        free vertices with n.x <= d (metres)
+  --contactable-vertices FILE           text file of vertex ids (fixed ones are an error)
 Material and discretisation
+  --method fem|bem      fem (default): TetGen + linear tetrahedra + CHOLMOD;
+                        bem: Kelvin boundary elements on the surface, dense LAPACK LU
   --poisson NU          Poisson's ratio, fixed in the model (default 0.4)
-  --quality Q           TetGen radius-edge bound (default 1.5)
+  --quality Q           TetGen radius-edge bound (default 1.5; fem only)
   --max-volume V        TetGen maximum tetrahedron volume in m^3 (default: a regular
                         tetrahedron on the mean surface edge; negative: no bound)
   --precision P         GF storage: float32 (default) or float64
+  --block-vertices K    free vertices (3K columns) solved and checkpointed together
+                        (default 32); with the factorization, the memory bound
 Output
-  --output FILE         model file to write (HDF5)
+  --output FILE         model file to write (HDF5). Columns are checkpointed into it
+                        block by block; rerunning the same command on a partial file
+                        resumes it. An existing complete model there is replaced.
+  --fixed-columns       also the responses to unit displacements of the fixed vertices
+                        (moving supports; computed by the shard starting at 0)
+  --columns A:B         compute only the column vertices A..B-1 of the (contactable)
+                        column list: a shard, joined with gf_merge OUT SHARD...
+  --shard K/N           shard K (0-based) of N equal shares of the column list (for
+                        mpirun / batch arrays: K = rank, N = number of ranks)
   --quiet               no progress bar
 )";
 
@@ -52,7 +73,7 @@ double peak_rss_mib() {
 
 int main(int argc, char** argv) {
   try {
-    auto args = cli::parse(argc, argv, {"--quiet", "--help"});
+    auto args = cli::parse(argc, argv, {"--quiet", "--help", "--fixed-columns"});
     if (args.count("--help") || argc == 1) {
       std::cout << kUsage;
       return args.count("--help") ? 0 : 2;
@@ -60,7 +81,7 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : args) {
       static const std::vector<std::string> known = {
           "--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
-          "--fix-box", "--fix-vertices", "--poisson", "--quality", "--max-volume", "--precision",
+          "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below", "--contactable-vertices", "--columns", "--shard", "--block-vertices", "--fixed-columns", "--poisson", "--quality", "--max-volume", "--precision",
           "--output", "--quiet", "--help"};
       if (std::find(known.begin(), known.end(), k) == known.end())
         throw std::invalid_argument(k == "_positional" ? "unexpected argument '" + v + "'"
@@ -71,7 +92,7 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("give exactly one of --mesh FILE or --builtin NAME");
 
     TriangleMesh mesh;
-    std::vector<int> vertex_level;  // builtins: the Loop level of each vertex
+    std::vector<int> vertex_level;  // builtins: the Loop level of each vertex (constraint levels)
     std::string source;
     std::vector<int> fixed;
     bool default_fixed = false;
@@ -127,16 +148,87 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("the fixed region selects no vertex: the reference problem needs at "
                                   "least one displacement-constrained vertex");
 
+    GFPrecision precision = GFPrecision::Float32;
+    if (args.count("--precision")) {
+      if (args["--precision"] == "float64") precision = GFPrecision::Float64;
+      else if (args["--precision"] != "float32")
+        throw std::invalid_argument("--precision must be float32 or float64");
+    }
+    ColumnPlan plan;
+    int contact_options = 0;
+    for (const char* k : {"--contactable-box", "--contactable-below", "--contactable-vertices"})
+      contact_options += static_cast<int>(args.count(k));
+    if (contact_options > 1) throw std::invalid_argument("give only one contactable-region option");
+    std::vector<int> contactable;
+    if (args.count("--contactable-box")) {
+      const Eigen::VectorXd b = cli::to_vector("--contactable-box", args["--contactable-box"], 6);
+      contactable = select_in_box(mesh, b.head<3>(), b.tail<3>());
+    } else if (args.count("--contactable-below")) {
+      const Eigen::VectorXd p = cli::to_vector("--contactable-below", args["--contactable-below"], 4);
+      contactable = select_below_plane(mesh, p.head<3>(), p(3));
+    } else if (args.count("--contactable-vertices")) {
+      plan.vertices = read_vertex_list(args["--contactable-vertices"], mesh.num_vertices());
+      if (plan.vertices.empty()) throw std::invalid_argument("--contactable-vertices lists no vertex");
+    }
+    if (args.count("--contactable-box") || args.count("--contactable-below")) {
+      // region options select geometry: drop the support's vertices from it
+      std::sort(fixed.begin(), fixed.end());
+      for (int v : contactable)
+        if (!std::binary_search(fixed.begin(), fixed.end(), v)) plan.vertices.push_back(v);
+      if (plan.vertices.empty()) throw std::invalid_argument("the contactable region selects no free vertex");
+    }
+    if (args.count("--columns") && args.count("--shard"))
+      throw std::invalid_argument("give --columns A:B or --shard K/N, not both");
+    if (args.count("--shard")) {
+      const std::string c = args["--shard"];
+      const size_t slash = c.find('/');
+      if (slash == std::string::npos) throw std::invalid_argument("--shard takes K/N, got '" + c + "'");
+      plan.shard = static_cast<int>(cli::to_double("--shard", c.substr(0, slash)));
+      plan.shards = static_cast<int>(cli::to_double("--shard", c.substr(slash + 1)));
+      if (plan.shards < 1) throw std::invalid_argument("--shard K/N needs N >= 1");
+    }
+    if (args.count("--columns")) {
+      const std::string c = args["--columns"];
+      const size_t colon = c.find(':');
+      if (colon == std::string::npos) throw std::invalid_argument("--columns takes A:B, got '" + c + "'");
+      plan.first = static_cast<int>(cli::to_double("--columns", c.substr(0, colon)));
+      plan.last = static_cast<int>(cli::to_double("--columns", c.substr(colon + 1)));
+    }
+    const std::string output = args["--output"];
+    std::unique_ptr<ModelCheckpoint> checkpoint;
+    int resumed = 0, range_total = 0;
+    plan.start = [&](const GFModel& skeleton) {
+      const int nc = static_cast<int>(skeleton.columns.empty() ? skeleton.free.size() : skeleton.columns.size());
+      const auto [first, last] = column_range(plan, nc);
+      GFModel with_levels = skeleton;  // a skeleton: no GF data to copy
+      with_levels.vertex_level = vertex_level;
+      checkpoint = std::make_unique<ModelCheckpoint>(output, with_levels, precision, first, last);
+      resumed = checkpoint->num_done();
+      range_total = last - first;
+      if (resumed > 0 && !args.count("--quiet"))
+        std::fprintf(stderr, "gf_precompute: resuming %s: %d of %d column vertices already done\n", output.c_str(),
+                     resumed, range_total);
+    };
+    plan.done = [&](int i) { return checkpoint->done(i); };
+    plan.sink = [&](int first, const Eigen::MatrixXd& pp, const Eigen::MatrixXd& up) {
+      checkpoint->write_block(first, pp, up);
+    };
+    const std::string method = args.count("--method") ? args["--method"] : "fem";
+    if (method != "fem" && method != "bem") throw std::invalid_argument("--method must be fem or bem");
+    if (method == "bem" && (args.count("--quality") || args.count("--max-volume")))
+      throw std::invalid_argument("--quality and --max-volume set the tetrahedral mesh: fem only");
     FemOptions opt;
     opt.source = source;
     const double nu = args.count("--poisson") ? cli::to_double("--poisson", args["--poisson"]) : 0.4;
     if (args.count("--quality")) opt.tet.max_radius_edge_ratio = cli::to_double("--quality", args["--quality"]);
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
-    if (args.count("--precision")) {
-      if (args["--precision"] == "float64") opt.precision = GFPrecision::Float64;
-      else if (args["--precision"] != "float32")
-        throw std::invalid_argument("--precision must be float32 or float64");
-    }
+    opt.precision = precision;
+    opt.columns = plan;
+    opt.fixed_columns = args.count("--fixed-columns") && plan.first == 0 && plan.shard == 0;
+    const int block = args.count("--block-vertices")
+                          ? static_cast<int>(cli::to_double("--block-vertices", args["--block-vertices"])) : 32;
+    if (block < 1) throw std::invalid_argument("--block-vertices must be >= 1");
+    opt.block_columns = 3 * block;
     const bool quiet = args.count("--quiet") > 0;
     const auto t0 = std::chrono::steady_clock::now();
     if (!quiet) {
@@ -144,28 +236,52 @@ int main(int argc, char** argv) {
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double frac = static_cast<double>(done) / total;
         const int width = 40, filled = static_cast<int>(frac * width);
-        std::fprintf(stderr, "\r  GF columns [%s%s] %5.1f%%  %d/%d  elapsed %.1fs  ETA %.1fs", 
+        std::fprintf(stderr, "\r  GF columns [%s%s] %5.1f%%  %d/%d  elapsed %.1fs  ETA %.1fs",
                      std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
                      100 * frac, done, total, el, frac > 0 ? el * (1 - frac) / frac : 0.0);
         if (done == total) std::fprintf(stderr, "\n");
       };
-      std::fprintf(stderr, "gf_precompute: %s: %d vertices, %zu fixed, nu = %g\n", source.c_str(),
-                   mesh.num_vertices(), fixed.size(), nu);
+      std::fprintf(stderr, "gf_precompute: %s: %d vertices, %zu fixed, nu = %g, method %s\n", source.c_str(),
+                   mesh.num_vertices(), fixed.size(), nu, method.c_str());
     }
-    FemReport rep;
-    GFModel model = precompute_fem(mesh, fixed, nu, opt, &rep);
-    model.vertex_level = vertex_level;  // the Loop hierarchy: constraint levels
-    save_model(model, args["--output"]);
+    GFModel model;
+    char timing[256];
+    if (method == "fem") {
+      FemReport rep;
+      model = precompute_fem(mesh, fixed, nu, opt, &rep);
+      std::snprintf(timing, sizeof(timing), "%d tet nodes, %d tets; mesh %.2fs, assemble %.2fs, factor %.2fs, %d solves %.2fs",
+                    rep.tet_nodes, rep.tets, rep.mesh_seconds, rep.assemble_seconds, rep.factor_seconds,
+                    rep.gf_columns, rep.solve_seconds);
+    } else {
+      BemOptions bopt;
+      bopt.precision = opt.precision;
+      bopt.source = opt.source;
+      bopt.progress = opt.progress;
+      bopt.columns = plan;
+      bopt.block_vertices = block;
+      bopt.fixed_columns = opt.fixed_columns;
+      BemReport rep;
+      model = precompute_bem(mesh, fixed, nu, bopt, &rep);
+      std::snprintf(timing, sizeof(timing), "%d boundary elements; assemble %.2fs, LU %.2fs, %d solves %.2fs",
+                    model.mesh.num_faces(), rep.assemble_seconds, rep.factor_seconds, rep.gf_columns,
+                    rep.solve_seconds);
+    }
+    checkpoint->write_gravity(model.gravity_pp, model.gravity_up);
+    checkpoint->write_fixed_columns(model);
+    const bool complete = checkpoint->finish();
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!quiet)
-      std::printf("wrote %s: %d vertices (%zu free, %zu fixed), %d tet nodes, %d tets; "
-                  "mesh %.2fs, assemble %.2fs, factor %.2fs, %d solves %.2fs, total %.2fs; peak memory %.0f MiB\n",
-                  args["--output"].c_str(), model.num_vertices(), model.free.size(), model.fixed.size(),
-                  rep.tet_nodes, rep.tets, rep.mesh_seconds, rep.assemble_seconds, rep.factor_seconds,
-                  rep.gf_columns, rep.solve_seconds, total, peak_rss_mib());
+      std::printf("wrote %s (%s%s): %d vertices (%zu free, %zu fixed), %d of %d column vertices resumed, %s, "
+                  "total %.2fs; peak memory %.0f MiB\n",
+                  output.c_str(), method.c_str(), complete ? "" : ", partial: join the shards with gf_merge",
+                  model.num_vertices(), model.free.size(), model.fixed.size(), resumed, range_total, timing, total,
+                  peak_rss_mib());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_precompute: error: %s\n", e.what());
-    return 1;
+    // _exit: after a failed write (disk full) HDF5's own atexit shutdown crashes on the
+    // file it could not close; there is nothing left to flush that matters.
+    std::fflush(nullptr);
+    _exit(1);
   }
 }

@@ -40,6 +40,13 @@ struct GFModel {
   /// constraint levels of the node's set_constraint_level. Empty: a single level.
   std::vector<int> vertex_level;
 
+  /// Free vertices whose GF columns were computed (sorted; thesis 2.1.6: only the nodes
+  /// that may carry nonzero or changing boundary values). Empty: every free vertex. The
+  /// other free vertices' columns of Xi_pp / Xi_up are zero in memory and absent from the
+  /// file; asking the CMA to constrain or load such a vertex is an error.
+  std::vector<int> columns;
+  std::vector<char> column_mask;  ///< vertex id -> has a GF column (rebuilt by index_partition)
+
   /// Xi_pp: 3|free| x 3|free|. Block (i, j) = displacement at free[i] due to a unit
   /// traction at free[j] (nodal force a_j e_k), eq. 2.16.
   GFMatrix xi_pp;
@@ -54,6 +61,13 @@ struct GFModel {
   Eigen::MatrixXd gravity_pp, gravity_up;
   bool has_gravity() const { return gravity_pp.cols() == 3; }
 
+  /// Fixed-vertex columns (moving supports): xi_pu, 3|free| x 3|fixed|, column (i, k) =
+  /// free-vertex displacements when fixed[i] is displaced by e_k (the other fixed
+  /// vertices held, zero traction elsewhere); xi_uu, 3|fixed| x 3|fixed|, the support
+  /// tractions of the same solve. Empty unless precomputed (gf_precompute --fixed-columns).
+  GFMatrix xi_pu, xi_uu;
+  bool has_fixed_columns() const { return xi_pu.cols() > 0; }
+
   Provenance provenance;
 
   int num_vertices() const { return mesh.num_vertices(); }
@@ -61,8 +75,9 @@ struct GFModel {
   /// where Xi_ij = (K^-1)_ij a_j); false for BEM or measured GFs.
   bool reciprocal() const { return provenance.method == "fem"; }
   bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index[v] >= 0; }
+  bool has_column(int v) const { return is_free(v) && column_mask[v]; }
 
-  /// Rebuilds free_index / fixed_index from `fixed` and `free`.
+  /// Rebuilds free_index / fixed_index / column_mask from `fixed`, `free` and `columns`.
   void index_partition();
 
   /// Consistency of sizes, partition, areas and finiteness; empty string if valid,
