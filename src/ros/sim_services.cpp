@@ -1,6 +1,7 @@
 // deformable_sim: services and diagnostics.
 #include <diagnostic_msgs/DiagnosticArray.h>
 
+#include <optional>
 #include <sstream>
 
 #include "deformable_gf/haptics/surface_point.h"
@@ -117,7 +118,15 @@ bool DeformableSimNode::on_get_stiffness(GetStiffness::Request& req, GetStiffnes
     if (!stiffness_model_)  // O(n) pressure-mask solves, once per model
       stiffness_model_ = std::make_shared<SurfaceStiffnessModel>(model_, shear_modulus_, probe_radius_, rigid_stiffness_);
     const double L = model_->length_scale_m;
-    const SurfacePoint sp = closest_surface_point(model_->mesh, x / L);
+    // the closest surface point through Bullet (within the object's size of the surface)
+    const Eigen::Vector3d extent = L * (model_->mesh.vertices.rowwise().maxCoeff() - model_->mesh.vertices.rowwise().minCoeff());
+    const std::optional<SurfacePoint> found = surface_rays_->closest_point(x, extent.norm());
+    if (!found) {
+      res.success = false;
+      res.message = "get_stiffness: the point is farther from the surface than the object's size";
+      return true;
+    }
+    const SurfacePoint sp = *found;
     const Eigen::Vector3d on = L * surface_position(model_->mesh, sp);
     res.surface_point.x = on.x();
     res.surface_point.y = on.y();
