@@ -176,6 +176,11 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
   std::vector<int> before = contact_.vertices;  // last frame's active set
   std::sort(before.begin(), before.end());
   ContactResult res;
+  // every frame starts at the requested level and degrades only as far as it must
+  if (level_ != requested_level_) {
+    level_ = requested_level_;
+    contact_options_.allowed = level_mask(level_);
+  }
   for (;;) {
     try {
       res = solve_unilateral_contact(*solver_, posed, contact_options_, warm_start_);

@@ -151,14 +151,14 @@ bool DeformableSimNode::load(const std::string& path, std::string& err) {
     warm_start_.clear();
     contact_ = ContactResult();
     model_path_ = path;
-    level_ = finest_level();
+    level_ = requested_level_ = finest_level();
     contact_options_.allowed.clear();
     contact_options_.broadphase = std::make_shared<const VertexBroadphase>(*model_);
     surface_rays_ = std::make_unique<SurfaceRayCaster>(model_->mesh, model_->length_scale_m);
     make_probes();
     ++generation_;
     surface_dirty_ = true;
-    poses_changed_ = true;
+    { std::lock_guard<std::mutex> lock(pose_mutex_); poses_changed_ = true; }
     if (haptic_) haptic_->set_buffer(empty_buffer());  // no stale forces from the old model
     return true;
   } catch (const std::exception& e) {

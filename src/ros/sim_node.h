@@ -106,6 +106,7 @@ class DeformableSimNode {
   std::unique_ptr<SurfaceRayCaster> surface_rays_;   // Bullet queries on the rest surface (tool-depth check)
   uint32_t generation_ = 0;
   int level_ = 0;                 // constraint level in force
+  int requested_level_ = 0;       // the level asked for (set_constraint_level); lowered per frame over budget
   bool surface_dirty_ = true;
   ros::Time stamp_;
 

@@ -60,9 +60,9 @@ bool DeformableSimNode::on_set_level(SetConstraintLevel::Request& req, SetConstr
     res.message = "constraint level " + std::to_string(req.level) + " is not in 0.." + std::to_string(finest) +
                   (finest == 0 ? " (this model has a single level)" : "") + " (-1: finest)";
   } else {
-    level_ = req.level < 0 ? finest : req.level;
+    level_ = requested_level_ = req.level < 0 ? finest : req.level;
     contact_options_.allowed = level_mask(level_);
-    poses_changed_ = true;  // re-solve at the next contact tick with the new constraints
+    { std::lock_guard<std::mutex> lock(pose_mutex_); poses_changed_ = true; }  // re-solve at the next contact tick with the new constraints
     res.success = true;
     res.message = "constraint level " + std::to_string(level_) + " of 0.." + std::to_string(finest);
   }
@@ -93,10 +93,10 @@ bool DeformableSimNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger:
   for (auto& f : tool_force_) f.setZero();
   for (auto& t : tool_torque_) t.setZero();
   if (haptic_) haptic_->set_buffer(empty_buffer());
-  level_ = finest_level();
+  level_ = requested_level_ = finest_level();
   contact_options_.allowed.clear();
   surface_dirty_ = true;
-  poses_changed_ = true;
+  { std::lock_guard<std::mutex> lock(pose_mutex_); poses_changed_ = true; }
   res.success = true;
   res.message = "reset to the rest state at constraint level " + std::to_string(level_);
   return true;
