@@ -70,10 +70,11 @@ void HapticLoop::run() {
     }
     const auto t1 = Clock::now();
     step_stats_.record(t0s, std::chrono::duration<double>(t1 - t0).count());
-    if (t1 > next + period) {  // missed a slot: resynchronise rather than burst
-      overruns_.fetch_add(1, std::memory_order_relaxed);
-      next = t1;
-    }
+    // A late step is made up by the next ones (sleep_until returns at once), so the
+    // average rate holds under load; only far behind (the machine stalled) does the
+    // schedule restart instead of bursting.
+    if (t1 > next + period) overruns_.fetch_add(1, std::memory_order_relaxed);
+    if (t1 > next + 20 * period) next = t1;
   }
 }
 
