@@ -130,6 +130,7 @@ find_package(Threads REQUIRED)
 add_executable(deformable_sim
   src/ros/sim_node.cpp
   src/ros/sim_contact.cpp
+  src/ros/sim_publish.cpp
   src/ros/sim_services.cpp
   src/ros/haptic_loop.cpp
   src/ros/tool_config.cpp

@@ -59,7 +59,7 @@ class DeformableSimNode {
   void publish_topology();
   void start_tools(ros::NodeHandle& pnh);
 
-  // --- contact (sim_contact.cpp)
+  // --- contact (sim_contact.cpp; publishing in sim_publish.cpp)
   void on_pose(int tool, const geometry_msgs::PoseStamped::ConstPtr& msg);
   void on_point(int tool, const geometry_msgs::PointStamped::ConstPtr& msg);
   void accept_pose(int tool, const std_msgs::Header& header, Eigen::Isometry3d pose);
