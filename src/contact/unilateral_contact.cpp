@@ -49,7 +49,6 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     throw std::invalid_argument("contact: the broadphase was built for another model");
   const std::shared_ptr<const VertexBroadphase> bp =
       opt.broadphase ? opt.broadphase : std::make_shared<const VertexBroadphase>(m);
-  const Eigen::Matrix3Xd object_n = opt.object_normals ? vertex_normals(m.mesh) : Eigen::Matrix3Xd();
 
   // active set: vertex -> tool
   std::map<int, int> active;
@@ -72,7 +71,7 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
       const ToolQuery q = tools[t].query(rest(v));
       targets.col(S.size()) = q.surface_point - rest(v);
       normals.col(S.size()) = q.normal;  // pushing direction, for the release test
-      dirs.col(S.size()) = opt.object_normals ? Eigen::Vector3d(object_n.col(v)) : q.normal;
+      dirs.col(S.size()) = opt.object_normals ? Eigen::Vector3d(bp->rest_normals().col(v)) : q.normal;
       S.push_back(v);
     }
     if (opt.mode == ContactMode::Sticking) {

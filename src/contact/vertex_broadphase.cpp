@@ -10,7 +10,8 @@ struct VertexBroadphase::Impl {
   btDbvt tree;
 };
 
-VertexBroadphase::VertexBroadphase(const GFModel& m) : impl_(std::make_unique<Impl>()), n_(m.num_vertices()) {
+VertexBroadphase::VertexBroadphase(const GFModel& m)
+    : impl_(std::make_unique<Impl>()), n_(m.num_vertices()), normals_(vertex_normals(m.mesh)) {
   const double L = m.length_scale_m;
   for (int v : m.free) {
     const btVector3 x(L * m.mesh.vertices(0, v), L * m.mesh.vertices(1, v), L * m.mesh.vertices(2, v));

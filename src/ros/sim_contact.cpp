@@ -170,8 +170,7 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
       ++k;
     }
   const double L = model_->length_scale_m;
-  const double max_depth = max_penetration_ > 0 ? max_penetration_
-      : 0.25 * L * (model_->mesh.vertices.rowwise().maxCoeff() - model_->mesh.vertices.rowwise().minCoeff()).maxCoeff();
+  const double max_depth = max_penetration_ > 0 ? max_penetration_ : 0.25 * object_extent_m_.maxCoeff();
   const auto t0 = Clock::now();
   std::vector<int> before = contact_.vertices;  // last frame's active set
   std::sort(before.begin(), before.end());

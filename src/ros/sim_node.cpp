@@ -155,6 +155,8 @@ bool DeformableSimNode::load(const std::string& path, std::string& err) {
     contact_options_.allowed.clear();
     contact_options_.broadphase = std::make_shared<const VertexBroadphase>(*model_);
     surface_rays_ = std::make_unique<SurfaceRayCaster>(model_->mesh, model_->length_scale_m);
+    object_extent_m_ = model_->length_scale_m *
+        (model_->mesh.vertices.rowwise().maxCoeff() - model_->mesh.vertices.rowwise().minCoeff());
     make_probes();
     ++generation_;
     surface_dirty_ = true;

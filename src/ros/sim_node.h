@@ -105,6 +105,7 @@ class DeformableSimNode {
   std::vector<std::unique_ptr<PointProbe>> probes_;  // per tool; null for rigid tools
   std::unique_ptr<SurfaceRayCaster> surface_rays_;   // Bullet queries on the rest surface (tool-depth check)
   uint32_t generation_ = 0;
+  Eigen::Vector3d object_extent_m_ = Eigen::Vector3d::Zero();  // bounding-box extents of the model [m]
   int level_ = 0;                 // constraint level in force
   int requested_level_ = 0;       // the level asked for (set_constraint_level); lowered per frame over budget
   bool surface_dirty_ = true;

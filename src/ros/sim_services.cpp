@@ -119,8 +119,7 @@ bool DeformableSimNode::on_get_stiffness(GetStiffness::Request& req, GetStiffnes
       stiffness_model_ = std::make_shared<SurfaceStiffnessModel>(model_, shear_modulus_, probe_radius_, rigid_stiffness_);
     const double L = model_->length_scale_m;
     // the closest surface point through Bullet (within the object's size of the surface)
-    const Eigen::Vector3d extent = L * (model_->mesh.vertices.rowwise().maxCoeff() - model_->mesh.vertices.rowwise().minCoeff());
-    const std::optional<SurfacePoint> found = surface_rays_->closest_point(x, extent.norm());
+    const std::optional<SurfacePoint> found = surface_rays_->closest_point(x, object_extent_m_.norm());
     if (!found) {
       res.success = false;
       res.message = "get_stiffness: the point is farther from the surface than the object's size";
