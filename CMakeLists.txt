@@ -50,6 +50,7 @@ add_library(deformable_gf_core
   src/haptics/vertex_stiffness.cpp
   src/mesh/triangle_mesh.cpp
   src/mesh/loop_subdivision.cpp
+  src/mesh/subdivision_connectivity.cpp
   src/mesh/mesh_io.cpp
   src/mesh/vertex_selection.cpp
   src/mesh/default_models.cpp
@@ -166,6 +167,7 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   catkin_add_gtest(test_core
     test/core/test_mesh.cpp
+    test/core/test_subdivision_connectivity.cpp
     test/core/test_model_file.cpp
     test/core/test_fem.cpp
     test/core/test_bem.cpp

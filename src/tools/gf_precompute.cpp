@@ -10,6 +10,7 @@
 
 #include "cli_args.h"
 #include "deformable_gf/mesh/default_models.h"
+#include "deformable_gf/mesh/subdivision_connectivity.h"
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/vertex_selection.h"
 #include "deformable_gf/model/model_checkpoint.h"
@@ -101,6 +102,10 @@ int main(int argc, char** argv) {
       if (!(scale > 0)) throw std::invalid_argument("--scale must be positive");
       mesh = read_mesh(args["--mesh"], scale);
       source = args["--mesh"];
+      // A semi-regular input (gf_remesh, or any mesh with nested Loop ids) keeps its
+      // levels: constraint levels, wavelets and hierarchical GFs need them.
+      const SubdivisionHierarchy h = recover_subdivision_hierarchy(mesh);
+      if (h.levels() > 0) vertex_level = h.vertex_level;
     } else {
       const std::string name = args["--builtin"];
       const int levels = args.count("--levels") ? static_cast<int>(cli::to_double("--levels", args["--levels"]))
