@@ -80,6 +80,7 @@ add_library(deformable_gf_precompute
   src/precompute/fem_precompute.cpp
   src/precompute/rbvp_setup.cpp
   src/precompute/column_plan.cpp
+  src/precompute/child_process.cpp
   src/precompute/bem_integrals.cpp
   src/precompute/bem_precompute.cpp
 )
@@ -168,6 +169,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_core
     test/core/test_mesh.cpp
     test/core/test_subdivision_connectivity.cpp
+    test/core/test_child_process.cpp
     test/core/test_model_file.cpp
     test/core/test_fem.cpp
     test/core/test_bem.cpp

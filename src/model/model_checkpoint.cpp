@@ -1,6 +1,8 @@
 #include "deformable_gf/model/model_checkpoint.h"
 
 #include <cstdio>
+#include <type_traits>
+#include <variant>
 #include <sys/stat.h>
 
 #include "model_layout.h"
@@ -46,6 +48,51 @@ void write_rows(hid_t file, const char* name, hid_t mem_type, const void* data, 
   H5Handle ms(H5Screate_simple(cols ? 2 : 1, count, nullptr), H5Sclose);
   if (d.id < 0 || H5Dwrite(d, mem_type, ms, fs, H5P_DEFAULT, data) < 0)
     throw ModelFileError("cannot write '" + std::string(name) + "' to '" + path + "' (disk full?)");
+}
+
+void reserve_crc(hid_t dataset, const char* name);
+
+// Reserves a whole contiguous dataset and its crc32 attribute (0 until filled): the data
+// written after the column solves (gravity, fixed-vertex columns, checksums) then only
+// overwrites space the file already has, so a full disk cannot strike there.
+void reserve(hid_t file, const char* name, hid_t type, hsize_t rows, hsize_t cols) {
+  hsize_t dims[2] = {rows, cols};
+  H5Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose);
+  H5Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY);
+  H5Pset_fill_time(dcpl, H5D_FILL_TIME_ALLOC);
+  H5Handle d(H5Dcreate2(file, name, type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
+  if (d.id < 0) throw ModelFileError(std::string("cannot create dataset '") + name + "'");
+  reserve_crc(d, name);
+}
+
+void reserve_crc(hid_t dataset, const char* name) {
+  const uint32_t zero = 0;
+  H5Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  H5Handle a(H5Acreate2(dataset, "crc32", H5T_NATIVE_UINT32, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (a.id < 0 || H5Awrite(a, H5T_NATIVE_UINT32, &zero) < 0)
+    throw ModelFileError(std::string("cannot reserve the checksum of '") + name + "'");
+}
+
+void set_crc(hid_t dataset, uint32_t crc, const char* name, const std::string& path) {
+  H5Handle a(H5Aopen(dataset, "crc32", H5P_DEFAULT), H5Aclose);
+  if (a.id < 0 || H5Awrite(a, H5T_NATIVE_UINT32, &crc) < 0)
+    throw ModelFileError("cannot write the checksum of '" + std::string(name) + "' to '" + path + "' (disk full?)");
+}
+
+// Writes a whole dataset (C-order `data`) that either was reserved - overwritten in
+// place - or, in shards, is created now; then its crc32.
+void write_whole(hid_t file, const char* name, hid_t file_type, hid_t mem_type, const void* data, hsize_t rows,
+                 hsize_t cols, size_t elem_bytes, const std::string& path) {
+  if (H5Lexists(file, name, H5P_DEFAULT) <= 0) {
+    Writer w(file, path);
+    w.dataset(name, file_type, mem_type, data, rows, cols, elem_bytes);
+    return;
+  }
+  H5Handle d(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+  if (d.id < 0 || H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    throw ModelFileError("cannot write '" + std::string(name) + "' to '" + path + "' (disk full?)");
+  set_crc(d, crc_of(data, rows * cols * elem_bytes), name, path);
 }
 
 template <class Scalar>
@@ -128,7 +175,7 @@ struct ModelCheckpoint::File {
 };
 
 ModelCheckpoint::ModelCheckpoint(const std::string& path, const GFModel& skeleton, GFPrecision precision,
-                                 int first, int last)
+                                 int first, int last, bool fixed_columns)
     : path_(path), first_(first), last_(last) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const size_t nc = layout::stored_columns(skeleton).size();
@@ -164,6 +211,19 @@ ModelCheckpoint::ModelCheckpoint(const std::string& path, const GFModel& skeleto
       create_chunked(file_->h, "/gf/xi_pp", file_type(precision), 3 * nc, 3 * skeleton.free.size(), whole);
       create_chunked(file_->h, "/gf/xi_up", file_type(precision), 3 * nc, 3 * skeleton.fixed.size(), whole);
       create_chunked(file_->h, "/gf/columns_done", H5T_STD_U8LE, nc, 0, true);
+      if (whole) {  // everything the end of the run writes, so that it cannot meet a full disk
+        const hsize_t np3 = 3 * skeleton.free.size(), nu3 = 3 * skeleton.fixed.size();
+        for (const char* name : {"/gf/xi_pp", "/gf/xi_up"}) {
+          H5Handle d(H5Dopen2(file_->h, name, H5P_DEFAULT), H5Dclose);
+          reserve_crc(d, name);
+        }
+        reserve(file_->h, "/gf/gravity_pp", H5T_IEEE_F64LE, 3, np3);
+        reserve(file_->h, "/gf/gravity_up", H5T_IEEE_F64LE, 3, nu3);
+        if (fixed_columns) {
+          reserve(file_->h, "/gf/xi_pu", file_type(precision), nu3, np3);
+          reserve(file_->h, "/gf/xi_uu", file_type(precision), nu3, nu3);
+        }
+      }
       if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("flush failed");
     } catch (const ModelFileError& e) {
       // nothing computed yet: leave no broken file behind
@@ -201,24 +261,26 @@ void ModelCheckpoint::write_block(int first, const Eigen::MatrixXd& pp, const Ei
 
 void ModelCheckpoint::write_gravity(const Eigen::MatrixXd& gpp, const Eigen::MatrixXd& gup) {
   if (gpp.cols() != 3) return;
-  for (const char* name : {"/gf/gravity_pp", "/gf/gravity_up"})
-    if (H5Lexists(file_->h, name, H5P_DEFAULT) > 0) H5Ldelete(file_->h, name, H5P_DEFAULT);
-  Writer w(file_->h, path_);
-  w.dataset("/gf/gravity_pp", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gpp.data(), 3, gpp.rows(), sizeof(double));
-  w.dataset("/gf/gravity_up", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gup.data(), 3, gup.rows(), sizeof(double));
-  H5Fflush(file_->h, H5F_SCOPE_GLOBAL);
+  write_whole(file_->h, "/gf/gravity_pp", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gpp.data(), 3, gpp.rows(),
+              sizeof(double), path_);
+  write_whole(file_->h, "/gf/gravity_up", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gup.data(), 3, gup.rows(),
+              sizeof(double), path_);
+  if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("cannot flush '" + path_ + "' (disk full?)");
 }
 
 void ModelCheckpoint::write_fixed_columns(const GFModel& m) {
   if (!m.has_fixed_columns()) return;
-  std::vector<int> all(m.fixed.size());
-  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  for (const char* name : {"/gf/xi_pu", "/gf/xi_uu"})
-    if (H5Lexists(file_->h, name, H5P_DEFAULT) > 0) H5Ldelete(file_->h, name, H5P_DEFAULT);
-  Writer w(file_->h, path_);
-  layout::write_gf(w, "/gf/xi_pu", m.xi_pu, scalar_indices(all));
-  layout::write_gf(w, "/gf/xi_uu", m.xi_uu, scalar_indices(all));
-  H5Fflush(file_->h, H5F_SCOPE_GLOBAL);
+  // Dataset row r holds column r, as write_gf lays GF blocks out.
+  for (auto [name, g] : {std::pair<const char*, const GFMatrix*>{"/gf/xi_pu", &m.xi_pu}, {"/gf/xi_uu", &m.xi_uu}})
+    std::visit(
+        [&, name = name](const auto& mat) {
+          using Scalar = typename std::decay_t<decltype(mat)>::Scalar;
+          const bool is_f = std::is_same_v<Scalar, float>;
+          write_whole(file_->h, name, is_f ? H5T_IEEE_F32LE : H5T_IEEE_F64LE, is_f ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE,
+                      mat.data(), mat.cols(), mat.rows(), sizeof(Scalar), path_);
+        },
+        g->data());
+  if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("cannot flush '" + path_ + "' (disk full?)");
 }
 
 bool ModelCheckpoint::finish() {
@@ -230,8 +292,10 @@ bool ModelCheckpoint::finish() {
                              ? dataset_crc<float>(file_->h, name, H5T_NATIVE_FLOAT, rows, cols)
                              : dataset_crc<double>(file_->h, name, H5T_NATIVE_DOUBLE, rows, cols);
     H5Handle d(H5Dopen2(file_->h, name, H5P_DEFAULT), H5Dclose);
-    if (H5Aexists(d, "crc32") > 0) H5Adelete(d, "crc32");
-    w.attr_scalar<uint32_t>(d, "crc32", H5T_NATIVE_UINT32, crc);
+    if (H5Aexists(d, "crc32") > 0)
+      set_crc(d, crc, name, path_);  // reserved when the file was created
+    else
+      w.attr_scalar<uint32_t>(d, "crc32", H5T_NATIVE_UINT32, crc);
   }
   H5Ldelete(file_->h, "/gf/columns_done", H5P_DEFAULT);
   H5Adelete(file_->h, layout::kPartialAttr);  // last: until here a rerun finishes again

@@ -1,8 +1,12 @@
 #include "deformable_gf/precompute/tet_mesh.h"
 
+#include "deformable_gf/precompute/child_process.h"
+
 #define TETLIBRARY
 #include <tetgen.h>
 
+#include <algorithm>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -35,6 +39,68 @@ void fill_plc(const TriangleMesh& surface, tetgenio& in) {
   }
 }
 
+
+// What the parent needs of TetGen's output.
+struct TetgenOut {
+  std::vector<double> points;  // 3 per point
+  std::vector<int> tets;       // 4 per tetrahedron
+  int trifaces = 0;            // -d: intersecting faces found
+  int first_triface[3] = {0, 0, 0};
+};
+
+template <class T>
+void put(std::vector<char>& b, const T* p, size_t n) {
+  const char* c = reinterpret_cast<const char*>(p);
+  b.insert(b.end(), c, c + n * sizeof(T));
+}
+template <class T>
+void get(const std::vector<char>& b, size_t& at, T* p, size_t n) {
+  if (at + n * sizeof(T) > b.size()) throw std::runtime_error("TetGen's child process returned a truncated result");
+  std::memcpy(p, b.data() + at, n * sizeof(T));
+  at += n * sizeof(T);
+}
+
+// Runs tetrahedralize() with `switches` in a child process (see child_process.h: Debian's
+// libtet crashes on its own error path), so every TetGen failure becomes an error that
+// names TetGen's code or, if it crashed, quotes what TetGen printed.
+TetgenOut run_tetgen(const TriangleMesh& surface, const std::string& switches, const char* what) {
+  std::vector<char> bytes;
+  try {
+    bytes = run_in_child([&] {
+      tetgenio in, out;
+      fill_plc(surface, in);
+      std::string sw = switches;
+      try {
+        tetrahedralize(&sw[0], &in, &out);
+      } catch (int code) {
+        throw std::runtime_error("TetGen failed with code " + std::to_string(code) + " (" + tetgen_reason(code) +
+                                 ") while " + what);
+      }
+      const int corners = out.numberofcorners > 0 ? out.numberofcorners : 4;
+      const int head[3] = {out.numberofpoints, out.numberoftetrahedra, out.numberoftrifaces};
+      std::vector<char> b;
+      put(b, head, 3);
+      put(b, out.pointlist, 3 * static_cast<size_t>(std::max(out.numberofpoints, 0)));
+      for (int t = 0; t < out.numberoftetrahedra; ++t) put(b, out.tetrahedronlist + corners * t, 4);
+      if (out.numberoftrifaces > 0) put(b, out.trifacelist, 3);
+      return b;
+    });
+  } catch (const ChildCrashed& e) {
+    throw std::runtime_error(std::string("TetGen ") + e.what() + " while " + what);
+  }
+  TetgenOut r;
+  size_t at = 0;
+  int head[3];
+  get(bytes, at, head, 3);
+  r.points.resize(3 * static_cast<size_t>(std::max(head[0], 0)));
+  get(bytes, at, r.points.data(), r.points.size());
+  r.tets.resize(4 * static_cast<size_t>(std::max(head[1], 0)));
+  get(bytes, at, r.tets.data(), r.tets.size());
+  r.trifaces = head[2];
+  if (r.trifaces > 0) get(bytes, at, r.first_triface, 3);
+  return r;
+}
+
 }  // namespace
 
 std::string tetgen_reason(int code) {
@@ -51,18 +117,12 @@ std::string tetgen_reason(int code) {
 }
 
 std::string find_self_intersections(const TriangleMesh& surface) {
-  tetgenio in, out;
-  fill_plc(surface, in);
-  char switches[] = "dQ";  // -d: detect intersecting facets only, output them as trifaces
-  try {
-    tetrahedralize(switches, &in, &out);
-  } catch (int code) {
-    return "TetGen's intersection check failed with code " + std::to_string(code) + " (" + tetgen_reason(code) + ")";
-  }
-  if (out.numberoftrifaces <= 0) return {};
+  // -d: detect intersecting facets only, output them as trifaces
+  const TetgenOut out = run_tetgen(surface, "dQ", "checking the surface for self-intersections");
+  if (out.trifaces <= 0) return {};
   std::ostringstream m;
-  m << out.numberoftrifaces << " faces intersect others, e.g. the triangle with vertices ("
-    << out.trifacelist[0] << ", " << out.trifacelist[1] << ", " << out.trifacelist[2] << ")";
+  m << out.trifaces << " faces intersect others, e.g. the triangle with vertices (" << out.first_triface[0] << ", "
+    << out.first_triface[1] << ", " << out.first_triface[2] << ")";
   return m.str();
 }
 
@@ -70,41 +130,27 @@ TetMesh tetrahedralize_surface(const TriangleMesh& surface, const TetOptions& op
   const std::string problem = check_closed_manifold(surface);
   if (!problem.empty())
     throw std::runtime_error("cannot tetrahedralise: surface is not closed and manifold: " + problem);
-  // Checked first: Debian's libtet 1.5 frees its mesh twice when it throws (terminatetetgen
-  // frees, then the tetgenmesh destructor), so a self-intersection must not reach "pYq".
+  // Checked first, for a message naming the faces ("pYq" would only fail with code 3).
   const std::string crossing = find_self_intersections(surface);
   if (!crossing.empty())
     throw std::runtime_error("cannot tetrahedralise: the surface self-intersects (TetGen -d): " + crossing);
 
-  tetgenio in, out;
-  fill_plc(surface, in);
   std::ostringstream sw;
   sw << "pYQq" << options.max_radius_edge_ratio;
   if (options.max_volume > 0) sw << "a" << options.max_volume;
-  std::string switches = sw.str();
-  try {
-    tetrahedralize(&switches[0], &in, &out);
-  } catch (int code) {
-    // TetGen reports errors by throwing an int (1: out of memory, 2: internal error,
-    // 3: self-intersecting input, 4: very small feature, 5: very close facets...).
-    throw std::runtime_error("TetGen failed with code " + std::to_string(code) + " (" + tetgen_reason(code) +
-                             ") while tetrahedralising the surface");
-  }
-  if (out.numberoftetrahedra <= 0 || out.numberofpoints < surface.num_vertices())
+  const TetgenOut out = run_tetgen(surface, sw.str(), "tetrahedralising the surface");
+  const int points = static_cast<int>(out.points.size() / 3), tets = static_cast<int>(out.tets.size() / 4);
+  if (tets <= 0 || points < surface.num_vertices())
     throw std::runtime_error("TetGen produced no tetrahedra for the surface");
 
   TetMesh mesh;
   mesh.num_surface_nodes = surface.num_vertices();
-  mesh.nodes.resize(3, out.numberofpoints);
-  for (int i = 0; i < out.numberofpoints; ++i)
-    for (int k = 0; k < 3; ++k) mesh.nodes(k, i) = out.pointlist[3 * i + k];
+  mesh.nodes = Eigen::Map<const Eigen::Matrix3Xd>(out.points.data(), 3, points);
   // -Y must have kept the input points first and unmoved; the GF rows rely on it.
   const double tol = 1e-12 * (surface.vertices.cwiseAbs().maxCoeff() + 1.0);
   if ((mesh.nodes.leftCols(surface.num_vertices()) - surface.vertices).cwiseAbs().maxCoeff() > tol)
     throw std::runtime_error("TetGen reordered or moved surface vertices (duplicate vertices in the input?)");
-  mesh.tets.resize(4, out.numberoftetrahedra);
-  for (int t = 0; t < out.numberoftetrahedra; ++t)
-    for (int k = 0; k < 4; ++k) mesh.tets(k, t) = out.tetrahedronlist[out.numberofcorners * t + k];
+  mesh.tets = Eigen::Map<const Eigen::Matrix4Xi>(out.tets.data(), 4, tets);
   return mesh;
 }
 

@@ -200,6 +200,8 @@ int main(int argc, char** argv) {
       plan.last = static_cast<int>(cli::to_double("--columns", c.substr(colon + 1)));
     }
     const std::string output = args["--output"];
+    // Known before the plan starts: the checkpoint reserves the fixed-vertex columns.
+    const bool fixed_columns = args.count("--fixed-columns") && plan.first == 0 && plan.shard == 0;
     std::unique_ptr<ModelCheckpoint> checkpoint;
     int resumed = 0, range_total = 0;
     plan.start = [&](const GFModel& skeleton) {
@@ -207,7 +209,7 @@ int main(int argc, char** argv) {
       const auto [first, last] = column_range(plan, nc);
       GFModel with_levels = skeleton;  // a skeleton: no GF data to copy
       with_levels.vertex_level = vertex_level;
-      checkpoint = std::make_unique<ModelCheckpoint>(output, with_levels, precision, first, last);
+      checkpoint = std::make_unique<ModelCheckpoint>(output, with_levels, precision, first, last, fixed_columns);
       resumed = checkpoint->num_done();
       range_total = last - first;
       if (resumed > 0 && !args.count("--quiet"))
@@ -229,7 +231,7 @@ int main(int argc, char** argv) {
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
     opt.precision = precision;
     opt.columns = plan;
-    opt.fixed_columns = args.count("--fixed-columns") && plan.first == 0 && plan.shard == 0;
+    opt.fixed_columns = fixed_columns;
     const int block = args.count("--block-vertices")
                           ? static_cast<int>(cli::to_double("--block-vertices", args["--block-vertices"])) : 32;
     if (block < 1) throw std::invalid_argument("--block-vertices must be >= 1");

@@ -296,3 +296,40 @@ TEST(Resume, FullDiskWhileReservingFailsCleanly) {
   EXPECT_NO_THROW(load_model(out));
   std::remove(out.c_str());
 }
+
+// A full disk at any point of a run with the fixed-vertex columns: every file size limit
+// around the final size either completes a loadable model or fails with a clear error,
+// and a rerun with room then completes the same model - no limit leaves a file that
+// HDF5 cannot open (the end of a run used to grow the file, for gravity and checksums).
+TEST(Resume, FullDiskAtAnySizeNeverLeavesABrokenFile) {
+  const std::string ref = "/tmp/dgf_test_diskref.h5", out = "/tmp/dgf_test_disksweep.h5";
+  std::remove(ref.c_str());
+  int st = 0;
+  sh(kPre + " --fixed-columns --output " + ref, &st);
+  ASSERT_EQ(st, 0);
+  const GFModel want = load_model(ref);
+  std::ifstream f(ref, std::ios::binary | std::ios::ate);
+  const long kib = static_cast<long>(f.tellg()) / 1024;
+  int failed = 0;
+  for (long limit = kib - 6; limit <= kib + 1; ++limit) {
+    std::remove(out.c_str());
+    const std::string cmd = kPre + " --fixed-columns --output " + out;
+    const std::string msg =
+        sh("bash -c \"trap '' XFSZ; ulimit -f " + std::to_string(limit) + "; " + cmd + "\"", &st);
+    if (st != 0) {
+      ++failed;
+      EXPECT_EQ(st, 1) << "limit " << limit << " KiB: " << msg;
+      EXPECT_NE(msg.find("disk full?"), std::string::npos) << "limit " << limit << " KiB: " << msg;
+      sh(cmd, &st);  // room again: resume or start afresh
+      ASSERT_EQ(st, 0) << "limit " << limit << " KiB: the rerun failed";
+    }
+    GFModel got;
+    ASSERT_NO_THROW(got = load_model(out)) << "limit " << limit << " KiB";
+    EXPECT_EQ(max_diff(got.xi_pp, want.xi_pp), 0) << "limit " << limit;
+    EXPECT_EQ(max_diff(got.xi_pu, want.xi_pu), 0) << "limit " << limit;
+    EXPECT_EQ((got.gravity_pp - want.gravity_pp).cwiseAbs().maxCoeff(), 0) << "limit " << limit;
+  }
+  EXPECT_GT(failed, 0) << "no limit was tight enough to fail";
+  std::remove(out.c_str());
+  std::remove(ref.c_str());
+}

@@ -24,7 +24,11 @@ class ModelCheckpoint {
   /// and range) is resumed: its done columns are kept. Throws ModelFileError naming what
   /// differs if the file is a partial of another problem or range, or not a model file.
   /// A complete model file at `path` is replaced (recomputed), as save_model would.
-  ModelCheckpoint(const std::string& path, const GFModel& skeleton, GFPrecision precision, int first, int last);
+  /// A new file of the whole column list reserves all it will hold at once - GF blocks,
+  /// gravity, the fixed-vertex columns if `fixed_columns`, checksums - so a full disk
+  /// fails here ("nothing was computed") and never while the results are written.
+  ModelCheckpoint(const std::string& path, const GFModel& skeleton, GFPrecision precision, int first, int last,
+                  bool fixed_columns = false);
   ~ModelCheckpoint();
   ModelCheckpoint(const ModelCheckpoint&) = delete;
   ModelCheckpoint& operator=(const ModelCheckpoint&) = delete;
