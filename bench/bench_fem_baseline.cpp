@@ -4,7 +4,12 @@
 // contact) scraping across the top of the object. Per frame, both solve the same
 // boundary-value problem (the CMA's active set and prescribed displacements); the FEM
 // solution is the exact one, so the CMA's error is measured against it.
-//   usage: bench_fem_baseline [--quick] [--frames N]
+// Per force update, the CMA has two answers: the haptic loop's local buffer model (4.1),
+// and the force from the maintained capacitance inverse, p_S = -C^-1 u_S, f = a_S^T p_S
+// (eq. 4.10-4.11), O(s^2); the FEM baseline needs a re-solve for every new force.
+// GF representations: "dense". Hook for the wavelet GFs at several epsilon (issue 5):
+// add them to `representations` in run(); each gets its own row.
+//   usage: bench_fem_baseline [--quick] [--frames N] [--out DIR]   (writes DIR/fem_baseline.csv)
 // Times are medians [p25, p75] over the frames.
 #include <algorithm>
 #include <chrono>
@@ -15,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_common.h"
 #include "deformable_gf/contact/haptic_buffer.h"
 #include "deformable_gf/contact/unilateral_contact.h"
 #include "deformable_gf/mesh/default_models.h"
@@ -55,7 +61,7 @@ struct Case {
   TriangleMesh mesh;
 };
 
-void run(const Case& c, int frames) {
+void run(const Case& c, int frames, bench::Csv& csv) {
   const double G = 1e4;
   FemSetup setup;
   FemOptions fopt;  // float32 GFs, as gf_precompute stores them by default
@@ -68,13 +74,15 @@ void run(const Case& c, int frames) {
   const Eigen::Vector3d lo = L * m.mesh.vertices.rowwise().minCoeff(), hi = L * m.mesh.vertices.rowwise().maxCoeff();
   const double size = (hi - lo).maxCoeff(), r = 0.3 * size;
 
+  // representations: {"dense", model}; wavelet models at several epsilon go here (issue 5)
+  const std::string representation = "dense";
   CapacitanceSolver cma(model, G);
   ContactOptions opt;
   opt.mode = ContactMode::Sticking;
   opt.max_passes = 20;
   opt.broadphase = std::make_shared<const VertexBroadphase>(m);
   std::vector<int> warm;
-  std::vector<double> t_cma, t_force, t_deform, t_fem, err_u, err_f;
+  std::vector<double> t_cma, t_force, t_cforce, t_deform, t_fem, err_u, err_f;
   std::vector<int> sizes;
   for (int k = 0; k < frames; ++k) {
     const double a = frames > 1 ? static_cast<double>(k) / (frames - 1) : 0.5;
@@ -105,6 +113,12 @@ void run(const Case& c, int frames) {
     }
     const Eigen::Matrix3Xd forces = Eigen::Matrix3Xd::Zero(3, setup.tets.nodes.cols());
     Eigen::Matrix3Xd reactions, u;
+    // the force from the capacitance inverse for these prescribed displacements (4.10-4.11)
+    const Eigen::Matrix3Xd uS = vals.rightCols(S.size()) * L;
+    Eigen::Vector3d f_cap = Eigen::Vector3d::Zero();
+    t_cforce.push_back(seconds([&] {
+      for (int i = 0; i < 100; ++i) f_cap += cma.solve(uS).force;
+    }) / 100);
     t_fem.push_back(seconds([&] { u = solve_dirichlet(setup.K, dir, vals, forces, &reactions); }));
     const Eigen::Matrix3Xd u_fem = u.leftCols(m.num_vertices()) * L;
     const Eigen::Vector3d f_fem = reactions.rightCols(S.size()).rowwise().sum() * G * L * L;
@@ -113,12 +127,19 @@ void run(const Case& c, int frames) {
     sizes.push_back(static_cast<int>(S.size()));
   }
   const Quartiles qc = quartiles(t_cma), qf = quartiles(t_force), qd = quartiles(t_deform), qe = quartiles(t_fem);
-  const Quartiles qs = quartiles(std::vector<double>(sizes.begin(), sizes.end()));
-  std::printf("| %s | %d | %d | %.1f | %s | %s | %s | %s | %.0fx | %.0fx | %.2g | %.2g |\n", c.name.c_str(),
+  const Quartiles qs = quartiles(std::vector<double>(sizes.begin(), sizes.end())), qk = quartiles(t_cforce);
+  const double eu = *std::max_element(err_u.begin(), err_u.end()), ef = *std::max_element(err_f.begin(), err_f.end());
+  std::printf("| %s | %d | %d | %.1f | %s | %s | %s | %s | %.0fx | %.0fx | %.2g | %.2g | %s | %.0fx | %s |\n", c.name.c_str(),
               m.num_vertices(), static_cast<int>(setup.tets.nodes.cols()), precompute_s,
               fmt(qs, 1, "").c_str(), fmt(qe, 1e3, "ms").c_str(), fmt(qc, 1e3, "ms").c_str(),
-              fmt(qf, 1e6, "us").c_str(), qe.median / (qc.median + qd.median), qe.median / qf.median,
-              *std::max_element(err_u.begin(), err_u.end()), *std::max_element(err_f.begin(), err_f.end()));
+              fmt(qf, 1e6, "us").c_str(), qe.median / (qc.median + qd.median), qe.median / qf.median, eu, ef,
+              fmt(qk, 1e6, "us").c_str(), qe.median / qk.median, representation.c_str());
+  using bench::num;
+  csv.row({c.name, num(m.num_vertices()), num(static_cast<int>(setup.tets.nodes.cols())), num(precompute_s),
+           representation, num(qs.median), num(qe.median * 1e3), num(qe.p25 * 1e3), num(qe.p75 * 1e3),
+           num(qc.median * 1e3), num(qc.p25 * 1e3), num(qc.p75 * 1e3), num(qd.median * 1e3), num(qf.median * 1e6),
+           num(qk.median * 1e6), num(qk.p25 * 1e6), num(qk.p75 * 1e6), num(qe.median / (qc.median + qd.median)),
+           num(qe.median / qf.median), num(qe.median / qk.median), num(eu), num(ef), num(err_u.size())});
   std::printf("|   (full-surface deformation sum of the CMA: %s; frames with contact: %zu of %d) |||||||||||\n",
               fmt(qd, 1e3, "ms").c_str(), err_u.size(), frames);
 }
@@ -126,18 +147,14 @@ void run(const Case& c, int frames) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false;
   int frames = 40;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--quick")) {
-      quick = true;
-    } else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) {
-      frames = std::atoi(argv[++i]);
-    } else {
-      std::fprintf(stderr, "usage: bench_fem_baseline [--quick] [--frames N]\n");
-      return 2;
-    }
-  }
+  const bench::Args args = bench::parse_args(argc, argv, "bench_fem_baseline [--quick] [--frames N] [--out DIR]",
+                                             [&](int i) {
+                                               if (std::strcmp(argv[i], "--frames") || i + 1 >= argc) return -1;
+                                               frames = std::atoi(argv[i + 1]);
+                                               return 1;
+                                             });
+  const bool quick = args.quick;
   if (frames < 1) {
     std::fprintf(stderr, "bench_fem_baseline: --frames must be >= 1\n");
     return 2;
@@ -155,8 +172,20 @@ int main(int argc, char** argv) {
   std::printf("FEM re-solve per frame (CHOLMOD, fresh factorisation) vs CMA, sticking ball scraping the top, %d frames\n\n",
               frames);
   std::printf("| model | vertices | tet nodes | precompute [s] | contact vertices s | FEM re-solve per frame | CMA contact solve per frame | "
-              "force update (haptic) | speedup per frame (FEM / CMA solve + deformation) | speedup per force update | max rel. error u | max rel. error force |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const Case& c : cases) run(c, frames);
+              "force update (haptic) | speedup per frame (FEM / CMA solve + deformation) | speedup per force update | max rel. error u | max rel. error force | "
+              "force from C^-1 | speedup FEM / force from C^-1 | GFs |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  try {
+    bench::Csv csv(args, "fem_baseline", {"model", "vertices", "tet_nodes", "precompute_s", "representation", "s_median",
+                                          "fem_ms", "fem_p25_ms", "fem_p75_ms", "cma_solve_ms", "cma_solve_p25_ms",
+                                          "cma_solve_p75_ms", "cma_deform_ms", "haptic_force_us", "cap_force_us",
+                                          "cap_force_p25_us", "cap_force_p75_us", "speedup_frame",
+                                          "speedup_haptic_force", "speedup_cap_force", "max_err_u", "max_err_force",
+                                          "frames_in_contact"});
+    for (const Case& c : cases) run(c, frames, csv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_fem_baseline: %s\n", e.what());
+    return 1;
+  }
   return 0;
 }

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_common.h"
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/vertex_selection.h"
 #include "deformable_gf/precompute/bem_precompute.h"
@@ -30,31 +31,6 @@ struct Run {
   int tets = 0;
   double total = 0, factor = 0, peak_mib = 0;
 };
-
-// Runs the precompute in a child; the child sends {tets, total, factor} through a pipe and
-// the parent reads the child's peak RSS from wait4.
-Run in_child(const std::function<void(Run&)>& work) {
-  Run r;
-  int fd[2];
-  if (pipe(fd) != 0) return r;
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fd[0]);
-    Run c;
-    work(c);
-    if (write(fd[1], &c, sizeof c) != static_cast<ssize_t>(sizeof c)) _exit(1);
-    _exit(0);
-  }
-  close(fd[1]);
-  const ssize_t n = read(fd[0], &r, sizeof r);
-  close(fd[0]);
-  int status = 0;
-  rusage ru{};
-  wait4(pid, &status, 0, &ru);
-  r.ok = n == static_cast<ssize_t>(sizeof r) && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-  r.peak_mib = ru.ru_maxrss / 1024.0;
-  return r;
-}
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -78,7 +54,7 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     const std::vector<int> fixed = select_bottom_fraction(c.mesh, 2, 0.15);
-    const Run fem = in_child([&](Run& r) {
+    const Run fem = bench::in_child<Run>([&](Run& r) {
       FemReport rep;
       const auto t0 = Clock::now();
       precompute_fem(c.mesh, fixed, nu, FemOptions{}, &rep);
@@ -86,7 +62,7 @@ int main(int argc, char** argv) {
       r.factor = rep.factor_seconds;
       r.tets = rep.tets;
     });
-    const Run bem = in_child([&](Run& r) {
+    const Run bem = bench::in_child<Run>([&](Run& r) {
       BemReport rep;
       const auto t0 = Clock::now();
       precompute_bem(c.mesh, fixed, nu, BemOptions{}, &rep);

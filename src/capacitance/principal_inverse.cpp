@@ -29,8 +29,14 @@ std::string list(const std::vector<Eigen::Index>& idx) {
 
 PrincipalInverse::PrincipalInverse(BlockFn block, Options options) : block_(std::move(block)), opt_(options) {}
 
+// On the SPD path every formula sees the symmetric part of M: GFs stored in float32 are
+// reciprocal only to about 1e-7 (rounding), and a fresh Cholesky (lower triangle), the
+// bordering (M_KA only) and the drift residual (symmetrised) would otherwise invert three
+// slightly different matrices, so that the residual of every update exceeded the 1e-9
+// drift tolerance and the guard refactored after almost every update.
 Eigen::MatrixXd PrincipalInverse::block(const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) const {
-  return block_(r, c);
+  if (!opt_.symmetric_positive_definite) return block_(r, c);
+  return 0.5 * (block_(r, c) + block_(c, r).transpose());
 }
 
 Eigen::MatrixXd PrincipalInverse::invert(const Eigen::MatrixXd& m, const std::vector<Eigen::Index>& idx,
@@ -202,8 +208,7 @@ double PrincipalInverse::residual_of(const std::vector<Eigen::Index>& I, const E
   // vector-matrix product, O(n^2) in all, below the cost of the update it checks.
   std::vector<Eigen::Index> rows;
   for (Eigen::Index j : cols) rows.push_back(I[j]);
-  Eigen::MatrixXd R = block_(rows, I);
-  if (opt_.symmetric_positive_definite) R = 0.5 * (R + block_(I, rows).transpose());
+  const Eigen::MatrixXd R = block(rows, I);
   Eigen::MatrixXd E = R * Q;  // one matrix product for all sampled rows
   for (size_t i = 0; i < cols.size(); ++i) E(i, cols[i]) -= 1.0;
   const double worst = E.cwiseAbs().maxCoeff();

@@ -1,0 +1,194 @@
+// Haptic latency under load (issue 7, item 4): N haptic steps (10^6; --quick 10^4) on one
+// core while a concurrent "graphics" thread on the other core runs contact solves
+// (Bullet, node-based unilateral contact 5.3, the CMA with sequential updating) and the
+// full deformation sum, frame after frame, on its own solver over the same model.
+// One haptic step is what a 1 kHz loop does per tick: the collision check of the tool
+// against the s active contact vertices through Bullet (signed distance; a vertex the
+// tool left would end the contact) and the force and torque of the local buffer model
+// (thesis 4.1, from the maintained C^-1). Steps run back to back (no sleeping), each timed;
+// s = 1, 10, 100 sticking contact vertices. The same is measured with the graphics thread
+// idle ("alone", 1/10 of the steps) for the ratio.
+// Representations: "dense" GFs. Hook for the wavelet GFs (issue 5): add a representation
+// to `representations()` that builds the solver on the compressed model.
+// Writes haptic_latency.csv (one row per case) and haptic_latency_hist.csv (log bins).
+//   usage: bench_haptic_latency [--quick] [--out DIR]
+#include <pthread.h>
+
+#include <atomic>
+#include <thread>
+
+#include "bench_common.h"
+#include "bench_scenes.h"
+#include "deformable_gf/contact/haptic_buffer.h"
+#include "deformable_gf/contact/unilateral_contact.h"
+
+using namespace deformable_gf;
+using namespace deformable_gf::bench;
+
+namespace {
+
+void pin_to_cpu(int cpu) {
+  const unsigned n = std::thread::hardware_concurrency();
+  if (n < 2) return;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu % n, &set);
+  pthread_setaffinity_np(pthread_self(), sizeof set, &set);  // best effort
+}
+
+struct Representation {
+  std::string name;
+  std::shared_ptr<const GFModel> model;
+};
+
+std::vector<Representation> representations(const FemScene& sc) {
+  return {{"dense", sc.model}};  // wavelet GFs at several epsilon: add here when issue 5 lands
+}
+
+// The graphics loop: a ball scraping across the top, contact solve + full deformation.
+void graphics_loop(std::shared_ptr<const GFModel> model, std::atomic<bool>& run, std::atomic<long>& frames) {
+  pin_to_cpu(1);
+  const GFModel& m = *model;
+  const Eigen::Vector3d hi = bounds(m).hi;
+  const double size = bounds(m).size, r = 0.3 * size;
+  CapacitanceSolver cma(model, 1e4);
+  const ContactOptions opt = loop_contact_options(m, ContactMode::Sticking);
+  std::vector<RigidTool> tools{RigidTool::sphere(r)};
+  std::vector<int> warm;
+  Eigen::Matrix3Xd u;
+  for (long k = 0; run.load(std::memory_order_relaxed); ++k) {
+    const double a = 0.5 + 0.5 * std::sin(0.05 * k);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() << (-0.1 + 0.2 * a) * size, 0, hi.z() + r - 0.04 * size;
+    tools[0].set_pose(T);
+    try {
+      const ContactResult res = solve_unilateral_contact(cma, tools, opt, warm);
+      warm = res.vertices;
+      u = cma.displacements(res.solution);
+    } catch (const std::exception&) {
+      warm.clear();  // a refused frame keeps the last state, as the node does
+    }
+    frames.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+struct Result {
+  Stats st;
+  std::vector<double> t_ns;
+  long frames = 0;
+};
+
+Result haptic_run(const std::shared_ptr<const GFModel>& model, int s, long steps, bool with_graphics) {
+  const GFModel& m = *model;
+  const double L = m.length_scale_m, size = bounds(m).size;
+  // s sticking contact vertices around the top, pressed 1% of the size by a ball
+  const std::vector<int> S = top_patch(m, s);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int v : S) c += L * m.mesh.vertices.col(v) / S.size();
+  double reach = 0;
+  for (int v : S) reach = std::max(reach, (L * m.mesh.vertices.col(v) - c).norm());
+  const double r = std::max(0.1 * size, 2 * reach);
+  RigidTool ball = RigidTool::sphere(r);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = c + Eigen::Vector3d(0, 0, r - 0.01 * size);
+  ball.set_pose(T);
+  CapacitanceSolver cma(model, 1e4);
+  cma.set_constraints(S);
+  Eigen::Matrix3Xd uS(3, S.size());
+  for (size_t i = 0; i < S.size(); ++i) uS.col(i) = ball.query(L * m.mesh.vertices.col(S[i])).surface_point - L * m.mesh.vertices.col(S[i]);
+  const ContactSolution sol = cma.solve(uS);
+  const HapticBuffer buf = make_haptic_buffer(cma, sol, std::vector<int>(S.size(), 0), {T.translation()});
+  Eigen::Matrix3Xd xs(3, S.size());
+  for (size_t i = 0; i < S.size(); ++i) xs.col(i) = L * m.mesh.vertices.col(S[i]) + uS.col(i);
+
+  std::atomic<bool> run{true};
+  std::atomic<long> frames{0};
+  std::thread gfx;
+  if (with_graphics) gfx = std::thread(graphics_loop, model, std::ref(run), std::ref(frames));
+  pin_to_cpu(0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // let the graphics loop start
+  Result res;
+  res.t_ns.reserve(steps);
+  Eigen::Vector3d p = T.translation(), F, tau;
+  double sink = 0;
+  for (long k = 0; k < steps; ++k) {
+    p.x() = T.translation().x() + 1e-4 * size * std::sin(1e-3 * k);  // the device moves
+    const auto t0 = Clock::now();
+    Eigen::Isometry3d Tk = T;
+    Tk.translation() = p;
+    ball.set_pose(Tk);
+    int released = 0;
+    for (Eigen::Index i = 0; i < xs.cols(); ++i) released += ball.query(xs.col(i)).signed_distance > 1e-6 * size;
+    render_haptic_buffer(buf, &p, &F, &tau);
+    const auto t1 = Clock::now();
+    sink += F.z() + released;
+    res.t_ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
+  }
+  run = false;
+  if (gfx.joinable()) gfx.join();
+  res.frames = frames.load();
+  res.st = stats(res.t_ns);
+  if (!std::isfinite(sink)) throw std::runtime_error("non-finite haptic force");
+  return res;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args args = parse_args(argc, argv, "bench_haptic_latency [--quick] [--out DIR]");
+  try {
+    Csv csv(args, "haptic_latency", {"model", "vertices", "representation", "s", "graphics", "steps", "graphics_frames",
+                                     "p50_us", "p99_us", "max_us", "seconds"});
+    Csv hist(args, "haptic_latency_hist", {"model", "representation", "s", "bin_lo_us", "bin_hi_us", "count"});
+    struct Model {
+      std::string name;
+      FemScene scene;
+    };
+    std::vector<Model> models;
+    const long steps = args.quick ? 10000 : 1000000;
+    if (args.quick) {
+      models.push_back({"nodule L3", fem_scene(nodule(3).mesh, 0.4, GFPrecision::Float32)});
+    } else {
+      models.push_back({"nodule L4", fem_scene(nodule(4).mesh, 0.4, GFPrecision::Float32)});
+      // 2,562 vertices: GF columns for the top 35% only (the contact region, 2.1.6)
+      const TriangleMesh sph = icosphere(4);
+      const std::vector<int> fixed = select_bottom_fraction(sph, 2, 0.15);
+      models.push_back({"icosphere L4", fem_scene(sph, 0.4, GFPrecision::Float32, fixed, top_region(sph, fixed, 0.35))});
+    }
+    std::printf("Haptic step (Bullet check at the s contact vertices + local buffer force) with a concurrent graphics "
+                "thread (contact solve + full deformation); %ld steps per case\n\n"
+                "| model | vertices | GFs | s | graphics | steps | graphics frames | p50 [us] | p99 [us] | max [us] |\n"
+                "|---|---|---|---|---|---|---|---|---|---|\n", steps);
+    for (const Model& md : models)
+      for (const Representation& rep : representations(md.scene))
+        for (int s : {1, 10, 100}) {
+          for (bool g : {false, true}) {
+            const long n = g ? steps : steps / 10;
+            const auto t0 = Clock::now();
+            const Result r = haptic_run(rep.model, s, n, g);
+            const double secs = seconds_since(t0);
+            csv.row({md.name, num(rep.model->num_vertices()), rep.name, num(s), g ? "concurrent" : "alone", num(n),
+                     num(r.frames), num(r.st.median / 1e3), num(r.st.p99 / 1e3), num(r.st.max / 1e3), num(secs)});
+            std::printf("| %s | %d | %s | %d | %s | %ld | %ld | %.2f | %.2f | %.1f |\n", md.name.c_str(),
+                        rep.model->num_vertices(), rep.name.c_str(), s, g ? "concurrent" : "alone", n, r.frames,
+                        r.st.median / 1e3, r.st.p99 / 1e3, r.st.max / 1e3);
+            std::fflush(stdout);
+            if (!g) continue;
+            // log-spaced histogram, 10 bins per decade from 0.1 us
+            std::vector<long> bins(60, 0);
+            for (double t : r.t_ns) {
+              const int b = static_cast<int>(std::floor(10 * std::log10(std::max(t, 100.0) / 100.0)));
+              ++bins[std::min<int>(b, bins.size() - 1)];
+            }
+            for (size_t b = 0; b < bins.size(); ++b)
+              if (bins[b])
+                hist.row({md.name, rep.name, num(s), num(0.1 * std::pow(10, b / 10.0)),
+                          num(0.1 * std::pow(10, (b + 1) / 10.0)), num(bins[b])});
+          }
+        }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_haptic_latency: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

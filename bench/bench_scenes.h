@@ -1,0 +1,116 @@
+// Models and reference solutions shared by the suite's benches: a FEM GF model together
+// with its stiffness matrix (so a bench can re-solve the same BVP directly), and the
+// direct sparse solve of "support held, S prescribed" that every CMA result is checked
+// against.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <vector>
+
+#include "deformable_gf/cma/capacitance_solver.h"
+#include "deformable_gf/contact/unilateral_contact.h"
+#include "deformable_gf/mesh/default_models.h"
+#include "deformable_gf/mesh/loop_subdivision.h"
+#include "deformable_gf/mesh/vertex_selection.h"
+#include "deformable_gf/precompute/fem_precompute.h"
+#include "deformable_gf/precompute/linear_elasticity.h"
+
+namespace deformable_gf::bench {
+
+struct FemScene {
+  std::shared_ptr<const GFModel> model;
+  FemSetup setup;
+  double precompute_seconds = 0;
+};
+
+/// FEM precompute of `mesh` [m] with the bottom 15% (z) held unless `fixed` is given;
+/// GF columns for the free vertices `contactable` only if not empty (thesis 2.1.6).
+inline FemScene fem_scene(const TriangleMesh& mesh, double nu, GFPrecision precision,
+                          std::vector<int> fixed = {}, std::vector<int> contactable = {}) {
+  if (fixed.empty()) fixed = select_bottom_fraction(mesh, 2, 0.15);
+  FemOptions opt;
+  opt.precision = precision;
+  opt.columns.vertices = std::move(contactable);
+  FemScene s;
+  const auto t0 = std::chrono::steady_clock::now();
+  s.model = std::make_shared<const GFModel>(precompute_fem(mesh, fixed, nu, opt, nullptr, &s.setup));
+  s.precompute_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+/// Icosphere of `levels` Loop steps, radius 5 cm.
+inline TriangleMesh icosphere(int levels) {
+  TriangleMesh ico = icosahedron();
+  ico.vertices *= 0.05;
+  return loop_subdivide(ico, levels).mesh;
+}
+
+/// Vertices of `mesh` not in `fixed` whose z is in the top `fraction` of the height.
+inline std::vector<int> top_region(const TriangleMesh& mesh, std::vector<int> fixed, double fraction) {
+  std::sort(fixed.begin(), fixed.end());
+  const double z1 = mesh.vertices.row(2).maxCoeff(), z0 = mesh.vertices.row(2).minCoeff();
+  std::vector<int> out;
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (mesh.vertices(2, v) >= z1 - fraction * (z1 - z0) && !std::binary_search(fixed.begin(), fixed.end(), v))
+      out.push_back(v);
+  return out;
+}
+
+/// The model's rest bounding box [m] and its largest extent.
+struct Bounds {
+  Eigen::Vector3d lo, hi;
+  double size;
+};
+inline Bounds bounds(const GFModel& m) {
+  const Eigen::Vector3d lo = m.length_scale_m * m.mesh.vertices.rowwise().minCoeff();
+  const Eigen::Vector3d hi = m.length_scale_m * m.mesh.vertices.rowwise().maxCoeff();
+  return {lo, hi, (hi - lo).maxCoeff()};
+}
+
+/// Contact options as a running loop keeps them: `mode`, a broadphase built once for the
+/// model, and only vertices that have GF columns eligible.
+inline ContactOptions loop_contact_options(const GFModel& m, ContactMode mode) {
+  ContactOptions opt;
+  opt.mode = mode;
+  opt.broadphase = std::make_shared<const VertexBroadphase>(m);
+  if (!m.columns.empty()) opt.allowed = m.column_mask;
+  return opt;
+}
+
+/// Direct FEM solution [SI] of the support held and vertices S displaced by uS [m]:
+/// surface displacements u (3 x n) and the nodal reaction forces at S (3 x s) [N].
+struct DirectSolution {
+  Eigen::Matrix3Xd u, fS;
+};
+
+inline DirectSolution direct_solve(const FemScene& sc, double G, const std::vector<int>& S,
+                                   const Eigen::Matrix3Xd& uS) {
+  const GFModel& m = *sc.model;
+  const double L = m.length_scale_m;
+  std::vector<int> dir = m.fixed;
+  dir.insert(dir.end(), S.begin(), S.end());
+  Eigen::Matrix3Xd vals = Eigen::Matrix3Xd::Zero(3, dir.size());
+  vals.rightCols(S.size()) = uS / L;
+  const Eigen::Matrix3Xd forces = Eigen::Matrix3Xd::Zero(3, sc.setup.tets.nodes.cols());
+  Eigen::Matrix3Xd reactions;
+  const Eigen::Matrix3Xd u = solve_dirichlet(sc.setup.K, dir, vals, forces, &reactions);
+  return {u.leftCols(m.num_vertices()) * L, reactions.rightCols(S.size()) * G * L * L};
+}
+
+/// The `count` free vertices with GF columns closest to the topmost one.
+inline std::vector<int> top_patch(const GFModel& m, int count) {
+  std::vector<int> ids = m.columns.empty() ? m.free : m.columns;  // vertices with GF columns
+  int top = ids[0];
+  for (int v : ids)
+    if (m.mesh.vertices(2, v) > m.mesh.vertices(2, top)) top = v;
+  std::sort(ids.begin(), ids.end(), [&](int a, int b) {
+    return (m.mesh.vertices.col(a) - m.mesh.vertices.col(top)).squaredNorm() <
+           (m.mesh.vertices.col(b) - m.mesh.vertices.col(top)).squaredNorm();
+  });
+  ids.resize(std::min<size_t>(count, ids.size()));
+  return ids;
+}
+
+}  // namespace deformable_gf::bench

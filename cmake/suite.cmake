@@ -1,0 +1,17 @@
+# The benchmark and stress suite (issue 7): scripts/run_benchmarks.sh runs every bench
+# listed in bench/suite.list; its --quick mode runs in test_core (Tools.BenchmarkSuiteQuickMode).
+set(DGF_SUITE_BENCHES bench_stability bench_haptic_latency bench_scaling bench_skip)
+foreach(b ${DGF_SUITE_BENCHES})
+  add_executable(${b} bench/${b}.cpp)
+  target_link_libraries(${b} deformable_gf_precompute deformable_gf_contact Threads::Threads)
+endforeach()
+add_custom_target(benchmarks DEPENDS ${DGF_SUITE_BENCHES} bench_fem_baseline bench_capacitance_updating
+  bench_precompute_cma bench_precompute_methods)
+
+if(CATKIN_ENABLE_TESTING)
+  target_sources(test_core PRIVATE test/core/test_bench_suite.cpp test/core/test_float32_drift.cpp)
+  target_compile_definitions(test_core PRIVATE
+    DGF_BENCH_DIR="$<TARGET_FILE_DIR:bench_stability>"
+    DGF_RUN_BENCHMARKS="${CMAKE_CURRENT_SOURCE_DIR}/scripts/run_benchmarks.sh")
+  add_dependencies(test_core benchmarks)
+endif()

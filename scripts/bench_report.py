@@ -1,0 +1,498 @@
+#!/usr/bin/env python3
+"""Report of the benchmark suite (scripts/run_benchmarks.sh): reads what the benches
+left in RAW (runs.csv, each bench's stdout NAME.log and its CSV files) and writes into
+OUT one Markdown page per bench (its tables, verbatim) with its PNG plots, and the
+results document RESULTS (headline numbers, ratios against the thesis's Tables 7.1-7.7
+and against the FEM re-solve baseline, the commands). Every number in them is read from
+RAW; the only constants are the thesis's published figures, quoted as such.
+
+A new bench needs nothing here to appear (its Markdown output is copied); to plot its
+CSV, add a function decorated with @plotter("bench_name").
+"""
+import argparse
+import csv
+import math
+import os
+import re
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+PLOTTERS = {}
+
+
+def plotter(bench):
+    def reg(f):
+        PLOTTERS[bench] = f
+        return f
+    return reg
+
+
+def read_csv(raw, name):
+    path = os.path.join(raw, name + ".csv")
+    if not os.path.exists(path):
+        return []
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def fl(x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def first_number(cell):
+    m = re.search(r"[-+]?\d+(\.\d+)?([eE][-+]?\d+)?", cell or "")
+    return float(m.group(0)) if m else float("nan")
+
+
+def md_tables(text):
+    """Markdown tables in `text`: a list of (header cells, rows of cells)."""
+    tables, cur = [], None
+    for line in text.splitlines():
+        s = line.strip()
+        if s.startswith("|") and s.endswith("|"):
+            cells = [c.strip() for c in s[1:-1].split("|")]
+            if cur is None:
+                cur = (cells, [])
+            elif all(re.fullmatch(r":?-+:?", c) for c in cells if c):
+                continue
+            else:
+                cur[1].append(cells)
+        else:
+            if cur is not None:
+                tables.append(cur)
+            cur = None
+    if cur is not None:
+        tables.append(cur)
+    return tables
+
+
+def find_table(text, header_part):
+    for h, rows in md_tables(text):
+        if any(header_part in c for c in h):
+            return h, rows
+    return None, []
+
+
+def col(h, part):
+    for i, c in enumerate(h):
+        if part in c:
+            return i
+    return None
+
+
+def slope(x, y):
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = (x > 0) & (y > 0) & np.isfinite(x) & np.isfinite(y)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)[0])
+
+
+def save(fig, out, name):
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, name), dpi=90)
+    plt.close(fig)
+    return name
+
+
+# ---------------------------------------------------------------------------- plots
+
+
+@plotter("bench_stability")
+def plot_stability(raw, out):
+    pngs, md = [], ""
+    rss = read_csv(raw, "stability_rss")
+    if rss:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for run in sorted({r["run"] for r in rss}):
+            rows = [r for r in rss if r["run"] == run]
+            last = max(fl(r["step"]) for r in rows)
+            ax.plot([fl(r["step"]) / last for r in rows], [fl(r["rss_mib"]) for r in rows], marker=".",
+                    label="%s (%d steps)" % (run, last))
+        ax.set_xlabel("fraction of the run")
+        ax.set_ylabel("resident memory [MiB]")
+        ax.set_title("RSS sampled over the stress runs")
+        ax.legend()
+        pngs.append(save(fig, out, "stability_rss.png"))
+    walk = read_csv(raw, "stability_walk")
+    if walk:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for path in sorted({r["path"] for r in walk}):
+            rows = [r for r in walk if r["path"] == path]
+            x = [fl(r["step"]) for r in rows]
+            ax.semilogy(x, [max(fl(r["max_residual"]), 1e-18) for r in rows], marker="o",
+                        label=path + ": max drift residual")
+            ax.semilogy(x, [max(fl(r["err_vs_fresh"]), 1e-18) for r in rows], marker="x",
+                        label=path + ": vs fresh inverse")
+            ax.semilogy(x, [fl(r["err_u_vs_direct"]) for r in rows], marker="s", label=path + ": u vs direct FEM")
+        ax.axhline(1e-9, color="k", ls="--", lw=0.8)
+        ax.axhline(1e-5, color="grey", ls=":", lw=0.8)
+        ax.set_xlabel("contact-set change")
+        ax.set_ylabel("relative error / residual")
+        ax.set_title("drift over the random walk (bounds 1e-9 and 1e-5 dashed)")
+        ax.legend(fontsize=7)
+        pngs.append(save(fig, out, "stability_drift.png"))
+    return pngs, md
+
+
+@plotter("bench_haptic_latency")
+def plot_latency(raw, out):
+    hist = read_csv(raw, "haptic_latency_hist")
+    if not hist:
+        return [], ""
+    models = sorted({r["model"] for r in hist})
+    fig, axes = plt.subplots(1, len(models), figsize=(6 * len(models), 4), squeeze=False)
+    for ax, model in zip(axes[0], models):
+        for key in sorted({(r["representation"], int(r["s"])) for r in hist if r["model"] == model},
+                          key=lambda k: (k[0], k[1])):
+            rows = [r for r in hist if r["model"] == model and (r["representation"], int(r["s"])) == key]
+            lo = [fl(r["bin_lo_us"]) for r in rows] + [fl(rows[-1]["bin_hi_us"])]
+            ax.stairs([fl(r["count"]) for r in rows], lo, label="%s, s = %d" % key)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("haptic step time [us]")
+        ax.set_ylabel("steps")
+        ax.set_title(model + " (graphics thread running)")
+        ax.legend()
+    return [save(fig, out, "haptic_latency_hist.png")], ""
+
+
+@plotter("bench_scaling")
+def plot_scaling(raw, out):
+    pngs, lines = [], ["", "Fitted log-log slopes (least squares over the points shown):", "",
+                       "| cost | variable | slope |", "|---|---|---|"]
+    pre = read_csv(raw, "scaling_precompute")
+    if pre:
+        fig, axes = plt.subplots(1, 3, figsize=(15, 4))
+        for method in ("fem", "bem"):
+            rows = sorted([r for r in pre if r["method"] == method], key=lambda r: fl(r["n"]))
+            n = [fl(r["n"]) for r in rows]
+            for ax, key, what in ((axes[0], "seconds", "precompute time"), (axes[1], "peak_mib", "peak memory")):
+                y = [fl(r[key]) for r in rows]
+                k = slope(n, y)
+                ax.loglog(n, y, marker="o", label="%s (slope %.2f)" % (method.upper(), k))
+                lines.append("| %s %s | n | %.2f |" % (method.upper(), what, k))
+            if method == "fem":
+                y = [fl(r["file_mib"]) for r in rows]
+                k = slope(n, y)
+                axes[2].loglog(n, y, marker="o", label="float32 model file (slope %.2f)" % k)
+                lines.append("| model file size | n | %.2f |" % k)
+        for ax, t in zip(axes, ("precompute time [s]", "peak memory [MiB]", "model file [MiB]")):
+            ax.set_xlabel("vertices n")
+            ax.set_ylabel(t)
+            ax.legend()
+        pngs.append(save(fig, out, "scaling_precompute.png"))
+    summ = read_csv(raw, "scaling_summation")
+    if summ:
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+        for s in sorted({int(r["s"]) for r in summ}):
+            rows = sorted([r for r in summ if int(r["s"]) == s], key=lambda r: fl(r["n"]))
+            n, y = [fl(r["n"]) for r in rows], [fl(r["median_us"]) for r in rows]
+            k = slope(n, y)
+            axes[0].loglog(n, y, marker="o", label="s = %d (slope %.2f)" % (s, k))
+            lines.append("| dense summation, s = %d | n | %.2f |" % (s, k))
+        for model in sorted({r["model"] for r in summ}, key=lambda m: fl(next(r["n"] for r in summ if r["model"] == m))):
+            rows = sorted([r for r in summ if r["model"] == model], key=lambda r: int(r["s"]))
+            s, y = [fl(r["s"]) for r in rows], [fl(r["median_us"]) for r in rows]
+            k = slope(s, y)
+            axes[1].loglog(s, y, marker="o", label="%s, n = %s (slope %.2f)" % (model, rows[0]["n"], k))
+            lines.append("| dense summation, %s | s | %.2f |" % (model, k))
+        axes[0].set_xlabel("vertices n")
+        axes[1].set_xlabel("constrained vertices s")
+        for ax in axes:
+            ax.set_ylabel("full deformation sum [us]")
+            ax.legend(fontsize=8)
+        pngs.append(save(fig, out, "scaling_summation.png"))
+    cap = read_csv(raw, "scaling_capacitance")
+    if cap:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        s = [fl(r["s"]) for r in cap]
+        for key, what in (("fresh_median_us", "fresh factorisation"), ("update_median_us", "single-vertex update")):
+            y = [fl(r[key]) for r in cap]
+            k = slope(s, y)
+            ax.loglog(s, y, marker="o", label="%s (slope %.2f)" % (what, k))
+            lines.append("| capacitance %s | s | %.2f |" % (what, k))
+        ax.set_xlabel("constrained vertices s")
+        ax.set_ylabel("time [us]")
+        ax.set_title("%s (n = %s)" % (cap[0]["model"], cap[0]["n"]))
+        ax.legend()
+        pngs.append(save(fig, out, "scaling_capacitance.png"))
+    return pngs, "\n".join(lines) + "\n"
+
+
+@plotter("bench_fem_baseline")
+def plot_baseline(raw, out):
+    rows = read_csv(raw, "fem_baseline")
+    if not rows:
+        return [], ""
+    fig, ax = plt.subplots(figsize=(8, 4))
+    keys = (("fem_ms", 1, "FEM re-solve"), ("cma_solve_ms", 1, "CMA contact solve"),
+            ("cma_deform_ms", 1, "CMA full deformation"), ("cap_force_us", 1e-3, "force from C^-1"),
+            ("haptic_force_us", 1e-3, "haptic buffer force"))
+    w = 0.8 / len(rows)
+    for i, r in enumerate(rows):
+        ax.bar(np.arange(len(keys)) + i * w, [fl(r[k]) * f for k, f, _ in keys], w,
+               label="%s (%s), n = %s" % (r["model"], r["representation"], r["vertices"]))
+    ax.set_xticks(np.arange(len(keys)) + 0.4 - w / 2)
+    ax.set_xticklabels([t for _, _, t in keys], fontsize=8)
+    ax.set_yscale("log")
+    ax.set_ylabel("time per frame / per force [ms]")
+    ax.legend(fontsize=8)
+    return [save(fig, out, "fem_baseline.png")], ""
+
+
+@plotter("bench_skip")
+def plot_skip(raw, out):
+    rows = read_csv(raw, "skip")
+    if not rows:
+        return [], ""
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    y = np.arange(len(rows))
+    ax.barh(y, [max(fl(r["ratio"]), 1e-6) for r in rows])
+    ax.set_yticks(y)
+    ax.set_yticklabels([r["variant"].strip('"') for r in rows], fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xscale("log")
+    ax.set_xlabel("time per frame / time with a mesh subscriber")
+    ax.set_title("%s (%s vertices)" % (rows[0]["model"], rows[0]["vertices"]))
+    return [save(fig, out, "skip.png")], ""
+
+
+# ---------------------------------------------------------------------------- results
+
+
+THESIS_71 = {10: (0.54, 0.03, 0.38), 20: (2.7, 0.15, 0.74), 40: (19, 0.58, 1.7), 100: (310, 5.7, 5.7)}
+THESIS_ADD1 = {20: 0.9, 40: 5.5, 100: 36}      # Tables 7.2-7.4: add one node to s2 - 1 [ms]
+THESIS_DEL1 = {20: 1.1, 40: 6.1, 100: 37}      # delete one node from s2 + 1 [ms]
+THESIS_77 = {642: (40 * 60, 0.33, "Rabbit3"), 2562: (9 * 3600, 1.3, "Rabbit4")}  # BEM precompute [s], Sim [ms]
+
+
+def g(x, d=3):
+    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else ("%.*g" % (d, x))
+
+
+def results(raw, runs, logs, mode):
+    L = ["# Results of the benchmark and stress suite", "",
+         "Every number below was written by `scripts/bench_report.py` from the outputs of one run of",
+         "", "```bash", "bash scripts/run_benchmarks.sh%s" % (" --quick" if mode == "quick" else ""), "```", "",
+         "(mode: %s) on this project's 2-core machine; the per-bench tables and plots are in "
+         "[docs/benchmarks/](benchmarks/). Only the thesis's figures (Java on a 450 MHz Pentium III, 2001) are "
+         "quoted constants. Timings are medians over repetitions; ratios are from the same run." % mode, "",
+         "| bench | command | status | wall time [s] |", "|---|---|---|---|"]
+    for r in runs:
+        L.append("| [%s](benchmarks/%s.md) | `%s %s` | %s | %s |" % (
+            r["bench"], r["bench"], r["bench"], r["arguments"].strip('"').replace("OUT", "docs/benchmarks/raw"),
+            "ok" if r["status"] == "0" else "FAILED (%s)" % r["status"], r["seconds"]))
+
+    # -- peer baseline
+    fb = read_csv(raw, "fem_baseline")
+    L += ["", "## Peer baseline: FEM re-solve per frame (CHOLMOD) vs the CMA", ""]
+    if fb:
+        L += ["| model | n | GFs | s | FEM re-solve [ms] | CMA solve + deformation [ms] | speedup per frame | "
+              "force from C^-1 [us] | speedup per force | haptic buffer force [us] | speedup per haptic force | "
+              "max rel. error u / force |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in fb:
+            L.append("| %s | %s | %s | %s | %s | %s | %sx | %s | %sx | %s | %sx | %s / %s |" % (
+                r["model"], r["vertices"], r["representation"], g(fl(r["s_median"])), g(fl(r["fem_ms"])),
+                g(fl(r["cma_solve_ms"]) + fl(r["cma_deform_ms"])), g(fl(r["speedup_frame"]), 4),
+                g(fl(r["cap_force_us"])), g(fl(r["speedup_cap_force"]), 4), g(fl(r["haptic_force_us"])),
+                g(fl(r["speedup_haptic_force"]), 4), g(fl(r["max_err_u"]), 2), g(fl(r["max_err_force"]), 2)))
+        L += ["", "A 10,000-vertex row is missing: with dense GFs the model needs 3.6 GB even for a contactable "
+              "subset (its other columns are zero-filled in memory); it waits for the wavelet GFs of issue 5, "
+              "which plug into the bench's `representations` hook."]
+    else:
+        L.append("not run")
+
+    # -- haptic latency
+    hl = read_csv(raw, "haptic_latency")
+    L += ["", "## Haptic latency (collision check + force) with the graphics loop on the other core", ""]
+    if hl:
+        L += ["| model | n | GFs | s | steps | graphics frames | p50 [us] | p99 [us] | max [us] | "
+              "p99 vs graphics idle |", "|---|---|---|---|---|---|---|---|---|---|"]
+        alone = {(r["model"], r["representation"], r["s"]): fl(r["p99_us"]) for r in hl if r["graphics"] == "alone"}
+        for r in hl:
+            if r["graphics"] != "concurrent":
+                continue
+            a = alone.get((r["model"], r["representation"], r["s"]))
+            L.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                r["model"], r["vertices"], r["representation"], r["s"], r["steps"], r["graphics_frames"],
+                g(fl(r["p50_us"])), g(fl(r["p99_us"])), g(fl(r["max_us"])),
+                g(fl(r["p99_us"]) / a, 3) + "x" if a else "n/a"))
+        L += ["", "A 1 kHz loop has 1000 us per step; the max includes preemption by the OS on the shared machine."]
+    else:
+        L.append("not run")
+
+    # -- stability
+    L += ["", "## Numerical stability", ""]
+    walk = read_csv(raw, "stability_walk")
+    if walk:
+        L += ["| GF storage | contact-set changes | max drift residual | max rel. diff. vs fresh inverse | "
+              "max rel. error vs direct FEM (force, u) |", "|---|---|---|---|---|"]
+        for path in ("float64", "float32"):
+            rows = [r for r in walk if r["path"] == path]
+            if rows:
+                L.append("| %s | %s | %s | %s | %s, %s |" % (
+                    path, rows[-1]["step"], g(max(fl(r["max_residual"]) for r in rows), 2),
+                    g(max(fl(r["err_vs_fresh"]) for r in rows), 2),
+                    g(max(fl(r["err_force_vs_direct"]) for r in rows), 2),
+                    g(max(fl(r["err_u_vs_direct"]) for r in rows), 2)))
+        L += ["", "Bounds (the bench fails above them): drift and difference from a fresh inverse < 1e-9 on both "
+              "storages (the capacitance algebra is double); error against a direct float64 FEM solve < 1e-8 "
+              "with float64 GFs and < 1e-5 with float32 GF storage."]
+    hap = read_csv(raw, "stability_haptic")
+    if hap:
+        h = hap[0]
+        L += ["", "%s haptic steps with %s contact re-solves: %s non-finite forces (%s steps in contact, max |f| "
+              "%s N)." % (h["steps"], h["solves"], h["nonfinite"], h["in_contact"], g(fl(h["max_force_n"])))]
+    rss = read_csv(raw, "stability_rss")
+    if rss:
+        for run in sorted({r["run"] for r in rss}):
+            v = [fl(r["rss_mib"]) for r in rss if r["run"] == run]
+            L.append("RSS over `%s`: %s to %s MiB (growth %s MiB after the first sample)." % (
+                run, g(min(v)), g(max(v)), g(v[-1] - v[0], 2)))
+    cases = read_csv(raw, "stability_cases")
+    if cases:
+        L += ["", "Ill-conditioned cases against a direct solve (s = 10 top vertices pressed 1% of the size):", "",
+              "| case | GF storage | rcond(C) | force rel. error | displacement rel. error |", "|---|---|---|---|---|"]
+        for r in cases:
+            L.append("| %s | %s | %s | %s | %s |" % (r["case"], r["storage"], g(fl(r["rcond"]), 2),
+                                                 g(fl(r["err_force"]), 2), g(fl(r["err_u"]), 2)))
+    sing = read_csv(raw, "stability_singular")
+    if sing:
+        acc = [r for r in sing if r["accepted"] == "1"]
+        ref = [r for r in sing if r["accepted"] == "0"]
+        L += ["", "Near-singular capacitance (vertex b's GF row/column a copy of vertex a's plus delta): the "
+              "diagnostic `capacitance_rcond()` falls with delta (%s at delta = %s, %s at delta = %s); "
+              "%d of %d sets were refused with `SingularCapacitanceError`, e.g. \"%s\", and the solver kept "
+              "its last good constraint set and inverse (checked by the bench)." % (
+                  g(fl(acc[0]["rcond"]), 2) if acc else "n/a", acc[0]["delta"] if acc else "n/a",
+                  g(fl(acc[-1]["rcond"]), 2) if acc else "n/a", acc[-1]["delta"] if acc else "n/a",
+                  len(ref), len(sing), ref[0]["message"].strip('"') if ref else "")]
+
+    # -- skip
+    sk = read_csv(raw, "skip")
+    L += ["", "## Skipping what the scene does not need", ""]
+    if sk:
+        L += ["| variant (%s, %s vertices) | time per frame [ms] | ratio |" % (sk[0]["model"], sk[0]["vertices"]),
+              "|---|---|---|"]
+        for r in sk:
+            L.append("| %s | %s | %s |" % (r["variant"].strip('"'), g(fl(r["median_ms"])), g(fl(r["ratio"]))))
+    else:
+        L.append("not run")
+
+    # -- scaling
+    L += ["", "## Scaling", ""]
+    if "bench_scaling" in logs:
+        L.append("Log-log slopes from [bench_scaling](benchmarks/bench_scaling.md): " + ", ".join(
+            "%s vs %s %s" % (c, v, s) for c, v, s in SLOPES) + "." if SLOPES else "no slopes")
+    else:
+        L.append("not run")
+
+    # -- thesis
+    L += ["", "## Against the thesis (Tables 7.1-7.7)", "",
+          "The thesis's times are from unoptimised Java on a 450 MHz Pentium III; the ratio is thesis / ours."]
+    cu = logs.get("bench_capacitance_updating", "")
+    h, rows = find_table(cu, "fresh inversion of C")
+    if rows:
+        L += ["", "Table 7.1 (capacitance LU / inversion and solve; GF summation for n = 100 in the thesis, "
+              "n = 642 here):", "", "| s | thesis LU factor [ms] | ours: inversion [ms] | ratio | thesis solve [ms] | "
+              "ours [ms] | ratio | thesis summation [ms] | ours [ms] (n = 642) | ratio |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            s = int(first_number(r[0]))
+            if s not in THESIS_71:
+                continue
+            ours = [first_number(r[i]) / 1e3 for i in (1, 2, 3)]
+            t = THESIS_71[s]
+            L.append("| %d | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                s, g(t[0]), g(ours[0]), g(t[0] / ours[0]), g(t[1]), g(ours[1]), g(t[1] / ours[1]),
+                g(t[2]), g(ours[2]), g(t[2] / ours[2])))
+    else:
+        L += ["", "Table 7.1: bench_capacitance_updating not run in this mode."]
+    h, rows = find_table(cu, "s+ or s-")
+    if rows:
+        L += ["", "Tables 7.2-7.4 (one node added to or deleted from an inverse of size s2):", "",
+              "| s2 | thesis add [ms] | ours [ms] | ratio | thesis delete [ms] | ours [ms] | ratio |",
+              "|---|---|---|---|---|---|---|"]
+        ia, idl = col(h, "add"), col(h, "delete")
+        for r in rows:
+            s2, k = first_number(r[0]), first_number(r[1])
+            if k != 1 or int(s2) not in THESIS_ADD1:
+                continue
+            a, d = first_number(r[ia]) / 1e3, first_number(r[idl]) / 1e3
+            ta, td = THESIS_ADD1[int(s2)], THESIS_DEL1[int(s2)]
+            L.append("| %d | %s | %s | %s | %s | %s | %s |" % (s2, g(ta), g(a), g(ta / a), g(td), g(d), g(td / d)))
+    pm = logs.get("bench_precompute_methods", "")
+    h, rows = find_table(pm, "BEM time")
+    summ = read_csv(raw, "scaling_summation")
+    if rows:
+        iv, ib, ifm = col(h, "vertices"), col(h, "BEM time"), col(h, "FEM time")
+        L += ["", "Table 7.7 (BEM precompute of every free vertex's GFs; \"Sim\": the point-contact deformation "
+              "response, here the full deformation sum for s = 1 of bench_scaling where measured):", "",
+              "| thesis model | n | thesis precompute | ours: BEM [s] | ratio | ours: FEM [s] | thesis Sim [ms] | "
+              "ours [ms] | ratio |", "|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            n = int(first_number(r[iv]))
+            if n not in THESIS_77:
+                continue
+            tp, tsim, name = THESIS_77[n]
+            bem, fem = first_number(r[ib]), first_number(r[ifm])
+            sim = [fl(x["median_us"]) / 1e3 for x in summ if int(x["n"]) == n and x["s"] == "1"]
+            L.append("| %s | %d | %s s | %s | %s | %s | %s | %s | %s |" % (
+                name, n, g(tp), g(bem), g(tp / bem), g(fem), g(tsim), g(sim[0]) if sim else "n/a",
+                g(tsim / sim[0]) if sim else "n/a"))
+    else:
+        L += ["", "Table 7.7: bench_precompute_methods not run in this mode."]
+    L += ["", "Tables 7.5 and 7.6 (wavelet compression, selective reconstruction) belong to the multiresolution "
+          "benches of issue 5; they appear here once those benches are listed in `bench/suite.list`."]
+    return "\n".join(L) + "\n"
+
+
+SLOPES = []
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--raw", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--results", required=True)
+    ap.add_argument("--mode", default="full")
+    a = ap.parse_args()
+    runs = read_csv(a.raw, "runs")
+    logs = {}
+    for r in runs:
+        name = r["bench"]
+        log = os.path.join(a.raw, name + ".log")
+        text = open(log).read() if os.path.exists(log) else ""
+        logs[name] = text
+        pngs, extra = [], ""
+        if name in PLOTTERS and r["status"] == "0":
+            pngs, extra = PLOTTERS[name](a.raw, a.out)
+        if name == "bench_scaling":
+            SLOPES.extend(re.findall(r"^\| (.+?) \| (n|s) \| ([-0-9.na]+) \|$", extra, re.M))
+        with open(os.path.join(a.out, name + ".md"), "w") as f:
+            f.write("# %s\n\n" % name)
+            f.write("`%s %s` — %s, %s s (written by scripts/run_benchmarks.sh)\n\n" % (
+                name, r["arguments"].strip('"'), "ok" if r["status"] == "0" else "FAILED, exit " + r["status"],
+                r["seconds"]))
+            f.write(text.replace("\n\n", "\n\n") + "\n")
+            f.write(extra)
+            for p in pngs:
+                f.write("\n![%s](%s)\n" % (p, p))
+            if r["status"] != "0":
+                err = os.path.join(a.raw, name + ".err")
+                if os.path.exists(err):
+                    f.write("\n```\n%s\n```\n" % open(err).read()[-3000:])
+    with open(a.results, "w") as f:
+        f.write(results(a.raw, runs, logs, a.mode))
+
+
+if __name__ == "__main__":
+    main()
