@@ -87,12 +87,38 @@ def col(h, part):
     return None
 
 
-def slope(x, y):
+def slope(x, y, last=None):
+    """Least-squares slope of log y against log x (over the `last` largest x if given)."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     ok = (x > 0) & (y > 0) & np.isfinite(x) & np.isfinite(y)
-    if ok.sum() < 2:
+    x, y = x[ok], y[ok]
+    if last:
+        order = np.argsort(x)[-last:]
+        x, y = x[order], y[order]
+    if len(x) < 2:
         return float("nan")
-    return float(np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)[0])
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+# Slopes the algorithms predict (thesis 2.2-2.3; precompute: n^3 dense BEM LU and one
+# solve per column; FEM: sparse solves, between n^1.5 and n^2), for the results table.
+EXPECTED = {"precompute time": "BEM 2-3, FEM 1.5-2", "peak memory": "2 (dense GFs)",
+            "model file size": "2", "dense summation": "1", "fresh factorisation": "3",
+            "single-vertex update": "2"}
+
+
+def expected(cost):
+    for k, v in EXPECTED.items():
+        if k in cost:
+            return v
+    return ""
+
+
+def slope_row(lines, cost, var, x, y):
+    """Appends a Markdown row (all points, largest three) and returns the all-points slope."""
+    k, k3 = slope(x, y), slope(x, y, 3)
+    lines.append("| %s | %s | %.2f | %.2f | %s |" % (cost, var, k, k3, expected(cost)))
+    return k
 
 
 def save(fig, out, name):
@@ -166,8 +192,9 @@ def plot_latency(raw, out):
 
 @plotter("bench_scaling")
 def plot_scaling(raw, out):
-    pngs, lines = [], ["", "Fitted log-log slopes (least squares over the points shown):", "",
-                       "| cost | variable | slope |", "|---|---|---|"]
+    pngs, lines = [], ["", "Fitted log-log slopes (least squares over all points shown, and over the three "
+                       "largest, nearer the asymptotic regime):", "",
+                       "| cost | variable | slope (all) | slope (largest 3) | expected |", "|---|---|---|---|---|"]
     pre = read_csv(raw, "scaling_precompute")
     if pre:
         fig, axes = plt.subplots(1, 3, figsize=(15, 4))
@@ -176,14 +203,12 @@ def plot_scaling(raw, out):
             n = [fl(r["n"]) for r in rows]
             for ax, key, what in ((axes[0], "seconds", "precompute time"), (axes[1], "peak_mib", "peak memory")):
                 y = [fl(r[key]) for r in rows]
-                k = slope(n, y)
+                k = slope_row(lines, "%s %s" % (method.upper(), what), "n", n, y)
                 ax.loglog(n, y, marker="o", label="%s (slope %.2f)" % (method.upper(), k))
-                lines.append("| %s %s | n | %.2f |" % (method.upper(), what, k))
             if method == "fem":
                 y = [fl(r["file_mib"]) for r in rows]
-                k = slope(n, y)
+                k = slope_row(lines, "model file size", "n", n, y)
                 axes[2].loglog(n, y, marker="o", label="float32 model file (slope %.2f)" % k)
-                lines.append("| model file size | n | %.2f |" % k)
         for ax, t in zip(axes, ("precompute time [s]", "peak memory [MiB]", "model file [MiB]")):
             ax.set_xlabel("vertices n")
             ax.set_ylabel(t)
@@ -195,15 +220,13 @@ def plot_scaling(raw, out):
         for s in sorted({int(r["s"]) for r in summ}):
             rows = sorted([r for r in summ if int(r["s"]) == s], key=lambda r: fl(r["n"]))
             n, y = [fl(r["n"]) for r in rows], [fl(r["median_us"]) for r in rows]
-            k = slope(n, y)
+            k = slope_row(lines, "dense summation, s = %d" % s, "n", n, y)
             axes[0].loglog(n, y, marker="o", label="s = %d (slope %.2f)" % (s, k))
-            lines.append("| dense summation, s = %d | n | %.2f |" % (s, k))
         for model in sorted({r["model"] for r in summ}, key=lambda m: fl(next(r["n"] for r in summ if r["model"] == m))):
             rows = sorted([r for r in summ if r["model"] == model], key=lambda r: int(r["s"]))
             s, y = [fl(r["s"]) for r in rows], [fl(r["median_us"]) for r in rows]
-            k = slope(s, y)
+            k = slope_row(lines, "dense summation, %s" % model, "s", s, y)
             axes[1].loglog(s, y, marker="o", label="%s, n = %s (slope %.2f)" % (model, rows[0]["n"], k))
-            lines.append("| dense summation, %s | s | %.2f |" % (model, k))
         axes[0].set_xlabel("vertices n")
         axes[1].set_xlabel("constrained vertices s")
         for ax in axes:
@@ -216,9 +239,8 @@ def plot_scaling(raw, out):
         s = [fl(r["s"]) for r in cap]
         for key, what in (("fresh_median_us", "fresh factorisation"), ("update_median_us", "single-vertex update")):
             y = [fl(r[key]) for r in cap]
-            k = slope(s, y)
+            k = slope_row(lines, "capacitance %s" % what, "s", s, y)
             ax.loglog(s, y, marker="o", label="%s (slope %.2f)" % (what, k))
-            lines.append("| capacitance %s | s | %.2f |" % (what, k))
         ax.set_xlabel("constrained vertices s")
         ax.set_ylabel("time [us]")
         ax.set_title("%s (n = %s)" % (cap[0]["model"], cap[0]["n"]))
@@ -355,8 +377,10 @@ def results(raw, runs, logs, mode):
     if rss:
         for run in sorted({r["run"] for r in rss}):
             v = [fl(r["rss_mib"]) for r in rss if r["run"] == run]
-            L.append("RSS over `%s`: %s to %s MiB (growth %s MiB after the first sample)." % (
-                run, g(min(v)), g(max(v)), g(v[-1] - v[0], 2)))
+            half = v[len(v) // 2:]
+            L.append("RSS over `%s` (%d samples): %s to %s MiB; over the second half of the run it moved "
+                     "by %s MiB (the inverse cache fills to its 64 MiB bound early)." % (
+                         run, len(v), g(min(v)), g(max(v)), g(max(half) - min(half), 2)))
     cases = read_csv(raw, "stability_cases")
     if cases:
         L += ["", "Ill-conditioned cases against a direct solve (s = 10 top vertices pressed 1% of the size):", "",
@@ -389,9 +413,10 @@ def results(raw, runs, logs, mode):
 
     # -- scaling
     L += ["", "## Scaling", ""]
-    if "bench_scaling" in logs:
-        L.append("Log-log slopes from [bench_scaling](benchmarks/bench_scaling.md): " + ", ".join(
-            "%s vs %s %s" % (c, v, s) for c, v, s in SLOPES) + "." if SLOPES else "no slopes")
+    if SLOPES:
+        L += ["Log-log slopes from [bench_scaling](benchmarks/bench_scaling.md) (plots there):", ""] + SLOPES
+        L += ["", "At these small sizes fixed costs (process start, TetGen, BLAS call overhead) flatten the "
+              "slopes; the largest-3 column is nearer the asymptotic growth."]
     else:
         L.append("not run")
 
@@ -476,7 +501,7 @@ def main():
         if name in PLOTTERS and r["status"] == "0":
             pngs, extra = PLOTTERS[name](a.raw, a.out)
         if name == "bench_scaling":
-            SLOPES.extend(re.findall(r"^\| (.+?) \| (n|s) \| ([-0-9.na]+) \|$", extra, re.M))
+            SLOPES.extend(line for line in extra.splitlines() if line.startswith("|"))
         with open(os.path.join(a.out, name + ".md"), "w") as f:
             f.write("# %s\n\n" % name)
             f.write("`%s %s` — %s, %s s (written by scripts/run_benchmarks.sh)\n\n" % (
