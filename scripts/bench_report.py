@@ -457,10 +457,20 @@ def results(raw, runs, logs, mode):
     pm = logs.get("bench_precompute_methods", "")
     h, rows = find_table(pm, "BEM time")
     summ = read_csv(raw, "scaling_summation")
+    # bench_precompute_cma's full deformation for s = 1, by the vertex count of its precompute table
+    pc = logs.get("bench_precompute_cma", "")
+    hv, vrows = find_table(pc, "tet nodes / tets")
+    hc, crows = find_table(pc, "full deformation")
+    cma_sim = {}
+    if vrows and crows:
+        nv = {r[0]: int(first_number(r[col(hv, "vertices")])) for r in vrows}
+        for r in crows:
+            if r[0] in nv and first_number(r[1]) == 1:
+                cma_sim.setdefault(nv[r[0]], []).append(first_number(r[col(hc, "full deformation")]) / 1e3)
     if rows:
         iv, ib, ifm = col(h, "vertices"), col(h, "BEM time"), col(h, "FEM time")
         L += ["", "Table 7.7 (BEM precompute of every free vertex's GFs; \"Sim\": the point-contact deformation "
-              "response, here the full deformation sum for s = 1 of bench_scaling where measured):", "",
+              "response, here the full deformation sum for s = 1 from bench_scaling, else bench_precompute_cma):", "",
               "| thesis model | n | thesis precompute | ours: BEM [s] | ratio | ours: FEM [s] | thesis Sim [ms] | "
               "ours [ms] | ratio |", "|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
@@ -469,7 +479,7 @@ def results(raw, runs, logs, mode):
                 continue
             tp, tsim, name = THESIS_77[n]
             bem, fem = first_number(r[ib]), first_number(r[ifm])
-            sim = [fl(x["median_us"]) / 1e3 for x in summ if int(x["n"]) == n and x["s"] == "1"]
+            sim = [fl(x["median_us"]) / 1e3 for x in summ if int(x["n"]) == n and x["s"] == "1"] + cma_sim.get(n, [])
             L.append("| %s | %d | %s s | %s | %s | %s | %s | %s | %s |" % (
                 name, n, g(tp), g(bem), g(tp / bem), g(fem), g(tsim), g(sim[0]) if sim else "n/a",
                 g(tsim / sim[0]) if sim else "n/a"))
