@@ -378,9 +378,9 @@ def results(raw, runs, logs, mode):
         for run in sorted({r["run"] for r in rss}):
             v = [fl(r["rss_mib"]) for r in rss if r["run"] == run]
             half = v[len(v) // 2:]
-            L.append("RSS over `%s` (%d samples): %s to %s MiB; over the second half of the run it moved "
-                     "by %s MiB (the inverse cache fills to its 64 MiB bound early)." % (
-                         run, len(v), g(min(v)), g(max(v)), g(max(half) - min(half), 2)))
+            L.append("RSS over `%s` (%d samples): between %s and %s MiB; range over the second half of the "
+                     "run %s MiB, last sample %s MiB (plot: benchmarks/stability_rss.png)." % (
+                         run, len(v), g(min(v)), g(max(v)), g(max(half) - min(half), 2), g(v[-1])))
     cases = read_csv(raw, "stability_cases")
     if cases:
         L += ["", "Ill-conditioned cases against a direct solve (s = 10 top vertices pressed 1% of the size):", "",
