@@ -1,5 +1,7 @@
 #include "deformable_gf/model/gf_matrix.h"
 
+#include <stdexcept>
+
 namespace deformable_gf {
 
 GFMatrix::GFMatrix(const Eigen::MatrixXd& m, GFPrecision precision) {
@@ -17,7 +19,24 @@ Eigen::Index GFMatrix::rows() const {
 }
 
 Eigen::Index GFMatrix::cols() const {
+  if (!slot_.empty()) return static_cast<Eigen::Index>(slot_.size());
   return std::visit([](const auto& m) { return m.cols(); }, data_);
+}
+
+void GFMatrix::set_slots(const std::vector<Eigen::Index>& stored_cols, Eigen::Index total_cols) {
+  const Eigen::Index held = std::visit([](const auto& m) { return m.cols(); }, data_);
+  if (static_cast<Eigen::Index>(stored_cols.size()) != held)
+    throw std::invalid_argument("GFMatrix: " + std::to_string(stored_cols.size()) + " column indices for " +
+                                std::to_string(held) + " stored columns");
+  slot_.assign(total_cols, -1);
+  for (size_t k = 0; k < stored_cols.size(); ++k) {
+    const Eigen::Index c = stored_cols[k];
+    if (c < 0 || c >= total_cols || (k && c <= stored_cols[k - 1]))
+      throw std::invalid_argument("GFMatrix: stored column indices must ascend within [0, " +
+                                  std::to_string(total_cols) + ")");
+    slot_[c] = static_cast<Eigen::Index>(k);
+  }
+  if (held == total_cols) slot_.clear();
 }
 
 Eigen::MatrixXd GFMatrix::gather(const std::vector<Eigen::Index>& rows,
@@ -25,8 +44,10 @@ Eigen::MatrixXd GFMatrix::gather(const std::vector<Eigen::Index>& rows,
   return std::visit(
       [&](const auto& m) {
         Eigen::MatrixXd out(rows.size(), cols.size());
-        for (size_t c = 0; c < cols.size(); ++c)
-          for (size_t r = 0; r < rows.size(); ++r) out(r, c) = m(rows[r], cols[c]);
+        for (size_t c = 0; c < cols.size(); ++c) {
+          const Eigen::Index s = slot(cols[c]);
+          for (size_t r = 0; r < rows.size(); ++r) out(r, c) = s < 0 ? 0.0 : static_cast<double>(m(rows[r], s));
+        }
         return out;
       },
       data_);
@@ -40,9 +61,10 @@ Eigen::VectorXd GFMatrix::multiply_columns(const std::vector<Eigen::Index>& cols
         // Sum in double whatever the storage: float columns are widened on the fly.
         Eigen::VectorXd y = Eigen::VectorXd::Zero(m.rows());
         for (size_t c = 0; c < cols.size(); ++c) {
-          if (x(c) == 0.0) continue;
-          if constexpr (std::is_same_v<Scalar, double>) y.noalias() += x(c) * m.col(cols[c]);
-          else y.noalias() += x(c) * m.col(cols[c]).template cast<double>();
+          const Eigen::Index s = slot(cols[c]);
+          if (x(c) == 0.0 || s < 0) continue;
+          if constexpr (std::is_same_v<Scalar, double>) y.noalias() += x(c) * m.col(s);
+          else y.noalias() += x(c) * m.col(s).template cast<double>();
         }
         return y;
       },
@@ -56,8 +78,9 @@ Eigen::VectorXd GFMatrix::multiply_block(const std::vector<Eigen::Index>& rows,
       [&](const auto& m) {
         Eigen::VectorXd y = Eigen::VectorXd::Zero(rows.size());
         for (size_t c = 0; c < cols.size(); ++c) {
-          if (x(c) == 0.0) continue;
-          const auto col = m.col(cols[c]);
+          const Eigen::Index s = slot(cols[c]);
+          if (x(c) == 0.0 || s < 0) continue;
+          const auto col = m.col(s);
           for (size_t r = 0; r < rows.size(); ++r) y(r) += x(c) * static_cast<double>(col(rows[r]));
         }
         return y;
@@ -66,8 +89,15 @@ Eigen::VectorXd GFMatrix::multiply_block(const std::vector<Eigen::Index>& rows,
 }
 
 Eigen::MatrixXd GFMatrix::to_double() const {
-  return std::visit([](const auto& m) -> Eigen::MatrixXd { return m.template cast<double>(); },
-                    data_);
+  return std::visit(
+      [this](const auto& m) -> Eigen::MatrixXd {
+        if (slot_.empty()) return m.template cast<double>();
+        Eigen::MatrixXd out = Eigen::MatrixXd::Zero(m.rows(), cols());
+        for (Eigen::Index c = 0; c < cols(); ++c)
+          if (slot_[c] >= 0) out.col(c) = m.col(slot_[c]).template cast<double>();
+        return out;
+      },
+      data_);
 }
 
 std::vector<Eigen::Index> scalar_indices(const std::vector<int>& block_indices) {

@@ -36,10 +36,7 @@ GFMatrix read_gf_as(const Reader& r, const char* name, Eigen::Index rows, const 
   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> sub(rows, cols.size());
   r.dataset(name, mem_type, sub.data(), cols.size(), rows, sizeof(Scalar));
   if (static_cast<Eigen::Index>(cols.size()) == total_cols) return GFMatrix(std::move(sub));
-  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> full =
-      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(rows, total_cols);
-  for (size_t c = 0; c < cols.size(); ++c) full.col(cols[c]) = sub.col(c);
-  return GFMatrix(std::move(full));
+  return GFMatrix::with_columns(std::move(sub), cols, total_cols);  // only the stored columns in memory
 }
 
 GFMatrix read_gf(const Reader& r, const char* name, Eigen::Index rows, const std::vector<Eigen::Index>& cols,
@@ -62,8 +59,13 @@ void write_gf(Writer& w, const char* name, const GFMatrix& m, const std::vector<
       [&](const auto& mat) {
         using Scalar = typename std::decay_t<decltype(mat)>::Scalar;
         const bool is_f = std::is_same_v<Scalar, float>;
-        const bool all = static_cast<Eigen::Index>(cols.size()) == mat.cols();
-        const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> sub = all ? mat : mat(Eigen::all, cols);
+        std::vector<Eigen::Index> at(cols.size());  // storage columns of the logical ones
+        for (size_t c = 0; c < cols.size(); ++c) {
+          at[c] = m.slot(cols[c]);
+          if (at[c] < 0) throw ModelFileError(std::string("cannot write '") + name + "': a listed column is not stored");
+        }
+        const bool all = static_cast<Eigen::Index>(cols.size()) == mat.cols() && m.all_columns_stored();
+        const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> sub = all ? mat : mat(Eigen::all, at);
         w.dataset(name, is_f ? H5T_IEEE_F32LE : H5T_IEEE_F64LE, is_f ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE,
                   sub.data(), sub.cols(), sub.rows(), sizeof(Scalar));
       },

@@ -55,8 +55,10 @@ ColumnRunStats run_columns(
   Eigen::MatrixXf pp_f, up_f;
   Eigen::MatrixXd pp_d, up_d;
   const bool keep = !plan.sink, f32 = precision == GFPrecision::Float32;
-  if (keep && f32) pp_f.setZero(np3, np3), up_f.setZero(nu3, np3);
-  if (keep && !f32) pp_d.setZero(np3, np3), up_d.setZero(nu3, np3);
+  // Kept in memory: only the column list's columns (a contactable subset stays small).
+  const Eigen::Index nc3 = 3 * static_cast<Eigen::Index>(n);
+  if (keep && f32) pp_f.setZero(np3, nc3), up_f.setZero(nu3, nc3);
+  if (keep && !f32) pp_d.setZero(np3, nc3), up_d.setZero(nu3, nc3);
   if (plan.start) plan.start(model);
   ColumnRunStats stats;
   int done_count = 0;
@@ -75,7 +77,7 @@ ColumnRunStats run_columns(
       plan.sink(b0, pp, up);
     } else {
       for (size_t b = 0; b < block.size(); ++b) {
-        const Eigen::Index c = 3 * model.free_index[block[b]];
+        const Eigen::Index c = 3 * static_cast<Eigen::Index>(b0 + b);  // position in the column list
         if (f32) pp_f.middleCols<3>(c) = pp.middleCols<3>(3 * b).cast<float>(), up_f.middleCols<3>(c) = up.middleCols<3>(3 * b).cast<float>();
         else pp_d.middleCols<3>(c) = pp.middleCols<3>(3 * b), up_d.middleCols<3>(c) = up.middleCols<3>(3 * b);
       }
@@ -85,8 +87,18 @@ ColumnRunStats run_columns(
     if (progress) progress(3 * done_count, 3 * (last - first));
   }
   if (progress && stats.computed == 0) progress(3 * done_count, 3 * (last - first));
-  if (keep && f32) model.xi_pp = GFMatrix(std::move(pp_f)), model.xi_up = GFMatrix(std::move(up_f));
-  if (keep && !f32) model.xi_pp = GFMatrix(std::move(pp_d)), model.xi_up = GFMatrix(std::move(up_d));
+  if (keep) {
+    std::vector<int> pos;
+    for (int v : cols) pos.push_back(model.free_index[v]);
+    const std::vector<Eigen::Index> at = scalar_indices(pos);  // ascending: cols and free are sorted
+    if (f32) {
+      model.xi_pp = GFMatrix::with_columns(std::move(pp_f), at, np3);
+      model.xi_up = GFMatrix::with_columns(std::move(up_f), at, np3);
+    } else {
+      model.xi_pp = GFMatrix::with_columns(std::move(pp_d), at, np3);
+      model.xi_up = GFMatrix::with_columns(std::move(up_d), at, np3);
+    }
+  }
   return stats;
 }
 

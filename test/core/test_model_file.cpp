@@ -111,3 +111,23 @@ TEST(ModelFile, FilesThatAreNotModelsAreRefused) {
   std::remove(tmp("text").c_str());
   std::remove(tmp("other").c_str());
 }
+
+// A GFMatrix holding only some columns reads as the dense matrix with the others zero.
+TEST(GFMatrixColumns, StoredColumnsReadAsTheDenseMatrixWithZeros) {
+  const Eigen::MatrixXd stored = Eigen::MatrixXd::Random(7, 3);
+  const std::vector<Eigen::Index> at = {1, 4, 5};
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(7, 6);
+  for (size_t k = 0; k < at.size(); ++k) dense.col(at[k]) = stored.col(k);
+  const GFMatrix g = GFMatrix::with_columns(stored, at, 6);
+  EXPECT_EQ(g.cols(), 6);
+  EXPECT_EQ(g.slot(4), 1);
+  EXPECT_EQ(g.slot(0), -1);
+  EXPECT_EQ((g.to_double() - dense).norm(), 0);
+  const std::vector<Eigen::Index> rows = {0, 3, 6}, cols = {0, 1, 5, 2};
+  EXPECT_EQ((g.gather(rows, cols) - dense(rows, cols)).norm(), 0);
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(4);
+  EXPECT_LT((g.multiply_columns(cols, x) - dense(Eigen::all, cols) * x).norm(), 1e-14);
+  EXPECT_LT((g.multiply_block(rows, cols, x) - dense(rows, cols) * x).norm(), 1e-14);
+  test::expect_msg([&] { GFMatrix::with_columns(stored, {4, 1, 5}, 6); }, "must ascend");
+  test::expect_msg([&] { GFMatrix::with_columns(stored, {1, 4}, 6); }, "2 column indices for 3 stored columns");
+}

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <regex>
+#include <variant>
 
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/cma/incremental_deformation.h"
@@ -77,6 +78,15 @@ TEST(ContactableSubset, ColumnsMatchTheFullModelAndMissingOnesAreRefused) {
   test::expect_msg([&] { cs.set_constraints({top[0], outside}); },
                    "vertex " + std::to_string(outside) + " has no GF column");
   EXPECT_EQ(cs.constrained(), S);  // the previous set stays in force
+  // Only the computed columns are in memory, in the precompute's result and after loading,
+  // and the whole deformation still equals the full model's.
+  for (const GFModel* m : {&sub, loaded.get()}) {
+    EXPECT_FALSE(m->xi_pp.all_columns_stored());
+    EXPECT_EQ(std::visit([](const auto& d) { return d.cols(); }, m->xi_pp.data()), 36);
+    EXPECT_EQ(m->xi_pp.cols(), full.xi_pp.cols());
+  }
+  const Eigen::Matrix3Xd us = cs.displacements(cs.solve(uS)), uf = cf.displacements(cf.solve(uS));
+  EXPECT_LT((us - uf).norm(), 1e-9 * uf.norm());
   std::remove(path.c_str());
 }
 

@@ -19,9 +19,22 @@ class GFMatrix {
   explicit GFMatrix(Eigen::MatrixXf m) : data_(std::move(m)) {}
   explicit GFMatrix(Eigen::MatrixXd m) : data_(std::move(m)) {}
 
+  /// A matrix of `total_cols` columns of which only `stored_cols` (ascending) are held, as
+  /// the columns of `stored`; the others read as zero. A model precomputed for a
+  /// contactable subset (thesis 2.1.6) keeps only its computed columns in memory.
+  template <class Matrix>
+  static GFMatrix with_columns(Matrix stored, const std::vector<Eigen::Index>& stored_cols, Eigen::Index total_cols) {
+    GFMatrix g(std::move(stored));
+    g.set_slots(stored_cols, total_cols);
+    return g;
+  }
+
   GFPrecision precision() const;
   Eigen::Index rows() const;
-  Eigen::Index cols() const;
+  Eigen::Index cols() const;  ///< logical columns (stored or zero)
+  /// Storage position of logical column c, or -1 for a column that is not stored.
+  Eigen::Index slot(Eigen::Index c) const { return slot_.empty() ? c : slot_[c]; }
+  bool all_columns_stored() const { return slot_.empty(); }
 
   /// Scalar rows x cols submatrix, in double.
   Eigen::MatrixXd gather(const std::vector<Eigen::Index>& rows,
@@ -39,10 +52,14 @@ class GFMatrix {
   /// The whole matrix in double (tests, tools).
   Eigen::MatrixXd to_double() const;
 
+  /// The stored columns (all logical columns unless built with_columns).
   const std::variant<Eigen::MatrixXf, Eigen::MatrixXd>& data() const { return data_; }
 
  private:
+  void set_slots(const std::vector<Eigen::Index>& stored_cols, Eigen::Index total_cols);
+
   std::variant<Eigen::MatrixXf, Eigen::MatrixXd> data_{Eigen::MatrixXf()};
+  std::vector<Eigen::Index> slot_;  // logical column -> storage column or -1; empty: identity
 };
 
 /// Expands vertex indices into their 3 scalar (x, y, z) indices: i -> 3i, 3i+1, 3i+2.
