@@ -21,6 +21,8 @@ PKGS=(
   libshape-msgs-dev ros-shape-msgs python3-shape-msgs
   # core numerics, model files, mesh I/O
   libeigen3-dev libhdf5-dev hdf5-tools libassimp-dev zlib1g-dev libssl-dev libyaml-cpp-dev
+  # gf_remesh: decimation, hole filling, exact self-intersection tests, Hausdorff distance
+  libcgal-dev
   # collision queries (contact generation)
   libbullet-dev libbullet-extras-dev
   # FEM precompute

@@ -1,0 +1,117 @@
+// gf_remesh: an arbitrary closed triangle mesh (a scan, a CAD export) -> a semi-regular mesh
+// of L Loop levels with nested vertex ids, fitted to the input (thesis 3.2.6). Thin: parses
+// options, calls remesh() (deformable_gf/mesh/remesh.h), writes the OFF and the report.
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "cli_args.h"
+#include "deformable_gf/mesh/mesh_io.h"
+#include "deformable_gf/mesh/off_file.h"
+#include "deformable_gf/mesh/remesh.h"
+
+using namespace deformable_gf;
+
+namespace {
+
+const char* kUsage =
+    "usage: gf_remesh INPUT OUTPUT.off [options]\n"
+    "  INPUT                 closed triangle mesh: .off (order kept), or anything assimp reads (.obj .ply .stl ...)\n"
+    "  --base-faces N        face count of the decimated base mesh (default 640)\n"
+    "  --levels L            Loop subdivision levels (default 3)\n"
+    "  --fill-holes          fill open boundaries (default)\n"
+    "  --no-fill-holes       refuse open input instead\n"
+    "  --no-project-base     leave the base vertices where decimation put them\n"
+    "  --max-displacement R  bound on a vertex's move along its normal, relative to the\n"
+    "                        bounding-box diagonal (default 0.05)\n"
+    "  --scale S             multiply input coordinates by S (default 1)\n"
+    "  --report FILE.yaml    also write the report (vertex counts, misses, Hausdorff distance) there\n"
+    "  --base-output FILE    also write the base mesh (level 0) as OFF\n"
+    "  --allow-self-intersections  write the output even if the fitted mesh self-intersects\n"
+    "The output OFF keeps the nested vertex order of Loop subdivision (level l = ids [0, n_l))\n"
+    "and carries the report as comments.\n";
+
+int to_int(const std::string& opt, const std::string& s) {
+  const double v = cli::to_double(opt, s);
+  if (v != static_cast<int>(v)) throw std::invalid_argument("option " + opt + ": '" + s + "' is not an integer");
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    auto args = cli::parse(argc, argv, {"--fill-holes", "--no-fill-holes", "--no-project-base",
+                                        "--allow-self-intersections", "--help"});
+    std::vector<std::string> pos;
+    {
+      std::istringstream ss(args["_positional"]);
+      for (std::string p; ss >> p;) pos.push_back(p);
+    }
+    if (args.count("--help") || pos.size() != 2) {
+      std::fprintf(stderr, "%s", kUsage);
+      return 2;
+    }
+    const std::vector<std::string> known = {"_positional", "--base-faces", "--levels", "--fill-holes",
+                                            "--no-fill-holes", "--no-project-base", "--max-displacement",
+                                            "--scale", "--report", "--base-output", "--allow-self-intersections"};
+    for (const auto& [k, v] : args)
+      if (std::find(known.begin(), known.end(), k) == known.end())
+        throw std::invalid_argument("unknown option " + k + " (see gf_remesh --help)");
+    if (args.count("--fill-holes") && args.count("--no-fill-holes"))
+      throw std::invalid_argument("--fill-holes and --no-fill-holes contradict each other");
+    RemeshOptions o;
+    if (args.count("--base-faces")) o.base_faces = to_int("--base-faces", args["--base-faces"]);
+    if (args.count("--levels")) o.levels = to_int("--levels", args["--levels"]);
+    if (args.count("--max-displacement")) o.max_displacement = cli::to_double("--max-displacement", args["--max-displacement"]);
+    o.fill_holes = !args.count("--no-fill-holes");
+    o.project_base = !args.count("--no-project-base");
+    const double scale = args.count("--scale") ? cli::to_double("--scale", args["--scale"]) : 1.0;
+    if (!(scale > 0)) throw std::invalid_argument("option --scale must be positive");
+
+    const std::string& in = pos[0];
+    const bool is_off = in.size() > 4 && (in.substr(in.size() - 4) == ".off" || in.substr(in.size() - 4) == ".OFF");
+    TriangleMesh mesh = is_off ? read_off(in) : read_mesh(in, scale);
+    if (is_off) mesh.vertices *= scale;
+    const RemeshResult r = remesh(mesh, o);
+    const RemeshReport& rep = r.report;
+    std::printf("gf_remesh: %s: %d vertices, %d faces", in.c_str(), rep.input_vertices, rep.input_faces);
+    if (rep.holes_filled) std::printf("; %d holes filled (%d boundary edges, %d faces added)", rep.holes_filled,
+                                      rep.hole_boundary_edges, rep.hole_faces_added);
+    std::printf("\n  base mesh %d vertices, %d faces; %d levels -> %d vertices, %d faces\n", rep.base_vertices,
+                rep.base_faces, o.levels, rep.output_vertices, rep.output_faces);
+    std::printf("  displaced onto the input: %d vertices, %d without a hit within the bound (kept at the "
+                "subdivision position), %d put back by the fold guard; largest move %.4g\n", rep.displaced_vertices, rep.misses,
+                rep.reverted, rep.max_move);
+    std::printf("  Hausdorff distance %.4g (%.3g%% of the bounding-box diagonal %.4g); output->input %.4g, "
+                "input->output %.4g\n", rep.hausdorff, 100 * rep.hausdorff_relative(), rep.bbox_diagonal,
+                rep.hausdorff_output_to_input, rep.hausdorff_input_to_output);
+    std::printf("  self-intersecting face pairs in the output: %d; %.2f s\n", rep.output_self_intersections,
+                rep.seconds);
+    if (rep.output_self_intersections > 0 && !args.count("--allow-self-intersections"))
+      throw std::runtime_error("the fitted mesh self-intersects (" + std::to_string(rep.output_self_intersections) +
+                               " face pairs); try a larger --base-faces or a smaller --max-displacement "
+                               "(or --allow-self-intersections); nothing written");
+    std::vector<std::string> comments = {"semi-regular mesh by gf_remesh from " + in + ": Loop levels 0.." +
+                                         std::to_string(o.levels) + ", nested vertex ids"};
+    std::string level_counts = "level_vertex_count:";
+    for (int n : r.hierarchy.level_vertex_count) level_counts += " " + std::to_string(n);
+    comments.push_back(level_counts);
+    std::istringstream yaml(rep.to_yaml());
+    for (std::string line; std::getline(yaml, line);) comments.push_back(line);
+    write_off(pos[1], r.hierarchy.mesh, comments);
+    if (args.count("--base-output")) write_off(args["--base-output"], r.base, {"gf_remesh base mesh of " + in});
+    if (args.count("--report")) {
+      std::ofstream f(args["--report"]);
+      f << "input: " << in << "\nlevels: " << o.levels << "\n" << rep.to_yaml();
+      if (!f) throw std::runtime_error("cannot write report file '" + args["--report"] + "'");
+    }
+    std::printf("  wrote %s\n", pos[1].c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gf_remesh: %s\n", e.what());
+    return 1;
+  }
+}
