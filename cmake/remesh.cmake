@@ -6,8 +6,9 @@ add_library(deformable_gf_remesh
   src/mesh/remesh_cgal.cpp
   src/mesh/mesh_defects.cpp
   src/mesh/displaced_subdivision.cpp
-  src/mesh/off_file.cpp
 )
+# OFF input keeping the vertex order, used by read_mesh for .off (CGAL's header-only OFF reader).
+target_sources(deformable_gf_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/mesh/off_file.cpp)
 target_link_libraries(deformable_gf_remesh PUBLIC deformable_gf_contact PRIVATE CGAL::CGAL)
 # CGAL headers warn about Eigen 4x4 quadrics "maybe uninitialized" (false positive).
 set_source_files_properties(src/mesh/remesh_cgal.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")

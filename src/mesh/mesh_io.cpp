@@ -1,4 +1,5 @@
 #include "deformable_gf/mesh/mesh_io.h"
+#include "deformable_gf/mesh/off_file.h"
 
 #include <algorithm>
 #include <assimp/Exporter.hpp>
@@ -11,6 +12,16 @@
 namespace deformable_gf {
 
 TriangleMesh read_mesh(const std::string& path, double scale) {
+  // OFF keeps the file's vertex order (semi-regular meshes from gf_remesh rely on nested
+  // ids; assimp's OFF importer renumbers vertices by first use in the face list).
+  std::string ext = path.substr(path.find_last_of('.') + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == "off") {
+    TriangleMesh mesh = read_off(path);
+    if (mesh.num_faces() == 0) throw std::runtime_error("mesh file '" + path + "' contains no triangles");
+    mesh.vertices *= scale;
+    return mesh;
+  }
   Assimp::Importer importer;
   // Drop attributes that would stop coincident positions from being merged.
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS |

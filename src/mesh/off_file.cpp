@@ -1,5 +1,9 @@
 #include "deformable_gf/mesh/off_file.h"
 
+// CGAL's OFF reader only (header-only; no CGAL library or GMP is linked for it).
+#include <CGAL/IO/OFF.h>
+#include <CGAL/Simple_cartesian.h>
+
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
@@ -18,6 +22,29 @@ void write_off(const std::string& path, const TriangleMesh& mesh, const std::vec
     std::fprintf(f.get(), "3 %d %d %d\n", mesh.faces(0, t), mesh.faces(1, t), mesh.faces(2, t));
   if (std::fflush(f.get()) != 0 || std::ferror(f.get()))
     throw std::runtime_error("cannot write OFF file '" + path + "': write error");
+}
+
+TriangleMesh read_off(const std::string& path) {
+  std::vector<CGAL::Simple_cartesian<double>::Point_3> points;
+  std::vector<std::vector<std::size_t>> polygons;
+  if (!CGAL::IO::read_OFF(path, points, polygons))
+    throw std::runtime_error("cannot read OFF file '" + path + "' (missing, or not valid OFF)");
+  TriangleMesh m;
+  m.vertices.resize(3, static_cast<Eigen::Index>(points.size()));
+  for (std::size_t v = 0; v < points.size(); ++v) m.vertices.col(v) << points[v].x(), points[v].y(), points[v].z();
+  m.faces.resize(3, static_cast<Eigen::Index>(polygons.size()));
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    if (polygons[f].size() != 3)
+      throw std::runtime_error("OFF file '" + path + "': face " + std::to_string(f) + " has " +
+                               std::to_string(polygons[f].size()) + " vertices, not 3");
+    for (int k = 0; k < 3; ++k) {
+      if (polygons[f][k] >= points.size())
+        throw std::runtime_error("OFF file '" + path + "': face " + std::to_string(f) + " names vertex " +
+                                 std::to_string(polygons[f][k]) + " of " + std::to_string(points.size()));
+      m.faces(k, f) = static_cast<int>(polygons[f][k]);
+    }
+  }
+  return m;
 }
 
 }  // namespace deformable_gf

@@ -20,7 +20,6 @@
 #include <vector>
 
 #include "deformable_gf/mesh/mesh_defects.h"
-#include "deformable_gf/mesh/off_file.h"
 
 namespace deformable_gf {
 namespace {
@@ -122,33 +121,3 @@ double hausdorff_one_sided(const TriangleMesh& a, const TriangleMesh& b, double 
 
 }  // namespace deformable_gf
 
-// ---------------------------------------------------------------------------
-// OFF input keeping the file's order (deformable_gf/mesh/off_file.h).
-#include <CGAL/IO/OFF.h>
-
-namespace deformable_gf {
-
-TriangleMesh read_off(const std::string& path) {
-  std::vector<Point> points;
-  std::vector<std::vector<std::size_t>> polygons;
-  if (!CGAL::IO::read_OFF(path, points, polygons))
-    throw std::runtime_error("cannot read OFF file '" + path + "' (missing, or not valid OFF)");
-  TriangleMesh m;
-  m.vertices.resize(3, static_cast<Eigen::Index>(points.size()));
-  for (std::size_t v = 0; v < points.size(); ++v) m.vertices.col(v) << points[v].x(), points[v].y(), points[v].z();
-  m.faces.resize(3, static_cast<Eigen::Index>(polygons.size()));
-  for (std::size_t f = 0; f < polygons.size(); ++f) {
-    if (polygons[f].size() != 3)
-      throw std::runtime_error("OFF file '" + path + "': face " + std::to_string(f) + " has " +
-                               std::to_string(polygons[f].size()) + " vertices, not 3");
-    for (int k = 0; k < 3; ++k) {
-      if (polygons[f][k] >= points.size())
-        throw std::runtime_error("OFF file '" + path + "': face " + std::to_string(f) + " names vertex " +
-                                 std::to_string(polygons[f][k]) + " of " + std::to_string(points.size()));
-      m.faces(k, f) = static_cast<int>(polygons[f][k]);
-    }
-  }
-  return m;
-}
-
-}  // namespace deformable_gf

@@ -18,7 +18,7 @@ namespace {
 
 const char* kUsage =
     "usage: gf_remesh INPUT OUTPUT.off [options]\n"
-    "  INPUT                 closed triangle mesh: .off (order kept), or anything assimp reads (.obj .ply .stl ...)\n"
+    "  INPUT                 closed triangle mesh: .off, or anything assimp reads (.obj .ply .stl ...)\n"
     "  --base-faces N        face count of the decimated base mesh (default 640)\n"
     "  --levels L            Loop subdivision levels (default 3)\n"
     "  --fill-holes          fill open boundaries (default)\n"
@@ -72,9 +72,7 @@ int main(int argc, char** argv) {
     if (!(scale > 0)) throw std::invalid_argument("option --scale must be positive");
 
     const std::string& in = pos[0];
-    const bool is_off = in.size() > 4 && (in.substr(in.size() - 4) == ".off" || in.substr(in.size() - 4) == ".OFF");
-    TriangleMesh mesh = is_off ? read_off(in) : read_mesh(in, scale);
-    if (is_off) mesh.vertices *= scale;
+    const TriangleMesh mesh = read_mesh(in, scale);
     const RemeshResult r = remesh(mesh, o);
     const RemeshReport& rep = r.report;
     std::printf("gf_remesh: %s: %d vertices, %d faces", in.c_str(), rep.input_vertices, rep.input_faces);

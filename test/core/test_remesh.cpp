@@ -10,8 +10,10 @@
 #include <sstream>
 
 #include "deformable_gf/mesh/mesh_defects.h"
+#include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/off_file.h"
 #include "deformable_gf/mesh/remesh.h"
+#include "deformable_gf/mesh/subdivision_connectivity.h"
 
 using namespace deformable_gf;
 
@@ -175,9 +177,17 @@ TEST(Remesh, OffFileKeepsTheNestedOrder) {
   const std::string path = "/tmp/dgf_remesh_test_order.off";
   write_off(path, r.hierarchy.mesh, {"test", "second comment"});
   const TriangleMesh back = read_off(path);
+  const TriangleMesh through_assimp = read_mesh(path);  // the path gf_precompute --mesh takes
   std::remove(path.c_str());
   EXPECT_EQ(back.vertices, r.hierarchy.mesh.vertices);  // %.17g: exact
   EXPECT_EQ(back.faces, r.hierarchy.mesh.faces);
+  // The file alone proves L levels of subdivision connectivity (connectivity, not positions).
+  const SubdivisionHierarchy rec = recover_subdivision_hierarchy(back, 2);
+  EXPECT_EQ(rec.levels(), 2);
+  EXPECT_EQ(rec.level_vertex_count, r.hierarchy.level_vertex_count);
+  for (int l = 0; l <= 2; ++l) EXPECT_TRUE(rec.level_faces[l] == r.hierarchy.level_faces[l]) << l;
+  EXPECT_EQ(recover_subdivision_hierarchy(through_assimp).levels(), 2);
+  EXPECT_TRUE(through_assimp.vertices.isApprox(r.hierarchy.mesh.vertices, 1e-6));
 }
 
 TEST(Remesh, HolesAreFilledOrRefusedWithTheirCount) {

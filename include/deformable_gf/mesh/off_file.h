@@ -1,5 +1,5 @@
-// OFF files that keep the vertex order (semi-regular meshes rely on nested vertex ids;
-// read_mesh goes through assimp, whose OFF importer renumbers vertices by first use).
+// OFF files that keep the vertex order: semi-regular meshes rely on nested vertex ids, and
+// assimp's OFF importer renumbers vertices by first use, so read_mesh reads .off with read_off.
 #pragma once
 
 #include <string>
