@@ -13,7 +13,10 @@
 namespace deformable_gf {
 namespace {
 
-std::string plural(int n, const char* what) { return std::to_string(n) + " " + what + (n == 1 ? "" : "s"); }
+std::string plural(int n, const std::string& what) {
+  if (n == 1) return "1 " + what;
+  return std::to_string(n) + " " + (what == "vertex" ? std::string("vertices") : what + "s");
+}
 
 void check_options(const RemeshOptions& o) {
   if (o.base_faces < 4)

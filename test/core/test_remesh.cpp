@@ -9,6 +9,7 @@
 #include <random>
 #include <sstream>
 
+#include "deformable_gf/mesh/displaced_subdivision.h"
 #include "deformable_gf/mesh/mesh_defects.h"
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/off_file.h"
@@ -177,17 +178,21 @@ TEST(Remesh, OffFileKeepsTheNestedOrder) {
   const std::string path = "/tmp/dgf_remesh_test_order.off";
   write_off(path, r.hierarchy.mesh, {"test", "second comment"});
   const TriangleMesh back = read_off(path);
-  const TriangleMesh through_assimp = read_mesh(path);  // the path gf_precompute --mesh takes
+  const TriangleMesh through_read_mesh = read_mesh(path);  // the reader gf_precompute --mesh uses
   std::remove(path.c_str());
   EXPECT_EQ(back.vertices, r.hierarchy.mesh.vertices);  // %.17g: exact
   EXPECT_EQ(back.faces, r.hierarchy.mesh.faces);
   // The file alone proves L levels of subdivision connectivity (connectivity, not positions).
   const SubdivisionHierarchy rec = recover_subdivision_hierarchy(back, 2);
-  EXPECT_EQ(rec.levels(), 2);
+  ASSERT_EQ(rec.levels(), 2);
   EXPECT_EQ(rec.level_vertex_count, r.hierarchy.level_vertex_count);
-  for (int l = 0; l <= 2; ++l) EXPECT_TRUE(rec.level_faces[l] == r.hierarchy.level_faces[l]) << l;
-  EXPECT_EQ(recover_subdivision_hierarchy(through_assimp).levels(), 2);
-  EXPECT_TRUE(through_assimp.vertices.isApprox(r.hierarchy.mesh.vertices, 1e-6));
+  for (int l = 0; l <= 2; ++l)
+    EXPECT_TRUE(rec.level_faces[l].cols() == r.hierarchy.level_faces[l].cols() &&
+                rec.level_faces[l] == r.hierarchy.level_faces[l]) << l;
+  // read_mesh, as gf_precompute --mesh uses it, keeps the order too
+  ASSERT_EQ(through_read_mesh.num_vertices(), back.num_vertices());
+  EXPECT_EQ(through_read_mesh.vertices, back.vertices);
+  EXPECT_EQ(recover_subdivision_hierarchy(through_read_mesh).levels(), 2);
 }
 
 TEST(Remesh, HolesAreFilledOrRefusedWithTheirCount) {
@@ -318,4 +323,29 @@ TEST(Remesh, ToolWritesOffWithReportAndRefusesOpenInput) {
   for (const char* p : {"/tmp/dgf_remesh_tool.off", "/tmp/dgf_remesh_tool.yaml", "/tmp/dgf_remesh_tool.log",
                         "/tmp/dgf_remesh_open.off"})
     std::remove(p);
+}
+
+TEST(Remesh, FoldGuardPutsBackAFoldedVertex) {
+  // A flat hexagonal fan, centre vertex 6 last; moving it outside the ring folds faces over.
+  Eigen::Matrix3Xd ring(3, 7);
+  for (int k = 0; k < 6; ++k) ring.col(k) << std::cos(k * M_PI / 3), std::sin(k * M_PI / 3), 0;
+  ring.col(6).setZero();
+  Eigen::Matrix3Xi faces(3, 6);
+  for (int k = 0; k < 6; ++k) faces.col(k) << 6, k, (k + 1) % 6;
+  Eigen::Matrix3Xd points = ring;
+  points.col(6) << 3, 0, 0.01;
+  Eigen::Matrix3Xd midpoint = ring;
+  midpoint.col(6) << 0.1, 0, 0;
+  EXPECT_EQ(revert_folds(faces, 6, {ring, midpoint}, points), 1);
+  EXPECT_EQ(points, ring);
+  // a small move that folds nothing stays
+  points.col(6) << 0.2, 0.1, 0.05;
+  EXPECT_EQ(revert_folds(faces, 6, {ring, midpoint}, points), 0);
+  EXPECT_DOUBLE_EQ(points(0, 6), 0.2);
+  try {
+    revert_folds(faces, 6, {}, points);
+    ADD_FAILURE() << "no fallbacks accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no fallback positions"), std::string::npos);
+  }
 }
