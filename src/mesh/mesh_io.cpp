@@ -12,8 +12,8 @@
 namespace deformable_gf {
 
 TriangleMesh read_mesh(const std::string& path, double scale) {
-  // OFF keeps the file's vertex order (semi-regular meshes from gf_remesh rely on nested
-  // ids; assimp's OFF importer renumbers vertices by first use in the face list).
+  // OFF through CGAL's reader: coordinates in double precision (assimp's are float32) and
+  // the file's vertex order, which semi-regular meshes from gf_remesh rely on.
   std::string ext = path.substr(path.find_last_of('.') + 1);
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   if (ext == "off") {

@@ -8,7 +8,8 @@
 namespace deformable_gf {
 
 /// Reads a triangle mesh (OBJ, PLY, STL, OFF and every other format assimp imports).
-/// OFF files are read by read_off (off_file.h): triangles only, vertex order kept, no merging.
+/// OFF files are read by read_off (off_file.h): triangles only, double precision, vertex
+/// order kept, no merging.
 /// Polygons are triangulated and coincident vertices merged, so STL soups become
 /// indexed meshes; all meshes in the file are concatenated. `scale` multiplies
 /// coordinates (e.g. 0.001 for a file in millimetres).

@@ -1,5 +1,6 @@
-// OFF files that keep the vertex order: semi-regular meshes rely on nested vertex ids, and
-// assimp's OFF importer renumbers vertices by first use, so read_mesh reads .off with read_off.
+// OFF files with exact coordinates and the file's vertex order (semi-regular meshes rely on
+// nested vertex ids). read_mesh reads .off with read_off: assimp keeps the order of an OFF
+// file's vertices too (checked with Debian's assimp 5.2), but rounds coordinates to float32.
 #pragma once
 
 #include <string>
