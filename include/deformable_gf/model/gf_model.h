@@ -7,6 +7,7 @@
 //   x [m] = L x^,   p [Pa] = G p^,   a [m^2] = L^2 a^,   f [N] = G L^2 f^.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,8 @@
 #include "deformable_gf/model/gf_matrix.h"
 
 namespace deformable_gf {
+
+struct WaveletGF;  // multires/wavelet_gf.h
 
 /// Where a model came from (written to and read from the model file).
 struct Provenance {
@@ -68,12 +71,18 @@ struct GFModel {
   GFMatrix xi_pu, xi_uu;
   bool has_fixed_columns() const { return xi_pu.cols() > 0; }
 
+  /// Wavelet GFs (thesis 3.2; model files of version 4, gf_compress): when set, Xi_pp and
+  /// Xi_up hold their decompressed values W^-1 ~Xi and FastSummationSolver sums them in
+  /// the wavelet domain. Null for dense models.
+  std::shared_ptr<const WaveletGF> wavelet;
+
   Provenance provenance;
 
   int num_vertices() const { return mesh.num_vertices(); }
   /// True when Xi_pp D_a^-1 is symmetric positive definite (Maxwell-Betti: FEM GFs,
   /// where Xi_ij = (K^-1)_ij a_j); false for BEM or measured GFs.
-  bool reciprocal() const { return provenance.method == "fem"; }
+  /// Thresholded wavelet GFs are not reciprocal.
+  bool reciprocal() const { return provenance.method == "fem" && !wavelet; }
   bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index[v] >= 0; }
   bool has_column(int v) const { return is_free(v) && column_mask[v]; }
 
