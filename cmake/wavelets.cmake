@@ -3,9 +3,12 @@
 # compression benchmark.
 target_sources(deformable_gf_core PRIVATE
   src/multires/domain_transform.cpp
-  src/multires/wavelet_gf.cpp)
+  src/multires/wavelet_gf.cpp
+  src/cma/fast_summation_solver.cpp)
 
 if(CATKIN_ENABLE_TESTING)
   target_sources(test_core PRIVATE
-    test/core/test_wavelet_transform.cpp)
+    test/core/test_wavelet_transform.cpp
+    test/core/test_wavelet_gf.cpp
+    test/core/test_fast_summation.cpp)
 endif()
