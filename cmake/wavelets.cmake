@@ -4,11 +4,21 @@
 target_sources(deformable_gf_core PRIVATE
   src/multires/domain_transform.cpp
   src/multires/wavelet_gf.cpp
+  src/multires/wavelet_gf_file.cpp
   src/cma/fast_summation_solver.cpp)
+target_include_directories(deformable_gf_core PRIVATE src/model)
+
+add_executable(gf_compress src/tools/gf_compress.cpp)
+target_link_libraries(gf_compress deformable_gf_core)
+set_target_properties(gf_compress PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   target_sources(test_core PRIVATE
     test/core/test_wavelet_transform.cpp
     test/core/test_wavelet_gf.cpp
-    test/core/test_fast_summation.cpp)
+    test/core/test_fast_summation.cpp
+    test/core/test_wavelet_file.cpp)
+  target_compile_definitions(test_core PRIVATE DGF_GF_COMPRESS="$<TARGET_FILE:gf_compress>")
+  add_dependencies(test_core gf_compress)
 endif()

@@ -2,6 +2,8 @@
 
 #include "model_layout.h"
 
+#include "deformable_gf/multires/wavelet_gf.h"
+
 #include <hdf5.h>
 #include <zlib.h>
 
@@ -72,7 +74,8 @@ void write_gf(Writer& w, const char* name, const GFMatrix& m, const std::vector<
 
 void write_metadata(Writer& w, hid_t file, const GFModel& model, GFPrecision precision) {
   w.attr_string(file, "format", kFormatTag);
-  w.attr_scalar<int32_t>(file, "format_version", H5T_STD_I32LE, kModelFormatVersion);
+  w.attr_scalar<int32_t>(file, "format_version", H5T_STD_I32LE,
+                         model.wavelet ? kCompressedModelFormatVersion : kModelFormatVersion);
   w.attr_string(file, "method", model.provenance.method);
   w.attr_string(file, "mesh_hash", model.provenance.mesh_hash);
   w.attr_string(file, "tool_version", model.provenance.tool_version);
@@ -115,10 +118,10 @@ GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m) {
   if (!r.has_attr(file, "format") || r.attr_string(file, "format") != kFormatTag)
     r.fail("not a deformable_gf GF model (no 'format' tag \"" + std::string(kFormatTag) + "\")");
   const int version = r.attr_scalar<int32_t>(file, "format_version", H5T_NATIVE_INT32);
-  if (version < kOldestReadableModelFormatVersion || version > kModelFormatVersion)
+  if (version < kOldestReadableModelFormatVersion || version > kNewestReadableModelFormatVersion)
     r.fail("format version " + std::to_string(version) + " is not supported; this build (" +
            tool_version() + ") reads versions " + std::to_string(kOldestReadableModelFormatVersion) + " to " +
-           std::to_string(kModelFormatVersion) + "; recompute the model with this build's gf_precompute");
+           std::to_string(kNewestReadableModelFormatVersion) + "; recompute the model with this build's gf_precompute");
   m.provenance.format_version = version;
   m.provenance.method = r.attr_string(file, "method");
   m.provenance.mesh_hash = r.attr_string(file, "mesh_hash");
@@ -174,11 +177,18 @@ void save_model(const GFModel& model, const std::string& path) {
     H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (file.id < 0) throw ModelFileError("cannot create model file '" + tmp + "'");
     Writer w(file, path);
-    layout::write_metadata(w, file, model, model.xi_pp.precision());
-    // Only the stored columns (version 3): dataset row r is GF column r of the column list.
-    const std::vector<Eigen::Index> cols = scalar_indices(column_positions(model));
-    layout::write_gf(w, "/gf/xi_pp", model.xi_pp, cols);
-    layout::write_gf(w, "/gf/xi_up", model.xi_up, cols);
+    // compressed models: the precision of the dense blocks that remain (fixed-vertex columns)
+    const GFPrecision precision = !model.wavelet ? model.xi_pp.precision()
+                                  : model.has_fixed_columns() ? model.xi_pu.precision() : GFPrecision::Float32;
+    layout::write_metadata(w, file, model, precision);
+    if (model.wavelet) {  // version 4: sparse wavelet blocks instead of the dense columns
+      layout::write_wavelet_gf(w, *model.wavelet);
+    } else {
+      // Only the stored columns (version 3): dataset row r is GF column r of the column list.
+      const std::vector<Eigen::Index> cols = scalar_indices(column_positions(model));
+      layout::write_gf(w, "/gf/xi_pp", model.xi_pp, cols);
+      layout::write_gf(w, "/gf/xi_up", model.xi_up, cols);
+    }
     if (model.has_fixed_columns()) {  // row r: response to the unit displacement of fixed DOF r
       layout::write_gf(w, "/gf/xi_pu", model.xi_pu, scalar_indices(iota(model.fixed.size())));
       layout::write_gf(w, "/gf/xi_uu", model.xi_uu, scalar_indices(iota(model.fixed.size())));
@@ -217,15 +227,20 @@ GFModel load_model(const std::string& path) {
   m.index_partition();
   for (int v : m.columns)
     if (!m.is_free(v)) r.fail("GF column list names vertex " + std::to_string(v) + ", which is not free");
-  for (const char* gf : {"/gf/xi_pp", "/gf/xi_up"}) {
-    size_t size = 0;
-    if (r.dataset_type_class_size(gf, size) != H5T_FLOAT ||
-        size != (precision == GFPrecision::Float32 ? 4u : 8u))
-      r.fail(std::string("dataset '") + gf + "' does not hold " + prec + " values");
+  std::shared_ptr<WaveletGF> wavelet;
+  if (version >= kCompressedModelFormatVersion) {
+    wavelet = layout::read_wavelet_gf(r, file, m);  // decompressed below, after the checks
+  } else {
+    for (const char* gf : {"/gf/xi_pp", "/gf/xi_up"}) {
+      size_t size = 0;
+      if (r.dataset_type_class_size(gf, size) != H5T_FLOAT ||
+          size != (precision == GFPrecision::Float32 ? 4u : 8u))
+        r.fail(std::string("dataset '") + gf + "' does not hold " + prec + " values");
+    }
+    const std::vector<Eigen::Index> cols = scalar_indices(column_positions(m));
+    m.xi_pp = read_gf(r, "/gf/xi_pp", 3 * np, cols, 3 * np, precision);
+    m.xi_up = read_gf(r, "/gf/xi_up", 3 * nu, cols, 3 * np, precision);
   }
-  const std::vector<Eigen::Index> cols = scalar_indices(column_positions(m));
-  m.xi_pp = read_gf(r, "/gf/xi_pp", 3 * np, cols, 3 * np, precision);
-  m.xi_up = read_gf(r, "/gf/xi_up", 3 * nu, cols, 3 * np, precision);
   if (H5Lexists(file, "/gf/xi_pu", H5P_DEFAULT) > 0) {
     const std::vector<Eigen::Index> fcols = scalar_indices(iota(nu));
     m.xi_pu = read_gf(r, "/gf/xi_pu", 3 * np, fcols, 3 * nu, precision);
@@ -240,12 +255,19 @@ GFModel load_model(const std::string& path) {
     r.dataset("/gf/gravity_pp", H5T_NATIVE_DOUBLE, m.gravity_pp.data(), 3, 3 * np, sizeof(double));
     r.dataset("/gf/gravity_up", H5T_NATIVE_DOUBLE, m.gravity_up.data(), 3, 3 * nu, sizeof(double));
   }
-  const std::string problem = m.validate();
-  if (!problem.empty()) r.fail(problem);
   const std::string problem_mesh = check_closed_manifold(m.mesh);
   if (!problem_mesh.empty()) r.fail("stored mesh is invalid: " + problem_mesh);
   if (mesh_hash(m.mesh, m.fixed) != m.provenance.mesh_hash)
     r.fail("mesh hash does not match the stored mesh and support: the file is corrupted");
+  if (wavelet) {
+    try {
+      m = with_wavelet_gf(m, model_hierarchy(m), std::move(wavelet));
+    } catch (const std::invalid_argument& e) {
+      r.fail(std::string("wavelet GFs: ") + e.what());
+    }
+  }
+  const std::string problem = m.validate();
+  if (!problem.empty()) r.fail(problem);
   return m;
 }
 

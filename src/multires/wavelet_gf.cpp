@@ -127,6 +127,9 @@ GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::sh
   if (w->pp.cols() != static_cast<int>(m.free.size()) || w->up.cols() != static_cast<int>(m.free.size()))
     throw std::invalid_argument("wavelet GFs have " + std::to_string(w->pp.cols()) + " columns for " +
                                 std::to_string(m.free.size()) + " free vertices");
+  if (h.levels() != w->levels)
+    throw std::invalid_argument("the wavelet GFs were made on " + std::to_string(w->levels) +
+                                " subdivision levels, the mesh has " + std::to_string(h.levels()));
   GFModel out = m;
   const WaveletRowSpace rp(h, w->domains_pp, m.free_index, m.areas, w->options.wavelet);
   const WaveletRowSpace ru(h, w->domains_up, m.fixed_index, m.areas, w->options.wavelet);

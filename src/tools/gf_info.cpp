@@ -4,6 +4,7 @@
 #include <random>
 
 #include "deformable_gf/model/model_file.h"
+#include "deformable_gf/multires/wavelet_gf.h"
 
 using namespace deformable_gf;
 
@@ -38,6 +39,19 @@ int main(int argc, char** argv) {
                 (long)m.xi_pp.cols(), (long)m.xi_up.rows(), (long)m.xi_up.cols());
     if (m.columns.empty()) std::printf("GF columns      all %zu free vertices\n", m.free.size());
     else std::printf("GF columns      %zu of %zu free vertices (contactable subset)\n", m.columns.size(), m.free.size());
+    if (m.wavelet) {
+      const WaveletGF& w = *m.wavelet;
+      const int nc = static_cast<int>(m.columns.empty() ? m.free.size() : m.columns.size());
+      std::printf("wavelet GFs     %s, eps %g%s, %d levels, %zu + %zu domains; Xi_pp %lld nonzero 3x3 blocks "
+                  "of %lld (compression %.2f), Xi_up %lld\n",
+                  wavelet_name(w.options.wavelet).c_str(), w.options.epsilon,
+                  w.options.threshold_base ? " (base level thresholded)" : " (base level kept)", w.levels,
+                  w.domains_pp.size(), w.domains_up.size(), static_cast<long long>(w.pp.nnz()),
+                  static_cast<long long>(w.pp.block_rows) * nc, compression_ratio(w, nc),
+                  static_cast<long long>(w.up.nnz()));
+    } else {
+      std::printf("wavelet GFs     none (dense)\n");
+    }
     std::printf("body force      %s\n", m.has_gravity() ? "gravity response stored (eq. 2.19)" : "none");
     // Maxwell-Betti reciprocity on sampled blocks: Xi_ij / a_j = (Xi_ji / a_i)^T, over
     // pairs of vertices that both have GF columns.

@@ -5,6 +5,7 @@
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/cma/fast_summation_solver.h"
 #include "deformable_gf/mesh/default_models.h"
+#include "deformable_gf/precompute/bem_precompute.h"
 #include "fixtures.h"
 
 namespace deformable_gf {
@@ -104,6 +105,31 @@ TEST(FastSummation, LevelOfDetailIsThePartialReconstruction) {
   }
   EXPECT_LT(rel(fast.displacements(sol, 3), full), 1e-15);
   test::expect_msg([&] { fast.displacements(sol, 4); }, "level 4 is above the model's finest level 3");
+}
+
+TEST(FastSummation, StableUpToHalfThresholdWithOver100Contacts) {
+  // issue 5 item 8: nodule level 4 (1026 vertices, BEM GFs), 120 constrained vertices
+  const SubdivisionHierarchy h = nodule(4);
+  auto m = std::make_shared<GFModel>(precompute_bem(h.mesh, nodule_fixed_vertices(h.mesh), 0.4));
+  ASSERT_EQ(m->num_vertices(), 1026);
+  CapacitanceSolver exact(m, kG);
+  const std::vector<int> S = test::top_vertices(*m, 120);
+  exact.set_constraints(S);
+  const Eigen::Matrix3Xd u = poke(120, 1e-3);
+  const ContactSolution a = exact.solve(u);
+  const Eigen::Matrix3Xd ua = exact.displacements(a);
+  for (const WaveletOptions wo : {WaveletOptions{WaveletBasis::Linear, true}, WaveletOptions{WaveletBasis::Butterfly, true}})
+    for (double eps : {0.05, 0.2, 0.5}) {
+      FastSummationSolver fast(compressed(*m, h, eps, wo), h, kG);
+      fast.set_constraints(S);
+      const ContactSolution b = fast.solve(u);
+      const Eigen::Matrix3Xd ub = fast.displacements(b);
+      ASSERT_TRUE(b.tractions.allFinite() && ub.allFinite()) << wavelet_name(wo) << " eps " << eps;
+      const double ef = (b.force - a.force).norm() / a.force.norm(), eu = rel(ub, ua);
+      EXPECT_LT(ef, 2 * eps) << wavelet_name(wo) << " eps " << eps;  // bounded, of the order of eps
+      EXPECT_LT(eu, 2 * eps) << wavelet_name(wo) << " eps " << eps;
+      EXPECT_LT(rel(b.tractions, a.tractions), 20 * eps) << wavelet_name(wo) << " eps " << eps;
+    }
 }
 
 TEST(FastSummation, BadInputIsRefused) {

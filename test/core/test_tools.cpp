@@ -10,24 +10,14 @@
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/model/model_file.h"
+#include "tool_run.h"
 
 using namespace deformable_gf;
 
 namespace {
 
-struct ToolRun {
-  int status;
-  std::string output;
-};
-
-ToolRun run(const std::string& cmd) {
-  ToolRun r{0, ""};
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::array<char, 512> buf;
-  while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  r.status = WEXITSTATUS(pclose(p));
-  return r;
-}
+using deformable_gf::test::run;
+using deformable_gf::test::ToolRun;
 
 }  // namespace
 

@@ -21,13 +21,20 @@ class ModelFileError : public std::runtime_error {
 /// refuses any other, and refuses partial files (checkpoints, shards: see
 /// model_checkpoint.h).
 constexpr int kModelFormatVersion = 3;
+/// Version written for wavelet-compressed models (GFModel::wavelet, gf_compress): the GF
+/// columns are sparse wavelet blocks in /wavelet instead of /gf/xi_pp and /gf/xi_up, so
+/// readers of version 3 and older refuse such files by their version.
+constexpr int kCompressedModelFormatVersion = 4;
 constexpr int kOldestReadableModelFormatVersion = 1;
+constexpr int kNewestReadableModelFormatVersion = 4;
 
 /// Writes `model` to `path` (atomically: a temporary file renamed into place).
 void save_model(const GFModel& model, const std::string& path);
 
 /// Reads and fully verifies a model file: format tag, version, dataset shapes,
-/// CRC-32 of every array, mesh hash, and GFModel::validate().
+/// CRC-32 of every array, mesh hash, and GFModel::validate(). A version-4 file's wavelet
+/// GFs are attached as GFModel::wavelet and decompressed into Xi_pp / Xi_up; its mesh
+/// must have subdivision connectivity.
 GFModel load_model(const std::string& path);
 
 }  // namespace deformable_gf

@@ -1,0 +1,59 @@
+// gf_compress: wavelet-compressed GF model (thesis 3.2; format version 4) from a dense one.
+#include <chrono>
+#include <cstdio>
+
+#include "cli_args.h"
+#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/multires/wavelet_gf.h"
+
+using namespace deformable_gf;
+
+int main(int argc, char** argv) {
+  const char* usage =
+      "usage: gf_compress --epsilon E --basis linear|butterfly [--unlifted] [--threshold-base] IN.h5 OUT.h5\n"
+      "  E in (0, 1): relative block threshold, eps_l = 2^(l-L) E on level l (thesis 3.49-3.51)\n";
+  try {
+    const auto a = cli::parse(argc, argv, {"--unlifted", "--threshold-base", "--help"});
+    if (a.count("--help")) {
+      std::fputs(usage, stdout);
+      return 0;
+    }
+    for (const auto& [k, v] : a)
+      if (k != "_positional" && k != "--epsilon" && k != "--basis" && k != "--unlifted" && k != "--threshold-base")
+        throw std::invalid_argument("unknown option " + k);
+    const std::string pos = a.count("_positional") ? a.at("_positional") : "";
+    const size_t sp = pos.find(' ');
+    if (pos.empty() || sp == std::string::npos || pos.find(' ', sp + 1) != std::string::npos)
+      throw std::invalid_argument("need exactly one input and one output file");
+    if (!a.count("--epsilon")) throw std::invalid_argument("--epsilon is required");
+    CompressOptions o;
+    o.epsilon = cli::to_double("--epsilon", a.at("--epsilon"));
+    if (!(o.epsilon > 0 && o.epsilon < 1))
+      throw std::invalid_argument("--epsilon must be in (0, 1), got " + a.at("--epsilon"));
+    o.wavelet.basis = parse_wavelet_basis(a.count("--basis") ? a.at("--basis") : "linear");
+    o.wavelet.lifted = !a.count("--unlifted");
+    o.threshold_base = a.count("--threshold-base") > 0;
+    const std::string in = pos.substr(0, sp), out = pos.substr(sp + 1);
+    const auto t0 = std::chrono::steady_clock::now();
+    const GFModel m = load_model(in);
+    if (m.wavelet) throw std::invalid_argument("'" + in + "' is already wavelet-compressed");
+    const SubdivisionHierarchy h = model_hierarchy(m);
+    auto w = compress_gf(m, h, o);
+    const GFModel c = with_wavelet_gf(m, h, w);
+    std::vector<int> cols;
+    for (size_t f = 0; f < m.free.size(); ++f)
+      if (m.has_column(m.free[f])) cols.push_back(static_cast<int>(f));
+    const GFError e = gf_error(m.xi_pp.to_double(), c.xi_pp.to_double(), cols);
+    save_model(c, out);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%s: %s wavelets, eps %g%s, %d levels: Xi_pp %lld nonzero blocks (compression %.1f), Xi_up %lld; "
+                "RMS error %.3g, MAX error %.3g (eqs. 7.1-7.2); %.2f s\n",
+                out.c_str(), wavelet_name(o.wavelet).c_str(), o.epsilon, o.threshold_base ? " (base thresholded)" : "",
+                h.levels(), static_cast<long long>(w->pp.nnz()), compression_ratio(*w, static_cast<int>(cols.size())),
+                static_cast<long long>(w->up.nnz()), e.rms, e.max, secs);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gf_compress: %s\n%s", e.what(), usage);
+    return 1;
+  }
+}
