@@ -13,12 +13,16 @@ target_link_libraries(gf_compress deformable_gf_core)
 set_target_properties(gf_compress PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
+add_executable(bench_wavelet_compression bench/bench_wavelet_compression.cpp)
+target_link_libraries(bench_wavelet_compression deformable_gf_precompute)
+
 if(CATKIN_ENABLE_TESTING)
   target_sources(test_core PRIVATE
     test/core/test_wavelet_transform.cpp
     test/core/test_wavelet_gf.cpp
     test/core/test_fast_summation.cpp
     test/core/test_wavelet_file.cpp)
-  target_compile_definitions(test_core PRIVATE DGF_GF_COMPRESS="$<TARGET_FILE:gf_compress>")
-  add_dependencies(test_core gf_compress)
+  target_compile_definitions(test_core PRIVATE DGF_GF_COMPRESS="$<TARGET_FILE:gf_compress>"
+    DGF_BENCH_WAVELET="$<TARGET_FILE:bench_wavelet_compression>")
+  add_dependencies(test_core gf_compress bench_wavelet_compression)
 endif()

@@ -149,3 +149,27 @@ TEST(WaveletFile, CompressAndInfoTools) {
 
 }  // namespace
 }  // namespace deformable_gf
+
+namespace deformable_gf {
+namespace {
+
+TEST(WaveletBench, QuickRunReportsEveryCombination) {
+  const test::ToolRun b = test::run(std::string(DGF_BENCH_WAVELET) + " --quick --csv /tmp/dgf_wavelet_bench.csv");
+  ASSERT_EQ(b.status, 0) << b.output;
+  int rows = 0;
+  for (size_t at = 0; (at = b.output.find("| nodule L3 |", at)) != std::string::npos; ++at) {
+    const std::string line = b.output.substr(at, b.output.find('\n', at) - at);
+    std::vector<std::string> cells;
+    for (size_t a = 1, e; (e = line.find('|', a)) != std::string::npos; a = e + 1) cells.push_back(line.substr(a, e - a));
+    ASSERT_GE(cells.size(), 12u) << line;
+    const double eps = std::stod(cells[3]), ratio = std::stod(cells[4]), rms = std::stod(cells[5]);
+    EXPECT_GT(ratio, 1.0) << line;
+    EXPECT_LT(rms, 3 * eps) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 12);  // 4 bases x 3 thresholds
+  EXPECT_EQ(test::run(std::string(DGF_BENCH_WAVELET) + " --bogus").status, 2);
+}
+
+}  // namespace
+}  // namespace deformable_gf

@@ -1,0 +1,82 @@
+#!/usr/bin/env python3
+"""Plots of bench_wavelet_compression's CSV (thesis Figs. 7.2-7.4 and 7.11 analogues).
+
+usage: plot_wavelet_bench.py BENCH.csv OUTDIR
+writes OUTDIR/wavelet_error_vs_compression.png, OUTDIR/wavelet_time_vs_error.png and
+OUTDIR/wavelet_time_vs_nnz.png
+"""
+import csv
+import sys
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    rows = list(csv.DictReader(open(sys.argv[1])))
+    out = sys.argv[2]
+    groups = defaultdict(list)
+    for r in rows:
+        groups[(r["model"], r["basis"])].append(r)
+    models = sorted({r["model"] for r in rows}, key=lambda m: (len(m), m))
+    styles = {"lifted linear": "o-", "unlifted linear": "o--", "lifted butterfly": "s-", "unlifted butterfly": "s--"}
+
+    fig, axes = plt.subplots(1, len(models), figsize=(4.2 * len(models), 3.8), squeeze=False)
+    for ax, m in zip(axes[0], models):
+        for basis, st in styles.items():
+            g = groups.get((m, basis))
+            if not g:
+                continue
+            ax.loglog([float(r["compression"]) for r in g], [float(r["rms"]) for r in g], st, label=basis + " RMS")
+            ax.loglog([float(r["compression"]) for r in g], [float(r["max"]) for r in g], st, alpha=0.35,
+                      label=basis + " MAX")
+        ax.set_title(m)
+        ax.set_xlabel("compression (dense blocks / nonzero blocks)")
+        ax.set_ylabel("relative error (7.1, 7.2)")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out + "/wavelet_error_vs_compression.png", dpi=110)
+
+    fig, axes = plt.subplots(1, len(models), figsize=(4.2 * len(models), 3.8), squeeze=False)
+    for ax, m in zip(axes[0], models):
+        dense = None
+        for basis, st in styles.items():
+            g = groups.get((m, basis))
+            if not g:
+                continue
+            ax.semilogx([float(r["rms"]) for r in g], [float(r["fast_us_per_gf"]) for r in g], st, label=basis)
+            dense = sum(float(r["dense_us_per_gf"]) for r in g) / len(g)
+        if dense is not None:
+            ax.axhline(dense, color="k", lw=1, label="dense summation")
+        ax.set_title(m)
+        ax.set_xlabel("RMS error (7.1)")
+        ax.set_ylabel("summation time per GF [us]")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out + "/wavelet_time_vs_error.png", dpi=110)
+
+    fig, ax = plt.subplots(figsize=(5, 3.8))
+    for m in models:
+        g = groups.get((m, "lifted linear"))
+        if not g:
+            continue
+        ax.plot([float(r["nnz_per_column"]) for r in g], [float(r["fast_us_per_gf"]) for r in g], "o-", label=m)
+        ax.axhline(sum(float(r["dense_us_per_gf"]) for r in g) / len(g), ls=":", lw=1, color=ax.lines[-1].get_color())
+    ax.set_xlabel("nonzero 3x3 blocks per wavelet GF")
+    ax.set_ylabel("fast summation time per GF [us]")
+    ax.set_title("lifted linear (dotted: dense summation)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out + "/wavelet_time_vs_nnz.png", dpi=110)
+
+
+if __name__ == "__main__":
+    main()
