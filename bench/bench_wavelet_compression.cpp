@@ -25,20 +25,15 @@
 #include "deformable_gf/model/model_file.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 
+#include "bench_stats.h"
+
 using namespace deformable_gf;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-struct Quartiles {
-  double median = 0, p25 = 0, p75 = 0;
-};
-
-Quartiles quartiles(std::vector<double> t) {
-  std::sort(t.begin(), t.end());
-  auto q = [&](double p) { return t[static_cast<size_t>(p * (t.size() - 1) + 0.5)]; };
-  return {q(0.5), q(0.25), q(0.75)};
-}
+using bench::Quartiles;
+using bench::quartiles;
 
 struct Case {
   std::string name;

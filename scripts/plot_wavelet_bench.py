@@ -15,6 +15,19 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def label(ax, title, xlabel, ylabel):
+    ax.set_title(title)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, which="both", alpha=0.3)
+
+
+def finish(fig, axes, path):
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
@@ -35,13 +48,8 @@ def main():
             ax.loglog([float(r["compression"]) for r in g], [float(r["rms"]) for r in g], st, label=basis + " RMS")
             ax.loglog([float(r["compression"]) for r in g], [float(r["max"]) for r in g], st, alpha=0.35,
                       label=basis + " MAX")
-        ax.set_title(m)
-        ax.set_xlabel("compression (dense blocks / nonzero blocks)")
-        ax.set_ylabel("relative error (7.1, 7.2)")
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(out + "/wavelet_error_vs_compression.png", dpi=110)
+        label(ax, m, "compression (dense blocks / nonzero blocks)", "relative error (7.1, 7.2)")
+    finish(fig, axes, out + "/wavelet_error_vs_compression.png")
 
     fig, axes = plt.subplots(1, len(models), figsize=(4.2 * len(models), 3.8), squeeze=False)
     for ax, m in zip(axes[0], models):
@@ -54,13 +62,8 @@ def main():
             dense = sum(float(r["dense_us_per_gf"]) for r in g) / len(g)
         if dense is not None:
             ax.axhline(dense, color="k", lw=1, label="dense summation")
-        ax.set_title(m)
-        ax.set_xlabel("RMS error (7.1)")
-        ax.set_ylabel("summation time per GF [us]")
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(out + "/wavelet_time_vs_error.png", dpi=110)
+        label(ax, m, "RMS error (7.1)", "summation time per scalar GF column [us]")
+    finish(fig, axes, out + "/wavelet_time_vs_error.png")
 
     fig, ax = plt.subplots(figsize=(5, 3.8))
     for m in models:
