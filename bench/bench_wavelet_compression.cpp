@@ -8,8 +8,11 @@
 //   usage: bench_wavelet_compression [--quick] [--csv FILE] [--md FILE] [MODEL.h5 ...]
 // Without model files: the nodule at L = 2, 3, 4 and the icosphere L = 3 (BEM GFs,
 // float32). Times are medians [p25, p75] over repetitions, fast and dense alternating.
+// A deformation error "nan" means the fast-summation CMA refused the scenario because the
+// capacitance matrix of the thresholded GFs is numerically singular.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -106,11 +109,15 @@ void run_case(const Case& c, const std::vector<double>& eps_list, int reps, FILE
       const Quartiles qf = quartiles(tf), qd = quartiles(td), qi = quartiles(ti);
       std::vector<double> err;
       for (size_t k = 0; k < scen_s.size(); ++k) {
-        fast.set_constraints(top_free(m, scen_s[k]));
-        const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, scen_s[k], 0).colwise() +
-                                   Eigen::Vector3d(0, 0, -0.02 * size * m.length_scale_m);
-        const Eigen::Matrix3Xd uf = fast.displacements(fast.solve(u));
-        err.push_back((uf - ref_u[k]).cwiseAbs().maxCoeff() / ref_u[k].cwiseAbs().maxCoeff());
+        try {
+          fast.set_constraints(top_free(m, scen_s[k]));
+          const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, scen_s[k], 0).colwise() +
+                                     Eigen::Vector3d(0, 0, -0.02 * size * m.length_scale_m);
+          const Eigen::Matrix3Xd uf = fast.displacements(fast.solve(u));
+          err.push_back((uf - ref_u[k]).cwiseAbs().maxCoeff() / ref_u[k].cwiseAbs().maxCoeff());
+        } catch (const SingularCapacitanceError&) {  // the thresholded Xi_SS lost its rank: refused
+          err.push_back(std::nan(""));
+        }
       }
       const double nnz_per_col = static_cast<double>(w.pp.nnz()) / colpos.size();
       std::fprintf(csv, "%s,%d,%zu,%s,%g,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",

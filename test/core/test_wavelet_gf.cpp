@@ -85,7 +85,9 @@ TEST(WaveletGF, ThresholdingFollowsTheLevelTolerances) {
     ASSERT_EQ(dp.size(), 1u);
     int64_t free_base = 0;
     for (int v : m.free) free_base += h.vertex_level[v] == 0;
-    if (!base) EXPECT_EQ(stored_base, static_cast<int64_t>(m.free.size()) * free_base);  // the base level is kept
+    if (!base) {
+      EXPECT_EQ(stored_base, static_cast<int64_t>(m.free.size()) * free_base);  // the base level is kept
+    }
     EXPECT_GT(compression_ratio(*w, static_cast<int>(m.free.size())), 1.5);
   }
 }
