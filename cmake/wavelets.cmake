@@ -1,0 +1,28 @@
+# Wavelet GFs (thesis 3.1-3.3): domains and lifted/unlifted linear and butterfly
+# vertex wavelets, wavelet GF compression, the fast-summation CMA; gf_compress and the
+# compression benchmark.
+target_sources(deformable_gf_core PRIVATE
+  src/multires/domain_transform.cpp
+  src/multires/wavelet_gf.cpp
+  src/multires/wavelet_gf_file.cpp
+  src/cma/fast_summation_solver.cpp)
+target_include_directories(deformable_gf_core PRIVATE src/model)
+
+add_executable(gf_compress src/tools/gf_compress.cpp)
+target_link_libraries(gf_compress deformable_gf_core)
+set_target_properties(gf_compress PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
+add_executable(bench_wavelet_compression bench/bench_wavelet_compression.cpp)
+target_link_libraries(bench_wavelet_compression deformable_gf_precompute)
+
+if(CATKIN_ENABLE_TESTING)
+  target_sources(test_core PRIVATE
+    test/core/test_wavelet_transform.cpp
+    test/core/test_wavelet_gf.cpp
+    test/core/test_fast_summation.cpp
+    test/core/test_wavelet_file.cpp)
+  target_compile_definitions(test_core PRIVATE DGF_GF_COMPRESS="$<TARGET_FILE:gf_compress>"
+    DGF_BENCH_WAVELET="$<TARGET_FILE:bench_wavelet_compression>")
+  add_dependencies(test_core gf_compress bench_wavelet_compression)
+endif()
