@@ -20,8 +20,11 @@ std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, c
                                   " is fixed by the support and cannot be constrained or loaded");
     if (!m.column_mask[v])
       throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
-                                  " has no GF column: the model was precomputed for a contactable "
-                                  "subset that does not include it");
+                                  (m.column_level.empty()
+                                       ? " has no GF column: the model was precomputed for a contactable "
+                                         "subset that does not include it"
+                                       : " has no hierarchical GF column: it is not a vertex of this "
+                                         "constraint level"));
     if (used[v]++)
       throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
                                   " appears more than once");

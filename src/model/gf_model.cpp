@@ -53,6 +53,15 @@ std::string GFModel::validate() const {
   for (size_t i = 0; i < columns.size(); ++i)
     if (columns[i] < 0 || columns[i] >= n || seen[columns[i]] != 2 || (i && columns[i] <= columns[i - 1]))
       return "GF column list is not a sorted list of free vertices";
+  if (!column_level.empty()) {
+    if (column_level.size() != static_cast<size_t>(n)) return "column_level does not have one entry per vertex";
+    for (int v = 0; v < n; ++v) {
+      const int l = column_level[v];
+      if (l < -1 || l > 30) return "column_level has a level outside -1..30";
+      if (l >= 0 && !vertex_level.empty() && l < vertex_level[v])
+        return "column_level of vertex " + std::to_string(v) + " is coarser than the vertex's own level";
+    }
+  }
   if (areas.size() != n) return "areas has the wrong length";
   if (!(areas.array() > 0).all()) return "a nodal area is not positive";
   if (!(length_scale_m > 0)) return "length scale is not positive";

@@ -46,6 +46,13 @@ struct GFModel {
   /// file; asking the CMA to constrain or load such a vertex is an error.
   std::vector<int> columns;
   std::vector<char> column_mask;  ///< vertex id -> has a GF column (rebuilt by index_partition)
+  /// Hierarchical GF columns (thesis 3.5, 3.88-3.89; multires/hierarchical_gf.h): per
+  /// vertex, the constraint level l of its column, which is then the hierarchical GF
+  /// Xi_[l,k] (the response to the traction field phi[l,k], a hat of level l) instead of
+  /// the point GF; -1: no column. `areas` of such a vertex is the hierarchical area
+  /// sum_j a_j phi[l,k](x_j), so that f = a p still gives its nodal force. Empty: every
+  /// column is a finest-level (point) GF.
+  std::vector<int> column_level;
 
   /// Xi_pp: 3|free| x 3|free|. Block (i, j) = displacement at free[i] due to a unit
   /// traction at free[j] (nodal force a_j e_k), eq. 2.16.
@@ -73,7 +80,8 @@ struct GFModel {
   int num_vertices() const { return mesh.num_vertices(); }
   /// True when Xi_pp D_a^-1 is symmetric positive definite (Maxwell-Betti: FEM GFs,
   /// where Xi_ij = (K^-1)_ij a_j); false for BEM or measured GFs.
-  bool reciprocal() const { return provenance.method == "fem"; }
+  /// Hierarchical columns (column_level) are never reciprocal: Xi_[l,k] rows are point values.
+  bool reciprocal() const { return provenance.method == "fem" && column_level.empty(); }
   bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index[v] >= 0; }
   bool has_column(int v) const { return is_free(v) && column_mask[v]; }
 

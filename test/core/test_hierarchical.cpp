@@ -1,0 +1,192 @@
+// Hierarchical basis, hierarchical GFs (3.79) and the hierarchical CMA (3.6.1), each
+// against an independent dense computation.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <set>
+
+#include "deformable_gf/cma/capacitance_solver.h"
+#include "deformable_gf/multires/hierarchical_gf.h"
+#include "fixtures.h"
+
+namespace deformable_gf {
+namespace {
+
+// phi_l built independently of parent_edge: at level j an odd vertex is joined to exactly
+// two even vertices in the level-j faces (its edge's ends); it takes half of each.
+Eigen::MatrixXd independent_basis(const SubdivisionHierarchy& h, int level) {
+  const int L = h.levels();
+  Eigen::MatrixXd phi = Eigen::MatrixXd::Identity(h.level_vertex_count[level], h.level_vertex_count[level]);
+  for (int j = level + 1; j <= L; ++j) {
+    const int ne = h.level_vertex_count[j - 1], nj = h.level_vertex_count[j];
+    std::vector<std::set<int>> even(nj);
+    const Eigen::Matrix3Xi& F = h.level_faces[j];
+    for (int f = 0; f < F.cols(); ++f)
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+          if (F(a, f) >= ne && F(b, f) < ne) even[F(a, f)].insert(F(b, f));
+    Eigen::MatrixXd P = Eigen::MatrixXd::Zero(nj, ne);
+    P.topRows(ne).setIdentity();
+    for (int m = ne; m < nj; ++m) {
+      EXPECT_EQ(even[m].size(), 2u) << "odd vertex " << m;
+      for (int p : even[m]) P(m, p) = 0.5;
+    }
+    phi = P * phi;
+  }
+  return phi;  // n_L x n_level
+}
+
+struct HierSetup {
+  SubdivisionHierarchy h = nodule(2);
+  const test::FemFixture& f = test::nodule_fixture(2, GFPrecision::Float64);
+  HierarchicalBasis basis{h};
+};
+const HierSetup& setup() {
+  static HierSetup s;
+  return s;
+}
+
+TEST(HierarchicalBasis, MatchesIndependentInterpolationAndIsInterpolating) {
+  const HierSetup& s = setup();
+  ASSERT_EQ(s.basis.levels(), 2);
+  for (int l = 0; l <= 2; ++l) {
+    const Eigen::MatrixXd ref = independent_basis(s.h, l);
+    const Eigen::MatrixXd phi = Eigen::MatrixXd(s.basis.basis(l));
+    ASSERT_EQ(phi.rows(), ref.rows());
+    ASSERT_EQ(phi.cols(), ref.cols());
+    EXPECT_LT((phi - ref).cwiseAbs().maxCoeff(), 1e-15) << "level " << l;
+    // (3.72) unit at its own node, zero at the other level-l nodes; partition of unity
+    EXPECT_LT((phi.topRows(phi.cols()) - Eigen::MatrixXd::Identity(phi.cols(), phi.cols())).cwiseAbs().maxCoeff(), 0.0 + 1e-15);
+    EXPECT_LT((phi.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-14);
+  }
+  // one refinement step (3.73-3.74): phi_0 = phi_1 H_0^T
+  const Eigen::MatrixXd chain = Eigen::MatrixXd(s.basis.basis(1)) * Eigen::MatrixXd(s.basis.refinement(0));
+  EXPECT_LT((chain - Eigen::MatrixXd(s.basis.basis(0))).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(HierarchicalBasis, RefusesBadInput) {
+  const HierSetup& s = setup();
+  test::expect_msg([&] { s.basis.basis(3); }, "level 3 is not in 0..2");
+  test::expect_msg([&] { HierarchicalBasis({12, 10}, std::vector<std::array<int, 2>>(10, {-1, -1})); },
+                   "not more than level 0");
+  std::vector<std::array<int, 2>> bad = s.h.parent_edge;
+  bad[20] = {0, 30};
+  test::expect_msg([&] { HierarchicalBasis(s.h.level_vertex_count, bad); }, "outside level");
+  test::expect_msg([&] { HierarchicalBasis(s.h.level_vertex_count, {}); }, "parent_edge has 0 entries");
+  test::expect_msg([&] { level_model(*s.f.model, s.basis, 3); }, "above the model's finest level 2");
+  std::vector<int> cl(s.f.model->num_vertices(), -1);
+  cl[s.f.model->free.back()] = 0;  // a level-2 vertex cannot be a level-0 constraint
+  test::expect_msg([&] { hierarchical_model(*s.f.model, s.basis, cl); }, "cannot be constrained on level 0");
+}
+
+// (3.79) Xi_l = Xi phi_l against the explicit dense product with the independent basis.
+TEST(HierarchicalGF, RefinementRelationEqualsDenseProduct) {
+  const HierSetup& s = setup();
+  const GFModel& m = *s.f.model;
+  const Eigen::MatrixXd X = m.xi_pp.to_double();
+  for (int l = 0; l < 2; ++l) {
+    const Eigen::MatrixXd ref = independent_basis(s.h, l);
+    const FreeLevelBasis b = free_level_basis(m, s.basis, l);
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(X.cols(), 3 * b.vertices.size());
+    for (size_t c = 0; c < b.vertices.size(); ++c)
+      for (size_t i = 0; i < m.free.size(); ++i)
+        for (int d = 0; d < 3; ++d) B(3 * i + d, 3 * c + d) = ref(m.free[i], b.vertices[c]);
+    const Eigen::MatrixXd expect = X * B;
+    const Eigen::MatrixXd got = hierarchical_gf(m.xi_pp, m, b);
+    EXPECT_LT((got - expect).norm(), 1e-12 * expect.norm()) << "level " << l;
+    // hierarchical areas: the integral of the hat over the free surface
+    for (size_t c = 0; c < b.vertices.size(); ++c) {
+      double a = 0;
+      for (int v : m.free) a += m.areas(v) * ref(v, b.vertices[c]);
+      EXPECT_NEAR(b.areas(c), a, 1e-14);
+    }
+    // the level model carries these columns
+    const GFModel lm = level_model(m, s.basis, l);
+    EXPECT_FALSE(lm.reciprocal());
+    const Eigen::MatrixXd lx = lm.xi_pp.to_double();
+    for (size_t c = 0; c < b.vertices.size(); ++c)
+      EXPECT_LT((lx.middleCols<3>(3 * m.free_index[b.vertices[c]]) - expect.middleCols<3>(3 * c)).norm(),
+                1e-12 * expect.norm());
+  }
+}
+
+// A mixed-level constraint set (3.88-3.89) through CapacitanceSolver on a hierarchical
+// model, against the same BVP built from the dense point GFs: traction sum_i phi_i lambda_i
+// with the displacement prescribed at each node x_k, solved by a fresh LU.
+TEST(HierarchicalCMA, MixedLevelsMatchDenseSolve) {
+  const HierSetup& s = setup();
+  const GFModel& m = *s.f.model;
+  const double G = 1e4, L = m.length_scale_m;
+  std::vector<int> S, lev;
+  // (vertex's own level, constraint level): coarse hats, a point at a coarse node, fine points
+  std::vector<std::pair<int, int>> want = {{0, 0}, {1, 1}, {2, 2}, {2, 2}, {1, 2}};
+  for (int v : test::top_vertices(m, 80))
+    for (auto& w : want)
+      if (w.first == s.basis.vertex_level(v)) {
+        S.push_back(v);
+        lev.push_back(w.second);
+        w.first = -1;
+        break;
+      }
+  ASSERT_EQ(S.size(), 5u);
+  std::vector<int> cl(m.num_vertices(), -1);
+  for (size_t i = 0; i < S.size(); ++i) cl[S[i]] = lev[i];
+  auto hm = std::make_shared<GFModel>(hierarchical_model(m, s.basis, cl));
+  CapacitanceSolver solver(hm, G);
+  solver.set_constraints(S);
+  Eigen::Matrix3Xd u(3, S.size());
+  for (size_t i = 0; i < S.size(); ++i) u.col(i) << 1e-4 * i, -2e-4, -1e-3 + 1e-4 * i;
+  const ContactSolution sol = solver.solve(u);
+  const Eigen::Matrix3Xd disp = solver.displacements(sol);
+
+  // independent dense problem
+  const Eigen::MatrixXd X = m.xi_pp.to_double();
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(X.cols(), 3 * S.size());
+  for (size_t c = 0; c < S.size(); ++c) {
+    const Eigen::MatrixXd ref = independent_basis(s.h, lev[c]);
+    for (size_t i = 0; i < m.free.size(); ++i)
+      for (int d = 0; d < 3; ++d) B(3 * i + d, 3 * c + d) = ref(m.free[i], S[c]);
+  }
+  const Eigen::MatrixXd XB = X * B;
+  Eigen::MatrixXd A(3 * S.size(), 3 * S.size());
+  for (size_t i = 0; i < S.size(); ++i) A.middleRows<3>(3 * i) = XB.middleRows<3>(3 * m.free_index[S[i]]);
+  const Eigen::VectorXd lambda =
+      Eigen::FullPivLU<Eigen::MatrixXd>(A).solve(Eigen::Map<const Eigen::VectorXd>(u.data(), u.size()) / L);
+  const Eigen::VectorXd uf = XB * lambda * L, p = B * lambda * G;
+  double err = 0;
+  for (size_t i = 0; i < m.free.size(); ++i) err = std::max(err, (disp.col(m.free[i]) - uf.segment<3>(3 * i)).norm());
+  EXPECT_LT(err, 1e-10 * uf.cwiseAbs().maxCoeff());
+  for (size_t i = 0; i < S.size(); ++i) EXPECT_LT((disp.col(S[i]) - u.col(i)).norm(), 1e-12);  // interpolating
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < m.free.size(); ++i) f += m.areas(m.free[i]) * L * L * p.segment<3>(3 * i);
+  EXPECT_LT((sol.force - f).norm(), 1e-9 * f.norm());
+  // the coarse constraints differ from point constraints at the same nodes
+  CapacitanceSolver point(s.f.model, G);
+  point.set_constraints(S);
+  EXPECT_GT((point.solve(u).force - f).norm(), 1e-3 * f.norm());
+}
+
+TEST(HierarchicalCMA, FinestLevelReproducesOrdinaryCMA) {
+  const HierSetup& s = setup();
+  const GFModel& m = *s.f.model;
+  std::vector<int> cl(m.num_vertices(), -1);
+  for (int v : m.free) cl[v] = 2;
+  auto hm = std::make_shared<GFModel>(hierarchical_model(m, s.basis, cl));
+  CapacitanceSolver hier(hm, 1e4), plain(s.f.model, 1e4);
+  const std::vector<int> S = test::top_vertices(m, 12);
+  hier.set_constraints(S);
+  plain.set_constraints(S);
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, S.size());
+  u.row(2).setConstant(-1e-3);
+  u.row(0).setLinSpaced(-1e-4, 2e-4);
+  const ContactSolution a = hier.solve(u), b = plain.solve(u);
+  EXPECT_LT((a.tractions - b.tractions).norm(), 1e-9 * b.tractions.norm());
+  EXPECT_LT((hier.displacements(a) - plain.displacements(b)).norm(), 1e-10 * plain.displacements(b).norm());
+  // a vertex without a column at this level is refused with the reason
+  std::vector<int> c0 = uniform_column_level(m, s.basis, 0);
+  CapacitanceSolver coarse(std::make_shared<GFModel>(hierarchical_model(m, s.basis, c0)), 1e4);
+  test::expect_msg([&] { coarse.set_constraints({m.free.back()}); }, "not a vertex of this constraint level");
+}
+
+}  // namespace
+}  // namespace deformable_gf
