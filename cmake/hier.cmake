@@ -3,6 +3,8 @@
 target_sources(deformable_gf_core PRIVATE
   src/multires/hierarchical_basis.cpp
   src/multires/hierarchical_gf.cpp
+  src/multires/hierarchical_solver.cpp
+  src/multires/coarse_point_mask.cpp
 )
 if(CATKIN_ENABLE_TESTING)
   target_sources(test_core PRIVATE test/core/test_hierarchical.cpp)

@@ -6,7 +6,10 @@
 #include <set>
 
 #include "deformable_gf/cma/capacitance_solver.h"
+#include "deformable_gf/multires/coarse_point_mask.h"
 #include "deformable_gf/multires/hierarchical_gf.h"
+#include "deformable_gf/multires/hierarchical_solver.h"
+#include <random>
 #include "fixtures.h"
 
 namespace deformable_gf {
@@ -120,7 +123,7 @@ TEST(HierarchicalCMA, MixedLevelsMatchDenseSolve) {
   std::vector<int> S, lev;
   // (vertex's own level, constraint level): coarse hats, a point at a coarse node, fine points
   std::vector<std::pair<int, int>> want = {{0, 0}, {1, 1}, {2, 2}, {2, 2}, {1, 2}};
-  for (int v : test::top_vertices(m, 80))
+  for (int v : test::top_vertices(m, static_cast<int>(m.free.size())))
     for (auto& w : want)
       if (w.first == s.basis.vertex_level(v)) {
         S.push_back(v);
@@ -186,6 +189,115 @@ TEST(HierarchicalCMA, FinestLevelReproducesOrdinaryCMA) {
   std::vector<int> c0 = uniform_column_level(m, s.basis, 0);
   CapacitanceSolver coarse(std::make_shared<GFModel>(hierarchical_model(m, s.basis, c0)), 1e4);
   test::expect_msg([&] { coarse.set_constraints({m.free.back()}); }, "not a vertex of this constraint level");
+}
+
+}  // namespace
+}  // namespace deformable_gf
+
+namespace deformable_gf {
+namespace {
+
+// 3.6.2: with a cost model whose refactoring cost is known, the level predicted within
+// the budget is the one used, and its solution is that of the level's own model.
+TEST(HierarchicalDegradation, ResolvesOnACoarserLevelOverBudget) {
+  const HierSetup& s = setup();
+  const GFModel& m = *s.f.model;
+  auto basis = std::make_shared<const HierarchicalBasis>(s.h);
+  HierarchicalSolver hs(s.f.model, basis, 1e4);
+  CostModel cost;
+  cost.c3 = 1e-9;
+  cost.c2 = cost.c0 = 0;
+  hs.set_cost_model(cost);
+  const std::vector<int> S = test::top_vertices(m, 40);
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, S.size());
+  u.row(2).setConstant(-5e-4);
+  size_t n[3] = {0, 0, 0};
+  for (int v : S)
+    for (int l = 0; l < 3; ++l) n[l] += v < s.h.level_vertex_count[l];
+  ASSERT_GT(n[1], n[0]);
+  ASSERT_GT(n[0], 0u);
+  auto t = [&](size_t k) { return 1e-9 * std::pow(3.0 * k, 3); };
+  const double budget = 0.5 * (t(n[1]) + t(n[2]));  // level 2 over, level 1 within
+  const HierarchicalSolver::Solved r = hs.solve(S, u, budget);
+  EXPECT_EQ(r.level, 1);
+  EXPECT_TRUE(r.within_budget);
+  EXPECT_NEAR(r.predicted_seconds, t(n[1]), 1e-15);
+  EXPECT_EQ(r.solution.constrained.size(), n[1]);
+  EXPECT_EQ(r.dropped.size(), S.size() - n[1]);
+  // the same constraints on the level-1 model, built and solved directly
+  CapacitanceSolver direct(std::make_shared<GFModel>(level_model(m, *basis, 1)), 1e4);
+  std::vector<int> S1;
+  for (int v : S)
+    if (v < s.h.level_vertex_count[1]) S1.push_back(v);
+  direct.set_constraints(S1);
+  const ContactSolution d = direct.solve(Eigen::Matrix3Xd(u.leftCols(S1.size())));
+  EXPECT_LT((r.solution.force - d.force).norm(), 1e-12 * d.force.norm());
+  // no budget: the level set explicitly; an impossible budget: the coarsest, flagged
+  hs.set_level(2);
+  EXPECT_EQ(hs.solve(S, u).level, 2);
+  EXPECT_EQ(hs.solve(S, u, 1e-30).level, 2);  // an unchanged set costs nothing to update
+  const std::vector<int> S2 = test::top_vertices(m, 25);
+  const HierarchicalSolver::Solved tight = hs.solve(S2, Eigen::Matrix3Xd::Zero(3, S2.size()), 1e-30);
+  EXPECT_EQ(tight.level, 0);
+  EXPECT_FALSE(tight.within_budget);
+  test::expect_msg([&] { hs.set_level(3); }, "constraint level 3 is above the model's finest level 2");
+  test::expect_msg([&] { hs.solver(5); }, "above the model's finest level 2");
+}
+
+// 5.3: on a mesh whose finer vertices are edge midpoints (linear subdivision), the
+// parametric barycentric coordinates in the coarse triangle are the geometric ones.
+TEST(CoarsePointMask, EqualsGeometricBarycentricsInTheCoarseTriangle) {
+  const HierSetup& s = setup();
+  SubdivisionHierarchy h = s.h;
+  for (int v = h.level_vertex_count[0]; v < h.mesh.num_vertices(); ++v)
+    h.mesh.vertices.col(v) = 0.5 * (h.mesh.vertices.col(h.parent_edge[v][0]) + h.mesh.vertices.col(h.parent_edge[v][1]));
+  const HierarchicalBasis basis(h);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int level = 0; level <= 2; ++level) {
+    const Eigen::Matrix3Xi& F = h.level_faces[level];
+    for (int trial = 0; trial < 20; ++trial) {
+      const int t = static_cast<int>(U(rng) * h.mesh.num_faces()) % h.mesh.num_faces();
+      Eigen::Vector3d b(U(rng), U(rng), U(rng));
+      b /= b.sum();
+      Eigen::Vector3d x = Eigen::Vector3d::Zero();
+      for (int i = 0; i < 3; ++i) x += b(i) * h.mesh.vertices.col(h.mesh.faces(i, t));
+      // the coarse triangle that contains x, by geometry alone
+      int found = -1;
+      Eigen::Vector3d g;
+      for (int f = 0; f < F.cols() && found < 0; ++f) {
+        const Eigen::Vector3d a = h.mesh.vertices.col(F(0, f)), e1 = h.mesh.vertices.col(F(1, f)) - a,
+                              e2 = h.mesh.vertices.col(F(2, f)) - a;
+        Eigen::Matrix<double, 3, 2> A;
+        A << e1, e2;
+        const Eigen::Vector2d st = A.colPivHouseholderQr().solve(x - a);
+        if ((A * st + a - x).norm() > 1e-12 || st.minCoeff() < -1e-12 || st.sum() > 1 + 1e-12) continue;
+        found = f;
+        g << 1 - st.sum(), st(0), st(1);
+      }
+      ASSERT_GE(found, 0);
+      const CoarseBarycentric c = coarse_barycentric(basis, h.mesh, t, b, level);
+      EXPECT_NEAR(c.weights.sum(), 1.0, 1e-14);
+      for (int i = 0; i < 3; ++i) {
+        double wi = 0;
+        for (size_t j = 0; j < c.vertices.size(); ++j)
+          if (c.vertices[j] == F(i, found)) wi = c.weights(j);
+        EXPECT_NEAR(wi, g(i), 1e-12) << "level " << level << " corner " << i;
+      }
+    }
+  }
+  // the mask puts exactly the force f on the coarse model
+  const GFModel lm = level_model(*s.f.model, s.basis, 1);
+  const int t = test::top_triangle_scene().t0;
+  const PressureMask mask = coarse_point_mask(lm, s.basis, t, Eigen::Vector3d(0.2, 0.3, 0.5), 1);
+  double total = 0;
+  for (size_t i = 0; i < mask.vertices.size(); ++i)
+    total += lm.areas(mask.vertices[i]) * lm.length_scale_m * lm.length_scale_m * mask.density(i);
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  test::expect_msg([&] { coarse_barycentric(s.basis, h.mesh, t, Eigen::Vector3d(0.5, 0.6, -0.1), 1); },
+                   "barycentric coordinates must be");
+  test::expect_msg([&] { coarse_barycentric(s.basis, h.mesh, t, Eigen::Vector3d(0.2, 0.3, 0.5), 4); },
+                   "above the model's finest level 2");
 }
 
 }  // namespace
