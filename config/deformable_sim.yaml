@@ -16,6 +16,7 @@ solve_on_pose: false        # true: solve on every tool pose message, in order (
 contact_mode: frictionless  # frictionless | sticking (node-based, thesis 5.3)
 max_passes: 10              # active-set passes per solve
 max_contact_vertices: 400   # budget; above it the constraint level is lowered (3.6.2)
+max_update_seconds: 0.0          # [s] time budget of a capacitance update (3.6.2); 0: none
 max_penetration: 0.0        # [m] deeper tools are refused (0: a quarter of the object size)
 tf_timeout: 0.5             # [s] older tool transforms are stale
 haptic_max_stiffness: 0.0   # [N/m] clamp of the rendered stiffness (eq. 4.35); 0: none

@@ -2,6 +2,7 @@
 
 #include <openssl/evp.h>
 
+#include <algorithm>
 #include <iomanip>
 #include <sstream>
 
@@ -60,6 +61,8 @@ std::string GFModel::validate() const {
       if (l < -1 || l > 30) return "column_level has a level outside -1..30";
       if (l >= 0 && !vertex_level.empty() && l < vertex_level[v])
         return "column_level of vertex " + std::to_string(v) + " is coarser than the vertex's own level";
+      const bool listed = columns.empty() ? (seen[v] == 2) : std::binary_search(columns.begin(), columns.end(), v);
+      if ((l >= 0) != listed) return "column_level and the GF column list disagree at vertex " + std::to_string(v);
     }
   }
   if (areas.size() != n) return "areas has the wrong length";

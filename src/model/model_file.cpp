@@ -72,7 +72,8 @@ void write_gf(Writer& w, const char* name, const GFMatrix& m, const std::vector<
 
 void write_metadata(Writer& w, hid_t file, const GFModel& model, GFPrecision precision) {
   w.attr_string(file, "format", kFormatTag);
-  w.attr_scalar<int32_t>(file, "format_version", H5T_STD_I32LE, kModelFormatVersion);
+  w.attr_scalar<int32_t>(file, "format_version", H5T_STD_I32LE,
+                         model.column_level.empty() ? kModelFormatVersion : kHierarchicalModelFormatVersion);
   w.attr_string(file, "method", model.provenance.method);
   w.attr_string(file, "mesh_hash", model.provenance.mesh_hash);
   w.attr_string(file, "tool_version", model.provenance.tool_version);
@@ -100,6 +101,10 @@ void write_metadata(Writer& w, hid_t file, const GFModel& model, GFPrecision pre
   w.dataset("/rbvp/areas", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.areas.data(), model.areas.size(), 0,
             sizeof(double));
   w.dataset("/gf/columns", H5T_STD_I32LE, H5T_NATIVE_INT32, cols.data(), cols.size(), 0, sizeof(int32_t));
+  if (!model.column_level.empty()) {  // hierarchical GF columns (version 5)
+    const auto cl = to_i32(model.column_level);
+    w.dataset("/gf/column_level", H5T_STD_I32LE, H5T_NATIVE_INT32, cl.data(), cl.size(), 0, sizeof(int32_t));
+  }
 }
 
 size_t dataset_rows(const Reader& r, hid_t file, const char* name) {
@@ -115,10 +120,12 @@ GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m) {
   if (!r.has_attr(file, "format") || r.attr_string(file, "format") != kFormatTag)
     r.fail("not a deformable_gf GF model (no 'format' tag \"" + std::string(kFormatTag) + "\")");
   const int version = r.attr_scalar<int32_t>(file, "format_version", H5T_NATIVE_INT32);
-  if (version < kOldestReadableModelFormatVersion || version > kModelFormatVersion)
+  if (version < kOldestReadableModelFormatVersion ||
+      (version > kModelFormatVersion && version != kHierarchicalModelFormatVersion))
     r.fail("format version " + std::to_string(version) + " is not supported; this build (" +
            tool_version() + ") reads versions " + std::to_string(kOldestReadableModelFormatVersion) + " to " +
-           std::to_string(kModelFormatVersion) + "; recompute the model with this build's gf_precompute");
+           std::to_string(kModelFormatVersion) + " and " + std::to_string(kHierarchicalModelFormatVersion) +
+           " (hierarchical GFs); recompute the model with this build's gf_precompute");
   m.provenance.format_version = version;
   m.provenance.method = r.attr_string(file, "method");
   m.provenance.mesh_hash = r.attr_string(file, "mesh_hash");
@@ -159,6 +166,13 @@ GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m) {
     std::vector<int32_t> cols(nc);
     r.dataset("/gf/columns", H5T_NATIVE_INT32, cols.data(), nc, 0, sizeof(int32_t));
     if (cols.size() != m.free.size()) m.columns.assign(cols.begin(), cols.end());
+  }
+  m.column_level.clear();
+  if (version == kHierarchicalModelFormatVersion) {  // required there
+    if (dataset_rows(r, file, "/gf/column_level") != n) r.fail("/gf/column_level does not have one entry per vertex");
+    std::vector<int32_t> cl(n);
+    r.dataset("/gf/column_level", H5T_NATIVE_INT32, cl.data(), n, 0, sizeof(int32_t));
+    m.column_level.assign(cl.begin(), cl.end());
   }
   return prec == "float32" ? GFPrecision::Float32 : GFPrecision::Float64;
 }

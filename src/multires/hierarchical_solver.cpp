@@ -72,7 +72,7 @@ CapacitanceSolver& HierarchicalSolver::solver(int level) {
   check_level(level);
   if (!solvers_[level]) {
     auto s = std::make_unique<CapacitanceSolver>(model(level), G_);
-    if (has_cost_) s->set_cost_model(cost_);
+    if (has_cost_) s->set_cost_model(cost_of(level));
     s->set_gravity(gravity_, density_);
     solvers_[level] = std::move(s);
   }
@@ -96,11 +96,16 @@ std::vector<int> HierarchicalSolver::restrict_to_level(const std::vector<int>& S
   return out;
 }
 
-void HierarchicalSolver::set_cost_model(const CostModel& cost) {
-  cost_ = cost;
+void HierarchicalSolver::set_cost_models(const CostModel& spd, const CostModel& general) {
+  cost_spd_ = spd;
+  cost_general_ = general;
   has_cost_ = true;
-  for (auto& s : solvers_)
-    if (s) s->set_cost_model(cost);
+  for (size_t l = 0; l < solvers_.size(); ++l)
+    if (solvers_[l]) solvers_[l]->set_cost_model(cost_of(static_cast<int>(l)));
+}
+
+const CostModel& HierarchicalSolver::cost_of(int level) const {
+  return models_[level] && models_[level]->reciprocal() ? cost_spd_ : cost_general_;
 }
 
 void HierarchicalSolver::set_gravity(const Eigen::Vector3d& g, double rho) {
@@ -120,7 +125,8 @@ double HierarchicalSolver::predicted_seconds(int level, const std::vector<int>& 
   std::set_intersection(now.begin(), now.end(), to.begin(), to.end(), std::back_inserter(kept));
   const double k = 3.0 * kept.size(), a = 3.0 * (to.size() - kept.size()) + normal_count,
                r = 3.0 * (now.size() - kept.size());
-  const CostModel& c = has_cost_ ? cost_ : CostModel();
+  model(level);
+  const CostModel c = has_cost_ ? cost_of(level) : CostModel();
   const double fresh = c.refactor_seconds(3.0 * to.size() + normal_count);
   return now.empty() ? fresh : std::min(fresh, c.update_seconds(k, a, r));  // 2.3.7
 }

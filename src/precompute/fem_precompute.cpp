@@ -10,6 +10,8 @@
 
 #include "deformable_gf/precompute/linear_elasticity.h"
 #include "deformable_gf/precompute/column_plan.h"
+#include "deformable_gf/multires/hierarchical_gf.h"
+#include <algorithm>
 #include "deformable_gf/precompute/rbvp_setup.h"
 
 namespace deformable_gf {
@@ -67,7 +69,28 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   TriangleMesh unit = surface_m;
   unit.vertices = setup.tets.nodes.leftCols(n);
   GFModel model = model_skeleton(unit, setup.length_scale_m, nu, fixed);
-  apply_columns(model, opt.columns);
+  ColumnPlan plan = opt.columns;
+  // Hierarchical columns (3.83-3.84): the level-l vertices (of the contactable subset, if any).
+  FreeLevelBasis hier;
+  std::vector<int> hier_col(n, -1);
+  const Eigen::VectorXd point_areas = model.areas;
+  if (opt.hierarchical_level >= 0) {
+    if (!opt.hierarchy) throw std::invalid_argument("hierarchical GFs need the surface's subdivision hierarchy");
+    hier = free_level_basis(model, *opt.hierarchy, opt.hierarchical_level);
+    std::vector<int> keep;
+    for (int v : hier.vertices)
+      if (plan.vertices.empty() || std::count(plan.vertices.begin(), plan.vertices.end(), v)) keep.push_back(v);
+    if (keep.empty()) throw std::invalid_argument("no free vertex of level " + std::to_string(opt.hierarchical_level) +
+                                                  " is in the contactable region");
+    plan.vertices = keep;
+    for (size_t c = 0; c < hier.vertices.size(); ++c) hier_col[hier.vertices[c]] = static_cast<int>(c);
+    model.column_level.assign(n, -1);
+    for (int v : keep) {
+      model.column_level[v] = opt.hierarchical_level;
+      model.areas(v) = hier.areas(hier_col[v]);  // hierarchical area: f = a~ lambda
+    }
+  }
+  apply_columns(model, plan);
 
   const int N = static_cast<int>(setup.tets.nodes.cols());
   std::vector<int> free_dofs, fixed_dofs, dof_to_free;
@@ -115,8 +138,17 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   const auto solve_block = [&](const std::vector<int>& block, Eigen::MatrixXd& pp, Eigen::MatrixXd& up) {
     const Eigen::Index nb = 3 * static_cast<Eigen::Index>(block.size());
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, nb);
-    for (Eigen::Index c = 0; c < nb; ++c)  // free vertex block[c/3], direction c%3
-      rhs(dof_to_free[3 * block[c / 3] + c % 3], c) = model.areas(block[c / 3]);  // nodal force a_j e_k
+    for (Eigen::Index c = 0; c < nb; ++c) {  // free vertex block[c/3], direction c%3
+      const int k = block[c / 3], d = static_cast<int>(c % 3);
+      if (hier_col[k] < 0) {
+        rhs(dof_to_free[3 * k + d], c) = point_areas(k);  // nodal force a_j e_k
+      } else {  // (3.84): nodal forces a_j phi[l,k](x_j) e_d over the support of the hat
+        for (Eigen::SparseMatrix<double>::InnerIterator it(hier.phi, hier_col[k]); it; ++it) {
+          const int j = model.free[it.row()];
+          rhs(dof_to_free[3 * j + d], c) = point_areas(j) * it.value();
+        }
+      }
+    }
     const Eigen::MatrixXd U = chol.solve(rhs);
     const Eigen::MatrixXd R = Kuf * U;  // support nodal forces
     pp.resize(np3, nb);
@@ -124,7 +156,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     up.resize(nu3, nb);
     for (Eigen::Index r = 0; r < nu3; ++r) up.row(r) = R.row(r) / model.areas(fixed[r / 3]);  // traction = force / area
   };
-  const ColumnRunStats stats = run_columns(model, opt.columns, std::max(1, opt.block_columns / 3),
+  const ColumnRunStats stats = run_columns(model, plan, std::max(1, opt.block_columns / 3),
                                            opt.precision, opt.progress, solve_block);
   rep.gf_columns = 3 * stats.computed;
   rep.resumed_columns = 3 * stats.resumed;

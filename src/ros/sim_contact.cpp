@@ -175,17 +175,28 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
   std::vector<int> before = contact_.vertices;  // last frame's active set
   std::sort(before.begin(), before.end());
   ContactResult res;
-  // every frame starts at the requested level and degrades only as far as it must
-  if (level_ != requested_level_) {
-    level_ = requested_level_;
-    contact_options_.allowed = level_mask(level_);
-  }
+  // Every frame starts at the requested level and degrades only as far as it must
+  // (thesis 3.6.2): first to the finest level whose predicted capacitance update for
+  // last frame's contact set fits ~max_update_seconds, then further while the contact
+  // set exceeds ~max_contact_vertices. Each level has its own hierarchical CMA.
+  const int previous_level = level_;
+  auto keep_last_good = [&] { if (level_ != previous_level) use_level(previous_level); };
+  const HierarchicalSolver::LevelChoice choice =
+      hier_->choose_level(requested_level_, warm_start_, max_update_seconds_, 0);
+  if (!choice.within_budget) ++budget_exceeded_;
+  if (choice.level < requested_level_)
+    ROS_WARN_THROTTLE(1.0, "deformable_sim: predicted capacitance update %.2g s exceeds ~max_update_seconds = %.2g s at "
+                      "level %d; constraint level lowered to %d", hier_->predicted_seconds(requested_level_,
+                      hier_->restrict_to_level(warm_start_, requested_level_)), max_update_seconds_, requested_level_,
+                      choice.level);
+  if (level_ != choice.level) use_level(choice.level);
   for (;;) {
     try {
       res = solve_unilateral_contact(*solver_, posed, contact_options_, warm_start_);
     } catch (const std::exception& e) {
       ++rejected_;
       ROS_ERROR_THROTTLE(1.0, "deformable_sim: contact solve failed: %s; keeping the last good state", e.what());
+      keep_last_good();
       return;
     }
     if (static_cast<int>(res.vertices.size()) <= max_contact_vertices_) break;
@@ -193,10 +204,10 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
     if (level_ == 0) {
       ROS_WARN_THROTTLE(1.0, "deformable_sim: %zu contact vertices exceed ~max_contact_vertices = %d at the coarsest "
                         "constraint level; keeping the last good state", res.vertices.size(), max_contact_vertices_);
+      keep_last_good();
       return;
     }
-    --level_;  // graceful degradation (thesis 3.6.2): coarser constraints, fewer vertices
-    contact_options_.allowed = level_mask(level_);
+    use_level(level_ - 1);  // graceful degradation (thesis 3.6.2): coarser hierarchical constraints
     ROS_WARN_THROTTLE(1.0, "deformable_sim: %zu contact vertices exceed ~max_contact_vertices = %d; constraint level "
                       "lowered to %d", res.vertices.size(), max_contact_vertices_, level_);
   }
@@ -222,6 +233,7 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
     ++rejected_;
     ROS_WARN_THROTTLE(1.0, "deformable_sim: a tool is more than %.4f m (~max_penetration) deep inside the object; "
                       "keeping the last good state", max_depth);
+    keep_last_good();
     return;
   }
   last_solve_seconds_ = since(t0);
@@ -276,18 +288,37 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
     return;
   }
   SolveStats stats;
+  const int previous_level = level_;
   try {
+    // the level in force: the requested one, or coarser when the predicted update is over
+    // ~max_update_seconds (3.6.2); a coarser level keeps the constraints at its own nodes
+    const HierarchicalSolver::LevelChoice choice =
+        hier_->choose_level(requested_level_, in.constrained, max_update_seconds_, 0);
+    if (!choice.within_budget) ++budget_exceeded_;
+    if (level_ != choice.level) use_level(choice.level);
+    stats.predicted_update_seconds = choice.predicted_seconds;
+    const std::vector<char> nodes = hier_->level_mask(level_);
+    std::vector<int> S;
+    Eigen::Matrix3Xd u(3, 0);
+    for (size_t i = 0; i < in.constrained.size(); ++i)
+      if (nodes[in.constrained[i]] || !model_->is_free(in.constrained[i])) {  // fixed: refused with the reason below
+        S.push_back(in.constrained[i]);
+        u.conservativeResize(3, u.cols() + 1);
+        u.col(u.cols() - 1) = in.displacements.col(i);
+      }
     auto t0 = Clock::now();
-    stats.refactored = in.constrained != solver_->constrained();
-    if (stats.refactored) solver_->set_constraints(in.constrained);
+    stats.refactored = S != solver_->constrained();
+    if (stats.refactored) solver_->set_constraints(S);
     stats.factor_seconds = since(t0);
     last_update_seconds_ = stats.factor_seconds;
     t0 = Clock::now();
-    solution_ = solver_->solve(in.displacements, in.traction_ids, in.tractions);
+    solution_ = solver_->solve(u, in.traction_ids, in.tractions);
     stats.force_seconds = since(t0);
     last_solve_seconds_ = stats.factor_seconds + stats.force_seconds;
+    stats.constrained_vertices = static_cast<uint32_t>(S.size());
   } catch (const std::exception& e) {
     ++rejected_;
+    if (level_ != previous_level) use_level(previous_level);
     ROS_ERROR("deformable_sim: rejected contacts message: %s; keeping the last good state", e.what());
     return;
   }
@@ -300,7 +331,7 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
   stats.header.stamp = stamp_;
   stats.header.frame_id = frame_id_;
   stats.model_generation = generation_;
-  stats.constrained_vertices = static_cast<uint32_t>(in.constrained.size());
+  stats.constraint_level = level_;
   stats.capacitance_rcond = solver_->capacitance_rcond();
   stats.wrench = wrench_msg(solution_);
   stats_pub_.publish(stats);

@@ -1,6 +1,8 @@
 // deformable_sim: parameters, model loading, publishers and threads.
 #include "sim_node.h"
 
+#include "deformable_gf/mesh/subdivision_connectivity.h"
+
 #include <deformable_gf/ContactState.h>
 #include <deformable_gf/DeformedSurface.h>
 #include <deformable_gf/SolveStats.h>
@@ -49,6 +51,9 @@ void DeformableSimNode::read_parameters(ros::NodeHandle& pnh) {
   rigid_stiffness_ = positive(pnh, "rigid_stiffness", 5000.0, false, "N/m");
   pnh.param("max_contact_vertices", max_contact_vertices_, 400);
   if (max_contact_vertices_ < 1) throw std::invalid_argument("parameter ~max_contact_vertices must be >= 1");
+  pnh.param("max_update_seconds", max_update_seconds_, 0.0);
+  if (!(std::isfinite(max_update_seconds_) && max_update_seconds_ >= 0))
+    throw std::invalid_argument("parameter ~max_update_seconds must be a finite number of seconds >= 0");
   pnh.param("solve_on_pose", solve_on_pose_, false);
   std::string mode;
   pnh.param<std::string>("contact_mode", mode, "frictionless");
@@ -135,24 +140,54 @@ void DeformableSimNode::load_cost_model(const std::string& path) {
 bool DeformableSimNode::load(const std::string& path, std::string& err) {
   try {
     auto model = std::make_shared<const GFModel>(load_model(path));
-    auto solver = std::make_unique<CapacitanceSolver>(model, shear_modulus_);
-    solver->set_gravity(gravity_, density_);  // density 0: gravity off
-    solver->set_cost_model(model->reciprocal() ? cost_spd_ : cost_general_);
+    // Constraint levels (thesis 3.4-3.6): a model of hierarchical columns has its one level;
+    // a point-GF model with nested subdivision ids has levels 0..L, built from it by (3.79).
+    std::unique_ptr<HierarchicalSolver> hier;
+    if (!model->column_level.empty()) {
+      hier = std::make_unique<HierarchicalSolver>(model, shear_modulus_);
+    } else {
+      int levels = model->vertex_level.empty() ? 0 : *std::max_element(model->vertex_level.begin(), model->vertex_level.end());
+      std::shared_ptr<const HierarchicalBasis> basis;
+      if (levels > 0) {
+        try {
+          const SubdivisionHierarchy h = recover_subdivision_hierarchy(model->mesh, levels);
+          const int skip = h.levels() - levels;  // the file's level 0 may itself be subdivided
+          std::vector<int> counts(h.level_vertex_count.begin() + skip, h.level_vertex_count.end());
+          std::vector<std::array<int, 2>> parents = h.parent_edge;
+          for (int v = 0; v < counts[0]; ++v) parents[v] = {-1, -1};
+          basis = std::make_shared<const HierarchicalBasis>(counts, parents);
+          for (int v = 0; v < model->num_vertices(); ++v)
+            if (basis->vertex_level(v) != model->vertex_level[v])
+              throw std::invalid_argument("the recovered level of vertex " + std::to_string(v) + " differs from the file's");
+        } catch (const std::exception& e) {
+          ROS_WARN("deformable_sim: the model's subdivision hierarchy cannot be recovered (%s); one constraint level", e.what());
+        }
+      }
+      if (!basis)
+        basis = std::make_shared<const HierarchicalBasis>(std::vector<int>{model->num_vertices()},
+                                                          std::vector<std::array<int, 2>>(model->num_vertices(), {-1, -1}));
+      hier = std::make_unique<HierarchicalSolver>(model, basis, shear_modulus_);
+    }
+    hier->set_gravity(gravity_, density_);  // density 0: gravity off
+    hier->set_cost_models(cost_spd_, cost_general_);
+    for (int l : hier->levels()) hier->solver(l);  // build every level now, not in a contact frame
+    CapacitanceSolver* solver = &hier->solver(hier->finest_level());
     ContactSolution rest = solver->solve(Eigen::Matrix3Xd(3, 0));
     for (int v : roi_)
       if (v >= model->num_vertices())
         throw std::invalid_argument("the region of interest has vertex " + std::to_string(v) + " but the model has " +
                                     std::to_string(model->num_vertices()) + " vertices");
     model_ = std::move(model);
-    solver_ = std::move(solver);
+    hier_ = std::move(hier);
+    solver_ = solver;
     solution_ = std::move(rest);
     deformation_.reset();
     stiffness_model_.reset();
     warm_start_.clear();
     contact_ = ContactResult();
     model_path_ = path;
-    level_ = requested_level_ = finest_level();
-    contact_options_.allowed.clear();
+    requested_level_ = finest_level();
+    use_level(requested_level_);
     contact_options_.broadphase = std::make_shared<const VertexBroadphase>(*model_);
     surface_rays_ = std::make_unique<SurfaceRayCaster>(model_->mesh, model_->length_scale_m);
     object_extent_m_ = model_->length_scale_m *

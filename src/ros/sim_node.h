@@ -34,6 +34,7 @@
 #include "deformable_gf/contact/point_probe.h"
 #include "deformable_gf/contact/unilateral_contact.h"
 #include "deformable_gf/haptics/surface_stiffness.h"
+#include "deformable_gf/multires/hierarchical_solver.h"
 #include "haptic_loop.h"
 #include "loop_stats.h"
 #include "tool_config.h"
@@ -82,6 +83,7 @@ class DeformableSimNode {
   int finest_level() const;
   HapticBuffer empty_buffer() const;  // every tool out of contact
   std::vector<char> level_mask(int level) const;
+  void use_level(int level);  // level_, solver_ and the contact mask of `level`
 
   ros::NodeHandle nh_, pnh_;
   // parameters
@@ -91,6 +93,7 @@ class DeformableSimNode {
   double contact_rate_ = 100, haptic_rate_ = 1000, k_max_ = 0, tf_timeout_ = 0.5;
   double max_penetration_ = -1, probe_radius_ = 0.005, rigid_stiffness_ = 5000;
   int max_contact_vertices_ = 400;
+  double max_update_seconds_ = 0;  // time budget of a capacitance update (graceful degradation, 3.6.2); 0: none
   bool solve_on_pose_ = false;
   ContactOptions contact_options_;
   std::vector<int> roi_;  // region of interest (vertex ids); empty: all
@@ -98,7 +101,8 @@ class DeformableSimNode {
   // model and solver state (main thread only)
   CostModel cost_spd_, cost_general_;
   std::shared_ptr<const GFModel> model_;
-  std::unique_ptr<CapacitanceSolver> solver_;
+  std::unique_ptr<HierarchicalSolver> hier_;  // one CMA per constraint level (thesis 3.6)
+  CapacitanceSolver* solver_ = nullptr;        // the level in force: &hier_->solver(level_)
   ContactSolution solution_;
   IncrementalDeformation deformation_;
   std::shared_ptr<SurfaceStiffnessModel> stiffness_model_;  // built on the first get_stiffness or for point probes

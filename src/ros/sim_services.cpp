@@ -9,8 +9,12 @@
 
 namespace deformable_gf {
 
-int DeformableSimNode::finest_level() const {
-  return !model_ || model_->vertex_level.empty() ? 0 : *std::max_element(model_->vertex_level.begin(), model_->vertex_level.end());
+int DeformableSimNode::finest_level() const { return hier_ ? hier_->finest_level() : 0; }
+
+void DeformableSimNode::use_level(int level) {
+  level_ = level;
+  solver_ = &hier_->solver(level);
+  contact_options_.allowed = level_mask(level);
 }
 
 HapticBuffer DeformableSimNode::empty_buffer() const {
@@ -22,10 +26,8 @@ HapticBuffer DeformableSimNode::empty_buffer() const {
 }
 
 std::vector<char> DeformableSimNode::level_mask(int level) const {
-  if (level >= finest_level()) return {};  // every vertex
-  std::vector<char> allowed(model_->num_vertices(), 0);
-  for (int v = 0; v < model_->num_vertices(); ++v) allowed[v] = model_->vertex_level[v] <= level;
-  return allowed;
+  if (level >= finest_level() && model_->column_level.empty()) return {};  // every vertex
+  return hier_->level_mask(level);  // the nodes of the level: hierarchical constraints (3.4)
 }
 
 bool DeformableSimNode::on_load_model(LoadModel::Request& req, LoadModel::Response& res) {
@@ -55,18 +57,18 @@ bool DeformableSimNode::on_set_level(SetConstraintLevel::Request& req, SetConstr
   }
   const int finest = finest_level();
   res.finest_level = finest;
-  if (req.level < -1 || req.level > finest) {
-    res.success = false;
-    res.message = "constraint level " + std::to_string(req.level) + " is not in 0.." + std::to_string(finest) +
-                  (finest == 0 ? " (this model has a single level)" : "") + " (-1: finest)";
-  } else {
-    level_ = requested_level_ = req.level < 0 ? finest : req.level;
-    contact_options_.allowed = level_mask(level_);
+  try {
+    hier_->set_level(req.level);  // refuses a level above the finest, with the reason
+    requested_level_ = hier_->level();  // in force from the next solve on (its solution and solver match)
     { std::lock_guard<std::mutex> lock(pose_mutex_); poses_changed_ = true; }  // re-solve at the next contact tick with the new constraints
     res.success = true;
-    res.message = "constraint level " + std::to_string(level_) + " of 0.." + std::to_string(finest);
+    res.message = "constraint level " + std::to_string(requested_level_) + " of 0.." + std::to_string(finest) +
+                  (requested_level_ < finest ? ": hierarchical constraints (thesis 3.4)" : ": point constraints");
+  } catch (const std::invalid_argument& e) {
+    res.success = false;
+    res.message = std::string(e.what()) + (req.level < -1 ? " (levels are 0.." + std::to_string(finest) + ", -1: finest)" : "");
   }
-  res.level = level_;
+  res.level = requested_level_;
   return true;
 }
 
@@ -76,9 +78,12 @@ bool DeformableSimNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger:
     res.message = "no model loaded (call ~load_model)";
     return true;
   }
-  // Back to the rest state: no constraints, no warm start, empty buffer model.
+  // Back to the rest state: no constraints, no warm start, empty buffer model, finest level.
   try {
-    solver_->set_constraints({});
+    for (int l : hier_->levels()) hier_->solver(l).set_constraints({});
+    requested_level_ = finest_level();
+    hier_->set_level(requested_level_);
+    use_level(requested_level_);
     solution_ = solver_->solve(Eigen::Matrix3Xd(3, 0));
   } catch (const std::exception& e) {
     res.success = false;
@@ -93,8 +98,6 @@ bool DeformableSimNode::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger:
   for (auto& f : tool_force_) f.setZero();
   for (auto& t : tool_torque_) t.setZero();
   if (haptic_) haptic_->set_buffer(empty_buffer());
-  level_ = requested_level_ = finest_level();
-  contact_options_.allowed.clear();
   surface_dirty_ = true;
   { std::lock_guard<std::mutex> lock(pose_mutex_); poses_changed_ = true; }
   res.success = true;

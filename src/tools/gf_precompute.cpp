@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <cstdio>
 #include <iostream>
@@ -57,6 +58,10 @@ Output
                         resumes it. An existing complete model there is replaced.
   --fixed-columns       also the responses to unit displacements of the fixed vertices
                         (moving supports; computed by the shard starting at 0)
+  --hierarchical-level L  only the hierarchical GFs of constraint level L (thesis 3.83,
+                        6.1.3): one solve per level-L free vertex and direction, for
+                        the traction of its level-L hat; needs a subdivision hierarchy
+                        (builtins, or a mesh with nested Loop ids); fem only
   --columns A:B         compute only the column vertices A..B-1 of the (contactable)
                         column list: a shard, joined with gf_merge OUT SHARD...
   --shard K/N           shard K (0-based) of N equal shares of the column list (for
@@ -83,7 +88,7 @@ int main(int argc, char** argv) {
       static const std::vector<std::string> known = {
           "--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
           "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below", "--contactable-vertices", "--columns", "--shard", "--block-vertices", "--fixed-columns", "--poisson", "--quality", "--max-volume", "--precision",
-          "--output", "--quiet", "--help"};
+          "--output", "--quiet", "--help", "--hierarchical-level"};
       if (std::find(known.begin(), known.end(), k) == known.end())
         throw std::invalid_argument(k == "_positional" ? "unexpected argument '" + v + "'"
                                                        : "unknown option " + k);
@@ -94,6 +99,7 @@ int main(int argc, char** argv) {
 
     TriangleMesh mesh;
     std::vector<int> vertex_level;  // builtins: the Loop level of each vertex (constraint levels)
+    std::shared_ptr<const HierarchicalBasis> hierarchy;  // for --hierarchical-level
     std::string source;
     std::vector<int> fixed;
     bool default_fixed = false;
@@ -106,6 +112,7 @@ int main(int argc, char** argv) {
       // levels: constraint levels, wavelets and hierarchical GFs need them.
       const SubdivisionHierarchy h = recover_subdivision_hierarchy(mesh);
       if (h.levels() > 0) vertex_level = h.vertex_level;
+      if (h.levels() > 0) hierarchy = std::make_shared<const HierarchicalBasis>(h);
     } else {
       const std::string name = args["--builtin"];
       const int levels = args.count("--levels") ? static_cast<int>(cli::to_double("--levels", args["--levels"]))
@@ -115,12 +122,14 @@ int main(int argc, char** argv) {
         const SubdivisionHierarchy h = nodule(levels);
         mesh = h.mesh;
         vertex_level = h.vertex_level;
+        hierarchy = std::make_shared<const HierarchicalBasis>(h);
       } else if (name == "icosphere") {
         TriangleMesh c = icosahedron();
         c.vertices *= 0.05;
         const SubdivisionHierarchy h = loop_subdivide(c, levels);
         mesh = h.mesh;
         vertex_level = h.vertex_level;
+        hierarchy = std::make_shared<const HierarchicalBasis>(h);
       } else {
         throw std::invalid_argument("unknown builtin '" + name + "' (use nodule or icosphere)");
       }
@@ -207,6 +216,7 @@ int main(int argc, char** argv) {
       const auto [first, last] = column_range(plan, nc);
       GFModel with_levels = skeleton;  // a skeleton: no GF data to copy
       with_levels.vertex_level = vertex_level;
+      if (!skeleton.column_level.empty()) with_levels.column_level = skeleton.column_level;
       checkpoint = std::make_unique<ModelCheckpoint>(output, with_levels, precision, first, last);
       resumed = checkpoint->num_done();
       range_total = last - first;
@@ -230,6 +240,21 @@ int main(int argc, char** argv) {
     opt.precision = precision;
     opt.columns = plan;
     opt.fixed_columns = args.count("--fixed-columns") && plan.first == 0 && plan.shard == 0;
+    if (args.count("--hierarchical-level")) {
+      const int finest = hierarchy ? hierarchy->levels() : 0;
+      const double l = cli::to_double("--hierarchical-level", args["--hierarchical-level"]);
+      if (l != std::floor(l) || l < 0)
+        throw std::invalid_argument("--hierarchical-level must be a level 0.." + std::to_string(finest));
+      if (!hierarchy)
+        throw std::invalid_argument("--hierarchical-level needs a mesh with subdivision connectivity "
+                                    "(nested Loop vertex ids): use gf_remesh first, or a builtin");
+      if (l > finest)
+        throw std::invalid_argument("--hierarchical-level " + std::to_string(static_cast<int>(l)) +
+                                    " is above the model's finest level " + std::to_string(finest));
+      if (method != "fem") throw std::invalid_argument("--hierarchical-level is implemented for --method fem only");
+      opt.hierarchy = hierarchy;
+      opt.hierarchical_level = static_cast<int>(l);
+    }
     const int block = args.count("--block-vertices")
                           ? static_cast<int>(cli::to_double("--block-vertices", args["--block-vertices"])) : 32;
     if (block < 1) throw std::invalid_argument("--block-vertices must be >= 1");

@@ -10,6 +10,9 @@
 #include "deformable_gf/multires/hierarchical_gf.h"
 #include "deformable_gf/multires/hierarchical_solver.h"
 #include <random>
+#include <cstdlib>
+#include <fstream>
+#include "deformable_gf/model/model_file.h"
 #include "fixtures.h"
 
 namespace deformable_gf {
@@ -298,6 +301,63 @@ TEST(CoarsePointMask, EqualsGeometricBarycentricsInTheCoarseTriangle) {
                    "barycentric coordinates must be");
   test::expect_msg([&] { coarse_barycentric(s.basis, h.mesh, t, Eigen::Vector3d(0.2, 0.3, 0.5), 4); },
                    "above the model's finest level 2");
+}
+
+}  // namespace
+}  // namespace deformable_gf
+
+namespace deformable_gf {
+namespace {
+
+// (3.83) solved directly by the FEM precompute equals the refinement relation (3.79) on
+// the point GFs of the same discretisation; the file keeps it and marks it version 5.
+TEST(HierarchicalGF, DirectPrecomputeEqualsRefinementRelationAndRoundTrips) {
+  const HierSetup& s = setup();
+  const GFModel& fine = *s.f.model;
+  FemOptions opt;
+  opt.precision = GFPrecision::Float64;
+  opt.hierarchy = std::make_shared<const HierarchicalBasis>(s.h);
+  opt.hierarchical_level = 1;
+  FemReport rep;
+  const GFModel direct = precompute_fem(s.h.mesh, nodule_fixed_vertices(s.h.mesh), 0.4, opt, &rep);
+  const GFModel refined = level_model(fine, s.basis, 1);
+  ASSERT_EQ(direct.columns, refined.columns);
+  EXPECT_EQ(direct.column_level, refined.column_level);
+  EXPECT_EQ(rep.gf_columns, 3 * static_cast<int>(direct.columns.size()));
+  EXPECT_LT(direct.columns.size(), fine.free.size());
+  EXPECT_LT((direct.areas - refined.areas).norm(), 1e-14 * refined.areas.norm());
+  const Eigen::MatrixXd a = direct.xi_pp.to_double(), b = refined.xi_pp.to_double();
+  EXPECT_LT((a - b).norm(), 1e-9 * b.norm());
+  EXPECT_LT((direct.xi_up.to_double() - refined.xi_up.to_double()).norm(), 1e-9 * refined.xi_up.to_double().norm());
+  // the model file: hierarchical columns are format version 5, which point-GF-only readers refuse
+  const std::string path = ::testing::TempDir() + "/hier_level1.h5";
+  save_model(direct, path);
+  const GFModel back = load_model(path);
+  EXPECT_EQ(back.provenance.format_version, kHierarchicalModelFormatVersion);
+  EXPECT_GT(kHierarchicalModelFormatVersion, kModelFormatVersion);
+  EXPECT_EQ(back.column_level, direct.column_level);
+  EXPECT_LT((back.xi_pp.to_double() - a).norm(), 1e-12 * a.norm());
+  // a CMA on the loaded level: the HierarchicalSolver of its single level
+  HierarchicalSolver hs(std::make_shared<const GFModel>(back), 1e4);
+  EXPECT_EQ(hs.levels(), std::vector<int>{1});
+  test::expect_msg([&] { hs.set_level(0); }, "only level 1");
+  test::expect_msg([&] { hs.set_level(2); }, "above the model's finest level 1");
+}
+
+}  // namespace
+}  // namespace deformable_gf
+
+namespace deformable_gf {
+namespace {
+
+TEST(HierarchicalBench, QuickModeRuns) {
+  const std::string out = ::testing::TempDir() + "/bench_hier.txt";
+  ASSERT_EQ(std::system((std::string(DGF_BENCH_HIER) + " --quick > " + out).c_str()), 0);
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("hierarchical level 1"), std::string::npos) << text;
+  EXPECT_NE(text.find("direct (3.83) vs refinement relation (3.79)"), std::string::npos) << text;
+  EXPECT_EQ(std::system((std::string(DGF_BENCH_HIER) + " --levels 2 --coarse 2 > /dev/null 2>&1").c_str()) >> 8, 2);
 }
 
 }  // namespace

@@ -51,6 +51,12 @@ TEST(BadStart, NoModelAndAToolWithoutCollisionGeometry) {
   load.request.path = DGF_DEFAULT_MODEL;
   ASSERT_TRUE(ros::service::call("deformable_sim/load_model", load));
   ASSERT_TRUE(load.response.success) << load.response.message;
+  lvl.request.level = 4;  // above the default nodule's finest level: refused, with the reason
+  ASSERT_TRUE(ros::service::call("deformable_sim/set_constraint_level", lvl));
+  EXPECT_FALSE(lvl.response.success);
+  EXPECT_NE(lvl.response.message.find("constraint level 4 is above the model's finest level 3"), std::string::npos)
+      << lvl.response.message;
+  EXPECT_EQ(lvl.response.level, 3);
   const int d0 = diags;
   ASSERT_TRUE(spin_until([&] { return diags > d0; }, 10));
   EXPECT_EQ(diag.level, diagnostic_msgs::DiagnosticStatus::WARN);

@@ -21,6 +21,8 @@
 #include "deformable_gf/contact/haptic_buffer.h"
 #include "deformable_gf/contact/point_probe.h"
 #include "deformable_gf/contact/unilateral_contact.h"
+#include "deformable_gf/mesh/subdivision_connectivity.h"
+#include "deformable_gf/multires/hierarchical_solver.h"
 #include "deformable_gf/haptics/surface_point.h"
 #include "deformable_gf/haptics/surface_stiffness.h"
 #include "deformable_gf/model/model_file.h"
@@ -287,16 +289,21 @@ TEST(Tools, GetStiffnessEqualsTheCoreAndRefusesNaN) {
   EXPECT_NE(srv.response.message.find("NaN"), std::string::npos) << srv.response.message;
 }
 
-TEST(Tools, ConstraintLevelSwitchChangesTheCapacitanceSize) {
+TEST(Tools, ConstraintLevelSwitchUsesHierarchicalConstraints) {
   ros::ServiceClient c = F->nh.serviceClient<SetConstraintLevel>("deformable_sim/set_constraint_level");
   SetConstraintLevel srv;
   srv.request.level = 99;
   ASSERT_TRUE(c.call(srv));
   EXPECT_FALSE(srv.response.success);
-  EXPECT_NE(srv.response.message.find("not in 0.."), std::string::npos) << srv.response.message;
+  EXPECT_NE(srv.response.message.find("constraint level 99 is above the model's finest level 3"), std::string::npos)
+      << srv.response.message;
   const int finest = srv.response.finest_level;
   ASSERT_EQ(finest, 3) << "the default nodule has Loop levels 0..3";
   EXPECT_EQ(srv.response.level, finest);  // unchanged by the refusal
+  srv.request.level = -7;
+  ASSERT_TRUE(c.call(srv));
+  EXPECT_FALSE(srv.response.success);
+  EXPECT_NE(srv.response.message.find("levels are 0..3"), std::string::npos) << srv.response.message;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() << 0.0, 0.0, F->z_top + kProbeRadius - 0.006;  // 6 mm deep: coarse vertices touched too
   const Eigen::Vector3d at = pose.translation();
@@ -306,16 +313,28 @@ TEST(Tools, ConstraintLevelSwitchChangesTheCapacitanceSize) {
   ASSERT_TRUE(c.call(srv));
   ASSERT_TRUE(srv.response.success) << srv.response.message;
   EXPECT_EQ(srv.response.level, 2);
+  EXPECT_NE(srv.response.message.find("hierarchical"), std::string::npos) << srv.response.message;
   ASSERT_TRUE(F->press_tf(at, [&] { return F->state.constraint_level == 2; }));
   const size_t coarse = F->state.vertex_ids.size();
   EXPECT_LT(coarse, fine);
   EXPECT_GT(coarse, 0u);
   for (uint32_t v : F->state.vertex_ids) EXPECT_LE(F->model->vertex_level.at(v), 2) << v;
-  // the same through the core with the level-2 mask
-  std::vector<char> allowed(F->model->num_vertices());
-  for (int v = 0; v < F->model->num_vertices(); ++v) allowed[v] = F->model->vertex_level[v] <= 2;
-  CapacitanceSolver cma(F->model, kG);
-  EXPECT_EQ(core_contact(pose, cma, allowed).vertices.size(), coarse);
+  // the same through the core: hierarchical constraints of level 2 (thesis 3.4-3.6) on the
+  // level-2 nodes, i.e. the CMA on the level-2 hierarchical GFs (3.79)
+  auto basis = std::make_shared<const HierarchicalBasis>(recover_subdivision_hierarchy(F->model->mesh, 3));
+  HierarchicalSolver hs(F->model, basis, kG);
+  const ContactResult core = core_contact(pose, hs.solver(2), hs.level_mask(2));
+  std::vector<uint32_t> core_ids(core.vertices.begin(), core.vertices.end()), node_ids = F->state.vertex_ids;
+  std::sort(core_ids.begin(), core_ids.end());
+  std::sort(node_ids.begin(), node_ids.end());
+  EXPECT_EQ(core_ids, node_ids);
+  const geometry_msgs::Wrench& w = F->state.tool_wrenches[0];
+  const Eigen::Vector3d f(w.force.x, w.force.y, w.force.z);
+  EXPECT_LT((f - core.tool_force[0]).norm(), 1e-9 * core.tool_force[0].norm()) << f.transpose();
+  // ... which is not the old stand-in (point constraints on the same coarse vertices)
+  CapacitanceSolver points(F->model, kG);
+  const ContactResult standin = core_contact(pose, points, hs.level_mask(2));
+  EXPECT_GT((standin.tool_force[0] - core.tool_force[0]).norm(), 0.05 * core.tool_force[0].norm());
   srv.request.level = -1;
   ASSERT_TRUE(c.call(srv));
   EXPECT_EQ(srv.response.level, finest);

@@ -22,6 +22,11 @@ class ModelFileError : public std::runtime_error {
 /// model_checkpoint.h).
 constexpr int kModelFormatVersion = 3;
 constexpr int kOldestReadableModelFormatVersion = 1;
+/// Files whose GF columns are hierarchical (GFModel::column_level, dataset
+/// /gf/column_level; thesis 3.5) carry this version, so that readers that know only point
+/// GFs refuse them instead of reading them as a contactable subset. Point-GF files keep
+/// kModelFormatVersion.
+constexpr int kHierarchicalModelFormatVersion = 5;
 
 /// Writes `model` to `path` (atomically: a temporary file renamed into place).
 void save_model(const GFModel& model, const std::string& path);

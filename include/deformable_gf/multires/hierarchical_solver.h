@@ -53,8 +53,10 @@ class HierarchicalSolver {
   /// The vertices of S that exist on `level` (the level's nodes), in S's order.
   std::vector<int> restrict_to_level(const std::vector<int>& S, int level) const;
 
-  /// Applied to every level's solver (now and when built).
-  void set_cost_model(const CostModel& cost);
+  /// Applied to every level's solver (now and when built): `cost` to all, or `spd` to
+  /// reciprocal (Cholesky) levels and `general` to the others (hierarchical levels use LU).
+  void set_cost_model(const CostModel& cost) { set_cost_models(cost, cost); }
+  void set_cost_models(const CostModel& spd, const CostModel& general);
   void set_gravity(const Eigen::Vector3d& gravity_mps2, double density_kgm3);
 
   /// Predicted seconds (2.3.7) of moving `level`'s inverse from its current set to S
@@ -93,7 +95,8 @@ class HierarchicalSolver {
   std::vector<int> available_;
   std::vector<std::shared_ptr<const GFModel>> models_;
   std::vector<std::unique_ptr<CapacitanceSolver>> solvers_;
-  CostModel cost_;
+  const CostModel& cost_of(int level) const;
+  CostModel cost_spd_, cost_general_;
   bool has_cost_ = false;
   Eigen::Vector3d gravity_ = Eigen::Vector3d::Zero();
   double density_ = 0;

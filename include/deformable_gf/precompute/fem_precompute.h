@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "deformable_gf/model/gf_model.h"
+#include "deformable_gf/multires/hierarchical_basis.h"
+#include <memory>
 #include "deformable_gf/precompute/column_plan.h"
 #include "deformable_gf/precompute/tet_mesh.h"
 #include <Eigen/Sparse>
@@ -34,6 +36,13 @@ struct FemOptions {
   bool fixed_columns = false;                   ///< also Xi_pu, Xi_uu (responses to support displacements)
   std::string source;                           ///< recorded in the provenance
   std::function<void(int done, int total)> progress;  ///< called after every block
+  /// Hierarchical GFs computed directly (thesis 3.83-3.84, 6.1.3): with a hierarchy of the
+  /// surface and a level l >= 0, only the level-l hierarchical columns are solved, each for
+  /// the nodal forces a_j phi[l,k](x_j) e_d of its hat's support; the model then has
+  /// column_level = l (multires/hierarchical_gf.h). A contactable subset keeps the level-l
+  /// vertices inside it. -1: point GFs.
+  std::shared_ptr<const HierarchicalBasis> hierarchy;
+  int hierarchical_level = -1;
 };
 
 struct FemReport {

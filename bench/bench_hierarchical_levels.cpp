@@ -1,0 +1,142 @@
+// Hierarchical levels as a second axis (issue 7 item 3; thesis 3.5-3.6, 6.1.3):
+//  1. precompute time of the direct hierarchical GFs of a coarse level (3.83) against the
+//     full point-GF precompute of the same nodule, side by side;
+//  2. for one smooth press, the deformation error of coarser constraint levels against
+//     the finest (point constraints) and the time of a capacitance set-up + solve there.
+// Usage: bench_hierarchical_levels [--levels L] [--coarse C] [--no-full] [--quick]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "deformable_gf/mesh/default_models.h"
+#include "deformable_gf/multires/hierarchical_gf.h"
+#include "deformable_gf/multires/hierarchical_solver.h"
+#include "deformable_gf/precompute/fem_precompute.h"
+
+using namespace deformable_gf;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct Stat {
+  double median, lo, hi;  // median and the 25% / 75% quantiles
+};
+Stat stat(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  auto q = [&](double f) { return v[static_cast<size_t>(f * (v.size() - 1))]; };
+  return {q(0.5), q(0.25), q(0.75)};
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int L = 3, coarse = 1, reps = 21;
+  bool full = true;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--quick")) {
+      L = 2;
+      coarse = 1;
+      reps = 5;
+    } else if (!std::strcmp(argv[i], "--levels") && i + 1 < argc) {
+      L = std::stoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--coarse") && i + 1 < argc) {
+      coarse = std::stoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--no-full")) {
+      full = false;
+    } else {
+      std::fprintf(stderr, "usage: bench_hierarchical_levels [--levels L] [--coarse C] [--no-full] [--quick]\n");
+      return 2;
+    }
+  }
+  if (L < 1 || L > 6 || coarse < 0 || coarse >= L) {
+    std::fprintf(stderr, "bench_hierarchical_levels: need 1 <= L <= 6 and 0 <= C < L\n");
+    return 2;
+  }
+  const SubdivisionHierarchy h = nodule(L);
+  const std::vector<int> fixed = nodule_fixed_vertices(h.mesh);
+  auto basis = std::make_shared<const HierarchicalBasis>(h);
+  std::printf("nodule L = %d: %d vertices (%zu fixed); level %d has %d vertices\n", L, h.mesh.num_vertices(),
+              fixed.size(), coarse, h.level_vertex_count[coarse]);
+
+  // 1. precompute: direct hierarchical columns vs every point GF column (same run)
+  FemOptions opt;
+  opt.precision = GFPrecision::Float64;
+  FemOptions hopt = opt;
+  hopt.hierarchy = basis;
+  hopt.hierarchical_level = coarse;
+  FemReport hr;
+  auto t0 = Clock::now();
+  const GFModel direct = precompute_fem(h.mesh, fixed, 0.4, hopt, &hr);
+  const double t_direct = since(t0);
+  std::printf("\nprecompute (FEM, %d tet nodes):\n", hr.tet_nodes);
+  std::printf("  %-28s %8s %10s %10s %10s\n", "", "columns", "total [s]", "factor [s]", "solves [s]");
+  std::printf("  %-28s %8d %10.2f %10.2f %10.2f\n", ("hierarchical level " + std::to_string(coarse)).c_str(),
+              hr.gf_columns, t_direct, hr.factor_seconds, hr.solve_seconds);
+  if (!full) return 0;
+  FemReport fr;
+  t0 = Clock::now();
+  auto fine = std::make_shared<const GFModel>(precompute_fem(h.mesh, fixed, 0.4, opt, &fr));
+  const double t_full = since(t0);
+  std::printf("  %-28s %8d %10.2f %10.2f %10.2f\n", "point GFs (every column)", fr.gf_columns, t_full,
+              fr.factor_seconds, fr.solve_seconds);
+  std::printf("  ratio full / hierarchical: %.2f in total, %.2f in the column solves\n", t_full / t_direct,
+              fr.solve_seconds / std::max(1e-9, hr.solve_seconds));
+  const GFModel refined = level_model(*fine, *basis, coarse);
+  const double diff = (direct.xi_pp.to_double() - refined.xi_pp.to_double()).norm() / refined.xi_pp.to_double().norm();
+  std::printf("  direct (3.83) vs refinement relation (3.79): relative difference %.2e\n", diff);
+
+  // 2. one smooth press on the top: u_z = -d (1 - r^2 / R^2) on the free vertices within R
+  const double Lm = fine->length_scale_m, R = 0.35, d = 1e-3;
+  const double ztop = fine->mesh.vertices.row(2).maxCoeff();
+  std::vector<int> S;
+  std::vector<double> r2;
+  for (int v : fine->free) {
+    const Eigen::Vector3d x = fine->mesh.vertices.col(v);
+    const double rr = x.head<2>().squaredNorm();
+    if (x.z() > ztop - 0.25 && rr < R * R) {
+      S.push_back(v);
+      r2.push_back(rr);
+    }
+  }
+  Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, S.size());
+  for (size_t i = 0; i < S.size(); ++i) u(2, i) = -d * (1 - r2[i] / (R * R));
+  HierarchicalSolver hs(fine, basis, 1e4);
+  hs.set_cost_model(CostModel::calibrate(false, 200));
+  Eigen::Matrix3Xd ref;
+  Eigen::Vector3d f_ref;
+  std::printf("\npress of %zu vertices (depth %.1f mm, radius %.0f%% of the model), G = 10 kPa:\n", S.size(), d * 1e3,
+              100 * R);
+  std::printf("  %5s %6s %14s %22s %10s %10s\n", "level", "s", "RMS err u [%]", "set-up+solve [ms] (IQR)",
+              "force [N]", "err f [%]");
+  for (int l = L; l >= 0; --l) {
+    hs.set_level(l);
+    std::vector<double> t;
+    HierarchicalSolver::Solved out;
+    for (int k = 0; k < reps; ++k) {
+      hs.solver(l).set_constraints({});
+      hs.solver(l).set_inverse_cache(0);
+      t0 = Clock::now();
+      out = hs.solve(S, u);
+      t.push_back(1e3 * since(t0));
+    }
+    const Eigen::Matrix3Xd disp = hs.solver(l).displacements(out.solution);
+    if (l == L) {
+      ref = disp;
+      f_ref = out.solution.force;
+    }
+    double e2 = 0, r2s = 0;
+    for (int v : fine->free) {
+      e2 += (disp.col(v) - ref.col(v)).squaredNorm();
+      r2s += ref.col(v).squaredNorm();
+    }
+    const Stat st = stat(t);
+    std::printf("  %5d %6zu %14.2f %9.3f (%.3f-%.3f) %10.3f %10.2f\n", out.level, out.solution.constrained.size(),
+                100 * std::sqrt(e2 / r2s), st.median, st.lo, st.hi, out.solution.force.z(),
+                100 * (out.solution.force - f_ref).norm() / f_ref.norm());
+  }
+  (void)Lm;
+  return 0;
+}
