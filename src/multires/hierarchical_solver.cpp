@@ -20,7 +20,9 @@ HierarchicalSolver::HierarchicalSolver(std::shared_ptr<const GFModel> fine,
                                 std::to_string(basis_->vertex_count(basis_->levels())) + " vertices, the model " +
                                 std::to_string(fine_->num_vertices()));
   finest_ = level_ = basis_->levels();
-  for (int l = 0; l <= finest_; ++l) available_.push_back(l);
+  // A contactable subset lacks the point GFs the coarse hats' supports need (3.79): it
+  // keeps its finest level only.
+  for (int l = fine_->columns.empty() ? 0 : finest_; l <= finest_; ++l) available_.push_back(l);
   models_.resize(finest_ + 1);
   solvers_.resize(finest_ + 1);
   models_[finest_] = fine_;

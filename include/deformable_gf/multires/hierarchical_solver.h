@@ -26,7 +26,8 @@ namespace deformable_gf {
 
 class HierarchicalSolver {
  public:
-  /// Levels 0..L of `basis` over the point-GF model `fine` (level L is `fine` itself).
+  /// Levels 0..L of `basis` over the point-GF model `fine` (level L is `fine` itself); a
+  /// model of a contactable subset has only level L (the coarse hats need every column).
   /// Throws std::invalid_argument if the basis and model sizes differ, the model is
   /// invalid or already hierarchical, or G is not positive.
   HierarchicalSolver(std::shared_ptr<const GFModel> fine, std::shared_ptr<const HierarchicalBasis> basis,
