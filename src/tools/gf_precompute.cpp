@@ -209,6 +209,8 @@ int main(int argc, char** argv) {
       plan.last = static_cast<int>(cli::to_double("--columns", c.substr(colon + 1)));
     }
     const std::string output = args["--output"];
+    // Known before the plan starts: the checkpoint reserves the fixed-vertex columns.
+    const bool fixed_columns = args.count("--fixed-columns") && plan.first == 0 && plan.shard == 0;
     std::unique_ptr<ModelCheckpoint> checkpoint;
     int resumed = 0, range_total = 0;
     plan.start = [&](const GFModel& skeleton) {
@@ -217,7 +219,7 @@ int main(int argc, char** argv) {
       GFModel with_levels = skeleton;  // a skeleton: no GF data to copy
       with_levels.vertex_level = vertex_level;
       if (!skeleton.column_level.empty()) with_levels.column_level = skeleton.column_level;
-      checkpoint = std::make_unique<ModelCheckpoint>(output, with_levels, precision, first, last);
+      checkpoint = std::make_unique<ModelCheckpoint>(output, with_levels, precision, first, last, fixed_columns);
       resumed = checkpoint->num_done();
       range_total = last - first;
       if (resumed > 0 && !args.count("--quiet"))
@@ -239,7 +241,7 @@ int main(int argc, char** argv) {
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
     opt.precision = precision;
     opt.columns = plan;
-    opt.fixed_columns = args.count("--fixed-columns") && plan.first == 0 && plan.shard == 0;
+    opt.fixed_columns = fixed_columns;
     if (args.count("--hierarchical-level")) {
       const int finest = hierarchy ? hierarchy->levels() : 0;
       const double l = cli::to_double("--hierarchical-level", args["--hierarchical-level"]);
