@@ -36,9 +36,14 @@ int main(int argc, char** argv) {
     std::printf("GF storage      %s; Xi_pp %ldx%ld, Xi_up %ldx%ld\n",
                 m.xi_pp.precision() == GFPrecision::Float32 ? "float32" : "float64", (long)m.xi_pp.rows(),
                 (long)m.xi_pp.cols(), (long)m.xi_up.rows(), (long)m.xi_up.cols());
-    if (m.columns.empty()) std::printf("GF columns      all %zu free vertices\n", m.free.size());
+    const int hier_level = m.column_level.empty() ? -1 : *std::max_element(m.column_level.begin(), m.column_level.end());
+    if (hier_level >= 0)
+      std::printf("GF columns      %zu hierarchical GFs (thesis 3.5) of constraint level %d, for %zu free vertices\n",
+                  m.columns.size(), hier_level, m.free.size());
+    else if (m.columns.empty()) std::printf("GF columns      all %zu free vertices\n", m.free.size());
     else std::printf("GF columns      %zu of %zu free vertices (contactable subset)\n", m.columns.size(), m.free.size());
     std::printf("body force      %s\n", m.has_gravity() ? "gravity response stored (eq. 2.19)" : "none");
+    if (hier_level >= 0) return 0;  // hierarchical columns are not reciprocal: nothing to sample
     // Maxwell-Betti reciprocity on sampled blocks: Xi_ij / a_j = (Xi_ji / a_i)^T, over
     // pairs of vertices that both have GF columns.
     const std::vector<int>& cols = m.columns.empty() ? m.free : m.columns;
