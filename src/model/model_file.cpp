@@ -77,7 +77,9 @@ void write_gf(Writer& w, const char* name, const GFMatrix& m, const std::vector<
 void write_metadata(Writer& w, hid_t file, const GFModel& model, GFPrecision precision) {
   w.attr_string(file, "format", kFormatTag);
   w.attr_scalar<int32_t>(file, "format_version", H5T_STD_I32LE,
-                         model.wavelet ? kCompressedModelFormatVersion : kModelFormatVersion);
+                         model.wavelet                ? kCompressedModelFormatVersion
+                         : model.column_level.empty() ? kModelFormatVersion
+                                                      : kHierarchicalModelFormatVersion);
   w.attr_string(file, "method", model.provenance.method);
   w.attr_string(file, "mesh_hash", model.provenance.mesh_hash);
   w.attr_string(file, "tool_version", model.provenance.tool_version);
@@ -105,6 +107,10 @@ void write_metadata(Writer& w, hid_t file, const GFModel& model, GFPrecision pre
   w.dataset("/rbvp/areas", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.areas.data(), model.areas.size(), 0,
             sizeof(double));
   w.dataset("/gf/columns", H5T_STD_I32LE, H5T_NATIVE_INT32, cols.data(), cols.size(), 0, sizeof(int32_t));
+  if (!model.column_level.empty()) {  // hierarchical GF columns (version 5)
+    const auto cl = to_i32(model.column_level);
+    w.dataset("/gf/column_level", H5T_STD_I32LE, H5T_NATIVE_INT32, cl.data(), cl.size(), 0, sizeof(int32_t));
+  }
 }
 
 size_t dataset_rows(const Reader& r, hid_t file, const char* name) {
@@ -123,7 +129,7 @@ GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m) {
   if (version < kOldestReadableModelFormatVersion || version > kNewestReadableModelFormatVersion)
     r.fail("format version " + std::to_string(version) + " is not supported; this build (" +
            tool_version() + ") reads versions " + std::to_string(kOldestReadableModelFormatVersion) + " to " +
-           std::to_string(kNewestReadableModelFormatVersion) + "; recompute the model with this build's gf_precompute");
+           std::to_string(kNewestReadableModelFormatVersion) + " (4: wavelet GFs, 5: hierarchical GFs); recompute the model with this build's gf_precompute");
   m.provenance.format_version = version;
   m.provenance.method = r.attr_string(file, "method");
   m.provenance.mesh_hash = r.attr_string(file, "mesh_hash");
@@ -165,6 +171,13 @@ GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m) {
     r.dataset("/gf/columns", H5T_NATIVE_INT32, cols.data(), nc, 0, sizeof(int32_t));
     if (cols.size() != m.free.size()) m.columns.assign(cols.begin(), cols.end());
   }
+  m.column_level.clear();
+  if (version == kHierarchicalModelFormatVersion) {  // required there
+    if (dataset_rows(r, file, "/gf/column_level") != n) r.fail("/gf/column_level does not have one entry per vertex");
+    std::vector<int32_t> cl(n);
+    r.dataset("/gf/column_level", H5T_NATIVE_INT32, cl.data(), n, 0, sizeof(int32_t));
+    m.column_level.assign(cl.begin(), cl.end());
+  }
   return prec == "float32" ? GFPrecision::Float32 : GFPrecision::Float64;
 }
 
@@ -174,6 +187,9 @@ void save_model(const GFModel& model, const std::string& path) {
   static SilenceHdf5 silence;
   const std::string problem = model.validate();
   if (!problem.empty()) throw ModelFileError("refusing to write invalid model to '" + path + "': " + problem);
+  if (model.wavelet && !model.column_level.empty())  // no file version holds both yet
+    throw ModelFileError("refusing to write '" + path +
+                         "': wavelet compression of hierarchical GF columns is not supported; compress the point-GF model");
   const std::string tmp = path + ".tmp";
   {
     H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
@@ -230,7 +246,7 @@ GFModel load_model(const std::string& path) {
   for (int v : m.columns)
     if (!m.is_free(v)) r.fail("GF column list names vertex " + std::to_string(v) + ", which is not free");
   std::shared_ptr<WaveletGF> wavelet;
-  if (version >= kCompressedModelFormatVersion) {
+  if (version == kCompressedModelFormatVersion) {
     wavelet = layout::read_wavelet_gf(r, file, m);  // decompressed below, after the checks
   } else {
     for (const char* gf : {"/gf/xi_pp", "/gf/xi_up"}) {

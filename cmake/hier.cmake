@@ -1,0 +1,17 @@
+# Hierarchical constraints, hierarchical GFs, hierarchical CMA, graceful degradation
+# (thesis 3.4-3.6, 5.3): NAME=hier.
+target_sources(deformable_gf_core PRIVATE
+  src/multires/hierarchical_basis.cpp
+  src/multires/hierarchical_gf.cpp
+  src/multires/hierarchical_solver.cpp
+  src/multires/coarse_point_mask.cpp
+)
+if(CATKIN_ENABLE_TESTING)
+  target_sources(test_core PRIVATE test/core/test_hierarchical.cpp)
+endif()
+add_executable(bench_hierarchical_levels bench/bench_hierarchical_levels.cpp)
+target_link_libraries(bench_hierarchical_levels deformable_gf_precompute)
+if(CATKIN_ENABLE_TESTING)
+  target_compile_definitions(test_core PRIVATE DGF_BENCH_HIER="$<TARGET_FILE:bench_hierarchical_levels>")
+  add_dependencies(test_core bench_hierarchical_levels)
+endif()
