@@ -80,7 +80,10 @@ def draw(png, topo, surface, title):
         ax.set_title(name)
     cb = fig.colorbar(surf, ax=fig.axes, shrink=0.6, pad=0.08)
     cb.set_label("displacement [mm]")
-    fig.savefig(png, dpi=110)
+    # Written next to the target and renamed: a reader never sees a half-written picture.
+    tmp = png + ".tmp.png"
+    fig.savefig(tmp, dpi=110)
+    os.replace(tmp, png)
 
 
 def main():

@@ -118,9 +118,17 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   Kuf.setFromTriplets(tuf.begin(), tuf.end());
   Kuu.setFromTriplets(tuu.begin(), tuu.end());
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> chol(Kff);
-  if (chol.info() != Eigen::Success)
+  if (chol.info() != Eigen::Success) {
+    const int status = const_cast<decltype(chol)&>(chol).cholmod().status;
+    if (status == CHOLMOD_TOO_LARGE || status == CHOLMOD_OUT_OF_MEMORY)
+      throw std::runtime_error("sparse Cholesky of the free stiffness block failed: CHOLMOD " +
+                               std::string(status == CHOLMOD_TOO_LARGE ? "found the problem too large (32-bit indices)"
+                                                                       : "ran out of memory") +
+                               " for " + std::to_string(nf) + " unknowns (" + std::to_string(N) +
+                               " tetrahedral nodes); a larger --max-volume makes the interior coarser");
     throw std::runtime_error("sparse Cholesky of the free stiffness block failed: the fixed "
                              "region does not hold the object against rigid motion");
+  }
   rep.factor_seconds = seconds_since(t0);
 
   const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(model.free.size());

@@ -45,8 +45,9 @@ struct GFModel {
 
   /// Free vertices whose GF columns were computed (sorted; thesis 2.1.6: only the nodes
   /// that may carry nonzero or changing boundary values). Empty: every free vertex. The
-  /// other free vertices' columns of Xi_pp / Xi_up are zero in memory and absent from the
-  /// file; asking the CMA to constrain or load such a vertex is an error.
+  /// other free vertices' columns of Xi_pp / Xi_up are absent from the file and from
+  /// memory (GFMatrix::with_columns: they read as zero); asking the CMA to constrain or
+  /// load such a vertex is an error.
   std::vector<int> columns;
   std::vector<char> column_mask;  ///< vertex id -> has a GF column (rebuilt by index_partition)
   /// Hierarchical GF columns (thesis 3.5, 3.88-3.89; multires/hierarchical_gf.h): per
