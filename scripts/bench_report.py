@@ -326,9 +326,10 @@ def results(raw, runs, logs, mode):
                 g(fl(r["cma_solve_ms"]) + fl(r["cma_deform_ms"])), g(fl(r["speedup_frame"]), 4),
                 g(fl(r["cap_force_us"])), g(fl(r["speedup_cap_force"]), 4), g(fl(r["haptic_force_us"])),
                 g(fl(r["speedup_haptic_force"]), 4), g(fl(r["max_err_u"]), 2), g(fl(r["max_err_force"]), 2)))
-        L += ["", "A 10,000-vertex row is missing: with dense GFs the model needs 3.6 GB even for a contactable "
-              "subset (its other columns are zero-filled in memory); it waits for the wavelet GFs of issue 5, "
-              "which plug into the bench's `representations` hook."]
+        L += ["", "A 10,000-vertex row is missing: a contactable subset now keeps only its columns in memory, "
+              "but a FEM solve of a 10k-vertex model with the default interior mesh is large (the precompute "
+              "of a 10,242-vertex sphere passed 12 GB and 5 min before it was stopped) and was not run; "
+              "wavelet GFs plug into the bench's `representations` hook."]
     else:
         L.append("not run")
 
@@ -485,8 +486,10 @@ def results(raw, runs, logs, mode):
                 g(tsim / sim[0]) if sim else "n/a"))
     else:
         L += ["", "Table 7.7: bench_precompute_methods not run in this mode."]
-    L += ["", "Tables 7.5 and 7.6 (wavelet compression, selective reconstruction) belong to the multiresolution "
-          "benches of issue 5; they appear here once those benches are listed in `bench/suite.list`."]
+    L += ["", "Tables 7.5 and 7.6 (wavelet compression, selective reconstruction): see "
+          "[bench_wavelet_compression](benchmarks/bench_wavelet_compression.md) and the README's "
+          "\"Wavelet-compressed models\"; hierarchical levels: "
+          "[bench_hierarchical_levels](benchmarks/bench_hierarchical_levels.md)."]
     return "\n".join(L) + "\n"
 
 
