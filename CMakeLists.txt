@@ -63,6 +63,7 @@ add_library(deformable_gf_core
   src/capacitance/cost_model.cpp
   src/capacitance/inverse_cache.cpp
   src/cma/capacitance_solver.cpp
+  src/cma/constraint_ids.cpp
   src/cma/incremental_deformation.cpp
   src/io/constraint_file.cpp
   src/io/solution_file.cpp

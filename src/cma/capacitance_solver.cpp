@@ -1,5 +1,7 @@
 #include "deformable_gf/cma/capacitance_solver.h"
 
+#include "deformable_gf/cma/constraint_ids.h"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -7,31 +9,6 @@
 namespace deformable_gf {
 namespace {
 
-std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, const char* what,
-                                std::vector<char>& used) {
-  std::vector<int> pos;
-  pos.reserve(ids.size());
-  for (int v : ids) {
-    if (v < 0 || v >= m.num_vertices())
-      throw std::invalid_argument(std::string(what) + " vertex id " + std::to_string(v) +
-                                  " is out of range [0, " + std::to_string(m.num_vertices()) + ")");
-    if (m.free_index[v] < 0)
-      throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
-                                  " is fixed by the support and cannot be constrained or loaded");
-    if (!m.column_mask[v])
-      throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
-                                  (m.column_level.empty()
-                                       ? " has no GF column: the model was precomputed for a contactable "
-                                         "subset that does not include it"
-                                       : " has no hierarchical GF column: it is not a vertex of this "
-                                         "constraint level"));
-    if (used[v]++)
-      throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
-                                  " appears more than once");
-    pos.push_back(m.free_index[v]);
-  }
-  return pos;
-}
 
 // Constraint ids: 3f + k is the axis-k displacement of free vertex f (a whole-vertex
 // constraint is three of them); 3|free| + f is the displacement of free vertex f along
@@ -180,17 +157,11 @@ void CapacitanceSolver::set_constraint_ids(const std::vector<Eigen::Index>& cols
       if (cache_) cache_->insert(inv_.indices(), inv_.inverse());
     }
   } catch (const SingularCapacitanceError& e) {
-    std::string ids;
     std::vector<int> all = S;
     all.insert(all.end(), S_normal.begin(), S_normal.end());
-    for (size_t i = 0; i < all.size() && i < 20; ++i) ids += (i ? ", " : "") + std::to_string(all[i]);
-    throw SingularCapacitanceError(std::string(e.what()) + " for constrained vertices [" + ids +
-                                   (all.size() > 20 ? ", ..." : "") + "]");
+    throw with_vertices(e, all);
   }
-  std::vector<Eigen::Index> where(4 * model_->free.size(), -1);
-  for (size_t i = 0; i < inv_.indices().size(); ++i) where[inv_.indices()[i]] = static_cast<Eigen::Index>(i);
-  perm_.resize(cols.size());
-  for (size_t k = 0; k < cols.size(); ++k) perm_[k] = where[cols[k]];
+  perm_ = positions_in(inv_.indices(), cols, 4 * model_->free.size());
   S_ = S;
   S_normal_ = S_normal;
   S_cols_ = cols;

@@ -1,31 +1,13 @@
 #include "deformable_gf/cma/fast_summation_solver.h"
 
+#include "deformable_gf/cma/constraint_ids.h"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 namespace deformable_gf {
 namespace {
-
-// Free positions of `ids`, refusing what the CMA cannot constrain or load.
-std::vector<int> checked_positions(const GFModel& m, const std::vector<int>& ids, const char* what,
-                                   std::vector<char>& used) {
-  std::vector<int> pos;
-  for (int v : ids) {
-    if (v < 0 || v >= m.num_vertices())
-      throw std::invalid_argument(std::string(what) + " vertex id " + std::to_string(v) + " is out of range [0, " +
-                                  std::to_string(m.num_vertices()) + ")");
-    if (!m.is_free(v))
-      throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
-                                  " is fixed by the support and cannot be constrained or loaded");
-    if (!m.has_column(v))
-      throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) + " has no GF column");
-    if (used[v]++)
-      throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) + " appears more than once");
-    pos.push_back(m.free_index[v]);
-  }
-  return pos;
-}
 
 const WaveletGF* require_wavelet(const std::shared_ptr<const GFModel>& m) {
   if (!m) throw std::invalid_argument("FastSummationSolver: null model");
@@ -97,7 +79,7 @@ Eigen::MatrixXd FastSummationSolver::capacitance_block(const std::vector<Eigen::
 
 void FastSummationSolver::set_constraints(const std::vector<int>& S) {
   std::vector<char> used(model_->num_vertices(), 0);
-  const std::vector<Eigen::Index> cols = scalar_indices(checked_positions(*model_, S, "constrained", used));
+  const std::vector<Eigen::Index> cols = scalar_indices(free_positions(*model_, S, "constrained", used));
   std::vector<char> now(3 * model_->free.size(), 0), want(now.size(), 0);
   for (Eigen::Index c : inv_.indices()) now[c] = 1;
   for (Eigen::Index c : cols) want[c] = 1;
@@ -112,15 +94,9 @@ void FastSummationSolver::set_constraints(const std::vector<int>& S) {
     else if (!add.empty() || !remove.empty())
       inv_.update(add, remove);
   } catch (const SingularCapacitanceError& e) {
-    std::string ids;
-    for (size_t i = 0; i < S.size() && i < 20; ++i) ids += (i ? ", " : "") + std::to_string(S[i]);
-    throw SingularCapacitanceError(std::string(e.what()) + " for constrained vertices [" + ids +
-                                   (S.size() > 20 ? ", ..." : "") + "]");
+    throw with_vertices(e, S);
   }
-  std::vector<Eigen::Index> where(3 * model_->free.size(), -1);
-  for (size_t i = 0; i < inv_.indices().size(); ++i) where[inv_.indices()[i]] = static_cast<Eigen::Index>(i);
-  perm_.resize(cols.size());
-  for (size_t k = 0; k < cols.size(); ++k) perm_[k] = where[cols[k]];
+  perm_ = positions_in(inv_.indices(), cols, 3 * model_->free.size());
   S_ = S;
   S_cols_ = cols;
 }
@@ -191,7 +167,7 @@ ContactSolution FastSummationSolver::solve(const Eigen::Matrix3Xd& u_S, const st
     if (v >= 0 && v < m.num_vertices() && used[v])
       throw std::invalid_argument("traction vertex " + std::to_string(v) +
                                   " is also displacement-constrained; a vertex takes one or the other");
-  const std::vector<Eigen::Index> T_cols = scalar_indices(checked_positions(m, traction_ids, "traction", used));
+  const std::vector<Eigen::Index> T_cols = scalar_indices(free_positions(m, traction_ids, "traction", used));
   const Eigen::VectorXd pT = Eigen::Map<const Eigen::VectorXd>(tractions.data(), tractions.size()) / G_;
 
   Eigen::VectorXd lambda(3 * s);
