@@ -99,18 +99,25 @@ inline DirectSolution direct_solve(const FemScene& sc, double G, const std::vect
   return {u.leftCols(m.num_vertices()) * L, reactions.rightCols(S.size()) * G * L * L};
 }
 
+/// The `count` free vertices with GF columns closest to vertex `centre` (a contact patch).
+inline std::vector<int> patch_around(const GFModel& m, int centre, int count) {
+  std::vector<int> ids = m.columns.empty() ? m.free : m.columns;  // vertices with GF columns
+  const Eigen::Vector3d c = m.mesh.vertices.col(centre);
+  const size_t k = std::min<size_t>(count, ids.size());
+  std::partial_sort(ids.begin(), ids.begin() + k, ids.end(), [&](int a, int b) {
+    return (m.mesh.vertices.col(a) - c).squaredNorm() < (m.mesh.vertices.col(b) - c).squaredNorm();
+  });
+  ids.resize(k);
+  return ids;
+}
+
 /// The `count` free vertices with GF columns closest to the topmost one.
 inline std::vector<int> top_patch(const GFModel& m, int count) {
-  std::vector<int> ids = m.columns.empty() ? m.free : m.columns;  // vertices with GF columns
+  const std::vector<int>& ids = m.columns.empty() ? m.free : m.columns;
   int top = ids[0];
   for (int v : ids)
     if (m.mesh.vertices(2, v) > m.mesh.vertices(2, top)) top = v;
-  std::sort(ids.begin(), ids.end(), [&](int a, int b) {
-    return (m.mesh.vertices.col(a) - m.mesh.vertices.col(top)).squaredNorm() <
-           (m.mesh.vertices.col(b) - m.mesh.vertices.col(top)).squaredNorm();
-  });
-  ids.resize(std::min<size_t>(count, ids.size()));
-  return ids;
+  return patch_around(m, top, count);
 }
 
 }  // namespace deformable_gf::bench

@@ -12,15 +12,20 @@
 //  4. a near-singular capacitance: vertex b's GF row and column made a copy of vertex a's
 //     plus delta * (a's diagonal block), so C is singular as delta -> 0: rcond and residual
 //     as the diagnostic, and the fallback (the set refused with SingularCapacitanceError,
-//     the last good constraint set and inverse kept).
+//     the last good constraint set and inverse kept);
+//  5. compressed models at high eps (issue 5 item 8): a walk of contact patches of 1 to 150
+//     vertices through the fast-summation CMA's sequential updating on wavelet GFs at
+//     eps = 0.05 / 0.2 / 0.5: refusals, NaN, the maintained inverse against a fresh one and
+//     the force against the uncompressed CMA's.
 // Writes stability_walk.csv, stability_rss.csv, stability_haptic.csv, stability_cases.csv,
-// stability_singular.csv. Exits 1 if a bound below is broken.
+// stability_singular.csv, stability_compressed.csv. Exits 1 if a bound below is broken.
 //   usage: bench_stability [--quick] [--out DIR]
 #include <random>
 #include <set>
 
 #include "bench_common.h"
 #include "bench_scenes.h"
+#include "deformable_gf/cma/fast_summation_solver.h"
 #include "deformable_gf/contact/haptic_buffer.h"
 #include "deformable_gf/mesh/box_surface.h"
 
@@ -252,6 +257,70 @@ void near_singular(Csv& csv) {
   }
 }
 
+void compressed_walk(const Args& args, Csv& csv) {
+  const int level = args.quick ? 3 : 4;
+  const SubdivisionHierarchy h = nodule(level);
+  const FemScene sc = fem_scene(h.mesh, 0.4, GFPrecision::Float32);
+  const GFModel& m = *sc.model;
+  const double G = 1e4, size = bounds(m).size;
+  const int steps = args.quick ? 200 : 2000, sample = steps / 20;
+  const int smax = std::min<int>(150, static_cast<int>(m.free.size()) / 2);
+  CapacitanceSolver exact(sc.model, G);
+  std::printf("\nCompressed GFs at high eps: nodule L%d (%d vertices, FEM, float32), %d contact patches of 1 to %d "
+              "vertices (nearest to a centre that moves every 100 steps), fixed seed 2027\n\n"
+              "| wavelet | eps | compression | refused | NaN | additions / deletions / refactorisations | "
+              "max rel. diff. vs fresh inverse | max force rel. error vs uncompressed CMA |\n"
+              "|---|---|---|---|---|---|---|---|\n",
+              level, m.num_vertices(), steps, smax);
+  for (const WaveletOptions wo : {WaveletOptions{WaveletBasis::Linear, true}, WaveletOptions{WaveletBasis::Butterfly, true}})
+    for (double eps : {0.05, 0.2, 0.5}) {
+      CompressOptions o;
+      o.wavelet = wo;
+      o.epsilon = eps;
+      const std::shared_ptr<const WaveletGF> w = compress_gf(m, h, o);
+      FastSummationSolver fast(sc.model, w, h, G);
+      std::mt19937 rng(2027);
+      int centre = m.free[0];
+      long refused = 0, nonfinite = 0;
+      double worst_fresh = 0, worst_force = 0;
+      for (int step = 1; step <= steps; ++step) {
+        if (step % 100 == 1) centre = m.free[std::uniform_int_distribution<size_t>(0, m.free.size() - 1)(rng)];
+        const int s = 1 + static_cast<int>((smax - 1) * (0.5 - 0.5 * std::cos(2 * M_PI * step / 200.0)));
+        const std::vector<int> S = patch_around(m, centre, s);
+        try {
+          fast.set_constraints(S);
+        } catch (const SingularCapacitanceError&) {
+          ++refused;
+          continue;
+        }
+        Eigen::Matrix3Xd uS(3, S.size());
+        for (size_t i = 0; i < S.size(); ++i)
+          uS.col(i) = -0.01 * size * m.mesh.vertices.col(S[i]).normalized() + 1e-3 * size * Eigen::Vector3d(0.2, -0.1, 0) * (i % 3);
+        const ContactSolution a = fast.solve(uS);
+        if (!a.tractions.allFinite()) ++nonfinite;
+        if (step % sample == 0) {
+          FastSummationSolver fresh(sc.model, w, h, G);
+          fresh.set_constraints(S);
+          worst_fresh = std::max(worst_fresh, rel(a.tractions, fresh.solve(uS).tractions));
+          exact.set_constraints(S);
+          const Eigen::Vector3d f = exact.solve(uS).force;
+          worst_force = std::max(worst_force, (a.force - f).norm() / f.norm());
+        }
+      }
+      const auto& c = fast.inverse_counters();
+      const double ratio = compression_ratio(*w, static_cast<int>(m.free.size()));
+      csv.row({wavelet_name(wo), num(eps), num(ratio), num(refused), num(nonfinite), num(c.additions), num(c.deletions),
+               num(c.refactorizations), num(worst_fresh), num(worst_force)});
+      std::printf("| %s | %g | %.1f | %ld | %ld | %ld / %ld / %ld | %.2e | %.2e |\n", wavelet_name(wo).c_str(), eps, ratio,
+                  refused, nonfinite, c.additions, c.deletions, c.refactorizations, worst_fresh, worst_force);
+      const std::string what = wavelet_name(wo) + " eps " + num(eps);
+      check(refused == 0, what + ": a contact patch was refused");
+      check(nonfinite == 0, what + ": non-finite tractions");
+      check(worst_fresh < 1e-6, what + ": maintained inverse differs from a fresh one");
+      check(worst_force < 1.0, what + ": force error against the uncompressed CMA not below 100%");
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -263,6 +332,8 @@ int main(int argc, char** argv) {
     Csv hap(args, "stability_haptic", {"steps", "solves", "nonfinite", "in_contact", "max_force_n", "seconds"});
     Csv cases(args, "stability_cases", {"case", "storage", "vertices", "rcond", "force_n", "err_force", "err_u"});
     Csv sing(args, "stability_singular", {"delta", "accepted", "rcond", "residual", "err_vs_lu", "message"});
+    Csv comp(args, "stability_compressed", {"wavelet", "eps", "compression", "refused", "nonfinite", "additions",
+                                            "deletions", "refactorizations", "err_vs_fresh", "err_force"});
     const int level = args.quick ? 2 : 3;
     std::printf("Random walk of contact sets (1 to min(101, free/2) vertices) on the nodule L%d, fixed seed 2026\n\n"
                 "| GF storage | set changes | additions / deletions / refactorisations | max drift residual | "
@@ -275,6 +346,7 @@ int main(int argc, char** argv) {
     haptic_steps(args, hap, rss, f32);
     ill_conditioned(args, cases);
     near_singular(sing);
+    compressed_walk(args, comp);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_stability: %s\n", e.what());
     return 1;

@@ -4,20 +4,27 @@
 // 7.1-7.2), the fast-summation time per GF summed (sparse wavelet-domain sum + one
 // inverse FWT, 3.54) next to the dense summation of the same GF columns, and the
 // full-deformation error of the fast-summation CMA against the dense CMA on the
-// uncompressed GFs for fixed contact scenarios (the s top vertices pushed down).
-//   usage: bench_wavelet_compression [--quick] [--csv FILE] [--md FILE] [MODEL.h5 ...]
-// Without model files: the nodule at L = 2, 3, 4 and the icosphere L = 3 (BEM GFs,
-// float32). Times are medians [p25, p75] over repetitions, fast and dense alternating.
+// uncompressed GFs for fixed contact scenarios (the s top vertices pushed down, s = 1, 10
+// and n/10 up to 200). The wavelet GFs are never decompressed whole, so dense models of
+// 10k vertices fit (the dense float32 model itself is then the largest allocation).
+//   usage: bench_wavelet_compression [--quick] [--csv FILE] [--md FILE] [--bases B,...]
+//          [--eps E,...] [MODEL.h5 ...]
+// Without model files: the nodule at L = 2, 3, 4 and the icosphere L = 4 (BEM GFs,
+// float32). --bases picks from lifted-linear, unlifted-linear, lifted-butterfly,
+// unlifted-butterfly (default all four), each optionally with "+base" (the base level is
+// thresholded too; otherwise it is kept, which caps the compression at n / base vertices). Times are medians [p25, p75] over repetitions, fast and dense alternating.
 // A deformation error "nan" means the fast-summation CMA refused the scenario because the
 // capacitance matrix of the thresholded GFs is numerically singular.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -43,29 +50,51 @@ struct Case {
   std::shared_ptr<const GFModel> model;
 };
 
+// "Up": from the support's centroid to the free vertices' centroid (z for the builtins,
+// y for the bunny held at its base).
+Eigen::Vector3d up_direction(const GFModel& m) {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  for (int v : m.fixed) a += m.mesh.vertices.col(v);
+  for (int v : m.free) b += m.mesh.vertices.col(v);
+  return (b / m.free.size() - a / m.fixed.size()).normalized();
+}
+
+// The `count` column vertices farthest up: the contact patch of the scenarios.
 std::vector<int> top_free(const GFModel& m, int count) {
   std::vector<int> ids = m.columns.empty() ? m.free : m.columns;
-  std::sort(ids.begin(), ids.end(), [&](int a, int b) { return m.mesh.vertices(2, a) > m.mesh.vertices(2, b); });
+  const Eigen::Vector3d up = up_direction(m);
+  std::sort(ids.begin(), ids.end(), [&](int a, int b) { return up.dot(m.mesh.vertices.col(a)) > up.dot(m.mesh.vertices.col(b)); });
   ids.resize(std::min<size_t>(count, ids.size()));
   return ids;
 }
 
-void run_case(const Case& c, const std::vector<double>& eps_list, int reps, FILE* csv, FILE* md) {
+struct Basis {
+  WaveletOptions wavelet;
+  bool threshold_base = false;  // "+base": the base level thresholded too (eps_0 = 2^-L eps)
+  std::string name() const { return wavelet_name(wavelet) + (threshold_base ? " (base thresholded)" : ""); }
+};
+
+void run_case(const Case& c, const std::vector<Basis>& bases, const std::vector<double>& eps_list, int reps,
+              FILE* csv, FILE* md) {
   const GFModel& m = *c.model;
   const double G = 1e4;
   const SubdivisionHierarchy h = model_hierarchy(m);
   std::vector<int> colpos;
   for (size_t f = 0; f < m.free.size(); ++f)
     if (m.has_column(m.free[f])) colpos.push_back(static_cast<int>(f));
-  const Eigen::MatrixXd exact = m.xi_pp.to_double();
-  // contact scenarios: the s top vertices pushed down by 2% of the size (dense CMA reference)
-  const double size = m.mesh.vertices.row(2).maxCoeff() - m.mesh.vertices.row(2).minCoeff();
-  const std::vector<int> scen_s = {1, 10, std::max(10, static_cast<int>(colpos.size() / 10))};
+  // contact scenarios: the s top vertices pushed down by 2% of the height (dense CMA
+  // reference); the large one is n/10 vertices, at most 200
+  const Eigen::Vector3d up = up_direction(m);
+  const Eigen::VectorXd height = m.mesh.vertices.transpose() * up;
+  const Eigen::Vector3d push = -0.02 * (height.maxCoeff() - height.minCoeff()) * m.length_scale_m * up;
+  const std::vector<int> scen_s = {1, 10, std::clamp(static_cast<int>(colpos.size() / 10), 10, 200)};
   std::vector<Eigen::Matrix3Xd> ref_u;
   CapacitanceSolver dense_cma(c.model, G);
+  double ref_rcond = 0;  // of the uncompressed C of the largest scenario: how well posed it is
   for (int s : scen_s) {
     dense_cma.set_constraints(top_free(m, s));
-    const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, s, 0).colwise() + Eigen::Vector3d(0, 0, -0.02 * size * m.length_scale_m);
+    ref_rcond = dense_cma.capacitance_rcond();
+    const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, s, 0).colwise() + push;
     ref_u.push_back(dense_cma.displacements(dense_cma.solve(u)));
   }
   // GF columns summed per timing: 20 vertices (60 scalar columns) with random weights
@@ -80,17 +109,20 @@ void run_case(const Case& c, const std::vector<double>& eps_list, int reps, FILE
   for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = N(rng);
   const double per_gf = 1.0 / cols.size();
 
-  for (const WaveletOptions wo : {WaveletOptions{WaveletBasis::Linear, true}, WaveletOptions{WaveletBasis::Linear, false},
-                                  WaveletOptions{WaveletBasis::Butterfly, true}, WaveletOptions{WaveletBasis::Butterfly, false}})
+  for (const Basis& basis : bases)
     for (double eps : eps_list) {
+      const WaveletOptions wo = basis.wavelet;
       CompressOptions o;
       o.wavelet = wo;
       o.epsilon = eps;
-      auto mc = std::make_shared<GFModel>(with_wavelet_gf(m, h, compress_gf(m, h, o)));
-      const WaveletGF& w = *mc->wavelet;
-      const GFError e = gf_error(exact, mc->xi_pp.to_double(), colpos);
+      o.threshold_base = basis.threshold_base;
+      // the wavelet GFs are held apart from the dense model, never decompressed whole
+      const std::shared_ptr<const WaveletGF> wp = compress_gf(m, h, o);
+      const WaveletGF& w = *wp;
+      const WaveletRowSpace rs(h, w.domains_pp, m.free_index, m.areas, wo);
+      const GFError e = gf_error(m.xi_pp, w, rs, colpos);
       const double ratio = compression_ratio(w, static_cast<int>(colpos.size()));
-      FastSummationSolver fast(mc, h, G);
+      FastSummationSolver fast(c.model, wp, h, G);
       std::vector<double> tf, td, ti;
       volatile double sink = 0;
       for (int r = 0; r < reps; ++r) {  // side by side, alternating
@@ -111,8 +143,7 @@ void run_case(const Case& c, const std::vector<double>& eps_list, int reps, FILE
       for (size_t k = 0; k < scen_s.size(); ++k) {
         try {
           fast.set_constraints(top_free(m, scen_s[k]));
-          const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, scen_s[k], 0).colwise() +
-                                     Eigen::Vector3d(0, 0, -0.02 * size * m.length_scale_m);
+          const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, scen_s[k], 0).colwise() + push;
           const Eigen::Matrix3Xd uf = fast.displacements(fast.solve(u));
           err.push_back((uf - ref_u[k]).cwiseAbs().maxCoeff() / ref_u[k].cwiseAbs().maxCoeff());
         } catch (const SingularCapacitanceError&) {  // the thresholded Xi_SS lost its rank: refused
@@ -120,40 +151,79 @@ void run_case(const Case& c, const std::vector<double>& eps_list, int reps, FILE
         }
       }
       const double nnz_per_col = static_cast<double>(w.pp.nnz()) / colpos.size();
-      std::fprintf(csv, "%s,%d,%zu,%s,%g,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
-                   c.name.c_str(), m.num_vertices(), colpos.size(), wavelet_name(wo).c_str(), eps,
+      std::fprintf(csv, "%s,%d,%zu,%s,%g,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3g\n",
+                   c.name.c_str(), m.num_vertices(), colpos.size(), basis.name().c_str(), eps,
                    static_cast<long long>(w.pp.nnz()), ratio, e.rms, e.max, qf.median * per_gf * 1e6,
                    qf.p25 * per_gf * 1e6, qf.p75 * per_gf * 1e6, qd.median * per_gf * 1e6, qd.p25 * per_gf * 1e6,
-                   qd.p75 * per_gf * 1e6, qi.median * 1e6, nnz_per_col, err[0], err[1], err[2]);
+                   qd.p75 * per_gf * 1e6, qi.median * 1e6, nnz_per_col, err[0], err[1], err[2], ref_rcond);
       std::fprintf(md,
                    "| %s | %d | %s | %g | %.2f | %.2e | %.2e | %.3g [%.3g, %.3g] | %.3g [%.3g, %.3g] | %.2f | %.3g | "
-                   "%.1e / %.1e / %.1e |\n",
-                   c.name.c_str(), m.num_vertices(), wavelet_name(wo).c_str(), eps, ratio, e.rms, e.max,
+                   "%.1e / %.1e / %.1e | %.1e |\n",
+                   c.name.c_str(), m.num_vertices(), basis.name().c_str(), eps, ratio, e.rms, e.max,
                    qf.median * per_gf * 1e6, qf.p25 * per_gf * 1e6, qf.p75 * per_gf * 1e6, qd.median * per_gf * 1e6,
                    qd.p25 * per_gf * 1e6, qd.p75 * per_gf * 1e6, qd.median / qf.median, qi.median * 1e6, err[0],
-                   err[1], err[2]);
+                   err[1], err[2], ref_rcond);
       std::fflush(md);
       std::fflush(csv);
     }
   std::fprintf(stderr, "%s done (contact scenarios s = %d, %d, %d)\n", c.name.c_str(), scen_s[0], scen_s[1], scen_s[2]);
 }
 
+// "lifted-linear,unlifted-butterfly+base,..." -> bases (the names wavelet_name prints, dashed)
+std::vector<Basis> parse_bases(const std::string& list) {
+  std::vector<Basis> out;
+  size_t a = 0;
+  while (a <= list.size()) {
+    const size_t b = std::min(list.find(',', a), list.size());
+    std::string item = list.substr(a, b - a);
+    const bool base = item.size() > 5 && item.compare(item.size() - 5, 5, "+base") == 0;
+    if (base) item.resize(item.size() - 5);
+    const size_t dash = item.find('-');
+    const std::string lift = dash == std::string::npos ? "" : item.substr(0, dash);
+    if (lift != "lifted" && lift != "unlifted")
+      throw std::invalid_argument("--bases: '" + item + "' is not lifted-<basis> or unlifted-<basis> (optionally +base)");
+    out.push_back(Basis{WaveletOptions{parse_wavelet_basis(item.substr(dash + 1)), lift == "lifted"}, base});
+    a = b + 1;
+  }
+  return out;
+}
+
+std::vector<double> parse_eps(const std::string& list) {
+  std::vector<double> out;
+  size_t a = 0;
+  while (a <= list.size()) {
+    const size_t b = std::min(list.find(',', a), list.size());
+    const std::string item = list.substr(a, b - a);
+    char* end = nullptr;
+    const double e = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end || !(e > 0 && e < 1)) throw std::invalid_argument("--eps: '" + item + "' is not in (0, 1)");
+    out.push_back(e);
+    a = b + 1;
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   bool quick = false;
-  std::string csv_path, md_path;
+  std::string csv_path, md_path, bases_arg = "lifted-linear,unlifted-linear,lifted-butterfly,unlifted-butterfly", eps_arg;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
     else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv_path = argv[++i];
     else if (!std::strcmp(argv[i], "--md") && i + 1 < argc) md_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--bases") && i + 1 < argc) bases_arg = argv[++i];
+    else if (!std::strcmp(argv[i], "--eps") && i + 1 < argc) eps_arg = argv[++i];
     else if (argv[i][0] == '-') {
-      std::fprintf(stderr, "usage: bench_wavelet_compression [--quick] [--csv FILE] [--md FILE] [MODEL.h5 ...]\n");
+      std::fprintf(stderr,
+                   "usage: bench_wavelet_compression [--quick] [--csv FILE] [--md FILE] [--bases B,...] [--eps E,...] "
+                   "[MODEL.h5 ...]\n");
       return 2;
     } else files.push_back(argv[i]);
   }
   try {
+    const std::vector<Basis> bases = parse_bases(bases_arg);
     std::vector<Case> cases;
     for (const auto& f : files) cases.push_back({f.substr(f.rfind('/') + 1), std::make_shared<GFModel>(load_model(f))});
     if (files.empty()) {
@@ -164,24 +234,25 @@ int main(int argc, char** argv) {
         const TriangleMesh mesh = nodule(L).mesh;
         cases.push_back(bem("nodule L" + std::to_string(L), mesh, nodule_fixed_vertices(mesh)));
       }
-      if (!quick) {
-        const TriangleMesh s = loop_subdivide(icosahedron(), 3).mesh;
-        cases.push_back(bem("icosphere L3", s, nodule_fixed_vertices(s)));
+      if (!quick) {  // the sphere at the size and depth of the thesis's rabbit (L = 4, 2562 vertices)
+        const TriangleMesh s = loop_subdivide(icosahedron(), 4).mesh;
+        cases.push_back(bem("icosphere L4", s, nodule_fixed_vertices(s)));
       }
     }
-    const std::vector<double> eps = quick ? std::vector<double>{0.01, 0.1, 0.5}
-                                          : std::vector<double>{0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5};
+    const std::vector<double> eps = !eps_arg.empty() ? parse_eps(eps_arg)
+                                    : quick          ? std::vector<double>{0.01, 0.1, 0.5}
+                                                     : std::vector<double>{0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5};
     FILE* csv = csv_path.empty() ? std::fopen("/dev/null", "w") : std::fopen(csv_path.c_str(), "w");
     FILE* md = md_path.empty() ? stdout : std::fopen(md_path.c_str(), "w");
     if (!csv || !md) throw std::runtime_error("cannot open the output files");
     std::fprintf(csv,
                  "model,vertices,columns,basis,eps,nnz,compression,rms,max,fast_us_per_gf,fast_p25,fast_p75,"
-                 "dense_us_per_gf,dense_p25,dense_p75,ifwt_us,nnz_per_column,err_s1,err_s10,err_s_many\n");
+                 "dense_us_per_gf,dense_p25,dense_p75,ifwt_us,nnz_per_column,err_s1,err_s10,err_s_many,rcond_exact_s_many\n");
     std::fprintf(md,
                  "| model | vertices | basis | eps | compression | RMS (7.1) | MAX (7.2) | fast sum [us/GF] | dense sum "
-                 "[us/GF] | speedup | inverse FWT [us] | deformation error s = 1 / 10 / n/10 |\n"
-                 "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for (const Case& c : cases) run_case(c, eps, quick ? 15 : 101, csv, md);
+                 "[us/GF] | speedup | inverse FWT [us] | deformation error s = 1 / 10 / n/10 | rcond(C) exact, s = n/10 |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const Case& c : cases) run_case(c, bases, eps, quick ? 15 : 101, csv, md);
     std::fclose(csv);
     if (md != stdout) std::fclose(md);
   } catch (const std::exception& e) {

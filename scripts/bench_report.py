@@ -13,6 +13,8 @@ import argparse
 import csv
 import math
 import os
+import sys
+import subprocess
 import re
 
 import matplotlib
@@ -496,6 +498,36 @@ def results(raw, runs, logs, mode):
 SLOPES = []
 
 
+def results_large(raw, out, runs):
+    """--large: the bunny wavelet benches; their CSVs merged and plotted by plot_wavelet_bench.py."""
+    L = ["# Large benchmarks: wavelet GFs of the remeshed bunny", "",
+         "Written by `scripts/bench_report.py` from one run of", "", "```bash",
+         "bash scripts/run_benchmarks.sh --large", "```", "",
+         "(dense BEM models made by `scripts/make_bench_models.sh`; tables per bench below, plots from all "
+         "their rows).", "", "| bench | command | status | wall time [s] |", "|---|---|---|---|"]
+    for r in runs:
+        L.append("| [%s](%s.md) | `%s %s` | %s | %s |" % (
+            r["bench"], r["bench"], r["bench"].split("_bunny")[0], r["arguments"].strip('"'),
+            "ok" if r["status"] == "0" else "FAILED (%s)" % r["status"], r["seconds"]))
+    rows, header = [], None
+    for f in sorted(os.listdir(raw)):
+        if f.startswith("wavelet_compression") and f.endswith(".csv"):
+            with open(os.path.join(raw, f)) as h:
+                lines = h.read().splitlines()
+            if lines:
+                header = lines[0]
+                rows += lines[1:]
+    if header:
+        merged = os.path.join(raw, "wavelet_compression_all.csv")
+        with open(merged, "w") as h:
+            h.write("\n".join([header] + rows) + "\n")
+        subprocess.run([sys.executable, os.path.join(os.path.dirname(__file__), "plot_wavelet_bench.py"), merged, out],
+                       check=True)
+        for p in ("wavelet_error_vs_compression.png", "wavelet_time_vs_error.png", "wavelet_time_vs_nnz.png"):
+            L += ["", "![%s](%s)" % (p, p)]
+    return "\n".join(L) + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--raw", required=True)
@@ -529,7 +561,7 @@ def main():
                 if os.path.exists(err):
                     f.write("\n```\n%s\n```\n" % open(err).read()[-3000:])
     with open(a.results, "w") as f:
-        f.write(results(a.raw, runs, logs, a.mode))
+        f.write(results_large(a.raw, a.out, runs) if a.mode == "large" else results(a.raw, runs, logs, a.mode))
 
 
 if __name__ == "__main__":

@@ -4,19 +4,26 @@
 # and PNG plots and writes the results document.
 #   scripts/run_benchmarks.sh            full run (about 30 min on 2 cores): docs/benchmarks/, docs/RESULTS.md
 #   scripts/run_benchmarks.sh --quick    short run (under a minute; the test suite runs it): a temporary folder
+#   scripts/run_benchmarks.sh --large    only bench/suite_large.list, into docs/benchmarks/large/: the
+#                                        benches on the remeshed bunny's dense BEM models (5,122 and 10,242
+#                                        vertices), which scripts/make_bench_models.sh makes first if they
+#                                        are missing (about 45 min and 8 GB the first time; kept in
+#                                        $DGF_MODELS, default ~/.cache/deformable_gf/models)
 # Options: --out DIR (where the tables, plots and RESULTS.md go), --bin DIR (the bench
 # binaries; skips the build). Exits non-zero if any bench fails, naming it.
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 quick=0
+large=0
 out=""
 bin=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) quick=1 ;;
+    --large) large=1 ;;
     --out) out="$2"; shift ;;
     --bin) bin="$2"; shift ;;
-    *) echo "usage: run_benchmarks.sh [--quick] [--out DIR] [--bin DIR]" >&2; exit 2 ;;
+    *) echo "usage: run_benchmarks.sh [--quick | --large] [--out DIR] [--bin DIR]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -24,42 +31,57 @@ if [ -z "${bin}" ]; then
   bash "${DGF_REPO}/scripts/build.sh" benchmarks
   bin="${DGF_WS}/devel/lib/deformable_gf"
 fi
+if [ ${quick} = 1 ] && [ ${large} = 1 ]; then echo "run_benchmarks: --quick and --large exclude each other" >&2; exit 2; fi
+models="${DGF_MODELS:-${HOME}/.cache/deformable_gf/models}"
+list="${DGF_REPO}/bench/suite.list"
+if [ ${large} = 1 ]; then
+  bash "${DGF_REPO}/scripts/make_bench_models.sh" "${models}" "${bin}"
+  list="${DGF_REPO}/bench/suite_large.list"
+fi
 if [ -z "${out}" ]; then
-  if [ ${quick} = 1 ]; then out="$(mktemp -d /tmp/dgf_benchmarks_XXXXXX)"; else out="${DGF_REPO}/docs/benchmarks"; fi
+  if [ ${quick} = 1 ]; then out="$(mktemp -d /tmp/dgf_benchmarks_XXXXXX)"
+  elif [ ${large} = 1 ]; then out="${DGF_REPO}/docs/benchmarks/large"
+  else out="${DGF_REPO}/docs/benchmarks"; fi
 fi
 results="${out}/RESULTS.md"
-[ ${quick} = 0 ] && [ "${out}" = "${DGF_REPO}/docs/benchmarks" ] && results="${DGF_REPO}/docs/RESULTS.md"
+[ ${quick} = 0 ] && [ ${large} = 0 ] && [ "${out}" = "${DGF_REPO}/docs/benchmarks" ] && results="${DGF_REPO}/docs/RESULTS.md"
 raw="${out}/raw"
 rm -rf "${raw}"
 mkdir -p "${raw}"
 echo "bench,status,seconds,arguments" > "${raw}/runs.csv"
 failed=()
 trim() { local s="$1"; s="${s#"${s%%[![:space:]]*}"}"; echo "${s%"${s##*[![:space:]]}"}"; }
-while IFS='|' read -r name full quickargs; do
-  name="$(trim "${name}")"
-  [ -z "${name}" ] && continue
-  case "${name}" in \#*) continue ;; esac
+while IFS='|' read -r entry full quickargs; do
+  entry="$(trim "${entry}")"
+  [ -z "${entry}" ] && continue
+  case "${entry}" in \#*) continue ;; esac
+  # "binary@tag": a second run of a binary, reported as binary_tag
+  exe="${entry%%@*}"
+  name="${entry/@/_}"
   args="$(trim "${full}")"
   [ ${quick} = 1 ] && args="$(trim "${quickargs}")"
   [ "${args}" = "-" ] && continue
   args="${args//\{out\}/${raw}}"
+  args="${args//\{models\}/${models}}"
   echo "== ${name} ${args}"
   t0=$(date +%s%N)
   status=0
   # shellcheck disable=SC2086
-  "${bin}/${name}" ${args} > "${raw}/${name}.log" 2> "${raw}/${name}.err" || status=$?
+  "${bin}/${exe}" ${args} > "${raw}/${name}.log" 2> "${raw}/${name}.err" || status=$?
   ms=$(( ($(date +%s%N) - t0) / 1000000 ))
   secs=$(printf '%d.%03d' $((ms / 1000)) $((ms % 1000)))
-  echo "${name},${status},${secs},\"${args//${raw}/OUT}\"" >> "${raw}/runs.csv"
+  shown="${args//${raw}/OUT}"
+  echo "${name},${status},${secs},\"${shown//${models}/MODELS}\"" >> "${raw}/runs.csv"
   if [ ${status} != 0 ]; then
     failed+=("${name}")
     echo "   FAILED (exit ${status}):"; tail -n 5 "${raw}/${name}.err" | sed 's/^/   /'
   else
     echo "   ${secs} s"
   fi
-done < "${DGF_REPO}/bench/suite.list"
+done < "${list}"
 mode=full
 [ ${quick} = 1 ] && mode=quick
+[ ${large} = 1 ] && mode=large
 python3 "${DGF_REPO}/scripts/bench_report.py" --raw "${raw}" --out "${out}" --results "${results}" --mode "${mode}"
 echo "tables and plots: ${out}; results: ${results}"
 if [ ${#failed[@]} -gt 0 ]; then

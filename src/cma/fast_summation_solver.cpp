@@ -9,19 +9,48 @@
 namespace deformable_gf {
 namespace {
 
-const WaveletGF* require_wavelet(const std::shared_ptr<const GFModel>& m) {
+std::shared_ptr<const WaveletGF> require_wavelet(const std::shared_ptr<const GFModel>& m) {
   if (!m) throw std::invalid_argument("FastSummationSolver: null model");
   if (!m->wavelet)
     throw std::invalid_argument("FastSummationSolver: the model has no wavelet GFs (compress it with gf_compress)");
-  return m->wavelet.get();
+  return m->wavelet;
+}
+
+std::shared_ptr<const GFModel> non_null(std::shared_ptr<const GFModel> m) {
+  if (!m) throw std::invalid_argument("FastSummationSolver: null model");
+  return m;
+}
+
+// The wavelet GFs must belong to this model and hierarchy; checked before the row space
+// is built so that a wrong pairing gets a message that says so.
+const WaveletGF* matching(const GFModel& m, const std::shared_ptr<const WaveletGF>& w, const SubdivisionHierarchy& h) {
+  if (!w) throw std::invalid_argument("FastSummationSolver: no wavelet GFs");
+  size_t rows = 0;
+  bool free_only = true;
+  for (const auto& d : w->domains_pp) {
+    rows += d.size();
+    for (int v : d) free_only = free_only && v >= 0 && v < m.num_vertices() && m.free_index[v] >= 0;
+  }
+  if (w->pp.cols() != static_cast<int>(m.free.size()) || rows != m.free.size() || !free_only ||
+      w->levels != h.levels() || h.mesh.num_vertices() != m.num_vertices())
+    throw std::invalid_argument("FastSummationSolver: the wavelet GFs (" + std::to_string(w->pp.cols()) + " columns, " +
+                                std::to_string(w->levels) + " levels) were not made from this model (" +
+                                std::to_string(m.free.size()) + " free vertices) and hierarchy (" +
+                                std::to_string(h.levels()) + " levels)");
+  return w.get();
 }
 
 }  // namespace
 
 FastSummationSolver::FastSummationSolver(std::shared_ptr<const GFModel> model, const SubdivisionHierarchy& h,
                                          double shear_modulus_pa)
-    : model_(std::move(model)),
-      w_(require_wavelet(model_)),
+    : FastSummationSolver(model, require_wavelet(model), h, shear_modulus_pa) {}
+
+FastSummationSolver::FastSummationSolver(std::shared_ptr<const GFModel> model, std::shared_ptr<const WaveletGF> w,
+                                         const SubdivisionHierarchy& h, double shear_modulus_pa)
+    : model_(non_null(std::move(model))),
+      wavelet_(std::move(w)),
+      w_(matching(*model_, wavelet_, h)),
       G_(shear_modulus_pa),
       rows_pp_(h, w_->domains_pp, model_->free_index, model_->areas, w_->options.wavelet),
       inv_([this](const std::vector<Eigen::Index>& r,

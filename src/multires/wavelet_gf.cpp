@@ -1,5 +1,6 @@
 #include "deformable_gf/multires/wavelet_gf.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -7,9 +8,10 @@ namespace deformable_gf {
 namespace {
 
 // Appends the thresholded wavelet blocks of one GF column vertex (3 scalar columns,
-// natural row order) to `out` (3.49-3.51).
+// natural row order) to `out` (3.49-3.51); the block of wavelet row `self_row` (-1: none)
+// is kept whatever its norm (CompressOptions::keep_self).
 void append_column(const Eigen::MatrixXd& col3, const WaveletRowSpace& rs, const CompressOptions& o,
-                   SparseBlockColumns& out) {
+                   int self_row, SparseBlockColumns& out) {
   const Eigen::MatrixXd wav = rs.forward(col3);
   const int L = rs.levels();
   for (size_t d = 0; d < rs.domains().size(); ++d) {
@@ -23,7 +25,7 @@ void append_column(const Eigen::MatrixXd& col3, const WaveletRowSpace& rs, const
       const double norm = b.norm();
       if (!(norm > 0)) continue;
       const double eps_l = std::ldexp(o.epsilon, l - L);  // 2^(l-L) eps (3.51)
-      if ((l > 0 || o.threshold_base) && norm < eps_l * max_norm) continue;
+      if ((l > 0 || o.threshold_base) && norm < eps_l * max_norm && off + p != self_row) continue;
       out.row.push_back(off + p);
       const Eigen::Matrix3f bf = b.cast<float>();
       out.blocks.insert(out.blocks.end(), bf.data(), bf.data() + 9);
@@ -104,22 +106,28 @@ std::shared_ptr<WaveletGF> compress_gf(const GFModel& m, const SubdivisionHierar
     }
     const std::vector<Eigen::Index> c = {static_cast<Eigen::Index>(3 * f), static_cast<Eigen::Index>(3 * f + 1),
                                          static_cast<Eigen::Index>(3 * f + 2)};
-    append_column(m.xi_pp.gather(all_p, c), rp, o, w->pp);
-    if (ru.size() > 0) append_column(m.xi_up.gather(all_u, c), ru, o, w->up);
+    append_column(m.xi_pp.gather(all_p, c), rp, o, o.keep_self ? rp.wavelet_row(static_cast<int>(f)) : -1, w->pp);
+    if (ru.size() > 0) append_column(m.xi_up.gather(all_u, c), ru, o, -1, w->up);
     else w->up.col_ptr.push_back(0);
   }
   return w;
 }
 
-Eigen::MatrixXd decompress(const SparseBlockColumns& c, const WaveletRowSpace& rows) {
-  Eigen::MatrixXd wav = Eigen::MatrixXd::Zero(3 * rows.size(), 3 * c.cols());
-  for (int j = 0; j < c.cols(); ++j)
-    for (int64_t k = c.col_ptr[j]; k < c.col_ptr[j + 1]; ++k)
+Eigen::MatrixXd decompress(const SparseBlockColumns& c, const WaveletRowSpace& rows, const std::vector<int>& cols) {
+  Eigen::MatrixXd wav = Eigen::MatrixXd::Zero(3 * rows.size(), 3 * cols.size());
+  for (size_t j = 0; j < cols.size(); ++j)
+    for (int64_t k = c.col_ptr[cols[j]]; k < c.col_ptr[cols[j] + 1]; ++k)
       wav.block<3, 3>(3 * c.row[k], 3 * j) = c.block(k).cast<double>();
   rows.inverse_in_place(wav, rows.levels());
   Eigen::MatrixXd out(wav.rows(), wav.cols());
   for (int r = 0; r < rows.size(); ++r) out.middleRows<3>(3 * rows.natural(r)) = wav.middleRows<3>(3 * r);
   return out;
+}
+
+Eigen::MatrixXd decompress(const SparseBlockColumns& c, const WaveletRowSpace& rows) {
+  std::vector<int> all(c.cols());
+  for (int j = 0; j < c.cols(); ++j) all[j] = j;
+  return decompress(c, rows, all);
 }
 
 GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::shared_ptr<const WaveletGF> w) {
@@ -141,11 +149,13 @@ GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::sh
   return out;
 }
 
-GFError gf_error(const Eigen::MatrixXd& exact, const Eigen::MatrixXd& approx, const std::vector<int>& columns) {
-  GFError e;
+namespace {
+
+// Accumulates eqs. 7.1-7.2 one GF column vertex (3 scalar columns) at a time.
+struct ErrorSum {
   double num = 0, den = 0;
-  for (int f : columns) {
-    const auto A = exact.middleCols<3>(3 * f), B = approx.middleCols<3>(3 * f);
+  GFError e;
+  void add(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B) {
     num += (A - B).squaredNorm();
     den += A.squaredNorm();
     double emax = 0, amax = 0;
@@ -155,8 +165,34 @@ GFError gf_error(const Eigen::MatrixXd& exact, const Eigen::MatrixXd& approx, co
     }
     if (amax > 0) e.max = std::max(e.max, emax / amax);
   }
-  e.rms = den > 0 ? std::sqrt(num / den) : 0.0;
-  return e;
+  GFError result() const {
+    GFError r = e;
+    r.rms = den > 0 ? std::sqrt(num / den) : 0.0;
+    return r;
+  }
+};
+
+}  // namespace
+
+GFError gf_error(const Eigen::MatrixXd& exact, const Eigen::MatrixXd& approx, const std::vector<int>& columns) {
+  ErrorSum sum;
+  for (int f : columns) sum.add(exact.middleCols<3>(3 * f), approx.middleCols<3>(3 * f));
+  return sum.result();
+}
+
+GFError gf_error(const GFMatrix& exact, const WaveletGF& w, const WaveletRowSpace& rows, const std::vector<int>& columns) {
+  if (exact.rows() != 3 * rows.size() || exact.cols() != 3 * w.pp.cols())
+    throw std::invalid_argument("gf_error: the dense GFs and the wavelet GFs differ in shape");
+  std::vector<Eigen::Index> all_rows(exact.rows());
+  for (Eigen::Index i = 0; i < exact.rows(); ++i) all_rows[i] = i;
+  ErrorSum sum;
+  constexpr size_t kChunk = 64;  // column vertices decompressed at once: O(64 n) memory
+  for (size_t b = 0; b < columns.size(); b += kChunk) {
+    const std::vector<int> cols(columns.begin() + b, columns.begin() + std::min(columns.size(), b + kChunk));
+    const Eigen::MatrixXd A = exact.gather(all_rows, scalar_indices(cols)), B = decompress(w.pp, rows, cols);
+    for (size_t j = 0; j < cols.size(); ++j) sum.add(A.middleCols<3>(3 * j), B.middleCols<3>(3 * j));
+  }
+  return sum.result();
 }
 
 double compression_ratio(const WaveletGF& w, int stored_columns) {

@@ -2,6 +2,8 @@
 // and on the original ones.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/cma/fast_summation_solver.h"
 #include "deformable_gf/mesh/default_models.h"
@@ -53,6 +55,14 @@ TEST(FastSummation, EqualsDenseCmaOnTheDecompressedGFs) {
     }
     // entries reconstructed once are reused: the later frames overlap the earlier ones
     EXPECT_LT(fast.counters().blocks_reconstructed, fast.counters().block_requests / 2);
+    // the same wavelet GFs held apart from the (dense, uncompressed) model solve the same
+    FastSummationSolver apart(f.model, mc->wavelet, h, kG);
+    const std::vector<int> S(top.begin(), top.begin() + 12);
+    fast.set_constraints(S);
+    apart.set_constraints(S);
+    const ContactSolution a = fast.solve(poke(12, 1e-3), T, pT), b = apart.solve(poke(12, 1e-3), T, pT);
+    EXPECT_LT(rel(b.tractions, a.tractions), 1e-12);
+    EXPECT_LT(rel(apart.displacements(b), fast.displacements(a)), 1e-12);
   }
 }
 
@@ -107,38 +117,87 @@ TEST(FastSummation, LevelOfDetailIsThePartialReconstruction) {
   test::expect_msg([&] { fast.displacements(sol, 4); }, "level 4 is above the model's finest level 3");
 }
 
-TEST(FastSummation, LargeContactSetsSolveBoundedOrAreRefusedCleanly) {
-  // issue 5 item 8, as far as it holds: nodule level 4 (1026 vertices, BEM GFs), 120
-  // adjacent constrained vertices. At eps = 0.05 the solve is finite with errors of the
-  // order of eps; at larger eps the thresholded Xi_SS of such a cluster can lose its rank,
-  // and then set_constraints refuses with SingularCapacitanceError (the state is kept),
-  // never returning non-finite or unbounded values. (Measured: refused at eps = 0.2.)
+// Free vertices of a mesh-connected patch grown breadth-first from `seed` (a contact cluster).
+std::vector<int> patch(const GFModel& m, int seed, int count) {
+  std::vector<std::vector<int>> adj(m.num_vertices());
+  for (Eigen::Index f = 0; f < m.mesh.faces.cols(); ++f)
+    for (int k = 0; k < 3; ++k) adj[m.mesh.faces(k, f)].push_back(m.mesh.faces((k + 1) % 3, f)),
+                                adj[m.mesh.faces((k + 1) % 3, f)].push_back(m.mesh.faces(k, f));
+  std::vector<char> seen(m.num_vertices(), 0);
+  std::vector<int> queue = {seed}, out;
+  seen[seed] = 1;
+  for (size_t q = 0; q < queue.size() && static_cast<int>(out.size()) < count; ++q) {
+    if (m.free_index[queue[q]] >= 0) out.push_back(queue[q]);
+    for (int w : adj[queue[q]])
+      if (!seen[w]) seen[w] = 1, queue.push_back(w);
+  }
+  return out;
+}
+
+TEST(FastSummation, LargeContactSetsStayFiniteAndBoundedUpToEpsHalf) {
+  // issue 5 item 8: nodule level 4 (1026 vertices, BEM GFs); contact patches of 100-200
+  // adjacent vertices, all four wavelets, eps up to 0.5. Every set is accepted (keep_self:
+  // without it eps = 0.5 drops the diagonal details and Xi_SS of 120 vertices has rank 99),
+  // and forces and displacements stay finite and within a bound of the exact solution
+  // (measured worst over these cases, at eps = 0.5: force 0.42, displacement 0.49 of the
+  // exact maximum; the bounds below leave room for round-off across machines).
   const SubdivisionHierarchy h = nodule(4);
   auto m = std::make_shared<GFModel>(precompute_bem(h.mesh, nodule_fixed_vertices(h.mesh), 0.4));
   ASSERT_EQ(m->num_vertices(), 1026);
+  std::vector<std::vector<int>> sets = {test::top_vertices(*m, 120)};
+  for (int k = 0; k < 4; ++k) sets.push_back(patch(*m, m->free[(k * 331 + 17) % m->free.size()], 100 + 33 * k));
+  std::vector<Eigen::Matrix3Xd> u;
+  std::vector<ContactSolution> exact_sol;
+  std::vector<Eigen::Matrix3Xd> exact_u;
   CapacitanceSolver exact(m, kG);
-  const std::vector<int> S = test::top_vertices(*m, 120);
-  exact.set_constraints(S);
-  const Eigen::Matrix3Xd u = poke(120, 1e-3);
-  const ContactSolution a = exact.solve(u);
-  const Eigen::Matrix3Xd ua = exact.displacements(a);
-  for (const WaveletOptions wo : {WaveletOptions{WaveletBasis::Linear, true}, WaveletOptions{WaveletBasis::Butterfly, true}})
+  for (const auto& S : sets) {
+    ASSERT_GE(S.size(), 100u);
+    Eigen::Matrix3Xd d(3, S.size());
+    for (size_t i = 0; i < S.size(); ++i) d.col(i) = -1e-3 * m->mesh.vertices.col(S[i]).normalized() + Eigen::Vector3d(1e-4, -5e-5, 0) * (i % 5);
+    exact.set_constraints(S);
+    exact_sol.push_back(exact.solve(d));
+    exact_u.push_back(exact.displacements(exact_sol.back()));
+    u.push_back(d);
+  }
+  for (const WaveletOptions wo : {WaveletOptions{WaveletBasis::Linear, true}, WaveletOptions{WaveletBasis::Butterfly, true},
+                                  WaveletOptions{WaveletBasis::Linear, false}, WaveletOptions{WaveletBasis::Butterfly, false}})
     for (double eps : {0.05, 0.2, 0.5}) {
-      FastSummationSolver fast(compressed(*m, h, eps, wo), h, kG);
-      try {
-        fast.set_constraints(S);
-      } catch (const SingularCapacitanceError& e) {
-        EXPECT_GT(eps, 0.1) << wavelet_name(wo) << ": " << e.what();
-        EXPECT_NE(std::string(e.what()).find("for constrained vertices ["), std::string::npos);
-        EXPECT_TRUE(fast.constrained().empty());  // the previous (empty) set stays in force
-        continue;
+      const auto mc = compressed(*m, h, eps, wo);
+      FastSummationSolver fast(mc, h, kG);
+      for (size_t k = 0; k < sets.size(); ++k) {
+        const std::string what = wavelet_name(wo) + " eps " + std::to_string(eps) + " set " + std::to_string(k);
+        ASSERT_NO_THROW(fast.set_constraints(sets[k])) << what;  // sequential: each set updates the last
+        const ContactSolution b = fast.solve(u[k]);
+        const Eigen::Matrix3Xd ub = fast.displacements(b);
+        ASSERT_TRUE(b.tractions.allFinite() && ub.allFinite()) << what;
+        EXPECT_LT((b.force - exact_sol[k].force).norm() / exact_sol[k].force.norm(), 0.25 + eps) << what;
+        EXPECT_LT(rel(ub, exact_u[k]), 0.4 + eps) << what;
+        // the updated inverse is the inverse of the compressed Xi_SS: a fresh factorisation agrees
+        FastSummationSolver fresh(mc, h, kG);
+        fresh.set_constraints(sets[k]);
+        EXPECT_LT(rel(fresh.solve(u[k]).tractions, b.tractions), 1e-8) << what;
       }
-      const ContactSolution b = fast.solve(u);
-      const Eigen::Matrix3Xd ub = fast.displacements(b);
-      ASSERT_TRUE(b.tractions.allFinite() && ub.allFinite()) << wavelet_name(wo) << " eps " << eps;
-      EXPECT_LT((b.force - a.force).norm() / a.force.norm(), 3 * eps) << wavelet_name(wo) << " eps " << eps;
-      EXPECT_LT(rel(ub, ua), 3 * eps) << wavelet_name(wo) << " eps " << eps;
     }
+}
+
+TEST(FastSummation, EveryStoredColumnKeepsItsOwnVertexCoefficient) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const SubdivisionHierarchy h = nodule(3);
+  for (bool keep : {true, false}) {
+    CompressOptions o;
+    o.epsilon = 0.9;
+    o.keep_self = keep;
+    const auto w = compress_gf(*f.model, h, o);
+    const WaveletRowSpace rs(h, w->domains_pp, f.model->free_index, f.model->areas, o.wavelet);
+    int missing = 0;
+    for (int c = 0; c < w->pp.cols(); ++c) {
+      const int self = rs.wavelet_row(c);
+      if (!std::binary_search(w->pp.row.begin() + w->pp.col_ptr[c], w->pp.row.begin() + w->pp.col_ptr[c + 1], self))
+        ++missing;
+    }
+    if (keep) EXPECT_EQ(missing, 0);
+    else EXPECT_GT(missing, 0);  // at eps = 0.9 many own-vertex details fall below the threshold
+  }
 }
 
 TEST(FastSummation, BadInputIsRefused) {
@@ -149,6 +208,12 @@ TEST(FastSummation, BadInputIsRefused) {
   test::expect_msg([&] { fast.set_constraints({f.model->fixed[0]}); }, "is fixed by the support");
   test::expect_msg([&] { fast.set_constraints({f.model->free[0], f.model->free[0]}); }, "appears more than once");
   test::expect_msg([&] { FastSummationSolver(compressed(*f.model, h, 0.1), h, -1); }, "shear modulus");
+  test::expect_msg([&] { FastSummationSolver(f.model, nullptr, h, kG); }, "no wavelet GFs");
+  test::expect_msg([&] { FastSummationSolver(nullptr, compressed(*f.model, h, 0.1)->wavelet, h, kG); }, "null model");
+  // wavelet GFs of another model (the level-3 nodule's) over the level-2 model
+  test::expect_msg([&] { FastSummationSolver(f.model, compressed(*test::nodule_fixture(3, GFPrecision::Float64).model,
+                                                                 nodule(3), 0.1)->wavelet, h, kG); },
+                   "were not made from this model");
 }
 
 }  // namespace

@@ -109,6 +109,11 @@ TEST(WaveletGF, ErrorIsBoundedByTheThresholdAndCompressionGrows) {
         const GFError e = gf_error(xi, c.pp, all_columns(m));
         const double ratio = compression_ratio(*c.w, static_cast<int>(m.free.size()));
         EXPECT_LT(e.max, 3 * eps) << wavelet_name(o.wavelet) << " eps " << eps;
+        // the chunked error of the sparse blocks (large models) is the same number
+        const WaveletRowSpace rs(h, c.w->domains_pp, m.free_index, m.areas, o.wavelet);
+        const GFError e2 = gf_error(m.xi_pp, *c.w, rs, all_columns(m));
+        EXPECT_NEAR(e2.rms, e.rms, 1e-12 * e.rms);
+        EXPECT_NEAR(e2.max, e.max, 1e-12 * e.max);
         EXPECT_GT(ratio, last_ratio);
         EXPECT_GT(e.rms, last_rms);
         last_ratio = ratio, last_rms = e.rms;

@@ -31,6 +31,11 @@ class FastSummationSolver {
   /// std::invalid_argument if the model has no wavelet GFs, is invalid, or G is not a
   /// positive finite number.
   FastSummationSolver(std::shared_ptr<const GFModel> model, const SubdivisionHierarchy& h, double shear_modulus_pa);
+  /// Over wavelet GFs `w` of `model` (compress_gf(*model, h, ...)) held apart from the
+  /// model: its dense Xi (if any) is not used and need not be decompressed or copied, which
+  /// is what a large model needs (a 10k-vertex dense Xi_pp is 3.4 GB as floats).
+  FastSummationSolver(std::shared_ptr<const GFModel> model, std::shared_ptr<const WaveletGF> w,
+                      const SubdivisionHierarchy& h, double shear_modulus_pa);
   FastSummationSolver(const FastSummationSolver&) = delete;
   FastSummationSolver& operator=(const FastSummationSolver&) = delete;
 
@@ -82,6 +87,7 @@ class FastSummationSolver {
   Eigen::VectorXd reconstruct(Eigen::VectorXd& acc, int l) const;  // inverse FWT, to free order
 
   std::shared_ptr<const GFModel> model_;
+  std::shared_ptr<const WaveletGF> wavelet_;
   const WaveletGF* w_;
   double G_;
   WaveletRowSpace rows_pp_;

@@ -64,6 +64,11 @@ struct CompressOptions {
   WaveletOptions wavelet;
   double epsilon = 0.05;        ///< relative threshold eps in (0, 1) (3.49-3.51)
   bool threshold_base = false;  ///< also threshold base-level coefficients (eps_0 = 2^-L eps)
+  /// Keep each Xi_pp column's own-vertex coefficient (the block at the column vertex's
+  /// row, which carries the GF's peak) whatever its norm. Without it a large eps drops
+  /// the fine details of the diagonal too, and the capacitance matrix of a contact
+  /// cluster loses rank (measured: rank 99 of 360 for 120 vertices at eps = 0.5).
+  bool keep_self = true;
 };
 
 /// The wavelet representation of a model's GF columns (stored in model files of version 4).
@@ -92,6 +97,8 @@ std::shared_ptr<WaveletGF> compress_gf(const GFModel& m, const SubdivisionHierar
 /// Dense rows x (3 cols) matrix from sparse wavelet columns: inverse transform of each
 /// column (the "decompressed" GFs W^-1 ~Xi).
 Eigen::MatrixXd decompress(const SparseBlockColumns& c, const WaveletRowSpace& rows);
+/// The same for the column vertices `cols` only (3 |cols| scalar columns, in that order).
+Eigen::MatrixXd decompress(const SparseBlockColumns& c, const WaveletRowSpace& rows, const std::vector<int>& cols);
 
 /// A copy of `m` with `w` attached and Xi_pp / Xi_up replaced by their decompressed
 /// values (the matrix the wavelet representation stands for).
@@ -103,6 +110,9 @@ struct GFError {
   double rms = 0, max = 0;
 };
 GFError gf_error(const Eigen::MatrixXd& exact, const Eigen::MatrixXd& approx, const std::vector<int>& columns);
+/// The same for wavelet GFs `w` (rows: its Xi_pp row space) against dense Xi_pp, without
+/// decompressing the whole matrix (64 column vertices at a time): for large models.
+GFError gf_error(const GFMatrix& exact, const WaveletGF& w, const WaveletRowSpace& rows, const std::vector<int>& columns);
 
 /// Dense blocks of Xi_pp over its nonzero wavelet blocks (|free| x columns / nnz).
 double compression_ratio(const WaveletGF& w, int stored_columns);

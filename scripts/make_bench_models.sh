@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Dense BEM models of the remeshed bunny for the large benchmarks (bench/suite_large.list):
+#   scripts/make_bench_models.sh DIR [BIN]
+# writes DIR/bunny5122_bem.h5 (about 4 min, 2 GB RAM, 0.8 GB file) and DIR/bunny10242_bem.h5
+# (about 40 min, 8 GB RAM, 3.3 GB file) unless a complete model is already there (gf_info
+# reads it). BIN: folder of gf_precompute and gf_info (default: the workspace's, built if needed).
+set -euo pipefail
+source "$(dirname "$0")/env.sh"
+dir="${1:?usage: make_bench_models.sh DIR [BIN]}"
+bin="${2:-${DGF_WS}/devel/lib/deformable_gf}"
+if [ ! -x "${bin}/gf_precompute" ] || [ ! -x "${bin}/gf_info" ]; then
+  bash "${DGF_REPO}/scripts/build.sh" gf_precompute gf_info
+  bin="${DGF_WS}/devel/lib/deformable_gf"
+fi
+mkdir -p "${dir}"
+for n in 5122 10242; do
+  out="${dir}/bunny${n}_bem.h5"
+  if [ -f "${out}" ] && "${bin}/gf_info" "${out}" > /dev/null 2>&1; then
+    echo "== ${out}: present"
+    continue
+  fi
+  echo "== ${out}: BEM precompute of data/bunny_remeshed_${n}.off"
+  # a partial file from an interrupted run is resumed by the same command
+  "${bin}/gf_precompute" --mesh "${DGF_REPO}/data/bunny_remeshed_${n}.off" --scale 0.01 --fix-bottom 0.05 --axis y \
+    --method bem --quiet --output "${out}"
+done
