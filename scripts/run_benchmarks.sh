@@ -10,11 +10,13 @@
 #                                        are missing (about 45 min and 8 GB the first time; kept in
 #                                        $DGF_MODELS, default ~/.cache/deformable_gf/models)
 # Options: --out DIR (where the tables, plots and RESULTS.md go), --bin DIR (the bench
-# binaries; skips the build). Exits non-zero if any bench fails, naming it.
+# binaries; skips the build), --only B1,B2 (rerun only these benches of the list, keep the
+# other benches' outputs of the last run in DIR/raw, and rewrite the report from all of them). Exits non-zero if any bench fails, naming it.
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 quick=0
 large=0
+only=""
 out=""
 bin=""
 while [ $# -gt 0 ]; do
@@ -23,7 +25,8 @@ while [ $# -gt 0 ]; do
     --large) large=1 ;;
     --out) out="$2"; shift ;;
     --bin) bin="$2"; shift ;;
-    *) echo "usage: run_benchmarks.sh [--quick | --large] [--out DIR] [--bin DIR]" >&2; exit 2 ;;
+    --only) only=",$2,"; shift ;;
+    *) echo "usage: run_benchmarks.sh [--quick | --large] [--only B1,B2,...] [--out DIR] [--bin DIR]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -46,9 +49,11 @@ fi
 results="${out}/RESULTS.md"
 [ ${quick} = 0 ] && [ ${large} = 0 ] && [ "${out}" = "${DGF_REPO}/docs/benchmarks" ] && results="${DGF_REPO}/docs/RESULTS.md"
 raw="${out}/raw"
-rm -rf "${raw}"
-mkdir -p "${raw}"
-echo "bench,status,seconds,arguments" > "${raw}/runs.csv"
+if [ -z "${only}" ] || [ ! -f "${raw}/runs.csv" ]; then
+  rm -rf "${raw}"
+  mkdir -p "${raw}"
+  echo "bench,status,seconds,arguments" > "${raw}/runs.csv"
+fi
 failed=()
 trim() { local s="$1"; s="${s#"${s%%[![:space:]]*}"}"; echo "${s%"${s##*[![:space:]]}"}"; }
 while IFS='|' read -r entry full quickargs; do
@@ -61,6 +66,11 @@ while IFS='|' read -r entry full quickargs; do
   args="$(trim "${full}")"
   [ ${quick} = 1 ] && args="$(trim "${quickargs}")"
   [ "${args}" = "-" ] && continue
+  if [ -n "${only}" ]; then
+    [[ "${only}" == *",${name},"* ]] || continue
+    grep -v "^${name}," "${raw}/runs.csv" > "${raw}/runs.csv.tmp" || true
+    mv "${raw}/runs.csv.tmp" "${raw}/runs.csv"
+  fi
   args="${args//\{out\}/${raw}}"
   args="${args//\{models\}/${models}}"
   echo "== ${name} ${args}"
@@ -79,6 +89,15 @@ while IFS='|' read -r entry full quickargs; do
     echo "   ${secs} s"
   fi
 done < "${list}"
+if [ -n "${only}" ]; then  # the report lists the benches in the order of the list
+  { echo "bench,status,seconds,arguments"
+    while IFS='|' read -r entry _; do
+      entry="$(trim "${entry}")"
+      case "${entry}" in ""|\#*) continue ;; esac
+      grep "^${entry/@/_}," "${raw}/runs.csv" || true
+    done < "${list}"; } > "${raw}/runs.csv.tmp"
+  mv "${raw}/runs.csv.tmp" "${raw}/runs.csv"
+fi
 mode=full
 [ ${quick} = 1 ] && mode=quick
 [ ${large} = 1 ] && mode=large
