@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Dense BEM models of the remeshed bunny for the large benchmarks (bench/suite_large.list):
 #   scripts/make_bench_models.sh DIR [BIN]
-# writes DIR/bunny5122_bem.h5 (about 4 min, 2 GB RAM, 0.8 GB file) and DIR/bunny10242_bem.h5
-# (about 40 min, 8 GB RAM, 3.3 GB file) unless a complete model is already there (gf_info
+# writes DIR/bunny5122_bem.h5 (measured: 4 min, 1.9 GB RAM, 0.8 GB file) and DIR/bunny10242_bem.h5
+# (2,365 s CPU: 20-55 min, 7.5 GB RAM, 3.2 GB file) unless a complete model is already there (gf_info
 # reads it). BIN: folder of gf_precompute and gf_info (default: the workspace's, built if needed).
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
