@@ -279,7 +279,7 @@ GFModel load_model(const std::string& path) {
     r.fail("mesh hash does not match the stored mesh and support: the file is corrupted");
   if (wavelet) {
     try {
-      m = with_wavelet_gf(m, model_hierarchy(m), std::move(wavelet));
+      m = with_wavelet_gf(m, model_hierarchy(m), std::move(wavelet), precision);  // float32 unless fixed columns are float64
     } catch (const std::invalid_argument& e) {
       r.fail(std::string("wavelet GFs: ") + e.what());
     }

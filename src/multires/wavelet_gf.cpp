@@ -130,7 +130,38 @@ Eigen::MatrixXd decompress(const SparseBlockColumns& c, const WaveletRowSpace& r
   return decompress(c, rows, all);
 }
 
-GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::shared_ptr<const WaveletGF> w) {
+namespace {
+
+// Decompressed columns of `c` for the column vertices `cols` (all free positions, or a
+// contactable subset's), decompressed 64 vertices at a time straight into the storage
+// precision: no dense double copy of the whole matrix is ever held.
+template <class Matrix>
+GFMatrix decompress_into(const SparseBlockColumns& c, const WaveletRowSpace& rows, const std::vector<int>& cols,
+                         bool subset) {
+  using Scalar = typename Matrix::Scalar;
+  Matrix out(3 * static_cast<Eigen::Index>(rows.size()), 3 * static_cast<Eigen::Index>(cols.size()));
+  constexpr size_t kChunk = 64;
+  for (size_t b = 0; b < cols.size(); b += kChunk) {
+    const std::vector<int> chunk(cols.begin() + b, cols.begin() + std::min(cols.size(), b + kChunk));
+    out.middleCols(3 * b, 3 * chunk.size()) = decompress(c, rows, chunk).template cast<Scalar>();
+  }
+  if (!subset) return GFMatrix(std::move(out));
+  std::vector<Eigen::Index> stored;
+  for (int f : cols)
+    for (int a = 0; a < 3; ++a) stored.push_back(3 * static_cast<Eigen::Index>(f) + a);
+  return GFMatrix::with_columns(std::move(out), stored, 3 * static_cast<Eigen::Index>(c.cols()));
+}
+
+GFMatrix decompress_gf(const SparseBlockColumns& c, const WaveletRowSpace& rows, const std::vector<int>& cols,
+                       bool subset, GFPrecision precision) {
+  return precision == GFPrecision::Float32 ? decompress_into<Eigen::MatrixXf>(c, rows, cols, subset)
+                                           : decompress_into<Eigen::MatrixXd>(c, rows, cols, subset);
+}
+
+}  // namespace
+
+GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::shared_ptr<const WaveletGF> w,
+                        GFPrecision precision) {
   if (!w) throw std::invalid_argument("with_wavelet_gf: no wavelet GFs");
   if (w->pp.cols() != static_cast<int>(m.free.size()) || w->up.cols() != static_cast<int>(m.free.size()))
     throw std::invalid_argument("wavelet GFs have " + std::to_string(w->pp.cols()) + " columns for " +
@@ -138,13 +169,20 @@ GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::sh
   if (h.levels() != w->levels)
     throw std::invalid_argument("the wavelet GFs were made on " + std::to_string(w->levels) +
                                 " subdivision levels, the mesh has " + std::to_string(h.levels()));
-  GFModel out = m;
   const WaveletRowSpace rp(h, w->domains_pp, m.free_index, m.areas, w->options.wavelet);
   const WaveletRowSpace ru(h, w->domains_up, m.fixed_index, m.areas, w->options.wavelet);
   if (rp.size() != static_cast<int>(m.free.size()) || ru.size() != static_cast<int>(m.fixed.size()))
     throw std::invalid_argument("wavelet domains do not cover the free and fixed vertices");
-  out.xi_pp = GFMatrix(decompress(w->pp, rp));
-  out.xi_up = GFMatrix(decompress(w->up, ru));
+  std::vector<int> cols;  // free positions with a GF column
+  for (size_t f = 0; f < m.free.size(); ++f)
+    if (m.has_column(m.free[f])) cols.push_back(static_cast<int>(f));
+  const bool subset = !m.columns.empty();
+  // (the copy of m's own dense Xi is replaced below; load_model's m holds none)
+  GFModel out = m;
+  out.xi_pp = GFMatrix();
+  out.xi_up = GFMatrix();
+  out.xi_pp = decompress_gf(w->pp, rp, cols, subset, precision);
+  out.xi_up = decompress_gf(w->up, ru, cols, subset, precision);
   out.wavelet = std::move(w);
   return out;
 }

@@ -35,16 +35,18 @@ int main(int argc, char** argv) {
     o.threshold_base = a.count("--threshold-base") > 0;
     const std::string in = pos.substr(0, sp), out = pos.substr(sp + 1);
     const auto t0 = std::chrono::steady_clock::now();
-    const GFModel m = load_model(in);
+    GFModel m = load_model(in);
     if (m.wavelet) throw std::invalid_argument("'" + in + "' is already wavelet-compressed");
     const SubdivisionHierarchy h = model_hierarchy(m);
     auto w = compress_gf(m, h, o);
-    const GFModel c = with_wavelet_gf(m, h, w);
     std::vector<int> cols;
     for (size_t f = 0; f < m.free.size(); ++f)
       if (m.has_column(m.free[f])) cols.push_back(static_cast<int>(f));
-    const GFError e = gf_error(m.xi_pp.to_double(), c.xi_pp.to_double(), cols);
-    save_model(c, out);
+    // errors chunk by chunk, and the file written from the sparse blocks: a 10k-vertex
+    // model needs no decompressed or double copy of its 3.4 GB dense matrix
+    const GFError e = gf_error(m.xi_pp, *w, WaveletRowSpace(h, w->domains_pp, m.free_index, m.areas, o.wavelet), cols);
+    m.wavelet = w;
+    save_model(m, out);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%s: %s wavelets, eps %g%s, %d levels: Xi_pp %lld nonzero blocks (compression %.1f), Xi_up %lld; "
                 "RMS error %.3g, MAX error %.3g (eqs. 7.1-7.2); %.2f s\n",

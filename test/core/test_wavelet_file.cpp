@@ -58,8 +58,11 @@ TEST(WaveletFile, RoundTripKeepsTheSparseBlocksExactly) {
   EXPECT_EQ(r.wavelet->options.wavelet.basis, WaveletBasis::Butterfly);
   EXPECT_TRUE(r.wavelet->options.threshold_base);
   EXPECT_EQ(r.wavelet->options.epsilon, 0.05);
-  EXPECT_EQ(r.xi_pp.to_double(), c.xi_pp.to_double());
-  EXPECT_EQ(r.xi_up.to_double(), c.xi_up.to_double());
+  // loaded models are decompressed into the file's storage precision (float32 here), chunk
+  // by chunk: the same numbers as a whole decompression rounded to float
+  EXPECT_EQ(r.xi_pp.precision(), GFPrecision::Float32);
+  EXPECT_EQ(r.xi_pp.to_double(), c.xi_pp.to_double().cast<float>().cast<double>());
+  EXPECT_EQ(r.xi_up.to_double(), c.xi_up.to_double().cast<float>().cast<double>());
   EXPECT_FALSE(r.reciprocal());
   // a dense model is still written as version 3
   save_model(*f.model, tmp("v3"));
@@ -105,7 +108,8 @@ TEST(WaveletFile, CompressAndInfoTools) {
   ASSERT_TRUE(m.wavelet);
   EXPECT_FALSE(m.wavelet->options.wavelet.lifted);
   EXPECT_TRUE(m.wavelet->options.threshold_base);
-  // the fast-summation CMA runs on the file and agrees with the dense CMA on its decompressed GFs
+  // the fast-summation CMA runs on the file and agrees with the dense CMA on its decompressed
+  // GFs, which a loaded model holds in float32: agreement to float rounding times cond(C)
   auto mp = std::make_shared<GFModel>(m);
   FastSummationSolver fast(mp, model_hierarchy(m), 1e4);
   CapacitanceSolver ref(mp, 1e4);
@@ -113,7 +117,7 @@ TEST(WaveletFile, CompressAndInfoTools) {
   fast.set_constraints(S);
   ref.set_constraints(S);
   const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, 5, -5e-4);
-  EXPECT_LT((fast.solve(u).force - ref.solve(u).force).norm(), 1e-9 * ref.solve(u).force.norm());
+  EXPECT_LT((fast.solve(u).force - ref.solve(u).force).norm(), 3e-5 * ref.solve(u).force.norm());
 
   // bad input
   for (const char* eps : {"0", "1", "1.5", "-0.2"}) {

@@ -1,6 +1,7 @@
 // Wavelet GFs (thesis 3.2.3-3.2.5): thresholding rule, reconstruction error, base level.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "deformable_gf/mesh/default_models.h"
@@ -119,6 +120,38 @@ TEST(WaveletGF, ErrorIsBoundedByTheThresholdAndCompressionGrows) {
         last_ratio = ratio, last_rms = e.rms;
       }
     }
+}
+
+TEST(WaveletGF, SubsetModelsKeepOnlyTheirColumnsWhenDecompressed) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const SubdivisionHierarchy h = nodule(3);
+  // a contactable subset: the GF columns of 12 free vertices only
+  GFModel sub = *f.model;
+  sub.columns.assign(f.model->free.begin() + 20, f.model->free.begin() + 32);
+  std::sort(sub.columns.begin(), sub.columns.end());
+  sub.index_partition();  // the column mask
+  std::vector<int> pos;
+  for (int v : sub.columns) pos.push_back(f.model->free_index[v]);
+  const std::vector<Eigen::Index> stored = scalar_indices(pos);
+  std::vector<Eigen::Index> rows_p(f.model->xi_pp.rows()), rows_u(f.model->xi_up.rows());
+  for (size_t i = 0; i < rows_p.size(); ++i) rows_p[i] = static_cast<Eigen::Index>(i);
+  for (size_t i = 0; i < rows_u.size(); ++i) rows_u[i] = static_cast<Eigen::Index>(i);
+  sub.xi_pp = GFMatrix::with_columns(f.model->xi_pp.gather(rows_p, stored), stored, f.model->xi_pp.cols());
+  sub.xi_up = GFMatrix::with_columns(f.model->xi_up.gather(rows_u, stored), stored, f.model->xi_up.cols());
+  ASSERT_EQ(sub.validate(), "");
+  CompressOptions o;
+  o.epsilon = 0.05;
+  const GFModel cs = with_wavelet_gf(sub, h, compress_gf(sub, h, o), GFPrecision::Float32);
+  const GFModel cf = with_wavelet_gf(*f.model, h, compress_gf(*f.model, h, o));
+  EXPECT_FALSE(cs.xi_pp.all_columns_stored());
+  EXPECT_EQ(cs.xi_pp.precision(), GFPrecision::Float32);
+  EXPECT_EQ(cs.xi_pp.slot(stored[0]), 0);
+  EXPECT_EQ(cs.xi_pp.slot(0), -1);
+  // each column is transformed on its own: the subset's columns are the full model's
+  const Eigen::MatrixXd a = cs.xi_pp.gather(rows_p, stored), b = cf.xi_pp.gather(rows_p, stored);
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-6 * b.cwiseAbs().maxCoeff());
+  EXPECT_LT((cs.xi_up.gather(rows_u, stored) - cf.xi_up.gather(rows_u, stored)).cwiseAbs().maxCoeff(),
+            1e-6 * b.cwiseAbs().maxCoeff());
 }
 
 TEST(WaveletGF, BadInputIsRefused) {

@@ -101,8 +101,12 @@ Eigen::MatrixXd decompress(const SparseBlockColumns& c, const WaveletRowSpace& r
 Eigen::MatrixXd decompress(const SparseBlockColumns& c, const WaveletRowSpace& rows, const std::vector<int>& cols);
 
 /// A copy of `m` with `w` attached and Xi_pp / Xi_up replaced by their decompressed
-/// values (the matrix the wavelet representation stands for).
-GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::shared_ptr<const WaveletGF> w);
+/// values (the matrix the wavelet representation stands for), stored in `precision`;
+/// a contactable subset keeps only its columns (GFMatrix::with_columns). Decompressed 64
+/// column vertices at a time: the peak is the stored matrix, not a dense double copy.
+/// The solver that needs no dense matrix at all is FastSummationSolver(model, w, ...).
+GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::shared_ptr<const WaveletGF> w,
+                        GFPrecision precision = GFPrecision::Float64);
 
 /// Relative Frobenius ("RMS", eq. 7.1) and worst relative column max-norm ("MAX", eq.
 /// 7.2) error of an approximate Xi_pp against the exact one.
