@@ -11,6 +11,7 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 add_executable(bench_hierarchical_levels bench/bench_hierarchical_levels.cpp)
 target_link_libraries(bench_hierarchical_levels deformable_gf_precompute)
+add_dependencies(benchmarks bench_hierarchical_levels)  # scripts/run_benchmarks.sh builds the benchmarks target
 if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_core PRIVATE DGF_BENCH_HIER="$<TARGET_FILE:bench_hierarchical_levels>")
   add_dependencies(test_core bench_hierarchical_levels)

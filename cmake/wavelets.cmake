@@ -15,6 +15,7 @@ set_target_properties(gf_compress PROPERTIES
 
 add_executable(bench_wavelet_compression bench/bench_wavelet_compression.cpp)
 target_link_libraries(bench_wavelet_compression deformable_gf_precompute)
+add_dependencies(benchmarks bench_wavelet_compression)  # scripts/run_benchmarks.sh builds the benchmarks target
 
 if(CATKIN_ENABLE_TESTING)
   target_sources(test_core PRIVATE
