@@ -3,11 +3,13 @@
 //     full point-GF precompute of the same nodule, side by side;
 //  2. for one smooth press, the deformation error of coarser constraint levels against
 //     the finest (point constraints) and the time of a capacitance set-up + solve there.
-// Usage: bench_hierarchical_levels [--levels L] [--coarse C] [--no-full] [--quick]
+// Usage: bench_hierarchical_levels [--levels L] [--coarse C] [--no-full] [--quick] [--csv FILE]
+// --csv: part 2 as CSV (model, level, s, error, time) for scripts/bench_report.py.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -35,6 +37,7 @@ Stat stat(std::vector<double> v) {
 int main(int argc, char** argv) {
   int L = 3, coarse = 1, reps = 21;
   bool full = true;
+  std::string csv_path;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) {
       L = 2;
@@ -46,8 +49,10 @@ int main(int argc, char** argv) {
       coarse = std::stoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--no-full")) {
       full = false;
+    } else if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) {
+      csv_path = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: bench_hierarchical_levels [--levels L] [--coarse C] [--no-full] [--quick]\n");
+      std::fprintf(stderr, "usage: bench_hierarchical_levels [--levels L] [--coarse C] [--no-full] [--quick] [--csv FILE]\n");
       return 2;
     }
   }
@@ -106,9 +111,18 @@ int main(int argc, char** argv) {
   HierarchicalSolver hs(fine, basis, 1e4);
   hs.set_cost_model(CostModel::calibrate(false, 200));
   Eigen::Matrix3Xd ref;
-  Eigen::Vector3d f_ref;
+  Eigen::Vector3d f_ref = Eigen::Vector3d::Zero();
   std::printf("\npress of %zu vertices (depth %.1f mm, radius %.0f%% of the model), G = 10 kPa:\n", S.size(), d * 1e3,
               100 * R);
+  std::ofstream csv;
+  if (!csv_path.empty()) {
+    csv.open(csv_path);
+    if (!csv) {
+      std::fprintf(stderr, "bench_hierarchical_levels: cannot write %s\n", csv_path.c_str());
+      return 1;
+    }
+    csv << "model,vertices,level,s,rms_err_u,err_force,solve_ms,solve_p25_ms,solve_p75_ms\n";
+  }
   std::printf("  %5s %6s %14s %22s %10s %10s\n", "level", "s", "RMS err u [%]", "set-up+solve [ms] (IQR)",
               "force [N]", "err f [%]");
   for (int l = L; l >= 0; --l) {
@@ -133,9 +147,12 @@ int main(int argc, char** argv) {
       r2s += ref.col(v).squaredNorm();
     }
     const Stat st = stat(t);
+    const double err_u = std::sqrt(e2 / r2s), err_f = (out.solution.force - f_ref).norm() / f_ref.norm();
+    if (csv.is_open())
+      csv << "nodule L" << L << "," << h.mesh.num_vertices() << "," << out.level << "," << out.solution.constrained.size()
+          << "," << err_u << "," << err_f << "," << st.median << "," << st.lo << "," << st.hi << "\n";
     std::printf("  %5d %6zu %14.2f %9.3f (%.3f-%.3f) %10.3f %10.2f\n", out.level, out.solution.constrained.size(),
-                100 * std::sqrt(e2 / r2s), st.median, st.lo, st.hi, out.solution.force.z(),
-                100 * (out.solution.force - f_ref).norm() / f_ref.norm());
+                100 * err_u, st.median, st.lo, st.hi, out.solution.force.z(), 100 * err_f);
   }
   (void)Lm;
   return 0;

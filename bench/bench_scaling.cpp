@@ -4,14 +4,22 @@
 //    and the model file size vs n (save_model of the FEM model, float32);
 //  - dense GF summation (the full deformation, eq. 2.15, O(n s)) vs n and s;
 //  - capacitance factorisation (fresh inversion of C, O(s^3)) and a single-vertex
-//    update (bordering, thesis 2.3, O(s^2)) vs s.
+//    update (bordering, thesis 2.3, O(s^2)) vs s;
+//  - dense vs fast summation (wavelet GFs, FastSummationSolver::sum_columns: sparse
+//    wavelet-domain sum + one inverse FWT, 3.54) of the same 60 GF columns (the 20 top
+//    vertices, random weights) vs n and vs the nonzeros per column (thesis Fig. 7.11), on
+//    the nodule L = 2..5 (--quick 2..3) with GF columns for those 20 vertices only (FEM,
+//    float32), eps = 0.01, 0.05, 0.2, 0.5.
 // Medians [p25, p75] over repetitions. Writes scaling_precompute.csv, scaling_summation.csv,
-// scaling_capacitance.csv.
+// scaling_capacitance.csv, scaling_fast_summation.csv.
 //   usage: bench_scaling [--quick] [--out DIR]
 #include <sys/stat.h>
 
+#include <random>
+
 #include "bench_common.h"
 #include "bench_scenes.h"
+#include "deformable_gf/cma/fast_summation_solver.h"
 #include "deformable_gf/model/model_file.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 
@@ -116,6 +124,47 @@ void capacitance(const Args& args, Csv& csv, const std::string& name, const FemS
   }
 }
 
+void fast_summation(const Args& args, Csv& csv) {
+  std::printf("\nDense vs fast summation of 60 GF columns (20 top vertices), per GF summed; medians [p25, p75]\n\n"
+              "| model | n | eps | nonzero blocks per column | fast sum [us/GF] | dense sum [us/GF] | dense / fast |\n"
+              "|---|---|---|---|---|---|---|\n");
+  const int reps = args.quick ? 11 : 51;
+  for (int l = 2; l <= (args.quick ? 3 : 5); ++l) {
+    const std::string name = "nodule L" + std::to_string(l);
+    const TriangleMesh mesh = nodule(l).mesh;
+    const std::vector<int> fixed = select_bottom_fraction(mesh, 2, 0.15);
+    const FemScene sc = fem_scene(mesh, 0.4, GFPrecision::Float32, fixed, nearest_top(mesh, fixed, 20));
+    const GFModel& m = *sc.model;
+    std::vector<Eigen::Index> cols;
+    for (int v : m.columns)
+      for (int a = 0; a < 3; ++a) cols.push_back(3 * m.free_index[v] + a);
+    std::mt19937 rng(1);
+    std::normal_distribution<double> N;
+    Eigen::VectorXd x(cols.size());
+    for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = N(rng);
+    const double per_gf = 1e6 / cols.size();
+    const SubdivisionHierarchy h = model_hierarchy(m);
+    for (const WaveletScene& w : wavelet_scenes(m, h, {0.01, 0.05, 0.2, 0.5})) {
+      FastSummationSolver fast(w.model, h, 1e4);
+      std::vector<double> tf, td;
+      volatile double sink = 0;
+      for (int r = 0; r < reps; ++r) {  // side by side, alternating
+        Eigen::VectorXd a, b;
+        tf.push_back(time_seconds([&] { a = fast.sum_columns(cols, x); }) * per_gf);
+        td.push_back(time_seconds([&] { b = m.xi_pp.multiply_columns(cols, x); }) * per_gf);
+        sink = sink + a(0) + b(0);
+      }
+      const Stats f = stats(tf), d = stats(td);
+      const double nnz = static_cast<double>(w.model->wavelet->pp.nnz()) / m.columns.size();
+      csv.row({name, num(m.num_vertices()), num(w.eps), num(nnz), num(f.median), num(f.p25), num(f.p75),
+               num(d.median), num(d.p25), num(d.p75)});
+      std::printf("| %s | %d | %g | %.0f | %s | %s | %.2f |\n", name.c_str(), m.num_vertices(), w.eps, nnz,
+                  fmt(f, 1, "%.3g").c_str(), fmt(d, 1, "%.3g").c_str(), d.median / f.median);
+      std::fflush(stdout);
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,6 +172,8 @@ int main(int argc, char** argv) {
   try {
     Csv pre(args, "scaling_precompute", {"model", "n", "method", "seconds", "peak_mib", "file_mib"});
     Csv sum(args, "scaling_summation", {"model", "n", "s", "median_us", "p25_us", "p75_us"});
+    Csv fsum(args, "scaling_fast_summation", {"model", "n", "eps", "nnz_per_column", "fast_median_us", "fast_p25_us",
+                                              "fast_p75_us", "dense_median_us", "dense_p25_us", "dense_p75_us"});
     Csv cap(args, "scaling_capacitance", {"model", "n", "s", "fresh_median_us", "fresh_p25_us", "fresh_p75_us",
                                           "update_median_us", "update_p25_us", "update_p75_us"});
     precompute(args, pre);
@@ -132,6 +183,7 @@ int main(int argc, char** argv) {
     if (!args.quick) scenes.emplace_back("icosphere L3", fem_scene(icosphere(3), 0.4, GFPrecision::Float32));
     summation(args, sum, scenes);
     capacitance(args, cap, scenes.back().first, scenes.back().second);
+    fast_summation(args, fsum);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_scaling: %s\n", e.what());
     return 1;

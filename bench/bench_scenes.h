@@ -7,12 +7,16 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/contact/unilateral_contact.h"
+#include "deformable_gf/multires/wavelet_gf.h"
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/loop_subdivision.h"
+#include "deformable_gf/mesh/off_file.h"
 #include "deformable_gf/mesh/vertex_selection.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 #include "deformable_gf/precompute/linear_elasticity.h"
@@ -38,6 +42,96 @@ inline FemScene fem_scene(const TriangleMesh& mesh, double nu, GFPrecision preci
   s.model = std::make_shared<const GFModel>(precompute_fem(mesh, fixed, nu, opt, nullptr, &s.setup));
   s.precompute_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
+}
+
+/// The remeshed bunny (data/bunny_remeshed_10242.off, 10,242 vertices, subdivision
+/// connectivity) in metres (x 0.01, as gf_precompute --scale 0.01), turned about x so
+/// that its up axis y becomes z and moved so that its topmost vertex is at x = y = 0 (a
+/// rigid motion: the benches' sequences are about the origin and the top). `fixed`
+/// receives its bottom 5% along the up axis (gf_precompute --fix-bottom 0.05 --axis y).
+inline TriangleMesh bunny_10k(std::vector<int>& fixed) {
+#ifdef DGF_SOURCE_DIR
+  TriangleMesh m = read_off(std::string(DGF_SOURCE_DIR) + "/data/bunny_remeshed_10242.off");
+#else
+  TriangleMesh m;
+  throw std::logic_error("bunny_10k: the bench was built without DGF_SOURCE_DIR (cmake/suite.cmake)");
+#endif
+  const Eigen::Matrix3Xd v = 0.01 * m.vertices;
+  m.vertices.row(0) = v.row(0);
+  m.vertices.row(1) = -v.row(2);
+  m.vertices.row(2) = v.row(1);
+  Eigen::Index top = 0;
+  m.vertices.row(2).maxCoeff(&top);
+  const Eigen::Vector2d xy = m.vertices.col(top).head<2>();
+  m.vertices.topRows<2>().colwise() -= xy;
+  fixed = select_bottom_fraction(m, 2, 0.05);
+  return m;
+}
+
+/// Free vertices of `mesh` [m] within `margin` of any of the balls of radius r centred at
+/// `centres`: the vertices a ball sequence can touch (a contactable subset, thesis 2.1.6).
+inline std::vector<int> near_balls(const TriangleMesh& mesh, std::vector<int> fixed,
+                                   const std::vector<Eigen::Vector3d>& centres, double r, double margin) {
+  std::sort(fixed.begin(), fixed.end());
+  std::vector<int> out;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    if (std::binary_search(fixed.begin(), fixed.end(), v)) continue;
+    for (const Eigen::Vector3d& c : centres)
+      if ((mesh.vertices.col(v) - c).norm() < r + margin) {
+        out.push_back(v);
+        break;
+      }
+  }
+  return out;
+}
+
+/// The `count` of `ids` nearest to the topmost (largest z) of them, positions `x`.
+inline std::vector<int> nearest_to_top(const Eigen::Matrix3Xd& x, std::vector<int> ids, int count) {
+  const int top = *std::max_element(ids.begin(), ids.end(), [&](int a, int b) { return x(2, a) < x(2, b); });
+  std::sort(ids.begin(), ids.end(), [&](int a, int b) {
+    return (x.col(a) - x.col(top)).squaredNorm() < (x.col(b) - x.col(top)).squaredNorm();
+  });
+  ids.resize(std::min<size_t>(count, ids.size()));
+  return ids;
+}
+
+/// The `count` free vertices of `mesh` nearest to its topmost free vertex (before a precompute).
+inline std::vector<int> nearest_top(const TriangleMesh& mesh, std::vector<int> fixed, int count) {
+  std::sort(fixed.begin(), fixed.end());
+  std::vector<int> ids;
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (!std::binary_search(fixed.begin(), fixed.end(), v)) ids.push_back(v);
+  return nearest_to_top(mesh.vertices, ids, count);
+}
+
+/// A model with wavelet GFs at threshold eps (thesis 3.2; compress_gf, default basis):
+/// its Xi are the decompressed values, for FastSummationSolver over `hierarchy`.
+struct WaveletScene {
+  std::string name;  ///< "wavelet eps=0.05"
+  double eps = 0, compress_seconds = 0, compression = 0;
+  std::shared_ptr<const GFModel> model;
+};
+
+inline std::vector<WaveletScene> wavelet_scenes(const GFModel& m, const SubdivisionHierarchy& h,
+                                                const std::vector<double>& eps_list) {
+  std::vector<WaveletScene> out;
+  const int stored = static_cast<int>(m.columns.empty() ? m.free.size() : m.columns.size());
+  for (double eps : eps_list) {
+    CompressOptions o;
+    o.epsilon = eps;
+    WaveletScene w;
+    w.eps = eps;
+    char b[48];
+    std::snprintf(b, sizeof b, "wavelet eps=%g", eps);
+    w.name = b;
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::shared_ptr<WaveletGF> gf = compress_gf(m, h, o);
+    w.model = std::make_shared<const GFModel>(with_wavelet_gf(m, h, gf));
+    w.compress_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    w.compression = compression_ratio(*gf, stored);
+    out.push_back(std::move(w));
+  }
+  return out;
 }
 
 /// Icosphere of `levels` Loop steps, radius 5 cm.
@@ -101,16 +195,7 @@ inline DirectSolution direct_solve(const FemScene& sc, double G, const std::vect
 
 /// The `count` free vertices with GF columns closest to the topmost one.
 inline std::vector<int> top_patch(const GFModel& m, int count) {
-  std::vector<int> ids = m.columns.empty() ? m.free : m.columns;  // vertices with GF columns
-  int top = ids[0];
-  for (int v : ids)
-    if (m.mesh.vertices(2, v) > m.mesh.vertices(2, top)) top = v;
-  std::sort(ids.begin(), ids.end(), [&](int a, int b) {
-    return (m.mesh.vertices.col(a) - m.mesh.vertices.col(top)).squaredNorm() <
-           (m.mesh.vertices.col(b) - m.mesh.vertices.col(top)).squaredNorm();
-  });
-  ids.resize(std::min<size_t>(count, ids.size()));
-  return ids;
+  return nearest_to_top(m.mesh.vertices, m.columns.empty() ? m.free : m.columns, count);
 }
 
 }  // namespace deformable_gf::bench

@@ -4,7 +4,9 @@ set(DGF_SUITE_BENCHES bench_stability bench_haptic_latency bench_scaling bench_s
 foreach(b ${DGF_SUITE_BENCHES})
   add_executable(${b} bench/${b}.cpp)
   target_link_libraries(${b} deformable_gf_precompute deformable_gf_contact Threads::Threads)
+  target_compile_definitions(${b} PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endforeach()
+target_compile_definitions(bench_fem_baseline PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_custom_target(benchmarks DEPENDS ${DGF_SUITE_BENCHES} bench_fem_baseline bench_capacitance_updating
   bench_precompute_cma bench_precompute_methods)
 

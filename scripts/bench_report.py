@@ -104,7 +104,8 @@ def slope(x, y, last=None):
 # solve per column; FEM: sparse solves, between n^1.5 and n^2), for the results table.
 EXPECTED = {"precompute time": "BEM 2-3, FEM 1.5-2", "peak memory": "2 (dense GFs)",
             "model file size": "2", "dense summation": "1", "fresh factorisation": "3",
-            "single-vertex update": "2"}
+            "single-vertex update": "2", "fast summation, all": "1 (thesis Fig. 7.11: time ~ nnz)",
+            "fast summation, eps": "below 1 (nnz per column grows slower than n)"}
 
 
 def expected(cost):
@@ -119,6 +120,13 @@ def slope_row(lines, cost, var, x, y):
     k, k3 = slope(x, y), slope(x, y, 3)
     lines.append("| %s | %s | %.2f | %.2f | %s |" % (cost, var, k, k3, expected(cost)))
     return k
+
+
+def label_axes(axes, xlabels, ylabel, fontsize):
+    for ax, x in zip(axes, xlabels):
+        ax.set_xlabel(x)
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=fontsize)
 
 
 def save(fig, out, name):
@@ -227,11 +235,7 @@ def plot_scaling(raw, out):
             s, y = [fl(r["s"]) for r in rows], [fl(r["median_us"]) for r in rows]
             k = slope_row(lines, "dense summation, %s" % model, "s", s, y)
             axes[1].loglog(s, y, marker="o", label="%s, n = %s (slope %.2f)" % (model, rows[0]["n"], k))
-        axes[0].set_xlabel("vertices n")
-        axes[1].set_xlabel("constrained vertices s")
-        for ax in axes:
-            ax.set_ylabel("full deformation sum [us]")
-            ax.legend(fontsize=8)
+        label_axes(axes, ("vertices n", "constrained vertices s"), "full deformation sum [us]", 8)
         pngs.append(save(fig, out, "scaling_summation.png"))
     cap = read_csv(raw, "scaling_capacitance")
     if cap:
@@ -246,6 +250,28 @@ def plot_scaling(raw, out):
         ax.set_title("%s (n = %s)" % (cap[0]["model"], cap[0]["n"]))
         ax.legend()
         pngs.append(save(fig, out, "scaling_capacitance.png"))
+    fs = read_csv(raw, "scaling_fast_summation")
+    if fs:
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+        models = sorted({r["model"] for r in fs}, key=lambda m: fl(next(r["n"] for r in fs if r["model"] == m)))
+        dense = [next(r for r in fs if r["model"] == m) for m in models]  # one dense sum per model (first eps)
+        n, y = [fl(r["n"]) for r in dense], [fl(r["dense_median_us"]) for r in dense]
+        k = slope_row(lines, "dense summation of the same 60 GF columns", "n", n, y)
+        axes[0].loglog(n, y, "k-o", label="dense (slope %.2f)" % k)
+        for eps in sorted({fl(r["eps"]) for r in fs}):
+            rows = sorted([r for r in fs if fl(r["eps"]) == eps], key=lambda r: fl(r["n"]))
+            n, y = [fl(r["n"]) for r in rows], [fl(r["fast_median_us"]) for r in rows]
+            k = slope_row(lines, "fast summation, eps = %g" % eps, "n", n, y)
+            axes[0].loglog(n, y, marker="s", ls="--", label="fast, eps = %g (slope %.2f)" % (eps, k))
+        for m in models:
+            rows = sorted([r for r in fs if r["model"] == m], key=lambda r: fl(r["nnz_per_column"]))
+            axes[1].loglog([fl(r["nnz_per_column"]) for r in rows], [fl(r["fast_median_us"]) for r in rows],
+                           marker="s", label="%s, n = %s" % (m, rows[0]["n"]))
+        x, y = [fl(r["nnz_per_column"]) for r in fs], [fl(r["fast_median_us"]) for r in fs]
+        k = slope_row(lines, "fast summation, all models and eps", "nonzero blocks per column", x, y)
+        axes[1].set_title("fast summation vs nnz (slope %.2f over all points)" % k)
+        label_axes(axes, ("vertices n", "nonzero wavelet blocks per GF column"), "time per GF summed [us]", 7)
+        pngs.append(save(fig, out, "scaling_fast_summation.png"))
     return pngs, "\n".join(lines) + "\n"
 
 
@@ -254,20 +280,93 @@ def plot_baseline(raw, out):
     rows = read_csv(raw, "fem_baseline")
     if not rows:
         return [], ""
-    fig, ax = plt.subplots(figsize=(8, 4))
+    models = list(dict.fromkeys(r["model"] for r in rows))
+    fig, axes = plt.subplots(1, len(models), figsize=(6 * len(models), 4.5), squeeze=False, sharey=True)
     keys = (("fem_ms", 1, "FEM re-solve"), ("cma_solve_ms", 1, "CMA contact solve"),
             ("cma_deform_ms", 1, "CMA full deformation"), ("cap_force_us", 1e-3, "force from C^-1"),
             ("haptic_force_us", 1e-3, "haptic buffer force"))
-    w = 0.8 / len(rows)
-    for i, r in enumerate(rows):
-        ax.bar(np.arange(len(keys)) + i * w, [fl(r[k]) * f for k, f, _ in keys], w,
-               label="%s (%s), n = %s" % (r["model"], r["representation"], r["vertices"]))
-    ax.set_xticks(np.arange(len(keys)) + 0.4 - w / 2)
-    ax.set_xticklabels([t for _, _, t in keys], fontsize=8)
-    ax.set_yscale("log")
-    ax.set_ylabel("time per frame / per force [ms]")
-    ax.legend(fontsize=8)
+    for ax, model in zip(axes[0], models):
+        mrows = [r for r in rows if r["model"] == model]
+        w = 0.8 / len(mrows)
+        for i, r in enumerate(mrows):
+            ax.bar(np.arange(len(keys)) + i * w, [fl(r[k]) * f for k, f, _ in keys], w,
+                   label="%s (max err u %s)" % (r["representation"], g(fl(r["max_err_u"]), 2)))
+        ax.set_xticks(np.arange(len(keys)) + 0.4 - w / 2)
+        ax.set_xticklabels([t for _, _, t in keys], fontsize=7, rotation=15)
+        ax.set_yscale("log")
+        ax.set_title("%s, n = %s" % (model, mrows[0]["vertices"]))
+        ax.legend(fontsize=7)
+    axes[0][0].set_ylabel("time per frame / per force [ms]")
     return [save(fig, out, "fem_baseline.png")], ""
+
+
+def time_vs_error(raw):
+    """Run time against error: the wavelet curves of bench_wavelet_compression and the
+    constraint levels of bench_hierarchical_levels (the same run), as (figure, table lines)."""
+    hier = read_csv(raw, "hierarchical_levels")
+    wav = read_csv(raw, "wavelet_compression")
+    if not hier and not wav:
+        return None, []
+    model = hier[0]["model"] if hier else None
+    wrows = [r for r in wav if r["model"] == model] or wav
+    wmodel = (wrows[0]["model"] if model else "all models") if wrows else "not run"
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
+    lines = ["Wavelet GFs (bench_wavelet_compression, %s, BEM GFs): fast-summation time per GF summed against the "
+             "full-deformation error (max-norm) of the fast-summation CMA for s = 10 pushed vertices, against the "
+             "dense CMA. Hierarchical constraint levels (bench_hierarchical_levels, %s, FEM GFs): capacitance "
+             "set-up + solve of one smooth press against the RMS deformation error of the coarser constraints, "
+             "against the finest level's point constraints." % (wmodel, model or "not run"), "",
+             "| axis | variant | time | error |", "|---|---|---|---|"]
+    for basis in dict.fromkeys(r["basis"] for r in wrows):
+        rows = sorted([r for r in wrows if r["basis"] == basis], key=lambda r: fl(r["fast_us_per_gf"]))
+        axes[0].loglog([fl(r["fast_us_per_gf"]) for r in rows], [max(fl(r["err_s10"]), 1e-12) for r in rows],
+                       marker="o", label=basis)
+        for r in rows:
+            lines.append("| wavelet | %s, eps = %s | %s us/GF (dense %s) | %s |" % (
+                basis, r["eps"], g(fl(r["fast_us_per_gf"])), g(fl(r["dense_us_per_gf"])), g(fl(r["err_s10"]), 2)))
+            if basis == wrows[0]["basis"]:
+                axes[0].annotate("eps %s" % r["eps"], (fl(r["fast_us_per_gf"]), max(fl(r["err_s10"]), 1e-12)),
+                                 fontsize=6)
+    if wrows:
+        d = float(np.median([fl(r["dense_us_per_gf"]) for r in wrows]))
+        axes[0].axvline(d, color="k", ls="--", lw=0.8, label="dense summation (median %s us)" % g(d))
+    axes[0].set_xlabel("fast-summation time per GF [us]")
+    axes[0].set_ylabel("relative deformation error")
+    axes[0].set_title("wavelet GFs, %s" % wmodel)
+    axes[0].legend(fontsize=7)
+    if hier:
+        rows = [r for r in hier if fl(r["rms_err_u"]) > 0]
+        axes[1].loglog([fl(r["solve_ms"]) for r in rows], [fl(r["rms_err_u"]) for r in rows], "s-",
+                       label="coarser constraint levels")
+        for r in rows:
+            axes[1].annotate("level %s (s = %s)" % (r["level"], r["s"]), (fl(r["solve_ms"]), fl(r["rms_err_u"])),
+                             fontsize=7)
+        for r in hier:
+            if fl(r["rms_err_u"]) == 0:
+                axes[1].axvline(fl(r["solve_ms"]), color="k", ls="--", lw=0.8,
+                                label="finest level %s, s = %s (reference)" % (r["level"], r["s"]))
+            lines.append("| hierarchical level | level %s, s = %s | %s ms [%s, %s] | %s |" % (
+                r["level"], r["s"], g(fl(r["solve_ms"])), g(fl(r["solve_p25_ms"])), g(fl(r["solve_p75_ms"])),
+                g(fl(r["rms_err_u"]), 2)))
+        axes[1].set_xlabel("capacitance set-up + solve [ms]")
+        axes[1].set_title("hierarchical constraint levels, %s" % model)
+        axes[1].legend(fontsize=7)
+    for ax in axes:
+        ax.grid(True, which="both", alpha=0.3)
+    return fig, lines
+
+
+@plotter("bench_hierarchical_levels")
+def plot_time_vs_error(raw, out):
+    fig, lines = time_vs_error(raw)
+    if fig is None:
+        return [], ""
+    TIME_VS_ERROR.extend(lines)
+    return [save(fig, out, "time_vs_error.png")], "\nRun time against error (time_vs_error.png):\n\n" + \
+        "\n".join(lines) + "\n"
+
+
+TIME_VS_ERROR = []
 
 
 @plotter("bench_skip")
@@ -326,10 +425,15 @@ def results(raw, runs, logs, mode):
                 g(fl(r["cma_solve_ms"]) + fl(r["cma_deform_ms"])), g(fl(r["speedup_frame"]), 4),
                 g(fl(r["cap_force_us"])), g(fl(r["speedup_cap_force"]), 4), g(fl(r["haptic_force_us"])),
                 g(fl(r["speedup_haptic_force"]), 4), g(fl(r["max_err_u"]), 2), g(fl(r["max_err_force"]), 2)))
-        L += ["", "A 10,000-vertex row is missing: a contactable subset now keeps only its columns in memory, "
-              "but a FEM solve of a 10k-vertex model with the default interior mesh is large (the precompute "
-              "of a 10,242-vertex sphere passed 12 GB and 5 min before it was stopped) and was not run; "
-              "wavelet GFs plug into the bench's `representations` hook."]
+        part = [r for r in fb if r.get("fem_frames") and r["fem_frames"] != r["frames_in_contact"]]
+        for r in part[:1]:
+            L += ["", "%s (%s vertices, GF columns for the %s vertices the sequence can reach, on the FEM "
+                  "re-solve's own TetGen mesh of %s nodes): the FEM was re-solved on %s of the %s frames in "
+                  "contact (one factorisation each); its errors are over those frames, the CMA's times over all." % (
+                      r["model"], r["vertices"], r["column_vertices"], r["tet_nodes"], r["fem_frames"],
+                      r["frames_in_contact"])]
+        L += ["", "Wavelet rows solve the dense row's active set and prescribed displacements of each frame with "
+              "the fast-summation CMA (capacitance set-up by selective reconstruction, solve, fast summation)."]
     else:
         L.append("not run")
 
@@ -351,6 +455,11 @@ def results(raw, runs, logs, mode):
         L += ["", "A 1 kHz loop has 1000 us per step; the max includes preemption by the OS on the shared machine."]
     else:
         L.append("not run")
+
+    # -- run time against error
+    L += ["", "## Run time against error: wavelet GFs and hierarchical constraint levels", ""]
+    L += (TIME_VS_ERROR + ["", "Plot: [time_vs_error.png](benchmarks/time_vs_error.png)."]) if TIME_VS_ERROR \
+        else ["not run"]
 
     # -- stability
     L += ["", "## Numerical stability", ""]
