@@ -21,7 +21,9 @@
 // ball sequence can reach only (contactable subset, 2.1.6), computed on the same TetGen
 // mesh the FEM re-solve uses. A 10k re-solve factorises ~10^5 nodes (about a minute), so
 // that row re-solves the FEM on --fem-frames-10k frames (default 3, spread over the
-// sequence) while the CMA runs every frame; its errors are over those frames.
+// sequence) while the CMA runs every frame; its errors are over those frames. --quick:
+// nodule L3 (258 vertices), 8 frames, eps 0.2, dense and as a contactable subset with 3
+// FEM frames (the 10k row's set-up in small).
 //   usage: bench_fem_baseline [--quick] [--frames N] [--fem-frames-10k N] [--no-10k] [--out DIR]
 //   (writes DIR/fem_baseline.csv). Times are medians [p25, p75] over the frames.
 #include <algorithm>
@@ -239,6 +241,8 @@ int main(int argc, char** argv) {
   if (args.quick) {
     const TriangleMesh n3 = nodule(3).mesh;
     cases.push_back({"nodule L3", n3, select_bottom_fraction(n3, 2, 0.15)});
+    // the 10k row's set-up in small: columns where the ball reaches, FEM on 3 frames
+    cases.push_back({"nodule L3 subset", n3, select_bottom_fraction(n3, 2, 0.15), true, 3});
     frames = std::min(frames, 8);
     eps = {0.2};
   } else {

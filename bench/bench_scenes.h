@@ -112,6 +112,38 @@ struct WaveletScene {
   std::shared_ptr<const GFModel> model;
 };
 
+/// with_wavelet_gf for a model with a contactable subset too: Xi_pp / Xi_up hold the
+/// decompressed values of the stored columns only, float32 (with_wavelet_gf decompresses
+/// every free vertex's column densely: 3|free| x 3|free| doubles, 7 GB at 10k vertices).
+inline GFModel with_wavelet_columns(const GFModel& m, const SubdivisionHierarchy& h,
+                                    std::shared_ptr<const WaveletGF> w) {
+  if (m.columns.empty()) return with_wavelet_gf(m, h, w);
+  std::vector<Eigen::Index> stored;  // scalar columns of the column vertices
+  for (int v : m.columns)
+    for (int a = 0; a < 3; ++a) stored.push_back(3 * m.free_index[v] + a);
+  auto part = [&](const SparseBlockColumns& c, const std::vector<std::vector<int>>& domains,
+                  const std::vector<int>& index) {
+    SparseBlockColumns sub;
+    sub.block_rows = c.block_rows;
+    for (int v : m.columns) {
+      const int f = m.free_index[v];
+      for (int64_t k = c.col_ptr[f]; k < c.col_ptr[f + 1]; ++k) {
+        sub.row.push_back(c.row[k]);
+        sub.blocks.insert(sub.blocks.end(), &c.blocks[9 * k], &c.blocks[9 * k] + 9);
+      }
+      sub.col_ptr.push_back(static_cast<int64_t>(sub.row.size()));
+    }
+    const WaveletRowSpace rows(h, domains, index, m.areas, w->options.wavelet);
+    const Eigen::MatrixXf dense = decompress(sub, rows).cast<float>();
+    return GFMatrix::with_columns(dense, stored, 3 * static_cast<Eigen::Index>(m.free.size()));
+  };
+  GFModel out = m;
+  out.xi_pp = part(w->pp, w->domains_pp, m.free_index);
+  out.xi_up = part(w->up, w->domains_up, m.fixed_index);
+  out.wavelet = std::move(w);
+  return out;
+}
+
 inline std::vector<WaveletScene> wavelet_scenes(const GFModel& m, const SubdivisionHierarchy& h,
                                                 const std::vector<double>& eps_list) {
   std::vector<WaveletScene> out;
@@ -126,7 +158,7 @@ inline std::vector<WaveletScene> wavelet_scenes(const GFModel& m, const Subdivis
     w.name = b;
     const auto t0 = std::chrono::steady_clock::now();
     const std::shared_ptr<WaveletGF> gf = compress_gf(m, h, o);
-    w.model = std::make_shared<const GFModel>(with_wavelet_gf(m, h, gf));
+    w.model = std::make_shared<const GFModel>(with_wavelet_columns(m, h, gf));
     w.compress_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     w.compression = compression_ratio(*gf, stored);
     out.push_back(std::move(w));
