@@ -9,7 +9,8 @@
 //    wavelet-domain sum + one inverse FWT, 3.54) of the same 60 GF columns (the 20 top
 //    vertices, random weights) vs n and vs the nonzeros per column (thesis Fig. 7.11), on
 //    the nodule L = 2..5 (--quick 2..3) with GF columns for those 20 vertices only (FEM,
-//    float32), eps = 0.01, 0.05, 0.2, 0.5.
+//    float32), eps = 0.01, 0.05, 0.2, 0.5; the inverse FWT alone is timed too (its share
+//    per GF is 1/60 of it), and the wavelet-domain sum per GF is the rest.
 // Medians [p25, p75] over repetitions. Writes scaling_precompute.csv, scaling_summation.csv,
 // scaling_capacitance.csv, scaling_fast_summation.csv.
 //   usage: bench_scaling [--quick] [--out DIR]
@@ -126,8 +127,9 @@ void capacitance(const Args& args, Csv& csv, const std::string& name, const FemS
 
 void fast_summation(const Args& args, Csv& csv) {
   std::printf("\nDense vs fast summation of 60 GF columns (20 top vertices), per GF summed; medians [p25, p75]\n\n"
-              "| model | n | eps | nonzero blocks per column | fast sum [us/GF] | dense sum [us/GF] | dense / fast |\n"
-              "|---|---|---|---|---|---|---|\n");
+              "| model | n | eps | nonzero blocks per column | fast sum [us/GF] | of which the sparse sum [us/GF] | "
+              "one inverse FWT [us] | dense sum [us/GF] | dense / fast |\n"
+              "|---|---|---|---|---|---|---|---|---|\n");
   const int reps = args.quick ? 11 : 51;
   for (int l = 2; l <= (args.quick ? 3 : 5); ++l) {
     const std::string name = "nodule L" + std::to_string(l);
@@ -146,20 +148,22 @@ void fast_summation(const Args& args, Csv& csv) {
     const SubdivisionHierarchy h = model_hierarchy(m);
     for (const WaveletScene& w : wavelet_scenes(m, h, {0.01, 0.05, 0.2, 0.5})) {
       FastSummationSolver fast(w.model, h, 1e4);
-      std::vector<double> tf, td;
+      std::vector<double> tf, td, ti;
       volatile double sink = 0;
       for (int r = 0; r < reps; ++r) {  // side by side, alternating
         Eigen::VectorXd a, b;
         tf.push_back(time_seconds([&] { a = fast.sum_columns(cols, x); }) * per_gf);
         td.push_back(time_seconds([&] { b = m.xi_pp.multiply_columns(cols, x); }) * per_gf);
+        ti.push_back(time_seconds([&] { a = fast.sum_columns({}, Eigen::VectorXd(0)); }) * 1e6);  // the inverse FWT alone
         sink = sink + a(0) + b(0);
       }
-      const Stats f = stats(tf), d = stats(td);
+      const Stats f = stats(tf), d = stats(td), i = stats(ti);
+      const double sparse = f.median - i.median * per_gf / 1e6;  // the wavelet-domain sum alone, per GF
       const double nnz = static_cast<double>(w.model->wavelet->pp.nnz()) / m.columns.size();
       csv.row({name, num(m.num_vertices()), num(w.eps), num(nnz), num(f.median), num(f.p25), num(f.p75),
-               num(d.median), num(d.p25), num(d.p75)});
-      std::printf("| %s | %d | %g | %.0f | %s | %s | %.2f |\n", name.c_str(), m.num_vertices(), w.eps, nnz,
-                  fmt(f, 1, "%.3g").c_str(), fmt(d, 1, "%.3g").c_str(), d.median / f.median);
+               num(d.median), num(d.p25), num(d.p75), num(i.median), num(sparse)});
+      std::printf("| %s | %d | %g | %.0f | %s | %.3g | %.3g | %s | %.2f |\n", name.c_str(), m.num_vertices(), w.eps, nnz,
+                  fmt(f, 1, "%.3g").c_str(), sparse, i.median, fmt(d, 1, "%.3g").c_str(), d.median / f.median);
       std::fflush(stdout);
     }
   }
@@ -173,7 +177,8 @@ int main(int argc, char** argv) {
     Csv pre(args, "scaling_precompute", {"model", "n", "method", "seconds", "peak_mib", "file_mib"});
     Csv sum(args, "scaling_summation", {"model", "n", "s", "median_us", "p25_us", "p75_us"});
     Csv fsum(args, "scaling_fast_summation", {"model", "n", "eps", "nnz_per_column", "fast_median_us", "fast_p25_us",
-                                              "fast_p75_us", "dense_median_us", "dense_p25_us", "dense_p75_us"});
+                                              "fast_p75_us", "dense_median_us", "dense_p25_us", "dense_p75_us", "ifwt_us",
+                                              "sparse_us"});
     Csv cap(args, "scaling_capacitance", {"model", "n", "s", "fresh_median_us", "fresh_p25_us", "fresh_p75_us",
                                           "update_median_us", "update_p25_us", "update_p75_us"});
     precompute(args, pre);

@@ -104,7 +104,8 @@ def slope(x, y, last=None):
 # solve per column; FEM: sparse solves, between n^1.5 and n^2), for the results table.
 EXPECTED = {"precompute time": "BEM 2-3, FEM 1.5-2", "peak memory": "2 (dense GFs)",
             "model file size": "2", "dense summation": "1", "fresh factorisation": "3",
-            "single-vertex update": "2", "fast summation, all": "1 (thesis Fig. 7.11: time ~ nnz)",
+            "single-vertex update": "2", "inverse FWT's share": "below 1 (the O(n) inverse FWT does not grow with nnz)",
+            "fast summation, all": "1 (thesis Fig. 7.11: time ~ nnz)",
             "fast summation, eps": "below 1 (nnz per column grows slower than n)"}
 
 
@@ -263,14 +264,19 @@ def plot_scaling(raw, out):
             n, y = [fl(r["n"]) for r in rows], [fl(r["fast_median_us"]) for r in rows]
             k = slope_row(lines, "fast summation, eps = %g" % eps, "n", n, y)
             axes[0].loglog(n, y, marker="s", ls="--", label="fast, eps = %g (slope %.2f)" % (eps, k))
+        key = "sparse_us" if "sparse_us" in fs[0] else "fast_median_us"
         for m in models:
             rows = sorted([r for r in fs if r["model"] == m], key=lambda r: fl(r["nnz_per_column"]))
-            axes[1].loglog([fl(r["nnz_per_column"]) for r in rows], [fl(r["fast_median_us"]) for r in rows],
+            axes[1].loglog([fl(r["nnz_per_column"]) for r in rows], [fl(r[key]) for r in rows],
                            marker="s", label="%s, n = %s" % (m, rows[0]["n"]))
-        x, y = [fl(r["nnz_per_column"]) for r in fs], [fl(r["fast_median_us"]) for r in fs]
-        k = slope_row(lines, "fast summation, all models and eps", "nonzero blocks per column", x, y)
-        axes[1].set_title("fast summation vs nnz (slope %.2f over all points)" % k)
+        x = [fl(r["nnz_per_column"]) for r in fs]
+        k = slope_row(lines, "fast summation, all models and eps (with the inverse FWT's share)",
+                      "nonzero blocks per column", x, [fl(r["fast_median_us"]) for r in fs])
+        k = slope_row(lines, "fast summation, all models and eps (wavelet-domain sum alone)",
+                      "nonzero blocks per column", x, [fl(r[key]) for r in fs])
+        axes[1].set_title("wavelet-domain sum (without the inverse FWT) vs nnz: slope %.2f" % k)
         label_axes(axes, ("vertices n", "nonzero wavelet blocks per GF column"), "time per GF summed [us]", 7)
+        axes[1].set_ylabel("wavelet-domain sum per GF [us]")
         pngs.append(save(fig, out, "scaling_fast_summation.png"))
     return pngs, "\n".join(lines) + "\n"
 
@@ -421,7 +427,9 @@ def results(raw, runs, logs, mode):
               "max rel. error u / force |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in fb:
             L.append("| %s | %s | %s | %s | %s | %s | %sx | %s | %sx | %s | %sx | %s / %s |" % (
-                r["model"], r["vertices"], r["representation"], g(fl(r["s_median"])), g(fl(r["fem_ms"])),
+                r["model"], r["vertices"], r["representation"] + (
+                    " (%s frames refused)" % r["frames_refused"] if r.get("frames_refused", "0") != "0" else ""),
+                g(fl(r["s_median"])), g(fl(r["fem_ms"])),
                 g(fl(r["cma_solve_ms"]) + fl(r["cma_deform_ms"])), g(fl(r["speedup_frame"]), 4),
                 g(fl(r["cap_force_us"])), g(fl(r["speedup_cap_force"]), 4), g(fl(r["haptic_force_us"])),
                 g(fl(r["speedup_haptic_force"]), 4), g(fl(r["max_err_u"]), 2), g(fl(r["max_err_force"]), 2)))
