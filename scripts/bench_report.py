@@ -519,6 +519,16 @@ def results(raw, runs, logs, mode):
                   g(fl(acc[0]["rcond"]), 2) if acc else "n/a", acc[0]["delta"] if acc else "n/a",
                   g(fl(acc[-1]["rcond"]), 2) if acc else "n/a", acc[-1]["delta"] if acc else "n/a",
                   len(ref), len(sing), ref[0]["message"].strip('"') if ref else "")]
+    comp = read_csv(raw, "stability_compressed")
+    if comp:
+        L += ["", "Compressed (wavelet) GFs at high eps: a walk of contact patches of 1 to 150 vertices through "
+              "the fast-summation CMA's sequential updating (issue 5 item 8):", "",
+              "| wavelet | eps | compression | refused | non-finite | max rel. diff. vs fresh inverse | "
+              "max force rel. error vs uncompressed CMA |", "|---|---|---|---|---|---|---|"]
+        for r in comp:
+            L.append("| %s | %s | %s | %s | %s | %s | %s |" % (
+                r["wavelet"], r["eps"], g(fl(r["compression"])), r["refused"], r["nonfinite"],
+                g(fl(r["err_vs_fresh"]), 2), g(fl(r["err_force"]), 2)))
 
     # -- skip
     sk = read_csv(raw, "skip")

@@ -52,6 +52,9 @@ TEST(FastSummation, EqualsDenseCmaOnTheDecompressedGFs) {
       EXPECT_LT((b.force - a.force).norm(), 1e-9 * a.force.norm());
       EXPECT_LT((b.torque - a.torque).norm(), 1e-9 * a.torque.norm());
       EXPECT_LT(rel(fast.displacements(b), dense.displacements(a)), 1e-9);
+      // what step 8 (3.65) would enforce holds already: at S the sum gives the prescribed values
+      const Eigen::Matrix3Xd ub = fast.displacements(b);
+      for (size_t i = 0; i < S.size(); ++i) EXPECT_LT((ub.col(S[i]) - u.col(i)).norm(), 1e-9 * u.norm());
     }
     // entries reconstructed once are reused: the later frames overlap the earlier ones
     EXPECT_LT(fast.counters().blocks_reconstructed, fast.counters().block_requests / 2);
