@@ -10,7 +10,8 @@
 //   usage: bench_wavelet_compression [--quick] [--csv FILE] [--md FILE] [--bases B,...]
 //          [--eps E,...] [MODEL.h5 ...]
 // Without model files: the nodule at L = 2, 3, 4 and the icosphere L = 4 (BEM GFs,
-// float32). --bases picks from lifted-linear, unlifted-linear, lifted-butterfly,
+// float32). --hierarchical-level L compresses the level-L hierarchical GFs (3.79, from the
+// dense ones) instead of the point GFs, as the thesis did for its dragon. --bases picks from lifted-linear, unlifted-linear, lifted-butterfly,
 // unlifted-butterfly (default all four), each optionally with "+base" (the base level is
 // thresholded too; otherwise it is kept, which caps the compression at n / base vertices). Times are medians [p25, p75] over repetitions, fast and dense alternating.
 // A deformation error "nan" means the fast-summation CMA refused the scenario because the
@@ -33,6 +34,7 @@
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/vertex_selection.h"
 #include "deformable_gf/model/model_file.h"
+#include "deformable_gf/multires/hierarchical_gf.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 
 #include "bench_stats.h"
@@ -207,6 +209,7 @@ std::vector<double> parse_eps(const std::string& list) {
 
 int main(int argc, char** argv) {
   bool quick = false;
+  int hier_level = -1;  // --hierarchical-level l: compress the level-l hierarchical GFs (3.79) instead
   std::string csv_path, md_path, bases_arg = "lifted-linear,unlifted-linear,lifted-butterfly,unlifted-butterfly", eps_arg;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
@@ -215,10 +218,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--md") && i + 1 < argc) md_path = argv[++i];
     else if (!std::strcmp(argv[i], "--bases") && i + 1 < argc) bases_arg = argv[++i];
     else if (!std::strcmp(argv[i], "--eps") && i + 1 < argc) eps_arg = argv[++i];
+    else if (!std::strcmp(argv[i], "--hierarchical-level") && i + 1 < argc) hier_level = std::atoi(argv[++i]);
     else if (argv[i][0] == '-') {
       std::fprintf(stderr,
                    "usage: bench_wavelet_compression [--quick] [--csv FILE] [--md FILE] [--bases B,...] [--eps E,...] "
-                   "[MODEL.h5 ...]\n");
+                   "[--hierarchical-level L] [MODEL.h5 ...]\n");
       return 2;
     } else files.push_back(argv[i]);
   }
@@ -239,6 +243,12 @@ int main(int argc, char** argv) {
         cases.push_back(bem("icosphere L4", s, nodule_fixed_vertices(s)));
       }
     }
+    if (hier_level >= 0)  // the thesis's dragon anchor (7.4.4) compresses level-0 hierarchical GFs
+      for (Case& c : cases) {
+        const HierarchicalBasis basis(model_hierarchy(*c.model));
+        c.model = std::make_shared<GFModel>(level_model(*c.model, basis, hier_level));
+        c.name += " (hierarchical GFs, level " + std::to_string(hier_level) + ")";
+      }
     const std::vector<double> eps = !eps_arg.empty() ? parse_eps(eps_arg)
                                     : quick          ? std::vector<double>{0.01, 0.1, 0.5}
                                                      : std::vector<double>{0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5};
