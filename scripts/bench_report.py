@@ -628,8 +628,10 @@ SLOPES = []
 def results_large(raw, out, runs):
     """--large: the bunny wavelet benches; their CSVs merged and plotted by plot_wavelet_bench.py."""
     L = ["# Large benchmarks: wavelet GFs of the remeshed bunny", "",
-         "Written by `scripts/bench_report.py` from one run of", "", "```bash",
+         "Written by `scripts/bench_report.py` from the outputs of", "", "```bash",
          "bash scripts/run_benchmarks.sh --large", "```", "",
+         "(or of `--large --only B` reruns of single benches; each bench's comparisons are from its own run, its "
+         "wall time is in the table).", "",
          "(dense BEM models made by `scripts/make_bench_models.sh`; tables per bench below, plots from all "
          "their rows).", "", "| bench | command | status | wall time [s] |", "|---|---|---|---|"]
     for r in runs:
