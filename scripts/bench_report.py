@@ -409,7 +409,8 @@ def g(x, d=3):
 
 def results(raw, runs, logs, mode):
     L = ["# Results of the benchmark and stress suite", "",
-         "Every number below was written by `scripts/bench_report.py` from the outputs of one run of",
+         "Every number below was written by `scripts/bench_report.py` from the outputs of one run of "
+         "(`--only B` would rerun single benches into the same outputs; none was for this page)",
          "", "```bash", "bash scripts/run_benchmarks.sh%s" % (" --quick" if mode == "quick" else ""), "```", "",
          "(mode: %s) on this project's 2-core machine; the per-bench tables and plots are in "
          "[docs/benchmarks/](benchmarks/). Only the thesis's figures (Java on a 450 MHz Pentium III, 2001) are "
