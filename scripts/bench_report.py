@@ -409,8 +409,7 @@ def g(x, d=3):
 
 def results(raw, runs, logs, mode):
     L = ["# Results of the benchmark and stress suite", "",
-         "Every number below was written by `scripts/bench_report.py` from the outputs of one run of "
-         "(`--only B` would rerun single benches into the same outputs; none was for this page)",
+         "Every number below was written by `scripts/bench_report.py` from the outputs of one run of%s" % rerun_note(raw),
          "", "```bash", "bash scripts/run_benchmarks.sh%s" % (" --quick" if mode == "quick" else ""), "```", "",
          "(mode: %s) on this project's 2-core machine; the per-bench tables and plots are in "
          "[docs/benchmarks/](benchmarks/). Only the thesis's figures (Java on a 450 MHz Pentium III, 2001) are "
@@ -626,13 +625,20 @@ def results(raw, runs, logs, mode):
 SLOPES = []
 
 
+def rerun_note(raw):
+    """The benches that `run_benchmarks.sh --only` reran into this run's outputs, if any."""
+    path = os.path.join(raw, "rerun.txt")
+    if not os.path.exists(path):
+        return ""
+    names = sorted(set(open(path).read().split()))
+    return " (and of later `--only` reruns of %s)" % ", ".join(names)
+
+
 def results_large(raw, out, runs):
     """--large: the bunny wavelet benches; their CSVs merged and plotted by plot_wavelet_bench.py."""
     L = ["# Large benchmarks: wavelet GFs of the remeshed bunny", "",
-         "Written by `scripts/bench_report.py` from the outputs of", "", "```bash",
+         "Written by `scripts/bench_report.py` from the outputs of one run of%s" % rerun_note(raw), "", "```bash",
          "bash scripts/run_benchmarks.sh --large", "```", "",
-         "(or of `--large --only B` reruns of single benches; each bench's comparisons are from its own run, its "
-         "wall time is in the table).", "",
          "(dense BEM models made by `scripts/make_bench_models.sh`; tables per bench below, plots from all "
          "their rows).", "", "| bench | command | status | wall time [s] |", "|---|---|---|---|"]
     for r in runs:

@@ -68,6 +68,7 @@ while IFS='|' read -r entry full quickargs; do
   [ "${args}" = "-" ] && continue
   if [ -n "${only}" ]; then
     [[ "${only}" == *",${name},"* ]] || continue
+    echo "${name}" >> "${raw}/rerun.txt"  # the report names the benches rerun after the run
     grep -v "^${name}," "${raw}/runs.csv" > "${raw}/runs.csv.tmp" || true
     mv "${raw}/runs.csv.tmp" "${raw}/runs.csv"
   fi
