@@ -1,5 +1,7 @@
 #include "deformable_gf/cma/constraint_ids.h"
 
+#include <cmath>
+
 #include <stdexcept>
 
 namespace deformable_gf {
@@ -44,6 +46,39 @@ std::vector<Eigen::Index> positions_in(const std::vector<Eigen::Index>& indices,
   std::vector<Eigen::Index> pos(cols.size());
   for (size_t k = 0; k < cols.size(); ++k) pos[k] = where[cols[k]];
   return pos;
+}
+
+std::vector<Eigen::Index> traction_columns(const GFModel& m, const std::vector<int>& ids,
+                                           const Eigen::Matrix3Xd& tractions, std::vector<char>& used) {
+  if (tractions.cols() != static_cast<Eigen::Index>(ids.size()))
+    throw std::invalid_argument("got " + std::to_string(tractions.cols()) + " tractions for " +
+                                std::to_string(ids.size()) + " traction vertices");
+  if (!tractions.allFinite()) throw std::invalid_argument("applied traction is not finite");
+  for (int v : ids)
+    if (v >= 0 && v < m.num_vertices() && used[v])
+      throw std::invalid_argument("traction vertex " + std::to_string(v) +
+                                  " is also displacement-constrained; a vertex takes one or the other");
+  return scalar_indices(free_positions(m, ids, "traction", used));
+}
+
+Eigen::Vector3d body_force_parameter(const GFModel& m, double G, const Eigen::Vector3d& g, double rho) {
+  if (!(std::isfinite(rho) && rho >= 0) || !g.allFinite())
+    throw std::invalid_argument("gravity needs a finite density >= 0 kg/m^3 and a finite acceleration");
+  if (rho > 0 && !m.has_gravity())
+    throw std::invalid_argument("the model has no body-force response; recompute it with this gf_precompute");
+  return rho * m.length_scale_m / G * g;
+}
+
+void add_contact_forces(const GFModel& m, ContactSolution& sol) {
+  const double L = m.length_scale_m;
+  const Eigen::Index s = static_cast<Eigen::Index>(sol.constrained.size());
+  sol.nodal_forces.resize(3, s);
+  for (Eigen::Index i = 0; i < s; ++i) {
+    const int v = sol.constrained[i];
+    sol.nodal_forces.col(i) = m.areas(v) * L * L * sol.tractions.col(i);  // eq. 2.5
+    sol.force += sol.nodal_forces.col(i);                                 // eq. 4.11
+    sol.torque += (L * m.mesh.vertices.col(v)).cross(sol.nodal_forces.col(i));
+  }
 }
 
 }  // namespace deformable_gf

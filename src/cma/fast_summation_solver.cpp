@@ -186,17 +186,9 @@ ContactSolution FastSummationSolver::solve(const Eigen::Matrix3Xd& u_S, const st
     throw std::invalid_argument("got " + std::to_string(u_S.cols()) + " displacements for " + std::to_string(s) +
                                 " constrained vertices");
   if (!u_S.allFinite()) throw std::invalid_argument("prescribed displacement is not finite");
-  if (tractions.cols() != static_cast<Eigen::Index>(traction_ids.size()))
-    throw std::invalid_argument("got " + std::to_string(tractions.cols()) + " tractions for " +
-                                std::to_string(traction_ids.size()) + " traction vertices");
-  if (!tractions.allFinite()) throw std::invalid_argument("applied traction is not finite");
   std::vector<char> used(m.num_vertices(), 0);
   for (int v : S_) used[v] = 1;
-  for (int v : traction_ids)
-    if (v >= 0 && v < m.num_vertices() && used[v])
-      throw std::invalid_argument("traction vertex " + std::to_string(v) +
-                                  " is also displacement-constrained; a vertex takes one or the other");
-  const std::vector<Eigen::Index> T_cols = scalar_indices(free_positions(m, traction_ids, "traction", used));
+  const std::vector<Eigen::Index> T_cols = traction_columns(m, traction_ids, tractions, used);
   const Eigen::VectorXd pT = Eigen::Map<const Eigen::VectorXd>(tractions.data(), tractions.size()) / G_;
 
   Eigen::VectorXd lambda(3 * s);
@@ -229,13 +221,7 @@ ContactSolution FastSummationSolver::solve(const Eigen::Matrix3Xd& u_S, const st
   sol.loads << lambda, pT;
   sol.body_force = gamma_;
   sol.tractions = Eigen::Map<const Eigen::Matrix3Xd>(lambda.data(), 3, s) * G_;
-  sol.nodal_forces.resize(3, s);
-  for (Eigen::Index i = 0; i < s; ++i) {
-    const int v = S_[i];
-    sol.nodal_forces.col(i) = m.areas(v) * L * L * sol.tractions.col(i);  // eq. 2.5
-    sol.force += sol.nodal_forces.col(i);                                 // eq. 4.11
-    sol.torque += (L * m.mesh.vertices.col(v)).cross(sol.nodal_forces.col(i));
-  }
+  add_contact_forces(m, sol);  // eqs. 2.5, 4.11
   return sol;
 }
 
@@ -252,11 +238,7 @@ Eigen::Matrix3Xd FastSummationSolver::displacements(const ContactSolution& sol, 
 }
 
 void FastSummationSolver::set_gravity(const Eigen::Vector3d& g, double rho) {
-  if (!(std::isfinite(rho) && rho >= 0) || !g.allFinite())
-    throw std::invalid_argument("gravity needs a finite density >= 0 kg/m^3 and a finite acceleration");
-  if (rho > 0 && !model_->has_gravity())
-    throw std::invalid_argument("the model has no body-force response; recompute it with this gf_precompute");
-  gamma_ = rho * model_->length_scale_m / G_ * g;
+  gamma_ = body_force_parameter(*model_, G_, g, rho);
 }
 
 }  // namespace deformable_gf

@@ -1,11 +1,12 @@
-// Checks shared by the CMA solvers (dense and fast-summation) on the vertex ids they are
-// asked to constrain or load.
+// Checks and bookkeeping shared by the CMA solvers (dense and fast-summation): the vertex
+// ids they are asked to constrain or load, the body-force parameter, the contact forces.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "deformable_gf/capacitance/principal_inverse.h"
+#include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/model/gf_model.h"
 
 namespace deformable_gf {
@@ -22,5 +23,20 @@ SingularCapacitanceError with_vertices(const SingularCapacitanceError& e, const 
 /// Position of each of `cols` in `indices` (both scalar ids below `domain`); -1 if absent.
 std::vector<Eigen::Index> positions_in(const std::vector<Eigen::Index>& indices,
                                        const std::vector<Eigen::Index>& cols, size_t domain);
+
+/// The scalar GF columns of the traction vertices `ids` with `tractions` (3 x |ids|, Pa):
+/// refuses a count mismatch, non-finite tractions, a vertex already marked in `used` (the
+/// caller marks its displacement-constrained ones) and everything free_positions refuses.
+std::vector<Eigen::Index> traction_columns(const GFModel& m, const std::vector<int>& ids,
+                                           const Eigen::Matrix3Xd& tractions, std::vector<char>& used);
+
+/// The nondimensional body force gamma = rho L / G g (eq. 2.19) after checking the
+/// density, the acceleration and that the model has a body-force response.
+Eigen::Vector3d body_force_parameter(const GFModel& m, double shear_modulus_pa, const Eigen::Vector3d& gravity_mps2,
+                                     double density_kgm3);
+
+/// Fills sol.nodal_forces (f_j = a_j L^2 p_j, eq. 2.5), sol.force (eq. 4.11) and sol.torque
+/// about the model origin from sol.tractions at sol.constrained.
+void add_contact_forces(const GFModel& m, ContactSolution& sol);
 
 }  // namespace deformable_gf
