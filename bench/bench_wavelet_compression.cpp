@@ -8,12 +8,14 @@
 // and n/10 up to 200). The wavelet GFs are never decompressed whole, so dense models of
 // 10k vertices fit (the dense float32 model itself is then the largest allocation).
 //   usage: bench_wavelet_compression [--quick] [--csv FILE] [--md FILE] [--bases B,...]
-//          [--eps E,...] [MODEL.h5 ...]
+//          [--eps E,...] [--hierarchical-level L] [--wavelet-levels K] [MODEL.h5 ...]
 // Without model files: the nodule at L = 2, 3, 4 and the icosphere L = 4 (BEM GFs,
 // float32). --hierarchical-level L compresses the level-L hierarchical GFs (3.79, from the
 // dense ones) instead of the point GFs, as the thesis did for its dragon. --bases picks from lifted-linear, unlifted-linear, lifted-butterfly,
 // unlifted-butterfly (default all four), each optionally with "+base" (the base level is
-// thresholded too; otherwise it is kept, which caps the compression at n / base vertices). Times are medians [p25, p75] over repetitions, fast and dense alternating.
+// thresholded too; otherwise it is kept, which caps the compression at n / base vertices).
+// --wavelet-levels K transforms on the finest K levels only (drop_coarse_levels): the same
+// GFs over a finer base, to measure what the base size costs (3.2.6). Times are medians [p25, p75] over repetitions, fast and dense alternating.
 // A deformation error "nan" means the fast-summation CMA refused the scenario because the
 // capacitance matrix of the thresholded GFs is numerically singular.
 #include <algorithm>
@@ -77,10 +79,15 @@ struct Basis {
 };
 
 void run_case(const Case& c, const std::vector<Basis>& bases, const std::vector<double>& eps_list, int reps,
-              FILE* csv, FILE* md) {
+              int wavelet_levels, FILE* csv, FILE* md) {
   const GFModel& m = *c.model;
   const double G = 1e4;
-  const SubdivisionHierarchy h = model_hierarchy(m);
+  const SubdivisionHierarchy full = model_hierarchy(m);
+  if (wavelet_levels > full.levels())
+    throw std::invalid_argument("--wavelet-levels " + std::to_string(wavelet_levels) + " is above " + c.name +
+                                "'s finest level " + std::to_string(full.levels()));
+  const SubdivisionHierarchy h =
+      wavelet_levels > 0 ? drop_coarse_levels(full, full.levels() - wavelet_levels) : full;
   std::vector<int> colpos;
   for (size_t f = 0; f < m.free.size(); ++f)
     if (m.has_column(m.free[f])) colpos.push_back(static_cast<int>(f));
@@ -210,6 +217,7 @@ std::vector<double> parse_eps(const std::string& list) {
 int main(int argc, char** argv) {
   bool quick = false;
   int hier_level = -1;  // --hierarchical-level l: compress the level-l hierarchical GFs (3.79) instead
+  int wavelet_levels = 0;  // --wavelet-levels K: wavelets on the finest K levels only (a finer base)
   std::string csv_path, md_path, bases_arg = "lifted-linear,unlifted-linear,lifted-butterfly,unlifted-butterfly", eps_arg;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
@@ -219,10 +227,17 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--bases") && i + 1 < argc) bases_arg = argv[++i];
     else if (!std::strcmp(argv[i], "--eps") && i + 1 < argc) eps_arg = argv[++i];
     else if (!std::strcmp(argv[i], "--hierarchical-level") && i + 1 < argc) hier_level = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--wavelet-levels") && i + 1 < argc) {
+      wavelet_levels = std::atoi(argv[++i]);
+      if (wavelet_levels < 1) {
+        std::fprintf(stderr, "bench_wavelet_compression: --wavelet-levels must be >= 1, got '%s'\n", argv[i]);
+        return 2;
+      }
+    }
     else if (argv[i][0] == '-') {
       std::fprintf(stderr,
                    "usage: bench_wavelet_compression [--quick] [--csv FILE] [--md FILE] [--bases B,...] [--eps E,...] "
-                   "[--hierarchical-level L] [MODEL.h5 ...]\n");
+                   "[--hierarchical-level L] [--wavelet-levels K] [MODEL.h5 ...]\n");
       return 2;
     } else files.push_back(argv[i]);
   }
@@ -262,7 +277,9 @@ int main(int argc, char** argv) {
                  "| model | vertices | basis | eps | compression | RMS (7.1) | MAX (7.2) | fast sum [us/GF] | dense sum "
                  "[us/GF] | speedup | inverse FWT [us] | deformation error s = 1 / 10 / n/10 | rcond(C) exact, s = n/10 |\n"
                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for (const Case& c : cases) run_case(c, bases, eps, quick ? 15 : 101, csv, md);
+    if (wavelet_levels > 0)
+      for (Case& c : cases) c.name += " (wavelets on the finest " + std::to_string(wavelet_levels) + " levels)";
+    for (const Case& c : cases) run_case(c, bases, eps, quick ? 15 : 101, wavelet_levels, csv, md);
     std::fclose(csv);
     if (md != stdout) std::fclose(md);
   } catch (const std::exception& e) {

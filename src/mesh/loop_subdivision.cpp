@@ -1,5 +1,6 @@
 #include "deformable_gf/mesh/loop_subdivision.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -80,6 +81,23 @@ SubdivisionHierarchy loop_subdivide(const TriangleMesh& control, int levels) {
     h.vertex_level.resize(h.mesh.num_vertices(), l);
   }
   return h;
+}
+
+SubdivisionHierarchy drop_coarse_levels(const SubdivisionHierarchy& h, int drop) {
+  if (drop < 0 || drop > h.levels())
+    throw std::invalid_argument("drop_coarse_levels: cannot drop " + std::to_string(drop) + " of the " +
+                                std::to_string(h.levels()) + " levels");
+  SubdivisionHierarchy out;
+  out.mesh = h.mesh;
+  out.level_faces.assign(h.level_faces.begin() + drop, h.level_faces.end());
+  out.level_vertex_count.assign(h.level_vertex_count.begin() + drop, h.level_vertex_count.end());
+  out.vertex_level = h.vertex_level;
+  out.parent_edge = h.parent_edge;
+  for (size_t v = 0; v < out.vertex_level.size(); ++v) {
+    out.vertex_level[v] = std::max(0, h.vertex_level[v] - drop);
+    if (out.vertex_level[v] == 0) out.parent_edge[v] = {-1, -1};  // now a base vertex
+  }
+  return out;
 }
 
 }  // namespace deformable_gf

@@ -90,3 +90,17 @@ TEST(SubdivisionConnectivity, AFlippedEdgeOrShuffledIdsStopTheRecovery) {
     EXPECT_NE(std::string(e.what()).find("0 level(s)"), std::string::npos) << e.what();
   }
 }
+
+TEST(SubdivisionConnectivity, DroppingCoarseLevelsEqualsSubdividingTheFinerBase) {
+  const SubdivisionHierarchy h = loop_subdivide(icosahedron(), 3);
+  TriangleMesh base1;  // level 1 as a control mesh (connectivity is all that matters here)
+  base1.vertices = h.mesh.vertices.leftCols(h.level_vertex_count[1]);
+  base1.faces = h.level_faces[1];
+  SubdivisionHierarchy got = drop_coarse_levels(h, 1);
+  for (auto& e : got.parent_edge) std::sort(e.begin(), e.end());
+  expect_same_hierarchy(loop_subdivide(base1, 2), got);
+  EXPECT_EQ(drop_coarse_levels(h, 3).levels(), 0);
+  EXPECT_EQ(drop_coarse_levels(h, 0).vertex_level, h.vertex_level);
+  EXPECT_THROW(drop_coarse_levels(h, 4), std::invalid_argument);
+  EXPECT_THROW(drop_coarse_levels(h, -1), std::invalid_argument);
+}

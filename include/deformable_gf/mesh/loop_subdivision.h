@@ -28,4 +28,9 @@ struct SubdivisionHierarchy {
 /// and manifold; throws std::invalid_argument naming the problem otherwise.
 SubdivisionHierarchy loop_subdivide(const TriangleMesh& control, int levels);
 
+/// The same mesh with its `drop` coarsest levels merged into the base: level `drop`
+/// becomes level 0, so the wavelets see L - drop levels over a finer base (the base-size
+/// trade-off of thesis 3.2.6). Throws std::invalid_argument unless 0 <= drop <= L.
+SubdivisionHierarchy drop_coarse_levels(const SubdivisionHierarchy& h, int drop);
+
 }  // namespace deformable_gf
