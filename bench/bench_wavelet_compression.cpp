@@ -72,6 +72,13 @@ std::vector<int> top_free(const GFModel& m, int count) {
   return ids;
 }
 
+// A quoted CSV field: model names carry commas ("(hierarchical GFs, level 0)").
+std::string csv_field(const std::string& v) {
+  std::string out = "\"";
+  for (char ch : v) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return out + "\"";
+}
+
 struct Basis {
   WaveletOptions wavelet;
   bool threshold_base = false;  // "+base": the base level thresholded too (eps_0 = 2^-L eps)
@@ -161,7 +168,7 @@ void run_case(const Case& c, const std::vector<Basis>& bases, const std::vector<
       }
       const double nnz_per_col = static_cast<double>(w.pp.nnz()) / colpos.size();
       std::fprintf(csv, "%s,%d,%zu,%s,%g,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3g\n",
-                   c.name.c_str(), m.num_vertices(), colpos.size(), basis.name().c_str(), eps,
+                   csv_field(c.name).c_str(), m.num_vertices(), colpos.size(), csv_field(basis.name()).c_str(), eps,
                    static_cast<long long>(w.pp.nnz()), ratio, e.rms, e.max, qf.median * per_gf * 1e6,
                    qf.p25 * per_gf * 1e6, qf.p75 * per_gf * 1e6, qd.median * per_gf * 1e6, qd.p25 * per_gf * 1e6,
                    qd.p75 * per_gf * 1e6, qi.median * 1e6, nnz_per_col, err[0], err[1], err[2], ref_rcond);

@@ -636,18 +636,19 @@ def rerun_note(raw):
 
 def results_large(raw, out, runs):
     """--large: the bunny wavelet benches; their CSVs merged and plotted by plot_wavelet_bench.py."""
-    L = ["# Large benchmarks: wavelet GFs of the remeshed bunny", "",
+    L = ["# Large benchmarks: wavelet GFs of 5k-10k-vertex models", "",
          "Written by `scripts/bench_report.py` from the outputs of one run of%s" % rerun_note(raw), "", "```bash",
          "bash scripts/run_benchmarks.sh --large", "```", "",
-         "(dense BEM models made by `scripts/make_bench_models.sh`; tables per bench below, plots from all "
-         "their rows).", "", "| bench | command | status | wall time [s] |", "|---|---|---|---|"]
+         "(models made by `scripts/make_bench_models.sh`: dense BEM point GFs of the remeshed bunny, and "
+         "hierarchical GFs computed directly by FEM; tables per bench below, plots from all their rows).", "", "| bench | command | status | wall time [s] |", "|---|---|---|---|"]
     for r in runs:
         L.append("| [%s](%s.md) | `%s %s` | %s | %s |" % (
-            r["bench"], r["bench"], r["bench"].split("_bunny")[0], r["arguments"].strip('"'),
+            r["bench"], r["bench"], r.get("binary") or r["bench"].split("_bunny")[0], r["arguments"].strip('"'),
             "ok" if r["status"] == "0" else "FAILED (%s)" % r["status"], r["seconds"]))
     rows, header = [], None
     for f in sorted(os.listdir(raw)):
-        if f.startswith("wavelet_compression") and f.endswith(".csv"):
+        # the merged file of an earlier report is not an input
+        if f.startswith("wavelet_compression") and f.endswith(".csv") and f != "wavelet_compression_all.csv":
             with open(os.path.join(raw, f)) as h:
                 lines = h.read().splitlines()
             if lines:

@@ -24,3 +24,15 @@ for n in 5122 10242; do
   "${bin}/gf_precompute" --mesh "${DGF_REPO}/data/bunny_remeshed_${n}.off" --scale 0.01 --fix-bottom 0.05 --axis y \
     --method bem --quiet --output "${out}"
 done
+# "name|gf_precompute arguments": hierarchical GFs by FEM, a few minutes each
+for spec in "bunny10242_fem_h0|--mesh ${DGF_REPO}/data/bunny_remeshed_10242.off --scale 0.01 --fix-bottom 0.05 --axis y --hierarchical-level 0" \
+            "ico10242_fem_h2|--builtin icosphere --levels 5 --hierarchical-level 2"; do
+  out="${dir}/${spec%%|*}.h5"
+  if [ -f "${out}" ] && "${bin}/gf_info" "${out}" > /dev/null 2>&1; then
+    echo "== ${out}: present"
+    continue
+  fi
+  echo "== ${out}: FEM precompute of hierarchical GFs"
+  # shellcheck disable=SC2086
+  "${bin}/gf_precompute" ${spec#*|} --method fem --quiet --output "${out}"
+done

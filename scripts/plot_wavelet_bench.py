@@ -22,8 +22,19 @@ def label(ax, title, xlabel, ylabel):
     ax.grid(True, which="both", alpha=0.3)
 
 
+def panels(n):
+    """Figure and axes for n models, three per row; the unused axes are hidden."""
+    cols = min(3, n)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.9 * rows), squeeze=False)
+    flat = [a for row in axes for a in row]
+    for a in flat[n:]:
+        a.set_visible(False)
+    return fig, flat[:n]
+
+
 def finish(fig, axes, path):
-    axes[0][0].legend(fontsize=6)
+    axes[0].legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -37,28 +48,34 @@ def main():
     for r in rows:
         groups[(r["model"], r["basis"])].append(r)
     models = sorted({r["model"] for r in rows}, key=lambda m: (len(m), m))
-    styles = {"lifted linear": "o-", "unlifted linear": "o--", "lifted butterfly": "s-", "unlifted butterfly": "s--"}
+    # one colour per basis in every panel, so that the first panel's legend holds for all
+    styles = {"lifted linear": "o-", "unlifted linear": "o--", "lifted butterfly": "s-", "unlifted butterfly": "s--",
+              "lifted linear (base thresholded)": "^:"}
+    colors = {"lifted linear": "C0", "unlifted linear": "C1", "lifted butterfly": "C2", "unlifted butterfly": "C3",
+              "lifted linear (base thresholded)": "C4"}
 
-    fig, axes = plt.subplots(1, len(models), figsize=(4.2 * len(models), 3.8), squeeze=False)
-    for ax, m in zip(axes[0], models):
+    fig, axes = panels(len(models))
+    for ax, m in zip(axes, models):
         for basis, st in styles.items():
             g = groups.get((m, basis))
             if not g:
                 continue
-            ax.loglog([float(r["compression"]) for r in g], [float(r["rms"]) for r in g], st, label=basis + " RMS")
-            ax.loglog([float(r["compression"]) for r in g], [float(r["max"]) for r in g], st, alpha=0.35,
-                      label=basis + " MAX")
+            ax.loglog([float(r["compression"]) for r in g], [float(r["rms"]) for r in g], st, color=colors[basis],
+                      label=basis + " RMS")
+            ax.loglog([float(r["compression"]) for r in g], [float(r["max"]) for r in g], st, color=colors[basis],
+                      alpha=0.35, label=basis + " MAX")
         label(ax, m, "compression (dense blocks / nonzero blocks)", "relative error (7.1, 7.2)")
     finish(fig, axes, out + "/wavelet_error_vs_compression.png")
 
-    fig, axes = plt.subplots(1, len(models), figsize=(4.2 * len(models), 3.8), squeeze=False)
-    for ax, m in zip(axes[0], models):
+    fig, axes = panels(len(models))
+    for ax, m in zip(axes, models):
         dense = None
         for basis, st in styles.items():
             g = groups.get((m, basis))
             if not g:
                 continue
-            ax.semilogx([float(r["rms"]) for r in g], [float(r["fast_us_per_gf"]) for r in g], st, label=basis)
+            ax.semilogx([float(r["rms"]) for r in g], [float(r["fast_us_per_gf"]) for r in g], st, color=colors[basis],
+                        label=basis)
             dense = sum(float(r["dense_us_per_gf"]) for r in g) / len(g)
         if dense is not None:
             ax.axhline(dense, color="k", lw=1, label="dense summation")

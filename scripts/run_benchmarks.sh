@@ -52,7 +52,7 @@ raw="${out}/raw"
 if [ -z "${only}" ] || [ ! -f "${raw}/runs.csv" ]; then
   rm -rf "${raw}"
   mkdir -p "${raw}"
-  echo "bench,status,seconds,arguments" > "${raw}/runs.csv"
+  echo "bench,status,seconds,arguments,binary" > "${raw}/runs.csv"
 fi
 failed=()
 trim() { local s="$1"; s="${s#"${s%%[![:space:]]*}"}"; echo "${s%"${s##*[![:space:]]}"}"; }
@@ -82,7 +82,7 @@ while IFS='|' read -r entry full quickargs; do
   ms=$(( ($(date +%s%N) - t0) / 1000000 ))
   secs=$(printf '%d.%03d' $((ms / 1000)) $((ms % 1000)))
   shown="${args//${raw}/OUT}"
-  echo "${name},${status},${secs},\"${shown//${models}/MODELS}\"" >> "${raw}/runs.csv"
+  echo "${name},${status},${secs},\"${shown//${models}/MODELS}\",${exe}" >> "${raw}/runs.csv"
   if [ ${status} != 0 ]; then
     failed+=("${name}")
     echo "   FAILED (exit ${status}):"; tail -n 5 "${raw}/${name}.err" | sed 's/^/   /'
@@ -91,7 +91,7 @@ while IFS='|' read -r entry full quickargs; do
   fi
 done < "${list}"
 if [ -n "${only}" ]; then  # the report lists the benches in the order of the list
-  { echo "bench,status,seconds,arguments"
+  { echo "bench,status,seconds,arguments,binary"
     while IFS='|' read -r entry _; do
       entry="$(trim "${entry}")"
       case "${entry}" in ""|\#*) continue ;; esac
