@@ -14,7 +14,7 @@ target_link_libraries(deformable_gf_remesh PUBLIC deformable_gf_contact PRIVATE 
 set_source_files_properties(src/mesh/remesh_cgal.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 
 add_executable(gf_remesh src/tools/gf_remesh.cpp)
-target_link_libraries(gf_remesh deformable_gf_remesh)
+target_link_libraries(gf_remesh deformable_gf_remesh deformable_gf_precompute)  # TetGen's surface check
 set_target_properties(gf_remesh PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 

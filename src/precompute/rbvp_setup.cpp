@@ -35,7 +35,9 @@ void check_precompute_input(const TriangleMesh& surface_m, double nu) {
                                 "normals point outwards");
   if (!problem.empty())
     throw std::invalid_argument("surface mesh is not closed and manifold: " + problem);
-  const std::string crossing = find_self_intersections(surface_m);
+  // TetGen's test has absolute tolerances: run it on the surface TetGen will mesh (the unit
+  // one), so that its verdict does not depend on the mesh's units (gf_remesh runs the same).
+  const std::string crossing = find_self_intersections(unit_surface(surface_m, nullptr));
   if (!crossing.empty()) throw std::invalid_argument("surface mesh self-intersects: " + crossing);
 }
 

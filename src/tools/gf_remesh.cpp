@@ -11,6 +11,8 @@
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/off_file.h"
 #include "deformable_gf/mesh/remesh.h"
+#include "deformable_gf/precompute/rbvp_setup.h"
+#include "deformable_gf/precompute/tet_mesh.h"
 
 using namespace deformable_gf;
 
@@ -30,6 +32,7 @@ const char* kUsage =
     "  --report FILE.yaml    also write the report (vertex counts, misses, Hausdorff distance) there\n"
     "  --base-output FILE    also write the base mesh (level 0) as OFF\n"
     "  --allow-self-intersections  write the output even if the fitted mesh self-intersects\n"
+    "                        (CGAL's exact test, or TetGen's check that gf_precompute applies)\n"
     "The output OFF keeps the nested vertex order of Loop subdivision (level l = ids [0, n_l))\n"
     "and carries the report as comments.\n";
 
@@ -92,6 +95,17 @@ int main(int argc, char** argv) {
       throw std::runtime_error("the fitted mesh self-intersects (" + std::to_string(rep.output_self_intersections) +
                                " face pairs); try a larger --base-faces or a smaller --max-displacement "
                                "(or --allow-self-intersections); nothing written");
+    // CGAL's exact test passes faces that nearly touch; TetGen's, which gf_precompute applies
+    // to the unit-size surface before meshing, refuses them (measured: the bunny on a 104-face
+    // base with 4 levels).
+    const std::string tetgen = find_self_intersections(unit_surface(r.hierarchy.mesh, nullptr));
+    std::printf("  TetGen's self-intersection check (the one gf_precompute applies): %s\n",
+                tetgen.empty() ? "passed" : tetgen.c_str());
+    if (!tetgen.empty() && !args.count("--allow-self-intersections"))
+      throw std::runtime_error("TetGen's check finds the fitted mesh self-intersecting (" + tetgen +
+                               "), so gf_precompute would refuse it; try another --base-faces or a smaller "
+                               "--max-displacement (or --allow-self-intersections); nothing written");
+    const std::string tetgen_yaml = "tetgen_self_intersection_check: " + std::string(tetgen.empty() ? "passed" : "failed");
     std::vector<std::string> comments = {"semi-regular mesh by gf_remesh from " + in + ": Loop levels 0.." +
                                          std::to_string(o.levels) + ", nested vertex ids"};
     std::string level_counts = "level_vertex_count:";
@@ -99,11 +113,12 @@ int main(int argc, char** argv) {
     comments.push_back(level_counts);
     std::istringstream yaml(rep.to_yaml());
     for (std::string line; std::getline(yaml, line);) comments.push_back(line);
+    comments.push_back(tetgen_yaml);
     write_off(pos[1], r.hierarchy.mesh, comments);
     if (args.count("--base-output")) write_off(args["--base-output"], r.base, {"gf_remesh base mesh of " + in});
     if (args.count("--report")) {
       std::ofstream f(args["--report"]);
-      f << "input: " << in << "\nlevels: " << o.levels << "\n" << rep.to_yaml();
+      f << "input: " << in << "\nlevels: " << o.levels << "\n" << rep.to_yaml() << tetgen_yaml << "\n";
       if (!f) throw std::runtime_error("cannot write report file '" + args["--report"] + "'");
     }
     std::printf("  wrote %s\n", pos[1].c_str());

@@ -117,6 +117,13 @@ TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b) {
   return m;
 }
 
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
 }  // namespace
 
 TEST(Remesh, TorusReproducesTheSurfaceWithLoopVertexCount) {
@@ -304,11 +311,10 @@ TEST(Remesh, ToolWritesOffWithReportAndRefusesOpenInput) {
                           " --base-faces 200 --levels 1 --report /tmp/dgf_remesh_tool.yaml > " + log + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const TriangleMesh m = read_off(out);
-  std::ifstream y("/tmp/dgf_remesh_tool.yaml");
-  std::stringstream ys;
-  ys << y.rdbuf();
-  EXPECT_NE(ys.str().find("output_vertices: " + std::to_string(m.num_vertices())), std::string::npos) << ys.str();
-  EXPECT_NE(ys.str().find("hausdorff_relative: "), std::string::npos);
+  const std::string yaml = slurp("/tmp/dgf_remesh_tool.yaml");
+  EXPECT_NE(yaml.find("output_vertices: " + std::to_string(m.num_vertices())), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("hausdorff_relative: "), std::string::npos);
+  EXPECT_NE(yaml.find("tetgen_self_intersection_check: passed"), std::string::npos) << yaml;
   // open input with --no-fill-holes: refused, the message names the holes
   TriangleMesh open = read_off(std::string(DGF_DATA_DIR) + "/bunny.off");
   open = without_faces_at(open, {0});
@@ -316,13 +322,26 @@ TEST(Remesh, ToolWritesOffWithReportAndRefusesOpenInput) {
   const std::string bad = std::string(DGF_GF_REMESH) + " /tmp/dgf_remesh_open.off " + out +
                           " --no-fill-holes > " + log + " 2>&1";
   EXPECT_NE(std::system(bad.c_str()), 0);
-  std::ifstream l(log);
-  std::stringstream ls;
-  ls << l.rdbuf();
-  EXPECT_NE(ls.str().find("the input is open: 1 hole with"), std::string::npos) << ls.str();
+  const std::string refused = slurp(log);
+  EXPECT_NE(refused.find("the input is open: 1 hole with"), std::string::npos) << refused;
   for (const char* p : {"/tmp/dgf_remesh_tool.off", "/tmp/dgf_remesh_tool.yaml", "/tmp/dgf_remesh_tool.log",
                         "/tmp/dgf_remesh_open.off"})
     std::remove(p);
+}
+
+TEST(Remesh, ToolRefusesAMeshThatTetGensCheckFindsSelfIntersecting) {
+  // The bunny on a 104-face base with 4 levels passes CGAL's exact test, but faces nearly
+  // touch and TetGen -d (gf_precompute's check) refuses it: gf_remesh must not write it.
+  const std::string out = "/tmp/dgf_remesh_tetgen.off", log = "/tmp/dgf_remesh_tetgen.log";
+  std::remove(out.c_str());
+  const std::string cmd = std::string(DGF_GF_REMESH) + " " + DGF_DATA_DIR + "/bunny.off " + out +
+                          " --base-faces 104 --levels 4 > " + log + " 2>&1";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  const std::string text = slurp(log);
+  EXPECT_NE(text.find("self-intersecting face pairs in the output: 0"), std::string::npos) << text;
+  EXPECT_NE(text.find("TetGen's check finds the fitted mesh self-intersecting"), std::string::npos) << text;
+  EXPECT_FALSE(std::ifstream(out).good()) << "written despite the refusal";
+  std::remove(log.c_str());
 }
 
 TEST(Remesh, FoldGuardPutsBackAFoldedVertex) {
