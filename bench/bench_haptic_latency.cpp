@@ -138,7 +138,11 @@ Result haptic_run(const Representation& rep, int s, long steps, bool with_graphi
   std::thread gfx;
   if (with_graphics) gfx = std::thread(graphics_loop, std::cref(rep), std::ref(run), std::ref(frames));
   pin_to_cpu(0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // let the graphics loop start
+  // let the graphics loop finish its first frame (solver set-up and first contact solve):
+  // on the 10k bunny that took longer than a whole s = 1 run of 10^6 steps (about 0.2 s),
+  // which then ran next to 1 graphics frame instead of a loaded core
+  for (int w = 0; with_graphics && frames.load() == 0 && w < 600; ++w)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   Result res;
   res.t_ns.reserve(steps);
   Eigen::Vector3d p = T.translation(), F, tau;
