@@ -81,6 +81,7 @@ add_library(deformable_gf_precompute
   src/precompute/fem_precompute.cpp
   src/precompute/rbvp_setup.cpp
   src/precompute/column_plan.cpp
+  src/precompute/hierarchical_columns.cpp
   src/precompute/child_process.cpp
   src/precompute/bem_integrals.cpp
   src/precompute/bem_precompute.cpp

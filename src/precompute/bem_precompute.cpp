@@ -7,6 +7,7 @@
 
 #include "bem_integrals.h"
 #include "deformable_gf/precompute/column_plan.h"
+#include "deformable_gf/precompute/hierarchical_columns.h"
 #include "deformable_gf/precompute/rbvp_setup.h"
 
 extern "C" {
@@ -124,10 +125,31 @@ Eigen::MatrixXd BemSolver::solve_fields() const {
 }
 
 Eigen::MatrixXd BemSolver::unit_columns(const std::vector<int>& vertices) const {
-  const int nb = static_cast<int>(vertices.size());
-  Eigen::MatrixXd rhs(lu_.rows(), 3 * nb);  // z = G_:j e_k (prescribed u = 0 on the support)
+  std::vector<std::vector<std::pair<int, double>>> loads;
+  for (int v : vertices) loads.push_back({{v, 1.0}});
+  return load_columns(loads);
+}
+
+Eigen::MatrixXd BemSolver::load_columns(const std::vector<std::vector<std::pair<int, double>>>& loads) const {
+  const int nb = static_cast<int>(loads.size());
+  for (const auto& load : loads)
+    for (const auto& jw : load)
+      if (jw.first < 0 || jw.first >= unit_.num_vertices() || is_fixed_[jw.first])
+        throw std::invalid_argument("BemSolver: a load on vertex " + std::to_string(jw.first) +
+                                    ", which is not a free vertex");
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(lu_.rows(), 3 * nb);  // z = sum w G_:j e_k (u = 0 on the support)
 #pragma omp parallel for schedule(dynamic, 1)
-  for (int b = 0; b < nb; ++b) g_column(unit_, star_, vertices[b], nu_, rhs.middleCols<3>(3 * b));
+  for (int b = 0; b < nb; ++b) {
+    if (loads[b].size() == 1 && loads[b][0].second == 1.0) {  // a point GF: G_:j itself
+      g_column(unit_, star_, loads[b][0].first, nu_, rhs.middleCols<3>(3 * b));
+      continue;
+    }
+    Eigen::MatrixXd g(lu_.rows(), 3);
+    for (const auto& [j, w] : loads[b]) {
+      g_column(unit_, star_, j, nu_, g);
+      rhs.middleCols<3>(3 * b) += w * g;
+    }
+  }
   solve_in_place(rhs);
   return rhs;
 }
@@ -157,7 +179,9 @@ GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fi
   double L = 1;
   const TriangleMesh unit = unit_surface(surface_m, &L);
   GFModel model = model_skeleton(unit, L, nu, fixed);
-  apply_columns(model, opt.columns);
+  ColumnPlan plan = opt.columns;
+  const HierarchicalColumns hier = plan_hierarchical_columns(model, plan, opt.hierarchy, opt.hierarchical_level);
+  apply_columns(model, plan);
   // Unit body force e_k (gamma = 1, G = 1): particular solution u_p = -x_k^2 / (2 (lambda + 2)) e_k,
   // sigma_p = -x_k / (lambda + 2) (lambda I + 2 e_k e_k^T), div sigma_p = -e_k. The homogeneous
   // remainder has u = -u_p on the support and p = -sigma_p n on the free surface.
@@ -206,13 +230,15 @@ GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fi
   stamp_provenance(model, "bem", opt.source, details.str());
   const auto t0 = std::chrono::steady_clock::now();
   const auto solve_block = [&](const std::vector<int>& block, Eigen::MatrixXd& pp, Eigen::MatrixXd& up) {
-    const Eigen::MatrixXd x = solver.unit_columns(block);
+    std::vector<std::vector<std::pair<int, double>>> loads;
+    for (int k : block) loads.push_back(hier.load(model, k));  // point GF, or (3.84) the hat's tractions
+    const Eigen::MatrixXd x = solver.load_columns(loads);
     pp.resize(3 * model.free.size(), x.cols());
     up.resize(3 * fixed.size(), x.cols());
     for (size_t f = 0; f < model.free.size(); ++f) pp.middleRows<3>(3 * f) = x.middleRows<3>(3 * model.free[f]);
     for (size_t u = 0; u < fixed.size(); ++u) up.middleRows<3>(3 * u) = x.middleRows<3>(3 * fixed[u]);
   };
-  const ColumnRunStats stats = run_columns(model, opt.columns, opt.block_vertices, opt.precision, opt.progress, solve_block);
+  const ColumnRunStats stats = run_columns(model, plan, opt.block_vertices, opt.precision, opt.progress, solve_block);
   rep.gf_columns = 3 * stats.computed;
   rep.resumed_columns = 3 * stats.resumed;
   rep.solve_seconds = seconds_since(t0);

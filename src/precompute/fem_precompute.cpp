@@ -10,8 +10,7 @@
 
 #include "deformable_gf/precompute/linear_elasticity.h"
 #include "deformable_gf/precompute/column_plan.h"
-#include "deformable_gf/multires/hierarchical_gf.h"
-#include <algorithm>
+#include "deformable_gf/precompute/hierarchical_columns.h"
 #include "deformable_gf/precompute/rbvp_setup.h"
 
 namespace deformable_gf {
@@ -71,25 +70,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   GFModel model = model_skeleton(unit, setup.length_scale_m, nu, fixed);
   ColumnPlan plan = opt.columns;
   // Hierarchical columns (3.83-3.84): the level-l vertices (of the contactable subset, if any).
-  FreeLevelBasis hier;
-  std::vector<int> hier_col(n, -1);
-  const Eigen::VectorXd point_areas = model.areas;
-  if (opt.hierarchical_level >= 0) {
-    if (!opt.hierarchy) throw std::invalid_argument("hierarchical GFs need the surface's subdivision hierarchy");
-    hier = free_level_basis(model, *opt.hierarchy, opt.hierarchical_level);
-    std::vector<int> keep;
-    for (int v : hier.vertices)
-      if (plan.vertices.empty() || std::count(plan.vertices.begin(), plan.vertices.end(), v)) keep.push_back(v);
-    if (keep.empty()) throw std::invalid_argument("no free vertex of level " + std::to_string(opt.hierarchical_level) +
-                                                  " is in the contactable region");
-    plan.vertices = keep;
-    for (size_t c = 0; c < hier.vertices.size(); ++c) hier_col[hier.vertices[c]] = static_cast<int>(c);
-    model.column_level.assign(n, -1);
-    for (int v : keep) {
-      model.column_level[v] = opt.hierarchical_level;
-      model.areas(v) = hier.areas(hier_col[v]);  // hierarchical area: f = a~ lambda
-    }
-  }
+  const HierarchicalColumns hier = plan_hierarchical_columns(model, plan, opt.hierarchy, opt.hierarchical_level);
   apply_columns(model, plan);
 
   const int N = static_cast<int>(setup.tets.nodes.cols());
@@ -147,15 +128,9 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     const Eigen::Index nb = 3 * static_cast<Eigen::Index>(block.size());
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, nb);
     for (Eigen::Index c = 0; c < nb; ++c) {  // free vertex block[c/3], direction c%3
-      const int k = block[c / 3], d = static_cast<int>(c % 3);
-      if (hier_col[k] < 0) {
-        rhs(dof_to_free[3 * k + d], c) = point_areas(k);  // nodal force a_j e_k
-      } else {  // (3.84): nodal forces a_j phi[l,k](x_j) e_d over the support of the hat
-        for (Eigen::SparseMatrix<double>::InnerIterator it(hier.phi, hier_col[k]); it; ++it) {
-          const int j = model.free[it.row()];
-          rhs(dof_to_free[3 * j + d], c) = point_areas(j) * it.value();
-        }
-      }
+      // nodal forces a_j w_j e_d: the point GF's a_k e_d, or (3.84) over the hat's support
+      const int d = static_cast<int>(c % 3);
+      for (const auto& [j, w] : hier.load(model, block[c / 3])) rhs(dof_to_free[3 * j + d], c) = hier.point_areas(j) * w;
     }
     const Eigen::MatrixXd U = chol.solve(rhs);
     const Eigen::MatrixXd R = Kuf * U;  // support nodal forces

@@ -61,7 +61,7 @@ Output
   --hierarchical-level L  only the hierarchical GFs of constraint level L (thesis 3.83,
                         6.1.3): one solve per level-L free vertex and direction, for
                         the traction of its level-L hat; needs a subdivision hierarchy
-                        (builtins, or a mesh with nested Loop ids); fem only
+                        (builtins, or a mesh with nested Loop ids); fem and bem
   --columns A:B         compute only the column vertices A..B-1 of the (contactable)
                         column list: a shard, joined with gf_merge OUT SHARD...
   --shard K/N           shard K (0-based) of N equal shares of the column list (for
@@ -253,7 +253,6 @@ int main(int argc, char** argv) {
       if (l > finest)
         throw std::invalid_argument("--hierarchical-level " + std::to_string(static_cast<int>(l)) +
                                     " is above the model's finest level " + std::to_string(finest));
-      if (method != "fem") throw std::invalid_argument("--hierarchical-level is implemented for --method fem only");
       opt.hierarchy = hierarchy;
       opt.hierarchical_level = static_cast<int>(l);
     }
@@ -292,6 +291,8 @@ int main(int argc, char** argv) {
       bopt.columns = plan;
       bopt.block_vertices = block;
       bopt.fixed_columns = opt.fixed_columns;
+      bopt.hierarchy = opt.hierarchy;
+      bopt.hierarchical_level = opt.hierarchical_level;
       BemReport rep;
       model = precompute_bem(mesh, fixed, nu, bopt, &rep);
       std::snprintf(timing, sizeof(timing), "%d boundary elements; assemble %.2fs, LU %.2fs, %d solves %.2fs",

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <fstream>
 #include "deformable_gf/model/model_file.h"
+#include "deformable_gf/precompute/bem_precompute.h"
 #include "fixtures.h"
 
 namespace deformable_gf {
@@ -342,6 +343,39 @@ TEST(HierarchicalGF, DirectPrecomputeEqualsRefinementRelationAndRoundTrips) {
   EXPECT_EQ(hs.levels(), std::vector<int>{1});
   test::expect_msg([&] { hs.set_level(0); }, "only level 1");
   test::expect_msg([&] { hs.set_level(2); }, "above the model's finest level 1");
+}
+
+// The same for the BEM precompute: each hierarchical column solves the traction of its
+// hat (3.84) with the one LU, against the refinement relation on the BEM point GFs; a
+// contactable subset keeps its level-0 vertices only.
+TEST(HierarchicalGF, DirectBemPrecomputeEqualsRefinementRelation) {
+  const HierSetup& s = setup();
+  const std::vector<int> fixed = nodule_fixed_vertices(s.h.mesh);
+  BemOptions point_opt;
+  point_opt.precision = GFPrecision::Float64;
+  const GFModel fine = precompute_bem(s.h.mesh, fixed, 0.4, point_opt);
+  for (int level : {0, 1}) {
+    BemOptions opt = point_opt;
+    opt.hierarchy = std::make_shared<const HierarchicalBasis>(s.h);
+    opt.hierarchical_level = level;
+    BemReport rep;
+    const GFModel direct = precompute_bem(s.h.mesh, fixed, 0.4, opt, &rep);
+    const GFModel refined = level_model(fine, s.basis, level);
+    ASSERT_EQ(direct.columns, refined.columns) << "level " << level;
+    EXPECT_EQ(direct.column_level, refined.column_level);
+    EXPECT_EQ(rep.gf_columns, 3 * static_cast<int>(direct.columns.size()));
+    EXPECT_LT((direct.areas - refined.areas).norm(), 1e-14 * refined.areas.norm());
+    const Eigen::MatrixXd a = direct.xi_pp.to_double(), b = refined.xi_pp.to_double();
+    EXPECT_LT((a - b).norm(), 1e-9 * b.norm()) << "level " << level;
+    EXPECT_LT((direct.xi_up.to_double() - refined.xi_up.to_double()).norm(), 1e-9 * refined.xi_up.to_double().norm());
+  }
+  BemOptions sub = point_opt;
+  sub.hierarchy = std::make_shared<const HierarchicalBasis>(s.h);
+  sub.hierarchical_level = 0;
+  const std::vector<int> all0 = level_model(fine, s.basis, 0).columns;
+  sub.columns.vertices = {all0.front(), fine.free.back()};  // one level-0 vertex and one finer one
+  const GFModel part = precompute_bem(s.h.mesh, fixed, 0.4, sub);
+  EXPECT_EQ(part.columns, std::vector<int>{all0.front()});
 }
 
 }  // namespace

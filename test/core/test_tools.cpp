@@ -39,6 +39,23 @@ TEST(Tools, PrecomputeAndInfoOnAMeshFile) {
   EXPECT_NE(info.output.find("float32"), std::string::npos);
 }
 
+TEST(Tools, PrecomputeHierarchicalLevelForBothMethods) {
+  for (const char* method : {"fem", "bem"}) {
+    const ToolRun r = run(std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 2 --method " + method +
+                          " --hierarchical-level 1 --quiet --output /tmp/dgf_tool_h1.h5");
+    ASSERT_EQ(r.status, 0) << method << ": " << r.output;
+    const GFModel m = load_model("/tmp/dgf_tool_h1.h5");
+    EXPECT_EQ(m.provenance.method, method);
+    ASSERT_FALSE(m.columns.empty());
+    for (int v : m.columns) EXPECT_EQ(m.column_level[v], 1) << method << " vertex " << v;
+    const ToolRun above = run(std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 2 --method " + method +
+                              " --hierarchical-level 3 --output /tmp/dgf_tool_h1.h5");
+    EXPECT_EQ(above.status, 1);
+    EXPECT_NE(above.output.find("is above the model's finest level 2"), std::string::npos) << above.output;
+  }
+  std::remove("/tmp/dgf_tool_h1.h5");
+}
+
 TEST(Tools, BadInputGetsAClearErrorAndNonZeroExit) {
   TriangleMesh open = nodule(1).mesh;
   open.faces.conservativeResize(3, open.faces.cols() - 2);

@@ -22,10 +22,13 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "deformable_gf/model/gf_model.h"
+#include "deformable_gf/multires/hierarchical_basis.h"
 #include "deformable_gf/precompute/column_plan.h"
 
 namespace deformable_gf {
@@ -35,6 +38,10 @@ struct BemOptions {
   int block_vertices = 32;                       ///< free vertices (x3 columns) solved together
   ColumnPlan columns;                            ///< subset / shard / resume / streaming
   bool fixed_columns = false;                    ///< also Xi_pu, Xi_uu (responses to support displacements)
+  /// Hierarchical GFs computed directly (3.83-3.84), as FemOptions: with a hierarchy and a
+  /// level l >= 0 only the level-l columns are solved, each for the traction of its hat.
+  std::shared_ptr<const HierarchicalBasis> hierarchy;
+  int hierarchical_level = -1;
   std::string source;                            ///< recorded in the provenance
   std::function<void(int done, int total)> progress;  ///< scalar columns done, after every block
 };
@@ -76,6 +83,10 @@ class BemSolver {
   /// GF columns of the free vertices `vertices` (3n x 3|vertices|, vertex-major rows as
   /// in solve): column 3b + k answers the traction phi_{vertices[b]} e_k.
   Eigen::MatrixXd unit_columns(const std::vector<int>& vertices) const;
+
+  /// Columns for combined tractions: column 3b + k answers sum_(j, w) in loads[b] of
+  /// w phi_j e_k (free vertices j; a hierarchical GF's hat, 3.84).
+  Eigen::MatrixXd load_columns(const std::vector<std::vector<std::pair<int, double>>>& loads) const;
 
   double assemble_seconds() const { return assemble_seconds_; }
   double factor_seconds() const { return factor_seconds_; }
