@@ -94,16 +94,24 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
       else tuf.emplace_back(dof_to_fixed[it.row()], cf, it.value());
     }
   const Eigen::Index nf = static_cast<Eigen::Index>(free_dofs.size());
-  Eigen::SparseMatrix<double> Kff(nf, nf), Kuf(fixed_dofs.size(), nf), Kuu(fixed_dofs.size(), fixed_dofs.size());
+  // K_ff with 64-bit indices: CHOLMOD's long interface (cholmod_l_*), because the int32 one
+  // refuses large supernodal factors ("problem too large": the 16,386-vertex nodule).
+  Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long> Kff(nf, nf);
+  Eigen::SparseMatrix<double> Kuf(fixed_dofs.size(), nf), Kuu(fixed_dofs.size(), fixed_dofs.size());
   Kff.setFromTriplets(tff.begin(), tff.end());
   Kuf.setFromTriplets(tuf.begin(), tuf.end());
   Kuu.setFromTriplets(tuu.begin(), tuu.end());
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> chol(Kff);
+  Eigen::CholmodSupernodalLLT<decltype(Kff)> chol;
+  // CHOLMOD tries several fill-reducing orderings and prints "CHOLMOD error: out of memory"
+  // for one it abandons (seen on the 16,386-vertex nodule, which then factors fine): no
+  // printing; a real failure is reported below with CHOLMOD's status.
+  chol.cholmod().print = 0;
+  chol.compute(Kff);
   if (chol.info() != Eigen::Success) {
     const int status = const_cast<decltype(chol)&>(chol).cholmod().status;
     if (status == CHOLMOD_TOO_LARGE || status == CHOLMOD_OUT_OF_MEMORY)
       throw std::runtime_error("sparse Cholesky of the free stiffness block failed: CHOLMOD " +
-                               std::string(status == CHOLMOD_TOO_LARGE ? "found the problem too large (32-bit indices)"
+                               std::string(status == CHOLMOD_TOO_LARGE ? "found the problem too large"
                                                                        : "ran out of memory") +
                                " for " + std::to_string(nf) + " unknowns (" + std::to_string(N) +
                                " tetrahedral nodes); a larger --max-volume makes the interior coarser");

@@ -114,9 +114,10 @@ Eigen::Matrix3Xd solve_dirichlet(const Eigen::SparseMatrix<double>& K, const std
       if (cf >= 0) tf.emplace_back(r, cf, it.value());
       else rhs(r) -= it.value() * u(it.col());
     }
-  Eigen::SparseMatrix<double> Kff(free_dofs.size(), free_dofs.size());
+  // 64-bit indices, as in precompute_fem: CHOLMOD's int32 interface refuses large factors
+  Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long> Kff(free_dofs.size(), free_dofs.size());
   Kff.setFromTriplets(tf.begin(), tf.end());
-  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> chol(Kff);
+  Eigen::CholmodSupernodalLLT<decltype(Kff)> chol(Kff);
   if (chol.info() != Eigen::Success)
     throw std::runtime_error("stiffness matrix is not positive definite: the Dirichlet set "
                              "does not prevent rigid motion");
