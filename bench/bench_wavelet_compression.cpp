@@ -95,9 +95,7 @@ void run_case(const Case& c, const std::vector<Basis>& bases, const std::vector<
                                 "'s finest level " + std::to_string(full.levels()));
   const SubdivisionHierarchy h =
       wavelet_levels > 0 ? drop_coarse_levels(full, full.levels() - wavelet_levels) : full;
-  std::vector<int> colpos;
-  for (size_t f = 0; f < m.free.size(); ++f)
-    if (m.has_column(m.free[f])) colpos.push_back(static_cast<int>(f));
+  const std::vector<int> colpos = m.column_positions();
   // contact scenarios: the s top vertices pushed down by 2% of the height (dense CMA
   // reference); the large one is n/10 vertices, at most 200
   const Eigen::Vector3d up = up_direction(m);

@@ -14,6 +14,13 @@ namespace deformable_gf {
 
 const char* tool_version() { return DEFORMABLE_GF_VERSION; }
 
+std::vector<int> GFModel::column_positions() const {
+  std::vector<int> out;
+  for (size_t f = 0; f < free.size(); ++f)
+    if (has_column(free[f])) out.push_back(static_cast<int>(f));
+  return out;
+}
+
 void GFModel::index_partition() {
   free_index.assign(num_vertices(), -1);
   fixed_index.assign(num_vertices(), -1);

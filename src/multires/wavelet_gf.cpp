@@ -173,9 +173,7 @@ GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::sh
   const WaveletRowSpace ru(h, w->domains_up, m.fixed_index, m.areas, w->options.wavelet);
   if (rp.size() != static_cast<int>(m.free.size()) || ru.size() != static_cast<int>(m.fixed.size()))
     throw std::invalid_argument("wavelet domains do not cover the free and fixed vertices");
-  std::vector<int> cols;  // free positions with a GF column
-  for (size_t f = 0; f < m.free.size(); ++f)
-    if (m.has_column(m.free[f])) cols.push_back(static_cast<int>(f));
+  const std::vector<int> cols = m.column_positions();
   const bool subset = !m.columns.empty();
   // (the copy of m's own dense Xi is replaced below; load_model's m holds none)
   GFModel out = m;

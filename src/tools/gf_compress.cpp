@@ -39,9 +39,7 @@ int main(int argc, char** argv) {
     if (m.wavelet) throw std::invalid_argument("'" + in + "' is already wavelet-compressed");
     const SubdivisionHierarchy h = model_hierarchy(m);
     auto w = compress_gf(m, h, o);
-    std::vector<int> cols;
-    for (size_t f = 0; f < m.free.size(); ++f)
-      if (m.has_column(m.free[f])) cols.push_back(static_cast<int>(f));
+    const std::vector<int> cols = m.column_positions();
     // errors chunk by chunk, and the file written from the sparse blocks: a 10k-vertex
     // model needs no decompressed or double copy of its 3.4 GB dense matrix
     const GFError e = gf_error(m.xi_pp, *w, WaveletRowSpace(h, w->domains_pp, m.free_index, m.areas, o.wavelet), cols);

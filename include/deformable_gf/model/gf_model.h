@@ -94,6 +94,9 @@ struct GFModel {
   bool reciprocal() const { return provenance.method == "fem" && !wavelet && column_level.empty(); }
   bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index[v] >= 0; }
   bool has_column(int v) const { return is_free(v) && column_mask[v]; }
+  /// Positions in `free` (ascending) of the vertices with a GF column: every position,
+  /// or a contactable subset's.
+  std::vector<int> column_positions() const;
 
   /// Rebuilds free_index / fixed_index / column_mask from `fixed`, `free` and `columns`.
   void index_partition();
