@@ -32,7 +32,6 @@ int main(int argc, char** argv) {
     const double size = bounds(m).size, r = 0.3 * size;
     CapacitanceSolver cma(sc.model, 1e4);
     ContactOptions opt = loop_contact_options(m, ContactMode::Frictionless);
-    opt.object_normals = true;
     std::vector<RigidTool> tools{RigidTool::sphere(r)};
     // region of interest: the 10% of the vertices nearest the top
     const std::vector<int> roi = top_patch(m, m.num_vertices() / 10);

@@ -3,6 +3,7 @@
 #include <btBulletCollisionCommon.h>
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpa2.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -74,6 +75,39 @@ ToolQuery RigidTool::query(const Eigen::Vector3d& p) const {
   q.surface_point = to_eigen(r.witnesses[0]);
   q.normal = to_eigen(r.normal).normalized();
   return q;
+}
+
+std::optional<double> RigidTool::ray_entry(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, double max_t) const {
+  // Tolerance relative to the tool's size: GJK/EPA distances are exact to rounding here.
+  Eigen::Vector3d lo, hi;
+  bounds(lo, hi);
+  const double tol = 1e-10 * std::max((hi - lo).norm(), 1e-6);
+  double t = 0;
+  for (int it = 0; it < 100; ++it) {
+    const ToolQuery q = query(o + t * dir);
+    if (q.signed_distance <= tol) return t;
+    // d/dt of the distance is n . dir (n: outward normal at the closest point); convex
+    // along the line, so a non-negative slope while outside means the ray misses.
+    const double slope = q.normal.dot(dir);
+    if (!(slope < -1e-12)) return std::nullopt;
+    const double step = q.signed_distance / -slope;
+    t += step;
+    if (t > max_t) return std::nullopt;
+    if (step <= tol) return t;
+  }
+  return t;  // converged from below to within the last step
+}
+
+std::optional<double> RigidTool::gap_along(const Eigen::Vector3d& x, const Eigen::Vector3d& dir, double max_gap) const {
+  const ToolQuery q = query(x);
+  if (q.signed_distance >= 0) return ray_entry(x, dir, max_gap);
+  // Inside: come back from beyond the tool along -dir; the entry of that ray is the exit.
+  Eigen::Vector3d lo, hi;
+  bounds(lo, hi);
+  const double D = 1.01 * (hi - lo).norm() + 1e-9;
+  const std::optional<double> t = ray_entry(x - D * dir, dir, D);
+  if (!t) return 0.0;  // rounding at a grazing exit: the point sits on the surface
+  return -(D - *t);
 }
 
 void RigidTool::bounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const {

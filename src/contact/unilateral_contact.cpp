@@ -1,25 +1,24 @@
 #include "deformable_gf/contact/unilateral_contact.h"
 
 #include <algorithm>
-#include <map>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace deformable_gf {
 namespace {
 
-// Deepest-penetrated tool of a point (Bullet GJK/EPA per tool), or -1.
-int penetrated_tool(const std::vector<RigidTool>& tools, const Eigen::Vector3d& x, double tol) {
-  int best = -1;
-  double depth = -tol;
-  for (size_t t = 0; t < tools.size(); ++t) {
-    const double d = tools[t].query(x).signed_distance;
-    if (d < depth) {
-      depth = d;
-      best = static_cast<int>(t);
-    }
-  }
-  return best;
-}
+// A vertex whose gap was tested: its tool (the one with the smallest gap), the gap along
+// its rest normal, and whether it is in the active set. Sticking mode: a vertex that
+// pulls while stuck slides (normal constraint only) from then on in this call; with
+// the tangential constraints of stuck vertices the problem is no longer an LCP in the
+// normal forces and stick/release alone can cycle.
+struct Candidate {
+  int vertex = -1, tool = -1;
+  double gap = 0;
+  bool active = false;
+  bool slides = false;
+};
 
 // Vertices near any tool (Bullet's AABB tree), sorted and unique.
 std::vector<int> near_tools(const VertexBroadphase& bp, const std::vector<Eigen::Vector3d>& lo,
@@ -31,6 +30,20 @@ std::vector<int> near_tools(const VertexBroadphase& bp, const std::vector<Eigen:
   return v;
 }
 
+// The smallest gap of `x` along `n` over the tools (within max_gap), or no candidate.
+bool smallest_gap(const std::vector<RigidTool>& tools, const Eigen::Vector3d& x, const Eigen::Vector3d& n,
+                  double max_gap, Candidate& c) {
+  c.tool = -1;
+  for (size_t t = 0; t < tools.size(); ++t) {
+    const std::optional<double> g = tools[t].gap_along(x, n, max_gap);
+    if (g && (c.tool < 0 || *g < c.gap)) {
+      c.gap = *g;
+      c.tool = static_cast<int>(t);
+    }
+  }
+  return c.tool >= 0;
+}
+
 }  // namespace
 
 ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vector<RigidTool>& tools,
@@ -38,86 +51,122 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
   if (opt.max_passes < 1) throw std::invalid_argument("contact needs max_passes >= 1");
   const GFModel& m = solver.model();
   const double L = m.length_scale_m;
-  std::vector<Eigen::Vector3d> lo(tools.size()), hi(tools.size());
-  for (size_t t = 0; t < tools.size(); ++t) tools[t].bounds(lo[t], hi[t]);
-  auto rest = [&](int v) { return Eigen::Vector3d(L * m.mesh.vertices.col(v)); };
   if (!opt.allowed.empty() && opt.allowed.size() != static_cast<size_t>(m.num_vertices()))
     throw std::invalid_argument("contact: 'allowed' has " + std::to_string(opt.allowed.size()) +
                                 " entries for " + std::to_string(m.num_vertices()) + " vertices");
-  auto eligible = [&](int v) { return opt.allowed.empty() || opt.allowed[v]; };
   if (opt.broadphase && opt.broadphase->num_vertices() != m.num_vertices())
     throw std::invalid_argument("contact: the broadphase was built for another model");
   const std::shared_ptr<const VertexBroadphase> bp =
       opt.broadphase ? opt.broadphase : std::make_shared<const VertexBroadphase>(m);
+  auto eligible = [&](int v) { return m.has_column(v) && (opt.allowed.empty() || opt.allowed[v]); };
+  auto rest = [&](int v) { return Eigen::Vector3d(L * m.mesh.vertices.col(v)); };
+  auto normal = [&](int v) { return Eigen::Vector3d(bp->rest_normals().col(v)); };
+  std::vector<Eigen::Vector3d> lo(tools.size()), hi(tools.size());
+  for (size_t t = 0; t < tools.size(); ++t) tools[t].bounds(lo[t], hi[t]);
+  const double tol = opt.penetration_tolerance;
 
-  // active set: vertex -> tool
-  std::map<int, int> active;
+  // Candidates: vertices inside a tool, and those whose gap is below twice the deepest
+  // penetration (the surface near a contact moves by about that much, no further).
+  std::vector<Candidate> cand;
+  double deepest = 0;
   for (int v : near_tools(*bp, lo, hi, 0.0)) {
-    if (!eligible(v)) continue;
-    const int t = penetrated_tool(tools, rest(v), opt.penetration_tolerance);
-    if (t >= 0) active[v] = t;
+    Candidate c;
+    c.vertex = v;
+    if (eligible(v) && smallest_gap(tools, rest(v), normal(v), 0.0, c) && c.gap < 0) deepest = std::max(deepest, -c.gap);
   }
-  for (int v : warm_start)
-    if (m.is_free(v) && eligible(v) && !active.count(v)) {
-      const int t = penetrated_tool(tools, rest(v), -1e30);  // nearest tool, any distance
-      if (t >= 0) active[v] = t;
-    }
+  const double reach = 2 * deepest + tol;
+  std::vector<int> warm = warm_start;
+  std::sort(warm.begin(), warm.end());
+  for (int v : near_tools(*bp, lo, hi, reach)) {
+    Candidate c;
+    c.vertex = v;
+    if (!eligible(v) || !smallest_gap(tools, rest(v), normal(v), reach, c)) continue;
+    c.active = c.gap < -tol || std::binary_search(warm.begin(), warm.end(), v);
+    cand.push_back(c);
+  }
 
   ContactResult res;
-  for (res.passes = 1; res.passes <= opt.max_passes; ++res.passes) {
-    std::vector<int> S;
-    Eigen::Matrix3Xd targets(3, active.size()), normals(3, active.size()), dirs(3, active.size());
-    for (const auto& [v, t] : active) {
-      const ToolQuery q = tools[t].query(rest(v));
-      targets.col(S.size()) = q.surface_point - rest(v);
-      normals.col(S.size()) = q.normal;  // pushing direction, for the release test
-      dirs.col(S.size()) = opt.object_normals ? Eigen::Vector3d(bp->rest_normals().col(v)) : q.normal;
-      S.push_back(v);
+  res.candidates = static_cast<int>(cand.size());
+  size_t best = std::numeric_limits<size_t>::max();
+  int stalled = 0;
+  std::vector<size_t> active_idx, inactive_idx, bad;
+  for (res.passes = 1;; ++res.passes) {
+    active_idx.clear();
+    inactive_idx.clear();
+    for (size_t i = 0; i < cand.size(); ++i) (cand[i].active ? active_idx : inactive_idx).push_back(i);
+    // stuck vertices first, then sliding ones: the solution's order (S, then S_normal)
+    std::stable_partition(active_idx.begin(), active_idx.end(),
+                          [&](size_t i) { return opt.mode == ContactMode::Sticking && !cand[i].slides; });
+    std::vector<int> S, S_stick, S_slide;
+    Eigen::Matrix3Xd dirs(3, active_idx.size());
+    for (size_t k = 0; k < active_idx.size(); ++k) {
+      const Candidate& c = cand[active_idx[k]];
+      S.push_back(c.vertex);
+      dirs.col(k) = normal(c.vertex);
+      (opt.mode == ContactMode::Sticking && !c.slides ? S_stick : S_slide).push_back(c.vertex);
     }
-    if (opt.mode == ContactMode::Sticking) {
-      solver.set_constraints(S);
-      res.solution = solver.solve(targets);
+    const size_t ns = S_stick.size();
+    Eigen::Matrix3Xd target(3, ns), slide_dirs(3, S_slide.size());
+    Eigen::VectorXd delta(S_slide.size());
+    for (size_t k = 0; k < S.size(); ++k) {
+      const double g = cand[active_idx[k]].gap;
+      if (k < ns) target.col(k) = g * dirs.col(k);
+      else {
+        slide_dirs.col(k - ns) = dirs.col(k);
+        delta(k - ns) = g;
+      }
+    }
+    solver.set_constraints(S_stick, S_slide, slide_dirs);
+    res.solution = solver.solve(target, delta, {}, Eigen::Matrix3Xd(3, 0));
+    // Complementarity: an active vertex must push (lambda = -n.f >= 0), an inactive one
+    // must stay out of its tool (w = delta - n.u >= 0), to tolerances.
+    double fmax = 0;
+    for (size_t k = 0; k < S.size(); ++k) fmax = std::max(fmax, std::abs(res.solution.nodal_forces.col(k).dot(dirs.col(k))));
+    const double ftol = 1e-9 * fmax;
+    bad.clear();
+    for (size_t k = 0; k < S.size(); ++k)
+      if (-res.solution.nodal_forces.col(k).dot(dirs.col(k)) < -ftol) bad.push_back(active_idx[k]);
+    std::vector<int> D;
+    for (size_t i : inactive_idx) D.push_back(cand[i].vertex);
+    const Eigen::Matrix3Xd u = solver.displacements(res.solution, D);
+    for (size_t k = 0; k < D.size(); ++k)
+      if (cand[inactive_idx[k]].gap - normal(D[k]).dot(u.col(k)) < -tol) bad.push_back(inactive_idx[k]);
+    res.infeasible = static_cast<int>(bad.size());
+    res.converged = bad.empty();
+    if (res.converged || res.passes >= opt.max_passes) break;
+    // Judice-Pires: block pivots while they make progress, then Murty's least index.
+    if (bad.size() < best) {
+      best = bad.size();
+      stalled = 0;
     } else {
-      Eigen::VectorXd delta(S.size());
-      for (size_t i = 0; i < S.size(); ++i) delta(i) = dirs.col(i).dot(targets.col(i));
-      solver.set_constraints({}, S, dirs);
-      res.solution = solver.solve(Eigen::Matrix3Xd(3, 0), delta, {}, Eigen::Matrix3Xd(3, 0));
+      ++stalled;
     }
-    // release vertices the tool would pull (force on the object against the tool normal),
-    // add free vertices whose deformed position penetrates a tool
-    std::map<int, int> next;
-    for (size_t i = 0; i < S.size(); ++i)
-      if (res.solution.nodal_forces.col(i).dot(normals.col(i)) >= 0) next[S[i]] = active[S[i]];
-    // Only vertices near a tool can end up inside it: the deformation is evaluated for
-    // those alone (selective evaluation, eq. 2.39), within the tools' bounds grown by
-    // twice the largest prescribed displacement (the surface moves no further than the
-    // contact pushes it, with a safety factor).
-    double reach = opt.penetration_tolerance;
-    for (Eigen::Index i = 0; i < targets.cols(); ++i) reach = std::max(reach, 2.0 * targets.col(i).norm());
-    std::vector<int> near;
-    for (int v : near_tools(*bp, lo, hi, reach))
-      if (!active.count(v) && eligible(v)) near.push_back(v);
-    const Eigen::Matrix3Xd u = solver.displacements(res.solution, near);
-    for (size_t k = 0; k < near.size(); ++k) {
-      const int t = penetrated_tool(tools, rest(near[k]) + u.col(k), opt.penetration_tolerance);
-      if (t >= 0) next[near[k]] = t;
+    auto pivot = [&](size_t i) {
+      Candidate& c = cand[i];
+      if (c.active && opt.mode == ContactMode::Sticking && !c.slides) c.slides = true;  // stuck and pulling: slide
+      else c.active = !c.active;
+    };
+    if (stalled < 3) {
+      for (size_t i : bad) pivot(i);
+    } else {
+      pivot(*std::min_element(bad.begin(), bad.end(), [&](size_t a, size_t b) { return cand[a].vertex < cand[b].vertex; }));
     }
-    res.converged = next == active;
-    if (res.converged || res.passes == opt.max_passes) break;  // `active` matches the solution
-    active = std::move(next);
   }
+
   res.vertices = res.solution.constrained;
   res.tool_force.assign(tools.size(), Eigen::Vector3d::Zero());
   res.tool_torque.assign(tools.size(), Eigen::Vector3d::Zero());
-  for (size_t i = 0; i < res.vertices.size(); ++i) {
-    const int t = active.count(res.vertices[i]) ? active[res.vertices[i]] : -1;
-    res.tool_of_vertex.push_back(t);
-    if (t < 0) continue;
+  for (size_t k = 0; k < active_idx.size(); ++k) {
+    const Candidate& c = cand[active_idx[k]];
+    res.tool_of_vertex.push_back(c.tool);
+    res.gaps.push_back(c.gap);
+    res.sliding.push_back(opt.mode == ContactMode::Frictionless || c.slides);
+    res.max_depth = std::max(res.max_depth, -c.gap);
     // reaction on the tool, in the tool frame, about its origin
-    const Eigen::Matrix3d Rt = tools[t].pose().linear().transpose();
-    const Eigen::Vector3d f = -res.solution.nodal_forces.col(i);
-    res.tool_force[t] += Rt * f;
-    res.tool_torque[t] += Rt * (rest(res.vertices[i]) - tools[t].pose().translation()).cross(f);
+    const Eigen::Matrix3d Rt = tools[c.tool].pose().linear().transpose();
+    const Eigen::Vector3d f = -res.solution.nodal_forces.col(k);
+    res.tool_force[c.tool] += Rt * f;
+    res.tool_torque[c.tool] += Rt * (rest(c.vertex) - tools[c.tool].pose().translation()).cross(f);
   }
   return res;
 }

@@ -2,8 +2,11 @@
 // geometry that does not go through Bullet.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 
+#include "deformable_gf/contact/haptic_buffer.h"
 #include "deformable_gf/contact/unilateral_contact.h"
 #include "fixtures.h"
 
@@ -37,11 +40,37 @@ TEST(RigidTool, SignedDistancesMatchAnalyticGeometry) {
 }
 
 namespace {
-// Independent of Bullet: signed distance to a sphere.
+// Independent of Bullet: signed distance to a sphere, and the gap of x along the unit
+// direction n (the move along n that touches the sphere from outside, or minus the move
+// along -n that leaves it from inside); NaN when the ray along n misses the sphere.
 double sphere_distance(const Eigen::Vector3d& x, const Eigen::Vector3d& c, double r) { return (x - c).norm() - r; }
+double sphere_gap(const Eigen::Vector3d& x, const Eigen::Vector3d& n, const Eigen::Vector3d& c, double r) {
+  const Eigen::Vector3d d = x - c;
+  const double b = d.dot(n), disc = b * b - (d.squaredNorm() - r * r);
+  if (disc < 0) return std::numeric_limits<double>::quiet_NaN();
+  if (d.norm() < r) return -(b + std::sqrt(disc));
+  const double t = -b - std::sqrt(disc);
+  return t >= 0 ? t : std::numeric_limits<double>::quiet_NaN();
+}
+
+// The normal compliance of frictionless contact without the CMA: straight from the GF
+// matrix (eq. 2.16, u_i = L sum_j Xi_ij f_j / (G L^2 a_j)) along the vertices' normals.
+// M[a][b] = normal displacement of cand[a] per unit normal push at cand[b] [m/N].
+Eigen::MatrixXd normal_compliance(const GFModel& m, double G, const std::vector<int>& cand, const Eigen::Matrix3Xd& n) {
+  const Eigen::MatrixXd Xi = m.xi_pp.to_double();
+  const double L = m.length_scale_m;
+  const int k = static_cast<int>(cand.size());
+  Eigen::MatrixXd M(k, k);
+  for (int a = 0; a < k; ++a)
+    for (int b = 0; b < k; ++b) {
+      const int i = m.free_index[cand[a]], j = m.free_index[cand[b]];
+      M(a, b) = n.col(a).dot(Xi.block<3, 3>(3 * i, 3 * j) * n.col(b)) / (G * L * m.areas(cand[b]));
+    }
+  return M;
+}
 }  // namespace
 
-TEST(UnilateralContact, SpherePressedOnTheNoduleIsConsistentInBothModes) {
+TEST(UnilateralContact, SpherePressedOnTheNoduleMeetsTheComplementarityConditionsInBothModes) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
   const GFModel& m = *f.model;
   const double L = m.length_scale_m, r = 0.015, depth = 0.002;
@@ -51,40 +80,32 @@ TEST(UnilateralContact, SpherePressedOnTheNoduleIsConsistentInBothModes) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = c;
   ball.set_pose(T);
+  const Eigen::Matrix3Xd normals = vertex_normals(m.mesh);
   for (ContactMode mode : {ContactMode::Frictionless, ContactMode::Sticking}) {
     CapacitanceSolver cma(f.model, 1e4);
     ContactOptions opt;
     opt.mode = mode;
-    opt.max_passes = 20;
     const ContactResult res = solve_unilateral_contact(cma, {ball}, opt);
     ASSERT_GT(res.vertices.size(), 2u);
     EXPECT_TRUE(res.converged) << "passes " << res.passes;
+    EXPECT_EQ(res.infeasible, 0);
     const Eigen::Matrix3Xd u = cma.displacements(res.solution);
     for (int v : m.free) {
-      const Eigen::Vector3d x = L * m.mesh.vertices.col(v) + u.col(v);
-      const bool constrained = std::count(res.vertices.begin(), res.vertices.end(), v) > 0;
-      if (constrained && mode == ContactMode::Sticking) {
-        EXPECT_NEAR(sphere_distance(x, c, r), 0.0, 1e-9) << v;  // held at its projection
-      } else if (constrained) {
-        // on the tangent plane at its projection w: a slide t off w lifts it by
-        // sqrt(r^2 + t^2) - r <= t^2 / (2 r) off the sphere, never into it
-        const Eigen::Vector3d w = c + r * (L * m.mesh.vertices.col(v) - c).normalized();
-        const Eigen::Vector3d n = (w - c) / r;
-        const double t = ((x - w) - (x - w).dot(n) * n).norm();
-        EXPECT_NEAR((x - w).dot(n), 0.0, 1e-10) << v;
-        EXPECT_GE(sphere_distance(x, c, r), -1e-10) << v;
-        EXPECT_LE(sphere_distance(x, c, r), t * t / (2 * r) + 1e-10) << v;
-      } else {
-        EXPECT_GT(sphere_distance(x, c, r), -1e-6) << "free vertex " << v << " penetrates";
-      }
-    }
-    for (size_t i = 0; i < res.vertices.size(); ++i) {
-      const Eigen::Vector3d n = (L * m.mesh.vertices.col(res.vertices[i]) - c).normalized();
-      EXPECT_GE(res.solution.nodal_forces.col(i).dot(n), -1e-12) << "tensile contact kept";
-      if (mode == ContactMode::Frictionless) {  // zero tangential traction
-        const Eigen::Vector3d p = res.solution.tractions.col(i);
-        const Eigen::Vector3d nq = ball.query(L * m.mesh.vertices.col(res.vertices[i])).normal;
-        EXPECT_LT((p - p.dot(nq) * nq).norm(), 1e-9 * p.norm() + 1e-12);
+      const Eigen::Vector3d x = L * m.mesh.vertices.col(v), n = normals.col(v);
+      const double g = sphere_gap(x, n, c, r);
+      const auto it = std::find(res.vertices.begin(), res.vertices.end(), v);
+      if (it != res.vertices.end()) {
+        const size_t i = it - res.vertices.begin();
+        EXPECT_NEAR(res.gaps[i], g, 1e-9) << v;  // Bullet's gap equals the analytic one
+        if (!res.sliding[i]) EXPECT_LT((u.col(v) - g * n).norm(), 1e-9) << v;
+        else EXPECT_NEAR(n.dot(u.col(v)), g, 1e-9) << v;
+        EXPECT_GE(-res.solution.nodal_forces.col(i).dot(n), -1e-9 * res.solution.force.norm()) << "pulling vertex " << v;
+        if (res.sliding[i]) {  // zero tangential traction
+          const Eigen::Vector3d p = res.solution.tractions.col(i);
+          EXPECT_LT((p - p.dot(n) * n).norm(), 1e-9 * p.norm() + 1e-12);
+        }
+      } else if (!std::isnan(g)) {
+        EXPECT_GE(g - n.dot(u.col(v)), -2e-7) << "free vertex " << v << " moved into the ball along its normal";
       }
     }
     EXPECT_LT(res.solution.force.z(), 0) << "the ball pushes the nodule down";
@@ -96,39 +117,129 @@ TEST(UnilateralContact, SpherePressedOnTheNoduleIsConsistentInBothModes) {
   CapacitanceSolver cma(f.model, 1e4);
   const ContactResult none = solve_unilateral_contact(cma, {ball}, ContactOptions{});
   EXPECT_TRUE(none.vertices.empty());
+  EXPECT_TRUE(none.converged);
   EXPECT_EQ(none.solution.force.norm(), 0.0);
 }
 
-TEST(UnilateralContact, ObjectNormalsKeepTheCapacitanceWhenTheActiveSetIsUnchanged) {
+TEST(UnilateralContact, FrictionlessForcesSolveTheLcpOfTheGfCompliance) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
   const GFModel& m = *f.model;
-  const double L = m.length_scale_m, r = 0.015;
-  Eigen::Isometry3d T;
-  RigidTool ball = test::ball_on_top(m, r, 0.002, 0.0005, 0.0, T);
-  CapacitanceSolver cma(f.model, 1e4);
-  ContactOptions opt;
-  opt.object_normals = true;
-  opt.max_passes = 20;
-  const ContactResult a = solve_unilateral_contact(cma, {ball}, opt);
-  ASSERT_GT(a.vertices.size(), 2u);
-  const auto before = cma.inverse_counters();
-  T.translation().z() -= 2e-5;  // deeper by 20 um: same vertices, new displacements
-  ball.set_pose(T);
-  const ContactResult b = solve_unilateral_contact(cma, {ball}, opt, a.vertices);
-  ASSERT_EQ(a.vertices, b.vertices);
-  const auto after = cma.inverse_counters();
-  EXPECT_EQ(before.refactorizations, after.refactorizations);
-  EXPECT_EQ(before.additions, after.additions);
-  EXPECT_EQ(before.deletions, after.deletions);
-  EXPECT_GT(b.solution.force.norm(), a.solution.force.norm());
-  // the constrained normal displacement of each vertex is the object normal's component
-  // of its gap to the tool: checked on the deformed positions
-  const Eigen::Matrix3Xd n = vertex_normals(m.mesh), u = cma.displacements(b.solution);
-  for (int v : b.vertices) {
-    const Eigen::Vector3d x = L * m.mesh.vertices.col(v);
-    const Eigen::Vector3d gap = ball.query(x).surface_point - x;
-    EXPECT_NEAR(n.col(v).dot(u.col(v)), n.col(v).dot(gap), 1e-9);
+  const double L = m.length_scale_m, G = 1e4;
+  const Eigen::Matrix3Xd normals = vertex_normals(m.mesh);
+  for (double r : {0.006, 0.015}) {
+    for (double depth : {0.001, 0.004, 0.009}) {
+      Eigen::Isometry3d T;
+      RigidTool ball = test::ball_on_top(m, r, depth, 0.0013, -0.0007, T);
+      const Eigen::Vector3d c = T.translation();
+      CapacitanceSolver cma(f.model, G);
+      const ContactResult res = solve_unilateral_contact(cma, {ball}, ContactOptions{});
+      ASSERT_TRUE(res.converged) << r << " " << depth;
+      // every free vertex whose normal line meets the ball within 3 depths is a candidate
+      std::vector<int> cand;
+      std::vector<double> g;
+      for (int v : m.free) {
+        const double gv = sphere_gap(L * m.mesh.vertices.col(v), normals.col(v), c, r);
+        if (!std::isnan(gv) && gv < 3 * depth) {
+          cand.push_back(v);
+          g.push_back(gv);
+        }
+      }
+      Eigen::Matrix3Xd n(3, cand.size());
+      for (size_t a = 0; a < cand.size(); ++a) n.col(a) = normals.col(cand[a]);
+      // The LCP  w = gap + M lambda >= 0, lambda >= 0, w.lambda = 0  has one solution (M is
+      // symmetric positive definite for FEM GFs); the contact's forces must be it.
+      const Eigen::MatrixXd M = normal_compliance(m, G, cand, n);
+      EXPECT_LT((M - M.transpose()).norm(), 1e-9 * M.norm());
+      Eigen::VectorXd lam = Eigen::VectorXd::Zero(cand.size());
+      for (size_t a = 0; a < cand.size(); ++a) {
+        const auto it = std::find(res.vertices.begin(), res.vertices.end(), cand[a]);
+        if (it != res.vertices.end()) lam(a) = -res.solution.nodal_forces.col(it - res.vertices.begin()).dot(n.col(a));
+      }
+      const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(g.data(), g.size()) + M * lam;
+      const double ftol = 1e-9 * lam.maxCoeff(), wtol = 1e-9 * depth;
+      double total = 0;
+      for (size_t a = 0; a < cand.size(); ++a) {
+        EXPECT_GE(lam(a), -ftol) << "pulling vertex " << cand[a] << " r " << r << " depth " << depth;
+        EXPECT_GE(w(a), -wtol) << "penetrating vertex " << cand[a] << " r " << r << " depth " << depth;
+        EXPECT_LE(std::min(std::abs(lam(a)), std::abs(w(a)) / std::abs(M(a, a))), 1e-6 * lam.maxCoeff())
+            << "vertex " << cand[a] << " both pushes and has a gap";
+        total += lam(a);
+      }
+      EXPECT_GT(total, 0);
+    }
   }
+}
+
+TEST(UnilateralContact, ADeepPressNeverPullsAndNeverPassesThrough) {
+  // The shipped probe (r = 8 mm, 1.6 mesh spacings) on the default nodule, down to a
+  // quarter of the object's size (the node's default ~max_penetration).
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  const double L = m.length_scale_m, r = 0.008;
+  const double size = L * (m.mesh.vertices.rowwise().maxCoeff() - m.mesh.vertices.rowwise().minCoeff()).maxCoeff();
+  for (ContactMode mode : {ContactMode::Frictionless, ContactMode::Sticking}) {
+    CapacitanceSolver cma(f.model, 1e4);
+    ContactOptions opt;
+    opt.mode = mode;
+    std::vector<int> warm;
+    double running_max = 0;
+    int in_contact = 0;
+    for (double depth = 0.0002; depth <= 0.25 * size; depth += 0.0002) {
+      Eigen::Isometry3d T;
+      RigidTool ball = test::ball_on_top(m, r, depth, 0.0004, 0.0003, T);
+      const ContactResult res = solve_unilateral_contact(cma, {ball}, opt, warm);
+      warm = res.vertices;
+      EXPECT_TRUE(res.converged) << "depth " << depth << " passes " << res.passes << " infeasible " << res.infeasible << " active " << res.vertices.size() << " mode " << int(mode);
+      const double fz = res.tool_force[0].z();  // on the tool, tool frame = object frame
+      ASSERT_GT(fz, 0) << "no push at depth " << depth << (mode == ContactMode::Sticking ? " (sticking)" : "");
+      EXPECT_GE(fz, running_max * (1 - 1e-9)) << "the force fell at depth " << depth;
+      running_max = std::max(running_max, fz);
+      ++in_contact;
+      // the ball stays above the deformed surface: no free vertex is inside it by more
+      // than the tangential slip of node-based contact allows (a small fraction of r)
+      const Eigen::Matrix3Xd u = cma.displacements(res.solution);
+      for (int v : m.free)
+        ASSERT_GT(sphere_distance(L * m.mesh.vertices.col(v) + u.col(v), T.translation(), r), -0.1 * r)
+            << "vertex " << v << " inside the ball at depth " << depth;
+    }
+    EXPECT_GT(in_contact, 20);
+  }
+}
+
+TEST(UnilateralContact, ASlideConvergesAndItsForceChangesNoFasterThanTheContactStiffness) {
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  const GFModel& m = *f.model;
+  const double r = 0.008, depth = 0.002, step = 2e-5;
+  CapacitanceSolver cma(f.model, 1e4);
+  std::vector<int> warm;
+  Eigen::Vector3d last_f = Eigen::Vector3d::Zero();
+  double last_k = 0;
+  int steps = 0, changes = 0;
+  std::vector<int> last_set;
+  for (double x = -0.006; x <= 0.006; x += step) {
+    Eigen::Isometry3d T;
+    RigidTool ball = test::ball_on_top(m, r, depth, x, 0.3 * x, T);
+    const ContactResult res = solve_unilateral_contact(cma, {ball}, ContactOptions{}, warm);
+    ASSERT_TRUE(res.converged) << "x " << x;
+    const HapticBuffer b = make_haptic_buffer(cma, res, {ball});
+    const double k = b.K[0].norm();  // Frobenius >= spectral: a safe bound
+    const Eigen::Vector3d fz = res.tool_force[0];
+    if (steps > 0) {
+      // Lipschitz in the pose: no step larger than the stiffness (before or after) times
+      // the motion, with a margin for the kink where the active set changes
+      const double bound = 1.5 * std::max(k, last_k) * step * std::sqrt(1.09);
+      EXPECT_LE((fz - last_f).norm(), bound) << "x " << x;
+    }
+    std::vector<int> set = res.vertices;
+    std::sort(set.begin(), set.end());
+    changes += set != last_set;
+    last_set = set;
+    last_f = fz;
+    last_k = k;
+    warm = res.vertices;
+    ++steps;
+  }
+  EXPECT_GT(changes, 4) << "the slide must cross active-set changes to test them";
 }
 
 TEST(UnilateralContact, OnlyAllowedVerticesAreConstrained) {
@@ -139,7 +250,6 @@ TEST(UnilateralContact, OnlyAllowedVerticesAreConstrained) {
   RigidTool ball = test::ball_on_top(m, r, 0.004, 0.0, 0.0, T);
   CapacitanceSolver cma(f.model, 1e4);
   ContactOptions opt;
-  opt.max_passes = 20;
   const ContactResult all = solve_unilateral_contact(cma, {ball}, opt);
   opt.allowed.assign(m.num_vertices(), 0);
   for (size_t i = 0; i < all.vertices.size(); i += 2) opt.allowed[all.vertices[i]] = 1;
@@ -173,3 +283,4 @@ TEST(VertexBroadphase, FindsExactlyTheFreeVerticesInABox) {
     EXPECT_EQ(got, want) << k;
   }
 }
+

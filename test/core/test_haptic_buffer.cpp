@@ -98,10 +98,10 @@ TEST(HapticBuffer, RendersTheExactForceOfATranslatedStickingTool) {
   p = T.translation() + delta;
   render_haptic_buffer(b, &p, &F, &tau);
   Eigen::Matrix3Xd u(3, res.vertices.size());
+  const Eigen::Matrix3Xd normals = vertex_normals(m.mesh);
   for (size_t i = 0; i < res.vertices.size(); ++i) {
     const int v = res.vertices[i];
-    const Eigen::Vector3d x = L * m.mesh.vertices.col(v);
-    u.col(i) = ball.query(x).surface_point - x + delta;
+    u.col(i) = res.gaps[i] * normals.col(v) + delta;  // held at its gap along the rest normal
   }
   CapacitanceSolver fresh(f.model, 1e4);
   fresh.set_constraints(res.vertices);

@@ -312,7 +312,7 @@ TEST(UrdfTools, BadInputIsRefusedWithItsReason) {
 TEST(UrdfTools, TwoPartLinkPressingTheNoduleCarriesTheObjectsReaction) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
   const GFModel& m = *f.model;
-  const double L = m.length_scale_m, r = 0.008, depth = 0.0015;
+  const double L = m.length_scale_m, r = 0.008, depth = 0.003;
   const double z_top = L * m.mesh.vertices.row(2).maxCoeff();
   // two balls side by side, 0.006 m either side of the link origin along its x
   ToolLink probe = tools_from_urdf(robot(R"(<link name="probe">
@@ -326,6 +326,7 @@ TEST(UrdfTools, TwoPartLinkPressingTheNoduleCarriesTheObjectsReaction) {
   ContactOptions opt;
   opt.max_passes = 20;
   const ContactResult res = solve_unilateral_contact(cma, shapes, opt);
+  EXPECT_TRUE(res.converged);
   ASSERT_EQ(std::set<int>(res.tool_of_vertex.begin(), res.tool_of_vertex.end()).size(), 2u) << "both balls touch";
   Eigen::Vector3d F, T;
   link_wrench(probe, res.tool_force, res.tool_torque, F, T);

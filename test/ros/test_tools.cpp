@@ -110,8 +110,6 @@ ContactResult core_contact(const Eigen::Isometry3d& pose, CapacitanceSolver& cma
   RigidTool ball = RigidTool::sphere(kProbeRadius);
   ball.set_pose(pose);
   ContactOptions opt;  // the node's defaults
-  opt.object_normals = true;
-  opt.max_passes = 10;
   opt.allowed = allowed;
   return solve_unilateral_contact(cma, {ball}, opt);
 }

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 
 namespace deformable_gf {
 
@@ -28,6 +29,19 @@ class RigidTool {
 
   /// Signed distance, closest surface point and normal for a point in the object frame.
   ToolQuery query(const Eigen::Vector3d& point) const;
+
+  /// Distance t >= 0 along the unit direction `dir` from `origin` at which the ray first
+  /// touches the tool, if it does within `max_t` [m] (0 for an origin inside). Newton's
+  /// method on the signed distance (Bullet GJK/EPA), which is convex along a line for a
+  /// convex shape, so the iterates approach the first root from below and never skip it.
+  std::optional<double> ray_entry(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_t) const;
+
+  /// Signed gap of a point along the unit direction `dir`: for a point outside, the
+  /// distance it must move along `dir` to touch the tool (if within `max_gap`); for a
+  /// point inside, minus the distance it must move against `dir` to leave it. This is
+  /// the gap of node-based contact with a constraint direction (the object's outward
+  /// normal): never the far side of the tool, however deep the point is.
+  std::optional<double> gap_along(const Eigen::Vector3d& point, const Eigen::Vector3d& dir, double max_gap) const;
 
   /// Axis-aligned bounds in the object frame, for culling before exact queries.
   void bounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const;

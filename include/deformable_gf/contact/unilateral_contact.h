@@ -1,8 +1,22 @@
-// Node-based unilateral contact with rigid tools (thesis 5.3, D.3.2): surface
-// vertices that penetrate a tool become displacement-constrained onto its surface
-// (sticking: the whole displacement; frictionless: the normal displacement only, with
-// zero tangential traction), vertices the tool would pull are released, and the
-// active set is iterated to consistency within a bounded number of passes.
+// Node-based unilateral contact with rigid tools (thesis 5.3, D.3.2). Each surface
+// vertex near a tool has a constraint direction, its outward rest normal n, and a gap
+// delta along it (RigidTool::gap_along: negative when the rest position is inside the
+// tool, and then the distance to leave the tool by moving along -n, never towards its
+// far side). A vertex in contact is displaced to n.u = delta (frictionless: the normal
+// component only, zero tangential traction; sticking: u = delta n, or the normal
+// component only for a vertex that would pull while stuck), a vertex out of
+// contact must not reach the tool (n.u <= delta), and contact only pushes
+// (lambda = -n.f >= 0). These are the complementarity conditions of a linear
+// complementarity problem in the contact forces, whose matrix is the normal contact
+// compliance (symmetric positive definite for FEM GFs, hence a P-matrix).
+//
+// The active set is found by principal pivoting on that LCP, with the CMA as the
+// pivoting engine: each pivot adds or deletes constraints, i.e. a sequential
+// capacitance update (thesis 2.3). Block pivots (every infeasible vertex at once) are
+// taken while the number of infeasible vertices falls; after three passes without
+// progress single least-index pivots (Murty's rule) follow, which terminate for
+// P-matrices (Judice and Pires' hybrid). The solution depends continuously on the tool
+// poses, so forces have no steps when vertices enter or leave contact.
 #pragma once
 
 #include <vector>
@@ -17,14 +31,10 @@ enum class ContactMode { Sticking, Frictionless };
 
 struct ContactOptions {
   ContactMode mode = ContactMode::Frictionless;
-  int max_passes = 10;             ///< active-set iterations per call
-  double penetration_tolerance = 1e-7;  ///< [m]: deeper than this counts as penetrating
-  /// Frictionless only: constrain each vertex along the object's own rest normal instead
-  /// of the tool's normal. The constraint directions then depend on the active set alone,
-  /// so a moving tool with an unchanged active set needs no capacitance update.
-  bool object_normals = false;
+  int max_passes = 30;                  ///< CMA solves (pivots) per call
+  double penetration_tolerance = 1e-7;  ///< [m]: a gap violated by more than this is infeasible
   /// Vertices that may be constrained (e.g. those of the constraint level in force,
-  /// thesis 3.6.2); empty: every free vertex.
+  /// thesis 3.6.2); empty: every free vertex with a GF column.
   std::vector<char> allowed;
   /// Bullet broadphase of the model's vertices; null: one is built for the call (keep one
   /// per model in a running loop).
@@ -34,17 +44,27 @@ struct ContactOptions {
 struct ContactResult {
   std::vector<int> vertices;       ///< constrained vertices, in the solution's order
   std::vector<int> tool_of_vertex; ///< index into the tools, per constrained vertex
+  std::vector<double> gaps;        ///< delta [m] of each constrained vertex (<= 0: inside the tool at rest)
+  /// Per constrained vertex: constrained along its normal only. Every vertex when
+  /// frictionless; sticking: a vertex that would pull while stuck slides instead.
+  std::vector<char> sliding;
   ContactSolution solution;        ///< forces on the object, tractions, loads
   std::vector<Eigen::Vector3d> tool_force;   ///< [N] on each tool (the object's reaction), tool frame
   std::vector<Eigen::Vector3d> tool_torque;  ///< [N m] on each tool about its origin, tool frame
-  int passes = 0;
-  bool converged = false;          ///< the last pass changed nothing
+  int passes = 0;                  ///< CMA solves used
+  int candidates = 0;              ///< vertices whose gap was tested
+  /// Vertices that violate the complementarity conditions at the end (pulling, or
+  /// penetrating by more than the tolerance); 0 iff converged.
+  int infeasible = 0;
+  bool converged = false;
+  double max_depth = 0;            ///< largest -delta over the constrained vertices [m]
 };
 
 /// Solves contact of the model (at rest, in the object frame) with `tools` at their
-/// poses, starting from `warm_start` (last frame's vertices: temporal coherence; the
-/// solver's inverse is updated, not refactored, when the set changes little).
-/// Throws std::invalid_argument for an empty pass budget.
+/// poses, starting the pivoting from `warm_start` (last frame's vertices: temporal
+/// coherence; the solver's inverse is updated, not refactored, when the set changes
+/// little). Throws std::invalid_argument for an empty pass budget, a wrong `allowed`
+/// size or a broadphase of another model; the solver's errors pass through.
 ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vector<RigidTool>& tools,
                                        const ContactOptions& options, const std::vector<int>& warm_start = {});
 
