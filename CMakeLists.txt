@@ -44,6 +44,7 @@ add_library(deformable_gf_core
   src/haptics/contact_stiffness.cpp
   src/haptics/god_object.cpp
   src/haptics/haptic_clamp.cpp
+  src/haptics/haptic_safety.cpp
   src/haptics/pressure_mask.cpp
   src/haptics/surface_point.cpp
   src/haptics/surface_stiffness.cpp
@@ -99,6 +100,7 @@ add_library(deformable_gf_contact
   src/contact/rigid_tool.cpp
   src/contact/unilateral_contact.cpp
   src/contact/haptic_buffer.cpp
+  src/contact/haptic_renderer.cpp
   src/contact/vertex_broadphase.cpp
   src/contact/urdf_tools.cpp
   src/contact/surface_ray_caster.cpp
@@ -186,6 +188,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_mixed_conditions.cpp
     test/core/test_contact.cpp
     test/core/test_haptic_buffer.cpp
+    test/core/test_haptic_safety.cpp
     test/core/test_urdf_tools.cpp
     test/core/test_stress_updating.cpp
     test/core/test_haptics_clamp.cpp
