@@ -14,12 +14,22 @@ solve_on_pose: false        # true: solve on every tool pose message, in order (
 
 # contact
 contact_mode: frictionless  # frictionless | sticking (node-based, thesis 5.3)
-max_passes: 10              # active-set passes per solve
+max_passes: 30              # CMA solves (principal pivots) per contact frame
 max_contact_vertices: 400   # budget; above it the constraint level is lowered (3.6.2)
 max_update_seconds: 0.0          # [s] time budget of a capacitance update (3.6.2); 0: none
 max_penetration: 0.0        # [m] deeper tools are refused (0: a quarter of the object size)
 tf_timeout: 0.5             # [s] older tool transforms are stale
 haptic_max_stiffness: 0.0   # [N/m] clamp of the rendered stiffness (eq. 4.35); 0: none
+
+# safety of the rendered force (docs/ros_api.md, "Safety")
+haptic_max_force: 3.0       # [N] |force| sent to a device never exceeds this
+haptic_max_force_rate: 200.0  # [N/s] |change of force| per second
+haptic_passivity: true      # passivity observer/controller in the haptic loop
+haptic_max_extrapolation: 0.0  # [m] the buffer model is evaluated within this of its solve pose; 0: mean edge length
+haptic_blend_time: 0.005    # [s] model switches (active set, constraint level, refusals) are blended over this
+pose_timeout: 0.1           # [s] a tool without a new pose for this long is stale
+stale_fade_time: 0.05       # [s] a stale tool's force fades to zero over this
+broadcast_tool_frames: true # object frame -> tool frame on tf for pose-topic tools (RViz shows the wrenches)
 region_of_interest: []      # vertex ids to deform (selective evaluation); empty: all
 
 # get_stiffness (point probe, thesis 4.2)

@@ -2,15 +2,20 @@
 
 #include <pthread.h>
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
 namespace deformable_gf {
 
-HapticLoop::HapticLoop(double rate_hz, Publish publish) : rate_(rate_hz), publish_(std::move(publish)) {
+HapticLoop::HapticLoop(double rate_hz, const HapticRenderOptions& options, Publish publish)
+    : rate_(rate_hz), options_(options), publish_(std::move(publish)) {
   if (!(rate_hz > 0 && rate_hz <= 20000))
     throw std::invalid_argument("haptic rate must be in (0, 20000] Hz, got " + std::to_string(rate_hz));
+  validate(options);
+  for (auto& s : stale_) s.store(true);
 }
 
 void HapticLoop::start() {
@@ -35,23 +40,42 @@ void HapticLoop::run() {
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_));
   auto next = Clock::now();
   auto last_wake = next;
-  HapticBuffer buf;                                   // preallocated: nothing below allocates
+  HapticBuffer buf, scratch;                          // preallocated: nothing below allocates
+  HapticRenderer renderer(options_);
   std::array<Eigen::Vector3d, kMaxHapticTools> p{}, f{}, tau{};
+  std::array<double, kMaxHapticTools> age{};
   std::array<ToolPose, kMaxHapticTools> pose{};
+  const double nominal_dt = 1.0 / rate_;
   while (running_.load(std::memory_order_relaxed)) {
     next += period;
     std::this_thread::sleep_until(next);
     const auto t0 = Clock::now();
     const double t0s = std::chrono::duration<double>(t0.time_since_epoch()).count();
-    period_stats_.record(t0s, std::chrono::duration<double>(t0 - last_wake).count());
+    const double dt = std::chrono::duration<double>(t0 - last_wake).count();
+    period_stats_.record(t0s, dt);
     last_wake = t0;
 
-    buffer_.read(buf);
+    // A torn read keeps the previous step's copy (bounded retries, see SeqLock).
+    if (buffer_.try_read(scratch, 64)) buf = scratch;
+    const long long now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t0.time_since_epoch()).count();
     for (int t = 0; t < buf.num_tools; ++t) {
-      poses_[t].read(pose[t]);
+      ToolPose fresh;
+      if (poses_[t].try_read(fresh, 64)) pose[t] = fresh;
       p[t] = pose[t].valid ? pose[t].p : buf.tool[t].p0;
+      age[t] = pose[t].valid ? 1e-9 * static_cast<double>(now_ns - pose[t].received_ns)
+                             : std::numeric_limits<double>::infinity();
     }
-    render_haptic_buffer(buf, p.data(), f.data(), tau.data());
+    // the first step after a stall must not look like one long hold
+    renderer.step(buf, p.data(), age.data(), std::min(dt, 20 * nominal_dt), f.data(), tau.data());
+    long limited = 0;
+    double dissipated = 0;
+    for (int t = 0; t < buf.num_tools; ++t) {
+      stale_[t].store(renderer.stale(t), std::memory_order_relaxed);
+      limited += renderer.safety(t).limited();
+      dissipated += renderer.safety(t).dissipated();
+    }
+    limited_.store(limited, std::memory_order_relaxed);
+    dissipated_.store(dissipated, std::memory_order_relaxed);
 
     const size_t h = head_.load(std::memory_order_relaxed);
     if (h - tail_.load(std::memory_order_acquire) >= kRing) {

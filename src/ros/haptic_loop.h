@@ -1,19 +1,21 @@
 // The haptic loop (thesis 4.1): a thread at a fixed rate (1 kHz by default) that renders
 // the force on every tool from the local buffer model only, f(p) = f0 - K (p - p0),
-// with the tools' latest poses. Realtime-safe: fixed-size storage, seqlocks for its
-// inputs, a lock-free ring for its outputs; a second thread does the (blocking)
-// publishing.
+// with the tools' latest poses, through HapticRenderer (extrapolation clamp, blending of
+// model switches, stale-pose fade, passivity, force-rate and force limits).
+// Realtime-safe: fixed-size storage, seqlocks for its inputs, a lock-free ring for its
+// outputs; a second thread does the (blocking) publishing.
 #pragma once
 
 #include <Eigen/Geometry>
 #include <array>
+#include <chrono>
 #include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
 #include <thread>
 
-#include "deformable_gf/contact/haptic_buffer.h"
+#include "deformable_gf/contact/haptic_renderer.h"
 #include "loop_stats.h"
 #include "seqlock.h"
 
@@ -23,6 +25,7 @@ struct ToolPose {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();   ///< tool origin, object frame [m]
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  ///< tool-to-object rotation
   bool valid = false;
+  long long received_ns = 0;  ///< steady clock when the pose arrived (set by set_pose)
 };
 
 /// One rendered step: wrench on each tool in its own frame about its origin.
@@ -35,8 +38,8 @@ struct HapticOutput {
 class HapticLoop {
  public:
   using Publish = std::function<void(const HapticOutput&)>;
-  /// Throws std::invalid_argument for a rate outside (0, 20000] Hz.
-  HapticLoop(double rate_hz, Publish publish);
+  /// Throws std::invalid_argument for a rate outside (0, 20000] Hz or invalid options.
+  HapticLoop(double rate_hz, const HapticRenderOptions& options, Publish publish);
   ~HapticLoop() { stop(); }
   HapticLoop(const HapticLoop&) = delete;
   HapticLoop& operator=(const HapticLoop&) = delete;
@@ -44,8 +47,16 @@ class HapticLoop {
   void start();
   void stop();
   void set_buffer(const HapticBuffer& b) { buffer_.write(b); }
-  /// One writer per tool (its pose source).
-  void set_pose(int tool, const ToolPose& pose) { poses_[tool].write(pose); }
+  /// One writer per tool (its pose source). Stamps the pose with its arrival time: a
+  /// tool whose last pose is older than the options' pose_timeout is stale.
+  void set_pose(int tool, ToolPose pose) {
+    pose.received_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                           std::chrono::steady_clock::now().time_since_epoch()).count();
+    poses_[tool].write(pose);
+  }
+  bool stale(int tool) const { return stale_[tool].load(std::memory_order_relaxed); }
+  long limited() const { return limited_.load(); }  ///< steps where a safety limit changed a force
+  double dissipated() const { return dissipated_.load(); }  ///< [J] removed by the passivity controller
 
   double rate() const { return rate_; }
   LoopStats& step_stats() { return step_stats_; }      ///< compute time per step
@@ -59,6 +70,7 @@ class HapticLoop {
   void drain();
 
   double rate_;
+  HapticRenderOptions options_;
   Publish publish_;
   SeqLock<HapticBuffer> buffer_;
   std::array<SeqLock<ToolPose>, kMaxHapticTools> poses_;
@@ -66,7 +78,9 @@ class HapticLoop {
   std::array<HapticOutput, kRing> ring_{};
   std::atomic<size_t> head_{0}, tail_{0};
   std::atomic<bool> running_{false};
-  std::atomic<long> overruns_{0}, dropped_{0};
+  std::atomic<long> overruns_{0}, dropped_{0}, limited_{0};
+  std::atomic<double> dissipated_{0};
+  std::array<std::atomic<bool>, kMaxHapticTools> stale_{};
   std::mutex wake_mutex_;
   std::condition_variable wake_;
   std::thread loop_thread_, publish_thread_;

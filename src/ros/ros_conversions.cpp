@@ -131,7 +131,7 @@ bool pose_from_msg(const geometry_msgs::Pose& p, Eigen::Isometry3d& out) {
   Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
   if (!t.allFinite() || !q.coeffs().allFinite()) return false;
   const double n = q.norm();
-  if (!(n > 0.9 && n < 1.1)) return false;
+  if (!(std::abs(n - 1.0) <= 1e-3)) return false;  // a unit quaternion, up to a driver's rounding
   q.normalize();
   out = Eigen::Isometry3d::Identity();
   out.linear() = q.toRotationMatrix();

@@ -19,7 +19,23 @@ class SeqLock {
     std::atomic_thread_fence(std::memory_order_release);
     seq_.store(s + 2, std::memory_order_release);
   }
+  /// Copies the last complete write into `scratch` and returns true, or returns false
+  /// after `max_tries` torn reads (a writer preempted mid-write by the realtime reader on
+  /// the same core would otherwise be spun on forever); `scratch` is then garbage and
+  /// the caller keeps its previous copy.
+  bool try_read(T& scratch, int max_tries) const {
+    for (int i = 0; i < max_tries; ++i) {
+      const unsigned s0 = seq_.load(std::memory_order_acquire);
+      if (s0 & 1u) continue;
+      std::memcpy(static_cast<void*>(&scratch), static_cast<const void*>(&data_), sizeof(T));
+      std::atomic_thread_fence(std::memory_order_acquire);
+      if (seq_.load(std::memory_order_relaxed) == s0) return true;
+    }
+    return false;
+  }
+
   /// Copies the last complete write; returns its sequence number (even, 0: never written).
+  /// Unbounded: not for the realtime thread.
   unsigned read(T& out) const {
     for (;;) {
       const unsigned s0 = seq_.load(std::memory_order_acquire);

@@ -18,8 +18,9 @@ namespace deformable_gf {
 void DeformableSimNode::on_pose(int t, const geometry_msgs::PoseStamped::ConstPtr& msg) {
   Eigen::Isometry3d pose;
   if (!pose_from_msg(msg->pose, pose)) {
-    ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': pose on %s has NaN/Inf or a non-unit quaternion; keeping its last good pose",
-                      tools_[t].name.c_str(), tools_[t].pose_topic.c_str());
+    ++refused_poses_;
+    ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': pose on %s has NaN/Inf or a quaternion whose norm is not 1 "
+                      "within 1e-3; keeping its last good pose", tools_[t].name.c_str(), tools_[t].pose_topic.c_str());
     return;
   }
   accept_pose(t, msg->header, pose);
@@ -28,6 +29,7 @@ void DeformableSimNode::on_pose(int t, const geometry_msgs::PoseStamped::ConstPt
 void DeformableSimNode::on_point(int t, const geometry_msgs::PointStamped::ConstPtr& msg) {
   const Eigen::Vector3d p(msg->point.x, msg->point.y, msg->point.z);
   if (!p.allFinite()) {
+    ++refused_poses_;
     ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': point on %s has NaN/Inf; keeping its last good position",
                       tools_[t].name.c_str(), tools_[t].point_topic.c_str());
     return;
@@ -37,28 +39,79 @@ void DeformableSimNode::on_point(int t, const geometry_msgs::PointStamped::Const
   accept_pose(t, msg->header, pose);
 }
 
-void DeformableSimNode::accept_pose(int t, const std_msgs::Header& header, Eigen::Isometry3d pose) {
+// Poses farther than 1000 object sizes from the object are pose errors (a unit or frame
+// mix-up, an uninitialised driver), and would overflow the geometric queries.
+std::string DeformableSimNode::implausible(const Eigen::Isometry3d& pose) const {
+  if (!pose.matrix().allFinite()) return "it is not finite";
+  if (!model_) return "";
+  const Eigen::Vector3d lo = model_->length_scale_m * model_->mesh.vertices.rowwise().minCoeff();
+  const double size = std::max(object_extent_m_.norm(), 1e-9);
+  const double d = (pose.translation() - (lo + 0.5 * object_extent_m_)).norm();
+  if (!(d <= 1000 * size))
+    return "it is " + std::to_string(d) + " m from the object, more than 1000 object sizes";
+  return "";
+}
+
+// Into the object frame through tf2 at the message's stamp; a stamp just ahead of the
+// newest transform (a frame driven at 100-1000 Hz, a pose that arrived first) takes the
+// newest transform if it is within ~tf_timeout of the stamp. Stale transforms are refused.
+bool DeformableSimNode::to_object_frame(int t, const std_msgs::Header& header, Eigen::Isometry3d& pose) {
   const std::string& frame = header.frame_id;
-  if (!frame.empty() && frame != frame_id_) {
-    try {  // a device's base frame, say: into the object frame through tf2
-      const geometry_msgs::TransformStamped T =
-          tf_buffer_.lookupTransform(frame_id_, frame, header.stamp, ros::Duration(0));
-      pose = tf2::transformToEigen(T) * pose;
-    } catch (const tf2::TransformException& e) {
+  if (frame.empty() || frame == frame_id_) return true;
+  geometry_msgs::TransformStamped T;
+  try {
+    T = tf_buffer_.lookupTransform(frame_id_, frame, header.stamp, ros::Duration(0));
+  } catch (const tf2::ExtrapolationException& e) {
+    try {
+      T = tf_buffer_.lookupTransform(frame_id_, frame, ros::Time(0));
+    } catch (const tf2::TransformException& e2) {
+      ++refused_poses_;
       ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': no transform %s -> %s (%s); keeping its last good pose",
-                        tools_[t].name.c_str(), frame.c_str(), frame_id_.c_str(), e.what());
+                        tools_[t].name.c_str(), frame.c_str(), frame_id_.c_str(), e2.what());
+      return false;
+    }
+    const double gap = std::abs((header.stamp - T.header.stamp).toSec());
+    if (!T.header.stamp.isZero() && !header.stamp.isZero() && gap > tf_timeout_) {
+      ++refused_poses_;
+      ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': the newest transform %s -> %s is %.3f s from the pose's stamp "
+                        "(> ~tf_timeout); keeping its last good pose", tools_[t].name.c_str(), frame.c_str(),
+                        frame_id_.c_str(), gap);
+      return false;
+    }
+  } catch (const tf2::TransformException& e) {
+    ++refused_poses_;
+    ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': no transform %s -> %s (%s); keeping its last good pose",
+                      tools_[t].name.c_str(), frame.c_str(), frame_id_.c_str(), e.what());
+    return false;
+  }
+  pose = tf2::transformToEigen(T) * pose;
+  return true;
+}
+
+void DeformableSimNode::accept_pose(int t, const std_msgs::Header& header, Eigen::Isometry3d pose) {
+  try {
+    if (!to_object_frame(t, header, pose)) return;
+    const std::string why = implausible(pose);
+    if (!why.empty()) {
+      ++refused_poses_;
+      ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': pose refused: %s; keeping its last good pose",
+                        tools_[t].name.c_str(), why.c_str());
       return;
     }
+    {
+      std::lock_guard<std::mutex> lock(pose_mutex_);
+      tool_pose_[t] = pose;
+      tool_seen_[t] = true;
+      tool_stamp_[t] = header.stamp;
+      tool_received_[t] = Clock::now();
+      poses_changed_ = true;
+    }
+    if (haptic_) haptic_->set_pose(t, ToolPose{pose.translation(), pose.linear(), true});
+    if (solve_on_pose_) solve_contact(header.stamp.isZero() ? ros::Time::now() : header.stamp);
+  } catch (const std::exception& e) {  // nothing a message carries may end the node
+    ++callback_errors_;
+    ROS_ERROR_THROTTLE(1.0, "deformable_sim: tool '%s': pose not used: %s", tools_[t].name.c_str(), e.what());
   }
-  {
-    std::lock_guard<std::mutex> lock(pose_mutex_);
-    tool_pose_[t] = pose;
-    tool_seen_[t] = true;
-    tool_stamp_[t] = header.stamp;
-    poses_changed_ = true;
-  }
-  if (haptic_) haptic_->set_pose(t, ToolPose{pose.translation(), pose.linear(), true});
-  if (solve_on_pose_) solve_contact(header.stamp.isZero() ? ros::Time::now() : header.stamp);
 }
 
 void DeformableSimNode::make_probes() {
@@ -116,24 +169,59 @@ bool DeformableSimNode::update_tf_poses() {
       continue;
     }
     const Eigen::Isometry3d pose = tf2::transformToEigen(T);
-    if (!pose.matrix().allFinite()) {
-      ROS_WARN_THROTTLE(2.0, "deformable_sim: tool '%s': transform has NaN/Inf; keeping its last good pose", tools_[t].name.c_str());
+    const std::string why = implausible(pose);
+    if (!why.empty()) {
+      ++refused_poses_;
+      ROS_WARN_THROTTLE(2.0, "deformable_sim: tool '%s': transform refused: %s; keeping its last good pose",
+                        tools_[t].name.c_str(), why.c_str());
       continue;
     }
+    // a fresh transform keeps the tool alive even when it does not move
+    if (haptic_) haptic_->set_pose(static_cast<int>(t), ToolPose{pose.translation(), pose.linear(), true});
     std::lock_guard<std::mutex> lock(pose_mutex_);
+    tool_received_[t] = Clock::now();
     if (tool_seen_[t] && tool_pose_[t].isApprox(pose, 1e-15) && tool_stamp_[t] == T.header.stamp) continue;
     tool_pose_[t] = pose;
     tool_seen_[t] = true;
     tool_stamp_[t] = T.header.stamp;
     poses_changed_ = true;
     any = true;
-    if (haptic_) haptic_->set_pose(static_cast<int>(t), ToolPose{pose.translation(), pose.linear(), true});
   }
   return any;
 }
 
+std::vector<bool> DeformableSimNode::fresh_tools(const std::vector<bool>& seen) {
+  // Deterministic replay (~solve_on_pose) never drops a tool on wall time; the haptic
+  // loop still fades a stale tool's force.
+  std::vector<bool> fresh = seen;
+  if (solve_on_pose_) return fresh;
+  const auto now = Clock::now();
+  std::lock_guard<std::mutex> lock(pose_mutex_);
+  for (size_t t = 0; t < fresh.size(); ++t) {
+    const bool stale = seen[t] && std::chrono::duration<double>(now - tool_received_[t]).count() > haptic_options_.pose_timeout;
+    if (stale && !tool_stale_[t])
+      ROS_WARN("deformable_sim: tool '%s': no pose for %.3f s (> ~pose_timeout); its force fades out and it leaves the contact",
+               tools_[t].name.c_str(), std::chrono::duration<double>(now - tool_received_[t]).count());
+    if (stale != tool_stale_[t]) poses_changed_ = true;  // solve again without (or with) it
+    tool_stale_[t] = stale;
+    fresh[t] = seen[t] && !stale;
+  }
+  return fresh;
+}
+
 void DeformableSimNode::on_contact_timer() {
-  update_tf_poses();
+  try {
+    update_tf_poses();
+    std::vector<bool> seen;
+    {
+      std::lock_guard<std::mutex> lock(pose_mutex_);
+      seen = tool_seen_;
+    }
+    fresh_tools(seen);  // marks tools that went stale or came back
+  } catch (const std::exception& e) {
+    ++callback_errors_;
+    ROS_ERROR_THROTTLE(1.0, "deformable_sim: tool poses not updated: %s", e.what());
+  }
   bool changed;
   {
     std::lock_guard<std::mutex> lock(pose_mutex_);
@@ -143,7 +231,45 @@ void DeformableSimNode::on_contact_timer() {
   else ++solves_skipped_unchanged_;  // nothing moved: nothing to compute
 }
 
+void DeformableSimNode::hold_haptic_force() {
+  if (!haptic_) return;
+  HapticBuffer held = last_good_buffer_;  // the last good force, not extrapolated
+  for (auto& k : held.K) k.setZero();
+  for (auto& k : held.KT) k.setZero();
+  held.solve_id = ++buffer_id_;
+  haptic_->set_buffer(held);
+}
+
+void DeformableSimNode::broadcast_tool_frames(const std::vector<Eigen::Isometry3d>& poses, const std::vector<bool>& seen,
+                                              const ros::Time& stamp) {
+  if (!tf_broadcaster_) return;
+  std::vector<geometry_msgs::TransformStamped> out;
+  for (size_t t = 0; t < tools_.size(); ++t) {
+    // tf-driven tools' frames are someone else's; the object frame is never a tool frame
+    if (!seen[t] || (tools_[t].pose_topic.empty() && tools_[t].point_topic.empty()) || tools_[t].frame == frame_id_)
+      continue;
+    geometry_msgs::TransformStamped T = tf2::eigenToTransform(poses[t]);
+    T.header.stamp = stamp;
+    T.header.frame_id = frame_id_;
+    T.child_frame_id = tools_[t].frame;
+    out.push_back(T);
+  }
+  if (!out.empty()) tf_broadcaster_->sendTransform(out);
+}
+
 void DeformableSimNode::solve_contact(const ros::Time& stamp) {
+  const int previous_level = level_;
+  try {
+    solve_contact_unguarded(stamp);
+  } catch (const std::exception& e) {
+    ++rejected_;
+    ROS_ERROR_THROTTLE(1.0, "deformable_sim: contact frame not used: %s; keeping the last good state", e.what());
+    if (level_ != previous_level) use_level(previous_level);
+    hold_haptic_force();
+  }
+}
+
+void DeformableSimNode::solve_contact_unguarded(const ros::Time& stamp) {
   if (!model_) {
     ROS_WARN_THROTTLE(5.0, "deformable_sim: no model loaded; tool poses are not solved (call ~load_model)");
     return;
@@ -156,6 +282,7 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
     seen = tool_seen_;
     poses_changed_ = false;
   }
+  seen = fresh_tools(seen);  // stale tools leave the contact
   // Only tools whose pose is known take part; their pieces in the object frame.
   std::vector<RigidTool> posed;
   std::vector<int> posed_tool;
@@ -169,6 +296,7 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
       }
       ++k;
     }
+  broadcast_tool_frames(poses, seen, stamp);
   const double L = model_->length_scale_m;
   const double max_depth = max_penetration_ > 0 ? max_penetration_ : 0.25 * object_extent_m_.maxCoeff();
   const auto t0 = Clock::now();
@@ -180,7 +308,10 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
   // last frame's contact set fits ~max_update_seconds, then further while the contact
   // set exceeds ~max_contact_vertices. Each level has its own hierarchical CMA.
   const int previous_level = level_;
-  auto keep_last_good = [&] { if (level_ != previous_level) use_level(previous_level); };
+  auto keep_last_good = [&] {
+    if (level_ != previous_level) use_level(previous_level);
+    hold_haptic_force();
+  };
   const HierarchicalSolver::LevelChoice choice =
       hier_->choose_level(requested_level_, warm_start_, max_update_seconds_, 0);
   if (!choice.within_budget) ++budget_exceeded_;
@@ -191,14 +322,7 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
                       choice.level);
   if (level_ != choice.level) use_level(choice.level);
   for (;;) {
-    try {
-      res = solve_unilateral_contact(*solver_, posed, contact_options_, warm_start_);
-    } catch (const std::exception& e) {
-      ++rejected_;
-      ROS_ERROR_THROTTLE(1.0, "deformable_sim: contact solve failed: %s; keeping the last good state", e.what());
-      keep_last_good();
-      return;
-    }
+    res = solve_unilateral_contact(*solver_, posed, contact_options_, warm_start_);
     if (static_cast<int>(res.vertices.size()) <= max_contact_vertices_) break;
     ++budget_exceeded_;
     if (level_ == 0) {
@@ -213,8 +337,8 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
   }
   // A tool deep inside the object is outside linear elasticity (and usually a pose error):
   // its origin inside and far from the surface (Bullet ray and distance queries), or a
-  // vertex deep inside it.
-  double depth = 0;
+  // vertex deep inside it along its normal.
+  double depth = res.max_depth;
   for (size_t t = 0; t < tools_.size(); ++t) {
     if (!seen[t]) continue;
     const Eigen::Vector3d o = poses[t].translation();
@@ -223,16 +347,11 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
     // no surface point within max_depth: deeper than that (the value is only compared)
     depth = std::max(depth, c ? (L * surface_position(model_->mesh, *c) - o).norm() : 2 * max_depth);
   }
-  for (size_t i = 0; i < res.vertices.size(); ++i) {
-    const int p = res.tool_of_vertex[i];
-    if (p < 0) continue;
-    const Eigen::Vector3d x = L * model_->mesh.vertices.col(res.vertices[i]);
-    depth = std::max(depth, -posed[p].query(x).signed_distance);
-  }
   if (depth > max_depth) {
     ++rejected_;
-    ROS_WARN_THROTTLE(1.0, "deformable_sim: a tool is more than %.4f m (~max_penetration) deep inside the object; "
-                      "keeping the last good state", max_depth);
+    ++refused_poses_;
+    ROS_WARN_THROTTLE(1.0, "deformable_sim: a tool is %.4f m deep inside the object, more than %.4f m (~max_penetration); "
+                      "keeping the last good state and force", depth, max_depth);
     keep_last_good();
     return;
   }
@@ -242,6 +361,14 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
   // the same set (and, frictionless, the same object normals): C^-1 is reused as it is
   if (!after.empty() && after == before) ++refactor_skipped_;
   ++solves_;
+  if (!res.vertices.empty()) {
+    ++contact_solves_;
+    if (!res.converged) {
+      ++unconverged_;
+      ROS_WARN_THROTTLE(1.0, "deformable_sim: contact active set not converged in %d passes (%d vertices infeasible); "
+                        "using the last pass", res.passes, res.infeasible);
+    }
+  }
   solve_stats_.record(std::chrono::duration<double>(t0.time_since_epoch()).count(), last_solve_seconds_);
 
   // per-tool view: pieces -> tools
@@ -252,12 +379,16 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
   for (const auto& P : poses) origins.push_back(P.translation());
   HapticBuffer buffer = make_haptic_buffer(*solver_, res.solution, tool_of_vertex, origins, k_max_);
   update_probes(poses, seen, buffer);
+  buffer.solve_id = ++buffer_id_;
+  last_good_buffer_ = buffer;
   if (haptic_) haptic_->set_buffer(buffer);
   std::vector<Eigen::Vector3d> f(tools_.size()), tau(tools_.size());
   render_haptic_buffer(buffer, origins.data(), f.data(), tau.data());  // at the solve pose: exact
   for (size_t t = 0; t < tools_.size(); ++t) {
-    tool_force_[t] = poses[t].linear().transpose() * f[t];
-    tool_torque_[t] = poses[t].linear().transpose() * tau[t];
+    // the per-solve wrench (no haptic loop) obeys the force limit too
+    const double s = f[t].norm() > haptic_options_.safety.max_force ? haptic_options_.safety.max_force / f[t].norm() : 1.0;
+    tool_force_[t] = s * (poses[t].linear().transpose() * f[t]);
+    tool_torque_[t] = s * (poses[t].linear().transpose() * tau[t]);
   }
   res.tool_of_vertex = tool_of_vertex;
   contact_ = std::move(res);
@@ -276,6 +407,17 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
   }
   ContactInput in;
   std::string err = contacts_from_msg(*msg, model_->num_vertices(), in);
+  // Displacements beyond the object's size are outside linear elasticity (and usually
+  // a unit error); they would be rendered as enormous forces.
+  const double size = object_extent_m_.norm();
+  for (Eigen::Index i = 0; err.empty() && i < in.displacements.cols(); ++i)
+    if (in.displacements.col(i).norm() > size)
+      err = "contacts message: displacement of vertex " + std::to_string(in.constrained[i]) + " is " +
+            std::to_string(in.displacements.col(i).norm()) + " m, larger than the object (" + std::to_string(size) + " m)";
+  for (Eigen::Index i = 0; err.empty() && i < in.tractions.cols(); ++i)
+    if (in.tractions.col(i).norm() > 1e3 * shear_modulus_)
+      err = "contacts message: traction at vertex " + std::to_string(in.traction_ids[i]) + " is " +
+            std::to_string(in.tractions.col(i).norm()) + " Pa, more than 1000 shear moduli";
   // Without a transform the displacements would be misread in another frame.
   if (err.empty() && !msg->header.frame_id.empty() && msg->header.frame_id != frame_id_)
     err = "contacts message in frame '" + msg->header.frame_id + "', but the object frame is '" + frame_id_ +
@@ -284,7 +426,7 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
     err = "contacts message while ~tools are configured (the tools' contact owns the constraints)";
   if (!err.empty()) {
     ++rejected_;
-    ROS_ERROR("deformable_sim: rejected %s; keeping the last good state", err.c_str());
+    ROS_ERROR_THROTTLE(1.0, "deformable_sim: rejected %s; keeping the last good state", err.c_str());
     return;
   }
   SolveStats stats;
@@ -319,10 +461,11 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
   } catch (const std::exception& e) {
     ++rejected_;
     if (level_ != previous_level) use_level(previous_level);
-    ROS_ERROR("deformable_sim: rejected contacts message: %s; keeping the last good state", e.what());
+    ROS_ERROR_THROTTLE(1.0, "deformable_sim: rejected contacts message: %s; keeping the last good state", e.what());
     return;
   }
   ++solves_;
+  solve_stats_.record(std::chrono::duration<double>(Clock::now().time_since_epoch()).count(), last_solve_seconds_);
   stamp_ = msg->header.stamp.isZero() ? ros::Time::now() : msg->header.stamp;
   contact_ = ContactResult();
   publish_solve_outputs(stamp_);

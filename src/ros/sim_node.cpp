@@ -60,9 +60,17 @@ void DeformableSimNode::read_parameters(ros::NodeHandle& pnh) {
   if (mode == "frictionless") contact_options_.mode = ContactMode::Frictionless;
   else if (mode == "sticking") contact_options_.mode = ContactMode::Sticking;
   else throw std::invalid_argument("parameter ~contact_mode must be 'frictionless' or 'sticking', got '" + mode + "'");
-  contact_options_.object_normals = true;  // unchanged active set -> no capacitance update
-  pnh.param("max_passes", contact_options_.max_passes, 10);
+  pnh.param("max_passes", contact_options_.max_passes, 30);
   if (contact_options_.max_passes < 1) throw std::invalid_argument("parameter ~max_passes must be >= 1");
+  // what stands between the contact force and a hand (docs/ros_api.md, "Safety")
+  haptic_options_.safety.max_force = positive(pnh, "haptic_max_force", 3.0, false, "N");
+  haptic_options_.safety.max_force_rate = positive(pnh, "haptic_max_force_rate", 200.0, false, "N/s");
+  pnh.param("haptic_passivity", haptic_options_.safety.passivity, true);
+  max_extrapolation_param_ = positive(pnh, "haptic_max_extrapolation", 0.0, true, "m (0: the model's mean edge length)");
+  haptic_options_.blend_time = positive(pnh, "haptic_blend_time", 0.005, true, "s");
+  haptic_options_.pose_timeout = positive(pnh, "pose_timeout", 0.1, false, "s");
+  haptic_options_.stale_fade_time = positive(pnh, "stale_fade_time", 0.05, true, "s");
+  pnh.param("broadcast_tool_frames", broadcast_tool_frames_, true);
   std::vector<int> roi;
   pnh.param("region_of_interest", roi, std::vector<int>{});
   roi_ = roi;
@@ -97,8 +105,12 @@ DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) 
   diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   publish_topology();
 
-  contacts_sub_ = pnh_.subscribe("contacts", 100, &DeformableSimNode::on_contacts, this,
-                                 ros::TransportHints().tcpNoDelay());
+  contacts_sub_ = pnh_.subscribe<ContactConstraints>(
+      "contacts", 100,
+      [this](const ContactConstraints::ConstPtr& m) {
+        guarded("a contacts message", [&] { on_contacts(m); });
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   load_srv_ = pnh_.advertiseService("load_model", &DeformableSimNode::on_load_model, this);
   level_srv_ = pnh_.advertiseService("set_constraint_level", &DeformableSimNode::on_set_level, this);
   reset_srv_ = pnh_.advertiseService("reset", &DeformableSimNode::on_reset, this);
@@ -106,9 +118,11 @@ DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) 
   start_tools(pnh);
   if (publish_rate_ > 0)
     surface_timer_ = nh_.createTimer(ros::Duration(1.0 / publish_rate_), [this](const ros::TimerEvent&) {
-      if (surface_dirty_) publish_surface();
+      guarded("publishing the surface", [this] { if (surface_dirty_) publish_surface(); });
     });
-  diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { publish_diagnostics(); });
+  diag_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
+    guarded("publishing diagnostics", [this] { publish_diagnostics(); });
+  });
   ROS_INFO("deformable_sim: model %s (%d vertices, %zu fixed), G = %g Pa, frame '%s', %zu tool(s), haptic %g Hz",
            model_path_.c_str(), model_ ? model_->num_vertices() : 0, model_ ? model_->fixed.size() : 0,
            shear_modulus_, frame_id_.c_str(), tools_.size(), tools_.empty() ? 0.0 : haptic_rate_);
@@ -192,6 +206,11 @@ bool DeformableSimNode::load(const std::string& path, std::string& err) {
     surface_rays_ = std::make_unique<SurfaceRayCaster>(model_->mesh, model_->length_scale_m);
     object_extent_m_ = model_->length_scale_m *
         (model_->mesh.vertices.rowwise().maxCoeff() - model_->mesh.vertices.rowwise().minCoeff());
+    double edges = 0;
+    for (int f = 0; f < model_->mesh.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k)
+        edges += (model_->mesh.vertices.col(model_->mesh.faces(k, f)) - model_->mesh.vertices.col(model_->mesh.faces((k + 1) % 3, f))).norm();
+    mean_edge_m_ = model_->length_scale_m * edges / (3.0 * model_->mesh.num_faces());
     make_probes();
     ++generation_;
     surface_dirty_ = true;
@@ -234,6 +253,8 @@ void DeformableSimNode::start_tools(ros::NodeHandle& pnh) {
   tool_pose_.assign(nt, Eigen::Isometry3d::Identity());
   tool_seen_.assign(nt, false);
   tool_stamp_.assign(nt, ros::Time());
+  tool_received_.assign(nt, Clock::time_point());
+  tool_stale_.assign(nt, false);
   tool_force_.assign(nt, Eigen::Vector3d::Zero());
   tool_torque_.assign(nt, Eigen::Vector3d::Zero());
   for (size_t t = 0; t < nt; ++t)
@@ -241,7 +262,14 @@ void DeformableSimNode::start_tools(ros::NodeHandle& pnh) {
       parts_.push_back(p.shape);
       part_tool_.push_back(static_cast<int>(t));
     }
-  if (haptic_rate_ > 0) haptic_ = std::make_unique<HapticLoop>(haptic_rate_, [this](const HapticOutput& o) { publish_haptic(o); });
+  // The buffer model is trusted within a mesh spacing of its linearisation point.
+  haptic_options_.max_extrapolation = max_extrapolation_param_ > 0 ? max_extrapolation_param_
+                                      : mean_edge_m_ > 0           ? mean_edge_m_
+                                                                   : 0.002;
+  if (haptic_rate_ > 0)
+    haptic_ = std::make_unique<HapticLoop>(haptic_rate_, haptic_options_, [this](const HapticOutput& o) { publish_haptic(o); });
+  last_good_buffer_ = empty_buffer();
+  if (broadcast_tool_frames_) tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   for (size_t t = 0; t < nt; ++t)
     tool_wrench_pub_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>(tools_[t].name + "/wrench", 100));
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
@@ -266,7 +294,9 @@ void DeformableSimNode::start_tools(ros::NodeHandle& pnh) {
     pose_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &pose_queue_);
     pose_spinner_->start();
   }
-  contact_timer_ = nh_.createTimer(ros::Duration(1.0 / contact_rate_), [this](const ros::TimerEvent&) { on_contact_timer(); });
+  contact_timer_ = nh_.createTimer(ros::Duration(1.0 / contact_rate_), [this](const ros::TimerEvent&) {
+    guarded("the contact tick", [this] { on_contact_timer(); });
+  });
   if (haptic_) {
     haptic_->set_buffer(empty_buffer());
     haptic_->start();

@@ -23,6 +23,7 @@
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <chrono>
@@ -53,6 +54,18 @@ class DeformableSimNode {
   using Clock = std::chrono::steady_clock;
   static double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+  // Runs a callback's body; an exception is counted and reported (throttled), never
+  // allowed to end the node.
+  template <class F>
+  void guarded(const char* what, F&& body) {
+    try {
+      body();
+    } catch (const std::exception& e) {
+      ++callback_errors_;
+      ROS_ERROR_THROTTLE(1.0, "deformable_sim: %s failed: %s; keeping the last good state", what, e.what());
+    }
+  }
+
   // --- setup (sim_node.cpp)
   void read_parameters(ros::NodeHandle& pnh);
   void load_cost_model(const std::string& path);
@@ -64,11 +77,18 @@ class DeformableSimNode {
   void on_pose(int tool, const geometry_msgs::PoseStamped::ConstPtr& msg);
   void on_point(int tool, const geometry_msgs::PointStamped::ConstPtr& msg);
   void accept_pose(int tool, const std_msgs::Header& header, Eigen::Isometry3d pose);
+  bool to_object_frame(int tool, const std_msgs::Header& header, Eigen::Isometry3d& pose);
+  std::string implausible(const Eigen::Isometry3d& pose) const;  // why a pose is refused, or ""
+  std::vector<bool> fresh_tools(const std::vector<bool>& seen);  // seen and not stale (marks the stale ones)
+  void hold_haptic_force();  // the last good force, constant, after a refused frame
+  void broadcast_tool_frames(const std::vector<Eigen::Isometry3d>& poses, const std::vector<bool>& seen,
+                             const ros::Time& stamp);
   void make_probes();  // one PointProbe per point tool, on the current model
   void update_probes(const std::vector<Eigen::Isometry3d>& poses, const std::vector<bool>& seen, HapticBuffer& b);
   void on_contact_timer();
   bool update_tf_poses();
-  void solve_contact(const ros::Time& stamp);
+  void solve_contact(const ros::Time& stamp);  // catches and reports; the last good state stays
+  void solve_contact_unguarded(const ros::Time& stamp);
   void publish_solve_outputs(const ros::Time& stamp);
   void on_contacts(const ContactConstraints::ConstPtr& msg);
   double publish_surface();
@@ -93,6 +113,9 @@ class DeformableSimNode {
   double contact_rate_ = 100, haptic_rate_ = 1000, k_max_ = 0, tf_timeout_ = 0.5;
   double max_penetration_ = -1, probe_radius_ = 0.005, rigid_stiffness_ = 5000;
   int max_contact_vertices_ = 400;
+  HapticRenderOptions haptic_options_;   // safety limits, blending, staleness of the haptic loop
+  double max_extrapolation_param_ = 0;   // ~haptic_max_extrapolation; 0: the model's mean edge length
+  bool broadcast_tool_frames_ = true;
   double max_update_seconds_ = 0;  // time budget of a capacitance update (graceful degradation, 3.6.2); 0: none
   bool solve_on_pose_ = false;
   ContactOptions contact_options_;
@@ -123,6 +146,11 @@ class DeformableSimNode {
   std::vector<Eigen::Isometry3d> tool_pose_;  // tool-to-object, last good
   std::vector<bool> tool_seen_;
   std::vector<ros::Time> tool_stamp_;
+  std::vector<Clock::time_point> tool_received_;  // arrival of the last accepted pose (staleness)
+  std::vector<bool> tool_stale_;                  // stale at the last solve
+  HapticBuffer last_good_buffer_;                 // of the last accepted solve
+  uint64_t buffer_id_ = 0;
+  double mean_edge_m_ = 0;                        // the model's mean edge length [m]
   bool poses_changed_ = false;
   std::vector<int> warm_start_;
   ContactResult contact_;
@@ -133,11 +161,13 @@ class DeformableSimNode {
   std::unique_ptr<ros::AsyncSpinner> pose_spinner_;
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
 
   // measurements and what was skipped
   LoopStats solve_stats_{1024}, graphics_stats_{1024};
   long solves_ = 0, solves_skipped_unchanged_ = 0, refactor_skipped_ = 0, deformation_skipped_ = 0;
   long deformations_ = 0, rejected_ = 0, budget_exceeded_ = 0;
+  long contact_solves_ = 0, unconverged_ = 0, refused_poses_ = 0, callback_errors_ = 0;
   double last_solve_seconds_ = 0, last_update_seconds_ = 0;
 
   ros::Publisher wrench_pub_, stats_pub_, surface_pub_, marker_pub_, topology_pub_, mesh_pub_;

@@ -134,13 +134,17 @@ bool DeformableSimNode::on_get_stiffness(GetStiffness::Request& req, GetStiffnes
     res.surface_point.y = on.y();
     res.surface_point.z = on.z();
     const Eigen::Matrix3d K = stiffness_model_->stiffness(sp), KH = stiffness_model_->haptic_stiffness(sp);
+    res.support_weight = 0;
+    for (int k = 0; k < 3; ++k)
+      if (!model_->is_free(model_->mesh.faces(k, sp.triangle))) res.support_weight += sp.bary(k);
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) {
         res.stiffness[3 * r + c] = K(r, c);
         res.haptic_stiffness[3 * r + c] = KH(r, c);
       }
     res.success = true;
-    res.message = "stiffness at the surface point closest to the query";
+    res.message = res.support_weight > 0 ? "stiffness at the surface point closest to the query (partly on the rigid support)"
+                                         : "stiffness at the surface point closest to the query";
   } catch (const std::exception& e) {
     res.success = false;
     res.message = std::string("get_stiffness failed: ") + e.what();
@@ -203,6 +207,25 @@ void DeformableSimNode::publish_diagnostics() {
   kv("deformation p50 [ms]", num(1e3 * gs.p50));
   kv("deformation p99 [ms]", num(1e3 * gs.p99));
   kv("rejected inputs", std::to_string(rejected_));
+  kv("refused tool poses", std::to_string(refused_poses_));
+  kv("callback errors", std::to_string(callback_errors_));
+  kv("in-contact solves", std::to_string(contact_solves_));
+  kv("unconverged in-contact solves", std::to_string(unconverged_));
+  kv("converged fraction", contact_solves_ ? num(1.0 - double(unconverged_) / contact_solves_) : "n/a");
+  if (unconverged_ > 0) problems.push_back("contact active set unconverged in " + std::to_string(unconverged_) + " solves");
+  std::string stale;
+  for (size_t t = 0; t < tools_.size(); ++t) {
+    bool seen, is_stale;
+    {
+      std::lock_guard<std::mutex> lock(pose_mutex_);
+      seen = tool_seen_[t];
+      is_stale = tool_stale_[t] || (haptic_ && seen && haptic_->stale(static_cast<int>(t)));
+    }
+    kv("tool '" + tools_[t].name + "' pose", !seen ? "never received" : is_stale ? "stale (older than ~pose_timeout)" : "fresh");
+    if (seen && is_stale) stale += (stale.empty() ? "" : ", ") + tools_[t].name;
+  }
+  kv("stale tools", stale.empty() ? "none" : stale);
+  if (!stale.empty()) problems.push_back("stale tool pose: " + stale);
   kv("contact budget exceeded", std::to_string(budget_exceeded_));
   if (haptic_) {
     const LoopStats::Summary hs = haptic_->step_stats().summary(), hp = haptic_->period_stats().summary();
@@ -216,6 +239,12 @@ void DeformableSimNode::publish_diagnostics() {
     kv("haptic overruns", std::to_string(haptic_->overruns()));
     kv("haptic outputs dropped", std::to_string(haptic_->dropped()));
     kv("haptic realtime priority", haptic_->realtime_priority() ? "SCHED_FIFO" : "normal (no privilege)");
+    kv("haptic max force [N]", num(haptic_options_.safety.max_force));
+    kv("haptic max force rate [N/s]", num(haptic_options_.safety.max_force_rate));
+    kv("haptic max extrapolation [m]", num(haptic_options_.max_extrapolation));
+    kv("haptic passivity controller", haptic_options_.safety.passivity ? "on" : "off");
+    kv("haptic steps limited (force, rate or passivity)", std::to_string(haptic_->limited()));
+    kv("haptic energy dissipated by the passivity controller [J]", num(haptic_->dissipated()));
     if (hp.count > 10 && hp.rate_hz < 0.95 * haptic_->rate())
       problems.push_back("haptic loop below 95% of its rate");
   }
