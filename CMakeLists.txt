@@ -32,10 +32,12 @@ add_message_files(FILES ContactConstraints.msg SurfaceTopology.msg DeformedSurfa
 add_service_files(FILES LoadModel.srv SetConstraintLevel.srv GetStiffness.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
+# Public headers include Eigen; the libraries' other dependencies are private.
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact
+  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_remesh
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs visualization_msgs shape_msgs diagnostic_msgs
+  DEPENDS EIGEN3
 )
 
 # ---------------------------------------------------------------------------
@@ -164,8 +166,6 @@ target_link_libraries(bench_capacitance_updating deformable_gf_precompute)
 add_executable(bench_fem_baseline bench/bench_fem_baseline.cpp)
 target_link_libraries(bench_fem_baseline deformable_gf_precompute deformable_gf_contact)
 
-catkin_install_python(PROGRAMS scripts/play_contact_bag.py
-  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
@@ -233,6 +233,19 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_bag_replay deformable_sim)
 
   add_rostest(test/ros/demo.test DEPENDENCIES deformable_sim ${PROJECT_NAME}_generate_messages_py)
+  add_rostest(test/ros/press_sweep.test DEPENDENCIES deformable_sim ${PROJECT_NAME}_generate_messages_py)
+  add_rostest(test/ros/slide.test DEPENDENCIES deformable_sim ${PROJECT_NAME}_generate_messages_py)
+  add_rostest(test/ros/fuzz.test DEPENDENCIES deformable_sim ${PROJECT_NAME}_generate_messages_py)
+  add_rostest(test/ros/staleness.test DEPENDENCIES deformable_sim ${PROJECT_NAME}_generate_messages_py)
+  add_rostest(test/ros/moving_frame.test DEPENDENCIES deformable_sim ${PROJECT_NAME}_generate_messages_py)
+  add_rostest(test/ros/record_contacts.test DEPENDENCIES deformable_sim ${PROJECT_NAME}_generate_messages_py)
+  add_rostest(test/ros/lift_off.test DEPENDENCIES deformable_sim ${PROJECT_NAME}_generate_messages_py)
+
+  # the install space, with a downstream package built against it (test/install)
+  catkin_add_gtest(test_install test/install/test_install.cpp)
+  target_compile_definitions(test_install PRIVATE DGF_CHECK_INSTALL="${CMAKE_CURRENT_SOURCE_DIR}/test/install/check_install.sh"
+    DGF_BUILD_DIR="${CMAKE_BINARY_DIR}")
+  add_dependencies(test_install deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh default_model)
 
   add_rostest_gtest(test_bad_start test/ros/bad_start.test test/ros/test_bad_start.cpp)
   target_include_directories(test_bad_start PRIVATE ${catkin_INCLUDE_DIRS})
@@ -244,3 +257,19 @@ include(cmake/suite.cmake)
 include(cmake/remesh.cmake)
 include(cmake/wavelets.cmake)
 include(cmake/hier.cmake)
+
+# ---------------------------------------------------------------------------
+# install space: the libraries and headers other packages build against, the node and
+# the tools, what roslaunch needs, and the default model (the node finds it through the
+# package path at run time).
+install(TARGETS deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_remesh
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config urdf rviz data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES ${DGF_DEFAULT_MODEL} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/models)
+catkin_install_python(PROGRAMS scripts/play_contact_bag.py scripts/make_tool_bag.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -391,6 +391,7 @@ void DeformableSimNode::solve_contact_unguarded(const ros::Time& stamp) {
     tool_torque_[t] = s * (poses[t].linear().transpose() * tau[t]);
   }
   res.tool_of_vertex = tool_of_vertex;
+  solve_origins_ = origins;
   contact_ = std::move(res);
   warm_start_ = contact_.vertices;
   solution_ = contact_.solution;

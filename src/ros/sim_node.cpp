@@ -12,13 +12,25 @@
 #include <shape_msgs/Mesh.h>
 #include <visualization_msgs/Marker.h>
 
+#include <ros/package.h>
+
 #include <cstdlib>
+#include <fstream>
 
 #include "deformable_gf/model/model_file.h"
 #include "ros_conversions.h"
 
 namespace deformable_gf {
 namespace {
+
+// The embedded default model: installed in the package's share directory; in a devel
+// space, where the package path is the source tree, the build's output.
+std::string default_model_path() {
+  const std::string share = ros::package::getPath("deformable_gf");
+  const std::string installed = share + "/models/nodule.h5";
+  if (!share.empty() && std::ifstream(installed).good()) return installed;
+  return DGF_DEFAULT_MODEL;
+}
 
 double positive(ros::NodeHandle& pnh, const char* name, double fallback, bool allow_zero, const char* unit) {
   double v;
@@ -33,7 +45,7 @@ double positive(ros::NodeHandle& pnh, const char* name, double fallback, bool al
 
 void DeformableSimNode::read_parameters(ros::NodeHandle& pnh) {
   pnh.param<std::string>("model_path", model_path_, "");
-  if (model_path_.empty()) model_path_ = DGF_DEFAULT_MODEL;
+  if (model_path_.empty()) model_path_ = default_model_path();
   pnh.param<std::string>("frame_id", frame_id_, "deformable_object");
   shear_modulus_ = positive(pnh, "shear_modulus", 1.0e4, false, "Pa");
   publish_rate_ = positive(pnh, "publish_rate", 30.0, true, "Hz (0: publish every solve)");

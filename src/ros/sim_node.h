@@ -155,6 +155,7 @@ class DeformableSimNode {
   std::vector<int> warm_start_;
   ContactResult contact_;
   std::vector<Eigen::Vector3d> tool_force_, tool_torque_;  // last solve, tool frame
+  std::vector<Eigen::Vector3d> solve_origins_;             // tool origins of the last solve, object frame
   std::unique_ptr<HapticLoop> haptic_;
   std::mutex pose_mutex_;  // tool_pose_ etc. between the pose thread and the main thread
   ros::CallbackQueue pose_queue_;

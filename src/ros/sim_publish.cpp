@@ -52,11 +52,12 @@ void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
     cs.converged = contact_.converged;
     for (size_t t = 0; t < tools_.size(); ++t) {
       cs.tool_names.push_back(tools_[t].name);
+      // the pose the contact was solved for: the buffer model's linearisation point
       geometry_msgs::Point o;
-      std::lock_guard<std::mutex> lock(pose_mutex_);
-      o.x = tool_pose_[t].translation().x();
-      o.y = tool_pose_[t].translation().y();
-      o.z = tool_pose_[t].translation().z();
+      const Eigen::Vector3d p = t < solve_origins_.size() ? solve_origins_[t] : Eigen::Vector3d::Zero();
+      o.x = p.x();
+      o.y = p.y();
+      o.z = p.z();
       cs.tool_origins.push_back(o);
       cs.tool_wrenches.push_back(wrench_msg(tool_force_[t], tool_torque_[t]));
     }

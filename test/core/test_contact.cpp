@@ -283,4 +283,3 @@ TEST(VertexBroadphase, FindsExactlyTheFreeVerticesInABox) {
     EXPECT_EQ(got, want) << k;
   }
 }
-

@@ -80,8 +80,9 @@ TEST(HapticSafety, ADelayedStiffWallGainsNoEnergyWithThePassivityController) {
     const BounceRun on = bounce(delay, true, 100000);
     // without the controller the delayed wall pumps energy into the device (the test can fail)
     EXPECT_GT(off.energy_gain, 0.01) << "delay " << delay << " ms";
-    // with it: no gain beyond the hand's 1 N over a few micrometres of rounding
-    EXPECT_LT(on.energy_gain, 1e-5) << "delay " << delay << " ms";
+    // with it: at most the work of one step per bounce is left over (the debt free air
+    // forgives), and it does not accumulate: below 5% of the 5 mJ the hand put in
+    EXPECT_LT(on.energy_gain, 0.05 * 5e-3) << "delay " << delay << " ms";
   }
 }
 
@@ -102,13 +103,34 @@ TEST(HapticSafety, ForceAndForceRateNeverExceedTheirLimits) {
     const Eigen::Vector3d out = f.step(x, want, dt);
     ASSERT_TRUE(out.allFinite());
     EXPECT_LE(out.norm(), o.max_force * (1 + 1e-12));
-    EXPECT_LE((out - prev).norm(), o.max_force_rate * dt * (1 + 1e-9));
+    const bool falls = out.norm() <= prev.norm() && out.dot(prev) >= 0;  // towards zero: allowed at once
+    if (!falls) EXPECT_LE((out - prev).norm(), o.max_force_rate * dt * (1 + 1e-9));
+    EXPECT_LE(out.norm() - prev.norm(), o.max_force_rate * dt * (1 + 1e-9));
     prev = out;
   }
   EXPECT_GT(f.limited(), 0);
   HapticSafetyOptions bad;
   bad.max_force = 0;
   EXPECT_THROW(HapticSafetyFilter{bad}, std::invalid_argument);
+}
+
+TEST(HapticSafety, LeavingContactInOneJumpLeavesNoForceInFreeAir) {
+  // A driver that jumps out of contact in one 5 mm step while 3 N are rendered: the
+  // observer books the held force over the jump as energy returned; free air must not
+  // pay that back as drag.
+  HapticSafetyFilter f;
+  const double dt = 1e-3;
+  Eigen::Vector3d x(0, 0, -0.002), out;
+  for (int n = 0; n < 200; ++n) out = f.step(x, Eigen::Vector3d(0, 0, 3.0), dt);
+  ASSERT_NEAR(out.z(), 3.0, 1e-12);
+  x.z() = 0.003;
+  out = f.step(x, Eigen::Vector3d::Zero(), dt);
+  EXPECT_EQ(out.norm(), 0.0) << "the force falls at once when contact ends";
+  for (int n = 0; n < 2000; ++n) {  // slow free motion, 10 mm/s
+    x.x() += 1e-5;
+    out = f.step(x, Eigen::Vector3d::Zero(), dt);
+    ASSERT_EQ(out.norm(), 0.0) << "force in free air at step " << n;
+  }
 }
 
 TEST(HapticRenderer, FarFromItsSolvePoseTheBufferIsNotExtrapolated) {

@@ -5,9 +5,13 @@
 // 2002): the energy the virtual environment has absorbed, E = -sum F.dx, is observed
 // exactly for a zero-order hold (the force of step k acts over the motion to step k+1).
 // A force that would make E negative over the predicted next motion gets a damping term
-// -beta dx opposing the motion, with the beta that brings E back to zero; so a contact
-// solve that lags the device, a blended model switch or a rate limit cannot feed energy
-// into the device for long. Then |dF| <= max_force_rate dt and |F| <= max_force.
+// -beta dx opposing the motion, with the beta that brings E back to zero (at most the
+// viscosity max_damping); so a contact solve that lags the device, a blended model
+// switch or a rate limit cannot feed energy into the device for long. In free space (no
+// force asked for) the environment stores nothing, so a remaining debt is forgiven
+// rather than paid back as drag. Then the force's rise (or turn) is limited to
+// max_force_rate dt per step — it may always fall towards zero at once — and
+// |F| <= max_force.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,6 +21,7 @@ namespace deformable_gf {
 struct HapticSafetyOptions {
   double max_force = 3.0;          ///< [N]: Geomagic Touch class desktop devices peak near 3.3 N
   double max_force_rate = 200.0;   ///< [N/s]: 0.2 N per 1 kHz step
+  double max_damping = 50.0;       ///< [N s/m]: largest viscosity the passivity controller adds
   bool passivity = true;           ///< passivity observer/controller on
 };
 
