@@ -33,6 +33,10 @@
   <depend>tetgen</depend>
   <depend>openssl</depend>
   <depend>zlib</depend>
+  <depend>yaml-cpp</depend>
+  <depend>cgal</depend>
+  <depend>liblapack-dev</depend>
+  <depend>libopenblas-dev</depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
@@ -42,4 +46,6 @@
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
+  <test_depend>tf2_msgs</test_depend>
 </package>

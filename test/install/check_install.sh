@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Installs the built workspace into a temporary prefix, builds a downstream catkin
+# package against that install space alone, runs one CMA solve with it on the installed
+# default model, and starts deformable_sim from the install space with only the
+# install space on the package path.
+#   check_install.sh BUILD_DIR   (the catkin workspace's build directory)
+set -euo pipefail
+build="$1"
+export PATH="/usr/bin:/bin:/usr/sbin:/sbin:${PATH}"
+here="$(cd "$(dirname "$0")" && pwd)"
+tmp="$(mktemp -d)"
+trap 'kill ${master_pid:-} 2>/dev/null || true; rm -rf "${tmp}"' EXIT
+prefix="${tmp}/install"
+cmake --install "${build}" --prefix "${prefix}" > "${tmp}/install.log"
+# catkin writes its setup files to the configured prefix; they locate themselves
+# through _CATKIN_SETUP_DIR
+cp "${build}"/catkin_generated/installspace/{setup.sh,local_setup.sh,_setup_util.py,env.sh} "${prefix}/"
+unset ROS_PACKAGE_PATH CMAKE_PREFIX_PATH LD_LIBRARY_PATH PKG_CONFIG_PATH PYTHONPATH
+export _CATKIN_SETUP_DIR="${prefix}"
+set +u  # catkin's setup script reads unset variables
+# shellcheck disable=SC1091
+. "${prefix}/setup.sh"
+set -u
+export ROS_PACKAGE_PATH="${prefix}/share"
+found="$(rospack find deformable_gf)"
+[ "${found}" = "${prefix}/share/deformable_gf" ] || { echo "rospack finds deformable_gf at ${found}"; exit 1; }
+model="${prefix}/share/deformable_gf/models/nodule.h5"
+[ -f "${model}" ] || { echo "the default model is not installed"; exit 1; }
+for f in launch/deformable_sim.launch config/deformable_sim.yaml urdf/probe_tool.urdf data/probe_scrape.bag; do
+  [ -f "${prefix}/share/deformable_gf/${f}" ] || { echo "not installed: ${f}"; exit 1; }
+done
+[ -f "${prefix}/include/deformable_gf/cma/capacitance_solver.h" ] || { echo "headers not installed"; exit 1; }
+
+ws="${tmp}/ws"
+mkdir -p "${ws}/src"
+cp -r "${here}/downstream" "${ws}/src/dgf_downstream"
+(cd "${ws}" && catkin_make -DCMAKE_BUILD_TYPE=Release > "${tmp}/downstream.log" 2>&1) || { tail -30 "${tmp}/downstream.log"; exit 1; }
+out="$("${ws}/devel/lib/dgf_downstream/one_solve" "${model}")"
+echo "downstream: ${out}"
+# the solve linked the installed core, not the build's
+ldd "${ws}/devel/lib/dgf_downstream/one_solve" | grep -q "${prefix}/lib/libdeformable_gf_core.so" ||
+  { echo "one_solve is not linked against the install space"; ldd "${ws}/devel/lib/dgf_downstream/one_solve"; exit 1; }
+
+# the node from the install space on its default model
+port=$((20000 + RANDOM % 20000))
+export ROS_MASTER_URI="http://127.0.0.1:${port}" ROS_HOME="${tmp}/ros_home"
+rosmaster --core -p "${port}" > "${tmp}/master.log" 2>&1 &
+master_pid=$!
+sleep 2
+node="${prefix}/lib/deformable_gf/deformable_sim"
+timeout 60 "${node}" __name:=installed_sim > "${tmp}/node.log" 2>&1 &
+node_pid=$!
+for _ in $(seq 1 300); do
+  grep -q "deformable_sim: model" "${tmp}/node.log" && break
+  sleep 0.1
+done
+kill -INT "${node_pid}" 2>/dev/null || true
+wait "${node_pid}" 2>/dev/null || true
+grep -q "deformable_sim: model ${model} " "${tmp}/node.log" || { echo "the installed node did not load the installed model:"; cat "${tmp}/node.log"; exit 1; }
+echo "installed node: $(grep -o 'deformable_sim: model [^,]*' "${tmp}/node.log")"

@@ -1,0 +1,8 @@
+cmake_minimum_required(VERSION 3.10)
+project(dgf_downstream)
+set(CMAKE_CXX_STANDARD 17)
+find_package(catkin REQUIRED COMPONENTS deformable_gf)
+catkin_package()
+include_directories(${catkin_INCLUDE_DIRS})
+add_executable(one_solve one_solve.cpp)
+target_link_libraries(one_solve ${catkin_LIBRARIES})
