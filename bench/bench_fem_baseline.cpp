@@ -1,4 +1,4 @@
-// Peer baseline, side by side in one run (issue 7, item 2): what a user would do without
+// Peer baseline, side by side in one run (benchmark suite): what a user would do without
 // Green's functions — re-solve the FEM every frame with a fresh sparse Cholesky (CHOLMOD)
 // — against the CMA on the same mesh and the same contact sequence: a ball (sticking
 // contact) scraping across the top of the object. Per frame, both solve the same

@@ -1,4 +1,4 @@
-// Haptic latency under load (issue 7, item 4): N haptic steps (10^6; --quick 10^4) on one
+// Haptic latency under load (benchmark suite): N haptic steps (10^6; --quick 10^4) on one
 // core while a concurrent "graphics" thread on the other core runs contact solves
 // (Bullet, node-based unilateral contact 5.3, the CMA with sequential updating) and the
 // full deformation sum, frame after frame, on its own solver over the same model.

@@ -1,4 +1,4 @@
-// Hierarchical levels as a second axis (issue 7 item 3; thesis 3.5-3.6, 6.1.3):
+// Hierarchical levels as a second axis (thesis 3.5-3.6, 6.1.3):
 //  1. precompute time of the direct hierarchical GFs of a coarse level (3.83) against the
 //     full point-GF precompute of the same nodule, side by side;
 //  2. for one smooth press, the deformation error of coarser constraint levels against

@@ -1,4 +1,4 @@
-// Scaling (issue 7, item 5): how each cost grows with the number of vertices n and of
+// Scaling (benchmark suite): how each cost grows with the number of vertices n and of
 // constrained vertices s; scripts/bench_report.py draws them log-log with fitted slopes.
 //  - precompute time and peak memory vs n, FEM and BEM (small sizes; a child per run),
 //    and the model file size vs n (save_model of the FEM model, float32);

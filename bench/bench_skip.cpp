@@ -1,4 +1,4 @@
-// Skip what the scene does not need (issue 7, item 7), measured on the core calls the
+// Skip what the scene does not need (benchmark suite), measured on the core calls the
 // node makes per frame (src/ros/sim_contact.cpp, sim_publish.cpp): a ball pressing and
 // scraping the top (frictionless, constraints along the object's rest normals, as the
 // node runs it), per frame

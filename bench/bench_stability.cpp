@@ -1,4 +1,4 @@
-// Numerical-stability stress (issue 7, item 6), fixed seeds:
+// Numerical-stability stress (benchmark suite), fixed seeds:
 //  1. a long random walk of contact-set changes (10^5; --quick 2,000) through the solver's
 //     sequential updating, inverse cache and drift guard, on float64 and float32 GF storage:
 //     the drift residual max|e_j^T M_II Q - e_j^T| of every update (thesis 2.3), the
@@ -13,7 +13,7 @@
 //     plus delta * (a's diagonal block), so C is singular as delta -> 0: rcond and residual
 //     as the diagnostic, and the fallback (the set refused with SingularCapacitanceError,
 //     the last good constraint set and inverse kept);
-//  5. compressed models at high eps (issue 5 item 8): a walk of contact patches of 1 to 150
+//  5. compressed models at high eps (stability of thresholded GFs): a walk of contact patches of 1 to 150
 //     vertices through the fast-summation CMA's sequential updating on wavelet GFs at
 //     eps = 0.05 / 0.2 / 0.5: refusals, NaN, the maintained inverse against a fresh one and
 //     the force against the uncompressed CMA's.

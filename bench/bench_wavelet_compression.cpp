@@ -1,4 +1,4 @@
-// Wavelet GF compression against error and run time (issue 5 item 7; thesis 7.4, Figs.
+// Wavelet GF compression against error and run time (thesis 7.4, Figs.
 // 7.2-7.11), side by side in one run: for each model, basis (linear / butterfly, lifted /
 // unlifted) and threshold eps, the Xi_pp compression ratio, its RMS and MAX errors (eqs.
 // 7.1-7.2), the fast-summation time per GF summed (sparse wavelet-domain sum + one

@@ -1,5 +1,5 @@
 # gf_remesh: arbitrary closed meshes -> semi-regular meshes with subdivision connectivity
-# (issue 5, item 1). CGAL (header-only, Debian libcgal-dev) is used in src/mesh/remesh_cgal.cpp only.
+# (thesis 3.2.6). CGAL (header-only, Debian libcgal-dev) is used in src/mesh/remesh_cgal.cpp only.
 find_package(CGAL REQUIRED)
 add_library(deformable_gf_remesh
   src/mesh/remesh.cpp

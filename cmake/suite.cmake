@@ -1,4 +1,4 @@
-# The benchmark and stress suite (issue 7): scripts/run_benchmarks.sh runs every bench
+# The benchmark and stress suite (docs/benchmarks.md): scripts/run_benchmarks.sh runs every bench
 # listed in bench/suite.list; its --quick mode runs in test_core (Tools.BenchmarkSuiteQuickMode).
 set(DGF_SUITE_BENCHES bench_stability bench_haptic_latency bench_scaling bench_skip)
 foreach(b ${DGF_SUITE_BENCHES})

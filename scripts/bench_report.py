@@ -522,7 +522,7 @@ def results(raw, runs, logs, mode):
     comp = read_csv(raw, "stability_compressed")
     if comp:
         L += ["", "Compressed (wavelet) GFs at high eps: a walk of contact patches of 1 to 150 vertices through "
-              "the fast-summation CMA's sequential updating (issue 5 item 8):", "",
+              "the fast-summation CMA's sequential updating (stability of thresholded GFs at high eps):", "",
               "| wavelet | eps | compression | refused | non-finite | max rel. diff. vs fresh inverse | "
               "max force rel. error vs uncompressed CMA |", "|---|---|---|---|---|---|---|"]
         for r in comp:
@@ -616,8 +616,8 @@ def results(raw, runs, logs, mode):
     else:
         L += ["", "Table 7.7: bench_precompute_methods not run in this mode."]
     L += ["", "Tables 7.5 and 7.6 (wavelet compression, selective reconstruction): see "
-          "[bench_wavelet_compression](benchmarks/bench_wavelet_compression.md) and the README's "
-          "\"Wavelet-compressed models\"; hierarchical levels: "
+          "[bench_wavelet_compression](benchmarks/bench_wavelet_compression.md) and "
+          "[multiresolution.md](multiresolution.md); hierarchical levels: "
           "[bench_hierarchical_levels](benchmarks/bench_hierarchical_levels.md)."]
     return "\n".join(L) + "\n"
 

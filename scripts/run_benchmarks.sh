@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The benchmark and stress suite (issue 7) in one command: runs every bench listed in
+# The benchmark and stress suite (docs/benchmarks.md) in one command: runs every bench listed in
 # bench/suite.list, then scripts/bench_report.py turns their output into Markdown tables
 # and PNG plots and writes the results document.
 #   scripts/run_benchmarks.sh            full run (about 30 min on 2 cores): docs/benchmarks/, docs/RESULTS.md

@@ -1,5 +1,5 @@
 // The parts of the model file layout that complete files, checkpoints and shards share
-// (private to the core; layout in README "Model file format").
+// (private to the core; layout in docs/file_format.md).
 #pragma once
 
 #include "h5_io.h"

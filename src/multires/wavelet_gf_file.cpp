@@ -1,4 +1,4 @@
-// The /wavelet group of version-4 model files (README "Wavelet-compressed models").
+// The /wavelet group of version-4 model files (docs/file_format.md, "Version 4").
 #include "../model/model_layout.h"
 
 #include "deformable_gf/mesh/subdivision_connectivity.h"

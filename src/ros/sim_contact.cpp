@@ -385,10 +385,8 @@ void DeformableSimNode::solve_contact_unguarded(const ros::Time& stamp) {
   std::vector<Eigen::Vector3d> f(tools_.size()), tau(tools_.size());
   render_haptic_buffer(buffer, origins.data(), f.data(), tau.data());  // at the solve pose: exact
   for (size_t t = 0; t < tools_.size(); ++t) {
-    // the per-solve wrench (no haptic loop) obeys the force limit too
-    const double s = f[t].norm() > haptic_options_.safety.max_force ? haptic_options_.safety.max_force / f[t].norm() : 1.0;
-    tool_force_[t] = s * (poses[t].linear().transpose() * f[t]);
-    tool_torque_[t] = s * (poses[t].linear().transpose() * tau[t]);
+    tool_force_[t] = poses[t].linear().transpose() * f[t];
+    tool_torque_[t] = poses[t].linear().transpose() * tau[t];
   }
   res.tool_of_vertex = tool_of_vertex;
   solve_origins_ = origins;

@@ -18,12 +18,14 @@ void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
   w.header.frame_id = frame_id_;
   w.wrench = wrench_msg(solution_);
   wrench_pub_.publish(w);
-  if (!haptic_)  // without a haptic loop every solve gives each tool its wrench
+  if (!haptic_)  // without a haptic loop every solve gives each tool its wrench, within the force limit
     for (size_t t = 0; t < tools_.size(); ++t) {
       geometry_msgs::WrenchStamped tw;
       tw.header.stamp = stamp;
       tw.header.frame_id = tools_[t].frame;
-      tw.wrench = wrench_msg(tool_force_[t], tool_torque_[t]);
+      const double n = tool_force_[t].norm(), fmax = haptic_options_.safety.max_force;
+      const double s = n > fmax ? fmax / n : 1.0;
+      tw.wrench = wrench_msg(s * tool_force_[t], s * tool_torque_[t]);
       tool_wrench_pub_[t].publish(tw);
     }
   if (support_pub_.getNumSubscribers() > 0) {

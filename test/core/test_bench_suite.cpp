@@ -1,4 +1,4 @@
-// The benchmark suite's quick mode (issue 7): scripts/run_benchmarks.sh --quick runs every
+// The benchmark suite's quick mode (docs/benchmarks.md): scripts/run_benchmarks.sh --quick runs every
 // bench of bench/suite.list with --quick and writes the report, so a broken benchmark,
 // plot or results script fails CI. Each bench checks its own bounds (stability: drift,
 // NaN, errors against direct solves; the singular capacitance refused with state kept)

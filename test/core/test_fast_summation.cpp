@@ -138,7 +138,7 @@ std::vector<int> patch(const GFModel& m, int seed, int count) {
 }
 
 TEST(FastSummation, LargeContactSetsStayFiniteAndBoundedUpToEpsHalf) {
-  // issue 5 item 8: nodule level 4 (1026 vertices, BEM GFs); contact patches of 100-200
+  // Stability at high eps: nodule level 4 (1026 vertices, BEM GFs); contact patches of 100-200
   // adjacent vertices, all four wavelets, eps up to 0.5. Every set is accepted (keep_self:
   // without it eps = 0.5 drops the diagonal details and Xi_SS of 120 vertices has rank 99),
   // and forces and displacements stay finite and within a bound of the exact solution

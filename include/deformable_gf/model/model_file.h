@@ -1,4 +1,4 @@
-// GF model files: versioned, self-describing HDF5 (layout in README "Model file format").
+// GF model files: versioned, self-describing HDF5 (layout in docs/file_format.md).
 #pragma once
 
 #include <stdexcept>
