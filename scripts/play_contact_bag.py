@@ -118,8 +118,9 @@ def main():
         answered.append((mag, i, s))
         print(f"{i:6d}  {s.constrained_vertices:8d}  {mag:8.3f}  {f.x:8.3f}  {f.y:8.3f}  {f.z:8.3f}"
               f"  {s.factor_seconds * 1e6:11.1f}  {s.force_seconds * 1e6:10.1f}  {s.deformation_seconds * 1e6:11.1f}")
-    if not answered:
-        rospy.logfatal("no frame was answered")
+    if len(answered) != len(msgs):
+        # a frame without an answer is lost data: no picture, a failing exit code
+        rospy.logfatal("%d of %d frames were not answered", len(msgs) - len(answered), len(msgs))
         sys.exit(1)
     mag, i, s = max(answered, key=lambda a: a[0])
     solves = [a[2] for a in answered]

@@ -17,5 +17,11 @@ rm -f "${png}"
 # a private master on a free port, so the demo never talks to someone else's robot
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI="http://127.0.0.1:${port}"
-roslaunch -p "${port}" deformable_gf demo.launch png:="${png}" 2>&1 | grep -v -E "^(\.\.\. logging|Checking log|started roslaunch|SUMMARY|=======|PARAMETERS| \* /|NODES|  /$|    (deformable_sim|play_contact_bag) |auto-starting|process\[master\]|ROS_MASTER_URI|setting /run_id|process\[rosout|started core|shutting down|$)" || true
+# The player is the launch's required node: its clean exit ends the launch, and
+# roslaunch reports that as a "REQUIRED process has died" banner. The player writes
+# the picture only after answering every frame, so the picture is the verdict and
+# roslaunch's start-up and shutdown chatter is left out; anything else it prints (a
+# real error) still shows.
+roslaunch -p "${port}" deformable_gf demo.launch png:="${png}" 2>&1 | sed -u 's/\x1b\[[0-9;]*m//g' | grep -v -E "^(\.\.\. logging|Checking log|started roslaunch|SUMMARY|=*REQUIRED process \[play_contact_bag-[0-9]+\] has died!|process has finished cleanly|log file: .*play_contact_bag|Initiating shutdown!|\[[a-z_]+-[0-9]+\] killing on exit|\[master\] killing on exit|\.\.\. shutting down processing monitor|=======|PARAMETERS| \* /|NODES|  /$|    (deformable_sim|play_contact_bag) |auto-starting|process\[master\]|ROS_MASTER_URI|setting /run_id|process\[rosout|started core|shutting down|done|$)" || true
 [ -s "${png}" ] || { echo "demo failed: no picture was written"; exit 1; }
+echo "demo finished: the picture is ${png}"
