@@ -11,6 +11,7 @@ PKGS=(
   ros-std-msgs ros-geometry-msgs ros-visualization-msgs ros-std-srvs ros-sensor-msgs
   python3-std-msgs python3-geometry-msgs python3-visualization-msgs python3-std-srvs python3-sensor-msgs
   librostest-dev python3-rostest librosbag-dev python3-rosbag python3-roslaunch
+  libros-rosgraph-msgs-dev python3-rosgraph-msgs
   python3-rostopic python3-rosservice python3-rospy python3-rosnode rospack-tools rosbash
   python3-genmsg python3-gencpp python3-genpy
   # tools as URDF, poses through tf2, diagnostics, shape_msgs/Mesh
