@@ -1,5 +1,6 @@
 #include "deformable_gf/precompute/child_process.h"
 
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -46,9 +47,14 @@ bool write_all(int fd, const char* p, size_t n) {
 std::vector<char> run_in_child(const std::function<std::vector<char>()>& work, std::string* output) {
   TempFd result, printed;
   std::fflush(nullptr);  // nothing buffered may be printed twice
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {
+    // The child dies with its parent (a killed gf_precompute must not leave TetGen
+    // running as an orphan); if the parent is already gone, so is the child's purpose.
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(4);
     dup2(printed.fd, STDOUT_FILENO);
     dup2(printed.fd, STDERR_FILENO);
     char status = 0;

@@ -1,10 +1,16 @@
-// run_in_child: results, exceptions and crashes of the child come back to the parent.
+// run_in_child: results, exceptions and crashes of the child come back to the parent,
+// and the child does not outlive a killed parent.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
+#include <fstream>
+#include <string>
 
 #include "deformable_gf/precompute/child_process.h"
 #include "deformable_gf/precompute/tet_mesh.h"
@@ -68,4 +74,50 @@ TEST(ChildProcess, TetGenInAChildGivesTheSameMeshAsTheLibraryCall) {
     vol += std::abs(v);
   }
   EXPECT_NEAR(vol, enclosed_volume(s), 1e-9 * vol);
+}
+
+namespace {
+// 'Z' (zombie), or gone: the process has ended.
+bool ended(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  if (!stat) return true;
+  std::string line;
+  std::getline(stat, line);
+  const size_t close = line.rfind(')');
+  return close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';
+}
+}  // namespace
+
+TEST(ChildProcess, TheChildDiesWithAKilledParent) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t parent = fork();
+  ASSERT_GE(parent, 0);
+  if (parent == 0) {  // a gf_precompute stand-in whose child works for a long time
+    close(fds[0]);
+    try {
+      run_in_child([&] {
+        const pid_t me = getpid();
+        if (write(fds[1], &me, sizeof me) != sizeof me) _exit(5);
+        sleep(60);
+        return std::vector<char>{};
+      });
+    } catch (...) {
+    }
+    _exit(0);
+  }
+  close(fds[1]);
+  pid_t child = 0;
+  ASSERT_EQ(read(fds[0], &child, sizeof child), static_cast<ssize_t>(sizeof child));
+  close(fds[0]);
+  ASSERT_FALSE(ended(child));
+  kill(parent, SIGKILL);  // as kill -9 of the tool
+  waitpid(parent, nullptr, 0);
+  bool gone = false;
+  for (int i = 0; i < 200 && !gone; ++i) {
+    gone = ended(child);
+    if (!gone) usleep(10000);
+  }
+  EXPECT_TRUE(gone) << "the child " << child << " outlived its killed parent";
+  if (!gone) kill(child, SIGKILL);
 }
