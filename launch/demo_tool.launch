@@ -11,6 +11,11 @@
     <arg name="tools" value="$(find deformable_gf)/config/tools_urdf.yaml"/>
     <arg name="tool_description" value="$(find deformable_gf)/urdf/probe_tool.urdf"/>
   </include>
-  <node pkg="rosbag" type="play" name="play_tool_bag" args="--clock -r $(arg rate) -d 3 $(arg bag)" required="true"/>
+  <!-- rosbag play publishes clock relative to its namespace: included in a namespace
+       it would publish <ns>/clock and every node on simulated time would wait at t = 0,
+       so its clock is remapped to the global /clock -->
+  <node pkg="rosbag" type="play" name="play_tool_bag" args="--clock -r $(arg rate) -d 3 $(arg bag)" required="true">
+    <remap from="clock" to="/clock"/>
+  </node>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find deformable_gf)/rviz/deformable_gf.rviz"/>
 </launch>
