@@ -79,7 +79,6 @@ void run(const Case& c, int frames, const std::vector<double>& eps_list, Csv& cs
   }
   const FemScene sc = fem_scene(c.mesh, 0.4, GFPrecision::Float32, c.fixed, contactable);  // float32 as gf_precompute
   const GFModel& m = *sc.model;
-  const double L = m.length_scale_m;
 
   CapacitanceSolver cma(sc.model, G);
   CapacitanceSolver bvp(sc.model, G);  // the dense CMA on each frame's S, u_S alone, as the wavelet rows
@@ -116,11 +115,10 @@ void run(const Case& c, int frames, const std::vector<double>& eps_list, Csv& cs
     ++contact_frames;
     const std::vector<int>& S = res.vertices;
     sizes.push_back(static_cast<double>(S.size()));
-    Eigen::Matrix3Xd uS(3, S.size());  // the prescribed displacements [m] of this frame's BVP
-    for (size_t i = 0; i < S.size(); ++i) {
-      const Eigen::Vector3d x = L * m.mesh.vertices.col(S[i]);
-      uS.col(i) = ball.query(x).surface_point - x;
-    }
+    // the prescribed displacements [m] of this frame's BVP: the contact's own at S (held
+    // at their gaps; a vertex that slides keeps its tangential motion, which with zero
+    // tangential traction is what prescribing the whole displacement reproduces)
+    const Eigen::Matrix3Xd uS = cma.displacements(res.solution, S);
     const Eigen::Vector3d p0 = T.translation() + Eigen::Vector3d(1e-5, 0, -1e-5);
     auto haptic_force = [&](const HapticBuffer& buf) {
       Eigen::Vector3d p = p0, F, tau;

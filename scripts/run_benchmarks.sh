@@ -56,13 +56,28 @@ if [ -z "${only}" ] || [ ! -f "${raw}/runs.csv" ]; then
 fi
 failed=()
 trim() { local s="$1"; s="${s#"${s%%[![:space:]]*}"}"; echo "${s%"${s##*[![:space:]]}"}"; }
+# The name an entry of the list is reported under: "binary@tag" -> binary_tag; a script
+# of the repository (an entry with a "/", e.g. bench/node/bench_node_haptics.py) -> its
+# file name without extension and "bench_" prefix (node_haptics).
+bench_name() {
+  local exe="${1%%@*}" tag=""
+  [[ "$1" == *@* ]] && tag="_${1#*@}"
+  if [[ "${exe}" == */* ]]; then
+    exe="${exe##*/}"
+    exe="${exe%.*}"
+    exe="${exe#bench_}"
+  fi
+  echo "${exe}${tag}"
+}
 while IFS='|' read -r entry full quickargs; do
   entry="$(trim "${entry}")"
   [ -z "${entry}" ] && continue
   case "${entry}" in \#*) continue ;; esac
   # "binary@tag": a second run of a binary, reported as binary_tag
   exe="${entry%%@*}"
-  name="${entry/@/_}"
+  name="$(bench_name "${entry}")"
+  run="${bin}/${exe}"
+  [[ "${exe}" == */* ]] && run="${DGF_REPO}/${exe}"  # a script of the repository
   args="$(trim "${full}")"
   [ ${quick} = 1 ] && args="$(trim "${quickargs}")"
   [ "${args}" = "-" ] && continue
@@ -74,14 +89,16 @@ while IFS='|' read -r entry full quickargs; do
   fi
   args="${args//\{out\}/${raw}}"
   args="${args//\{models\}/${models}}"
+  args="${args//\{bin\}/${bin}}"
   echo "== ${name} ${args}"
   t0=$(date +%s%N)
   status=0
   # shellcheck disable=SC2086
-  "${bin}/${exe}" ${args} > "${raw}/${name}.log" 2> "${raw}/${name}.err" || status=$?
+  "${run}" ${args} > "${raw}/${name}.log" 2> "${raw}/${name}.err" || status=$?
   ms=$(( ($(date +%s%N) - t0) / 1000000 ))
   secs=$(printf '%d.%03d' $((ms / 1000)) $((ms % 1000)))
   shown="${args//${raw}/OUT}"
+  shown="${shown//${bin}/BIN}"
   echo "${name},${status},${secs},\"${shown//${models}/MODELS}\",${exe}" >> "${raw}/runs.csv"
   if [ ${status} != 0 ]; then
     failed+=("${name}")
@@ -95,7 +112,7 @@ if [ -n "${only}" ]; then  # the report lists the benches in the order of the li
     while IFS='|' read -r entry _; do
       entry="$(trim "${entry}")"
       case "${entry}" in ""|\#*) continue ;; esac
-      grep "^${entry/@/_}," "${raw}/runs.csv" || true
+      grep "^$(bench_name "${entry}")," "${raw}/runs.csv" || true
     done < "${list}"; } > "${raw}/runs.csv.tmp"
   mv "${raw}/runs.csv.tmp" "${raw}/runs.csv"
 fi

@@ -53,14 +53,27 @@ void HapticRenderer::step(const HapticBuffer& b, const Eigen::Vector3d* p, const
     revived |= stale_[t] && !stale;
     stale_[t] = stale;
   }
-  // A new model, or a tool back from stale: blend from what was rendered.
-  if (started_ && (b.solve_id != solve_id_ || revived) && opt_.blend_time > 0) {
-    for (int t = 0; t < nt; ++t) {
-      offset_f_[t] = last_f_[t] - fade[t] * f[t];
-      offset_tau_[t] = last_tau_[t] - fade[t] * tau[t];
+  const double w_old = opt_.blend_time > 0 ? std::max(0.0, blend_left_) / opt_.blend_time : 0.0;
+  const bool switched = started_ && b.solve_id != solve_id_ && prev_.num_tools == b.num_tools;
+  if (opt_.blend_time > 0 && (switched || (started_ && revived))) {
+    if (switched) {
+      // Old and new model at the same pose: the difference is the model switch, blended
+      // out; motion of the tool in this very step passes through at once.
+      std::array<Eigen::Vector3d, kMaxHapticTools> f_old, tau_old;
+      render_haptic_buffer_clamped(prev_, p, opt_.max_extrapolation, f_old.data(), tau_old.data());
+      for (int t = 0; t < nt; ++t) {
+        offset_f_[t] = w_old * offset_f_[t] + fade[t] * (f_old[t] - f[t]);
+        offset_tau_[t] = w_old * offset_tau_[t] + fade[t] * (tau_old[t] - tau[t]);
+      }
+    } else {  // back from stale: from what was rendered
+      for (int t = 0; t < nt; ++t) {
+        offset_f_[t] = last_f_[t] - fade[t] * f[t];
+        offset_tau_[t] = last_tau_[t] - fade[t] * tau[t];
+      }
     }
     blend_left_ = opt_.blend_time;
   }
+  if (b.solve_id != solve_id_ || !started_) prev_ = b;
   solve_id_ = b.solve_id;
   started_ = true;
   const double w = opt_.blend_time > 0 ? std::max(0.0, blend_left_) / opt_.blend_time : 0.0;

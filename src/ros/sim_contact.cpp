@@ -200,7 +200,7 @@ std::vector<bool> DeformableSimNode::fresh_tools(const std::vector<bool>& seen) 
   for (size_t t = 0; t < fresh.size(); ++t) {
     const bool stale = seen[t] && std::chrono::duration<double>(now - tool_received_[t]).count() > haptic_options_.pose_timeout;
     if (stale && !tool_stale_[t])
-      ROS_WARN("deformable_sim: tool '%s': no pose for %.3f s (> ~pose_timeout); its force fades out and it leaves the contact",
+      ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': no pose for %.3f s (> ~pose_timeout); its force fades out and it leaves the contact",
                tools_[t].name.c_str(), std::chrono::duration<double>(now - tool_received_[t]).count());
     if (stale != tool_stale_[t]) poses_changed_ = true;  // solve again without (or with) it
     tool_stale_[t] = stale;
@@ -217,7 +217,14 @@ void DeformableSimNode::on_contact_timer() {
       std::lock_guard<std::mutex> lock(pose_mutex_);
       seen = tool_seen_;
     }
-    fresh_tools(seen);  // marks tools that went stale or came back
+    const std::vector<bool> fresh = fresh_tools(seen);  // marks tools that went stale or came back
+    // every tick, moved or not: a display transforms the 1 kHz wrenches at their stamps
+    std::vector<Eigen::Isometry3d> poses;
+    {
+      std::lock_guard<std::mutex> lock(pose_mutex_);
+      poses = tool_pose_;
+    }
+    broadcast_tool_frames(poses, fresh, ros::Time::now());
   } catch (const std::exception& e) {
     ++callback_errors_;
     ROS_ERROR_THROTTLE(1.0, "deformable_sim: tool poses not updated: %s", e.what());
@@ -242,7 +249,9 @@ void DeformableSimNode::hold_haptic_force() {
 
 void DeformableSimNode::broadcast_tool_frames(const std::vector<Eigen::Isometry3d>& poses, const std::vector<bool>& seen,
                                               const ros::Time& stamp) {
-  if (!tf_broadcaster_) return;
+  // one transform per stamp: listeners warn about repeated stamps (a paused sim clock)
+  if (!tf_broadcaster_ || stamp == last_tf_stamp_) return;
+  last_tf_stamp_ = stamp;
   std::vector<geometry_msgs::TransformStamped> out;
   for (size_t t = 0; t < tools_.size(); ++t) {
     // tf-driven tools' frames are someone else's; the object frame is never a tool frame
@@ -296,7 +305,6 @@ void DeformableSimNode::solve_contact_unguarded(const ros::Time& stamp) {
       }
       ++k;
     }
-  broadcast_tool_frames(poses, seen, stamp);
   const double L = model_->length_scale_m;
   const double max_depth = max_penetration_ > 0 ? max_penetration_ : 0.25 * object_extent_m_.maxCoeff();
   const auto t0 = Clock::now();

@@ -104,16 +104,18 @@ DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) 
   if (!load(model_path_, err))  // keep running: ~load_model can bring one
     ROS_ERROR("deformable_sim: no model loaded (%s); waiting for ~load_model", err.c_str());
 
-  wrench_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("wrench", 10);
-  stats_pub_ = pnh_.advertise<SolveStats>("solve_stats", 10);
+  // One answer per input frame: a burst of ~contacts frames (a bag played fast) must not
+  // overflow the queues of a slower subscriber and lose answers.
+  wrench_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("wrench", 100);
+  stats_pub_ = pnh_.advertise<SolveStats>("solve_stats", 100);
   // A new subscriber gets the current surface at the next graphics tick.
   auto resend = [this](const ros::SingleSubscriberPublisher&) { surface_dirty_ = true; };
   surface_pub_ = pnh_.advertise<DeformedSurface>("deformed_mesh", 2, resend);
   marker_pub_ = pnh_.advertise<visualization_msgs::Marker>("surface_marker", 2, resend);
   topology_pub_ = pnh_.advertise<SurfaceTopology>("surface_topology", 1, /*latch=*/true);
   mesh_pub_ = pnh_.advertise<shape_msgs::Mesh>("mesh", 1, /*latch=*/true);
-  contact_state_pub_ = pnh_.advertise<ContactState>("contact_state", 10);
-  support_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("support_wrench", 10);
+  contact_state_pub_ = pnh_.advertise<ContactState>("contact_state", 100);
+  support_pub_ = pnh_.advertise<geometry_msgs::WrenchStamped>("support_wrench", 100);
   diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   publish_topology();
 

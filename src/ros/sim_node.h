@@ -163,6 +163,7 @@ class DeformableSimNode {
   tf2_ros::Buffer tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  ros::Time last_tf_stamp_;
 
   // measurements and what was skipped
   LoopStats solve_stats_{1024}, graphics_stats_{1024};

@@ -192,3 +192,21 @@ TEST(HapticRenderer, AModelSwitchIsBlendedAndAStaleToolFadesOut) {
   for (int n = 0; n < 10; ++n) r.step(b, &p, &age, dt, &f, &tau);
   EXPECT_NEAR(f.z(), 1.0, 1e-12);
 }
+
+TEST(HapticRenderer, ToolMotionInTheStepOfAModelSwitchIsRenderedAtOnce) {
+  HapticRenderOptions o;
+  o.safety.max_force = 100;
+  o.safety.max_force_rate = 1e9;
+  o.safety.passivity = false;
+  o.blend_time = 0.005;
+  HapticRenderer r(o);
+  const double dt = 1e-3, age = 0, k = 1000;
+  Eigen::Vector3d p(0, 0, -0.002), f, tau;
+  const HapticBuffer a = wall_buffer(p, k, 1);
+  for (int n = 0; n < 10; ++n) r.step(a, &p, &age, dt, &f, &tau);
+  // the tool steps 0.2 mm deeper in the very step the next solve (of the same wall) arrives
+  p.z() = -0.0022;
+  const HapticBuffer b = wall_buffer(Eigen::Vector3d(0, 0, -0.0021), k, 2);
+  r.step(b, &p, &age, dt, &f, &tau);
+  EXPECT_NEAR(f.z(), k * 0.0022, 1e-9) << "the step's own motion was blended out";
+}

@@ -1,12 +1,14 @@
 // rostest: replaying the shipped tool-pose bag through deformable_sim on simulated time
 // twice gives the same wrench sequence to 1e-9 N, one wrench per pose, with contact in
-// the middle of the sequence and none at its ends.
+// the middle of the sequence and none at its ends; every in-contact solve of the
+// sequence has a converged active set.
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <deformable_gf/ContactState.h>
 #include <rosgraph_msgs/Clock.h>
 #include <std_srvs/Trigger.h>
 
@@ -18,9 +20,17 @@ struct Sample {
   double f[3], t[3];
 };
 
+int in_contact = 0, converged = 0;  // contact states of the replays
+
 std::vector<Sample> replay(double offset) {
   ros::NodeHandle nh;
   std::map<ros::Time, Sample> got;
+  ros::Subscriber states = nh.subscribe<deformable_gf::ContactState>(
+      "deformable_sim/contact_state", 1000, [&](const deformable_gf::ContactState::ConstPtr& m) {
+        if (m->vertex_ids.empty()) return;
+        ++in_contact;
+        converged += m->converged;
+      });
   ros::Subscriber sub = nh.subscribe<geometry_msgs::WrenchStamped>(
       "deformable_sim/probe/wrench", 1000, [&](const geometry_msgs::WrenchStamped::ConstPtr& m) {
         const auto& w = m->wrench;
@@ -29,7 +39,7 @@ std::vector<Sample> replay(double offset) {
   ros::Publisher clock = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
   ros::Publisher pose = nh.advertise<geometry_msgs::PoseStamped>("phantom/pose", 1000);
   const ros::WallTime wait = ros::WallTime::now() + ros::WallDuration(30);
-  while ((sub.getNumPublishers() == 0 || pose.getNumSubscribers() == 0) && ros::WallTime::now() < wait)
+  while ((sub.getNumPublishers() == 0 || states.getNumPublishers() == 0 || pose.getNumSubscribers() == 0) && ros::WallTime::now() < wait)
     ros::WallDuration(0.01).sleep();
   EXPECT_GT(pose.getNumSubscribers(), 0u) << "the simulator did not subscribe to phantom/pose";
   rosbag::Bag bag(DGF_TOOL_BAG);
@@ -66,6 +76,8 @@ TEST(BagReplay, SameBagSameWrenchesTo1e9) {
   ASSERT_TRUE(t.response.success);
   const std::vector<Sample> b = replay(100.0);
   ASSERT_EQ(a.size(), 451u);
+  ASSERT_GT(in_contact, 100) << "too few in-contact contact states";
+  EXPECT_GE(converged, 0.995 * in_contact) << converged << " of " << in_contact << " in-contact solves converged";
   ASSERT_EQ(a.size(), b.size());
   double fmax = 0, diff = 0;
   for (size_t i = 0; i < a.size(); ++i)

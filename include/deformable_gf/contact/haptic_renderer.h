@@ -4,9 +4,9 @@
 //    p0 is clamped to max_extrapolation, so a pose far from the last solve cannot
 //    extrapolate the linear model into large forces;
 //  - a new buffer (a new solve: changed active set, constraint level, tool refused and
-//    held) is blended in over blend_time: the difference between the last rendered and
-//    the new model's force at the switch decays linearly to zero, so model switches
-//    cause no steps;
+//    held) is blended in over blend_time: the difference between the old and the new
+//    model's force at the tool's pose at the switch decays linearly to zero, so model
+//    switches cause no steps while the tool's own motion is rendered at once;
 //  - a tool whose pose is older than pose_timeout is stale: its force fades linearly to
 //    zero over stale_fade_time (a dead driver does not leave the force on);
 //  - HapticSafetyFilter: passivity, force rate and force limits.
@@ -50,6 +50,7 @@ class HapticRenderer {
   uint64_t solve_id_ = 0;
   bool started_ = false;
   double blend_left_ = 0;  // [s]
+  HapticBuffer prev_;  // the model before the last switch
   std::array<HapticSafetyFilter, kMaxHapticTools> safety_;
   std::array<Eigen::Vector3d, kMaxHapticTools> offset_f_{}, offset_tau_{}, last_f_{}, last_tau_{};
   std::array<bool, kMaxHapticTools> stale_{};
