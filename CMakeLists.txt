@@ -70,6 +70,7 @@ add_library(deformable_gf_core
   src/cma/incremental_deformation.cpp
   src/io/constraint_file.cpp
   src/io/solution_file.cpp
+  src/io/atomic_file.cpp
 )
 target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DIRS}
   PRIVATE ${HDF5_INCLUDE_DIRS})
@@ -181,6 +182,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_precompute_runs.cpp
     test/core/test_cma.cpp
     test/core/test_tools.cpp
+    test/core/test_tool_safety.cpp
     test/core/test_capacitance_updating.cpp
     test/core/test_incremental_deformation.cpp
     test/core/test_gravity.cpp

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 namespace deformable_gf {
@@ -36,6 +37,32 @@ struct Ctx {
       fail(where, std::string(what) + " id " + n.Scalar() + " is outside [0, " + std::to_string(count) + ")");
     return static_cast<int>(v);
   }
+  // A key given twice is refused anywhere in the file: YAML readers differ in which one
+  // they keep, so either would be a guess.
+  void no_duplicate_keys(const YAML::Node& n, const std::string& where) const {
+    if (n.IsMap()) {
+      std::set<std::string> seen;
+      for (const auto& kv : n) {
+        const std::string k = kv.first.Scalar();
+        if (!seen.insert(k).second) fail(where, "key '" + k + "' is given twice");
+        no_duplicate_keys(kv.second, where == "top level" ? k : where + "." + k);
+      }
+    } else if (n.IsSequence()) {
+      for (size_t i = 0; i < n.size(); ++i) no_duplicate_keys(n[i], where + "[" + std::to_string(i) + "]");
+    }
+  }
+  // Only `keys` in the mapping `n`, so that a misspelt or misplaced key is not ignored.
+  void only_keys(const YAML::Node& n, const std::string& where, const std::vector<std::string>& keys) const {
+    if (!n.IsMap()) fail(where, "must be a mapping");
+    for (const auto& kv : n) {
+      const std::string k = kv.first.Scalar();
+      if (std::find(keys.begin(), keys.end(), k) == keys.end()) {
+        std::string allowed;
+        for (const auto& a : keys) allowed += (allowed.empty() ? "" : ", ") + a;
+        fail(where, "unknown key '" + k + "' (allowed: " + allowed + ")");
+      }
+    }
+  }
 };
 
 }  // namespace
@@ -51,12 +78,8 @@ ConstraintFile read_constraint_file(const std::string& path, const GFModel& mode
     throw std::runtime_error("constraint file '" + path + "' is not valid YAML/JSON: " + e.what());
   }
   if (!root.IsMap()) ctx.fail("top level", "must be a mapping");
-  static const std::vector<std::string> known = {"shear_modulus", "density", "gravity", "displacements",
-                                                 "tractions", "point_loads"};
-  for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
-    if (std::find(known.begin(), known.end(), k) == known.end()) ctx.fail(k, "unknown key");
-  }
+  ctx.no_duplicate_keys(root, "top level");
+  ctx.only_keys(root, "top level", {"shear_modulus", "density", "gravity", "displacements", "tractions", "point_loads"});
   ConstraintFile c;
   c.shear_modulus = ctx.number(root["shear_modulus"], "shear_modulus");
   if (c.shear_modulus <= 0) ctx.fail("shear_modulus", "must be positive");
@@ -75,6 +98,7 @@ ConstraintFile read_constraint_file(const std::string& path, const GFModel& mode
     values.resize(3, n ? n.size() : 0);
     for (size_t i = 0; n && i < n.size(); ++i) {
       const std::string w = key + "[" + std::to_string(i) + "]";
+      ctx.only_keys(n[i], w, {"vertex", value_key});
       ids.push_back(ctx.index(n[i]["vertex"], w + ".vertex", model.num_vertices(), "vertex"));
       values.col(i) = ctx.vec3(n[i][value_key], w + "." + value_key);
     }
@@ -84,6 +108,7 @@ ConstraintFile read_constraint_file(const std::string& path, const GFModel& mode
   if (pl) {
     for (size_t i = 0; i < pl.size(); ++i) {
       const std::string w = "point_loads[" + std::to_string(i) + "]";
+      ctx.only_keys(pl[i], w, {"triangle", "barycentric", "force"});
       PointLoad p;
       p.triangle = ctx.index(pl[i]["triangle"], w + ".triangle", model.mesh.num_faces(), "triangle");
       p.barycentric = ctx.vec3(pl[i]["barycentric"], w + ".barycentric");

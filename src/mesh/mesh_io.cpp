@@ -1,5 +1,6 @@
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/off_file.h"
+#include "deformable_gf/io/atomic_file.h"
 
 #include <algorithm>
 #include <assimp/Exporter.hpp>
@@ -97,10 +98,11 @@ void write_mesh(const std::string& path, const TriangleMesh& mesh) {
     am->mFaces[f].mIndices = new unsigned[3];
     for (int k = 0; k < 3; ++k) am->mFaces[f].mIndices[k] = mesh.faces(k, f);
   }
-  Assimp::Exporter exporter;
-  if (exporter.Export(&scene, format, path) != AI_SUCCESS)
-    throw std::runtime_error("cannot write mesh file '" + path + "': " +
-                             exporter.GetErrorString());
+  write_atomically(path, [&](const std::string& tmp) {
+    Assimp::Exporter exporter;
+    if (exporter.Export(&scene, format, tmp) != AI_SUCCESS)
+      throw std::runtime_error("cannot write mesh file '" + path + "': " + exporter.GetErrorString());
+  });
 }
 
 }  // namespace deformable_gf

@@ -23,7 +23,21 @@ struct H5Handle {
   H5Handle(const H5Handle&) = delete;
   H5Handle& operator=(const H5Handle&) = delete;
   operator hid_t() const { return id; }
+  /// Closes now and returns the status: a close that writes (a file, a dataset) can fail
+  /// on a full disk, which the destructor cannot report.
+  herr_t reset() {
+    const herr_t s = id >= 0 ? close(id) : 0;
+    id = -1;
+    return s;
+  }
 };
+
+/// Flushes and closes a file written through Writer, throwing ModelFileError on failure.
+inline void close_written_file(H5Handle& file, const std::string& path) {
+  const bool flushed = H5Fflush(file, H5F_SCOPE_GLOBAL) >= 0;
+  const bool closed = file.reset() >= 0;
+  if (!flushed || !closed) throw ModelFileError("cannot write '" + path + "': HDF5 failed to flush or close it (disk full?)");
+}
 
 inline uint32_t crc_of(const void* data, size_t bytes) {
   uLong crc = crc32(0L, Z_NULL, 0);
@@ -52,6 +66,7 @@ class Writer {
     H5Handle a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
     check(a.id, name);
     check(H5Awrite(a, type, value.empty() ? "" : value.c_str()), name);
+    check(a.reset(), name);
   }
   template <class T>
   void attr_scalar(hid_t obj, const char* name, hid_t type, T value) {
@@ -59,6 +74,7 @@ class Writer {
     H5Handle a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
     check(a.id, name);
     check(H5Awrite(a, type, &value), name);
+    check(a.reset(), name);
   }
   // 2-D dataset of `rows` x `cols` in C order from a contiguous buffer, plus crc32.
   void dataset(const char* name, hid_t file_type, hid_t mem_type, const void* data, size_t rows,
@@ -72,6 +88,7 @@ class Writer {
       check(H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
     attr_scalar<uint32_t>(d, "crc32", H5T_NATIVE_UINT32,
                           crc_of(data, rows * std::max<size_t>(cols, 1) * elem_bytes));
+    check(d.reset(), name);
   }
 
  private:

@@ -298,8 +298,11 @@ bool ModelCheckpoint::finish() {
       w.attr_scalar<uint32_t>(d, "crc32", H5T_NATIVE_UINT32, crc);
   }
   H5Ldelete(file_->h, "/gf/columns_done", H5P_DEFAULT);
+  // with every dataset in place; a checkpoint begun by an older build keeps its version
+  if (Reader(file_->h, path_).attr_scalar<int32_t>(file_->h, "format_version", H5T_NATIVE_INT32) >= 6)
+    layout::write_root_crc(w, file_->h, path_);
   H5Adelete(file_->h, layout::kPartialAttr);  // last: until here a rerun finishes again
-  if (H5Fflush(file_->h, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("cannot flush '" + path_ + "' (disk full?)");
+  close_written_file(file_->h, path_);
   return true;
 }
 

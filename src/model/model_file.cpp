@@ -7,8 +7,12 @@
 #include <hdf5.h>
 #include <zlib.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <functional>
+#include <sstream>
+
+#include "deformable_gf/io/atomic_file.h"
 #include <vector>
 
 namespace deformable_gf {
@@ -74,12 +78,67 @@ void write_gf(Writer& w, const char* name, const GFMatrix& m, const std::vector<
       m.data());
 }
 
+namespace {
+
+const char* const kKindNames[] = {"point", "wavelet", "hierarchical"};
+// Root attributes under root_crc32, by type.
+const char* const kRootStrings[] = {"format", "gf_columns", "method", "mesh_hash", "tool_version",
+                                    "created_utc", "source", "details", "gf_precision"};
+const char* const kRootDoubles[] = {"length_scale_m", "poisson_ratio", "reference_shear_modulus"};
+// Optional objects: their presence changes what the file says (levels, moving supports,
+// body force, how the columns are stored).
+const char* const kRootObjects[] = {"/mesh/vertex_level", "/gf/columns", "/gf/column_level", "/gf/xi_pp",
+                                    "/gf/xi_up", "/gf/xi_pu", "/gf/xi_uu", "/gf/gravity_pp",
+                                    "/gf/gravity_up", "/wavelet"};
+
+}  // namespace
+
+ColumnKind column_kind(const Reader& r, hid_t file, int version) {
+  if (version < 6)
+    return version == kCompressedModelFormatVersion     ? ColumnKind::Wavelet
+           : version == kHierarchicalModelFormatVersion ? ColumnKind::Hierarchical
+                                                        : ColumnKind::Point;
+  const std::string k = r.attr_string(file, "gf_columns");
+  for (int i = 0; i < 3; ++i)
+    if (k == kKindNames[i]) return static_cast<ColumnKind>(i);
+  r.fail("unknown gf_columns '" + k + "' (point, wavelet or hierarchical)");
+}
+
+std::string root_record(const Reader& r, hid_t file) {
+  std::ostringstream s;
+  s << "format_version=" << r.attr_scalar<int32_t>(file, "format_version", H5T_NATIVE_INT32) << "\n";
+  for (const char* a : kRootStrings) {
+    const std::string v = r.attr_string(file, a);
+    s << a << "[" << v.size() << "]=" << v << "\n";
+  }
+  char buf[64];
+  for (const char* a : kRootDoubles) {
+    std::snprintf(buf, sizeof(buf), "%a", r.attr_scalar<double>(file, a, H5T_NATIVE_DOUBLE));
+    s << a << "=" << buf << "\n";
+  }
+  for (const char* o : kRootObjects) s << o << (H5Lexists(file, o, H5P_DEFAULT) > 0 ? "=present\n" : "=absent\n");
+  return s.str();
+}
+
+void write_root_crc(Writer& w, hid_t file, const std::string& path) {
+  const std::string rec = root_record(Reader(file, path), file);
+  if (H5Aexists(file, kRootCrcAttr) > 0) H5Adelete(file, kRootCrcAttr);  // a resumed checkpoint
+  w.attr_scalar<uint32_t>(file, kRootCrcAttr, H5T_STD_U32LE, crc_of(rec.data(), rec.size()));
+}
+
+void check_root_crc(const Reader& r, hid_t file) {
+  const std::string rec = root_record(r, file);
+  if (r.attr_scalar<uint32_t>(file, kRootCrcAttr, H5T_NATIVE_UINT32) != crc_of(rec.data(), rec.size()))
+    r.fail("checksum mismatch in the root attributes (length scale, Poisson's ratio, method, precision, ...) "
+           "or in which datasets exist: the file is corrupted");
+}
+
 void write_metadata(Writer& w, hid_t file, const GFModel& model, GFPrecision precision) {
   w.attr_string(file, "format", kFormatTag);
-  w.attr_scalar<int32_t>(file, "format_version", H5T_STD_I32LE,
-                         model.wavelet                ? kCompressedModelFormatVersion
-                         : model.column_level.empty() ? kModelFormatVersion
-                                                      : kHierarchicalModelFormatVersion);
+  w.attr_scalar<int32_t>(file, "format_version", H5T_STD_I32LE, kModelFormatVersion);
+  w.attr_string(file, "gf_columns", kKindNames[static_cast<int>(model.wavelet                ? ColumnKind::Wavelet
+                                                                : model.column_level.empty() ? ColumnKind::Point
+                                                                                             : ColumnKind::Hierarchical)]);
   w.attr_string(file, "method", model.provenance.method);
   w.attr_string(file, "mesh_hash", model.provenance.mesh_hash);
   w.attr_string(file, "tool_version", model.provenance.tool_version);
@@ -122,15 +181,17 @@ size_t dataset_rows(const Reader& r, hid_t file, const char* name) {
   return dims[0];
 }
 
-GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m) {
+GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m, ColumnKind* kind_out) {
   if (!r.has_attr(file, "format") || r.attr_string(file, "format") != kFormatTag)
     r.fail("not a deformable_gf GF model (no 'format' tag \"" + std::string(kFormatTag) + "\")");
   const int version = r.attr_scalar<int32_t>(file, "format_version", H5T_NATIVE_INT32);
   if (version < kOldestReadableModelFormatVersion || version > kNewestReadableModelFormatVersion)
     r.fail("format version " + std::to_string(version) + " is not supported; this build (" +
            tool_version() + ") reads versions " + std::to_string(kOldestReadableModelFormatVersion) + " to " +
-           std::to_string(kNewestReadableModelFormatVersion) + " (4: wavelet GFs, 5: hierarchical GFs); recompute the model with this build's gf_precompute");
+           std::to_string(kNewestReadableModelFormatVersion) + " (6: root attributes under a checksum); recompute the model with this build's gf_precompute");
   m.provenance.format_version = version;
+  const ColumnKind kind = column_kind(r, file, version);
+  if (kind_out) *kind_out = kind;
   m.provenance.method = r.attr_string(file, "method");
   m.provenance.mesh_hash = r.attr_string(file, "mesh_hash");
   m.provenance.tool_version = r.attr_string(file, "tool_version");
@@ -139,6 +200,10 @@ GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m) {
   m.provenance.details = r.attr_string(file, "details");
   m.length_scale_m = r.attr_scalar<double>(file, "length_scale_m", H5T_NATIVE_DOUBLE);
   m.poisson_ratio = r.attr_scalar<double>(file, "poisson_ratio", H5T_NATIVE_DOUBLE);
+  // GFs are for G = 1 in every version; a file saying otherwise would be misread
+  if (r.has_attr(file, "reference_shear_modulus") &&
+      r.attr_scalar<double>(file, "reference_shear_modulus", H5T_NATIVE_DOUBLE) != 1.0)
+    r.fail("reference_shear_modulus is not 1");
   const std::string prec = r.attr_string(file, "gf_precision");
   if (prec != "float32" && prec != "float64") r.fail("unknown gf_precision '" + prec + "'");
   if (H5Lexists(file, "/mesh", H5P_DEFAULT) <= 0 || H5Lexists(file, "/rbvp", H5P_DEFAULT) <= 0 ||
@@ -172,7 +237,7 @@ GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m) {
     if (cols.size() != m.free.size()) m.columns.assign(cols.begin(), cols.end());
   }
   m.column_level.clear();
-  if (version == kHierarchicalModelFormatVersion) {  // required there
+  if (kind == ColumnKind::Hierarchical) {  // required there
     if (dataset_rows(r, file, "/gf/column_level") != n) r.fail("/gf/column_level does not have one entry per vertex");
     std::vector<int32_t> cl(n);
     r.dataset("/gf/column_level", H5T_NATIVE_INT32, cl.data(), n, 0, sizeof(int32_t));
@@ -190,8 +255,7 @@ void save_model(const GFModel& model, const std::string& path) {
   if (model.wavelet && !model.column_level.empty())  // no file version holds both yet
     throw ModelFileError("refusing to write '" + path +
                          "': wavelet compression of hierarchical GF columns is not supported; compress the point-GF model");
-  const std::string tmp = path + ".tmp";
-  {
+  write_atomically(path, [&](const std::string& tmp) {
     H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (file.id < 0) throw ModelFileError("cannot create model file '" + tmp + "'");
     Writer w(file, path);
@@ -199,7 +263,7 @@ void save_model(const GFModel& model, const std::string& path) {
     const GFPrecision precision = !model.wavelet ? model.xi_pp.precision()
                                   : model.has_fixed_columns() ? model.xi_pu.precision() : GFPrecision::Float32;
     layout::write_metadata(w, file, model, precision);
-    if (model.wavelet) {  // version 4: sparse wavelet blocks instead of the dense columns
+    if (model.wavelet) {  // sparse wavelet blocks instead of the dense columns
       layout::write_wavelet_gf(w, *model.wavelet);
     } else {
       // Only the stored columns (version 3): dataset row r is GF column r of the column list.
@@ -217,10 +281,26 @@ void save_model(const GFModel& model, const std::string& path) {
       w.dataset("/gf/gravity_up", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.gravity_up.data(), 3,
                 model.gravity_up.rows(), sizeof(double));
     }
-    if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) throw ModelFileError("cannot flush '" + tmp + "'");
+    layout::write_root_crc(w, file, path);
+    close_written_file(file, path);
+  });
+}
+
+ModelFileState model_file_state(const std::string& path) {
+  static SilenceHdf5 silence;
+  if (FILE* f = std::fopen(path.c_str(), "rb")) std::fclose(f);
+  else return errno == ENOENT ? ModelFileState::Missing : ModelFileState::Other;
+  if (H5Fis_hdf5(path.c_str()) <= 0) return ModelFileState::Other;
+  H5Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (file.id < 0) return ModelFileState::Other;
+  Reader r(file, path);
+  if (!r.has_attr(file, "format")) return ModelFileState::Other;
+  try {
+    if (r.attr_string(file, "format") != layout::kFormatTag) return ModelFileState::Other;
+  } catch (const ModelFileError&) {
+    return ModelFileState::Other;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw ModelFileError("cannot rename '" + tmp + "' to '" + path + "'");
+  return r.has_attr(file, layout::kPartialAttr) ? ModelFileState::Partial : ModelFileState::Complete;
 }
 
 GFModel load_model(const std::string& path) {
@@ -238,7 +318,8 @@ GFModel load_model(const std::string& path) {
            r.attr_string(file, layout::kPartialAttr) +
            "): rerun the same gf_precompute command to resume it, or join shards with gf_merge");
   GFModel m;
-  const GFPrecision precision = layout::read_metadata(r, file, m);
+  layout::ColumnKind kind;
+  const GFPrecision precision = layout::read_metadata(r, file, m, &kind);
   const std::string prec = precision == GFPrecision::Float32 ? "float32" : "float64";
   const int version = m.provenance.format_version;
   const size_t nu = m.fixed.size(), np = m.free.size();
@@ -246,7 +327,8 @@ GFModel load_model(const std::string& path) {
   for (int v : m.columns)
     if (!m.is_free(v)) r.fail("GF column list names vertex " + std::to_string(v) + ", which is not free");
   std::shared_ptr<WaveletGF> wavelet;
-  if (version == kCompressedModelFormatVersion) {
+  if (version >= 6) layout::check_root_crc(r, file);
+  if (kind == layout::ColumnKind::Wavelet) {
     wavelet = layout::read_wavelet_gf(r, file, m);  // decompressed below, after the checks
   } else {
     for (const char* gf : {"/gf/xi_pp", "/gf/xi_up"}) {

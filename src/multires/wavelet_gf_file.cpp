@@ -1,4 +1,4 @@
-// The /wavelet group of version-4 model files (docs/file_format.md, "Version 4").
+// The /wavelet group of wavelet-compressed model files (docs/file_format.md, "Wavelet GFs").
 #include "../model/model_layout.h"
 
 #include "deformable_gf/mesh/subdivision_connectivity.h"
@@ -106,7 +106,7 @@ void write_wavelet_gf(h5::Writer& w, const WaveletGF& gf) {
 }
 
 std::shared_ptr<WaveletGF> read_wavelet_gf(const h5::Reader& r, hid_t file, const GFModel& m) {
-  if (H5Lexists(file, "/wavelet", H5P_DEFAULT) <= 0) r.fail("version 4 file without the /wavelet group");
+  if (H5Lexists(file, "/wavelet", H5P_DEFAULT) <= 0) r.fail("wavelet model file without the /wavelet group");
   auto gf = std::make_shared<WaveletGF>();
   int32_t opt[3];
   double ed[2];

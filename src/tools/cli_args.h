@@ -1,27 +1,47 @@
-// Minimal "--key value" command-line parsing shared by the tools.
+// "--key value" command-line parsing and output rules shared by the tools.
 #pragma once
 
+#include <unistd.h>
+
 #include <Eigen/Core>
+#include <charconv>
+#include <cstdio>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "deformable_gf/io/atomic_file.h"
+#include "deformable_gf/model/model_file.h"
+
 namespace deformable_gf::cli {
 
-/// Parses argv into {--key: value}; flags listed in `flags` take no value.
-inline std::map<std::string, std::string> parse(int argc, char** argv,
-                                                const std::vector<std::string>& flags) {
-  std::map<std::string, std::string> out;
+/// Options by name ("--key": value, "1" for flags) and the positional arguments in order.
+struct Args : std::map<std::string, std::string> {
+  std::vector<std::string> positional;
+};
+
+/// Parses argv: `flags` take no value, `options` take one. Anything else starting with
+/// "--", an option given twice and a missing value are refused with their names, so that
+/// a typo never runs with a default instead.
+inline Args parse(int argc, char** argv, const std::vector<std::string>& flags,
+                  const std::vector<std::string>& options) {
+  Args out;
+  auto listed = [](const std::vector<std::string>& l, const std::string& a) {
+    for (const auto& x : l)
+      if (x == a) return true;
+    return false;
+  };
   for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
+    const std::string a = argv[i];
     if (a.rfind("--", 0) != 0) {
-      out["_positional"] += (out["_positional"].empty() ? "" : " ") + a;
+      out.positional.push_back(a);
       continue;
     }
-    bool is_flag = false;
-    for (const auto& f : flags) is_flag |= (f == a);
+    const bool is_flag = listed(flags, a);
+    if (!is_flag && !listed(options, a)) throw std::invalid_argument("unknown option " + a);
+    if (out.count(a)) throw std::invalid_argument("option " + a + " is given twice");
     if (is_flag) out[a] = "1";
     else if (i + 1 < argc) out[a] = argv[++i];
     else throw std::invalid_argument("option " + a + " needs a value");
@@ -42,6 +62,17 @@ inline double to_double(const std::string& opt, const std::string& s) {
   return v;
 }
 
+/// A whole decimal integer (optional '-'): "0.5", "1e3", "3x", "" and out-of-range values
+/// are refused rather than truncated.
+inline int to_int(const std::string& opt, const std::string& s) {
+  int v = 0;
+  const char* end = s.data() + s.size();
+  const auto [p, ec] = std::from_chars(s.data(), end, v);
+  if (s.empty() || ec != std::errc() || p != end)
+    throw std::invalid_argument("option " + opt + ": '" + s + "' is not an integer");
+  return v;
+}
+
 /// Comma-separated list of exactly `count` numbers.
 inline Eigen::VectorXd to_vector(const std::string& opt, const std::string& s, int count) {
   std::vector<double> vals;
@@ -52,6 +83,28 @@ inline Eigen::VectorXd to_vector(const std::string& opt, const std::string& s, i
     throw std::invalid_argument("option " + opt + " takes " + std::to_string(count) +
                                 " comma-separated numbers, got '" + s + "'");
   return Eigen::Map<Eigen::VectorXd>(vals.data(), count);
+}
+
+/// Output rules of every tool: never one of its inputs; a tool that writes models
+/// replaces a complete model but not a checkpoint or another kind of file; a tool that
+/// writes anything else never writes over a GF model or checkpoint.
+inline void check_output(const std::string& output, const std::vector<std::string>& inputs, bool writes_model) {
+  refuse_overwriting_inputs(output, inputs);
+  const ModelFileState st = model_file_state(output);
+  if (writes_model && st == ModelFileState::Other)
+    throw std::invalid_argument("'" + output + "' exists and is not a model file; remove it or choose another output");
+  if (st == ModelFileState::Partial)
+    throw std::invalid_argument("'" + output + "' is a partial model (a gf_precompute checkpoint or shard); "
+                                "remove it or choose another output");
+  if (!writes_model && st == ModelFileState::Complete)
+    throw std::invalid_argument("'" + output + "' is a GF model file; refusing to write over it (choose another output)");
+}
+
+/// After an error: flushes the output and exits 1 without exit handlers, since after a
+/// failed write HDF5's own shutdown can crash on the file it could not close.
+[[noreturn]] inline void exit_after_error() {
+  std::fflush(nullptr);
+  _exit(1);
 }
 
 }  // namespace deformable_gf::cli

@@ -11,20 +11,17 @@ using namespace deformable_gf;
 int main(int argc, char** argv) {
   const char* usage =
       "usage: gf_compress --epsilon E --basis linear|butterfly [--unlifted] [--threshold-base] IN.h5 OUT.h5\n"
+      "  OUT.h5 is written atomically; it may replace a complete model, never IN.h5, a checkpoint or another file\n"
       "  E in (0, 1): relative block threshold, eps_l = 2^(l-L) E on level l (thesis 3.49-3.51)\n";
   try {
-    const auto a = cli::parse(argc, argv, {"--unlifted", "--threshold-base", "--help"});
+    const auto a = cli::parse(argc, argv, {"--unlifted", "--threshold-base", "--help"}, {"--epsilon", "--basis"});
     if (a.count("--help")) {
       std::fputs(usage, stdout);
       return 0;
     }
-    for (const auto& [k, v] : a)
-      if (k != "_positional" && k != "--epsilon" && k != "--basis" && k != "--unlifted" && k != "--threshold-base")
-        throw std::invalid_argument("unknown option " + k);
-    const std::string pos = a.count("_positional") ? a.at("_positional") : "";
-    const size_t sp = pos.find(' ');
-    if (pos.empty() || sp == std::string::npos || pos.find(' ', sp + 1) != std::string::npos)
-      throw std::invalid_argument("need exactly one input and one output file");
+    if (a.positional.size() != 2) throw std::invalid_argument("need exactly one input and one output file");
+    const std::string in = a.positional[0], out = a.positional[1];
+    cli::check_output(out, {in}, true);
     if (!a.count("--epsilon")) throw std::invalid_argument("--epsilon is required");
     CompressOptions o;
     o.epsilon = cli::to_double("--epsilon", a.at("--epsilon"));
@@ -33,7 +30,6 @@ int main(int argc, char** argv) {
     o.wavelet.basis = parse_wavelet_basis(a.count("--basis") ? a.at("--basis") : "linear");
     o.wavelet.lifted = !a.count("--unlifted");
     o.threshold_base = a.count("--threshold-base") > 0;
-    const std::string in = pos.substr(0, sp), out = pos.substr(sp + 1);
     const auto t0 = std::chrono::steady_clock::now();
     GFModel m = load_model(in);
     if (m.wavelet) throw std::invalid_argument("'" + in + "' is already wavelet-compressed");
@@ -54,6 +50,6 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_compress: %s\n%s", e.what(), usage);
-    return 1;
+    cli::exit_after_error();
   }
 }

@@ -3,23 +3,31 @@
 #include <string>
 #include <vector>
 
+#include "cli_args.h"
 #include "deformable_gf/model/model_checkpoint.h"
 
+using namespace deformable_gf;
+
 int main(int argc, char** argv) {
-  if (argc < 3 || std::string(argv[1]) == "--help") {
-    std::fprintf(stderr,
-                 "usage: gf_merge OUT PART...\n"
-                 "  joins partial model files (gf_precompute --columns A:B shards of the same mesh,\n"
-                 "  support, material, method and precision, together covering every column once)\n");
-    return 2;
-  }
   try {
-    const std::vector<std::string> parts(argv + 2, argv + argc);
-    deformable_gf::merge_models(parts, argv[1]);
-    std::printf("wrote %s from %zu parts\n", argv[1], parts.size());
+    const cli::Args a = cli::parse(argc, argv, {"--help"}, {});
+    if (a.count("--help") || a.positional.size() < 2) {
+      std::fprintf(stderr,
+                   "usage: gf_merge OUT PART...\n"
+                   "  joins partial model files (gf_precompute --columns A:B shards of the same mesh,\n"
+                   "  support, material, method and precision, together covering every column once);\n"
+                   "  OUT is written atomically and may replace a complete model, never a part,\n"
+                   "  a checkpoint or another file\n");
+      return 2;
+    }
+    const std::string out = a.positional[0];
+    const std::vector<std::string> parts(a.positional.begin() + 1, a.positional.end());
+    cli::check_output(out, parts, true);
+    merge_models(parts, out);
+    std::printf("wrote %s from %zu parts\n", out.c_str(), parts.size());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_merge: error: %s\n", e.what());
-    return 1;
+    cli::exit_after_error();
   }
 }

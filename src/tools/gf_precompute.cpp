@@ -79,23 +79,23 @@ double peak_rss_mib() {
 
 int main(int argc, char** argv) {
   try {
-    auto args = cli::parse(argc, argv, {"--quiet", "--help", "--fixed-columns"});
+    auto args = cli::parse(argc, argv, {"--quiet", "--help", "--fixed-columns"},
+                           {"--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
+                            "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below",
+                            "--contactable-vertices", "--columns", "--shard", "--block-vertices", "--poisson",
+                            "--quality", "--max-volume", "--precision", "--output", "--hierarchical-level"});
     if (args.count("--help") || argc == 1) {
       std::cout << kUsage;
       return args.count("--help") ? 0 : 2;
     }
-    for (const auto& [k, v] : args) {
-      static const std::vector<std::string> known = {
-          "--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
-          "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below", "--contactable-vertices", "--columns", "--shard", "--block-vertices", "--fixed-columns", "--poisson", "--quality", "--max-volume", "--precision",
-          "--output", "--quiet", "--help", "--hierarchical-level"};
-      if (std::find(known.begin(), known.end(), k) == known.end())
-        throw std::invalid_argument(k == "_positional" ? "unexpected argument '" + v + "'"
-                                                       : "unknown option " + k);
-    }
+    if (!args.positional.empty()) throw std::invalid_argument("unexpected argument '" + args.positional[0] + "'");
     if (!args.count("--output")) throw std::invalid_argument("--output FILE is required");
     if (args.count("--mesh") == args.count("--builtin"))
       throw std::invalid_argument("give exactly one of --mesh FILE or --builtin NAME");
+    // The output itself is the checkpoint (ModelCheckpoint: resumed, replaced or refused).
+    refuse_overwriting_inputs(args["--output"], {args.count("--mesh") ? args["--mesh"] : "",
+                                                 args.count("--fix-vertices") ? args["--fix-vertices"] : "",
+                                                 args.count("--contactable-vertices") ? args["--contactable-vertices"] : ""});
 
     TriangleMesh mesh;
     std::vector<int> vertex_level;  // builtins: the Loop level of each vertex (constraint levels)
@@ -115,8 +115,7 @@ int main(int argc, char** argv) {
       if (h.levels() > 0) hierarchy = std::make_shared<const HierarchicalBasis>(h);
     } else {
       const std::string name = args["--builtin"];
-      const int levels = args.count("--levels") ? static_cast<int>(cli::to_double("--levels", args["--levels"]))
-                                                : 3;
+      const int levels = args.count("--levels") ? cli::to_int("--levels", args["--levels"]) : 3;
       if (levels < 0 || levels > 6) throw std::invalid_argument("--levels must be in 0..6");
       if (name == "nodule") {
         const SubdivisionHierarchy h = nodule(levels);
@@ -197,16 +196,16 @@ int main(int argc, char** argv) {
       const std::string c = args["--shard"];
       const size_t slash = c.find('/');
       if (slash == std::string::npos) throw std::invalid_argument("--shard takes K/N, got '" + c + "'");
-      plan.shard = static_cast<int>(cli::to_double("--shard", c.substr(0, slash)));
-      plan.shards = static_cast<int>(cli::to_double("--shard", c.substr(slash + 1)));
+      plan.shard = cli::to_int("--shard", c.substr(0, slash));
+      plan.shards = cli::to_int("--shard", c.substr(slash + 1));
       if (plan.shards < 1) throw std::invalid_argument("--shard K/N needs N >= 1");
     }
     if (args.count("--columns")) {
       const std::string c = args["--columns"];
       const size_t colon = c.find(':');
       if (colon == std::string::npos) throw std::invalid_argument("--columns takes A:B, got '" + c + "'");
-      plan.first = static_cast<int>(cli::to_double("--columns", c.substr(0, colon)));
-      plan.last = static_cast<int>(cli::to_double("--columns", c.substr(colon + 1)));
+      plan.first = cli::to_int("--columns", c.substr(0, colon));
+      plan.last = cli::to_int("--columns", c.substr(colon + 1));
     }
     const std::string output = args["--output"];
     // Known before the plan starts: the checkpoint reserves the fixed-vertex columns.
@@ -244,20 +243,18 @@ int main(int argc, char** argv) {
     opt.fixed_columns = fixed_columns;
     if (args.count("--hierarchical-level")) {
       const int finest = hierarchy ? hierarchy->levels() : 0;
-      const double l = cli::to_double("--hierarchical-level", args["--hierarchical-level"]);
-      if (l != std::floor(l) || l < 0)
-        throw std::invalid_argument("--hierarchical-level must be a level 0.." + std::to_string(finest));
+      const int l = cli::to_int("--hierarchical-level", args["--hierarchical-level"]);
+      if (l < 0) throw std::invalid_argument("--hierarchical-level must be a level 0.." + std::to_string(finest));
       if (!hierarchy)
         throw std::invalid_argument("--hierarchical-level needs a mesh with subdivision connectivity "
                                     "(nested Loop vertex ids): use gf_remesh first, or a builtin");
       if (l > finest)
-        throw std::invalid_argument("--hierarchical-level " + std::to_string(static_cast<int>(l)) +
+        throw std::invalid_argument("--hierarchical-level " + std::to_string(l) +
                                     " is above the model's finest level " + std::to_string(finest));
       opt.hierarchy = hierarchy;
-      opt.hierarchical_level = static_cast<int>(l);
+      opt.hierarchical_level = l;
     }
-    const int block = args.count("--block-vertices")
-                          ? static_cast<int>(cli::to_double("--block-vertices", args["--block-vertices"])) : 32;
+    const int block = args.count("--block-vertices") ? cli::to_int("--block-vertices", args["--block-vertices"]) : 32;
     if (block < 1) throw std::invalid_argument("--block-vertices must be >= 1");
     opt.block_columns = 3 * block;
     const bool quiet = args.count("--quiet") > 0;
@@ -312,9 +309,6 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_precompute: error: %s\n", e.what());
-    // _exit: after a failed write (disk full) HDF5's own atexit shutdown crashes on the
-    // file it could not close; there is nothing left to flush that matters.
-    std::fflush(nullptr);
-    _exit(1);
+    cli::exit_after_error();
   }
 }

@@ -2,6 +2,7 @@
 // of L Loop levels with nested vertex ids, fitted to the input (thesis 3.2.6). Thin: parses
 // options, calls remesh() (deformable_gf/mesh/remesh.h), writes the OFF and the report.
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -33,13 +34,19 @@ const char* kUsage =
     "  --base-output FILE    also write the base mesh (level 0) as OFF\n"
     "  --allow-self-intersections  write the output even if the fitted mesh self-intersects\n"
     "                        (CGAL's exact test, or TetGen's check that gf_precompute applies)\n"
+    "Outputs are written atomically, never over the input or a GF model file.\n"
     "The output OFF keeps the nested vertex order of Loop subdivision (level l = ids [0, n_l))\n"
     "and carries the report as comments.\n";
 
-int to_int(const std::string& opt, const std::string& s) {
-  const double v = cli::to_double(opt, s);
-  if (v != static_cast<int>(v)) throw std::invalid_argument("option " + opt + ": '" + s + "' is not an integer");
-  return static_cast<int>(v);
+// The outputs are OFF: the only format here that keeps the nested vertex ids (read_mesh
+// reads .off in file order) and the report comments.
+void require_off(const std::string& what, const std::string& path) {
+  const size_t dot = path.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : path.substr(dot);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".off")
+    throw std::invalid_argument(what + " '" + path + "': extension '" + ext +
+                                "' is not supported; supported: .off (convert afterwards if you need another format)");
 }
 
 }  // namespace
@@ -47,27 +54,33 @@ int to_int(const std::string& opt, const std::string& s) {
 int main(int argc, char** argv) {
   try {
     auto args = cli::parse(argc, argv, {"--fill-holes", "--no-fill-holes", "--no-project-base",
-                                        "--allow-self-intersections", "--help"});
-    std::vector<std::string> pos;
-    {
-      std::istringstream ss(args["_positional"]);
-      for (std::string p; ss >> p;) pos.push_back(p);
-    }
+                                        "--allow-self-intersections", "--help"},
+                           {"--base-faces", "--levels", "--max-displacement", "--scale", "--report", "--base-output"});
+    const std::vector<std::string>& pos = args.positional;
     if (args.count("--help") || pos.size() != 2) {
       std::fprintf(stderr, "%s", kUsage);
       return 2;
     }
-    const std::vector<std::string> known = {"_positional", "--base-faces", "--levels", "--fill-holes",
-                                            "--no-fill-holes", "--no-project-base", "--max-displacement",
-                                            "--scale", "--report", "--base-output", "--allow-self-intersections"};
-    for (const auto& [k, v] : args)
-      if (std::find(known.begin(), known.end(), k) == known.end())
-        throw std::invalid_argument("unknown option " + k + " (see gf_remesh --help)");
+    // Every output checked before the work: not the input, not each other, never a model.
+    std::vector<std::string> outputs = {pos[1]};
+    require_off("output", pos[1]);
+    if (args.count("--base-output")) {
+      require_off("--base-output", args["--base-output"]);
+      outputs.push_back(args["--base-output"]);
+    }
+    if (args.count("--report")) outputs.push_back(args["--report"]);
+    for (size_t i = 0; i < outputs.size(); ++i) {
+      std::vector<std::string> others = {pos[0]};
+      others.insert(others.end(), outputs.begin(), outputs.begin() + i);
+      cli::check_output(outputs[i], others, false);
+      for (size_t j = 0; j < i; ++j)
+        if (outputs[i] == outputs[j]) throw std::invalid_argument("'" + outputs[i] + "' is named as two outputs");
+    }
     if (args.count("--fill-holes") && args.count("--no-fill-holes"))
       throw std::invalid_argument("--fill-holes and --no-fill-holes contradict each other");
     RemeshOptions o;
-    if (args.count("--base-faces")) o.base_faces = to_int("--base-faces", args["--base-faces"]);
-    if (args.count("--levels")) o.levels = to_int("--levels", args["--levels"]);
+    if (args.count("--base-faces")) o.base_faces = cli::to_int("--base-faces", args["--base-faces"]);
+    if (args.count("--levels")) o.levels = cli::to_int("--levels", args["--levels"]);
     if (args.count("--max-displacement")) o.max_displacement = cli::to_double("--max-displacement", args["--max-displacement"]);
     o.fill_holes = !args.count("--no-fill-holes");
     o.project_base = !args.count("--no-project-base");
@@ -117,14 +130,17 @@ int main(int argc, char** argv) {
     write_off(pos[1], r.hierarchy.mesh, comments);
     if (args.count("--base-output")) write_off(args["--base-output"], r.base, {"gf_remesh base mesh of " + in});
     if (args.count("--report")) {
-      std::ofstream f(args["--report"]);
-      f << "input: " << in << "\nlevels: " << o.levels << "\n" << rep.to_yaml() << tetgen_yaml << "\n";
-      if (!f) throw std::runtime_error("cannot write report file '" + args["--report"] + "'");
+      write_atomically(args["--report"], [&](const std::string& tmp) {
+        std::ofstream f(tmp);
+        f << "input: " << in << "\nlevels: " << o.levels << "\n" << rep.to_yaml() << tetgen_yaml << "\n";
+        f.close();
+        if (!f) throw std::runtime_error("cannot write report file '" + args["--report"] + "' (disk full?)");
+      });
     }
     std::printf("  wrote %s\n", pos[1].c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_remesh: %s\n", e.what());
-    return 1;
+    cli::exit_after_error();
   }
 }

@@ -13,11 +13,13 @@ using namespace deformable_gf;
 
 int main(int argc, char** argv) {
   try {
-    auto args = cli::parse(argc, argv, {"--help"});
+    auto args = cli::parse(argc, argv, {"--help"}, {"--model", "--constraints", "--output"});
     if (args.count("--help") || !args.count("--model") || !args.count("--constraints") || !args.count("--output")) {
       std::fprintf(stderr, "usage: gf_solve --model MODEL.h5 --constraints FILE.yaml --output OUT.csv|OUT.h5\n");
       return args.count("--help") ? 0 : 2;
     }
+    if (!args.positional.empty()) throw std::invalid_argument("unexpected argument '" + args.positional[0] + "'");
+    cli::check_output(args["--output"], {args["--model"], args["--constraints"]}, false);
     auto model = std::make_shared<const GFModel>(load_model(args["--model"]));
     const ConstraintFile c = read_constraint_file(args["--constraints"], *model);
     std::vector<int> T;
@@ -68,6 +70,6 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_solve: error: %s\n", e.what());
-    return 1;
+    cli::exit_after_error();
   }
 }

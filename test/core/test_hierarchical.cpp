@@ -330,12 +330,11 @@ TEST(HierarchicalGF, DirectPrecomputeEqualsRefinementRelationAndRoundTrips) {
   const Eigen::MatrixXd a = direct.xi_pp.to_double(), b = refined.xi_pp.to_double();
   EXPECT_LT((a - b).norm(), 1e-9 * b.norm());
   EXPECT_LT((direct.xi_up.to_double() - refined.xi_up.to_double()).norm(), 1e-9 * refined.xi_up.to_double().norm());
-  // the model file: hierarchical columns are format version 5, which point-GF-only readers refuse
+  // the model file: hierarchical columns are named in gf_columns, under the root checksum
   const std::string path = ::testing::TempDir() + "/hier_level1.h5";
   save_model(direct, path);
   const GFModel back = load_model(path);
-  EXPECT_EQ(back.provenance.format_version, kHierarchicalModelFormatVersion);
-  EXPECT_GT(kHierarchicalModelFormatVersion, kModelFormatVersion);
+  EXPECT_EQ(back.provenance.format_version, kModelFormatVersion);
   EXPECT_EQ(back.column_level, direct.column_level);
   EXPECT_LT((back.xi_pp.to_double() - a).norm(), 1e-12 * a.norm());
   // a CMA on the loaded level: the HierarchicalSolver of its single level

@@ -6,21 +6,15 @@
 
 #include "deformable_gf/model/model_file.h"
 #include "fixtures.h"
+#include "load_error.h"
 
 using namespace deformable_gf;
 
 namespace {
 
-std::string tmp(const std::string& name) { return "/tmp/dgf_test_" + name + ".h5"; }
+using test::load_error;
 
-std::string load_error(const std::string& path) {
-  try {
-    load_model(path);
-  } catch (const ModelFileError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string tmp(const std::string& name) { return "/tmp/dgf_test_" + name + ".h5"; }
 
 void copy_file(const std::string& from, const std::string& to, long truncate_to = -1) {
   std::ifstream in(from, std::ios::binary);

@@ -57,7 +57,7 @@ TEST(ContactableSubset, ColumnsMatchTheFullModelAndMissingOnesAreRefused) {
   const std::string path = "/tmp/dgf_test_contactable.h5";
   save_model(sub, path);
   const auto loaded = std::make_shared<const GFModel>(load_model(path));
-  EXPECT_EQ(loaded->provenance.format_version, 3);
+  EXPECT_EQ(loaded->provenance.format_version, kModelFormatVersion);
   EXPECT_EQ(loaded->columns, sub.columns);
   const Eigen::MatrixXd a = loaded->xi_pp.to_double(), b = full.xi_pp.to_double();
   for (int v : top) {

@@ -44,12 +44,12 @@ TEST(WaveletFile, RoundTripKeepsTheSparseBlocksExactly) {
   const GFModel c = with_wavelet_gf(*f.model, h, compress_gf(*f.model, h, o));
   save_model(c, tmp("v4"));
   bool dense = true;
-  EXPECT_EQ(stored_version(tmp("v4"), &dense), 4);
-  // readers of version 3 refuse version 4 by its number; even one that ignored it finds no dense GF datasets
+  EXPECT_EQ(stored_version(tmp("v4"), &dense), kModelFormatVersion);
+  // older readers refuse the file by its version; even one that ignored it finds no dense GF datasets
   EXPECT_FALSE(dense);
   const GFModel r = load_model(tmp("v4"));
   ASSERT_TRUE(r.wavelet);
-  EXPECT_EQ(r.provenance.format_version, 4);
+  EXPECT_EQ(r.provenance.format_version, kModelFormatVersion);
   EXPECT_EQ(r.wavelet->pp.col_ptr, c.wavelet->pp.col_ptr);
   EXPECT_EQ(r.wavelet->pp.row, c.wavelet->pp.row);
   EXPECT_EQ(r.wavelet->pp.blocks, c.wavelet->pp.blocks);
@@ -64,9 +64,9 @@ TEST(WaveletFile, RoundTripKeepsTheSparseBlocksExactly) {
   EXPECT_EQ(r.xi_pp.to_double(), c.xi_pp.to_double().cast<float>().cast<double>());
   EXPECT_EQ(r.xi_up.to_double(), c.xi_up.to_double().cast<float>().cast<double>());
   EXPECT_FALSE(r.reciprocal());
-  // a dense model is still written as version 3
+  // a dense model: the same version, with its dense GF datasets
   save_model(*f.model, tmp("v3"));
-  EXPECT_EQ(stored_version(tmp("v3"), &dense), 3);
+  EXPECT_EQ(stored_version(tmp("v3"), &dense), kModelFormatVersion);
   EXPECT_TRUE(dense);
   // a corrupted block is caught by its checksum
   {
@@ -98,7 +98,7 @@ TEST(WaveletFile, CompressAndInfoTools) {
   EXPECT_NE(r.output.find("lifted linear wavelets, eps 0.05"), std::string::npos) << r.output;
   r = run(std::string(DGF_GF_INFO) + " " + out);
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("format version 4"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("format version 6"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("wavelet GFs     lifted linear, eps 0.05 (base level kept), 2 levels"), std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("compression "), std::string::npos) << r.output;

@@ -79,7 +79,7 @@ struct GFModel {
   GFMatrix xi_pu, xi_uu;
   bool has_fixed_columns() const { return xi_pu.cols() > 0; }
 
-  /// Wavelet GFs (thesis 3.2; model files of version 4, gf_compress): when set, Xi_pp and
+  /// Wavelet GFs (thesis 3.2; model files with gf_columns "wavelet", gf_compress): when set, Xi_pp and
   /// Xi_up hold their decompressed values W^-1 ~Xi and FastSummationSolver sums them in
   /// the wavelet domain. Null for dense models.
   std::shared_ptr<const WaveletGF> wavelet;

@@ -15,29 +15,41 @@ class ModelFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Layout version written by save_model. load_model reads versions 1 (no body-force
-/// response), 2 (optional /gf/gravity_pp, /gf/gravity_up) and 3 (/gf/columns: the free
-/// vertices whose GF columns are stored, the rows of /gf/xi_pp and /gf/xi_up) and
-/// refuses any other, and refuses partial files (checkpoints, shards: see
-/// model_checkpoint.h).
-constexpr int kModelFormatVersion = 3;
-/// Version written for wavelet-compressed models (GFModel::wavelet, gf_compress): the GF
-/// columns are sparse wavelet blocks in /wavelet instead of /gf/xi_pp and /gf/xi_up, so
-/// readers of version 3 and older refuse such files by their version.
+/// Layout version written by save_model for every model. Version 6 records the kind of
+/// GF columns in the root attribute `gf_columns` ("point", "wavelet", "hierarchical")
+/// and puts the root attributes (format, version, kind, provenance, length scale,
+/// Poisson's ratio, reference shear modulus, precision) and the presence of the optional
+/// datasets (levels, hierarchical levels, fixed-vertex columns, gravity, wavelets) under
+/// the checksum `root_crc32`. load_model reads versions 1 to 6: 1 (no body-force
+/// response), 2 (optional /gf/gravity_pp, /gf/gravity_up), 3 (/gf/columns: the free
+/// vertices whose GF columns are stored, the rows of /gf/xi_pp and /gf/xi_up), 4 and 5
+/// below; those older files have checksums on their datasets only. It refuses any other
+/// version and partial files (checkpoints, shards: see model_checkpoint.h).
+constexpr int kModelFormatVersion = 6;
+/// Version of older wavelet-compressed files (GFModel::wavelet, gf_compress): the GF
+/// columns are sparse wavelet blocks in /wavelet instead of /gf/xi_pp and /gf/xi_up.
 constexpr int kCompressedModelFormatVersion = 4;
 constexpr int kOldestReadableModelFormatVersion = 1;
-/// Files whose GF columns are hierarchical (GFModel::column_level, dataset
-/// /gf/column_level; thesis 3.5) carry this version, so that readers that know only point
-/// GFs refuse them instead of reading them as a contactable subset. Point-GF files keep
-/// kModelFormatVersion.
+/// Version of older files whose GF columns are hierarchical (GFModel::column_level,
+/// dataset /gf/column_level; thesis 3.5).
 constexpr int kHierarchicalModelFormatVersion = 5;
-constexpr int kNewestReadableModelFormatVersion = 5;
+constexpr int kNewestReadableModelFormatVersion = 6;
 
-/// Writes `model` to `path` (atomically: a temporary file renamed into place).
+/// What is at a path, for tools deciding whether they may write there.
+enum class ModelFileState {
+  Missing,   ///< nothing there
+  Other,     ///< a file that is not a GF model (or not readable as one)
+  Partial,   ///< a gf_precompute checkpoint or shard
+  Complete,  ///< a GF model (not verified: load_model does that)
+};
+ModelFileState model_file_state(const std::string& path);
+
+/// Writes `model` to `path` atomically (write_atomically, io/atomic_file.h): on any
+/// failure `path` is left as it was and no temporary file remains.
 void save_model(const GFModel& model, const std::string& path);
 
 /// Reads and fully verifies a model file: format tag, version, dataset shapes,
-/// CRC-32 of every array, mesh hash, and GFModel::validate(). A version-4 file's wavelet
+/// CRC-32 of every array, of the root attributes (version 6), mesh hash, and GFModel::validate(). A wavelet file's wavelet
 /// GFs are attached as GFModel::wavelet and decompressed into Xi_pp / Xi_up; its mesh
 /// must have subdivision connectivity.
 GFModel load_model(const std::string& path);

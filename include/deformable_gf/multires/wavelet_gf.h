@@ -71,7 +71,7 @@ struct CompressOptions {
   bool keep_self = true;
 };
 
-/// The wavelet representation of a model's GF columns (stored in model files of version 4).
+/// The wavelet representation of a model's GF columns (stored in wavelet model files, group /wavelet).
 struct WaveletGF {
   CompressOptions options;
   int levels = 0;                                   ///< L of the hierarchy used
