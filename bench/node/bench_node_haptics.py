@@ -66,6 +66,10 @@ LATENCY = 0.004               # [s]
 SLACK = 0.005                 # [N]
 SLIDE_PHASES = ("scrape", "to_circle", "circle", "back")
 
+# the device path shared with the slide rostest
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "test", "ros"))
+from piecewise_path import Path  # noqa: E402
+
 
 # ----------------------------------------------------------------------------- setup
 
@@ -344,23 +348,6 @@ def slide_path(z_contact, quick):
     seg.append((r / SPEED, "back", lambda s: ((1 - s) * r, 0.0, z_in)))
     seg.append((0.3, "hold_end", lambda s: (0.0, 0.0, z_in)))
     return seg, a_x, r
-
-
-class Path:
-    def __init__(self, segments, t0):
-        self.segments, self.t0 = segments, t0
-        self.duration = sum(s[0] for s in segments)
-
-    def phase_at(self, t):
-        u = t - self.t0
-        for dur, name, f in self.segments:
-            if u < dur:
-                return name, f(max(u, 0.0) / dur)
-            u -= dur
-        return self.segments[-1][1], self.segments[-1][2](1.0)
-
-    def __call__(self, t):
-        return self.phase_at(t)[1]
 
 
 def slide_analysis(rows, sent, path, k_states):

@@ -28,6 +28,7 @@ import rospy
 import rostest
 
 import sim_client as sc
+from piecewise_path import Path
 
 SIM = "/deformable_sim"
 RADIUS = 0.008
@@ -55,23 +56,6 @@ def trajectory(z_contact):
     seg.append((r / SPEED, "back", lambda s: ((1 - s) * r, 0.0, z_in)))
     seg.append((0.3, "hold_end", lambda s: (0.0, 0.0, z_in)))
     return seg
-
-
-class Path:
-    def __init__(self, segments, t0):
-        self.segments, self.t0 = segments, t0
-        self.duration = sum(s[0] for s in segments)
-
-    def phase_at(self, t):
-        u = t - self.t0
-        for dur, name, f in self.segments:
-            if u < dur:
-                return name, f(max(u, 0.0) / dur)
-            u -= dur
-        return self.segments[-1][1], self.segments[-1][2](1.0)
-
-    def __call__(self, t):
-        return self.phase_at(t)[1]
 
 
 def converged_fraction(status):

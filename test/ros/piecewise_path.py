@@ -1,0 +1,22 @@
+"""A device path as timed segments, shared by the slide rostest and the node bench:
+segments are (duration [s], name, f(s) -> (x, y, z) for s in [0, 1]) after t0.
+
+Not a test itself (not executable); imported from this directory.
+"""
+
+
+class Path:
+    def __init__(self, segments, t0):
+        self.segments, self.t0 = segments, t0
+        self.duration = sum(s[0] for s in segments)
+
+    def phase_at(self, t):
+        u = t - self.t0
+        for dur, name, f in self.segments:
+            if u < dur:
+                return name, f(max(u, 0.0) / dur)
+            u -= dur
+        return self.segments[-1][1], self.segments[-1][2](1.0)
+
+    def __call__(self, t):
+        return self.phase_at(t)[1]
