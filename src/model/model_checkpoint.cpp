@@ -1,5 +1,6 @@
 #include "deformable_gf/model/model_checkpoint.h"
 
+#include <filesystem>
 #include <cstdio>
 #include <type_traits>
 #include <variant>
@@ -176,35 +177,47 @@ struct ModelCheckpoint::File {
 
 ModelCheckpoint::ModelCheckpoint(const std::string& path, const GFModel& skeleton, GFPrecision precision,
                                  int first, int last, bool fixed_columns)
-    : path_(path), first_(first), last_(last) {
+    : target_(path), path_(path), first_(first), last_(last) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const size_t nc = layout::stored_columns(skeleton).size();
   const std::string range = range_string(first, last);
-  if (exists(path)) {
-    if (H5Fis_hdf5(path.c_str()) <= 0)
-      throw ModelFileError("'" + path + "' exists and is not a model file; remove it or choose another --output");
-    file_ = std::make_unique<File>(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
-    if (file_->h.id < 0) throw ModelFileError("cannot open '" + path + "' to resume it");
-    if (H5Aexists(file_->h, layout::kPartialAttr) <= 0) {  // a finished model: recompute it
-      file_.reset();
+  const bool whole_range = first == 0 && last == static_cast<int>(nc);
+  // Opens `file` to resume it; false if it is a finished model.
+  auto open_partial = [&](const std::string& file) {
+    if (H5Fis_hdf5(file.c_str()) <= 0)
+      throw ModelFileError("'" + file + "' exists and is not a model file; remove it or choose another --output");
+    file_ = std::make_unique<File>(H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+    if (file_->h.id < 0) throw ModelFileError("cannot open '" + file + "' to resume it");
+    if (H5Aexists(file_->h, layout::kPartialAttr) > 0) return true;
+    file_.reset();
+    return false;
+  };
+  if (exists(path) && !open_partial(path)) {
+    // A finished model is replaced only when its successor is complete: the new one is
+    // computed (and resumed after a crash) in "<path>.partial" and renamed over it at the end.
+    if (!whole_range) {
       if (std::remove(path.c_str()) != 0) throw ModelFileError("cannot replace '" + path + "'");
+    } else {
+      path_ = path + ".partial";
+      if (exists(path_) && !open_partial(path_))
+        throw ModelFileError("'" + path_ + "' is a finished model, not a partial one; remove it");
     }
   }
   if (file_) {
-    Reader r(file_->h, path);
+    Reader r(file_->h, path_);
     PartInfo p = read_part(r, file_->h);
     const std::string diff = mismatch(skeleton, precision, p.meta, p.precision);
     if (!diff.empty())
-      throw ModelFileError("cannot resume '" + path + "': it is a partial model of another problem (different " +
+      throw ModelFileError("cannot resume '" + path_ + "': it is a partial model of another problem (different " +
                            diff + "); remove it or choose another --output");
     if (p.range != range)
-      throw ModelFileError("cannot resume '" + path + "': it computes columns " + p.range + ", this run " + range);
+      throw ModelFileError("cannot resume '" + path_ + "': it computes columns " + p.range + ", this run " + range);
     done_ = std::move(p.done);
   } else {
-    file_ = std::make_unique<File>(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT));
-    if (file_->h.id < 0) throw ModelFileError("cannot create model file '" + path + "'");
+    file_ = std::make_unique<File>(H5Fcreate(path_.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT));
+    if (file_->h.id < 0) throw ModelFileError("cannot create model file '" + path_ + "'");
     try {
-      Writer w(file_->h, path);
+      Writer w(file_->h, path_);
       layout::write_metadata(w, file_->h, skeleton, precision);
       w.attr_string(file_->h, layout::kPartialAttr, range);
       const bool whole = first == 0 && last == static_cast<int>(nc);
@@ -228,8 +241,8 @@ ModelCheckpoint::ModelCheckpoint(const std::string& path, const GFModel& skeleto
     } catch (const ModelFileError& e) {
       // nothing computed yet: leave no broken file behind
       file_.reset();
-      std::remove(path.c_str());
-      throw ModelFileError("cannot reserve the model file '" + path + "' (" + e.what() +
+      std::remove(path_.c_str());
+      throw ModelFileError("cannot reserve the model file '" + path_ + "' (" + e.what() +
                            "; disk full?): nothing was computed");
     }
     done_.assign(nc, 0);
@@ -303,6 +316,11 @@ bool ModelCheckpoint::finish() {
     layout::write_root_crc(w, file_->h, path_);
   H5Adelete(file_->h, layout::kPartialAttr);  // last: until here a rerun finishes again
   close_written_file(file_->h, path_);
+  if (path_ != target_) {  // the finished successor replaces the old model in one step
+    std::error_code ec;
+    std::filesystem::rename(path_, target_, ec);
+    if (ec) throw ModelFileError("cannot replace '" + target_ + "' with '" + path_ + "': " + ec.message());
+  }
   return true;
 }
 

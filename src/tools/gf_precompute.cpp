@@ -55,7 +55,8 @@ Material and discretisation
 Output
   --output FILE         model file to write (HDF5). Columns are checkpointed into it
                         block by block; rerunning the same command on a partial file
-                        resumes it. An existing complete model there is replaced.
+                        resumes it. An existing complete model there is replaced
+                        once the new one is complete (computed in FILE.partial).
   --fixed-columns       also the responses to unit displacements of the fixed vertices
                         (moving supports; computed by the shard starting at 0)
   --hierarchical-level L  only the hierarchical GFs of constraint level L (thesis 3.83,

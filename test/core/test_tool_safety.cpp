@@ -298,3 +298,23 @@ TEST(ToolSafety, IntegerOptionsAreParsedStrictly) {
   EXPECT_NE(remesh.output.find("'1.5' is not an integer"), std::string::npos) << remesh.output;
   EXPECT_FALSE(fs::exists("/tmp/dgf_safety_never.h5"));
 }
+
+TEST(ToolSafety, GfPrecomputeKeepsTheOldModelUntilItsSuccessorIsComplete) {
+  const std::string d = fresh_dir("replace");
+  const std::string out = d + "/m.h5";
+  const std::string cmd = std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 1 --quiet --output " + out;
+  ASSERT_EQ(run(cmd).status, 0);
+  const std::string old = slurp(out);
+  // a rerun that fails (a full disk) leaves the old model as it was
+  const ToolRun failed = run_on_full_disk(cmd, 4);
+  EXPECT_NE(failed.status, 0) << failed.output;
+  EXPECT_EQ(slurp(out), old) << "the old model was lost or changed by a failed rerun";
+  EXPECT_NO_THROW(load_model(out));
+  // a rerun that succeeds replaces it and leaves nothing beside it
+  fs::remove(out + ".partial");
+  const ToolRun again = run(cmd);
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_NO_THROW(load_model(out));
+  EXPECT_FALSE(fs::exists(out + ".partial"));
+  fs::remove_all(d);
+}

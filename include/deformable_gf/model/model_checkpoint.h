@@ -23,7 +23,10 @@ class ModelCheckpoint {
   /// file of the same problem (mesh hash, Poisson's ratio, method, precision, column list
   /// and range) is resumed: its done columns are kept. Throws ModelFileError naming what
   /// differs if the file is a partial of another problem or range, or not a model file.
-  /// A complete model file at `path` is replaced (recomputed), as save_model would.
+  /// A complete model file at `path` is replaced (recomputed), as save_model would, but
+  /// only once its successor is complete: for the whole column list the new model is
+  /// computed in "<path>.partial" (resumed from there after a crash) and renamed over
+  /// `path` by finish(); the old model stays intact until then.
   /// A new file of the whole column list reserves all it will hold at once - GF blocks,
   /// gravity, the fixed-vertex columns if `fixed_columns`, checksums - so a full disk
   /// fails here ("nothing was computed") and never while the results are written.
@@ -51,7 +54,7 @@ class ModelCheckpoint {
  private:
   struct File;
   std::unique_ptr<File> file_;
-  std::string path_;
+  std::string target_, path_;  // the output, and the file being written (target or its .partial)
   std::vector<char> done_;
   int first_, last_;
 };
