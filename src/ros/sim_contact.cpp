@@ -41,12 +41,17 @@ void DeformableSimNode::on_point(int t, const geometry_msgs::PointStamped::Const
 
 // Poses farther than 1000 object sizes from the object are pose errors (a unit or frame
 // mix-up, an uninitialised driver), and would overflow the geometric queries.
-std::string DeformableSimNode::implausible(const Eigen::Isometry3d& pose) const {
+std::string DeformableSimNode::implausible(const Eigen::Isometry3d& pose) {
   if (!pose.matrix().allFinite()) return "it is not finite";
-  if (!model_) return "";
-  const Eigen::Vector3d lo = model_->length_scale_m * model_->mesh.vertices.rowwise().minCoeff();
-  const double size = std::max(object_extent_m_.norm(), 1e-9);
-  const double d = (pose.translation() - (lo + 0.5 * object_extent_m_)).norm();
+  Eigen::Vector3d centre;
+  double size;
+  {  // set by load() on the main thread; poses arrive on their own thread
+    std::lock_guard<std::mutex> lock(pose_mutex_);
+    centre = object_centre_m_;
+    size = object_size_m_;
+  }
+  if (!(size > 0)) return "";  // no model yet
+  const double d = (pose.translation() - centre).norm();
   if (!(d <= 1000 * size))
     return "it is " + std::to_string(d) + " m from the object, more than 1000 object sizes";
   return "";

@@ -225,6 +225,12 @@ bool DeformableSimNode::load(const std::string& path, std::string& err) {
       for (int k = 0; k < 3; ++k)
         edges += (model_->mesh.vertices.col(model_->mesh.faces(k, f)) - model_->mesh.vertices.col(model_->mesh.faces((k + 1) % 3, f))).norm();
     mean_edge_m_ = model_->length_scale_m * edges / (3.0 * model_->mesh.num_faces());
+    {
+      std::lock_guard<std::mutex> lock(pose_mutex_);
+      object_centre_m_ = model_->length_scale_m * 0.5 *
+                         (model_->mesh.vertices.rowwise().maxCoeff() + model_->mesh.vertices.rowwise().minCoeff());
+      object_size_m_ = object_extent_m_.norm();
+    }
     make_probes();
     ++generation_;
     surface_dirty_ = true;

@@ -26,6 +26,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <mutex>
@@ -78,7 +79,7 @@ class DeformableSimNode {
   void on_point(int tool, const geometry_msgs::PointStamped::ConstPtr& msg);
   void accept_pose(int tool, const std_msgs::Header& header, Eigen::Isometry3d pose);
   bool to_object_frame(int tool, const std_msgs::Header& header, Eigen::Isometry3d& pose);
-  std::string implausible(const Eigen::Isometry3d& pose) const;  // why a pose is refused, or ""
+  std::string implausible(const Eigen::Isometry3d& pose);  // why a pose is refused, or ""
   std::vector<bool> fresh_tools(const std::vector<bool>& seen);  // seen and not stale (marks the stale ones)
   void hold_haptic_force();  // the last good force, constant, after a refused frame
   void broadcast_tool_frames(const std::vector<Eigen::Isometry3d>& poses, const std::vector<bool>& seen,
@@ -151,6 +152,8 @@ class DeformableSimNode {
   HapticBuffer last_good_buffer_;                 // of the last accepted solve
   uint64_t buffer_id_ = 0;
   double mean_edge_m_ = 0;                        // the model's mean edge length [m]
+  Eigen::Vector3d object_centre_m_ = Eigen::Vector3d::Zero();  // bounding-box centre [m] (pose_mutex_)
+  double object_size_m_ = 0;                                   // bounding-box diagonal [m] (pose_mutex_)
   bool poses_changed_ = false;
   std::vector<int> warm_start_;
   ContactResult contact_;
@@ -169,7 +172,8 @@ class DeformableSimNode {
   LoopStats solve_stats_{1024}, graphics_stats_{1024};
   long solves_ = 0, solves_skipped_unchanged_ = 0, refactor_skipped_ = 0, deformation_skipped_ = 0;
   long deformations_ = 0, rejected_ = 0, budget_exceeded_ = 0;
-  long contact_solves_ = 0, unconverged_ = 0, refused_poses_ = 0, callback_errors_ = 0;
+  long contact_solves_ = 0, unconverged_ = 0;
+  std::atomic<long> refused_poses_{0}, callback_errors_{0};  // also counted on the pose thread
   double last_solve_seconds_ = 0, last_update_seconds_ = 0;
 
   ros::Publisher wrench_pub_, stats_pub_, surface_pub_, marker_pub_, topology_pub_, mesh_pub_;
