@@ -68,7 +68,7 @@ SLIDE_PHASES = ("scrape", "to_circle", "circle", "back")
 
 # the device path shared with the slide rostest
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "test", "ros"))
-from piecewise_path import Path  # noqa: E402
+from piecewise_path import Path, press_secant  # noqa: E402
 
 
 # ----------------------------------------------------------------------------- setup
@@ -359,12 +359,7 @@ def slide_analysis(rows, sent, path, k_states):
         return P[max(int(np.searchsorted(ts, t, side="right")) - 1, 0), 2]
 
     press = [(z_at(r[2]), r[5]) for r in rows if path.phase_at(r[2])[0] == "press"]
-    k_press = 0.0
-    last = press[0] if press else None
-    for z, fz in press[1:]:
-        if abs(z - last[0]) >= 1e-4:
-            k_press = max(k_press, abs(fz - last[1]) / abs(z - last[0]))
-            last = (z, fz)
+    k_press = press_secant(press)
     k_max = max(k_states, k_press)
     steps = []   # (|df|, bound, |dp|, t, phase, fz)
     gaps = 0

@@ -67,20 +67,27 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
 
   // Candidates: vertices inside a tool, and those whose gap is below twice the deepest
   // penetration (the surface near a contact moves by about that much, no further).
-  std::vector<Candidate> cand;
+  std::vector<Candidate> inside;  // sorted by vertex: their gaps are final (< 0 beats any other tool's)
   double deepest = 0;
   for (int v : near_tools(*bp, lo, hi, 0.0)) {
     Candidate c;
     c.vertex = v;
-    if (eligible(v) && smallest_gap(tools, rest(v), normal(v), 0.0, c) && c.gap < 0) deepest = std::max(deepest, -c.gap);
+    if (eligible(v) && smallest_gap(tools, rest(v), normal(v), 0.0, c) && c.gap < 0) {
+      deepest = std::max(deepest, -c.gap);
+      inside.push_back(c);
+    }
   }
   const double reach = 2 * deepest + tol;
   std::vector<int> warm = warm_start;
   std::sort(warm.begin(), warm.end());
+  std::vector<Candidate> cand;
+  auto in = inside.begin();
   for (int v : near_tools(*bp, lo, hi, reach)) {
+    while (in != inside.end() && in->vertex < v) ++in;
     Candidate c;
     c.vertex = v;
-    if (!eligible(v) || !smallest_gap(tools, rest(v), normal(v), reach, c)) continue;
+    if (in != inside.end() && in->vertex == v) c = *in;
+    else if (!eligible(v) || !smallest_gap(tools, rest(v), normal(v), reach, c)) continue;
     c.active = c.gap < -tol || std::binary_search(warm.begin(), warm.end(), v);
     cand.push_back(c);
   }

@@ -22,7 +22,6 @@ HapticSafetyFilter::HapticSafetyFilter(const HapticSafetyOptions& o) : opt_(o) {
 
 void HapticSafetyFilter::reset() {
   started_ = false;
-  dx_prev_.setZero();
   f_prev_.setZero();
   energy_ = 0;
 }
@@ -68,7 +67,6 @@ Eigen::Vector3d HapticSafetyFilter::step(const Eigen::Vector3d& x, const Eigen::
   if (limited) ++limited_;
   if (x.allFinite()) {
     x_prev_ = x;
-    dx_prev_ = dx;
     started_ = true;
   }
   f_prev_ = f;

@@ -294,9 +294,9 @@ void DeformableSimNode::solve_contact_unguarded(const ros::Time& stamp) {
     std::lock_guard<std::mutex> lock(pose_mutex_);
     poses = tool_pose_;
     seen = tool_seen_;
+    for (size_t t = 0; t < seen.size(); ++t) seen[t] = seen[t] && !tool_stale_[t];  // stale tools leave the contact
     poses_changed_ = false;
   }
-  seen = fresh_tools(seen);  // stale tools leave the contact
   // Only tools whose pose is known take part; their pieces in the object frame.
   std::vector<RigidTool> posed;
   std::vector<int> posed_tool;

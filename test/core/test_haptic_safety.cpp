@@ -28,6 +28,15 @@ HapticBuffer wall_buffer(const Eigen::Vector3d& p0, double k, uint64_t id) {
   return b;
 }
 
+// Force and rate limits out of the way, so that a test sees the part it is about.
+HapticRenderOptions without_limits(bool passivity) {
+  HapticRenderOptions o;
+  o.safety.max_force = 1e6;
+  o.safety.max_force_rate = 1e12;
+  o.safety.passivity = passivity;
+  return o;
+}
+
 struct BounceRun {
   double energy_gain = 0;  // largest device energy between bounces above the start [J]
   double max_force = 0, max_rate = 0;
@@ -38,10 +47,7 @@ struct BounceRun {
 // (kinetic + the hand's potential) can only grow by work the renderer does on it.
 BounceRun bounce(double delay_ms, bool passivity, int steps) {
   const double dt = 1e-3, m = 0.05, F_hand = -1.0, k = 2000.0;
-  HapticRenderOptions o;
-  o.safety.passivity = passivity;
-  o.safety.max_force = 1e3;       // limits out of the way: passivity alone
-  o.safety.max_force_rate = 1e9;
+  HapticRenderOptions o = without_limits(passivity);  // passivity alone
   o.max_extrapolation = 1.0;
   o.blend_time = 0;
   HapticRenderer r(o);
@@ -134,10 +140,7 @@ TEST(HapticSafety, LeavingContactInOneJumpLeavesNoForceInFreeAir) {
 }
 
 TEST(HapticRenderer, FarFromItsSolvePoseTheBufferIsNotExtrapolated) {
-  HapticRenderOptions o;
-  o.safety.max_force = 1e6;
-  o.safety.max_force_rate = 1e12;
-  o.safety.passivity = false;
+  HapticRenderOptions o = without_limits(false);
   o.max_extrapolation = 0.002;
   HapticRenderer r(o);
   const double k = 500;
@@ -153,10 +156,7 @@ TEST(HapticRenderer, FarFromItsSolvePoseTheBufferIsNotExtrapolated) {
 }
 
 TEST(HapticRenderer, AModelSwitchIsBlendedAndAStaleToolFadesOut) {
-  HapticRenderOptions o;
-  o.safety.max_force = 100;
-  o.safety.max_force_rate = 1e9;
-  o.safety.passivity = false;
+  HapticRenderOptions o = without_limits(false);
   o.blend_time = 0.005;
   o.pose_timeout = 0.1;
   o.stale_fade_time = 0.05;
@@ -194,10 +194,7 @@ TEST(HapticRenderer, AModelSwitchIsBlendedAndAStaleToolFadesOut) {
 }
 
 TEST(HapticRenderer, ToolMotionInTheStepOfAModelSwitchIsRenderedAtOnce) {
-  HapticRenderOptions o;
-  o.safety.max_force = 100;
-  o.safety.max_force_rate = 1e9;
-  o.safety.passivity = false;
+  HapticRenderOptions o = without_limits(false);
   o.blend_time = 0.005;
   HapticRenderer r(o);
   const double dt = 1e-3, age = 0, k = 1000;

@@ -1,5 +1,6 @@
-"""A device path as timed segments, shared by the slide rostest and the node bench:
-segments are (duration [s], name, f(s) -> (x, y, z) for s in [0, 1]) after t0.
+"""Shared by the slide rostest and the node bench: a device path as timed segments
+((duration [s], name, f(s) -> (x, y, z) for s in [0, 1]) after t0), and the press
+secant stiffness their force-step bound uses.
 
 Not a test itself (not executable); imported from this directory.
 """
@@ -20,3 +21,15 @@ class Path:
 
     def __call__(self, t):
         return self.phase_at(t)[1]
+
+
+def press_secant(press, step=1e-4):
+    """Largest |dfz| / |dz| over every `step` [m] of a slow press, from (z, fz) pairs in
+    order (quasi-static there)."""
+    k = 0.0
+    last = press[0] if press else None
+    for z, fz in press[1:]:
+        if abs(z - last[0]) >= step:
+            k = max(k, abs(fz - last[1]) / abs(z - last[0]))
+            last = (z, fz)
+    return k

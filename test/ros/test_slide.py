@@ -28,7 +28,7 @@ import rospy
 import rostest
 
 import sim_client as sc
-from piecewise_path import Path
+from piecewise_path import Path, press_secant
 
 SIM = "/deformable_sim"
 RADIUS = 0.008
@@ -132,12 +132,7 @@ class SlideTest(unittest.TestCase):
                 k_state = max(k_state, float(np.linalg.norm(K, 2)))
         # secant over every 0.1 mm of the slow press (quasi-static there)
         press = [(self.z_at(r[0]), r[4]) for r in self.rows if self.in_phase(r[0], ("press",))]
-        k_press = 0.0
-        last = press[0] if press else None
-        for z, fz in press[1:]:
-            if abs(z - last[0]) >= 1e-4:
-                k_press = max(k_press, abs(fz - last[1]) / abs(z - last[0]))
-                last = (z, fz)
+        k_press = press_secant(press)
         return k_state, k_press
 
     def z_at(self, t):

@@ -47,7 +47,7 @@ class HapticSafetyFilter {
  private:
   HapticSafetyOptions opt_;
   bool started_ = false;
-  Eigen::Vector3d x_prev_ = Eigen::Vector3d::Zero(), dx_prev_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d x_prev_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d f_prev_ = Eigen::Vector3d::Zero();
   double energy_ = 0, dissipated_ = 0;
   long limited_ = 0;
