@@ -63,6 +63,7 @@ add_library(deformable_gf_core
   src/model/model_file.cpp
   src/model/model_checkpoint.cpp
   src/capacitance/principal_inverse.cpp
+  src/capacitance/blas_threads.cpp
   src/capacitance/cost_model.cpp
   src/capacitance/inverse_cache.cpp
   src/cma/capacitance_solver.cpp
@@ -76,7 +77,7 @@ target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DI
   PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(deformable_gf_core PRIVATE DEFORMABLE_GF_VERSION="${PROJECT_VERSION}")
 find_package(LAPACK REQUIRED)
-target_link_libraries(deformable_gf_core PRIVATE ${HDF5_C_LIBRARIES} assimp OpenSSL::Crypto ZLIB::ZLIB yaml-cpp ${LAPACK_LIBRARIES})
+target_link_libraries(deformable_gf_core PRIVATE ${HDF5_C_LIBRARIES} assimp OpenSSL::Crypto ZLIB::ZLIB yaml-cpp ${LAPACK_LIBRARIES} ${CMAKE_DL_LIBS})
 
 # precompute: TetGen volume meshing, FEM assembly, CHOLMOD factorisation, GF columns.
 add_library(deformable_gf_precompute
@@ -212,6 +213,12 @@ if(CATKIN_ENABLE_TESTING)
     DGF_GF_SOLVE="$<TARGET_FILE:gf_solve>"
     DGF_BENCH_FEM_BASELINE="$<TARGET_FILE:bench_fem_baseline>")
   add_dependencies(test_core gf_precompute gf_merge gf_info gf_solve bench_fem_baseline)
+
+  # Real-time properties of the core (heap allocations on the haptic path): its own binary,
+  # because it interposes malloc.
+  catkin_add_gtest(test_realtime test/realtime/test_update_allocations.cpp test/realtime/count_malloc.cpp
+    test/realtime/main.cpp)
+  target_link_libraries(test_realtime deformable_gf_precompute deformable_gf_contact)
 
   add_rostest_gtest(test_node test/ros/node.test test/ros/test_node.cpp)
   target_include_directories(test_node PRIVATE ${catkin_INCLUDE_DIRS})

@@ -30,6 +30,7 @@ haptic_blend_time: 0.005    # [s] model switches (active set, constraint level, 
 pose_timeout: 0.1           # [s] a tool without a new pose for this long is stale
 stale_fade_time: 0.05       # [s] a stale tool's force fades to zero over this
 broadcast_tool_frames: true # object frame -> tool frame on tf for pose-topic tools (RViz shows the wrenches)
+blas_threads: 1             # BLAS/LAPACK threads for the process (OpenBLAS); 1 keeps the pool off the haptic path
 region_of_interest: []      # vertex ids to deform (selective evaluation); empty: all
 
 # get_stiffness (point probe, thesis 4.2)

@@ -115,7 +115,7 @@ void CostModel::save(const std::string& path, bool spd) const {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write cost model '" + path + "'");
   out.precision(17);
-  out << "deformable_gf-cost-model 1 " << (spd ? "spd" : "general") << " " << c3 << " " << c2 << " " << c0 << " "
+  out << "deformable_gf-cost-model 2 " << (spd ? "spd" : "general") << " " << c3 << " " << c2 << " " << c0 << " "
       << d1 << " " << d3 << " " << d0 << "\n";
 }
 
@@ -126,8 +126,12 @@ CostModel CostModel::load(const std::string& path, bool spd) {
   int version = 0;
   CostModel cm;
   if (!(in >> tag >> version >> kind >> cm.c3 >> cm.c2 >> cm.c0 >> cm.d1 >> cm.d3 >> cm.d0) ||
-      tag != "deformable_gf-cost-model" || version != 1)
+      tag != "deformable_gf-cost-model")
     throw std::runtime_error("cost model file '" + path + "' is malformed");
+  // Version 2 times the in-place update; a version 1 file measured an older, slower one.
+  if (version != 2)
+    throw std::runtime_error("cost model file '" + path + "' was calibrated for another update (version " +
+                             std::to_string(version) + ", expected 2)");
   if (kind != (spd ? "spd" : "general"))
     throw std::runtime_error("cost model file '" + path + "' is for " + kind + " matrices");
   cm.calibrated = true;

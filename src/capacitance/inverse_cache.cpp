@@ -38,7 +38,7 @@ const InverseCache::Entry* InverseCache::best_start(const std::vector<Eigen::Ind
   return best;
 }
 
-void InverseCache::insert(const std::vector<Eigen::Index>& order, const Eigen::MatrixXd& inverse) {
+void InverseCache::insert(const std::vector<Eigen::Index>& order, const Eigen::Ref<const Eigen::MatrixXd>& inverse) {
   if (max_bytes_ == 0) return;
   std::vector<Eigen::Index> k = key(order);
   auto it = index_.find(k);
@@ -47,7 +47,7 @@ void InverseCache::insert(const std::vector<Eigen::Index>& order, const Eigen::M
     lru_.erase(it->second);
     index_.erase(it);
   }
-  Entry e{order, inverse};
+  Entry e{order, Eigen::MatrixXd(inverse)};
   if (e.bytes() > max_bytes_) return;  // larger than the whole cache
   bytes_ += e.bytes();
   lru_.push_front(std::move(e));

@@ -10,62 +10,67 @@ namespace deformable_gf {
 namespace {
 
 
+PrincipalInverse::Options inverse_options(const GFModel& m) {
+  PrincipalInverse::Options o;
+  o.symmetric_positive_definite = m.reciprocal();
+  // A pivot below a few float32 roundoffs of float32 GFs is noise, not a stiff contact.
+  o.min_rcond = PrincipalInverse::min_rcond_for(m.xi_pp.precision() == GFPrecision::Float32 ? 0x1p-24 : 0x1p-53);
+  o.index_domain = 4 * static_cast<Eigen::Index>(m.free.size());
+  return o;
+}
+
+}  // namespace
+
 // Constraint ids: 3f + k is the axis-k displacement of free vertex f (a whole-vertex
 // constraint is three of them); 3|free| + f is the displacement of free vertex f along
 // its normal n_f alone, with zero tangential traction (a mixed condition, 2.1.3).
 // The matrix whose principal submatrices are inverted is M = E_d^T Xi E_d, or for
 // reciprocal models the SPD E_d^T Xi D_a^-1 E_d, where column k of E_d is the unit
 // direction of constraint k placed at its vertex.
-Eigen::MatrixXd capacitance_block(const GFModel& m, const std::vector<Eigen::Vector3d>& normal,
-                                  const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) {
+void CapacitanceSolver::capacitance_block(const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c,
+                                          Eigen::Ref<Eigen::MatrixXd> out) const {
+  const GFModel& m = *model_;
   const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(m.free.size());
   auto base = [&](Eigen::Index id) { return id < np3 ? id : 3 * (id - np3); };
   auto is_axis = [&](const std::vector<Eigen::Index>& v) {
     return std::all_of(v.begin(), v.end(), [&](Eigen::Index id) { return id < np3; });
   };
   auto area = [&](Eigen::Index id) { return m.areas(m.free[base(id) / 3]); };
-  Eigen::MatrixXd b;
   if (is_axis(r) && is_axis(c)) {
-    b = m.xi_pp.gather(r, c);
+    m.xi_pp.gather_into(r, c, out);
   } else {
     // gather the 3x3 blocks and contract with the directions
-    std::vector<Eigen::Index> r3, c3;
-    for (Eigen::Index id : r) for (int k = 0; k < 3; ++k) r3.push_back(3 * (base(id) / 3) + k);
-    for (Eigen::Index id : c) for (int k = 0; k < 3; ++k) c3.push_back(3 * (base(id) / 3) + k);
-    const Eigen::MatrixXd g = m.xi_pp.gather(r3, c3);
+    r3_.clear();
+    c3_.clear();
+    for (Eigen::Index id : r) for (int k = 0; k < 3; ++k) r3_.push_back(3 * (base(id) / 3) + k);
+    for (Eigen::Index id : c) for (int k = 0; k < 3; ++k) c3_.push_back(3 * (base(id) / 3) + k);
+    const Eigen::Index nr = static_cast<Eigen::Index>(r3_.size()), nc = static_cast<Eigen::Index>(c3_.size());
+    if (g_.rows() < nr || g_.cols() < nc) g_.resize(std::max(nr, g_.rows()), std::max(nc, g_.cols()));
+    auto g = g_.topLeftCorner(nr, nc);
+    m.xi_pp.gather_into(r3_, c3_, g);
     auto dir = [&](Eigen::Index id) -> Eigen::Vector3d {
-      if (id >= np3) return normal[id - np3];
+      if (id >= np3) return normal_[id - np3];
       return Eigen::Vector3d::Unit(id % 3);
     };
-    b.resize(r.size(), c.size());
     for (size_t j = 0; j < c.size(); ++j) {
       const Eigen::Vector3d dj = dir(c[j]);
-      for (size_t i = 0; i < r.size(); ++i) b(i, j) = dir(r[i]).dot(g.block<3, 3>(3 * i, 3 * j) * dj);
+      for (size_t i = 0; i < r.size(); ++i) out(i, j) = dir(r[i]).dot(g.block<3, 3>(3 * i, 3 * j) * dj);
     }
   }
   if (m.reciprocal())
-    for (size_t j = 0; j < c.size(); ++j) b.col(j) /= area(c[j]);
-  return b;
+    for (size_t j = 0; j < c.size(); ++j) out.col(j) /= area(c[j]);
 }
-
-PrincipalInverse::Options inverse_options(const GFModel& m) {
-  PrincipalInverse::Options o;
-  o.symmetric_positive_definite = m.reciprocal();
-  return o;
-}
-
-}  // namespace
 
 CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa)
     : model_(std::move(model)),
       G_(shear_modulus_pa),
       normal_(model_ ? model_->free.size() : 0, Eigen::Vector3d::Zero()),
-      inv_(
-          [this](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) {
-            return capacitance_block(*model_, normal_, r, c);
-          },
-          model_ ? inverse_options(*model_) : PrincipalInverse::Options{}) {
+      inv_(PrincipalInverse::BlockIntoFn([this](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c,
+                                                Eigen::Ref<Eigen::MatrixXd> out) { capacitance_block(r, c, out); }),
+           model_ ? inverse_options(*model_) : PrincipalInverse::Options{}) {
   if (!model_) throw std::invalid_argument("CapacitanceSolver: null model");
+  marks_ = Marks(static_cast<size_t>(model_->num_vertices()));
+  solve_marks_ = Marks(static_cast<size_t>(model_->num_vertices()));
   if (!(std::isfinite(G_) && G_ > 0))
     throw std::invalid_argument("shear modulus must be a positive number of pascals, got " +
                                 std::to_string(G_));
@@ -82,40 +87,42 @@ void CapacitanceSolver::set_constraints(const std::vector<int>& S, const std::ve
   if (normals.cols() != static_cast<Eigen::Index>(S_normal.size()))
     throw std::invalid_argument("got " + std::to_string(normals.cols()) + " normals for " +
                                 std::to_string(S_normal.size()) + " normal-constrained vertices");
-  std::vector<char> used(m.num_vertices(), 0);
-  std::vector<Eigen::Index> cols = scalar_indices(free_positions(m, S, "constrained", used));
-  const std::vector<int> npos = free_positions(m, S_normal, "normal-constrained", used);
-  std::vector<Eigen::Vector3d> unit(S_normal.size());
+  marks_.clear();
+  free_positions(m, S, "constrained", marks_, pos_);
+  free_positions(m, S_normal, "normal-constrained", marks_, npos_);
+  cols_.clear();
+  for (int p : pos_) for (int a = 0; a < 3; ++a) cols_.push_back(3 * static_cast<Eigen::Index>(p) + a);
+  unit_.resize(S_normal.size());
   for (size_t k = 0; k < S_normal.size(); ++k) {
     const double len = normals.col(k).norm();
     if (!std::isfinite(len) || len < 1e-12)
       throw std::invalid_argument("normal of vertex " + std::to_string(S_normal[k]) + " is zero or not finite");
-    unit[k] = normals.col(k) / len;
-    cols.push_back(np3 + npos[k]);
+    unit_[k] = normals.col(k) / len;
+    cols_.push_back(np3 + npos_[k]);
   }
   // A normal constraint whose direction changed is a different constraint: drop it from
   // the inverse and the cache before its direction is overwritten.
-  std::vector<Eigen::Index> stale;
-  for (size_t k = 0; k < npos.size(); ++k)
-    if (normal_[npos[k]] != unit[k]) stale.push_back(np3 + npos[k]);
-  if (stale.empty()) {  // the common case: set_constraint_ids keeps its own state safe
-    set_constraint_ids(cols, S, S_normal);
+  stale_.clear();
+  for (size_t k = 0; k < npos_.size(); ++k)
+    if (normal_[npos_[k]] != unit_[k]) stale_.push_back(np3 + npos_[k]);
+  if (stale_.empty()) {  // the common case: set_constraint_ids keeps its own state safe
+    set_constraint_ids(cols_, S, S_normal);
     return;
   }
   PrincipalInverse backup = inv_;
   const std::vector<Eigen::Vector3d> normal_backup = normal_;
   try {
     std::vector<Eigen::Index> in_set;
-    for (Eigen::Index id : stale) {
-      if (std::count(inv_.indices().begin(), inv_.indices().end(), id)) in_set.push_back(id);
+    for (Eigen::Index id : stale_) {
+      if (inv_.position(id) >= 0) in_set.push_back(id);
       if (cache_) cache_->erase_containing(id);
     }
     if (!in_set.empty()) {
       if (in_set.size() == inv_.indices().size()) inv_.reset({});
       else inv_.update({}, in_set);
     }
-    for (size_t k = 0; k < npos.size(); ++k) normal_[npos[k]] = unit[k];
-    set_constraint_ids(cols, S, S_normal);
+    for (size_t k = 0; k < npos_.size(); ++k) normal_[npos_[k]] = unit_[k];
+    set_constraint_ids(cols_, S, S_normal);
   } catch (...) {
     inv_ = std::move(backup);
     normal_ = normal_backup;
@@ -126,52 +133,62 @@ void CapacitanceSolver::set_constraints(const std::vector<int>& S, const std::ve
 void CapacitanceSolver::set_constraint_ids(const std::vector<Eigen::Index>& cols, const std::vector<int>& S,
                                            const std::vector<int>& S_normal) {
   // Start from whichever is predicted cheapest (thesis 2.3.7-2.3.8): the current
-  // inverse, a cached inverse of this or a nearby set, or a fresh inversion.
-  const std::vector<Eigen::Index> before_I = inv_.indices();
-  std::vector<Eigen::Index> sorted_before = before_I, sorted_cols = cols;
-  std::sort(sorted_before.begin(), sorted_before.end());
-  std::sort(sorted_cols.begin(), sorted_cols.end());
-  const bool same_set = sorted_before == sorted_cols;  // only the order differs: nothing to do
+  // inverse, a cached inverse of this or a nearby set, or a fresh inversion. Without a
+  // cache this is O(s) bookkeeping plus the update itself, and allocates nothing.
+  bool same_set = cols.size() == inv_.indices().size();  // only the order may differ: nothing to do
+  for (size_t k = 0; same_set && k < cols.size(); ++k) same_set = inv_.position(cols[k]) >= 0;
   const InverseCache::Entry* exact = (!same_set && cache_) ? cache_->find_exact(cols) : nullptr;
   try {
     if (exact) {
       inv_.assign(exact->order, exact->inverse);
+    } else if (!same_set && !cache_) {
+      inv_.change_to(cols);  // keeps its own state on failure
     } else if (!same_set) {
       const double fresh = inv_.predicted_refactor_seconds(cols.size());
-      double best = before_I.empty() ? fresh : std::min(fresh, inv_.predicted_update_seconds(before_I, cols));
+      double best = inv_.indices().empty() ? fresh : std::min(fresh, inv_.predicted_update_seconds_from_current(cols));
       double near = 0;
-      const InverseCache::Entry* start = cache_ ? cache_->best_start(cols, inv_, best, &near) : nullptr;
-      PrincipalInverse backup = inv_;  // restored if the update below fails
+      const InverseCache::Entry* start = cache_->best_start(cols, inv_, best, &near);
       if (start) {
+        PrincipalInverse backup = inv_;  // restored if the update below fails
         inv_.assign(start->order, start->inverse);
         cache_->count_near_hit();
-      } else if (cache_) {
+        try {
+          inv_.change_to(cols);
+        } catch (...) {
+          inv_ = std::move(backup);
+          throw;
+        }
+      } else {
         cache_->count_miss();
+        inv_.change_to(cols);
       }
-      try {
-        apply_difference(cols);
-      } catch (...) {
-        inv_ = std::move(backup);
-        throw;
-      }
-      if (cache_) cache_->insert(inv_.indices(), inv_.inverse());
+      cache_->insert(inv_.indices(), inv_.inverse());
     }
   } catch (const SingularCapacitanceError& e) {
     std::vector<int> all = S;
     all.insert(all.end(), S_normal.begin(), S_normal.end());
-    throw with_vertices(e, all);
+    throw with_vertices(e, all, vertices_of(*model_, inv_.last_added()));
   }
-  perm_ = positions_in(inv_.indices(), cols, 4 * model_->free.size());
+  inv_.positions(cols, perm_);
   S_ = S;
   S_normal_ = S_normal;
   S_cols_ = cols;
+  rcond_valid_ = false;
+}
+
+double CapacitanceSolver::capacitance_rcond() const {
+  if (rcond_valid_) return rcond_;
   rcond_ = 1.0;
-  if (!cols.empty()) {
-    const Eigen::MatrixXd M = capacitance_block(*model_, normal_, cols, cols);
+  if (!S_cols_.empty()) {
+    const Eigen::Index nc = static_cast<Eigen::Index>(S_cols_.size());
+    Eigen::MatrixXd M(nc, nc);
+    capacitance_block(S_cols_, S_cols_, M);
     const double norm_m = M.cwiseAbs().colwise().sum().maxCoeff();
     const double norm_q = inv_.inverse().cwiseAbs().colwise().sum().maxCoeff();
     rcond_ = 1.0 / (norm_m * norm_q);
   }
+  rcond_valid_ = true;
+  return rcond_;
 }
 
 ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S, const std::vector<int>& traction_ids,
@@ -192,10 +209,10 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S, const Eige
     throw std::invalid_argument("got " + std::to_string(u_normal.size()) + " normal displacements for " +
                                 std::to_string(S_normal_.size()) + " normal-constrained vertices");
   if (!u_S.allFinite() || !u_normal.allFinite()) throw std::invalid_argument("prescribed displacement is not finite");
-  std::vector<char> used(m.num_vertices(), 0);
-  for (int v : S_) used[v] = 1;
-  for (int v : S_normal_) used[v] = 1;
-  const std::vector<Eigen::Index> T_cols = traction_columns(m, traction_ids, tractions, used);
+  solve_marks_.clear();
+  for (int v : S_) solve_marks_.test_and_set(static_cast<size_t>(v));
+  for (int v : S_normal_) solve_marks_.test_and_set(static_cast<size_t>(v));
+  const std::vector<Eigen::Index> T_cols = traction_columns(m, traction_ids, tractions, solve_marks_);
   const Eigen::VectorXd pT = Eigen::Map<const Eigen::VectorXd>(tractions.data(), tractions.size()) / G_;
 
   // Per constraint id: its vertex's first GF index and its direction.
@@ -340,19 +357,6 @@ void CapacitanceSolver::set_support_displacement(const Eigen::Matrix3Xd& u) {
   s->pp = m.xi_pu.multiply_columns(all, ubar);
   s->up = m.xi_uu.multiply_columns(all, ubar);
   support_ = std::move(s);
-}
-
-void CapacitanceSolver::apply_difference(const std::vector<Eigen::Index>& cols) {
-  std::vector<char> now(4 * model_->free.size(), 0), want(4 * model_->free.size(), 0);
-  for (Eigen::Index c : inv_.indices()) now[c] = 1;
-  for (Eigen::Index c : cols) want[c] = 1;
-  std::vector<Eigen::Index> add, remove;
-  for (Eigen::Index c : cols) if (!now[c]) add.push_back(c);
-  for (Eigen::Index c : inv_.indices()) if (!want[c]) remove.push_back(c);
-  if (inv_.indices().empty() || add.size() + remove.size() >= cols.size() + inv_.indices().size())
-    inv_.reset(cols);  // nothing to keep
-  else
-    inv_.update(add, remove);  // refactors instead when that is predicted cheaper
 }
 
 void CapacitanceSolver::set_inverse_cache(size_t max_bytes, size_t nursery_entries) {

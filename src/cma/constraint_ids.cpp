@@ -1,15 +1,21 @@
 #include "deformable_gf/cma/constraint_ids.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <stdexcept>
 
 namespace deformable_gf {
 
-std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, const char* what,
-                                std::vector<char>& used) {
+std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, const char* what, Marks& used) {
   std::vector<int> pos;
-  pos.reserve(ids.size());
+  free_positions(m, ids, what, used, pos);
+  return pos;
+}
+
+void free_positions(const GFModel& m, const std::vector<int>& ids, const char* what, Marks& used,
+                    std::vector<int>& pos) {
+  pos.clear();
   for (int v : ids) {
     if (v < 0 || v >= m.num_vertices())
       throw std::invalid_argument(std::string(what) + " vertex id " + std::to_string(v) +
@@ -24,38 +30,48 @@ std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, c
                                          "subset that does not include it"
                                        : " has no hierarchical GF column: it is not a vertex of this "
                                          "constraint level"));
-    if (used[v]++)
+    if (used.test_and_set(static_cast<size_t>(v)))
       throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
                                   " appears more than once");
     pos.push_back(m.free_index[v]);
   }
-  return pos;
 }
 
-SingularCapacitanceError with_vertices(const SingularCapacitanceError& e, const std::vector<int>& ids) {
+namespace {
+std::string first_ids(const std::vector<int>& ids) {
   std::string list;
   for (size_t i = 0; i < ids.size() && i < 20; ++i) list += (i ? ", " : "") + std::to_string(ids[i]);
-  return SingularCapacitanceError(std::string(e.what()) + " for constrained vertices [" + list +
-                                  (ids.size() > 20 ? ", ..." : "") + "]");
+  return list + (ids.size() > 20 ? ", ..." : "");
+}
+}  // namespace
+
+SingularCapacitanceError with_vertices(const SingularCapacitanceError& e, const std::vector<int>& ids,
+                                       const std::vector<int>& added) {
+  std::string what = std::string(e.what()) + " for constrained vertices [" + first_ids(ids) + "]";
+  if (!added.empty()) what += "; singular on adding vertices [" + first_ids(added) + "]";
+  return SingularCapacitanceError(what);
 }
 
-std::vector<Eigen::Index> positions_in(const std::vector<Eigen::Index>& indices,
-                                       const std::vector<Eigen::Index>& cols, size_t domain) {
-  std::vector<Eigen::Index> where(domain, -1);
-  for (size_t i = 0; i < indices.size(); ++i) where[indices[i]] = static_cast<Eigen::Index>(i);
-  std::vector<Eigen::Index> pos(cols.size());
-  for (size_t k = 0; k < cols.size(); ++k) pos[k] = where[cols[k]];
-  return pos;
+std::vector<int> vertices_of(const GFModel& m, const std::vector<Eigen::Index>& constraint_ids) {
+  const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(m.free.size());
+  std::vector<int> v;
+  for (Eigen::Index id : constraint_ids) {
+    const Eigen::Index f = id < np3 ? id / 3 : id - np3;
+    if (f < 0 || f >= static_cast<Eigen::Index>(m.free.size())) continue;
+    const int vertex = m.free[static_cast<size_t>(f)];
+    if (std::find(v.begin(), v.end(), vertex) == v.end()) v.push_back(vertex);
+  }
+  return v;
 }
 
 std::vector<Eigen::Index> traction_columns(const GFModel& m, const std::vector<int>& ids,
-                                           const Eigen::Matrix3Xd& tractions, std::vector<char>& used) {
+                                           const Eigen::Matrix3Xd& tractions, Marks& used) {
   if (tractions.cols() != static_cast<Eigen::Index>(ids.size()))
     throw std::invalid_argument("got " + std::to_string(tractions.cols()) + " tractions for " +
                                 std::to_string(ids.size()) + " traction vertices");
   if (!tractions.allFinite()) throw std::invalid_argument("applied traction is not finite");
   for (int v : ids)
-    if (v >= 0 && v < m.num_vertices() && used[v])
+    if (v >= 0 && v < m.num_vertices() && used.test(static_cast<size_t>(v)))
       throw std::invalid_argument("traction vertex " + std::to_string(v) +
                                   " is also displacement-constrained; a vertex takes one or the other");
   return scalar_indices(free_positions(m, ids, "traction", used));

@@ -107,25 +107,14 @@ Eigen::MatrixXd FastSummationSolver::capacitance_block(const std::vector<Eigen::
 }
 
 void FastSummationSolver::set_constraints(const std::vector<int>& S) {
-  std::vector<char> used(model_->num_vertices(), 0);
+  Marks used(static_cast<size_t>(model_->num_vertices()));
   const std::vector<Eigen::Index> cols = scalar_indices(free_positions(*model_, S, "constrained", used));
-  std::vector<char> now(3 * model_->free.size(), 0), want(now.size(), 0);
-  for (Eigen::Index c : inv_.indices()) now[c] = 1;
-  for (Eigen::Index c : cols) want[c] = 1;
-  std::vector<Eigen::Index> add, remove;
-  for (Eigen::Index c : cols)
-    if (!now[c]) add.push_back(c);
-  for (Eigen::Index c : inv_.indices())
-    if (!want[c]) remove.push_back(c);
   try {  // step 2: update the kept inverse (2.3) or refactor when most of the set changed
-    if (inv_.indices().empty() || cols.empty() || add.size() + remove.size() >= cols.size() + inv_.indices().size())
-      inv_.reset(cols);
-    else if (!add.empty() || !remove.empty())
-      inv_.update(add, remove);
+    inv_.change_to(cols);
   } catch (const SingularCapacitanceError& e) {
     throw with_vertices(e, S);
   }
-  perm_ = positions_in(inv_.indices(), cols, 3 * model_->free.size());
+  inv_.positions(cols, perm_);
   S_ = S;
   S_cols_ = cols;
 }
@@ -186,8 +175,8 @@ ContactSolution FastSummationSolver::solve(const Eigen::Matrix3Xd& u_S, const st
     throw std::invalid_argument("got " + std::to_string(u_S.cols()) + " displacements for " + std::to_string(s) +
                                 " constrained vertices");
   if (!u_S.allFinite()) throw std::invalid_argument("prescribed displacement is not finite");
-  std::vector<char> used(m.num_vertices(), 0);
-  for (int v : S_) used[v] = 1;
+  Marks used(static_cast<size_t>(m.num_vertices()));
+  for (int v : S_) used.test_and_set(static_cast<size_t>(v));
   const std::vector<Eigen::Index> T_cols = traction_columns(m, traction_ids, tractions, used);
   const Eigen::VectorXd pT = Eigen::Map<const Eigen::VectorXd>(tractions.data(), tractions.size()) / G_;
 

@@ -41,14 +41,19 @@ void GFMatrix::set_slots(const std::vector<Eigen::Index>& stored_cols, Eigen::In
 
 Eigen::MatrixXd GFMatrix::gather(const std::vector<Eigen::Index>& rows,
                                  const std::vector<Eigen::Index>& cols) const {
-  return std::visit(
+  Eigen::MatrixXd out(rows.size(), cols.size());
+  gather_into(rows, cols, out);
+  return out;
+}
+
+void GFMatrix::gather_into(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols,
+                           Eigen::Ref<Eigen::MatrixXd> out) const {
+  std::visit(
       [&](const auto& m) {
-        Eigen::MatrixXd out(rows.size(), cols.size());
         for (size_t c = 0; c < cols.size(); ++c) {
           const Eigen::Index s = slot(cols[c]);
           for (size_t r = 0; r < rows.size(); ++r) out(r, c) = s < 0 ? 0.0 : static_cast<double>(m(rows[r], s));
         }
-        return out;
       },
       data_);
 }

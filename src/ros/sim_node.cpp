@@ -1,6 +1,7 @@
 // deformable_sim: parameters, model loading, publishers and threads.
 #include "sim_node.h"
 
+#include "deformable_gf/capacitance/blas_threads.h"
 #include "deformable_gf/mesh/subdivision_connectivity.h"
 
 #include <deformable_gf/ContactState.h>
@@ -83,6 +84,8 @@ void DeformableSimNode::read_parameters(ros::NodeHandle& pnh) {
   haptic_options_.pose_timeout = positive(pnh, "pose_timeout", 0.1, false, "s");
   haptic_options_.stale_fade_time = positive(pnh, "stale_fade_time", 0.05, true, "s");
   pnh.param("broadcast_tool_frames", broadcast_tool_frames_, true);
+  pnh.param("blas_threads", blas_threads_, 1);
+  if (blas_threads_ < 1) throw std::invalid_argument("parameter ~blas_threads must be >= 1, got " + std::to_string(blas_threads_));
   std::vector<int> roi;
   pnh.param("region_of_interest", roi, std::vector<int>{});
   roi_ = roi;
@@ -90,6 +93,9 @@ void DeformableSimNode::read_parameters(ros::NodeHandle& pnh) {
 
 DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
   read_parameters(pnh);
+  // Before the cost model is calibrated: it must time the updates as they will run.
+  if (set_blas_threads(blas_threads_) < 0)
+    ROS_INFO("deformable_sim: the BLAS in use has no thread control; ~blas_threads has no effect");
   // Cost model for update-vs-refactor decisions (thesis 2.3.7): calibrated on this
   // machine once, then reused from the file.
   const char* ros_home = std::getenv("ROS_HOME");

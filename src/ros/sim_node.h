@@ -117,6 +117,7 @@ class DeformableSimNode {
   HapticRenderOptions haptic_options_;   // safety limits, blending, staleness of the haptic loop
   double max_extrapolation_param_ = 0;   // ~haptic_max_extrapolation; 0: the model's mean edge length
   bool broadcast_tool_frames_ = true;
+  int blas_threads_ = 1;  // process-wide BLAS/LAPACK threads (capacitance/blas_threads.h)
   double max_update_seconds_ = 0;  // time budget of a capacitance update (graceful degradation, 3.6.2); 0: none
   bool solve_on_pose_ = false;
   ContactOptions contact_options_;

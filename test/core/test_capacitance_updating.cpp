@@ -247,3 +247,67 @@ TEST(CapacitanceUpdating, GeneralLuPathEqualsTheSymmetricPathOnTheSameGFs) {
   }
   EXPECT_GT(lu.inverse_counters().additions, 0);
 }
+
+// Precision-aware singularity: an added block whose Schur complement is a few float32
+// roundoffs of its scale is noise when the GFs are float32 and real when they are double.
+TEST(CapacitanceUpdating, SchurPivotThresholdFollowsStoragePrecision) {
+  Eigen::MatrixXd M = random_matrix(30, true, 8);
+  const double delta = 3e-7;  // index 7 = index 3 up to a relative 3e-7 on its diagonal
+  M.row(7) = M.row(3);
+  M.col(7) = M.col(3);
+  M(7, 7) = M(3, 3) * (1 + delta);
+  for (double u : {0x1p-24, 0x1p-53}) {
+    PrincipalInverse::Options opt;
+    opt.symmetric_positive_definite = true;
+    opt.cost = always_update();
+    opt.min_rcond = PrincipalInverse::min_rcond_for(u);
+    PrincipalInverse inv(lookup(M), opt);
+    inv.reset({1, 3, 5});
+    if (u > 1e-10) {
+      EXPECT_THROW(inv.update({7}, {}), SingularCapacitanceError) << "float32 threshold accepted a noise pivot";
+      EXPECT_EQ(inv.indices(), (std::vector<Eigen::Index>{1, 3, 5}));
+      EXPECT_LT(rel_to_fresh(M, inv), 1e-12);
+    } else {
+      inv.update({7}, {});
+      EXPECT_LT(rel_to_fresh(M, inv), 1e-6) << "double threshold";  // cond ~ 1/delta
+    }
+  }
+  EXPECT_GT(PrincipalInverse::min_rcond_for(0x1p-24), 1e-7);
+  EXPECT_EQ(PrincipalInverse::min_rcond_for(0x1p-53), 1e-13);
+}
+
+// The solver picks the threshold from its model's GF precision and names the vertex
+// whose addition made the capacitance singular; the previous set stays in force.
+TEST(CapacitanceUpdating, NearlyDependentVertexRefusedOnFloatModelNamingIt) {
+  for (GFPrecision precision : {GFPrecision::Float32, GFPrecision::Float64}) {
+    const auto& f = test::nodule_fixture(3, precision);
+    auto m = std::make_shared<GFModel>(*f.model);
+    const int A = m->free[10], B = m->free[11];
+    const Eigen::Index a = 3 * m->free_index[A], b = 3 * m->free_index[B];
+    Eigen::MatrixXd X = m->xi_pp.to_double();
+    // vertex B responds and is seen as A, up to a relative 3e-7 on its own block
+    X.block(0, b, X.rows(), 3) = X.block(0, a, X.rows(), 3);
+    X.block(b, 0, 3, X.cols()) = X.block(a, 0, 3, X.cols());
+    X.block<3, 3>(b, b) = X.block<3, 3>(a, a) * (1 + 3e-7);
+    m->xi_pp = GFMatrix(X, precision);
+    m->areas(B) = m->areas(A);
+    CapacitanceSolver cma(m, 1e4);
+    cma.set_constraints({A});
+    if (precision == GFPrecision::Float32) {
+      try {
+        cma.set_constraints({A, B});
+        FAIL() << "a float32 noise pivot was accepted";
+      } catch (const SingularCapacitanceError& e) {
+        EXPECT_NE(std::string(e.what()).find("adding vertices [" + std::to_string(B) + "]"), std::string::npos)
+            << e.what();
+      }
+      EXPECT_EQ(cma.constrained(), std::vector<int>{A});
+      CapacitanceSolver fresh(m, 1e4);
+      fresh.set_constraints({A});
+      const Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Constant(3, 1, 1e-4);
+      EXPECT_LT((cma.solve(u).force - fresh.solve(u).force).norm(), 1e-10 * fresh.solve(u).force.norm());
+    } else {
+      EXPECT_NO_THROW(cma.set_constraints({A, B}));
+    }
+  }
+}

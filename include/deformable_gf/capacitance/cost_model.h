@@ -25,8 +25,9 @@ struct CostModel {
   /// 0.1-0.3 s for max_size = 300).
   static CostModel calibrate(bool symmetric_positive_definite, int max_size = 300);
 
-  /// Text form "deformable_gf-cost-model 1 spd|general c3 c2 c0 d1 d3 d0"; load throws
-  /// std::runtime_error naming the file if it is missing or malformed.
+  /// Text form "deformable_gf-cost-model 2 spd|general c3 c2 c0 d1 d3 d0"; load throws
+  /// std::runtime_error naming the file if it is missing, malformed or of another version
+  /// (version 1 timed an earlier update: recalibrate).
   void save(const std::string& path, bool symmetric_positive_definite) const;
   static CostModel load(const std::string& path, bool symmetric_positive_definite);
 };

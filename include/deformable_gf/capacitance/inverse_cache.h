@@ -42,7 +42,7 @@ class InverseCache {
                           double bound, double* cost);
 
   /// Stores a copy (replacing an entry of the same set) and evicts down to the bound.
-  void insert(const std::vector<Eigen::Index>& order, const Eigen::MatrixXd& inverse);
+  void insert(const std::vector<Eigen::Index>& order, const Eigen::Ref<const Eigen::MatrixXd>& inverse);
 
   /// Drops every entry whose set contains `index` (its meaning changed).
   void erase_containing(Eigen::Index index);

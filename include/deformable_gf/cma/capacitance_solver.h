@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "deformable_gf/capacitance/inverse_cache.h"
+#include "deformable_gf/capacitance/marks.h"
 #include "deformable_gf/capacitance/principal_inverse.h"
 #include "deformable_gf/model/gf_model.h"
 
@@ -140,8 +141,9 @@ class CapacitanceSolver {
   /// Support tractions [Pa] at the fixed vertices (3 x |fixed|), from Xi_up.
   Eigen::Matrix3Xd support_tractions(const ContactSolution& sol) const;
 
-  /// Reciprocal condition estimate 1 / (|M|_1 |M^-1|_1) of the inverted matrix (1 if S is empty).
-  double capacitance_rcond() const { return rcond_; }
+  /// Reciprocal condition estimate 1 / (|M|_1 |M^-1|_1) of the inverted matrix (1 if S is
+  /// empty). Computed when asked, O(s^2) (not on the update path).
+  double capacitance_rcond() const;
   /// Drift residual of the explicit inverse after the last update, and update counters.
   double inverse_residual() const { return inv_.last_residual(); }
   const PrincipalInverse::Counters& inverse_counters() const { return inv_.counters(); }
@@ -150,9 +152,10 @@ class CapacitanceSolver {
   double shear_modulus() const { return G_; }
 
  private:
-  void apply_difference(const std::vector<Eigen::Index>& cols);
   void set_constraint_ids(const std::vector<Eigen::Index>& cols, const std::vector<int>& S,
                           const std::vector<int>& S_normal);
+  void capacitance_block(const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c,
+                         Eigen::Ref<Eigen::MatrixXd> out) const;
 
   std::shared_ptr<const GFModel> model_;
   double G_;
@@ -162,7 +165,17 @@ class CapacitanceSolver {
   PrincipalInverse inv_;
   std::unique_ptr<InverseCache> cache_ = std::make_unique<InverseCache>();
   std::vector<Eigen::Index> perm_;    // S_cols_[k] sits at inv_ position perm_[k]
-  double rcond_ = 1.0;
+  mutable double rcond_ = 1.0;
+  mutable bool rcond_valid_ = true;
+  // Workspaces of the update path, sized once: set_constraints then does no work
+  // proportional to the number of vertices (a haptic loop calls it on every contact change).
+  Marks marks_;                       // vertices named in this call
+  mutable Marks solve_marks_;         // vertices named in solve() (one solver per thread)
+  std::vector<int> pos_, npos_;
+  std::vector<Eigen::Index> cols_, stale_;
+  std::vector<Eigen::Vector3d> unit_;
+  mutable std::vector<Eigen::Index> r3_, c3_;
+  mutable Eigen::MatrixXd g_;
   Eigen::Vector3d gamma_ = Eigen::Vector3d::Zero();  // rho g L / G
   std::shared_ptr<const SupportMotion> support_;     // null: reference support
 };

@@ -5,30 +5,34 @@
 #include <string>
 #include <vector>
 
+#include "deformable_gf/capacitance/marks.h"
 #include "deformable_gf/capacitance/principal_inverse.h"
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/model/gf_model.h"
 
 namespace deformable_gf {
 
-/// Positions in `free` of `ids`. Throws std::invalid_argument naming the vertex (and
-/// `what`, e.g. "constrained") if one is out of range, fixed, without a GF column, or
-/// already marked in `used` (one entry per vertex, incremented here).
-std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, const char* what,
-                                std::vector<char>& used);
+/// Positions in `free` of `ids`, into `pos` (cleared first). Throws std::invalid_argument
+/// naming the vertex (and `what`, e.g. "constrained") if one is out of range, fixed,
+/// without a GF column, or already marked in `used` (one mark per vertex, set here).
+void free_positions(const GFModel& m, const std::vector<int>& ids, const char* what, Marks& used,
+                    std::vector<int>& pos);
+std::vector<int> free_positions(const GFModel& m, const std::vector<int>& ids, const char* what, Marks& used);
 
-/// `e` with the first 20 of the constrained vertex ids appended to its message.
-SingularCapacitanceError with_vertices(const SingularCapacitanceError& e, const std::vector<int>& ids);
+/// `e` with the first 20 of the constrained vertex ids appended to its message, and the
+/// vertices whose addition made the capacitance singular (`added`, if known).
+SingularCapacitanceError with_vertices(const SingularCapacitanceError& e, const std::vector<int>& ids,
+                                       const std::vector<int>& added = {});
 
-/// Position of each of `cols` in `indices` (both scalar ids below `domain`); -1 if absent.
-std::vector<Eigen::Index> positions_in(const std::vector<Eigen::Index>& indices,
-                                       const std::vector<Eigen::Index>& cols, size_t domain);
+/// The vertex of each constraint id (3f + k: axis k of free vertex f; 3|free| + f: the
+/// normal of free vertex f), each vertex once.
+std::vector<int> vertices_of(const GFModel& m, const std::vector<Eigen::Index>& constraint_ids);
 
 /// The scalar GF columns of the traction vertices `ids` with `tractions` (3 x |ids|, Pa):
 /// refuses a count mismatch, non-finite tractions, a vertex already marked in `used` (the
 /// caller marks its displacement-constrained ones) and everything free_positions refuses.
 std::vector<Eigen::Index> traction_columns(const GFModel& m, const std::vector<int>& ids,
-                                           const Eigen::Matrix3Xd& tractions, std::vector<char>& used);
+                                           const Eigen::Matrix3Xd& tractions, Marks& used);
 
 /// The nondimensional body force gamma = rho L / G g (eq. 2.19) after checking the
 /// density, the acceleration and that the model has a body-force response.

@@ -40,6 +40,10 @@ class GFMatrix {
   Eigen::MatrixXd gather(const std::vector<Eigen::Index>& rows,
                          const std::vector<Eigen::Index>& cols) const;
 
+  /// As gather, into `out` (already rows x cols): no allocation.
+  void gather_into(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols,
+                   Eigen::Ref<Eigen::MatrixXd> out) const;
+
   /// y = M(:, cols) * x over whole rows (dense summation, O(rows * |cols|)).
   Eigen::VectorXd multiply_columns(const std::vector<Eigen::Index>& cols,
                                    const Eigen::VectorXd& x) const;
