@@ -35,7 +35,7 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 # Public headers include Eigen; the libraries' other dependencies are private.
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_remesh
+  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_realtime deformable_gf_remesh
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs visualization_msgs shape_msgs diagnostic_msgs
   DEPENDS EIGEN3
 )
@@ -135,19 +135,23 @@ add_custom_command(OUTPUT ${DGF_DEFAULT_MODEL}
 add_custom_target(default_model ALL DEPENDS ${DGF_DEFAULT_MODEL})
 
 # ---------------------------------------------------------------------------
-# ros: the thin node.
+# realtime: the haptic loop thread and its lock-free plumbing (no ROS).
 find_package(Threads REQUIRED)
+add_library(deformable_gf_realtime src/realtime/haptic_loop.cpp)
+target_link_libraries(deformable_gf_realtime PUBLIC deformable_gf_contact Threads::Threads)
+
+# ---------------------------------------------------------------------------
+# ros: the thin node.
 add_executable(deformable_sim
   src/ros/sim_node.cpp
   src/ros/sim_contact.cpp
   src/ros/sim_publish.cpp
   src/ros/sim_services.cpp
-  src/ros/haptic_loop.cpp
   src/ros/tool_config.cpp
   src/ros/ros_conversions.cpp)
 target_include_directories(deformable_sim PRIVATE ${catkin_INCLUDE_DIRS})
 target_compile_definitions(deformable_sim PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
-target_link_libraries(deformable_sim deformable_gf_contact ${catkin_LIBRARIES} Threads::Threads)
+target_link_libraries(deformable_sim deformable_gf_realtime ${catkin_LIBRARIES})
 add_dependencies(deformable_sim ${PROJECT_NAME}_generate_messages_cpp default_model)
 
 # tool that writes the shipped demo bag (run by hand; the bag is committed):
@@ -217,8 +221,8 @@ if(CATKIN_ENABLE_TESTING)
   # Real-time properties of the core (heap allocations on the haptic path): its own binary,
   # because it interposes malloc.
   catkin_add_gtest(test_realtime test/realtime/test_update_allocations.cpp test/realtime/count_malloc.cpp
-    test/realtime/main.cpp)
-  target_link_libraries(test_realtime deformable_gf_precompute deformable_gf_contact)
+    test/realtime/test_haptic_loop.cpp test/realtime/test_seqlock_loop_stats.cpp test/realtime/main.cpp)
+  target_link_libraries(test_realtime deformable_gf_precompute deformable_gf_realtime)
 
   add_rostest_gtest(test_node test/ros/node.test test/ros/test_node.cpp)
   target_include_directories(test_node PRIVATE ${catkin_INCLUDE_DIRS})
@@ -272,7 +276,7 @@ include(cmake/hier.cmake)
 # install space: the libraries and headers other packages build against, the node and
 # the tools, what roslaunch needs, and the default model (the node finds it through the
 # package path at run time).
-install(TARGETS deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_remesh
+install(TARGETS deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_realtime deformable_gf_remesh
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

@@ -37,8 +37,8 @@
 #include "deformable_gf/contact/unilateral_contact.h"
 #include "deformable_gf/haptics/surface_stiffness.h"
 #include "deformable_gf/multires/hierarchical_solver.h"
-#include "haptic_loop.h"
-#include "loop_stats.h"
+#include "deformable_gf/realtime/haptic_loop.h"
+#include "deformable_gf/realtime/loop_stats.h"
 #include "tool_config.h"
 
 namespace deformable_gf {

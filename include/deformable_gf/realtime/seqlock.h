@@ -1,6 +1,6 @@
 // Single-writer sequence lock for plain data shared with the realtime haptic thread:
-// the reader never blocks the writer and never allocates; it retries while a write is
-// in progress. T must be safe to memcpy (fixed-size Eigen types, arrays, PODs).
+// the reader never blocks the writer and never allocates; it retries a bounded number
+// of times while a write is in progress, then keeps its previous copy. T must be safe to memcpy (fixed-size Eigen types, arrays, PODs).
 #pragma once
 
 #include <atomic>
@@ -32,18 +32,6 @@ class SeqLock {
       if (seq_.load(std::memory_order_relaxed) == s0) return true;
     }
     return false;
-  }
-
-  /// Copies the last complete write; returns its sequence number (even, 0: never written).
-  /// Unbounded: not for the realtime thread.
-  unsigned read(T& out) const {
-    for (;;) {
-      const unsigned s0 = seq_.load(std::memory_order_acquire);
-      if (s0 & 1u) continue;
-      std::memcpy(static_cast<void*>(&out), static_cast<const void*>(&data_), sizeof(T));
-      std::atomic_thread_fence(std::memory_order_acquire);
-      if (seq_.load(std::memory_order_relaxed) == s0) return s0;
-    }
   }
 
  private:

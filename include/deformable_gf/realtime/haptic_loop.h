@@ -3,7 +3,9 @@
 // with the tools' latest poses, through HapticRenderer (extrapolation clamp, blending of
 // model switches, stale-pose fade, passivity, force-rate and force limits).
 // Realtime-safe: fixed-size storage, seqlocks for its inputs, a lock-free ring for its
-// outputs; a second thread does the (blocking) publishing.
+// outputs; a second thread does the (blocking) publishing. No ROS: the node adapts it.
+// One step is also callable on its own with a given time (step(), drain_once()), so that
+// its behaviour is tested on a fake clock without threads.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -16,8 +18,8 @@
 #include <thread>
 
 #include "deformable_gf/contact/haptic_renderer.h"
-#include "loop_stats.h"
-#include "seqlock.h"
+#include "deformable_gf/realtime/loop_stats.h"
+#include "deformable_gf/realtime/seqlock.h"
 
 namespace deformable_gf {
 
@@ -50,10 +52,21 @@ class HapticLoop {
   /// One writer per tool (its pose source). Stamps the pose with its arrival time: a
   /// tool whose last pose is older than the options' pose_timeout is stale.
   void set_pose(int tool, ToolPose pose) {
-    pose.received_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                           std::chrono::steady_clock::now().time_since_epoch()).count();
+    set_pose(tool, pose, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                             std::chrono::steady_clock::now().time_since_epoch()).count());
+  }
+  /// As above with the arrival time given [ns, the clock step() is given].
+  void set_pose(int tool, ToolPose pose, long long received_ns) {
+    pose.received_ns = received_ns;
     poses_[tool].write(pose);
   }
+
+  /// One step at time `now_ns` [steady clock, ns], `dt` [s] after the previous one: reads
+  /// the inputs, renders, queues the output. What the loop thread runs at every tick; call
+  /// it directly only while the loop is not started. Allocates nothing.
+  void step(long long now_ns, double dt);
+  /// Publishes the queued outputs on the calling thread (what the publishing thread does).
+  void drain_once();
   bool stale(int tool) const { return stale_[tool].load(std::memory_order_relaxed); }
   long limited() const { return limited_.load(); }  ///< steps where a safety limit changed a force
   double dissipated() const { return dissipated_.load(); }  ///< [J] removed by the passivity controller
@@ -86,6 +99,12 @@ class HapticLoop {
   std::thread loop_thread_, publish_thread_;
   LoopStats step_stats_, period_stats_;
   bool rt_prio_ = false;
+  // the step's state, owned by whichever thread calls step() (the loop thread once started)
+  HapticBuffer buf_, scratch_;
+  HapticRenderer renderer_;
+  std::array<Eigen::Vector3d, kMaxHapticTools> p_{}, f_{}, tau_{};
+  std::array<double, kMaxHapticTools> age_{};
+  std::array<ToolPose, kMaxHapticTools> pose_{};
 };
 
 }  // namespace deformable_gf
