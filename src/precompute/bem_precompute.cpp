@@ -174,6 +174,9 @@ GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fi
   const std::vector<int> fixed = checked_fixed_set(fixed_in, n);
   if (opt.block_vertices < 1) throw std::invalid_argument("block_vertices must be >= 1");
   check_precompute_input(surface_m, nu);
+  // A floating part is no singular matrix to BEM's discretisation: refuse it here, as
+  // FEM's factorisation would.
+  check_support_holds(surface_m, fixed);
   BemReport local_report;
   BemReport& rep = report ? *report : local_report;
   double L = 1;

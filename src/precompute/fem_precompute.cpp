@@ -23,8 +23,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions& tet,
-                     FemReport* report) {
+                     FemReport* report, const std::vector<int>* fixed) {
   check_precompute_input(surface_m, nu);
+  if (fixed) check_support_holds(surface_m, *fixed);
   FemSetup s;
   const TriangleMesh unit = unit_surface(surface_m, &s.length_scale_m);
   TetOptions tet_unit = tet;
@@ -62,7 +63,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
 
   FemReport local_report;
   FemReport& rep = report ? *report : local_report;
-  FemSetup setup = prepare_fem(surface_m, nu, opt.tet, &rep);
+  FemSetup setup = prepare_fem(surface_m, nu, opt.tet, &rep, &fixed);
 
   // the (snapped) unit surface TetGen meshed: its first n nodes
   TriangleMesh unit = surface_m;

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <stdexcept>
 
 #include "deformable_gf/precompute/tet_mesh.h"
@@ -23,6 +26,47 @@ std::vector<int> checked_fixed_set(const std::vector<int>& fixed_in, int n) {
   if (static_cast<int>(fixed.size()) == n)
     throw std::invalid_argument("every vertex is fixed: there are no free vertices to compute GFs for");
   return fixed;
+}
+
+void check_support_holds(const TriangleMesh& surface, const std::vector<int>& fixed) {
+  const int n = surface.num_vertices();
+  // connected components over the faces (union-find)
+  std::vector<int> parent(n);
+  for (int v = 0; v < n; ++v) parent[v] = v;
+  auto find = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (int f = 0; f < surface.num_faces(); ++f)
+    for (int k = 1; k < 3; ++k) parent[find(surface.faces(k, f))] = find(surface.faces(0, f));
+  std::vector<double> volume(n, 0.0);  // signed volume per component root
+  std::vector<int> size(n, 0);
+  for (int f = 0; f < surface.num_faces(); ++f) {
+    const Eigen::Vector3d a = surface.vertices.col(surface.faces(0, f)), b = surface.vertices.col(surface.faces(1, f)),
+                          c = surface.vertices.col(surface.faces(2, f));
+    volume[find(surface.faces(0, f))] += a.dot(b.cross(c)) / 6.0;
+  }
+  std::vector<std::vector<int>> held(n);
+  for (int v = 0; v < n; ++v) ++size[find(v)];
+  for (int v : fixed)
+    if (v >= 0 && v < n) held[find(v)].push_back(v);
+  double extent = (surface.vertices.rowwise().maxCoeff() - surface.vertices.rowwise().minCoeff()).maxCoeff();
+  for (int r = 0; r < n; ++r) {
+    if (find(r) != r || size[r] < 3 || !(volume[r] > 0)) continue;  // not a body (cavity wall, stray vertex)
+    const std::string which = "the part of " + std::to_string(size[r]) + " vertices containing vertex " + std::to_string(r);
+    const std::vector<int>& h = held[r];
+    if (h.empty())
+      throw std::invalid_argument("the fixed region does not hold " + which +
+                                  ": it would float; fix some of its vertices");
+    Eigen::Matrix3Xd x(3, h.size());
+    for (size_t k = 0; k < h.size(); ++k) x.col(k) = surface.vertices.col(h[k]);
+    x = x.colwise() - x.rowwise().mean();
+    const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3Xd>(x).singularValues();
+    if (!(sv(1) > 1e-6 * extent))
+      throw std::invalid_argument("the fixed region holds " + which + " only at " +
+                                  (h.size() == 1 ? "one vertex" : sv(0) > 1e-6 * extent ? "vertices on one line" : "one point") +
+                                  ": it can rotate about it; fix vertices that span an area");
+  }
 }
 
 void check_precompute_input(const TriangleMesh& surface_m, double nu) {

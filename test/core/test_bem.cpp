@@ -112,3 +112,46 @@ TEST(BadInput, SelfIntersectingSurfaceIsRefusedWithTetGensReport) {
   }
   EXPECT_EQ(find_self_intersections(a), "");
 }
+
+// A support that leaves a body free to move is refused by both backends, before any
+// meshing or integration (BEM's discretised system is not singular for it, so nothing
+// else would stop a floating body from moving kilometres under a pressure).
+TEST(BadInput, SupportsThatCannotHoldEveryBodyAreRefused) {
+  const TriangleMesh a = box_surface({1, 1, 1}, {2, 2, 2});  // box [0,1]^3 (as its corners below show)
+  TriangleMesh two;  // two separate boxes
+  two.vertices.resize(3, 2 * a.num_vertices());
+  two.vertices << a.vertices, (a.vertices.array() + 3.0).matrix();
+  two.faces.resize(3, 2 * a.num_faces());
+  two.faces << a.faces, (a.faces.array() + a.num_vertices()).matrix();
+  std::vector<int> bottom;  // the first box's bottom face
+  const double zmin = a.vertices.row(2).minCoeff();
+  for (int v = 0; v < a.num_vertices(); ++v)
+    if (a.vertices(2, v) < zmin + 1e-9) bottom.push_back(v);
+  ASSERT_GE(bottom.size(), 4u);
+  for (auto pre : {+[](const TriangleMesh& m, const std::vector<int>& f) { precompute_bem(m, f, 0.3); },
+                   +[](const TriangleMesh& m, const std::vector<int>& f) { precompute_fem(m, f, 0.3); }}) {
+    test::expect_msg([&] { pre(two, bottom); }, "it would float");
+    test::expect_msg([&] { pre(a, {bottom[0]}); }, "only at one vertex");
+    test::expect_msg([&] { pre(a, {bottom[0], bottom[1]}); }, "vertices on one line");
+  }
+  // three collinear vertices: an edge of the bottom face
+  std::vector<int> edge;
+  const double ymin = a.vertices.row(1).minCoeff();
+  for (int v : bottom)
+    if (a.vertices(1, v) < ymin + 1e-9) edge.push_back(v);
+  ASSERT_EQ(edge.size(), 3u);
+  test::expect_msg([&] { check_support_holds(a, edge); }, "vertices on one line");
+  EXPECT_NO_THROW(check_support_holds(a, bottom));
+  std::vector<int> both = bottom;  // holding both boxes is fine
+  for (int v : bottom) both.push_back(v + a.num_vertices());
+  EXPECT_NO_THROW(check_support_holds(two, both));
+  // a cavity's wall (inward-facing inner box) needs no support of its own
+  TriangleMesh cavity;
+  cavity.vertices.resize(3, 2 * a.num_vertices());
+  cavity.vertices << 4.0 * a.vertices, (a.vertices.array() + 1.5).matrix();
+  cavity.faces.resize(3, 2 * a.num_faces());
+  Eigen::Matrix3Xi inner = (a.faces.array() + a.num_vertices()).matrix();
+  inner.row(1).swap(inner.row(2));
+  cavity.faces << a.faces, inner;
+  EXPECT_NO_THROW(check_support_holds(cavity, bottom));
+}

@@ -52,10 +52,11 @@ struct FemReport {
 };
 
 /// Checks the input and builds the nondimensional FemSetup (TetGen + assembly).
-/// Throws std::invalid_argument naming the problem for an open/non-manifold mesh or
-/// a Poisson's ratio outside (-1, 0.5).
+/// Throws std::invalid_argument naming the problem for an open/non-manifold mesh,
+/// a Poisson's ratio outside (-1, 0.5), or (when `fixed` is given) a support that does
+/// not hold every body (check_support_holds), before any meshing.
 FemSetup prepare_fem(const TriangleMesh& surface_m, double poisson_ratio, const TetOptions& tet,
-                     FemReport* report = nullptr);
+                     FemReport* report = nullptr, const std::vector<int>* fixed = nullptr);
 
 /// Computes the GF model of the RBVP "vertices `fixed` held, rest free" for a surface
 /// given in metres. Throws std::invalid_argument for an empty fixed region (thesis

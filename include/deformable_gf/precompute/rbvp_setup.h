@@ -21,6 +21,13 @@ std::vector<int> checked_fixed_set(const std::vector<int>& fixed, int n);
 /// contact regions the user chose refer to the given orientation).
 void check_precompute_input(const TriangleMesh& surface_m, double poisson_ratio);
 
+/// Throws std::invalid_argument unless the fixed vertices hold every body of the surface
+/// against rigid motion: each connected component that encloses material (positive
+/// signed volume; a cavity's wall, negative, belongs to the body around it) needs fixed
+/// vertices that do not all lie on one line. The message names the component by its
+/// size and one vertex, and says whether it floats or can rotate about a point or line.
+void check_support_holds(const TriangleMesh& surface, const std::vector<int>& fixed);
+
 /// The surface in units of L = largest bounding-box extent (thesis 2.2.5), snapped to
 /// a 2^-36 grid so that the same object given in other units meshes bit for bit the same.
 TriangleMesh unit_surface(const TriangleMesh& surface_m, double* length_scale_m);
