@@ -59,6 +59,8 @@ add_library(deformable_gf_core
   src/mesh/default_models.cpp
   src/mesh/box_surface.cpp
   src/model/gf_matrix.cpp
+  src/model/dense_sum_kernel.cpp
+  src/model/dense_sum_avx2.cpp
   src/model/gf_model.cpp
   src/model/model_file.cpp
   src/model/model_checkpoint.cpp
@@ -176,6 +178,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_subdivision_connectivity.cpp
     test/core/test_child_process.cpp
     test/core/test_model_file.cpp
+    test/core/test_dense_sum.cpp
     test/core/test_fem.cpp
     test/core/test_bem.cpp
     test/core/test_verification.cpp

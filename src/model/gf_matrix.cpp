@@ -1,5 +1,7 @@
 #include "deformable_gf/model/gf_matrix.h"
 
+#include "deformable_gf/model/dense_sum_kernel.h"
+
 #include <stdexcept>
 
 namespace deformable_gf {
@@ -55,17 +57,25 @@ Eigen::MatrixXd GFMatrix::gather(const std::vector<Eigen::Index>& rows,
 
 Eigen::VectorXd GFMatrix::multiply_columns(const std::vector<Eigen::Index>& cols,
                                            const Eigen::VectorXd& x) const {
+  if (x.size() != static_cast<Eigen::Index>(cols.size()))
+    throw std::invalid_argument("GFMatrix::multiply_columns: " + std::to_string(x.size()) + " weights for " +
+                                std::to_string(cols.size()) + " columns");
   return std::visit(
       [&](const auto& m) {
         using Scalar = typename std::decay_t<decltype(m)>::Scalar;
-        // Sum in double whatever the storage: float columns are widened on the fly.
-        Eigen::VectorXd y = Eigen::VectorXd::Zero(m.rows());
+        // The loaded stored columns, summed in double by the blocked kernel.
+        std::vector<const Scalar*> ptr;
+        std::vector<double> w;
+        ptr.reserve(cols.size());
+        w.reserve(cols.size());
         for (size_t c = 0; c < cols.size(); ++c) {
           const Eigen::Index s = slot(cols[c]);
           if (x(c) == 0.0 || s < 0) continue;
-          if constexpr (std::is_same_v<Scalar, double>) y.noalias() += x(c) * m.col(s);
-          else y.noalias() += x(c) * m.col(s).template cast<double>();
+          ptr.push_back(m.data() + s * m.rows());
+          w.push_back(x(c));
         }
+        Eigen::VectorXd y = Eigen::VectorXd::Zero(m.rows());
+        dense_column_sum(ptr.data(), w.data(), ptr.size(), static_cast<size_t>(m.rows()), y.data());
         return y;
       },
       data_);
