@@ -10,17 +10,36 @@
 //    vertices, random weights) vs n and vs the nonzeros per column (thesis Fig. 7.11), on
 //    the nodule L = 2..5 (--quick 2..3) with GF columns for those 20 vertices only (FEM,
 //    float32), eps = 0.01, 0.05, 0.2, 0.5; the inverse FWT alone is timed too (its share
-//    per GF is 1/60 of it), and the wavelet-domain sum per GF is the rest.
+//    per GF is 1/60 of it), and the wavelet-domain sum per GF is the rest;
+//  - the dense sum at the memory limit: the single-thread streaming read bandwidth of this
+//    machine (a 256 MiB buffer, read before each cold sum, which flushes the caches and
+//    samples the bandwidth beside the sum), then the sum of 3s float32 GF columns of 3n
+//    rows as bytes of GF entries read per second and as a fraction of that bandwidth, cold
+//    and hot (the same sum repeated), n = 1,026 .. 40,962, s = 10 and 100 (--quick:
+//    n = 10,242, s = 100), for
+//    the previous kernel (one double axpy per column), the blocked kernel's portable path
+//    and the path GFMatrix::multiply_columns takes on this CPU, side by side. Only the
+//    sum's memory traffic matters there, so the matrices are synthetic (random entries);
+//  - the full-surface deformation rate at s = 100 of the remeshed bunny (10,242 vertices,
+//    GF columns for the 100 contact vertices only; --quick: nodule L3, s = 20): capacitance
+//    solve + displacements of every vertex, dense and by fast summation of wavelet GFs at
+//    several eps, each with its RMS error against the direct FEM solve of the same BVP.
 // Medians [p25, p75] over repetitions. Writes scaling_precompute.csv, scaling_summation.csv,
-// scaling_capacitance.csv, scaling_fast_summation.csv.
-//   usage: bench_scaling [--quick] [--out DIR]
+// scaling_capacitance.csv, scaling_fast_summation.csv, scaling_bandwidth.csv,
+// full_deformation.csv and summary_bench_scaling.json (dense_sum_bandwidth_fraction: the
+// n = 10,242, s = 100, cold row of multiply_columns; full_deformation_10k_s100_hz and _rms:
+// the fastest path at <= 5 % RMS error; full_deformation_10k_s100_dense_hz and _rms).
+//   usage: bench_scaling [--quick] [--only-dense-sum] [--out DIR]
+//   (--only-dense-sum: the last two parts only)
 #include <sys/stat.h>
 
 #include <random>
 
+#include "bench_bandwidth.h"
 #include "bench_common.h"
 #include "bench_scenes.h"
 #include "deformable_gf/cma/fast_summation_solver.h"
+#include "deformable_gf/model/dense_sum_kernel.h"
 #include "deformable_gf/model/model_file.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 
@@ -169,26 +188,234 @@ void fast_summation(const Args& args, Csv& csv) {
   }
 }
 
+// The previous dense sum, kept as the reference row: one double axpy per column.
+Eigen::VectorXd axpy_sum(const Eigen::MatrixXf& m, const std::vector<Eigen::Index>& cols, const Eigen::VectorXd& x) {
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(m.rows());
+  for (size_t c = 0; c < cols.size(); ++c) y.noalias() += x(c) * m.col(cols[c]).cast<double>();
+  return y;
+}
+
+/// One summary value: a number, or a note (key + "_note").
+struct SummaryItem {
+  std::string key;
+  double value;
+  std::string note;
+};
+
+// {out}/summary_bench_scaling.json: a flat object of numbers, plus KEY_note strings.
+void write_summary(const Args& args, const std::vector<SummaryItem>& items) {
+  if (args.out.empty()) return;
+  const std::string path = args.out + "/summary_bench_scaling.json";
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  auto quoted = [](const std::string& t) {
+    std::string q = "\"";
+    for (char ch : t) q += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+    return q + "\"";
+  };
+  f << "{";
+  const char* sep = "\n  ";
+  for (const SummaryItem& it : items) {
+    if (std::isfinite(it.value)) f << sep << quoted(it.key) << ": " << num(it.value), sep = ",\n  ";
+    if (!it.note.empty()) f << sep << quoted(it.key + "_note") << ": " << quoted(it.note), sep = ",\n  ";
+  }
+  f << "\n}\n";
+}
+
+// Returns the fraction of the n = 10,242, s = 100, cold multiply_columns row.
+double bandwidth(const Args& args, Csv& csv) {
+  const StreamBuffer buf(size_t(256) << 20);
+  // one stream against four side by side (the 4 columns of a pass); flushes read four
+  std::vector<double> one, four, discard;
+  buf.timed_read(1, discard);
+  for (int r = 0; r < (args.quick ? 2 : 5); ++r) {
+    buf.timed_read(1, one);
+    buf.timed_read(4, four);
+  }
+  std::printf("\nDense GF sum at the memory limit. Streaming read bandwidth of one thread over a %zu MiB buffer in "
+              "16 MiB pieces: %.1f GB/s as one stream, %.1f GB/s as four side by side (medians over %zu pieces). "
+              "Every cold sum follows a read of that buffer as four streams (the flush); the median bandwidth of "
+              "the pieces of a row's flushes is the row's reference (the machine is shared: it varies with the "
+              "load). The kernel on this CPU: %s. Synthetic float32 GFs of 3n rows, 3s columns; GB/s = GF bytes "
+              "read per sum / time; hot: the same sum repeated at once (beyond the last-level cache it still "
+              "streams from memory). Medians [p25, p75].\n\n"
+              "| n | s | GF bytes per sum [MB] | kernel | cold [us] | cold [GB/s] | hot [us] | hot [GB/s] | "
+              "streaming read beside [GB/s] | cold / streaming | hot / streaming |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|\n",
+              buf.bytes() >> 20, stats(one).median / 1e9, stats(four).median / 1e9, one.size(),
+              to_string(dense_sum_auto_path()));
+  const int reps = args.quick ? 5 : 15;
+  const std::vector<int> sizes = args.quick ? std::vector<int>{10242} : std::vector<int>{1026, 2562, 10242, 40962};
+  const std::vector<int> svals = args.quick ? std::vector<int>{100} : std::vector<int>{10, 100};
+  double key = NAN;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> N;
+  for (int n : sizes) {
+    const int smax = *std::max_element(svals.begin(), svals.end());
+    const GFMatrix g(Eigen::MatrixXf(Eigen::MatrixXf::Random(3 * n, 3 * smax)));
+    const Eigen::MatrixXf& m = std::get<Eigen::MatrixXf>(g.data());
+    for (int s : svals) {
+      std::vector<Eigen::Index> cols(3 * s);
+      for (int c = 0; c < 3 * s; ++c) cols[c] = c;
+      Eigen::VectorXd x(cols.size());
+      for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = N(rng);
+      std::vector<const float*> ptr;
+      for (Eigen::Index c : cols) ptr.push_back(m.data() + c * m.rows());
+      const std::vector<std::pair<std::string, std::function<Eigen::VectorXd()>>> kernels = {
+          {"one axpy per column (previous)", [&] { return axpy_sum(m, cols, x); }},
+          {"blocked, portable", [&] {
+             Eigen::VectorXd y = Eigen::VectorXd::Zero(m.rows());
+             dense_column_sum(ptr.data(), x.data(), ptr.size(), m.rows(), y.data(), DenseSumPath::Portable);
+             return y;
+           }},
+          {std::string("blocked, ") + to_string(dense_sum_auto_path()) + " (multiply_columns)",
+           [&] { return g.multiply_columns(cols, x); }}};
+      // the kernels agree (double sums of the same floats)
+      const Eigen::VectorXd y0 = kernels[0].second();
+      for (const auto& k : kernels)
+        if ((k.second() - y0).norm() > 1e-12 * y0.norm()) throw std::logic_error(k.first + " differs from the axpy sum");
+      std::vector<std::vector<double>> cold(kernels.size()), hot(kernels.size()), stream(kernels.size());
+      Eigen::VectorXd y;
+      for (int r = 0; r < reps; ++r)  // side by side, alternating
+        for (size_t k = 0; k < kernels.size(); ++k) {
+          buf.timed_read(4, stream[k]);
+          cold[k].push_back(time_seconds([&] { y = kernels[k].second(); }));
+          hot[k].push_back(time_seconds([&] { y = kernels[k].second(); }));
+        }
+      const double bytes = 4.0 * m.rows() * cols.size();
+      for (size_t k = 0; k < kernels.size(); ++k) {
+        const Stats c = stats(cold[k]), h = stats(hot[k]);
+        const double cg = bytes / c.median, hg = bytes / h.median, bw = stats(stream[k]).median;
+        csv.row({num(n), num(s), kernels[k].first, num(bytes), num(bw / 1e9), num(c.median * 1e6), num(c.p25 * 1e6),
+                 num(c.p75 * 1e6), num(cg / bw), num(h.median * 1e6), num(h.p25 * 1e6), num(h.p75 * 1e6),
+                 num(hg / bw)});
+        std::printf("| %d | %d | %.1f | %s | %s | %.1f | %s | %.1f | %.1f | %.2f | %.2f |\n", n, s, bytes / 1e6,
+                    kernels[k].first.c_str(), fmt(c, 1e6, "%.1f").c_str(), cg / 1e9, fmt(h, 1e6, "%.1f").c_str(),
+                    hg / 1e9, bw / 1e9, cg / bw, hg / bw);
+        if (n == 10242 && s == 100 && k + 1 == kernels.size()) key = cg / bw;
+      }
+      std::fflush(stdout);
+    }
+  }
+  return key;
+}
+
+// Full-surface deformation (capacitance solve + displacements of every vertex) at s
+// contact vertices, dense and by fast summation, against the direct FEM solve.
+std::vector<SummaryItem> full_deformation(const Args& args, Csv& csv) {
+  std::vector<int> fixed;
+  TriangleMesh mesh;
+  std::string name;
+  int s = 100;
+  if (args.quick) {
+    mesh = nodule(3).mesh;
+    fixed = select_bottom_fraction(mesh, 2, 0.15);
+    name = "nodule L3";
+    s = 20;
+  } else {
+    mesh = bunny_10k(fixed);
+    name = "bunny 10k";
+  }
+  const double G = 1e4, max_rms = 0.05;
+  const FemScene sc = fem_scene(mesh, 0.4, GFPrecision::Float32, fixed, nearest_top(mesh, fixed, s));
+  const GFModel& m = *sc.model;
+  const std::vector<int> S = m.columns;  // every vertex with GF columns is in contact
+  Eigen::Matrix3Xd uS = Eigen::Matrix3Xd::Zero(3, S.size());
+  uS.row(2).setConstant(-1e-3 * bounds(m).size);  // pressed down
+  const DirectSolution ref = direct_solve(sc, G, S, uS);
+  auto rms = [&](const Eigen::Matrix3Xd& u) { return (u - ref.u).norm() / ref.u.norm(); };
+  const int reps = args.quick ? 11 : 51;
+  std::printf("\n%s (n = %d, GF columns for the %zu contact vertices only): full-surface deformation at s = %zu, "
+              "capacitance solve + displacements of all vertices, %d repetitions; RMS error of u against the direct "
+              "FEM solve (same tet mesh)\n\n| path | per frame [ms] | rate [Hz] | RMS error |\n|---|---|---|---|\n",
+              name.c_str(), m.num_vertices(), S.size(), S.size(), reps);
+  struct Row {
+    std::string path;
+    double hz, rms;
+  };
+  std::vector<Row> rows;
+  auto report = [&](const std::string& path, const std::vector<double>& t, double err) {
+    const Stats q = stats(t);
+    rows.push_back({path, 1 / q.median, err});
+    csv.row({name, num(m.num_vertices()), num(S.size()), path, num(q.median * 1e3), num(q.p25 * 1e3),
+             num(q.p75 * 1e3), num(1 / q.median), num(err)});
+    std::printf("| %s | %s | %.0f | %.2g |\n", path.c_str(), fmt(q, 1e3, "%.3g").c_str(), 1 / q.median, err);
+    std::fflush(stdout);
+  };
+  {
+    CapacitanceSolver cma(sc.model, G);
+    cma.set_constraints(S);
+    std::vector<double> t;
+    Eigen::Matrix3Xd u;
+    for (int r = 0; r < reps; ++r) t.push_back(time_seconds([&] { u = cma.displacements(cma.solve(uS)); }));
+    report(std::string("dense (") + to_string(dense_sum_auto_path()) + ")", t, rms(u));
+  }
+  const SubdivisionHierarchy h = model_hierarchy(m);
+  for (const WaveletScene& w : wavelet_scenes(m, h, {0.002, 0.005, 0.01, 0.02, 0.05})) {
+    FastSummationSolver fs(w.model, h, G);
+    try {
+      fs.set_constraints(S);
+    } catch (const SingularCapacitanceError&) {
+      std::printf("| fast summation, %s | refused (singular capacitance) | | |\n", w.name.c_str());
+      continue;
+    }
+    std::vector<double> t;
+    Eigen::Matrix3Xd u;
+    for (int r = 0; r < reps; ++r) t.push_back(time_seconds([&] { u = fs.displacements(fs.solve(uS)); }));
+    report("fast summation, " + w.name, t, rms(u));
+  }
+  const Row* best = nullptr;
+  for (const Row& r : rows)
+    if (r.rms <= max_rms && (!best || r.hz > best->hz)) best = &r;
+  const std::string where = args.quick ? "quick run: " + name + ", s = " + std::to_string(S.size()) + " (not the 10k model); "
+                                       : name + ", s = " + std::to_string(S.size()) + "; ";
+  std::vector<SummaryItem> out;
+  out.push_back({"full_deformation_10k_s100_hz", best ? best->hz : NAN,
+                 where + (best ? best->path + ", the fastest path at <= 5 % RMS error" : "no path at <= 5 % RMS error")});
+  out.push_back({"full_deformation_10k_s100_rms", best ? best->rms : NAN, ""});
+  out.push_back({"full_deformation_10k_s100_dense_hz", rows[0].hz, where + rows[0].path});
+  out.push_back({"full_deformation_10k_s100_dense_rms", rows[0].rms, ""});
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Args args = parse_args(argc, argv, "bench_scaling [--quick] [--out DIR]");
+  bool only_dense = false;
+  const Args args = parse_args(argc, argv, "bench_scaling [--quick] [--only-dense-sum] [--out DIR]", [&](int i) {
+    if (std::strcmp(argv[i], "--only-dense-sum")) return -1;
+    only_dense = true;
+    return 0;
+  });
   try {
-    Csv pre(args, "scaling_precompute", {"model", "n", "method", "seconds", "peak_mib", "file_mib"});
-    Csv sum(args, "scaling_summation", {"model", "n", "s", "median_us", "p25_us", "p75_us"});
-    Csv fsum(args, "scaling_fast_summation", {"model", "n", "eps", "nnz_per_column", "fast_median_us", "fast_p25_us",
-                                              "fast_p75_us", "dense_median_us", "dense_p25_us", "dense_p75_us", "ifwt_us",
-                                              "sparse_us"});
-    Csv cap(args, "scaling_capacitance", {"model", "n", "s", "fresh_median_us", "fresh_p25_us", "fresh_p75_us",
-                                          "update_median_us", "update_p25_us", "update_p75_us"});
-    precompute(args, pre);
-    std::vector<std::pair<std::string, FemScene>> scenes;
-    for (int l = 2; l <= (args.quick ? 3 : 4); ++l)
-      scenes.emplace_back("nodule L" + std::to_string(l), fem_scene(nodule(l).mesh, 0.4, GFPrecision::Float32));
-    if (!args.quick) scenes.emplace_back("icosphere L3", fem_scene(icosphere(3), 0.4, GFPrecision::Float32));
-    summation(args, sum, scenes);
-    capacitance(args, cap, scenes.back().first, scenes.back().second);
-    fast_summation(args, fsum);
+    if (!only_dense) {
+      Csv pre(args, "scaling_precompute", {"model", "n", "method", "seconds", "peak_mib", "file_mib"});
+      Csv sum(args, "scaling_summation", {"model", "n", "s", "median_us", "p25_us", "p75_us"});
+      Csv fsum(args, "scaling_fast_summation", {"model", "n", "eps", "nnz_per_column", "fast_median_us", "fast_p25_us",
+                                                "fast_p75_us", "dense_median_us", "dense_p25_us", "dense_p75_us",
+                                                "ifwt_us", "sparse_us"});
+      Csv cap(args, "scaling_capacitance", {"model", "n", "s", "fresh_median_us", "fresh_p25_us", "fresh_p75_us",
+                                            "update_median_us", "update_p25_us", "update_p75_us"});
+      precompute(args, pre);
+      std::vector<std::pair<std::string, FemScene>> scenes;
+      for (int l = 2; l <= (args.quick ? 3 : 4); ++l)
+        scenes.emplace_back("nodule L" + std::to_string(l), fem_scene(nodule(l).mesh, 0.4, GFPrecision::Float32));
+      if (!args.quick) scenes.emplace_back("icosphere L3", fem_scene(icosphere(3), 0.4, GFPrecision::Float32));
+      summation(args, sum, scenes);
+      capacitance(args, cap, scenes.back().first, scenes.back().second);
+      fast_summation(args, fsum);
+    }
+    Csv band(args, "scaling_bandwidth", {"n", "s", "kernel", "gf_bytes", "stream_gbps", "cold_median_us", "cold_p25_us",
+                                         "cold_p75_us", "cold_fraction", "hot_median_us", "hot_p25_us", "hot_p75_us",
+                                         "hot_fraction"});
+    Csv full(args, "full_deformation", {"model", "n", "s", "path", "median_ms", "p25_ms", "p75_ms", "hz", "rms"});
+    const double fraction = bandwidth(args, band);
+    std::vector<SummaryItem> items = {
+        {"dense_sum_bandwidth_fraction", fraction,
+         std::string(args.quick ? "quick run; " : "") + "synthetic float32 GFs, n = 10242, s = 100, cold, " +
+             to_string(dense_sum_auto_path()) + " path, over the single-thread streaming read bandwidth"}};
+    for (SummaryItem& it : full_deformation(args, full)) items.push_back(std::move(it));
+    write_summary(args, items);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_scaling: %s\n", e.what());
     return 1;
