@@ -21,10 +21,12 @@ struct Avx2Pass {
   template <int K>
   struct Pass {
     // 16 rows per iteration: one 64-byte line of each float column (two of a double one).
-    DGF_AVX2 static void run(const T* const* c, const double* w, std::size_t rows, double* __restrict y) {
+    DGF_AVX2 static void run(const T* const* c, const double* w, std::size_t r0, std::size_t rows,
+                             double* __restrict y) {
       const T* p[K];
       __m256d wk[K];
-      for (int k = 0; k < K; ++k) p[k] = c[k], wk[k] = _mm256_set1_pd(w[k]);
+      for (int k = 0; k < K; ++k) p[k] = c[k] + r0, wk[k] = _mm256_set1_pd(w[k]);
+      y += r0;
       std::size_t i = 0;
       for (; i + 16 <= rows; i += 16) {
         __m256d a[4];

@@ -16,10 +16,11 @@ template <class T>
 struct PortablePass {
   template <int K>
   struct Pass {
-    static void run(const T* const* c, const double* w, std::size_t rows, double* __restrict y) {
+    static void run(const T* const* c, const double* w, std::size_t r0, std::size_t rows, double* __restrict y) {
       const T* p[K];
       double wk[K];
-      for (int k = 0; k < K; ++k) p[k] = c[k], wk[k] = w[k];
+      for (int k = 0; k < K; ++k) p[k] = c[k] + r0, wk[k] = w[k];
+      y += r0;
       for (std::size_t i = 0; i < rows; ++i) {
         double acc = y[i];
         for (int k = 0; k < K; ++k) acc += wk[k] * static_cast<double>(p[k][i]);

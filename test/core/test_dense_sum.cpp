@@ -1,7 +1,8 @@
 // The blocked dense-sum kernel (dense_sum_kernel.h) against a plain column-by-column
 // double loop, on sizes that exercise its edges: column counts that are not a multiple of
 // the 4 columns per pass, row counts that are not a multiple of the vector width or of
-// its 16-row iterations (so columns start unaligned), s = 0, 1, 3, 100 vertices.
+// its 16-row iterations (so columns start unaligned) or of the row tiles, s = 0, 1, 3, 100
+// vertices.
 #include <gtest/gtest.h>
 
 #include <cfloat>
@@ -36,7 +37,8 @@ void check_sizes(DenseSumPath path) {
   std::normal_distribution<double> N;
   for (int s : {0, 1, 3, 100}) {
     for (int cols : {3 * s, 3 * s + 1, 3 * s + 2}) {
-      for (int rows : {0, 1, 3, 7, 15, 17, 33, 1001}) {
+      for (int rows : {0, 1, 3, 7, 15, 17, 33, 1001, 70001}) {
+        if (rows > 1001 && s > 1) continue;  // more than two row tiles: the few-column cases
         Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> m(rows, cols);
         for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<Scalar>(N(rng));
         Eigen::VectorXd w(cols), y0(rows);

@@ -5,7 +5,8 @@
 // bandwidth, not arithmetic. The kernel therefore
 //  - sums several columns per pass over y (4 here), so y is read and written once per 4
 //    columns instead of once per column, and each pass streams 4 columns sequentially
-//    (few, long, ascending streams: what the hardware prefetchers follow);
+//    (few, long, ascending streams: what the hardware prefetchers follow); rows go in
+//    tiles of 32k, so the part of y a pass updates stays in L2 on large models;
 //  - on CPUs with AVX2 and FMA (detected at run time, __builtin_cpu_supports) uses a path
 //    compiled for that target alone (dense_sum_avx2.cpp, function target attributes: the
 //    package stays built for generic x86-64, no -march=native), else a portable loop;
