@@ -4,12 +4,25 @@
 // beside the timing it precedes (on a shared machine the bandwidth varies with the load).
 #pragma once
 
+#include <time.h>
+
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "bench_common.h"
 
 namespace deformable_gf::bench {
+
+/// CPU time [s] of the calling thread spent in f: on a shared machine a preempted run
+/// counts only the time it ran (a thread stalled on memory is running).
+inline double thread_seconds(const std::function<void()>& f) {
+  timespec a{}, b{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
+  f();
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
+  return (b.tv_sec - a.tv_sec) + 1e-9 * (b.tv_nsec - a.tv_nsec);
+}
 
 class StreamBuffer {
  public:
@@ -22,13 +35,12 @@ class StreamBuffer {
   /// Reads the whole buffer front to back in pieces of `piece_bytes`, each as `streams`
   /// (1 or 4) equal parts read side by side (one core reads faster from several
   /// sequential streams than from one: more misses in flight), and appends each piece's
-  /// bandwidth [bytes/s] to `bw`. Pieces about as long as the timed sums keep a
-  /// preemption on the shared machine to an outlier the median drops. Reading it all
+  /// bandwidth [bytes/s, thread CPU time] to `bw`. Reading it all
   /// also evicts earlier data from the caches: the flush before a "cold" timing.
   void timed_read(int streams, std::vector<double>& bw, size_t piece_bytes = size_t(16) << 20) const {
     const size_t piece = piece_bytes / sizeof(std::uint64_t);
     for (size_t at = 0; at + piece <= words_.size(); at += piece) {
-      const double t = time_seconds([&] { sink_ = sink_ + read(words_.data() + at, piece, streams); });
+      const double t = thread_seconds([&] { sink_ = sink_ + read(words_.data() + at, piece, streams); });
       bw.push_back(piece * sizeof(std::uint64_t) / t);
     }
   }

@@ -236,7 +236,8 @@ double bandwidth(const Args& args, Csv& csv) {
               "16 MiB pieces: %.1f GB/s as one stream, %.1f GB/s as four side by side (medians over %zu pieces). "
               "Every cold sum follows a read of that buffer as four streams (the flush); the median bandwidth of "
               "the pieces of a row's flushes is the row's reference (the machine is shared: it varies with the "
-              "load). The kernel on this CPU: %s. Synthetic float32 GFs of 3n rows, 3s columns; GB/s = GF bytes "
+              "load). Times are the thread's CPU time (a preempted run counts only the time it ran). The kernel "
+              "on this CPU: %s. Synthetic float32 GFs of 3n rows, 3s columns; GB/s = GF bytes "
               "read per sum / time; hot: the same sum repeated at once (beyond the last-level cache it still "
               "streams from memory). Medians [p25, p75].\n\n"
               "| n | s | GF bytes per sum [MB] | kernel | cold [us] | cold [GB/s] | hot [us] | hot [GB/s] | "
@@ -279,8 +280,8 @@ double bandwidth(const Args& args, Csv& csv) {
       for (int r = 0; r < reps; ++r)  // side by side, alternating
         for (size_t k = 0; k < kernels.size(); ++k) {
           buf.timed_read(4, stream[k]);
-          cold[k].push_back(time_seconds([&] { y = kernels[k].second(); }));
-          hot[k].push_back(time_seconds([&] { y = kernels[k].second(); }));
+          cold[k].push_back(thread_seconds([&] { y = kernels[k].second(); }));
+          hot[k].push_back(thread_seconds([&] { y = kernels[k].second(); }));
         }
       const double bytes = 4.0 * m.rows() * cols.size();
       for (size_t k = 0; k < kernels.size(); ++k) {
