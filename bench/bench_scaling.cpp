@@ -264,12 +264,12 @@ double bandwidth(const Args& args, Csv& csv) {
       for (Eigen::Index c : cols) ptr.push_back(m.data() + c * m.rows());
       const std::vector<std::pair<std::string, std::function<Eigen::VectorXd()>>> kernels = {
           {"one axpy per column (previous)", [&] { return axpy_sum(m, cols, x); }},
-          {"blocked, portable", [&] {
+          {"blocked portable", [&] {
              Eigen::VectorXd y = Eigen::VectorXd::Zero(m.rows());
              dense_column_sum(ptr.data(), x.data(), ptr.size(), m.rows(), y.data(), DenseSumPath::Portable);
              return y;
            }},
-          {std::string("blocked, ") + to_string(dense_sum_auto_path()) + " (multiply_columns)",
+          {std::string("blocked ") + to_string(dense_sum_auto_path()) + " (multiply_columns)",
            [&] { return g.multiply_columns(cols, x); }}};
       // the kernels agree (double sums of the same floats)
       const Eigen::VectorXd y0 = kernels[0].second();
@@ -357,13 +357,13 @@ std::vector<SummaryItem> full_deformation(const Args& args, Csv& csv) {
     try {
       fs.set_constraints(S);
     } catch (const SingularCapacitanceError&) {
-      std::printf("| fast summation, %s | refused (singular capacitance) | | |\n", w.name.c_str());
+      std::printf("| fast summation (%s) | refused (singular capacitance) | | |\n", w.name.c_str());
       continue;
     }
     std::vector<double> t;
     Eigen::Matrix3Xd u;
     for (int r = 0; r < reps; ++r) t.push_back(time_seconds([&] { u = fs.displacements(fs.solve(uS)); }));
-    report("fast summation, " + w.name, t, rms(u));
+    report("fast summation (" + w.name + ")", t, rms(u));
   }
   const Row* best = nullptr;
   for (const Row& r : rows)
