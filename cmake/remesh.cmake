@@ -19,7 +19,8 @@ set_target_properties(gf_remesh PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  target_sources(test_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test/core/test_remesh.cpp)
+  target_sources(test_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test/core/test_remesh.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/test/core/test_remesh_thin.cpp)
   target_link_libraries(test_core deformable_gf_remesh)
   target_compile_definitions(test_core PRIVATE DGF_GF_REMESH="$<TARGET_FILE:gf_remesh>"
     DGF_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -2,7 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 #include <vector>
 
@@ -13,6 +15,7 @@ namespace deformable_gf {
 void project_along_normals(const SurfaceRayCaster& surface, const Eigen::Matrix3Xd& normals,
                            const Eigen::VectorXd& bounds, int first, int last, Eigen::Matrix3Xd& points,
                            ProjectionStats& stats) {
+  const double round_off = 1e-9 * surface.bounding_diagonal_m();
   for (int i = first; i < last; ++i) {
     const Eigen::Vector3d p = points.col(i), n = normals.col(i);
     const double b = bounds(i);
@@ -20,22 +23,33 @@ void project_along_normals(const SurfaceRayCaster& surface, const Eigen::Matrix3
       ++stats.misses;
       continue;
     }
+    // The closest surface point (Bullet sphere test) is the reference: every crossing of
+    // the normal is at least as far. A ray started on the surface does not report that
+    // crossing (Bullet skips t = 0), so on a part thinner than the bound its first hit is
+    // the far side; likewise a ray that misses the near sheet (at a sharp edge) reaches
+    // another one.
+    const std::optional<SurfacePoint> near = surface.closest_point(p, b);
+    if (!near) {
+      ++stats.misses;  // no surface within the bound
+      continue;
+    }
+    const Eigen::Vector3d c = surface_position(surface.mesh_m(), *near);
+    const double d = (c - p).norm();
     // The nearest crossing in either direction along the normal (two Bullet ray tests).
     const std::optional<SurfaceHit> out = surface.first_hit(p, p + b * n);
     const std::optional<SurfaceHit> in = surface.first_hit(p, p - b * n);
     const SurfaceHit* hit = nullptr;
     if (out && (!in || out->fraction <= in->fraction)) hit = &*out;
     else if (in) hit = &*in;
-    if (!hit) {
-      // A ray that starts on the surface (e.g. a Loop point on a flat part) may not report
-      // it: a point within 1e-9 of the diagonal of the surface is on it already.
-      const double on = 1e-9 * surface.bounding_diagonal_m();
-      if (surface.closest_point(p, on)) ++stats.hits;
-      else ++stats.misses;
-      continue;
-    }
-    stats.max_move = std::max(stats.max_move, hit->fraction * b);
-    points.col(i) = hit->position_m;
+    // The crossing along the normal is kept when it is the near sheet seen at up to 60
+    // degrees from its normal (at most twice the closest distance); otherwise the
+    // closest point is taken.
+    Eigen::Vector3d target = c;
+    if (d <= round_off) target = p;  // on the surface already
+    else if (hit && hit->fraction * b <= kMaxRayToNearest * d + round_off) target = hit->position_m;
+    else ++stats.nearest;
+    stats.max_move = std::max(stats.max_move, (target - p).norm());
+    points.col(i) = target;
     ++stats.hits;
   }
 }
@@ -44,6 +58,24 @@ namespace {
 
 Eigen::Vector3d face_normal(const Eigen::Matrix3Xd& p, const Eigen::Matrix3Xi& faces, int f) {
   return (p.col(faces(1, f)) - p.col(faces(0, f))).cross(p.col(faces(2, f)) - p.col(faces(0, f)));
+}
+
+// Pairs of faces sharing an edge (closed manifold: two per edge).
+std::vector<std::array<int, 2>> edge_neighbours(const Eigen::Matrix3Xi& faces) {
+  std::map<std::pair<int, int>, int> first;
+  std::vector<std::array<int, 2>> pairs;
+  for (int f = 0; f < faces.cols(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = faces(k, f), b = faces((k + 1) % 3, f);
+      const auto [it, inserted] = first.emplace(std::make_pair(std::min(a, b), std::max(a, b)), f);
+      if (!inserted) pairs.push_back({it->second, f});
+    }
+  return pairs;
+}
+
+// Whether two faces sharing an edge have (nearly) closed onto each other: a fin.
+bool is_fin(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return a.dot(b) < -std::cos(kMinDihedral) * a.norm() * b.norm();
 }
 
 }  // namespace
@@ -65,11 +97,22 @@ int revert_folds(const Eigen::Matrix3Xi& faces, int first_moved, const std::vect
     }
     return any;
   };
+  const std::vector<std::array<int, 2>> neighbours = edge_neighbours(faces);
   for (bool changed = true; changed;) {
     changed = false;
+    // Faces turn at most kMaxFaceTurn per level, so over several levels neighbours can fold
+    // onto each other; a fin that the last fallback does not have is undone.
+    for (const auto& [f, g] : neighbours)
+      if (is_fin(face_normal(points, faces, f), face_normal(points, faces, g)) &&
+          !is_fin(face_normal(fallbacks.back(), faces, f), face_normal(fallbacks.back(), faces, g))) {
+        changed |= fall_back(f);
+        changed |= fall_back(g);
+      }
     for (int f = 0; f < faces.cols(); ++f) {
-      const Eigen::Vector3d a = face_normal(fallbacks[0], faces, f), b = face_normal(points, faces, f);
-      if (b.dot(a) <= cos_limit * a.norm() * b.norm() && stage[faces(0, f)] + stage[faces(1, f)] + stage[faces(2, f)] == 0)
+      const Eigen::Vector3d a = face_normal(fallbacks.back(), faces, f), b = face_normal(points, faces, f);
+      // a face turned too far from its place in the last fallback, or collapsed to a sliver
+      // (whose computed normal is round-off)
+      if (b.dot(a) <= cos_limit * a.norm() * b.norm() || b.norm() <= kMinAreaRatio * a.norm())
         changed |= fall_back(f);
     }
     if (changed) continue;

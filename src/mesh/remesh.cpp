@@ -30,6 +30,19 @@ void check_options(const RemeshOptions& o) {
   if (!(o.hausdorff_error > 0 && o.hausdorff_error < 0.1))
     throw std::invalid_argument("remesh: hausdorff_error must be in (0, 0.1), got " +
                                 std::to_string(o.hausdorff_error));
+  if (!(o.max_hausdorff > 0 && o.max_hausdorff <= 1))
+    throw std::invalid_argument("remesh: max_hausdorff must be in (0, 1] (relative to the bounding-box diagonal), got " +
+                                std::to_string(o.max_hausdorff));
+  if (o.max_output_faces < 4)
+    throw std::invalid_argument("remesh: max_output_faces must be at least 4, got " + std::to_string(o.max_output_faces));
+  // F_L = 4^L F_0 with F_0 <= base_faces: the size is known before any work. Time and memory
+  // grow with it (the fold guard's and the Hausdorff distance's CGAL passes over all faces).
+  const long long faces = static_cast<long long>(o.base_faces) << (2 * o.levels);
+  if (faces > o.max_output_faces)
+    throw std::invalid_argument("remesh: the output would have up to " + std::to_string(faces) + " faces (" +
+                                std::to_string(o.base_faces) + " base faces x 4^" + std::to_string(o.levels) +
+                                "), more than max_output_faces " + std::to_string(o.max_output_faces) +
+                                "; lower --levels or --base-faces, or raise --max-output-faces if that size is meant");
 }
 
 // Refuses input the remesher cannot fit: everything but holes (those are handled by the caller).
@@ -56,9 +69,27 @@ void check_geometry(const TriangleMesh& m, const std::string& what, const std::s
   if (degenerate > 0)
     throw std::invalid_argument("remesh: " + what + " has " + plural(degenerate, "degenerate (zero-area) face") + hint);
   const int crossings = count_self_intersections(m);
-  if (crossings > 0)
-    throw std::invalid_argument("remesh: " + what + " self-intersects (" +
-                                plural(crossings, "pair") + " of intersecting faces)" + hint);
+  if (crossings == 0) return;
+  std::string cause;
+  const OutlierVertex out = farthest_outlier_vertex(m);
+  if (out.vertex >= 0)
+    cause = "; vertex " + std::to_string(out.vertex) + " is an outlier (" + std::to_string(out.distance) +
+            " from the bounding box of the others, whose diagonal is " + std::to_string(out.rest_diagonal) +
+            "): its faces span the gap; move it back onto the surface or remove it";
+  throw std::invalid_argument("remesh: " + what + " self-intersects (" + plural(crossings, "pair") +
+                              " of intersecting faces)" + cause + hint);
+}
+
+std::string percent(double fraction) {
+  std::ostringstream s;
+  s.precision(3);
+  s << 100 * fraction << "%";
+  return s.str();
+}
+
+std::string hausdorff_remedies(const RemeshOptions& o) {
+  return "; try a larger --base-faces (now " + std::to_string(o.base_faces) +
+         ": the base mesh's resolution bounds the fit), or raise --max-hausdorff if that error is acceptable";
 }
 
 TriangleMesh flipped(TriangleMesh m) {
@@ -67,6 +98,12 @@ TriangleMesh flipped(TriangleMesh m) {
 }
 
 }  // namespace
+
+std::string self_intersection_remedies(const RemeshOptions& o) {
+  // What is left after the fold guard is round-off-level touching where faces meet at small
+  // angles; it depends on the base mesh, not on the projection options.
+  return "; try another --base-faces (now " + std::to_string(o.base_faces) + ")";
+}
 
 long long loop_vertex_count(long long v0, long long e0, int levels) {
   long long p = 1;
@@ -96,7 +133,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& o) {
     check_geometry(r.surface, "the input with its holes filled", "");
   }
   std::string problem = check_closed_manifold(r.surface);
-  if (!problem.empty() && enclosed_volume(r.surface) < 0) {
+  if (problem.find("oriented inward") != std::string::npos) {  // not an outlier's negative volume
     r.surface = flipped(r.surface);
     rep.orientation_flipped = true;
     problem = check_closed_manifold(r.surface);
@@ -126,6 +163,9 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& o) {
     const Eigen::VectorXd bounds = (0.5 * length.cwiseQuotient(count)).cwiseMin(max_move);
     Eigen::Matrix3Xd points = base.vertices;
     project_along_normals(caster, vertex_normals(base), bounds, 0, base.num_vertices(), points, stats);
+    // The decimated positions passed check_geometry: as the fold guard's fallback they keep
+    // the base free of intersections, which every level then inherits (see revert_folds).
+    stats.reverted += revert_folds(base.faces, 0, {base.vertices}, points);
     base.vertices = points;
   }
   r.base = base;
@@ -136,6 +176,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& o) {
   rep.output_vertices = out.num_vertices();
   rep.output_faces = out.num_faces();
   rep.displaced_vertices = stats.hits - stats.reverted;
+  rep.closest_point_moves = stats.nearest;
   rep.reverted = stats.reverted;
   rep.misses = stats.misses;
   rep.max_move = stats.max_move;
@@ -145,6 +186,15 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& o) {
   rep.hausdorff_input_to_output = hausdorff_one_sided(r.surface, out, err);
   rep.hausdorff = std::max(rep.hausdorff_output_to_input, rep.hausdorff_input_to_output);
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::string refusal;  // built before r is moved into the exception
+  if (rep.output_self_intersections > 0 && !o.allow_self_intersections)
+    refusal = "remesh: the fitted mesh self-intersects (" + plural(rep.output_self_intersections, "pair") +
+              " of intersecting faces left after the fold guard)" + self_intersection_remedies(o);
+  else if (rep.hausdorff_relative() > o.max_hausdorff)
+    refusal = "remesh: the fitted mesh is " + percent(rep.hausdorff_relative()) +
+              " of the bounding-box diagonal from the input (Hausdorff distance " + std::to_string(rep.hausdorff) +
+              "), more than max_hausdorff " + percent(o.max_hausdorff) + hausdorff_remedies(o);
+  if (!refusal.empty()) throw RemeshRefused(refusal, std::move(r));
   return r;
 }
 
@@ -157,7 +207,7 @@ std::string RemeshReport::to_yaml() const {
     << "\norientation_flipped: " << (orientation_flipped ? "true" : "false") << "\nbase_vertices: " << base_vertices
     << "\nbase_faces: " << base_faces << "\noutput_vertices: " << output_vertices
     << "\noutput_faces: " << output_faces << "\ndisplaced_vertices: " << displaced_vertices
-    << "\nmisses: " << misses << "\nreverted: " << reverted << "\nmax_move: " << max_move
+    << "\nclosest_point_moves: " << closest_point_moves << "\nmisses: " << misses << "\nreverted: " << reverted << "\nmax_move: " << max_move
     << "\noutput_self_intersections: " << output_self_intersections << "\nbbox_diagonal: " << bbox_diagonal
     << "\nhausdorff: " << hausdorff << "\nhausdorff_relative: " << hausdorff_relative()
     << "\nhausdorff_output_to_input: " << hausdorff_output_to_input

@@ -35,6 +35,104 @@ Eigen::Matrix3Xd vertex_normals(const TriangleMesh& mesh) {
   return n;
 }
 
+namespace {
+
+// Connected components (vertices joined by edges); labels 0..count-1 by first vertex.
+std::vector<int> components(const TriangleMesh& mesh, int& count) {
+  std::vector<int> parent(mesh.num_vertices());
+  for (int v = 0; v < mesh.num_vertices(); ++v) parent[v] = v;
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 1; k < 3; ++k) parent[find(mesh.faces(k, f))] = find(mesh.faces(0, f));
+  std::vector<int> label(mesh.num_vertices(), -1), root_label(mesh.num_vertices(), -1);
+  count = 0;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    int& l = root_label[find(v)];
+    if (l < 0) l = count++;
+    label[v] = l;
+  }
+  return label;
+}
+
+// The outward test of a closed mesh: every component's signed volume, taken about one of its
+// own vertices (about the origin, a component far from it loses its volume to round-off).
+// A negative total means an inward orientation only if no vertex lies far from the rest and
+// no component is outward; those cases are named instead.
+std::string orientation_problem(const TriangleMesh& mesh) {
+  int n = 0;
+  const std::vector<int> label = components(mesh, n);
+  std::vector<int> anchor(n, -1), faces(n, 0);
+  for (int v = mesh.num_vertices() - 1; v >= 0; --v) anchor[label[v]] = v;
+  std::vector<double> volume(n, 0.0);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const int c = label[mesh.faces(0, f)];
+    const Eigen::Vector3d o = mesh.vertices.col(anchor[c]);
+    const Eigen::Vector3d p0 = mesh.vertices.col(mesh.faces(0, f)) - o, p1 = mesh.vertices.col(mesh.faces(1, f)) - o,
+                          p2 = mesh.vertices.col(mesh.faces(2, f)) - o;
+    volume[c] += p0.dot(p1.cross(p2)) / 6.0;
+    ++faces[c];
+  }
+  double total = 0;
+  for (double v : volume) total += v;
+  if (total > 0) return {};
+  std::ostringstream msg;
+  const OutlierVertex out = farthest_outlier_vertex(mesh);
+  if (out.vertex >= 0) {
+    const Eigen::Vector3d x = mesh.vertices.col(out.vertex);
+    msg << "vertex " << out.vertex << " at (" << x.x() << ", " << x.y() << ", " << x.z() << ") is an outlier: it lies " << out.distance << " from the bounding box of the other vertices, whose diagonal is "
+        << out.rest_diagonal << "; its faces span the gap and make the enclosed volume negative (" << total
+        << "); move it back onto the surface or remove it";
+    return msg.str();
+  }
+  int inward = 0, worst = 0;
+  for (int c = 0; c < n; ++c)
+    if (volume[c] <= 0) ++inward, worst = volume[c] < volume[worst] ? c : worst;
+  if (inward < n) {
+    msg << inward << " of " << n << " connected components enclose negative volume (component of vertex "
+        << anchor[worst] << ", " << faces[worst] << " faces, volume " << volume[worst]
+        << ", outweighs the outward ones): reverse the faces of those components only";
+    return msg.str();
+  }
+  return "mesh is oriented inward (negative enclosed volume)";
+}
+
+}  // namespace
+
+OutlierVertex farthest_outlier_vertex(const TriangleMesh& mesh) {
+  OutlierVertex best;
+  const int n = mesh.num_vertices();
+  if (n < 3) return best;
+  // Per axis the two smallest and two largest coordinates: the box of all vertices but v.
+  Eigen::Matrix<int, 3, 2> lo, hi;  // ids of the smallest two / largest two
+  for (int a = 0; a < 3; ++a) {
+    lo.row(a) << -1, -1;
+    hi.row(a) << -1, -1;
+    for (int v = 0; v < n; ++v) {
+      const double x = mesh.vertices(a, v);
+      if (lo(a, 0) < 0 || x < mesh.vertices(a, lo(a, 0))) lo(a, 1) = lo(a, 0), lo(a, 0) = v;
+      else if (lo(a, 1) < 0 || x < mesh.vertices(a, lo(a, 1))) lo(a, 1) = v;
+      if (hi(a, 0) < 0 || x > mesh.vertices(a, hi(a, 0))) hi(a, 1) = hi(a, 0), hi(a, 0) = v;
+      else if (hi(a, 1) < 0 || x > mesh.vertices(a, hi(a, 1))) hi(a, 1) = v;
+    }
+  }
+  // Only a vertex extreme on some axis can lie outside the others' box.
+  for (int a = 0; a < 3; ++a)
+    for (int v : {lo(a, 0), hi(a, 0)}) {
+      Eigen::Vector3d bl, bh;
+      for (int b = 0; b < 3; ++b) {
+        bl(b) = mesh.vertices(b, lo(b, 0) == v ? lo(b, 1) : lo(b, 0));
+        bh(b) = mesh.vertices(b, hi(b, 0) == v ? hi(b, 1) : hi(b, 0));
+      }
+      const Eigen::Vector3d x = mesh.vertices.col(v);
+      const double gap = (x - x.cwiseMax(bl).cwiseMin(bh)).norm(), diagonal = (bh - bl).norm();
+      if (gap > diagonal && gap > best.distance) best = {v, gap, diagonal};
+    }
+  return best;
+}
+
 std::string check_closed_manifold(const TriangleMesh& mesh) {
   std::ostringstream msg;
   const int n = mesh.num_vertices();
@@ -101,8 +199,7 @@ std::string check_closed_manifold(const TriangleMesh& mesh) {
       return msg.str();
     }
   }
-  if (enclosed_volume(mesh) <= 0) return "mesh is oriented inward (negative enclosed volume)";
-  return {};
+  return orientation_problem(mesh);
 }
 
 double enclosed_volume(const TriangleMesh& mesh) {

@@ -33,6 +33,8 @@ void check_precompute_input(const TriangleMesh& surface_m, double nu) {
     throw std::invalid_argument("surface mesh is inverted (" + problem +
                                 "): refused; reverse the vertex order of every face so that the "
                                 "normals point outwards");
+  if (problem.find("outlier") != std::string::npos || problem.find("connected components") != std::string::npos)
+    throw std::invalid_argument("surface mesh refused: " + problem);  // closed, but misplaced or mixed orientation
   if (!problem.empty())
     throw std::invalid_argument("surface mesh is not closed and manifold: " + problem);
   // TetGen's test has absolute tolerances: run it on the surface TetGen will mesh (the unit

@@ -32,6 +32,10 @@ const char* kUsage =
     "  --scale S             multiply input coordinates by S (default 1)\n"
     "  --report FILE.yaml    also write the report (vertex counts, misses, Hausdorff distance) there\n"
     "  --base-output FILE    also write the base mesh (level 0) as OFF\n"
+    "  --max-hausdorff R     refuse an output farther than R of the bounding-box diagonal from\n"
+    "                        the input (two-sided Hausdorff distance; default 0.05)\n"
+    "  --max-output-faces N  refuse, before any work, an output of more than N faces\n"
+    "                        (base faces x 4^levels; default 1000000)\n"
     "  --allow-self-intersections  write the output even if the fitted mesh self-intersects\n"
     "                        (CGAL's exact test, or TetGen's check that gf_precompute applies)\n"
     "Outputs are written atomically, never over the input or a GF model file.\n"
@@ -49,13 +53,31 @@ void require_off(const std::string& what, const std::string& path) {
                                 "' is not supported; supported: .off (convert afterwards if you need another format)");
 }
 
+void print_summary(const std::string& in, const RemeshOptions& o, const RemeshReport& rep) {
+  std::printf("gf_remesh: %s: %d vertices, %d faces", in.c_str(), rep.input_vertices, rep.input_faces);
+  if (rep.holes_filled) std::printf("; %d holes filled (%d boundary edges, %d faces added)", rep.holes_filled,
+                                    rep.hole_boundary_edges, rep.hole_faces_added);
+  std::printf("\n  base mesh %d vertices, %d faces; %d levels -> %d vertices, %d faces\n", rep.base_vertices,
+              rep.base_faces, o.levels, rep.output_vertices, rep.output_faces);
+  std::printf("  displaced onto the input: %d vertices (%d of them to the closest surface point), %d without "
+              "surface within the bound (kept at the subdivision position), %d put back by the fold guard; "
+              "largest move %.4g\n", rep.displaced_vertices, rep.closest_point_moves, rep.misses, rep.reverted,
+              rep.max_move);
+  std::printf("  Hausdorff distance %.4g (%.3g%% of the bounding-box diagonal %.4g; gate %.3g%%); output->input "
+              "%.4g, input->output %.4g\n", rep.hausdorff, 100 * rep.hausdorff_relative(), rep.bbox_diagonal,
+              100 * o.max_hausdorff, rep.hausdorff_output_to_input, rep.hausdorff_input_to_output);
+  std::printf("  self-intersecting face pairs in the output: %d; %.2f s\n", rep.output_self_intersections,
+              rep.seconds);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
     auto args = cli::parse(argc, argv, {"--fill-holes", "--no-fill-holes", "--no-project-base",
                                         "--allow-self-intersections", "--help"},
-                           {"--base-faces", "--levels", "--max-displacement", "--scale", "--report", "--base-output"});
+                           {"--base-faces", "--levels", "--max-displacement", "--max-hausdorff", "--max-output-faces",
+                            "--scale", "--report", "--base-output"});
     const std::vector<std::string>& pos = args.positional;
     if (args.count("--help") || pos.size() != 2) {
       std::fprintf(stderr, "%s", kUsage);
@@ -82,6 +104,10 @@ int main(int argc, char** argv) {
     if (args.count("--base-faces")) o.base_faces = cli::to_int("--base-faces", args["--base-faces"]);
     if (args.count("--levels")) o.levels = cli::to_int("--levels", args["--levels"]);
     if (args.count("--max-displacement")) o.max_displacement = cli::to_double("--max-displacement", args["--max-displacement"]);
+    if (args.count("--max-hausdorff")) o.max_hausdorff = cli::to_double("--max-hausdorff", args["--max-hausdorff"]);
+    if (args.count("--max-output-faces"))
+      o.max_output_faces = cli::to_int("--max-output-faces", args["--max-output-faces"]);
+    o.allow_self_intersections = args.count("--allow-self-intersections") > 0;
     o.fill_holes = !args.count("--no-fill-holes");
     o.project_base = !args.count("--no-project-base");
     const double scale = args.count("--scale") ? cli::to_double("--scale", args["--scale"]) : 1.0;
@@ -89,35 +115,25 @@ int main(int argc, char** argv) {
 
     const std::string& in = pos[0];
     const TriangleMesh mesh = read_mesh(in, scale);
-    const RemeshResult r = remesh(mesh, o);
+    RemeshResult r;
+    try {
+      r = remesh(mesh, o);
+    } catch (const RemeshRefused& e) {
+      print_summary(in, o, e.result.report);
+      throw std::runtime_error(std::string(e.what()) + "; nothing written");
+    }
     const RemeshReport& rep = r.report;
-    std::printf("gf_remesh: %s: %d vertices, %d faces", in.c_str(), rep.input_vertices, rep.input_faces);
-    if (rep.holes_filled) std::printf("; %d holes filled (%d boundary edges, %d faces added)", rep.holes_filled,
-                                      rep.hole_boundary_edges, rep.hole_faces_added);
-    std::printf("\n  base mesh %d vertices, %d faces; %d levels -> %d vertices, %d faces\n", rep.base_vertices,
-                rep.base_faces, o.levels, rep.output_vertices, rep.output_faces);
-    std::printf("  displaced onto the input: %d vertices, %d without a hit within the bound (kept at the "
-                "subdivision position), %d put back by the fold guard; largest move %.4g\n", rep.displaced_vertices, rep.misses,
-                rep.reverted, rep.max_move);
-    std::printf("  Hausdorff distance %.4g (%.3g%% of the bounding-box diagonal %.4g); output->input %.4g, "
-                "input->output %.4g\n", rep.hausdorff, 100 * rep.hausdorff_relative(), rep.bbox_diagonal,
-                rep.hausdorff_output_to_input, rep.hausdorff_input_to_output);
-    std::printf("  self-intersecting face pairs in the output: %d; %.2f s\n", rep.output_self_intersections,
-                rep.seconds);
-    if (rep.output_self_intersections > 0 && !args.count("--allow-self-intersections"))
-      throw std::runtime_error("the fitted mesh self-intersects (" + std::to_string(rep.output_self_intersections) +
-                               " face pairs); try a larger --base-faces or a smaller --max-displacement "
-                               "(or --allow-self-intersections); nothing written");
+    print_summary(in, o, rep);
     // CGAL's exact test passes faces that nearly touch; TetGen's, which gf_precompute applies
     // to the unit-size surface before meshing, refuses them (measured: the bunny on a 104-face
     // base with 4 levels).
     const std::string tetgen = find_self_intersections(unit_surface(r.hierarchy.mesh, nullptr));
     std::printf("  TetGen's self-intersection check (the one gf_precompute applies): %s\n",
                 tetgen.empty() ? "passed" : tetgen.c_str());
-    if (!tetgen.empty() && !args.count("--allow-self-intersections"))
+    if (!tetgen.empty() && !o.allow_self_intersections)
       throw std::runtime_error("TetGen's check finds the fitted mesh self-intersecting (" + tetgen +
-                               "), so gf_precompute would refuse it; try another --base-faces or a smaller "
-                               "--max-displacement (or --allow-self-intersections); nothing written");
+                               "), so gf_precompute would refuse it" + self_intersection_remedies(o) +
+                               " (or --allow-self-intersections); nothing written");
     const std::string tetgen_yaml = "tetgen_self_intersection_check: " + std::string(tetgen.empty() ? "passed" : "failed");
     std::vector<std::string> comments = {"semi-regular mesh by gf_remesh from " + in + ": Loop levels 0.." +
                                          std::to_string(o.levels) + ", nested vertex ids"};

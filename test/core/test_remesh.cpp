@@ -308,7 +308,7 @@ TEST(Remesh, BunnyAtSmallSize) {
 TEST(Remesh, ToolWritesOffWithReportAndRefusesOpenInput) {
   const std::string out = "/tmp/dgf_remesh_tool.off", log = "/tmp/dgf_remesh_tool.log";
   const std::string cmd = std::string(DGF_GF_REMESH) + " " + DGF_DATA_DIR + "/bunny.off " + out +
-                          " --base-faces 200 --levels 1 --report /tmp/dgf_remesh_tool.yaml > " + log + " 2>&1";
+                          " --base-faces 320 --levels 1 --report /tmp/dgf_remesh_tool.yaml > " + log + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const TriangleMesh m = read_off(out);
   const std::string yaml = slurp("/tmp/dgf_remesh_tool.yaml");
@@ -329,18 +329,25 @@ TEST(Remesh, ToolWritesOffWithReportAndRefusesOpenInput) {
     std::remove(p);
 }
 
-TEST(Remesh, ToolRefusesAMeshThatTetGensCheckFindsSelfIntersecting) {
-  // The bunny on a 104-face base with 4 levels passes CGAL's exact test, but faces nearly
-  // touch and TetGen -d (gf_precompute's check) refuses it: gf_remesh must not write it.
-  const std::string out = "/tmp/dgf_remesh_tetgen.off", log = "/tmp/dgf_remesh_tetgen.log";
+TEST(Remesh, ToolGatesACoarseFitByItsHausdorffDistance) {
+  // The bunny on an 80-face base with 4 levels: 5.8% of the diagonal from the input (the ears),
+  // above the default gate of 5%: refused with the value; under a raised gate it is written
+  // and passes TetGen's check too.
+  const std::string out = "/tmp/dgf_remesh_gate.off", log = "/tmp/dgf_remesh_gate.log";
   std::remove(out.c_str());
   const std::string cmd = std::string(DGF_GF_REMESH) + " " + DGF_DATA_DIR + "/bunny.off " + out +
-                          " --base-faces 104 --levels 4 > " + log + " 2>&1";
-  EXPECT_NE(std::system(cmd.c_str()), 0);
-  const std::string text = slurp(log);
-  EXPECT_NE(text.find("self-intersecting face pairs in the output: 0"), std::string::npos) << text;
-  EXPECT_NE(text.find("TetGen's check finds the fitted mesh self-intersecting"), std::string::npos) << text;
+                          " --base-faces 80 --levels 4";
+  EXPECT_NE(std::system((cmd + " > " + log + " 2>&1").c_str()), 0);
+  std::string text = slurp(log);
+  EXPECT_NE(text.find("more than max_hausdorff 5%"), std::string::npos) << text;
   EXPECT_FALSE(std::ifstream(out).good()) << "written despite the refusal";
+  ASSERT_EQ(std::system((cmd + " --max-hausdorff 0.07 > " + log + " 2>&1").c_str()), 0) << slurp(log);
+  text = slurp(log);
+  EXPECT_NE(text.find("TetGen's self-intersection check (the one gf_precompute applies): passed"), std::string::npos)
+      << text;
+  const TriangleMesh m = read_off(out);
+  EXPECT_EQ(m.num_faces() % 256, 0);  // 4^4 F_0
+  std::remove(out.c_str());
   std::remove(log.c_str());
 }
 

@@ -6,7 +6,9 @@
 // Library deformable_gf_remesh (links deformable_gf_contact and CGAL).
 #pragma once
 
+#include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "deformable_gf/mesh/loop_subdivision.h"
 #include "deformable_gf/mesh/triangle_mesh.h"
@@ -21,6 +23,10 @@ struct RemeshOptions {
   double max_displacement = 0.05;  ///< bound on a vertex's move along its normal, relative to the bounding-box diagonal
                                    ///< (also never more than the vertex's parent edge length)
   double hausdorff_error = 1e-4;   ///< error bound of the Hausdorff distance, relative to the diagonal
+  double max_hausdorff = 0.05;     ///< quality gate: largest two-sided Hausdorff distance output <-> input,
+                                   ///< relative to the diagonal, in (0, 1]
+  long long max_output_faces = 1000000;  ///< refused before any work when base_faces * 4^levels exceeds it
+  bool allow_self_intersections = false;  ///< return an output that self-intersects instead of refusing it
 };
 
 struct RemeshReport {
@@ -32,7 +38,9 @@ struct RemeshReport {
   int output_vertices = 0, output_faces = 0;
   int displaced_vertices = 0;  ///< vertices moved onto the input surface by a ray hit
   int misses = 0;              ///< vertices with no hit within the bound (kept at the subdivision position)
-  int reverted = 0;            ///< hits taken back because a face would have folded (kept at the subdivision position)
+  int closest_point_moves = 0; ///< of the displaced, moved to the closest surface point instead of along the normal
+  int reverted = 0;            ///< moves taken back by the fold guard (vertex at the Loop prediction, the parent
+                               ///< edge's midpoint, or for the base its decimated position)
   double max_move = 0;         ///< largest move along a normal (mesh units)
   int output_self_intersections = 0;  ///< intersecting face pairs of the output (CGAL), 0 when sound
   double bbox_diagonal = 0;
@@ -52,14 +60,28 @@ struct RemeshResult {
   RemeshReport report;
 };
 
+/// An output remesh() refuses: self-intersecting (unless allowed) or farther from the input
+/// than max_hausdorff. The message names the measured value; `result` is the refused output.
+struct RemeshRefused : std::runtime_error {
+  RemeshRefused(const std::string& what, RemeshResult r) : std::runtime_error(what), result(std::move(r)) {}
+  RemeshResult result;
+};
+
 /// Remeshes `input`. Throws std::invalid_argument with a message naming the problem for:
 /// options out of range; an empty mesh, out-of-range indices or non-finite coordinates;
 /// non-manifold input (edges with more than two faces, vertices whose faces do not form one
 /// fan), inconsistently oriented faces; degenerate (zero-area) faces; self-intersections;
 /// open boundaries when fill_holes is false (naming how many holes and boundary edges) or
 /// when a hole cannot be filled; and a base mesh that is not closed, manifold and free of
-/// self-intersections (suggesting a larger base_faces).
+/// self-intersections (suggesting a larger base_faces); an output of more than
+/// max_output_faces faces (before any work). Throws RemeshRefused for an output that
+/// self-intersects (CGAL exact test; allow_self_intersections overrides) or whose Hausdorff
+/// distance from the input exceeds max_hausdorff of the bounding-box diagonal.
 RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options);
+
+/// What to suggest for a fitted mesh that self-intersects (CGAL's or TetGen's check):
+/// "; try ..." with the options that change the fit.
+std::string self_intersection_remedies(const RemeshOptions& options);
 
 /// Vertex count after L Loop steps of a closed base mesh: V_L = V_0 + E_0 (4^L - 1) / 3.
 long long loop_vertex_count(long long v0, long long e0, int levels);
