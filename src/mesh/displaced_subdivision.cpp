@@ -87,12 +87,15 @@ int revert_folds(const Eigen::Matrix3Xi& faces, int first_moved, const std::vect
   std::vector<int> stage(points.cols(), 0);  // 0: as given, k: fallbacks[k - 1]
   const int last = static_cast<int>(fallbacks.size());
   // Moves the face's displaced vertices one fallback further; false when none can move.
+  // A vertex moves at most one fallback per pass (it may be in several offending faces).
+  std::vector<char> moved(points.cols(), 0);
   auto fall_back = [&](int f) {
     bool any = false;
     for (int k = 0; k < 3; ++k) {
       const int v = faces(k, f);
-      if (v < first_moved || stage[v] == last) continue;
+      if (v < first_moved || stage[v] == last || moved[v]) continue;
       points.col(v) = fallbacks[stage[v]++].col(v);
+      moved[v] = 1;
       any = true;
     }
     return any;
@@ -100,6 +103,7 @@ int revert_folds(const Eigen::Matrix3Xi& faces, int first_moved, const std::vect
   const std::vector<std::array<int, 2>> neighbours = edge_neighbours(faces);
   for (bool changed = true; changed;) {
     changed = false;
+    std::fill(moved.begin(), moved.end(), 0);
     // Faces turn at most kMaxFaceTurn per level, so over several levels neighbours can fold
     // onto each other; a fin that the last fallback does not have is undone.
     for (const auto& [f, g] : neighbours)
@@ -116,6 +120,7 @@ int revert_folds(const Eigen::Matrix3Xi& faces, int first_moved, const std::vect
         changed |= fall_back(f);
     }
     if (changed) continue;
+    std::fill(moved.begin(), moved.end(), 0);
     TriangleMesh m;
     m.vertices = points;
     m.faces = faces;

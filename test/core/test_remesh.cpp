@@ -375,3 +375,30 @@ TEST(Remesh, FoldGuardPutsBackAFoldedVertex) {
     EXPECT_NE(std::string(e.what()).find("no fallback positions"), std::string::npos);
   }
 }
+
+TEST(Remesh, FoldGuardUndoesFinsAndCollapsedFaces) {
+  // Two faces on the edge (0,0,0)-(1,0,0), wings 100 degrees apart in the fallback; displaced,
+  // each wing turns 48 degrees (under the 60-degree limit) and they close to 4 degrees: a fin.
+  auto wing = [](double deg, double side) {
+    return Eigen::Vector3d(0.5, std::cos(deg * M_PI / 180), side * std::sin(deg * M_PI / 180));
+  };
+  Eigen::Matrix3Xd fallback(3, 4), points(3, 4);
+  fallback << Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), wing(50, 1), wing(50, -1);
+  points << Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), wing(2, 1), wing(2, -1);
+  Eigen::Matrix3Xi faces(3, 2);
+  faces << 0, 1, 1, 0, 2, 3;
+  Eigen::Matrix3Xd p = points;
+  EXPECT_EQ(revert_folds(faces, 2, {fallback}, p), 2);
+  EXPECT_EQ(p, fallback);
+  // 20 degrees apart is no fin: kept
+  points.col(2) = wing(10, 1);
+  points.col(3) = wing(10, -1);
+  p = points;
+  EXPECT_EQ(revert_folds(faces, 2, {fallback}, p), 0);
+  EXPECT_EQ(p, points);
+  // a wing moved onto the edge collapses its face
+  points.col(2) << 0.5, 0, 0;
+  p = points;
+  EXPECT_EQ(revert_folds(faces, 2, {fallback}, p), 1);
+  EXPECT_EQ(p.col(2), fallback.col(2));
+}

@@ -5,6 +5,8 @@
 // outlier vertex.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -153,7 +155,7 @@ TEST(RemeshThin, FandiskLikeWithDefaultsPassesTetGenAndTheGate) {
 TEST(RemeshThin, HausdorffGateRefusesWithTheMeasuredValue) {
   const TriangleMesh in = fandisk_like();
   RemeshOptions o;
-  o.base_faces = 200;
+  o.base_faces = 1000;
   o.levels = 1;
   const RemeshResult ok = remesh(in, o);  // passes the default gate
   const double measured = ok.report.hausdorff_relative();
@@ -179,7 +181,7 @@ TEST(RemeshThin, HausdorffGateRefusesWithTheMeasuredValue) {
   char gate[32];
   std::snprintf(gate, sizeof gate, "%.6g", 0.5 * measured);
   const test::ToolRun run = test::run(std::string(DGF_GF_REMESH) + " " + input + " " + out +
-                                      " --base-faces 200 --levels 1 --max-hausdorff " + gate);
+                                      " --base-faces 1000 --levels 1 --max-hausdorff " + gate);
   EXPECT_EQ(run.status, 1) << run.output;
   EXPECT_NE(run.output.find("more than max_hausdorff"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("nothing written"), std::string::npos) << run.output;
