@@ -190,7 +190,7 @@ TEST(ToolSafety, FailedWritesLeaveNoPartialOrTemporaryFileAndFail) {
       {std::string(DGF_GF_COMPRESS) + " --epsilon 0.1 " + model + " " + d + "/out.h5", d + "/out.h5"},
       {std::string(DGF_GF_MERGE) + " " + d + "/out.h5 " + d + "/s0.h5 " + d + "/s1.h5", d + "/out.h5"},
       {std::string(DGF_GF_REMESH) + " " + d + "/in.off " + d + "/out.off --base-faces 32 --levels 2 "
-           "--allow-self-intersections", d + "/out.off"}};
+           "--allow-self-intersections --max-hausdorff 1", d + "/out.off"}};  // a coarse fit, past the gate
   for (const Case& k : cases) {
     const ToolRun ok = run(k.cmd);  // the tool works without the limit
     ASSERT_EQ(ok.status, 0) << k.cmd << "\n" << ok.output;
