@@ -42,9 +42,13 @@ void check_support_holds(const TriangleMesh& surface, const std::vector<int>& fi
   std::vector<double> volume(n, 0.0);  // signed volume per component root
   std::vector<int> size(n, 0);
   for (int f = 0; f < surface.num_faces(); ++f) {
-    const Eigen::Vector3d a = surface.vertices.col(surface.faces(0, f)), b = surface.vertices.col(surface.faces(1, f)),
-                          c = surface.vertices.col(surface.faces(2, f));
-    volume[find(surface.faces(0, f))] += a.dot(b.cross(c)) / 6.0;
+    // about a vertex of the component itself: a far part keeps its sign under round-off
+    const int r = find(surface.faces(0, f));
+    const Eigen::Vector3d o = surface.vertices.col(r);
+    const Eigen::Vector3d a = surface.vertices.col(surface.faces(0, f)) - o,
+                          b = surface.vertices.col(surface.faces(1, f)) - o,
+                          c = surface.vertices.col(surface.faces(2, f)) - o;
+    volume[r] += a.dot(b.cross(c)) / 6.0;
   }
   std::vector<std::vector<int>> held(n);
   for (int v = 0; v < n; ++v) ++size[find(v)];
@@ -77,6 +81,8 @@ void check_precompute_input(const TriangleMesh& surface_m, double nu) {
     throw std::invalid_argument("surface mesh is inverted (" + problem +
                                 "): refused; reverse the vertex order of every face so that the "
                                 "normals point outwards");
+  if (problem.find("outlier") != std::string::npos || problem.find("connected components") != std::string::npos)
+    throw std::invalid_argument("surface mesh refused: " + problem);  // closed, but misplaced or mixed orientation
   if (!problem.empty())
     throw std::invalid_argument("surface mesh is not closed and manifold: " + problem);
   // TetGen's test has absolute tolerances: run it on the surface TetGen will mesh (the unit

@@ -308,7 +308,7 @@ TEST(Remesh, BunnyAtSmallSize) {
 TEST(Remesh, ToolWritesOffWithReportAndRefusesOpenInput) {
   const std::string out = "/tmp/dgf_remesh_tool.off", log = "/tmp/dgf_remesh_tool.log";
   const std::string cmd = std::string(DGF_GF_REMESH) + " " + DGF_DATA_DIR + "/bunny.off " + out +
-                          " --base-faces 200 --levels 1 --report /tmp/dgf_remesh_tool.yaml > " + log + " 2>&1";
+                          " --base-faces 320 --levels 1 --report /tmp/dgf_remesh_tool.yaml > " + log + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const TriangleMesh m = read_off(out);
   const std::string yaml = slurp("/tmp/dgf_remesh_tool.yaml");
@@ -329,18 +329,25 @@ TEST(Remesh, ToolWritesOffWithReportAndRefusesOpenInput) {
     std::remove(p);
 }
 
-TEST(Remesh, ToolRefusesAMeshThatTetGensCheckFindsSelfIntersecting) {
-  // The bunny on a 104-face base with 4 levels passes CGAL's exact test, but faces nearly
-  // touch and TetGen -d (gf_precompute's check) refuses it: gf_remesh must not write it.
-  const std::string out = "/tmp/dgf_remesh_tetgen.off", log = "/tmp/dgf_remesh_tetgen.log";
+TEST(Remesh, ToolGatesACoarseFitByItsHausdorffDistance) {
+  // The bunny on an 80-face base with 4 levels: 5.8% of the diagonal from the input (the ears),
+  // above the default gate of 5%: refused with the value; under a raised gate it is written
+  // and passes TetGen's check too.
+  const std::string out = "/tmp/dgf_remesh_gate.off", log = "/tmp/dgf_remesh_gate.log";
   std::remove(out.c_str());
   const std::string cmd = std::string(DGF_GF_REMESH) + " " + DGF_DATA_DIR + "/bunny.off " + out +
-                          " --base-faces 104 --levels 4 > " + log + " 2>&1";
-  EXPECT_NE(std::system(cmd.c_str()), 0);
-  const std::string text = slurp(log);
-  EXPECT_NE(text.find("self-intersecting face pairs in the output: 0"), std::string::npos) << text;
-  EXPECT_NE(text.find("TetGen's check finds the fitted mesh self-intersecting"), std::string::npos) << text;
+                          " --base-faces 80 --levels 4";
+  EXPECT_NE(std::system((cmd + " > " + log + " 2>&1").c_str()), 0);
+  std::string text = slurp(log);
+  EXPECT_NE(text.find("more than max_hausdorff 5%"), std::string::npos) << text;
   EXPECT_FALSE(std::ifstream(out).good()) << "written despite the refusal";
+  ASSERT_EQ(std::system((cmd + " --max-hausdorff 0.07 > " + log + " 2>&1").c_str()), 0) << slurp(log);
+  text = slurp(log);
+  EXPECT_NE(text.find("TetGen's self-intersection check (the one gf_precompute applies): passed"), std::string::npos)
+      << text;
+  const TriangleMesh m = read_off(out);
+  EXPECT_EQ(m.num_faces() % 256, 0);  // 4^4 F_0
+  std::remove(out.c_str());
   std::remove(log.c_str());
 }
 
@@ -367,4 +374,31 @@ TEST(Remesh, FoldGuardPutsBackAFoldedVertex) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("no fallback positions"), std::string::npos);
   }
+}
+
+TEST(Remesh, FoldGuardUndoesFinsAndCollapsedFaces) {
+  // Two faces on the edge (0,0,0)-(1,0,0), wings 100 degrees apart in the fallback; displaced,
+  // each wing turns 48 degrees (under the 60-degree limit) and they close to 4 degrees: a fin.
+  auto wing = [](double deg, double side) {
+    return Eigen::Vector3d(0.5, std::cos(deg * M_PI / 180), side * std::sin(deg * M_PI / 180));
+  };
+  Eigen::Matrix3Xd fallback(3, 4), points(3, 4);
+  fallback << Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), wing(50, 1), wing(50, -1);
+  points << Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), wing(2, 1), wing(2, -1);
+  Eigen::Matrix3Xi faces(3, 2);
+  faces << 0, 1, 1, 0, 2, 3;
+  Eigen::Matrix3Xd p = points;
+  EXPECT_EQ(revert_folds(faces, 2, {fallback}, p), 2);
+  EXPECT_EQ(p, fallback);
+  // 20 degrees apart is no fin: kept
+  points.col(2) = wing(10, 1);
+  points.col(3) = wing(10, -1);
+  p = points;
+  EXPECT_EQ(revert_folds(faces, 2, {fallback}, p), 0);
+  EXPECT_EQ(p, points);
+  // a wing moved onto the edge collapses its face
+  points.col(2) << 0.5, 0, 0;
+  p = points;
+  EXPECT_EQ(revert_folds(faces, 2, {fallback}, p), 1);
+  EXPECT_EQ(p.col(2), fallback.col(2));
 }
