@@ -82,6 +82,7 @@ target_link_libraries(deformable_gf_core PRIVATE ${HDF5_C_LIBRARIES} assimp Open
 add_library(deformable_gf_precompute
   src/precompute/tet_mesh.cpp
   src/precompute/linear_elasticity.cpp
+  src/precompute/support_factor.cpp
   src/precompute/fem_precompute.cpp
   src/precompute/rbvp_setup.cpp
   src/precompute/column_plan.cpp
@@ -177,6 +178,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_child_process.cpp
     test/core/test_model_file.cpp
     test/core/test_fem.cpp
+    test/core/test_support_factor.cpp
     test/core/test_bem.cpp
     test/core/test_verification.cpp
     test/core/test_precompute_runs.cpp

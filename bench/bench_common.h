@@ -1,6 +1,7 @@
 // Shared helpers of the benchmark suite (scripts/run_benchmarks.sh): command-line
 // options every suite bench takes (--quick, --out DIR), order statistics of timings,
-// CSV output that scripts/bench_report.py reads, and the process's resident memory.
+// CSV output and headline numbers (summary_<bench>.json) that scripts/bench_report.py
+// reads, the BLAS thread count, and the process's resident memory.
 #pragma once
 
 #include <algorithm>
@@ -10,10 +11,12 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <dlfcn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -60,7 +63,7 @@ inline Args parse_args(int argc, char** argv, const char* usage,
 
 /// Order statistics of a sample (any unit).
 struct Stats {
-  double median = NAN, p25 = NAN, p75 = NAN, p99 = NAN, max = NAN, min = NAN;
+  double median = NAN, p25 = NAN, p75 = NAN, p99 = NAN, p999 = NAN, max = NAN, min = NAN;
   size_t count = 0;
 };
 
@@ -74,6 +77,7 @@ inline Stats stats(std::vector<double> t) {
   s.p25 = q(0.25);
   s.p75 = q(0.75);
   s.p99 = q(0.99);
+  s.p999 = q(0.999);
   s.max = t.back();
   s.min = t.front();
   return s;
@@ -121,6 +125,60 @@ inline std::string num(double v) {
 inline std::string num(long v) { return std::to_string(v); }
 inline std::string num(int v) { return std::to_string(v); }
 inline std::string num(size_t v) { return std::to_string(v); }
+
+/// Headline numbers of a bench for docs/benchmarks/summary.json: DIR/summary_NAME.json, a
+/// flat JSON object of key -> number (null for a non-finite one) plus key + "_note" ->
+/// string; scripts/bench_report.py merges every bench's file. Without --out nothing is
+/// written.
+class Summary {
+ public:
+  Summary(const Args& args, const std::string& bench)
+      : path_(args.out.empty() ? "" : args.out + "/summary_" + bench + ".json") {}
+  void set(const std::string& key, double value, const std::string& note) {
+    values_[key] = value;
+    notes_[key] = note;
+  }
+  /// Writes the file (once every key is set); throws if it cannot.
+  void write() const {
+    if (path_.empty()) return;
+    std::ofstream f(path_);
+    if (!f) throw std::runtime_error("cannot write " + path_);
+    const char* sep = "{\n";
+    for (const auto& [k, v] : values_) {
+      char b[48];
+      std::snprintf(b, sizeof b, "%.6g", v);
+      f << sep << "  \"" << k << "\": " << (std::isfinite(v) ? b : "null") << ",\n  \"" << k << "_note\": \""
+        << escaped(notes_.at(k)) << "\"";
+      sep = ",\n";
+    }
+    f << (values_.empty() ? "{}\n" : "\n}\n");
+    if (!f) throw std::runtime_error("cannot write " + path_);
+  }
+
+ private:
+  static std::string escaped(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+      if (c == '"' || c == '\\') o += '\\';
+      o += c == '\n' ? ' ' : c;
+    }
+    return o;
+  }
+  std::string path_;
+  std::map<std::string, double> values_;
+  std::map<std::string, std::string> notes_;
+};
+
+/// Sets OpenBLAS's thread count (openblas_set_num_threads, looked up at run time: the
+/// LAPACK the libraries link may be another implementation) and returns what was done,
+/// for the bench's header. The real-time paths run single-threaded BLAS/LAPACK.
+inline std::string set_blas_threads(int n) {
+  using SetThreads = void (*)(int);
+  const auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (!f) return "BLAS is not OpenBLAS (no openblas_set_num_threads): its default threading";
+  f(n);
+  return "OpenBLAS threads: " + std::to_string(n) + " (openblas_set_num_threads)";
+}
 
 /// Current resident set size [MiB] from /proc/self/statm.
 inline double rss_mib() {

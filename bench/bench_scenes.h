@@ -85,6 +85,20 @@ inline std::vector<int> near_balls(const TriangleMesh& mesh, std::vector<int> fi
   return out;
 }
 
+/// The FEM scene (float32 GFs, nu = 0.4) of `mesh` [m] held at `fixed`, with GF columns
+/// only for the vertices balls of radius r at `centres` can reach (within 1% of the
+/// size) and the vertices `extra`: the benches' contactable subsets (thesis 2.1.6).
+inline FemScene contactable_scene(const TriangleMesh& mesh, const std::vector<int>& fixed,
+                                  const std::vector<Eigen::Vector3d>& centres, double r,
+                                  const std::vector<int>& extra = {}) {
+  const double size = (mesh.vertices.rowwise().maxCoeff() - mesh.vertices.rowwise().minCoeff()).maxCoeff();
+  std::vector<int> cols = near_balls(mesh, fixed, centres, r, 0.01 * size);
+  cols.insert(cols.end(), extra.begin(), extra.end());
+  std::sort(cols.begin(), cols.end());
+  cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+  return fem_scene(mesh, 0.4, GFPrecision::Float32, fixed, cols);
+}
+
 /// The `count` of `ids` nearest to the topmost (largest z) of them, positions `x`.
 inline std::vector<int> nearest_to_top(const Eigen::Matrix3Xd& x, std::vector<int> ids, int count) {
   const int top = *std::max_element(ids.begin(), ids.end(), [&](int a, int b) { return x(2, a) < x(2, b); });

@@ -290,9 +290,9 @@ def plot_baseline(raw, out):
         return [], ""
     models = list(dict.fromkeys(r["model"] for r in rows))
     fig, axes = plt.subplots(1, len(models), figsize=(6 * len(models), 4.5), squeeze=False, sharey=True)
-    keys = (("fem_ms", 1, "FEM re-solve"), ("cma_solve_ms", 1, "CMA contact solve"),
-            ("cma_deform_ms", 1, "CMA full deformation"), ("cap_force_us", 1e-3, "force from C^-1"),
-            ("haptic_force_us", 1e-3, "haptic buffer force"))
+    keys = (("naive_ms", 1, "naive FEM re-solve"), ("fair_ms", 1, "fair FEM (kept factor, Schur)"),
+            ("fair_reuse_ms", 1, "fair FEM + column reuse"), ("cma_frame_ms", 1, "CMA frame"),
+            ("cap_force_us", 1e-3, "force from C^-1"), ("haptic_buffer_us", 1e-3, "buffer evaluation"))
     for ax, model in zip(axes[0], models):
         mrows = [r for r in rows if r["model"] == model]
         w = 0.8 / len(mrows)
@@ -304,7 +304,7 @@ def plot_baseline(raw, out):
         ax.set_yscale("log")
         ax.set_title("%s, n = %s" % (model, mrows[0]["vertices"]))
         ax.legend(fontsize=7)
-    axes[0][0].set_ylabel("time per frame / per force [ms]")
+    axes[0][0].set_ylabel("time per frame / per evaluation [ms]")
     return [save(fig, out, "fem_baseline.png")], ""
 
 
@@ -422,34 +422,56 @@ def results(raw, runs, logs, mode):
 
     # -- peer baseline
     fb = read_csv(raw, "fem_baseline")
-    L += ["", "## Peer baseline: FEM re-solve per frame (CHOLMOD) vs the CMA", ""]
+    L += ["", "## Peer baseline: a fair FEM (kept CHOLMOD factor + Schur complement) vs the CMA", ""]
     if fb:
-        L += ["| model | n | GFs | s | FEM re-solve [ms] | CMA solve + deformation [ms] | speedup per frame | "
-              "force from C^-1 [us] | speedup per force | haptic buffer force [us] | speedup per haptic force | "
-              "max rel. error u / force |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        L += ["| model | n | GFs | s | fair FEM [ms] | fair FEM + column reuse [ms] | CMA frame [ms] | speed-up vs fair | "
+              "speed-up vs fair + reuse | max rel. error u / force | naive re-solve [ms] | fair vs naive (u / force) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in fb:
-            L.append("| %s | %s | %s | %s | %s | %s | %sx | %s | %sx | %s | %sx | %s / %s |" % (
+            L.append("| %s | %s | %s | %s | %s | %s | %s | %sx | %sx | %s / %s | %s | %s / %s |" % (
                 r["model"], r["vertices"], r["representation"] + (
                     " (%s frames refused)" % r["frames_refused"] if r.get("frames_refused", "0") != "0" else ""),
-                g(fl(r["s_median"])), g(fl(r["fem_ms"])),
-                g(fl(r["cma_solve_ms"]) + fl(r["cma_deform_ms"])), g(fl(r["speedup_frame"]), 4),
-                g(fl(r["cap_force_us"])), g(fl(r["speedup_cap_force"]), 4), g(fl(r["haptic_force_us"])),
-                g(fl(r["speedup_haptic_force"]), 4), g(fl(r["max_err_u"]), 2), g(fl(r["max_err_force"]), 2)))
-        part = [r for r in fb if r.get("fem_frames") and r["fem_frames"] != r["frames_in_contact"]]
+                g(fl(r["s_median"])), g(fl(r["fair_ms"])), g(fl(r["fair_reuse_ms"])), g(fl(r["cma_frame_ms"])),
+                g(fl(r["speedup_fair"]), 4), g(fl(r["speedup_fair_reuse"]), 4), g(fl(r["max_err_u"]), 2),
+                g(fl(r["max_err_force"]), 2), g(fl(r["naive_ms"])), g(fl(r["fair_vs_naive_u"]), 2),
+                g(fl(r["fair_vs_naive_force"]), 2)))
+        L += ["", "Fair FEM: the support's K_ff factored once (CHOLMOD), each frame's contact through the Schur "
+              "complement of its 3s DOFs; + column reuse: solved columns kept, keyed by DOF. CMA frame: capacitance "
+              "set-up of the frame's S (updated from the last frame's) + solve + full-surface deformation. The "
+              "naive re-solve (fresh factorisation per frame) only checks the fair solutions; no ratio is quoted "
+              "against it. Errors are against the fair FEM over every frame."]
+        part = [r for r in fb if r.get("naive_frames") and r["naive_frames"] != r["frames_in_contact"]]
         for r in part[:1]:
-            L += ["", "%s (%s vertices, GF columns for the %s vertices the sequence can reach, on the FEM "
-                  "re-solve's own TetGen mesh of %s nodes): the FEM was re-solved on %s of the %s frames in "
-                  "contact (one factorisation each); its errors are over those frames, the CMA's times over all." % (
-                      r["model"], r["vertices"], r["column_vertices"], r["tet_nodes"], r["fem_frames"],
-                      r["frames_in_contact"])]
+            L += ["", "The naive re-solve ran on %s of the %s frames in contact of %s (%s vertices, GF columns for "
+                  "the %s vertices the sequence can reach, on the FEM's own TetGen mesh of %s nodes)." % (
+                      r["naive_frames"], r["frames_in_contact"], r["model"], r["vertices"], r["column_vertices"],
+                      r["tet_nodes"])]
         L += ["", "Wavelet rows solve the dense row's active set and prescribed displacements of each frame with "
               "the fast-summation CMA (capacitance set-up by selective reconstruction, solve, fast summation)."]
     else:
         L.append("not run")
 
     # -- haptic latency
+    hs = read_csv(raw, "haptic_step")
+    L += ["", "## The whole haptic step when contact changes (graphics loop on the other core)", ""]
+    if hs:
+        L += ["| model | n | s | inverse cache | steps | p50 [us] | p99 [us] | p99.9 [us] | max [us] | "
+              "query / update / solve p50 [us] |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in hs:
+            if r["change"] != "both":
+                continue
+            L.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s / %s |" % (
+                r["model"], r["vertices"], r["s"], r["cache"], r["steps"], g(fl(r["p50_us"])), g(fl(r["p99_us"])),
+                g(fl(r["p999_us"])), g(fl(r["max_us"])), g(fl(r["query_p50_us"])), g(fl(r["update_p50_us"])),
+                g(fl(r["solve_p50_us"]))))
+        L += ["", "One step: Bullet query of the tool (broadphase + gaps), the capacitance update of a one-vertex "
+              "change (adds and deletes alternating), solve and force. Add and delete rows separately in "
+              "[bench_haptic_latency](benchmarks/bench_haptic_latency.md)."]
+    else:
+        L.append("not run")
     hl = read_csv(raw, "haptic_latency")
-    L += ["", "## Haptic latency (collision check + force) with the graphics loop on the other core", ""]
+    L += ["", "## Haptic buffer evaluation only, no contact change (collision check + buffer force), with the "
+          "graphics loop on the other core", ""]
     if hl:
         L += ["| model | n | GFs | s | steps | graphics frames | p50 [us] | p99 [us] | max [us] | "
               "p99 vs graphics idle |", "|---|---|---|---|---|---|---|---|---|---|"]
@@ -665,12 +687,61 @@ def results_large(raw, out, runs):
     return "\n".join(L) + "\n"
 
 
+def summary(raw, out, runs, command, date, mode):
+    """Merges the benches' summary_<bench>.json (flat: key -> number or null, key + "_note" ->
+    string) into OUT/summary.json with the command and date; a bench that failed in this
+    run contributes nothing (listed under "failed"). A malformed file or a key written by
+    two benches stops the report, naming them."""
+    import json
+    status = {r["bench"]: r["status"] for r in runs}
+    merged, source, failed = {}, {}, []
+    for f in sorted(os.listdir(raw)):
+        if not (f.startswith("summary_") and f.endswith(".json")):
+            continue
+        bench = f[len("summary_"):-len(".json")]
+        if status.get(bench, "0") != "0":
+            failed.append(bench)
+            continue
+        path = os.path.join(raw, f)
+        try:
+            with open(path) as h:
+                d = json.load(h)
+        except ValueError as e:
+            sys.exit("bench_report: %s is not JSON: %s" % (path, e))
+        if not isinstance(d, dict):
+            sys.exit("bench_report: %s is not a JSON object" % path)
+        for k, v in d.items():
+            ok = isinstance(v, str) if k.endswith("_note") else (v is None or (isinstance(v, (int, float))
+                                                                                and not isinstance(v, bool)))
+            if not ok:
+                sys.exit("bench_report: %s: key '%s' has a %s value (numbers, null, or a string for a *_note key)"
+                         % (path, k, type(v).__name__))
+            if isinstance(v, float) and not math.isfinite(v):
+                v = None  # json reads NaN and Infinity, which are not JSON
+            if k in merged:
+                sys.exit("bench_report: key '%s' written by both %s and %s" % (k, source[k], bench))
+            merged[k], source[k] = v, bench
+    doc = {"command": command, "date": date, "mode": mode}
+    rerun = rerun_note(raw)
+    if rerun:
+        doc["reruns"] = rerun.strip(" ()")
+    if failed:
+        doc["failed"] = failed
+    doc.update(merged)
+    doc["sources"] = {k: source[k] for k in merged if not k.endswith("_note")}
+    with open(os.path.join(out, "summary.json"), "w") as h:
+        json.dump(doc, h, indent=2, sort_keys=False)
+        h.write("\n")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--raw", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--results", required=True)
     ap.add_argument("--mode", default="full")
+    ap.add_argument("--command", default="scripts/run_benchmarks.sh")
+    ap.add_argument("--date", default="")
     a = ap.parse_args()
     runs = read_csv(a.raw, "runs")
     logs = {}
@@ -697,6 +768,7 @@ def main():
                 err = os.path.join(a.raw, name + ".err")
                 if os.path.exists(err):
                     f.write("\n```\n%s\n```\n" % open(err).read()[-3000:])
+    summary(a.raw, a.out, runs, a.command, a.date, a.mode)
     with open(a.results, "w") as f:
         f.write(results_large(a.raw, a.out, runs) if a.mode == "large" else results(a.raw, runs, logs, a.mode))
 

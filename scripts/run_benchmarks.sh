@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The benchmark and stress suite (docs/benchmarks.md) in one command: runs every bench listed in
 # bench/suite.list, then scripts/bench_report.py turns their output into Markdown tables
-# and PNG plots and writes the results document.
+# and PNG plots and writes the results document and summary.json (the headline numbers the
+# benches write as {out}/summary_<bench>.json, merged; docs/benchmarks.md lists the keys).
 #   scripts/run_benchmarks.sh            full run (about 30 min on 2 cores): docs/benchmarks/, docs/RESULTS.md
 #   scripts/run_benchmarks.sh --quick    short run (under a minute; the test suite runs it): a temporary folder
 #   scripts/run_benchmarks.sh --large    only bench/suite_large.list, into docs/benchmarks/large/: the
@@ -13,6 +14,8 @@
 # binaries; skips the build), --only B1,B2 (rerun only these benches of the list, keep the
 # other benches' outputs of the last run in DIR/raw, and rewrite the report from all of them). Exits non-zero if any bench fails, naming it.
 set -euo pipefail
+command_line="scripts/run_benchmarks.sh${*:+ $*}"  # for summary.json
+started="$(date -u +%Y-%m-%dT%H:%M:%SZ)"
 source "$(dirname "$0")/env.sh"
 quick=0
 large=0
@@ -91,6 +94,7 @@ while IFS='|' read -r entry full quickargs; do
   args="${args//\{models\}/${models}}"
   args="${args//\{bin\}/${bin}}"
   echo "== ${name} ${args}"
+  rm -f "${raw}/summary_${name}.json"  # a bench's headline numbers are from its latest run only
   t0=$(date +%s%N)
   status=0
   # shellcheck disable=SC2086
@@ -119,7 +123,8 @@ fi
 mode=full
 [ ${quick} = 1 ] && mode=quick
 [ ${large} = 1 ] && mode=large
-python3 "${DGF_REPO}/scripts/bench_report.py" --raw "${raw}" --out "${out}" --results "${results}" --mode "${mode}"
+python3 "${DGF_REPO}/scripts/bench_report.py" --raw "${raw}" --out "${out}" --results "${results}" --mode "${mode}" \
+  --command "${command_line}" --date "${started}"
 echo "tables and plots: ${out}; results: ${results}"
 if [ ${#failed[@]} -gt 0 ]; then
   echo "run_benchmarks: failed: ${failed[*]}" >&2

@@ -80,10 +80,19 @@ TEST(Tools, BenchmarkSuiteQuickMode) {
   const std::string results = slurp(out + "/RESULTS.md");
   EXPECT_NE(results.find("scripts/run_benchmarks.sh"), std::string::npos) << results;
   EXPECT_NE(results.find("Table 7.1"), std::string::npos) << results;
-  // numbers in RESULTS.md come from this run's CSV: the FEM baseline's speedup appears in it
-  const std::string speedup = csv_cell(slurp(out + "/raw/fem_baseline.csv"), "nodule L3", "speedup_frame");
+  // numbers in RESULTS.md come from this run's CSV: the speed-up against the fair FEM baseline
+  const std::string speedup = csv_cell(slurp(out + "/raw/fem_baseline.csv"), "nodule L3", "speedup_fair");
   ASSERT_FALSE(speedup.empty());
   EXPECT_GT(std::stod(speedup), 1.0);
+  // summary.json merges the benches' headline numbers (positive numbers here) with the command
+  const std::string summary = slurp(out + "/summary.json");
+  EXPECT_NE(summary.find("\"command\": \"scripts/run_benchmarks.sh --quick"), std::string::npos) << summary;
+  for (const std::string key : {"haptic_step_p99_us", "fair_fem_speedup_min"}) {
+    const size_t at = summary.find("\"" + key + "\": ");
+    ASSERT_NE(at, std::string::npos) << key << "\n" << summary;
+    EXPECT_GT(std::atof(summary.c_str() + at + key.size() + 4), 0.0) << key << "\n" << summary;
+    EXPECT_NE(summary.find("\"" + key + "_note\": "), std::string::npos) << key;
+  }
   // the stability bounds, read back from the CSV (independent of the bench's own check)
   const std::string walk = slurp(out + "/raw/stability_walk.csv");
   for (const char* path : {"float64", "float32"}) {

@@ -165,18 +165,26 @@ TEST(Tools, GfSolveAgreesWithTheDirectFemSolve) {
 }
 
 // The short mode of the peer-baseline benchmark runs in CI, so a broken benchmark is
-// caught; its CMA-vs-FEM-re-solve errors must be those of float32 GF storage.
+// caught; its CMA-vs-FEM errors must be those of float32 GF storage, and the fair FEM
+// (kept factor + Schur complement) must agree with the naive re-solve.
 TEST(Tools, FemBaselineBenchmarkQuickMode) {
   const ToolRun b = run(std::string(DGF_BENCH_FEM_BASELINE) + " --quick");
   ASSERT_EQ(b.status, 0) << b.output;
-  const size_t row = b.output.find("| nodule L3 |");
+  const size_t row = b.output.find("| nodule L3 | 258 | dense |");
   ASSERT_NE(row, std::string::npos) << b.output;
   const std::string line = b.output.substr(row, b.output.find('\n', row) - row);
   std::vector<std::string> cells;
   for (size_t a = 1, e; (e = line.find('|', a)) != std::string::npos; a = e + 1) cells.push_back(line.substr(a, e - a));
-  ASSERT_GE(cells.size(), 12u) << line;
-  EXPECT_LT(std::stod(cells[10]), 1e-5) << line;  // max relative displacement error
-  EXPECT_LT(std::stod(cells[11]), 1e-5) << line;  // max relative force error
-  EXPECT_GT(std::stod(cells[8]), 1.0) << line;    // the CMA frame is faster than a re-solve
+  ASSERT_GE(cells.size(), 10u) << line;
+  EXPECT_LT(std::stod(cells[8]), 1e-5) << line;  // max relative displacement error
+  EXPECT_LT(std::stod(cells[9]), 1e-5) << line;  // max relative force error
+  EXPECT_GT(std::stod(cells[5]), 1.0) << line;   // the CMA frame is faster than the fair FEM's
+  const size_t fair = b.output.find("| fair: kept factor");
+  ASSERT_NE(fair, std::string::npos) << b.output;
+  const std::string fl = b.output.substr(fair, b.output.find('\n', fair) - fair);
+  const size_t slash = fl.rfind(" / ");
+  ASSERT_NE(slash, std::string::npos) << fl;
+  EXPECT_LT(std::stod(fl.substr(fl.rfind('|', slash - 1) + 1)), 1e-10) << fl;  // u: fair vs naive
+  EXPECT_LT(std::stod(fl.substr(slash + 3)), 1e-10) << fl;                      // force
   EXPECT_EQ(run(std::string(DGF_BENCH_FEM_BASELINE) + " --frames 0").status, 2);
 }
