@@ -29,10 +29,12 @@
 // ball sequence can reach only (contactable subset, 2.1.6), computed on the same TetGen
 // mesh the FEM uses. The naive re-solve only checks the fair variants and shows the cost
 // of the obvious code, so it runs on 5 frames spread over the sequence (the 10k model,
-// where one factorises ~10^5 nodes in about a minute: --fem-frames-10k, default 3); the
-// fair variants and the CMA run on every frame, and the errors are over every frame. --quick: nodule L3 (258
-// vertices), 8 frames, eps 0.2, dense and as a contactable subset with 3 naive frames
-// (the 10k row's set-up in small).
+// where one factorises ~10^5 nodes in about a minute: --fem-frames-10k, default 3). The
+// fair variant with reuse and the CMA run on every frame (the errors are over every frame,
+// against the fair + reuse solution); the fair variant without reuse, whose cost does not
+// depend on the frames before, on every frame but on the 10k model (5 frames there, ~6 s
+// each). --quick: nodule L3 (258 vertices), 8 frames, eps 0.2, dense and as a
+// contactable subset with 3 naive frames (the 10k row's set-up in small).
 //   usage: bench_fem_baseline [--quick] [--frames N] [--fem-frames-10k N] [--fem-threads N] [--no-10k] [--out DIR]
 //   (writes DIR/fem_baseline.csv and DIR/summary_bench_fem_baseline.json with
 //   fair_fem_speedup_min). Times are medians [p25, p75] over the frames.
@@ -70,6 +72,7 @@ struct Case {
   std::vector<int> fixed;
   bool subset = false;  ///< GF columns only for the vertices the sequence can touch
   int fem_frames = 0;   ///< frames with a naive FEM re-solve (0: all)
+  int fair_frames = 0;  ///< frames with the fair FEM without reuse besides the naive ones (0: all)
 };
 
 /// Centre of the ball of radius r at frame k of `frames`: scraping across the top.
@@ -134,9 +137,13 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
     wcap.push_back(std::make_unique<CapacitanceSolver>(wav[w].model, G));
     acc[1 + w].name = wav[w].name;
   }
-  std::vector<bool> naive_frame(frames, c.fem_frames == 0);
-  for (int i = 0; i < c.fem_frames && i < frames; ++i)
-    naive_frame[c.fem_frames > 1 ? (i * (frames - 1)) / (c.fem_frames - 1) : frames / 2] = true;
+  // the frames of the naive re-solve and of the fair variant without reuse, spread over the sequence
+  auto spread = [&](int count) {
+    std::vector<bool> on(frames, count == 0);
+    for (int i = 0; i < count && i < frames; ++i) on[count > 1 ? (i * (frames - 1)) / (count - 1) : frames / 2] = true;
+    return on;
+  };
+  const std::vector<bool> naive_frame = spread(c.fem_frames), fair_frame = spread(c.fair_frames);
 
   std::vector<int> warm;
   std::vector<double> sizes, solved_reuse;
@@ -206,25 +213,27 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
                                                          {T.translation()})));
     }
     if (!std::isfinite(f_cap.norm())) throw std::runtime_error("non-finite force from C^-1");
-    // the FEM on the same BVP: fair, fair + reuse, and (on its frames) the naive re-solve
+    // the FEM on the same BVP: fair + reuse (the errors' reference), and on their frames
+    // fair and the naive re-solve
     set_blas_threads(fem_threads);
     auto fem_frame = [&](SupportFactor::Frame f) {
       return FemFrame{f.u * L, f.reactions.rowwise().sum() * G * L * L};
     };
-    FemFrame ref, reused;
-    fair.t.push_back(time_seconds([&] { ref = fem_frame(factor->solve(S, uS / L, false)); }));
+    FemFrame plain, ref;
+    const bool with_fair = fair_frame[k] || naive_frame[k];
+    if (with_fair) fair.t.push_back(time_seconds([&] { plain = fem_frame(factor->solve(S, uS / L, false)); }));
     int solved = 0;
     reuse.t.push_back(time_seconds([&] {
       SupportFactor::Frame f = factor->solve(S, uS / L, true);
       solved = f.solved_columns;
-      reused = fem_frame(std::move(f));
+      ref = fem_frame(std::move(f));
     }));
     solved_reuse.push_back(solved);
     if (naive_frame[k]) {
       DirectSolution d;
       naive.t.push_back(time_seconds([&] { d = direct_solve(sc, G, S, uS); }));
       const Eigen::Vector3d f_naive = d.fS.rowwise().sum();
-      for (auto [v, sol] : {std::make_pair(&fair, &ref), std::make_pair(&reuse, &reused)}) {
+      for (auto [v, sol] : {std::make_pair(&fair, &plain), std::make_pair(&reuse, &ref)}) {
         v->diff_u.push_back(rel(sol->u, d.u));
         v->diff_f.push_back((sol->force - f_naive).norm() / f_naive.norm());
       }
@@ -337,7 +346,8 @@ int main(int argc, char** argv) {
     cases.push_back({"nodule L4", n4, select_bottom_fraction(n4, 2, 0.15), false, 5});
     cases.push_back({"icosphere L4", ico, select_bottom_fraction(ico, 2, 0.15), false, 5});
     if (big) {
-      Case b{"bunny 10k", TriangleMesh(), {}, true, fem_frames_10k};
+      // the fair variant without reuse costs the same on every frame (3s solves): 5 frames
+      Case b{"bunny 10k", TriangleMesh(), {}, true, fem_frames_10k, 5};
       b.mesh = bunny_10k(b.fixed);
       cases.push_back(std::move(b));
     }
