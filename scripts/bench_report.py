@@ -3,7 +3,7 @@
 left in RAW (runs.csv, each bench's stdout NAME.log and its CSV files) and writes into
 OUT one Markdown page per bench (its tables, verbatim) with its PNG plots, and the
 results document RESULTS (headline numbers, ratios against the thesis's Tables 7.1-7.7
-and against the FEM re-solve baseline, the commands). Every number in them is read from
+and against the fair FEM baseline, the commands). Every number in them is read from
 RAW; the only constants are the thesis's published figures, quoted as such.
 
 A new bench needs nothing here to appear (its Markdown output is copied); to plot its
