@@ -18,8 +18,9 @@
 // solve (Bullet queries and all active-set passes, 5.3), the force from the maintained
 // C^-1 for a new u_S on the same S (p_S = -C^-1 u_S, f = a_S^T p_S, eq. 4.10-4.11, O(s^2)),
 // and the haptic buffer's evaluation (4.1: no solve at all), as times, not ratios.
-// FEM solves run with OpenBLAS on --fem-threads threads (default: every core, for
-// CHOLMOD), the CMA with one thread (as in the real-time loop).
+// Both sides run single-threaded BLAS by default (the CMA as in the real-time loop; the
+// FEM's CHOLMOD on --fem-threads OpenBLAS threads, default 1: the same core count, and
+// on the shared 2-core machine under load two threads made its solves up to 8x slower).
 // GF representations, one row each: "dense" (the CMA of 2.2), and the wavelet GFs at
 // several eps (fast-summation CMA of 3.3.4, FastSummationSolver over compress_gf) on the
 // dense row's S and u_S of each frame; their capacitance set-up is by selective
@@ -43,7 +44,6 @@
 #include <cstring>
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "bench_common.h"
@@ -312,7 +312,7 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
 }  // namespace
 
 int main(int argc, char** argv) {
-  int frames = 40, fem_frames_10k = 3, fem_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int frames = 40, fem_frames_10k = 3, fem_threads = 1;
   bool big = true;
   const Args args = parse_args(
       argc, argv, "bench_fem_baseline [--quick] [--frames N] [--fem-frames-10k N] [--fem-threads N] [--no-10k] [--out DIR]",
