@@ -195,32 +195,12 @@ Eigen::VectorXd axpy_sum(const Eigen::MatrixXf& m, const std::vector<Eigen::Inde
   return y;
 }
 
-/// One summary value: a number, or a note (key + "_note").
+/// One summary value and its note (bench_common.h's Summary writes them).
 struct SummaryItem {
   std::string key;
   double value;
   std::string note;
 };
-
-// {out}/summary_bench_scaling.json: a flat object of numbers, plus KEY_note strings.
-void write_summary(const Args& args, const std::vector<SummaryItem>& items) {
-  if (args.out.empty()) return;
-  const std::string path = args.out + "/summary_bench_scaling.json";
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write " + path);
-  auto quoted = [](const std::string& t) {
-    std::string q = "\"";
-    for (char ch : t) q += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
-    return q + "\"";
-  };
-  f << "{";
-  const char* sep = "\n  ";
-  for (const SummaryItem& it : items) {
-    if (std::isfinite(it.value)) f << sep << quoted(it.key) << ": " << num(it.value), sep = ",\n  ";
-    if (!it.note.empty()) f << sep << quoted(it.key + "_note") << ": " << quoted(it.note), sep = ",\n  ";
-  }
-  f << "\n}\n";
-}
 
 // Returns the fraction of the n = 10,242, s = 100, cold multiply_columns row.
 double bandwidth(const Args& args, Csv& csv) {
@@ -373,9 +353,9 @@ std::vector<SummaryItem> full_deformation(const Args& args, Csv& csv) {
   std::vector<SummaryItem> out;
   out.push_back({"full_deformation_10k_s100_hz", best ? best->hz : NAN,
                  where + (best ? best->path + ", the fastest path at <= 5 % RMS error" : "no path at <= 5 % RMS error")});
-  out.push_back({"full_deformation_10k_s100_rms", best ? best->rms : NAN, ""});
+  out.push_back({"full_deformation_10k_s100_rms", best ? best->rms : NAN, "RMS error of that path against the direct FEM solve"});
   out.push_back({"full_deformation_10k_s100_dense_hz", rows[0].hz, where + rows[0].path});
-  out.push_back({"full_deformation_10k_s100_dense_rms", rows[0].rms, ""});
+  out.push_back({"full_deformation_10k_s100_dense_rms", rows[0].rms, "RMS error of the dense path against the direct FEM solve"});
   return out;
 }
 
@@ -416,7 +396,9 @@ int main(int argc, char** argv) {
          std::string(args.quick ? "quick run; " : "") + "synthetic float32 GFs, n = 10242, s = 100, cold, " +
              to_string(dense_sum_auto_path()) + " path, over the single-thread streaming read bandwidth"}};
     for (SummaryItem& it : full_deformation(args, full)) items.push_back(std::move(it));
-    write_summary(args, items);
+    Summary summary(args, "bench_scaling");
+    for (const SummaryItem& it : items) summary.set(it.key, it.value, it.note);
+    summary.write();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_scaling: %s\n", e.what());
     return 1;

@@ -30,7 +30,7 @@ for n in 5122 10242; do
   "${bin}/gf_precompute" --mesh "${DGF_REPO}/data/bunny_remeshed_${n}.off" --scale 0.01 --fix-bottom 0.05 --axis y \
     --method bem --quiet --output "${out}"
 done
-# a base gf_remesh fits with 4 levels: 120 faces (4.2% Hausdorff; 80, 96, 100, 104 and 112 are refused)
+# a base gf_remesh fits with 4 levels: 120 faces (4.2% Hausdorff; with 80 or 96 the fit misses the default --max-hausdorff)
 [ -f "${dir}/bunny_remeshed_15362.off" ] ||
   "${bin}/gf_remesh" "${DGF_REPO}/data/bunny.off" "${dir}/bunny_remeshed_15362.off" --base-faces 120 --levels 4
 # "name|gf_precompute arguments": hierarchical GFs by FEM, a few minutes each
