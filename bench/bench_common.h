@@ -172,7 +172,7 @@ class Summary {
 
 /// Sets the BLAS/LAPACK thread count as the real-time paths do (capacitance/blas_threads.h)
 /// and returns what was done, for the bench's header.
-inline std::string set_blas_threads(int n) {
+inline std::string use_blas_threads(int n) {
   const int now = deformable_gf::set_blas_threads(n);
   if (now < 0) return "BLAS is not OpenBLAS (no thread control): its default threading";
   return "OpenBLAS threads: " + std::to_string(now) + " (set_blas_threads)";

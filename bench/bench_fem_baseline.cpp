@@ -116,10 +116,10 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
   const double L = m.length_scale_m;
 
   // the fair FEM: the support's K_ff factored once, kept for the whole sequence
-  set_blas_threads(fem_threads);
+  use_blas_threads(fem_threads);
   std::unique_ptr<SupportFactor> factor;
   const double factor_s = time_seconds([&] { factor = std::make_unique<SupportFactor>(sc.setup.K, m.fixed, m.num_vertices()); });
-  set_blas_threads(1);
+  use_blas_threads(1);
 
   CapacitanceSolver cma(sc.model, G);
   CapacitanceSolver bvp(sc.model, G);  // the dense CMA on each frame's S, u_S alone, as the FEM and the wavelet rows
@@ -215,7 +215,7 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
     if (!std::isfinite(f_cap.norm())) throw std::runtime_error("non-finite force from C^-1");
     // the FEM on the same BVP: fair + reuse (the errors' reference), and on their frames
     // fair and the naive re-solve
-    set_blas_threads(fem_threads);
+    use_blas_threads(fem_threads);
     auto fem_frame = [&](SupportFactor::Frame f) {
       return FemFrame{f.u * L, f.reactions.rowwise().sum() * G * L * L};
     };
@@ -238,7 +238,7 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
         v->diff_f.push_back((sol->force - f_naive).norm() / f_naive.norm());
       }
     }
-    set_blas_threads(1);
+    use_blas_threads(1);
     for (size_t i = 0; i < acc.size(); ++i) {
       if (u_rep[i].cols() == 0) continue;
       acc[i].err_u.push_back(rel(u_rep[i], ref.u));
@@ -352,7 +352,7 @@ int main(int argc, char** argv) {
       cases.push_back(std::move(b));
     }
   }
-  const std::string blas = set_blas_threads(1);
+  const std::string blas = use_blas_threads(1);
   std::printf("FEM per frame (fair: kept CHOLMOD factor + Schur complement; fair + column reuse; naive re-solve) vs "
               "the CMA, sticking ball scraping the top, %d frames. %s for the CMA; the FEM with %d.\n\n",
               frames, blas.c_str(), fem_threads);

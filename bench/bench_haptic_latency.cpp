@@ -346,7 +346,7 @@ int main(int argc, char** argv) {
     };
     std::vector<Model> models;
     const long steps = args.quick ? 10000 : 1000000;
-    const std::string blas = set_blas_threads(1);  // the real-time threads' BLAS/LAPACK: one thread
+    const std::string blas = use_blas_threads(1);  // the real-time threads' BLAS/LAPACK: one thread
     Csv step_csv(args, "haptic_step", {"model", "vertices", "s", "cache", "change", "steps", "p50_us", "p99_us",
                                        "p999_us", "max_us", "query_p50_us", "update_p50_us", "solve_p50_us",
                                        "candidates", "cache_hits", "graphics_frames", "seconds"});
