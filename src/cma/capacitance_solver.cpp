@@ -167,7 +167,10 @@ void CapacitanceSolver::set_constraint_ids(const std::vector<Eigen::Index>& cols
   } catch (const SingularCapacitanceError& e) {
     std::vector<int> all = S;
     all.insert(all.end(), S_normal.begin(), S_normal.end());
-    throw with_vertices(e, all, vertices_of(*model_, inv_.last_added()));
+    std::vector<Eigen::Index> added;  // the inverse is as before the call: what this call added
+    for (Eigen::Index c : cols)
+      if (inv_.position(c) < 0) added.push_back(c);
+    throw with_vertices(e, all, vertices_of(*model_, added));
   }
   inv_.positions(cols, perm_);
   S_ = S;

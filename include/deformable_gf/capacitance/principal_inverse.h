@@ -89,8 +89,6 @@ class PrincipalInverse {
   /// by update(), or a fresh inversion when nothing would be kept. O(|I| + |indices|)
   /// bookkeeping. Same guarantees as update().
   void change_to(const std::vector<Eigen::Index>& indices);
-  /// The indices the last change_to added (for diagnostics).
-  const std::vector<Eigen::Index>& last_added() const { return add_; }
   /// Positions of `ids` in indices() (-1 if absent), into `pos`.
   void positions(const std::vector<Eigen::Index>& ids, std::vector<Eigen::Index>& pos) const {
     pos.resize(ids.size());
