@@ -41,8 +41,29 @@ catkin_package(
 )
 
 # ---------------------------------------------------------------------------
-# core: meshes, GF models and files, the CMA, haptic models. No ROS headers (as tf2 is to tf2_ros).
+# core: the layers common .. io of docs/architecture.md, in that order. No ROS headers
+# (as tf2 is to tf2_ros). Every source of the library is listed here and nowhere else.
 add_library(deformable_gf_core
+  src/common/atomic_file.cpp
+  src/mesh/triangle_mesh.cpp
+  src/mesh/loop_subdivision.cpp
+  src/mesh/subdivision_connectivity.cpp
+  src/mesh/mesh_io.cpp
+  src/mesh/off_file.cpp
+  src/mesh/vertex_selection.cpp
+  src/mesh/default_models.cpp
+  src/mesh/box_surface.cpp
+  src/model/gf_matrix.cpp
+  src/model/dense_sum_kernel.cpp
+  src/model/dense_sum_avx2.cpp
+  src/model/gf_model.cpp
+  src/capacitance/principal_inverse.cpp
+  src/capacitance/blas_threads.cpp
+  src/capacitance/cost_model.cpp
+  src/capacitance/inverse_cache.cpp
+  src/cma/capacitance_solver.cpp
+  src/cma/constraint_ids.cpp
+  src/cma/incremental_deformation.cpp
   src/haptics/contact_stiffness.cpp
   src/haptics/god_object.cpp
   src/haptics/haptic_clamp.cpp
@@ -51,29 +72,20 @@ add_library(deformable_gf_core
   src/haptics/surface_point.cpp
   src/haptics/surface_stiffness.cpp
   src/haptics/vertex_stiffness.cpp
-  src/mesh/triangle_mesh.cpp
-  src/mesh/loop_subdivision.cpp
-  src/mesh/subdivision_connectivity.cpp
-  src/mesh/mesh_io.cpp
-  src/mesh/vertex_selection.cpp
-  src/mesh/default_models.cpp
-  src/mesh/box_surface.cpp
-  src/model/gf_matrix.cpp
-  src/model/dense_sum_kernel.cpp
-  src/model/dense_sum_avx2.cpp
-  src/model/gf_model.cpp
-  src/model/model_file.cpp
-  src/model/model_checkpoint.cpp
-  src/capacitance/principal_inverse.cpp
-  src/capacitance/blas_threads.cpp
-  src/capacitance/cost_model.cpp
-  src/capacitance/inverse_cache.cpp
-  src/cma/capacitance_solver.cpp
-  src/cma/constraint_ids.cpp
-  src/cma/incremental_deformation.cpp
+  src/multires/domain_transform.cpp
+  src/multires/wavelet_gf.cpp
+  src/multires/wavelet_gf_columns.cpp
+  src/multires/fast_summation_solver.cpp
+  src/multires/solver_factory.cpp
+  src/multires/hierarchical_basis.cpp
+  src/multires/hierarchical_gf.cpp
+  src/multires/hierarchical_solver.cpp
+  src/multires/coarse_point_mask.cpp
+  src/io/model_file.cpp
+  src/io/wavelet_gf_file.cpp
+  src/io/model_checkpoint.cpp
   src/io/constraint_file.cpp
   src/io/solution_file.cpp
-  src/io/atomic_file.cpp
 )
 target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DIRS}
   PRIVATE ${HDF5_INCLUDE_DIRS})
@@ -159,7 +171,7 @@ add_dependencies(deformable_sim ${PROJECT_NAME}_generate_messages_cpp default_mo
 
 # tool that writes the shipped demo bag (run by hand; the bag is committed):
 #   make_demo_bag .ws/devel/share/deformable_gf/models/nodule.h5 data/nodule_poke.bag
-add_executable(make_demo_bag src/tools/make_demo_bag.cpp)
+add_executable(make_demo_bag src/ros_tools/make_demo_bag.cpp)
 target_include_directories(make_demo_bag PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(make_demo_bag deformable_gf_core ${catkin_LIBRARIES})
 add_dependencies(make_demo_bag ${PROJECT_NAME}_generate_messages_cpp)
@@ -210,12 +222,15 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_haptics_surface_stiffness.cpp
     test/core/test_haptics_vertex_stiffness.cpp
     test/core/test_point_probe.cpp
+    test/core/test_layering.cpp
+    test/core/test_solver_conformance.cpp
     test/core/main.cpp)
   # Bullet only to count its allocations (test_point_probe)
   target_link_libraries(test_core deformable_gf_precompute deformable_gf_contact ${HDF5_C_LIBRARIES} PkgConfig::BULLET)
   target_include_directories(test_core PRIVATE ${HDF5_INCLUDE_DIRS})
   target_compile_definitions(test_core PRIVATE
     DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
+    DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     DGF_GF_PRECOMPUTE="$<TARGET_FILE:gf_precompute>"
     DGF_GF_INFO="$<TARGET_FILE:gf_info>"
     DGF_GF_MERGE="$<TARGET_FILE:gf_merge>"

@@ -45,7 +45,7 @@
 
 #include "bench_common.h"
 #include "bench_scenes.h"
-#include "deformable_gf/cma/fast_summation_solver.h"
+#include "deformable_gf/multires/fast_summation_solver.h"
 #include "deformable_gf/contact/haptic_buffer.h"
 #include "deformable_gf/contact/unilateral_contact.h"
 #include "deformable_gf/contact/vertex_broadphase.h"

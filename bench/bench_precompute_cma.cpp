@@ -20,7 +20,7 @@
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/vertex_selection.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 #include "deformable_gf/precompute/linear_elasticity.h"
 

@@ -38,9 +38,9 @@
 #include "bench_bandwidth.h"
 #include "bench_common.h"
 #include "bench_scenes.h"
-#include "deformable_gf/cma/fast_summation_solver.h"
+#include "deformable_gf/multires/fast_summation_solver.h"
 #include "deformable_gf/model/dense_sum_kernel.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 
 using namespace deformable_gf;

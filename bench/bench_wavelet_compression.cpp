@@ -32,10 +32,10 @@
 #include <vector>
 
 #include "deformable_gf/cma/capacitance_solver.h"
-#include "deformable_gf/cma/fast_summation_solver.h"
+#include "deformable_gf/multires/fast_summation_solver.h"
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/vertex_selection.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "deformable_gf/multires/hierarchical_gf.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 

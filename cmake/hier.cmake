@@ -1,11 +1,5 @@
 # Hierarchical constraints, hierarchical GFs, hierarchical CMA, graceful degradation
 # (thesis 3.4-3.6, 5.3): NAME=hier.
-target_sources(deformable_gf_core PRIVATE
-  src/multires/hierarchical_basis.cpp
-  src/multires/hierarchical_gf.cpp
-  src/multires/hierarchical_solver.cpp
-  src/multires/coarse_point_mask.cpp
-)
 if(CATKIN_ENABLE_TESTING)
   target_sources(test_core PRIVATE test/core/test_hierarchical.cpp)
 endif()

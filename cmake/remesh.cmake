@@ -1,17 +1,15 @@
 # gf_remesh: arbitrary closed meshes -> semi-regular meshes with subdivision connectivity
-# (thesis 3.2.6). CGAL (header-only, Debian libcgal-dev) is used in src/mesh/remesh_cgal.cpp only.
+# (thesis 3.2.6). CGAL (header-only, Debian libcgal-dev) is used in src/remesh/remesh_cgal.cpp only.
 find_package(CGAL REQUIRED)
 add_library(deformable_gf_remesh
-  src/mesh/remesh.cpp
-  src/mesh/remesh_cgal.cpp
-  src/mesh/mesh_defects.cpp
-  src/mesh/displaced_subdivision.cpp
+  src/remesh/remesh.cpp
+  src/remesh/remesh_cgal.cpp
+  src/remesh/mesh_defects.cpp
+  src/remesh/displaced_subdivision.cpp
 )
-# OFF input keeping the vertex order, used by read_mesh for .off (CGAL's header-only OFF reader).
-target_sources(deformable_gf_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/mesh/off_file.cpp)
 target_link_libraries(deformable_gf_remesh PUBLIC deformable_gf_contact PRIVATE CGAL::CGAL)
 # CGAL headers warn about Eigen 4x4 quadrics "maybe uninitialized" (false positive).
-set_source_files_properties(src/mesh/remesh_cgal.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+set_source_files_properties(src/remesh/remesh_cgal.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 
 add_executable(gf_remesh src/tools/gf_remesh.cpp)
 target_link_libraries(gf_remesh deformable_gf_remesh deformable_gf_precompute)  # TetGen's surface check

@@ -1,12 +1,6 @@
 # Wavelet GFs (thesis 3.1-3.3): domains and lifted/unlifted linear and butterfly
 # vertex wavelets, wavelet GF compression, the fast-summation CMA; gf_compress and the
 # compression benchmark.
-target_sources(deformable_gf_core PRIVATE
-  src/multires/domain_transform.cpp
-  src/multires/wavelet_gf.cpp
-  src/multires/wavelet_gf_file.cpp
-  src/cma/fast_summation_solver.cpp)
-target_include_directories(deformable_gf_core PRIVATE src/model)
 
 add_executable(gf_compress src/tools/gf_compress.cpp)
 target_link_libraries(gf_compress deformable_gf_core)

@@ -9,14 +9,43 @@
 namespace deformable_gf {
 namespace {
 
-
-PrincipalInverse::Options inverse_options(const GFModel& m) {
+PrincipalInverse::Options inverse_options(const GFModel& m, const GFColumns& pp, bool spd) {
   PrincipalInverse::Options o;
-  o.symmetric_positive_definite = m.reciprocal();
+  o.symmetric_positive_definite = spd;
   // A pivot below a few float32 roundoffs of float32 GFs is noise, not a stiff contact.
-  o.min_rcond = PrincipalInverse::min_rcond_for(m.xi_pp.precision() == GFPrecision::Float32 ? 0x1p-24 : 0x1p-53);
+  o.min_rcond = PrincipalInverse::min_rcond_for(pp.unit_roundoff());
   o.index_domain = 4 * static_cast<Eigen::Index>(m.free.size());
   return o;
+}
+
+std::shared_ptr<const GFModel> valid_model(std::shared_ptr<const GFModel> m) {
+  if (!m) throw std::invalid_argument("CapacitanceSolver: null model");
+  const std::string problem = m->validate();
+  if (!problem.empty()) throw std::invalid_argument("CapacitanceSolver: invalid model: " + problem);
+  return m;
+}
+
+const GFModel& non_null(const std::shared_ptr<const GFModel>& m) {
+  if (!m) throw std::invalid_argument("CapacitanceSolver: null model");
+  return *m;
+}
+
+std::unique_ptr<GFColumns> dense_block(const GFModel& m, const GFMatrix& g) {
+  if (g.cols() == 0 && m.wavelet)
+    throw std::invalid_argument(
+        "CapacitanceSolver: the model holds its GFs in wavelet form only; build the solver with make_solver "
+        "(multires/solver_factory.h) or FastSummationSolver");
+  return std::make_unique<DenseGFColumns>(g);
+}
+
+std::unique_ptr<GFColumns> sized_block(std::unique_ptr<GFColumns> b, Eigen::Index rows, Eigen::Index cols,
+                                       const char* name) {
+  if (!b) throw std::invalid_argument(std::string("CapacitanceSolver: no GF block ") + name);
+  if (b->rows() != rows || b->cols() != cols)
+    throw std::invalid_argument(std::string("CapacitanceSolver: GF block ") + name + " is " + std::to_string(b->rows()) +
+                                "x" + std::to_string(b->cols()) + ", expected " + std::to_string(rows) + "x" +
+                                std::to_string(cols));
+  return b;
 }
 
 }  // namespace
@@ -37,7 +66,7 @@ void CapacitanceSolver::capacitance_block(const std::vector<Eigen::Index>& r, co
   };
   auto area = [&](Eigen::Index id) { return m.areas(m.free[base(id) / 3]); };
   if (is_axis(r) && is_axis(c)) {
-    m.xi_pp.gather_into(r, c, out);
+    pp_->gather_into(r, c, out);
   } else {
     // gather the 3x3 blocks and contract with the directions
     r3_.clear();
@@ -47,7 +76,7 @@ void CapacitanceSolver::capacitance_block(const std::vector<Eigen::Index>& r, co
     const Eigen::Index nr = static_cast<Eigen::Index>(r3_.size()), nc = static_cast<Eigen::Index>(c3_.size());
     if (g_.rows() < nr || g_.cols() < nc) g_.resize(std::max(nr, g_.rows()), std::max(nc, g_.cols()));
     auto g = g_.topLeftCorner(nr, nc);
-    m.xi_pp.gather_into(r3_, c3_, g);
+    pp_->gather_into(r3_, c3_, g);
     auto dir = [&](Eigen::Index id) -> Eigen::Vector3d {
       if (id >= np3) return normal_[id - np3];
       return Eigen::Vector3d::Unit(id % 3);
@@ -57,25 +86,32 @@ void CapacitanceSolver::capacitance_block(const std::vector<Eigen::Index>& r, co
       for (size_t i = 0; i < r.size(); ++i) out(i, j) = dir(r[i]).dot(g.block<3, 3>(3 * i, 3 * j) * dj);
     }
   }
-  if (m.reciprocal())
+  if (spd_)
     for (size_t j = 0; j < c.size(); ++j) out.col(j) /= area(c[j]);
 }
 
 CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa)
-    : model_(std::move(model)),
+    : CapacitanceSolver(model, shear_modulus_pa, dense_block(non_null(model), model->xi_pp),
+                        dense_block(non_null(model), model->xi_up)) {}
+
+CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa,
+                                     std::unique_ptr<GFColumns> pp, std::unique_ptr<GFColumns> up)
+    : model_(valid_model(std::move(model))),
       G_(shear_modulus_pa),
-      normal_(model_ ? model_->free.size() : 0, Eigen::Vector3d::Zero()),
+      pp_(sized_block(std::move(pp), 3 * static_cast<Eigen::Index>(model_->free.size()),
+                      3 * static_cast<Eigen::Index>(model_->free.size()), "Xi_pp")),
+      up_(sized_block(std::move(up), 3 * static_cast<Eigen::Index>(model_->fixed.size()),
+                      3 * static_cast<Eigen::Index>(model_->free.size()), "Xi_up")),
+      spd_(model_->reciprocal() && pp_->keeps_symmetry()),
+      normal_(model_->free.size(), Eigen::Vector3d::Zero()),
       inv_(PrincipalInverse::BlockIntoFn([this](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c,
                                                 Eigen::Ref<Eigen::MatrixXd> out) { capacitance_block(r, c, out); }),
-           model_ ? inverse_options(*model_) : PrincipalInverse::Options{}) {
-  if (!model_) throw std::invalid_argument("CapacitanceSolver: null model");
+           inverse_options(*model_, *pp_, spd_)) {
   marks_ = Marks(static_cast<size_t>(model_->num_vertices()));
   solve_marks_ = Marks(static_cast<size_t>(model_->num_vertices()));
   if (!(std::isfinite(G_) && G_ > 0))
     throw std::invalid_argument("shear modulus must be a positive number of pascals, got " +
                                 std::to_string(G_));
-  const std::string problem = model_->validate();
-  if (!problem.empty()) throw std::invalid_argument("CapacitanceSolver: invalid model: " + problem);
 }
 
 void CapacitanceSolver::set_constraints(const std::vector<int>& S) { set_constraints(S, {}, Eigen::Matrix3Xd(3, 0)); }
@@ -235,7 +271,7 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S, const Eige
       std::vector<Eigen::Index> rows;  // the 3 GF rows of every constrained vertex
       for (Eigen::Index k = 0; k < nc; ++k) for (int a = 0; a < 3; ++a) rows.push_back(base(S_cols_[k]) + a);
       Eigen::VectorXd v0 = T_cols.empty() ? Eigen::VectorXd::Zero(rows.size())
-                                          : m.xi_pp.multiply_block(rows, T_cols, pT);
+                                          : pp_->multiply_block(rows, T_cols, pT);
       if (!gamma_.isZero())
         for (size_t r = 0; r < rows.size(); ++r) v0(r) += m.gravity_pp.row(rows[r]).dot(gamma_);
       if (support_)
@@ -248,7 +284,7 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S, const Eige
     const Eigen::VectorXd q = inv_.inverse() * y_int;
     for (Eigen::Index k = 0; k < nc; ++k) {
       lambda(k) = -q(perm_[k]);
-      if (m.reciprocal()) lambda(k) /= m.areas(m.free[base(S_cols_[k]) / 3]);
+      if (spd_) lambda(k) /= m.areas(m.free[base(S_cols_[k]) / 3]);
     }
   }
   ContactSolution sol;
@@ -292,7 +328,7 @@ Eigen::MatrixXd CapacitanceSolver::contact_stiffness() const {
     const Eigen::Vector3d d = id < np3 ? Eigen::Vector3d::Unit(id % 3) : normal_[id - np3];
     // unit value of constraint k gives lambda_j = Q_jk / (L a_j) (reciprocal) or Q_jk / L,
     // i.e. nodal force G L Q_jk d_j (times a_j when Q is not area-scaled)
-    const double w = m.reciprocal() ? 1.0 : m.areas(m.free[(id < np3 ? id : 3 * (id - np3)) / 3]);
+    const double w = spd_ ? 1.0 : m.areas(m.free[(id < np3 ? id : 3 * (id - np3)) / 3]);
     for (Eigen::Index k = 0; k < nc; ++k) K.col(k) += GL * w * inv_.inverse()(perm_[j], perm_[k]) * d;
   }
   return K;
@@ -325,7 +361,7 @@ Eigen::MatrixXd CapacitanceSolver::translation_stiffness(const std::vector<int>&
     const int gj = group[vertex_of(j)];
     if (gj < 0) continue;
     const Eigen::Index id = S_cols_[j];
-    const double w = m.reciprocal() ? 1.0 : m.areas(m.free[(id < np3 ? id : 3 * (id - np3)) / 3]);
+    const double w = spd_ ? 1.0 : m.areas(m.free[(id < np3 ? id : 3 * (id - np3)) / 3]);
     Eigen::Vector3d fj = GL * w * dir(id);
     if (lever.cols() != 0) fj = lever.col(vertex_of(j)).cross(fj);
     for (Eigen::Index k = 0; k < nc; ++k) {  // per unit value of constraint k = dir_k . delta
@@ -368,7 +404,7 @@ void CapacitanceSolver::set_inverse_cache(size_t max_bytes, size_t nursery_entri
 
 Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol) const {
   const GFModel& m = *model_;
-  Eigen::VectorXd u_free = m.xi_pp.multiply_columns(sol.load_columns, sol.loads);
+  Eigen::VectorXd u_free = pp_->multiply_columns(sol.load_columns, sol.loads);
   if (!sol.body_force.isZero()) u_free += m.gravity_pp * sol.body_force;
   if (sol.support) u_free += sol.support->pp;
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, m.num_vertices());
@@ -389,7 +425,7 @@ Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol,
     if (m.free_index[v] >= 0) free_D.push_back(m.free_index[v]);
   }
   const std::vector<Eigen::Index> rows = scalar_indices(free_D);
-  Eigen::VectorXd uD = m.xi_pp.multiply_block(rows, sol.load_columns, sol.loads);
+  Eigen::VectorXd uD = pp_->multiply_block(rows, sol.load_columns, sol.loads);
   if (!sol.body_force.isZero())
     for (size_t r = 0; r < rows.size(); ++r) uD(r) += m.gravity_pp.row(rows[r]).dot(sol.body_force);
   if (sol.support)
@@ -403,7 +439,7 @@ Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol,
 }
 
 Eigen::Matrix3Xd CapacitanceSolver::support_tractions(const ContactSolution& sol) const {
-  Eigen::VectorXd p = model_->xi_up.multiply_columns(sol.load_columns, sol.loads);
+  Eigen::VectorXd p = up_->multiply_columns(sol.load_columns, sol.loads);
   if (!sol.body_force.isZero()) p += model_->gravity_up * sol.body_force;
   if (sol.support) p += sol.support->up;
   p *= G_;

@@ -61,7 +61,7 @@ const Eigen::Matrix3Xd& IncrementalDeformation::update(const CapacitanceSolver& 
   }
   // v_new = v_old + Xi delta (eq. 2.21); the applied loads become the new reference,
   // so skipped sub-threshold changes do not accumulate.
-  u_free_ += m.xi_pp.multiply_columns(cols, Eigen::Map<const Eigen::VectorXd>(delta.data(), delta.size()));
+  u_free_ += solver.gf_pp().multiply_columns(cols, Eigen::Map<const Eigen::VectorXd>(delta.data(), delta.size()));
   for (size_t i = 0; i < cols.size(); ++i) {
     if (value[i] == 0.0) loads_.erase(cols[i]);
     else loads_[cols[i]] = value[i];

@@ -78,14 +78,24 @@ ToolQuery RigidTool::query(const Eigen::Vector3d& p) const {
 }
 
 std::optional<double> RigidTool::ray_entry(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, double max_t) const {
+  return ray_entry_from(o, dir, max_t, query(o));
+}
+
+// Newton's method on the signed distance from the query q0 at t = 0 (which gap_along has
+// already made: one GJK call less per vertex near a tool).
+std::optional<double> RigidTool::ray_entry_from(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, double max_t,
+                                                ToolQuery q) const {
   // Tolerance relative to the tool's size: GJK/EPA distances are exact to rounding here.
   Eigen::Vector3d lo, hi;
   bounds(lo, hi);
   const double tol = 1e-10 * std::max((hi - lo).norm(), 1e-6);
   double t = 0;
   for (int it = 0; it < 100; ++it) {
-    const ToolQuery q = query(o + t * dir);
+    if (it) q = query(o + t * dir);
     if (q.signed_distance <= tol) return t;
+    // The distance changes by at most |dt| along the ray, so a point farther than max_t
+    // cannot be reached within it.
+    if (q.signed_distance > max_t - t) return std::nullopt;
     // d/dt of the distance is n . dir (n: outward normal at the closest point); convex
     // along the line, so a non-negative slope while outside means the ray misses.
     const double slope = q.normal.dot(dir);
@@ -100,7 +110,7 @@ std::optional<double> RigidTool::ray_entry(const Eigen::Vector3d& o, const Eigen
 
 std::optional<double> RigidTool::gap_along(const Eigen::Vector3d& x, const Eigen::Vector3d& dir, double max_gap) const {
   const ToolQuery q = query(x);
-  if (q.signed_distance >= 0) return ray_entry(x, dir, max_gap);
+  if (q.signed_distance >= 0) return ray_entry_from(x, dir, max_gap, q);
   // Inside: come back from beyond the tool along -dir; the entry of that ray is the exit.
   Eigen::Vector3d lo, hi;
   bounds(lo, hi);

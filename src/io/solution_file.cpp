@@ -4,8 +4,8 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "../model/h5_io.h"
-#include "deformable_gf/io/atomic_file.h"
+#include "h5_io.h"
+#include "deformable_gf/common/atomic_file.h"
 
 namespace deformable_gf {
 namespace {

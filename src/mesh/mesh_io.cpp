@@ -1,6 +1,6 @@
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/off_file.h"
-#include "deformable_gf/io/atomic_file.h"
+#include "deformable_gf/common/atomic_file.h"
 
 #include <algorithm>
 #include <assimp/Exporter.hpp>

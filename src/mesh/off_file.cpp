@@ -1,6 +1,6 @@
 #include "deformable_gf/mesh/off_file.h"
 
-#include "deformable_gf/io/atomic_file.h"
+#include "deformable_gf/common/atomic_file.h"
 
 // CGAL's OFF reader only (header-only; no CGAL library or GMP is linked for it).
 #include <CGAL/IO/OFF.h>

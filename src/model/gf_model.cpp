@@ -72,17 +72,34 @@ std::string GFModel::validate() const {
       if ((l >= 0) != listed) return "column_level and the GF column list disagree at vertex " + std::to_string(v);
     }
   }
+  // the derived indices (index_partition) must describe this partition: solvers index with them
+  if (free_index.size() != static_cast<size_t>(n) || fixed_index.size() != static_cast<size_t>(n) ||
+      column_mask.size() != static_cast<size_t>(n))
+    return "derived vertex indices are missing or stale (call index_partition())";
+  for (int v = 0; v < n; ++v) {
+    const int fi = free_index[v], xi = fixed_index[v];
+    const bool is_free_v = seen[v] == 2;
+    if ((is_free_v ? fi < 0 || fi >= static_cast<int>(free.size()) || free[fi] != v : fi != -1) ||
+        (is_free_v ? xi != -1 : xi < 0 || xi >= static_cast<int>(fixed.size()) || fixed[xi] != v))
+      return "derived vertex indices disagree with the fixed/free lists at vertex " + std::to_string(v) +
+             " (call index_partition())";
+    const bool col = columns.empty() || std::binary_search(columns.begin(), columns.end(), v);
+    if (is_free_v && (column_mask[v] != 0) != col)
+      return "derived column mask disagrees with the GF column list at vertex " + std::to_string(v) +
+             " (call index_partition())";
+  }
   if (areas.size() != n) return "areas has the wrong length";
   if (!(areas.array() > 0).all()) return "a nodal area is not positive";
   if (!(length_scale_m > 0)) return "length scale is not positive";
   if (!(poisson_ratio > -1.0 && poisson_ratio < 0.5)) return "Poisson's ratio outside (-1, 0.5)";
   const Eigen::Index np = 3 * static_cast<Eigen::Index>(free.size());
   const Eigen::Index nu = 3 * static_cast<Eigen::Index>(fixed.size());
-  if (xi_pp.rows() != np || xi_pp.cols() != np) {
+  const bool wavelet_only = wavelet && xi_pp.cols() == 0 && xi_up.cols() == 0;  // attach_wavelet_gf
+  if (!wavelet_only && (xi_pp.rows() != np || xi_pp.cols() != np)) {
     m << "Xi_pp is " << xi_pp.rows() << "x" << xi_pp.cols() << ", expected " << np << "x" << np;
     return m.str();
   }
-  if (xi_up.rows() != nu || xi_up.cols() != np) {
+  if (!wavelet_only && (xi_up.rows() != nu || xi_up.cols() != np)) {
     m << "Xi_up is " << xi_up.rows() << "x" << xi_up.cols() << ", expected " << nu << "x" << np;
     return m.str();
   }

@@ -102,6 +102,8 @@ GFModel hierarchical_model(const GFModel& fine, const HierarchicalBasis& basis, 
     if (!fine.is_free(v))
       throw std::invalid_argument("vertex " + std::to_string(v) + " is fixed by the support and cannot have a level");
   }
+  if (fine.xi_pp.cols() == 0)
+    throw std::invalid_argument("hierarchical GFs are built from dense point GFs; this model holds wavelet GFs only");
   GFModel m = fine;
   const Eigen::Index np3 = fine.xi_pp.rows(), nu3 = fine.xi_up.rows();
   Eigen::MatrixXd pp = Eigen::MatrixXd::Zero(np3, np3), up = Eigen::MatrixXd::Zero(nu3, np3);

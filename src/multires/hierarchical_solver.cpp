@@ -1,4 +1,5 @@
 #include "deformable_gf/multires/hierarchical_solver.h"
+#include "deformable_gf/multires/solver_factory.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -20,9 +21,10 @@ HierarchicalSolver::HierarchicalSolver(std::shared_ptr<const GFModel> fine,
                                 std::to_string(basis_->vertex_count(basis_->levels())) + " vertices, the model " +
                                 std::to_string(fine_->num_vertices()));
   finest_ = level_ = basis_->levels();
-  // A contactable subset lacks the point GFs the coarse hats' supports need (3.79): it
-  // keeps its finest level only.
-  for (int l = fine_->columns.empty() ? 0 : finest_; l <= finest_; ++l) available_.push_back(l);
+  // A contactable subset lacks the point GFs the coarse hats' supports need (3.79), and a
+  // wavelet-only model has no dense point GFs to sum them from: both keep their finest level only.
+  const bool coarse = fine_->columns.empty() && fine_->xi_pp.cols() > 0;
+  for (int l = coarse ? 0 : finest_; l <= finest_; ++l) available_.push_back(l);
   models_.resize(finest_ + 1);
   solvers_.resize(finest_ + 1);
   models_[finest_] = fine_;
@@ -73,7 +75,7 @@ std::shared_ptr<const GFModel> HierarchicalSolver::model(int level) {
 CapacitanceSolver& HierarchicalSolver::solver(int level) {
   check_level(level);
   if (!solvers_[level]) {
-    auto s = std::make_unique<CapacitanceSolver>(model(level), G_);
+    auto s = make_solver(model(level), G_);  // fast summation for a wavelet-only model
     if (has_cost_) s->set_cost_model(cost_of(level));
     s->set_gravity(gravity_, density_);
     solvers_[level] = std::move(s);

@@ -231,6 +231,7 @@ GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fi
   details << "linear vertex-collocated triangles: " << n << " nodes, " << unit.num_faces()
           << " elements, Kelvin solution; LAPACK dgetrf LU of " << 3 * n << "x" << 3 * n;
   stamp_provenance(model, "bem", opt.source, details.str());
+  model.reciprocal_gf = false;  // collocation BEM: reciprocal only up to discretisation error
   const auto t0 = std::chrono::steady_clock::now();
   const auto solve_block = [&](const std::vector<int>& block, Eigen::MatrixXd& pp, Eigen::MatrixXd& up) {
     std::vector<std::vector<std::pair<int, double>>> loads;

@@ -132,6 +132,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   details << "linear tetrahedra: " << rep.tet_nodes << " nodes, " << rep.tets
           << " tets (TetGen q" << opt.tet.max_radius_edge_ratio << "); CHOLMOD supernodal LLT";
   stamp_provenance(model, "fem", opt.source, details.str());
+  model.reciprocal_gf = true;  // K^-1 is symmetric: Xi_ij = (K^-1)_ij a_j (Maxwell-Betti)
   t0 = std::chrono::steady_clock::now();
   const auto solve_block = [&](const std::vector<int>& block, Eigen::MatrixXd& pp, Eigen::MatrixXd& up) {
     const Eigen::Index nb = 3 * static_cast<Eigen::Index>(block.size());

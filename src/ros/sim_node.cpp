@@ -18,7 +18,7 @@
 #include <cstdlib>
 #include <fstream>
 
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "ros_conversions.h"
 
 namespace deformable_gf {

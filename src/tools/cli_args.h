@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "deformable_gf/io/atomic_file.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/common/atomic_file.h"
+#include "deformable_gf/io/model_file.h"
 
 namespace deformable_gf::cli {
 

@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "cli_args.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "deformable_gf/multires/wavelet_gf.h"
 
 using namespace deformable_gf;

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "cli_args.h"
-#include "deformable_gf/model/model_checkpoint.h"
+#include "deformable_gf/io/model_checkpoint.h"
 
 using namespace deformable_gf;
 

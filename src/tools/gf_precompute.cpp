@@ -14,8 +14,8 @@
 #include "deformable_gf/mesh/subdivision_connectivity.h"
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/vertex_selection.h"
-#include "deformable_gf/model/model_checkpoint.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_checkpoint.h"
+#include "deformable_gf/io/model_file.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 

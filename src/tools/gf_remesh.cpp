@@ -1,6 +1,6 @@
 // gf_remesh: an arbitrary closed triangle mesh (a scan, a CAD export) -> a semi-regular mesh
 // of L Loop levels with nested vertex ids, fitted to the input (thesis 3.2.6). Thin: parses
-// options, calls remesh() (deformable_gf/mesh/remesh.h), writes the OFF and the report.
+// options, calls remesh() (deformable_gf/remesh/remesh.h), writes the OFF and the report.
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -11,7 +11,7 @@
 #include "cli_args.h"
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/off_file.h"
-#include "deformable_gf/mesh/remesh.h"
+#include "deformable_gf/remesh/remesh.h"
 #include "deformable_gf/precompute/rbvp_setup.h"
 #include "deformable_gf/precompute/tet_mesh.h"
 

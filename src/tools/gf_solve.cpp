@@ -7,7 +7,7 @@
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/io/constraint_file.h"
 #include "deformable_gf/io/solution_file.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 
 using namespace deformable_gf;
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 
 namespace deformable_gf::test {
 

@@ -233,6 +233,7 @@ TEST(CapacitanceUpdating, GeneralLuPathEqualsTheSymmetricPathOnTheSameGFs) {
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
   auto general = std::make_shared<GFModel>(*f.model);
   general->provenance.method = "measured";
+  general->reciprocal_gf = false;
   ASSERT_FALSE(general->reciprocal());
   CapacitanceSolver spd(f.model, 1e4), lu(general, 1e4);
   std::vector<int> S;

@@ -5,7 +5,7 @@
 #include <algorithm>
 
 #include "deformable_gf/cma/capacitance_solver.h"
-#include "deformable_gf/cma/fast_summation_solver.h"
+#include "deformable_gf/multires/fast_summation_solver.h"
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 #include "fixtures.h"

@@ -3,7 +3,7 @@
 #include <hdf5.h>
 
 #include "deformable_gf/cma/incremental_deformation.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "deformable_gf/precompute/linear_elasticity.h"
 #include "fixtures.h"
 

@@ -88,6 +88,7 @@ TEST(HapticContactStiffness, GeneralPathEqualsReciprocalPath) {
   const auto& f = test::nodule_fixture(2, GFPrecision::Float64);
   GFModel general = *f.model;
   general.provenance.method = "bem";
+  general.reciprocal_gf = false;
   ASSERT_FALSE(general.reciprocal());
   const std::vector<int> S = top_free(*f.model, 12);
   const Eigen::MatrixXd a = contact_stiffness(*f.model, 1e4, S), b = contact_stiffness(general, 1e4, S);

@@ -12,7 +12,7 @@
 #include <random>
 #include <cstdlib>
 #include <fstream>
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 #include "fixtures.h"
 

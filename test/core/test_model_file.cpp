@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "fixtures.h"
 #include "load_error.h"
 

@@ -15,8 +15,8 @@
 
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/cma/incremental_deformation.h"
-#include "deformable_gf/model/model_checkpoint.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_checkpoint.h"
+#include "deformable_gf/io/model_file.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 #include "fixtures.h"
 

@@ -9,11 +9,11 @@
 #include <random>
 #include <sstream>
 
-#include "deformable_gf/mesh/displaced_subdivision.h"
-#include "deformable_gf/mesh/mesh_defects.h"
+#include "deformable_gf/remesh/displaced_subdivision.h"
+#include "deformable_gf/remesh/mesh_defects.h"
 #include "deformable_gf/mesh/mesh_io.h"
 #include "deformable_gf/mesh/off_file.h"
-#include "deformable_gf/mesh/remesh.h"
+#include "deformable_gf/remesh/remesh.h"
 #include "deformable_gf/mesh/subdivision_connectivity.h"
 
 using namespace deformable_gf;

@@ -14,10 +14,10 @@
 
 #include "deformable_gf/contact/surface_ray_caster.h"
 #include "deformable_gf/haptics/surface_point.h"
-#include "deformable_gf/mesh/displaced_subdivision.h"
-#include "deformable_gf/mesh/mesh_defects.h"
+#include "deformable_gf/remesh/displaced_subdivision.h"
+#include "deformable_gf/remesh/mesh_defects.h"
 #include "deformable_gf/mesh/off_file.h"
-#include "deformable_gf/mesh/remesh.h"
+#include "deformable_gf/remesh/remesh.h"
 #include "deformable_gf/precompute/rbvp_setup.h"
 #include "deformable_gf/precompute/tet_mesh.h"
 #include "tool_run.h"

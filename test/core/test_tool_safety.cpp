@@ -11,7 +11,7 @@
 
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/off_file.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "fixtures.h"
 #include "load_error.h"
 #include "tool_run.h"

@@ -9,7 +9,7 @@
 
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/mesh_io.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "tool_run.h"
 
 using namespace deformable_gf;

@@ -7,10 +7,10 @@
 #include <numeric>
 #include <random>
 
-#include "deformable_gf/cma/fast_summation_solver.h"
+#include "deformable_gf/multires/fast_summation_solver.h"
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/mesh_io.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "fixtures.h"
 #include "tool_run.h"
 

@@ -14,7 +14,7 @@
 #include <map>
 
 #include "deformable_gf/cma/capacitance_solver.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "spin_until.h"
 
 using namespace deformable_gf;

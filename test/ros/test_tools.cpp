@@ -25,7 +25,7 @@
 #include "deformable_gf/multires/hierarchical_solver.h"
 #include "deformable_gf/haptics/surface_point.h"
 #include "deformable_gf/haptics/surface_stiffness.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 #include "spin_until.h"
 
 using namespace deformable_gf;

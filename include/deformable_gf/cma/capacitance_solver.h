@@ -21,6 +21,7 @@
 #include "deformable_gf/capacitance/inverse_cache.h"
 #include "deformable_gf/capacitance/marks.h"
 #include "deformable_gf/capacitance/principal_inverse.h"
+#include "deformable_gf/cma/gf_columns.h"
 #include "deformable_gf/model/gf_model.h"
 
 namespace deformable_gf {
@@ -49,11 +50,21 @@ struct ContactSolution {
   std::shared_ptr<const SupportMotion> support;  ///< support motion in force for this solve, or null
 };
 
+/// The one solver of every model kind: the CMA over whatever GFColumns hold the model's
+/// GFs (dense here; wavelet GFs through FastSummationSolver, multires/; one per level in
+/// HierarchicalSolver). make_solver (multires/solver_factory.h) picks the right one.
 class CapacitanceSolver {
  public:
-  /// `shear_modulus_pa` scales the unit-G GFs to the material at run time (footnote 9).
-  /// Throws std::invalid_argument if it is not a positive finite number or the model is invalid.
+  /// Over the model's dense Xi_pp and Xi_up. `shear_modulus_pa` scales the unit-G GFs to
+  /// the material at run time (footnote 9). Throws std::invalid_argument if it is not a
+  /// positive finite number, the model is invalid, or the model holds its GFs only in
+  /// wavelet form (then use make_solver or FastSummationSolver).
   CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa);
+  /// Over given GF blocks (Xi_pp: 3|free| x 3|free|, Xi_up: 3|fixed| x 3|free|), e.g.
+  /// wavelet GFs. Throws std::invalid_argument for null or wrongly sized blocks.
+  CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa, std::unique_ptr<GFColumns> pp,
+                    std::unique_ptr<GFColumns> up);
+  virtual ~CapacitanceSolver() = default;
 
   /// Switches the vertices S to prescribed displacement (eq. 2.36, C = -Xi_SS) and keeps
   /// C^-1 explicitly. A change from the previous S updates the inverse sequentially
@@ -149,7 +160,18 @@ class CapacitanceSolver {
   const PrincipalInverse::Counters& inverse_counters() const { return inv_.counters(); }
 
   const GFModel& model() const { return *model_; }
+  const std::shared_ptr<const GFModel>& model_ptr() const { return model_; }
   double shear_modulus() const { return G_; }
+  /// The GF blocks this solver sums (for deformation sums outside it, e.g.
+  /// IncrementalDeformation). Not thread-safe: a solver and its blocks belong to one thread.
+  const GFColumns& gf_pp() const { return *pp_; }
+  const GFColumns& gf_up() const { return *up_; }
+  /// True when the SPD (Cholesky) path is used: a reciprocal model whose stored GFs keep
+  /// their symmetry.
+  bool symmetric_path() const { return spd_; }
+
+ protected:
+  GFColumns& gf_pp_mutable() { return *pp_; }
 
  private:
   void set_constraint_ids(const std::vector<Eigen::Index>& cols, const std::vector<int>& S,
@@ -159,6 +181,8 @@ class CapacitanceSolver {
 
   std::shared_ptr<const GFModel> model_;
   double G_;
+  std::unique_ptr<GFColumns> pp_, up_;  // before inv_, whose options read them
+  bool spd_ = false;
   std::vector<int> S_, S_normal_;
   std::vector<Eigen::Vector3d> normal_;  // direction of each free vertex's normal constraint id
   std::vector<Eigen::Index> S_cols_;  // constraint ids of S then S_normal (see the .cpp)

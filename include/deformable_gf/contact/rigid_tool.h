@@ -49,6 +49,8 @@ class RigidTool {
   struct Shape;  ///< the Bullet shape (opaque)
 
  private:
+  std::optional<double> ray_entry_from(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_t,
+                                       ToolQuery at_origin) const;
   explicit RigidTool(std::shared_ptr<const Shape> shape) : shape_(std::move(shape)) {}
   std::shared_ptr<const Shape> shape_;
   Eigen::Isometry3d pose_ = Eigen::Isometry3d::Identity();

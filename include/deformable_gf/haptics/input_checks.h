@@ -32,6 +32,10 @@ inline void free_vertex(const GFModel& m, int v, const char* what) {
   if (!m.column_mask[v])
     throw std::invalid_argument(std::string(what) + ": vertex " + std::to_string(v) +
                                 " has no GF column (outside the model's contactable subset)");
+  if (m.xi_pp.cols() == 0)
+    throw std::invalid_argument(std::string(what) +
+                                ": the model holds its GFs in wavelet form only; load it decompressed "
+                                "(LoadOptions::decompress) for the haptic models");
 }
 
 }  // namespace deformable_gf::haptics_checks

@@ -12,7 +12,7 @@ namespace deformable_gf {
 
 /// Writes `mesh` as OFF text, vertices and faces in their order, with each line of
 /// `comments` as a "# " line after the header. Full double precision (%.17g). Atomic
-/// (io/atomic_file.h). Throws std::runtime_error naming the file when it cannot be written.
+/// (common/atomic_file.h). Throws std::runtime_error naming the file when it cannot be written.
 void write_off(const std::string& path, const TriangleMesh& mesh, const std::vector<std::string>& comments = {});
 
 /// Reads an OFF file with CGAL's OFF reader, keeping the file's vertex and face order (no

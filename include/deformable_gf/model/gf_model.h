@@ -81,7 +81,9 @@ struct GFModel {
 
   /// Wavelet GFs (thesis 3.2; model files with gf_columns "wavelet", gf_compress): when set, Xi_pp and
   /// Xi_up hold their decompressed values W^-1 ~Xi and FastSummationSolver sums them in
-  /// the wavelet domain. Null for dense models.
+  /// the wavelet domain. Null for dense models. A wavelet-only model (attach_wavelet_gf,
+  /// load_model without decompression) has empty Xi_pp / Xi_up: only solvers over its
+  /// wavelet GFs read it (make_solver).
   std::shared_ptr<const WaveletGF> wavelet;
 
   Provenance provenance;
@@ -91,7 +93,11 @@ struct GFModel {
   /// where Xi_ij = (K^-1)_ij a_j); false for BEM or measured GFs.
   /// Thresholded wavelet GFs are not reciprocal, nor are hierarchical columns
   /// (column_level): Xi_[l,k] rows are point values.
-  bool reciprocal() const { return provenance.method == "fem" && !wavelet && column_level.empty(); }
+  bool reciprocal() const { return reciprocal_gf && !wavelet && column_level.empty(); }
+  /// Set by the precompute that made the GFs: true when they satisfy Maxwell-Betti
+  /// reciprocity exactly (FEM), false for BEM and measured GFs. Model files record it
+  /// through their method (load_model: "fem" is reciprocal).
+  bool reciprocal_gf = false;
   bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index[v] >= 0; }
   bool has_column(int v) const { return is_free(v) && column_mask[v]; }
   /// Positions in `free` (ascending) of the vertices with a GF column: every position,
@@ -101,8 +107,9 @@ struct GFModel {
   /// Rebuilds free_index / fixed_index / column_mask from `fixed`, `free` and `columns`.
   void index_partition();
 
-  /// Consistency of sizes, partition, areas and finiteness; empty string if valid,
-  /// otherwise the first problem found.
+  /// Consistency of sizes, partition, the derived indices (free_index, fixed_index,
+  /// column_mask against fixed, free and columns), areas and finiteness; empty string if
+  /// valid, otherwise the first problem found. Every solver refuses a model that fails it.
   std::string validate() const;
 };
 

@@ -108,6 +108,11 @@ Eigen::MatrixXd decompress(const SparseBlockColumns& c, const WaveletRowSpace& r
 GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::shared_ptr<const WaveletGF> w,
                         GFPrecision precision = GFPrecision::Float64);
 
+/// A copy of `m` with `w` attached and no dense Xi_pp / Xi_up at all (a wavelet-only
+/// model: memory is the compressed size). Solvers over it: FastSummationSolver, or
+/// make_solver (multires/solver_factory.h). Throws std::invalid_argument as with_wavelet_gf.
+GFModel attach_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::shared_ptr<const WaveletGF> w);
+
 /// Relative Frobenius ("RMS", eq. 7.1) and worst relative column max-norm ("MAX", eq.
 /// 7.2) error of an approximate Xi_pp against the exact one.
 struct GFError {

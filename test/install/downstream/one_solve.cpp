@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "deformable_gf/cma/capacitance_solver.h"
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -1,5 +1,5 @@
 // The /wavelet group of wavelet-compressed model files (docs/file_format.md, "Wavelet GFs").
-#include "../model/model_layout.h"
+#include "model_layout.h"
 
 #include "deformable_gf/mesh/subdivision_connectivity.h"
 #include "deformable_gf/multires/wavelet_gf.h"

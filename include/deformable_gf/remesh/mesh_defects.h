@@ -1,7 +1,7 @@
 // Checks of a triangle mesh before remeshing: topology (own code, edge and vertex fans) and
 // geometry (CGAL: degenerate faces, self-intersections), and the CGAL operations gf_remesh
 // needs (hole filling, decimation, Hausdorff distance), behind an Eigen-only interface so
-// that CGAL stays in one translation unit (src/mesh/remesh_cgal.cpp).
+// that CGAL stays in one translation unit (src/remesh/remesh_cgal.cpp).
 #pragma once
 
 #include <string>

@@ -1,4 +1,4 @@
-#include "deformable_gf/model/model_checkpoint.h"
+#include "deformable_gf/io/model_checkpoint.h"
 
 #include <filesystem>
 #include <cstdio>

@@ -1,14 +1,14 @@
 // The gf_remesh pipeline (thesis 3.2.6): validate, fill holes, decimate, displaced Loop subdivision,
 // Hausdorff distance.
-#include "deformable_gf/mesh/remesh.h"
+#include "deformable_gf/remesh/remesh.h"
 
 #include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-#include "deformable_gf/mesh/displaced_subdivision.h"
-#include "deformable_gf/mesh/mesh_defects.h"
+#include "deformable_gf/remesh/displaced_subdivision.h"
+#include "deformable_gf/remesh/mesh_defects.h"
 
 namespace deformable_gf {
 namespace {

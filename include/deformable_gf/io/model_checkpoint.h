@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 
 namespace deformable_gf {
 

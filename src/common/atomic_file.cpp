@@ -1,4 +1,4 @@
-#include "deformable_gf/io/atomic_file.h"
+#include "deformable_gf/common/atomic_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>

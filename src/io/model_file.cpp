@@ -1,4 +1,4 @@
-#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/io/model_file.h"
 
 #include "model_layout.h"
 
@@ -12,7 +12,7 @@
 #include <functional>
 #include <sstream>
 
-#include "deformable_gf/io/atomic_file.h"
+#include "deformable_gf/common/atomic_file.h"
 #include <vector>
 
 namespace deformable_gf {
@@ -193,6 +193,7 @@ GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m, ColumnKind* k
   const ColumnKind kind = column_kind(r, file, version);
   if (kind_out) *kind_out = kind;
   m.provenance.method = r.attr_string(file, "method");
+  m.reciprocal_gf = m.provenance.method == "fem";  // the file format's meaning of its method
   m.provenance.mesh_hash = r.attr_string(file, "mesh_hash");
   m.provenance.tool_version = r.attr_string(file, "tool_version");
   m.provenance.created_utc = r.attr_string(file, "created_utc");
@@ -303,7 +304,9 @@ ModelFileState model_file_state(const std::string& path) {
   return r.has_attr(file, layout::kPartialAttr) ? ModelFileState::Partial : ModelFileState::Complete;
 }
 
-GFModel load_model(const std::string& path) {
+GFModel load_model(const std::string& path) { return load_model(path, LoadOptions{}); }
+
+GFModel load_model(const std::string& path, const LoadOptions& options) {
   static SilenceHdf5 silence;
   if (FILE* f = std::fopen(path.c_str(), "rb")) std::fclose(f);
   else throw ModelFileError("model file '" + path + "' does not exist or cannot be read");
@@ -361,7 +364,8 @@ GFModel load_model(const std::string& path) {
     r.fail("mesh hash does not match the stored mesh and support: the file is corrupted");
   if (wavelet) {
     try {
-      m = with_wavelet_gf(m, model_hierarchy(m), std::move(wavelet), precision);  // float32 unless fixed columns are float64
+      m = options.decompress ? with_wavelet_gf(m, model_hierarchy(m), std::move(wavelet), precision)  // float32 unless fixed columns are float64
+                             : attach_wavelet_gf(m, model_hierarchy(m), std::move(wavelet));
     } catch (const std::invalid_argument& e) {
       r.fail(std::string("wavelet GFs: ") + e.what());
     }

@@ -1,6 +1,6 @@
 // Every CGAL operation of gf_remesh, in this one translation unit (compile time): exact
 // geometric checks, hole filling, decimation, Hausdorff distance. Eigen-only interface in
-// deformable_gf/mesh/mesh_defects.h.
+// deformable_gf/remesh/mesh_defects.h.
 #ifndef CGAL_EIGEN3_ENABLED
 #define CGAL_EIGEN3_ENABLED  // fairing of filled holes solves with Eigen's SparseLU
 #endif
@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "deformable_gf/mesh/mesh_defects.h"
+#include "deformable_gf/remesh/mesh_defects.h"
 
 namespace deformable_gf {
 namespace {

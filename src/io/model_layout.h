@@ -43,7 +43,7 @@ void write_metadata(h5::Writer& w, hid_t file, const GFModel& model, GFPrecision
 /// index_partition(); returns the GF precision.
 GFPrecision read_metadata(const h5::Reader& r, hid_t file, GFModel& m, ColumnKind* kind = nullptr);
 
-/// Wavelet GFs of a wavelet model file (group /wavelet; src/multires/wavelet_gf_file.cpp).
+/// Wavelet GFs of a wavelet model file (group /wavelet; src/io/wavelet_gf_file.cpp).
 void write_wavelet_gf(h5::Writer& w, const WaveletGF& gf);
 /// Reads and checks /wavelet against the model's partition (m: metadata read and partition indexed).
 std::shared_ptr<WaveletGF> read_wavelet_gf(const h5::Reader& r, hid_t file, const GFModel& m);

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "deformable_gf/mesh/mesh_defects.h"
+#include "deformable_gf/remesh/mesh_defects.h"
 
 namespace deformable_gf {
 namespace {

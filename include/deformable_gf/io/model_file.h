@@ -44,7 +44,7 @@ enum class ModelFileState {
 };
 ModelFileState model_file_state(const std::string& path);
 
-/// Writes `model` to `path` atomically (write_atomically, io/atomic_file.h): on any
+/// Writes `model` to `path` atomically (write_atomically, common/atomic_file.h): on any
 /// failure `path` is left as it was and no temporary file remains.
 void save_model(const GFModel& model, const std::string& path);
 
@@ -53,5 +53,13 @@ void save_model(const GFModel& model, const std::string& path);
 /// GFs are attached as GFModel::wavelet and decompressed into Xi_pp / Xi_up; its mesh
 /// must have subdivision connectivity.
 GFModel load_model(const std::string& path);
+
+struct LoadOptions {
+  /// Wavelet files: decompress the wavelet GFs into dense Xi_pp / Xi_up (as above). Off,
+  /// the model keeps only the compressed GFs (attach_wavelet_gf), which make_solver runs
+  /// by fast summation: memory near the compressed size and no decompression at load.
+  bool decompress = true;
+};
+GFModel load_model(const std::string& path, const LoadOptions& options);
 
 }  // namespace deformable_gf

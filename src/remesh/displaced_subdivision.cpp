@@ -1,4 +1,4 @@
-#include "deformable_gf/mesh/displaced_subdivision.h"
+#include "deformable_gf/remesh/displaced_subdivision.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "deformable_gf/mesh/mesh_defects.h"
+#include "deformable_gf/remesh/mesh_defects.h"
 
 namespace deformable_gf {
 
