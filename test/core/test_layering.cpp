@@ -68,7 +68,7 @@ std::vector<std::string> layering_violations(const fs::path& repo, const std::ve
   static const std::regex include(R"(^\s*#\s*include\s*[<"]([^>"]+)[>"])");
   static const std::regex own_folder(R"(^deformable_gf/([a-z0-9_]+)/)");
   std::vector<std::string> out;
-  for (const fs::path root : {repo / "include" / "deformable_gf", repo / "src"}) {
+  for (const fs::path& root : {repo / "include" / "deformable_gf", repo / "src"}) {
     if (!fs::is_directory(root)) continue;
     for (const auto& dir : fs::directory_iterator(root)) {
       if (!dir.is_directory()) continue;
