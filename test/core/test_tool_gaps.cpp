@@ -57,7 +57,7 @@ void check(const RigidTool& tool, const std::function<Span(const Eigen::Vector3d
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> U(-0.08, 0.08);
   int hits = 0, far = 0, inside = 0;
-  for (int i = 0; i < 3000; ++i) {
+  for (int i = 0; i < 20000; ++i) {
     const Eigen::Vector3d x(U(rng), U(rng), U(rng));
     const Eigen::Vector3d d = Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized();
     const double max_gap = 0.02 + std::abs(U(rng));
