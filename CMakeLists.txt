@@ -225,6 +225,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_layering.cpp
     test/core/test_solver_conformance.cpp
     test/core/test_tool_gaps.cpp
+    test/core/test_precompute_early_checks.cpp
     test/core/main.cpp)
   # Bullet only to count its allocations (test_point_probe)
   target_link_libraries(test_core deformable_gf_precompute deformable_gf_contact ${HDF5_C_LIBRARIES} PkgConfig::BULLET)

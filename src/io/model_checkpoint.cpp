@@ -148,8 +148,9 @@ PartInfo read_part(const Reader& r, hid_t file) {
   return p;
 }
 
-// Empty if `b` belongs to the same problem as `a`, otherwise what differs.
-std::string mismatch(const GFModel& a, GFPrecision pa, const GFModel& b, GFPrecision pb) {
+// Empty if `b` belongs to the same problem as `a` as far as known before the columns are
+// planned (mesh and support, material, method, precision, length scale), otherwise what differs.
+std::string problem_mismatch(const GFModel& a, GFPrecision pa, const GFModel& b, GFPrecision pb) {
   if (a.provenance.mesh_hash != b.provenance.mesh_hash) return "mesh hash (a different mesh or fixed region)";
   if (a.poisson_ratio != b.poisson_ratio)
     return "material (Poisson's ratio " + std::to_string(b.poisson_ratio) + " vs " + std::to_string(a.poisson_ratio) + ")";
@@ -157,6 +158,13 @@ std::string mismatch(const GFModel& a, GFPrecision pa, const GFModel& b, GFPreci
     return "method (" + b.provenance.method + " vs " + a.provenance.method + ")";
   if (pa != pb) return "GF precision";
   if (a.length_scale_m != b.length_scale_m) return "length scale";
+  return {};
+}
+
+// The same, and the column list.
+std::string mismatch(const GFModel& a, GFPrecision pa, const GFModel& b, GFPrecision pb) {
+  const std::string d = problem_mismatch(a, pa, b, pb);
+  if (!d.empty()) return d;
   if (layout::stored_columns(a) != layout::stored_columns(b)) return "GF column list (contactable region)";
   return {};
 }
@@ -384,6 +392,22 @@ void merge_models(const std::vector<std::string>& parts, const std::string& out)
   merged.xi_pp = GFMatrix(pp, precision);
   merged.xi_up = GFMatrix(up, precision);
   save_model(merged, out);
+}
+
+std::string partial_problem_mismatch(const std::string& path, const GFModel& skeleton, GFPrecision precision) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  for (const std::string& f : {path, path + ".partial"}) {
+    if (!exists(f) || H5Fis_hdf5(f.c_str()) <= 0) continue;  // ModelCheckpoint reports these itself
+    H5Handle h(H5Fopen(f.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (h.id < 0 || H5Aexists(h, layout::kPartialAttr) <= 0) continue;
+    Reader r(h, f);
+    PartInfo p = read_part(r, h);
+    const std::string diff = problem_mismatch(skeleton, precision, p.meta, p.precision);
+    if (!diff.empty())
+      return "'" + f + "' is a partial model of another problem (different " + diff +
+             "); remove it or choose another --output";
+  }
+  return {};
 }
 
 }  // namespace deformable_gf

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <charconv>
+#include <filesystem>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -85,11 +86,23 @@ inline Eigen::VectorXd to_vector(const std::string& opt, const std::string& s, i
   return Eigen::Map<Eigen::VectorXd>(vals.data(), count);
 }
 
+/// The folder an output goes in exists and is writable: refused before any work.
+inline void check_output_folder(const std::string& output) {
+  std::filesystem::path dir = std::filesystem::path(output).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    throw std::invalid_argument("the folder of the output '" + output + "' (" + dir.string() + ") does not exist");
+  if (access(dir.c_str(), W_OK) != 0)
+    throw std::invalid_argument("the folder of the output '" + output + "' (" + dir.string() + ") is not writable");
+}
+
 /// Output rules of every tool: never one of its inputs; a tool that writes models
 /// replaces a complete model but not a checkpoint or another kind of file; a tool that
 /// writes anything else never writes over a GF model or checkpoint.
 inline void check_output(const std::string& output, const std::vector<std::string>& inputs, bool writes_model) {
   refuse_overwriting_inputs(output, inputs);
+  check_output_folder(output);
   const ModelFileState st = model_file_state(output);
   if (writes_model && st == ModelFileState::Other)
     throw std::invalid_argument("'" + output + "' exists and is not a model file; remove it or choose another output");

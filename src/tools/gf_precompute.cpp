@@ -18,6 +18,7 @@
 #include "deformable_gf/io/model_file.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 #include "deformable_gf/precompute/fem_precompute.h"
+#include "deformable_gf/precompute/rbvp_setup.h"
 
 using namespace deformable_gf;
 
@@ -67,7 +68,7 @@ Output
                         column list: a shard, joined with gf_merge OUT SHARD...
   --shard K/N           shard K (0-based) of N equal shares of the column list (for
                         mpirun / batch arrays: K = rank, N = number of ranks)
-  --quiet               no progress bar
+  --quiet               no progress bar or start-up lines (the final summary stays)
 )";
 
 double peak_rss_mib() {
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
     refuse_overwriting_inputs(args["--output"], {args.count("--mesh") ? args["--mesh"] : "",
                                                  args.count("--fix-vertices") ? args["--fix-vertices"] : "",
                                                  args.count("--contactable-vertices") ? args["--contactable-vertices"] : ""});
+    cli::check_output_folder(args["--output"]);
 
     TriangleMesh mesh;
     std::vector<int> vertex_level;  // builtins: the Loop level of each vertex (constraint levels)
@@ -273,6 +275,15 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "gf_precompute: %s: %d vertices, %zu fixed, nu = %g, method %s\n", source.c_str(),
                    mesh.num_vertices(), fixed.size(), nu, method.c_str());
     }
+    {  // a stale partial output of another problem is refused now, not after meshing and factorising
+      double L = 1;
+      const TriangleMesh unit = unit_surface(mesh, &L);  // sets L: before model_skeleton reads it
+      GFModel probe = model_skeleton(unit, L, nu, checked_fixed_set(fixed, mesh.num_vertices()));
+      probe.provenance.method = method;
+      probe.provenance.mesh_hash = mesh_hash(probe.mesh, probe.fixed);
+      const std::string stale = partial_problem_mismatch(output, probe, precision);
+      if (!stale.empty()) throw std::invalid_argument("cannot resume " + stale);
+    }
     GFModel model;
     char timing[256];
     if (method == "fem") {
@@ -301,8 +312,7 @@ int main(int argc, char** argv) {
     checkpoint->write_fixed_columns(model);
     const bool complete = checkpoint->finish();
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!quiet)
-      std::printf("wrote %s (%s%s): %d vertices (%zu free, %zu fixed), %d of %d column vertices resumed, %s, "
+    std::printf("wrote %s (%s%s): %d vertices (%zu free, %zu fixed), %d of %d column vertices resumed, %s, "
                   "total %.2fs; peak memory %.0f MiB\n",
                   output.c_str(), method.c_str(), complete ? "" : ", partial: join the shards with gf_merge",
                   model.num_vertices(), model.free.size(), model.fixed.size(), resumed, range_total, timing, total,

@@ -59,6 +59,13 @@ class ModelCheckpoint {
   int first_, last_;
 };
 
+/// Before any work: the reason a partial file at `path` (or `path`.partial) cannot be
+/// resumed by a run of the problem `skeleton` (mesh hash, Poisson's ratio, method,
+/// precision and length scale; the column list is checked by ModelCheckpoint once
+/// planned), or empty. Reads only metadata, so a tool refuses a stale partial before
+/// meshing and factorising instead of after.
+std::string partial_problem_mismatch(const std::string& path, const GFModel& skeleton, GFPrecision precision);
+
 /// Joins partial files (shards) of the same problem that together cover every column
 /// exactly once into a complete model file at `out`. Throws ModelFileError naming the
 /// part and what does not match (mesh hash, material, method, precision, column list),
