@@ -35,7 +35,7 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 # Public headers include Eigen; the libraries' other dependencies are private.
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_realtime deformable_gf_remesh
+  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs visualization_msgs shape_msgs diagnostic_msgs
   DEPENDS EIGEN3
 )
@@ -144,6 +144,18 @@ add_library(deformable_gf_realtime src/realtime/haptic_loop.cpp)
 target_link_libraries(deformable_gf_realtime PUBLIC deformable_gf_contact Threads::Threads)
 
 # ---------------------------------------------------------------------------
+# simulation: one object with its tools, the contact solve, constraint levels, the haptic
+# buffer, the support wrench and the deformation (no ROS; the node adapts it).
+add_library(deformable_gf_simulation
+  src/simulation/constraint_levels.cpp
+  src/simulation/simulation.cpp
+  src/simulation/simulation_config.cpp
+  src/simulation/simulation_diagnostics.cpp
+  src/simulation/simulation_step.cpp
+)
+target_link_libraries(deformable_gf_simulation PUBLIC deformable_gf_contact deformable_gf_core)
+
+# ---------------------------------------------------------------------------
 # ros: the thin node.
 add_executable(deformable_sim
   src/ros/sim_node.cpp
@@ -154,7 +166,7 @@ add_executable(deformable_sim
   src/ros/ros_conversions.cpp)
 target_include_directories(deformable_sim PRIVATE ${catkin_INCLUDE_DIRS})
 target_compile_definitions(deformable_sim PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
-target_link_libraries(deformable_sim deformable_gf_realtime ${catkin_LIBRARIES})
+target_link_libraries(deformable_sim deformable_gf_simulation deformable_gf_realtime ${catkin_LIBRARIES})
 add_dependencies(deformable_sim ${PROJECT_NAME}_generate_messages_cpp default_model)
 
 # tool that writes the shipped demo bag (run by hand; the bag is committed):
@@ -229,13 +241,19 @@ if(CATKIN_ENABLE_TESTING)
     test/realtime/test_haptic_loop.cpp test/realtime/test_seqlock_loop_stats.cpp test/realtime/main.cpp)
   target_link_libraries(test_realtime deformable_gf_precompute deformable_gf_realtime)
 
+  # Simulation without ROS, on the embedded default model
+  catkin_add_gtest(test_simulation test/simulation/test_simulation.cpp test/simulation/test_simulation_levels.cpp)
+  target_link_libraries(test_simulation deformable_gf_simulation)
+  target_compile_definitions(test_simulation PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
+  add_dependencies(test_simulation default_model)
+
   add_rostest_gtest(test_node test/ros/node.test test/ros/test_node.cpp)
   target_include_directories(test_node PRIVATE ${catkin_INCLUDE_DIRS})
   target_compile_definitions(test_node PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}"
     DGF_GF_PRECOMPUTE="$<TARGET_FILE:gf_precompute>"
     DGF_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
     DGF_DEMO_BAG="${CMAKE_CURRENT_SOURCE_DIR}/data/nodule_poke.bag")
-  target_link_libraries(test_node deformable_gf_core ${catkin_LIBRARIES})
+  target_link_libraries(test_node deformable_gf_simulation ${catkin_LIBRARIES})
   add_dependencies(test_node deformable_sim gf_precompute ${PROJECT_NAME}_generate_messages_cpp)
 
   add_rostest_gtest(test_tools test/ros/tools.test test/ros/test_tools.cpp)
@@ -281,7 +299,7 @@ include(cmake/hier.cmake)
 # install space: the libraries and headers other packages build against, the node and
 # the tools, what roslaunch needs, and the default model (the node finds it through the
 # package path at run time).
-install(TARGETS deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_realtime deformable_gf_remesh
+install(TARGETS deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

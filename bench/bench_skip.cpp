@@ -1,5 +1,5 @@
 // Skip what the scene does not need (benchmark suite), measured on the core calls the
-// node makes per frame (src/ros/sim_contact.cpp, sim_publish.cpp): a ball pressing and
+// node makes per frame (through Simulation::step and deformation()): a ball pressing and
 // scraping the top (frictionless, constraints along the object's rest normals, as the
 // node runs it), per frame
 //   - with a mesh subscriber: contact solve + the incremental full-surface sum (2.20-2.21);
@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
         ++unchanged_updates;
       warm = again.vertices;
       incremental.update(cma, again.solution);
-      // nothing moved: the node compares the poses and skips (sim_contact.cpp)
+      // nothing moved: skipped (an unchanged transform is compared, Simulation::step sees no change)
       const Eigen::Isometry3d last = T;
       bool moved = true;
       t_skip.push_back(time_seconds([&] { moved = !tools[0].pose().isApprox(last, 1e-15); }));

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -114,6 +115,33 @@ void HapticLoop::drain_once() {
     publish_(ring_[t % kRing]);
     tail_.store(++t, std::memory_order_release);
   }
+}
+
+void HapticLoop::diagnostics(std::vector<std::pair<std::string, std::string>>& values, std::vector<std::string>& problems) {
+  auto kv = [&](const std::string& k, const std::string& v) { values.emplace_back(k, v); };
+  auto num = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  const LoopStats::Summary hs = step_stats_.summary(), hp = period_stats_.summary();
+  kv("haptic rate requested [Hz]", num(rate_));
+  kv("haptic rate achieved [Hz]", num(hp.rate_hz));
+  kv("haptic period p99 [ms]", num(1e3 * hp.p99));
+  kv("haptic period max [ms]", num(1e3 * hp.max));
+  kv("haptic step p50 [us]", num(1e6 * hs.p50));
+  kv("haptic step p99 [us]", num(1e6 * hs.p99));
+  kv("haptic step max [us]", num(1e6 * hs.max));
+  kv("haptic overruns", std::to_string(overruns()));
+  kv("haptic outputs dropped", std::to_string(dropped()));
+  kv("haptic realtime priority", rt_prio_ ? "SCHED_FIFO" : "normal (no privilege)");
+  kv("haptic max force [N]", num(options_.safety.max_force));
+  kv("haptic max force rate [N/s]", num(options_.safety.max_force_rate));
+  kv("haptic max extrapolation [m]", num(options_.max_extrapolation));
+  kv("haptic passivity controller", options_.safety.passivity ? "on" : "off");
+  kv("haptic steps limited (force, rate or passivity)", std::to_string(limited()));
+  kv("haptic energy dissipated by the passivity controller [J]", num(dissipated()));
+  if (hp.count > 10 && hp.rate_hz < 0.95 * rate_) problems.push_back("haptic loop below 95% of its rate");
 }
 
 }  // namespace deformable_gf

@@ -24,10 +24,9 @@ struct ContactInput {
   Eigen::Matrix3Xd tractions;
 };
 
-/// Unpacks `msg`; returns an empty string on success, else what is wrong with it
-/// (array length mismatch, NaN/Inf, vertex id beyond the model). Fixed and repeated
-/// ids are caught by the solver with its own message.
-std::string contacts_from_msg(const ContactConstraints& msg, int num_vertices, ContactInput& out);
+/// Unpacks `msg`; returns an empty string on success, else what is wrong with it (an array
+/// length mismatch). Values and ids are checked by Simulation::set_prescribed_contacts.
+std::string contacts_from_msg(const ContactConstraints& msg, ContactInput& out);
 
 SurfaceTopology topology_msg(const GFModel& model, const std::string& path, uint32_t generation);
 

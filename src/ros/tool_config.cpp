@@ -67,7 +67,8 @@ std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& 
     const std::string where = "~tools[" + std::to_string(i) + "]";
     try {
       if (e.getType() != XmlRpc::XmlRpcValue::TypeStruct) throw std::invalid_argument("must be a dict");
-      ToolSpec t;
+      ToolSpec spec;
+      SimulationTool& t = spec.tool;
       t.name = text(e, "name", "");
       std::string name_error;
       if (t.name.empty() || !ros::names::validate(t.name, name_error) || t.name.find('/') != std::string::npos)
@@ -92,15 +93,15 @@ std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& 
       } else {
         t.parts.push_back(ToolPart{inline_shape(e["shape"]), Eigen::Isometry3d::Identity(), "tool '" + t.name + "' shape"});
       }
-      t.frame = text(e, "frame", link.empty() ? t.name : link);
+      spec.frame = text(e, "frame", link.empty() ? t.name : link);
       const std::string device = text(e, "device", "");
-      t.pose_topic = text(e, "pose_topic", device.empty() ? "" : device + "/pose");
-      t.point_topic = text(e, "point_topic", "");
-      if (!t.point_topic.empty() && !t.point) throw std::invalid_argument("'point_topic' is for shape type 'point' only");
-      if (!t.point_topic.empty() && !t.pose_topic.empty())
+      spec.pose_topic = text(e, "pose_topic", device.empty() ? "" : device + "/pose");
+      spec.point_topic = text(e, "point_topic", "");
+      if (!spec.point_topic.empty() && !t.point) throw std::invalid_argument("'point_topic' is for shape type 'point' only");
+      if (!spec.point_topic.empty() && !spec.pose_topic.empty())
         throw std::invalid_argument("give one of 'point_topic' and 'pose_topic'/'device'");
       if (t.parts.size() > 64) throw std::invalid_argument("has more than 64 convex pieces");
-      out.push_back(std::move(t));
+      out.push_back(std::move(spec));
     } catch (const std::exception& ex) {
       problems.push_back(where + ": " + ex.what());
     }

@@ -9,18 +9,15 @@
 #include <string>
 #include <vector>
 
-#include "deformable_gf/contact/urdf_tools.h"
+#include "deformable_gf/simulation/simulation_config.h"
 
 namespace deformable_gf {
 
 struct ToolSpec {
-  std::string name;        ///< used in topic names: ~<name>/wrench
+  SimulationTool tool;     ///< name (used in topic names: ~<name>/wrench), geometry or point probe
   std::string frame;       ///< the tool frame (tf child frame, frame of its wrench)
   std::string pose_topic;  ///< geometry_msgs/PoseStamped; empty: the pose comes from tf2 (or point_topic)
   std::string point_topic; ///< geometry_msgs/PointStamped (point probes)
-  std::vector<ToolPart> parts;  ///< convex pieces in the tool frame (none for a point probe)
-  bool point = false;      ///< a 3-DOF point probe (thesis 4.2): god object on the surface stiffness
-  double static_friction = 0.3, kinetic_friction = 0.2;  ///< Coulomb coefficients of a point probe
 };
 
 /// Parses `tools` (the ~tools parameter: a list of dicts) with `urdf_xml` (the

@@ -9,6 +9,7 @@
 #include "deformable_gf/contact/haptic_buffer.h"
 #include "deformable_gf/contact/unilateral_contact.h"
 #include "fixtures.h"
+#include "sphere_geometry.h"
 
 using namespace deformable_gf;
 
@@ -40,18 +41,8 @@ TEST(RigidTool, SignedDistancesMatchAnalyticGeometry) {
 }
 
 namespace {
-// Independent of Bullet: signed distance to a sphere, and the gap of x along the unit
-// direction n (the move along n that touches the sphere from outside, or minus the move
-// along -n that leaves it from inside); NaN when the ray along n misses the sphere.
-double sphere_distance(const Eigen::Vector3d& x, const Eigen::Vector3d& c, double r) { return (x - c).norm() - r; }
-double sphere_gap(const Eigen::Vector3d& x, const Eigen::Vector3d& n, const Eigen::Vector3d& c, double r) {
-  const Eigen::Vector3d d = x - c;
-  const double b = d.dot(n), disc = b * b - (d.squaredNorm() - r * r);
-  if (disc < 0) return std::numeric_limits<double>::quiet_NaN();
-  if (d.norm() < r) return -(b + std::sqrt(disc));
-  const double t = -b - std::sqrt(disc);
-  return t >= 0 ? t : std::numeric_limits<double>::quiet_NaN();
-}
+using test::sphere_distance;
+using test::sphere_gap;
 
 // The normal compliance of frictionless contact without the CMA: straight from the GF
 // matrix (eq. 2.16, u_i = L sum_j Xi_ij f_j / (G L^2 a_j)) along the vertices' normals.

@@ -1,5 +1,6 @@
 // rostest of deformable_sim: start-up on the default model, wrench and mesh against
-// the core's own computation, bad input, load_model, and the shipped contact bag.
+// the core's own computation, bad input, load_model, and the shipped contact bag (its
+// answers equal a Simulation's fed the same frames).
 #include <deformable_gf/ContactConstraints.h>
 #include <deformable_gf/DeformedSurface.h>
 #include <deformable_gf/LoadModel.h>
@@ -15,6 +16,7 @@
 
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/model/model_file.h"
+#include "deformable_gf/simulation/simulation.h"
 #include "spin_until.h"
 
 using namespace deformable_gf;
@@ -142,12 +144,24 @@ TEST(DeformableSim, PlayingTheShippedBagYieldsOneWrenchPerFrame) {
   rosbag::Bag bag(DGF_DEMO_BAG);
   rosbag::View view(bag, rosbag::TopicQuery("contacts"));
   std::vector<ros::Time> stamps;
+  // the same frames through a Simulation of our own, configured as node.test configures the node
+  SimulationConfig config;
+  config.shear_modulus = kShearModulus;
+  Simulation sim(config);
+  sim.load_model(DGF_DEFAULT_MODEL);
+  std::vector<ContactSolution> expected;
   for (const rosbag::MessageInstance& mi : view) {
     auto msg = mi.instantiate<ContactConstraints>();
     ASSERT_TRUE(msg);
     msg->header.stamp = ros::Time(2000, next_stamp++);
     stamps.push_back(msg->header.stamp);
     L->contacts.publish(*msg);
+    std::vector<int> S(msg->vertex_ids.begin(), msg->vertex_ids.end());
+    Eigen::Matrix3Xd u(3, S.size());
+    for (size_t i = 0; i < S.size(); ++i) u.col(i) << msg->displacements[i].x, msg->displacements[i].y, msg->displacements[i].z;
+    ASSERT_TRUE(msg->traction_vertex_ids.empty());
+    sim.set_prescribed_contacts(S, u);
+    expected.push_back(sim.solution());
     ros::WallDuration(0.001).sleep();
   }
   EXPECT_EQ(stamps.size(), 60u);
@@ -163,6 +177,13 @@ TEST(DeformableSim, PlayingTheShippedBagYieldsOneWrenchPerFrame) {
   EXPECT_EQ(last.wrench.force.z, 0.0);
   const auto& deepest = L->wrenches[stamps[29]];
   EXPECT_LT(deepest.wrench.force.z, 0.0);
+  // every answer is the Simulation's, frame by frame
+  for (size_t k = 0; k < stamps.size(); ++k) {
+    const auto& w = L->wrenches[stamps[k]].wrench;
+    const Eigen::Vector3d f(w.force.x, w.force.y, w.force.z), t(w.torque.x, w.torque.y, w.torque.z);
+    EXPECT_LE((f - expected[k].force).norm(), 1e-9 * (1 + expected[k].force.norm())) << "frame " << k;
+    EXPECT_LE((t - expected[k].torque).norm(), 1e-9 * (1 + expected[k].torque.norm())) << "frame " << k;
+  }
 }
 
 TEST(DeformableSim, LoadModelSwapsModelsAndRefusesBadFiles) {

@@ -15,7 +15,10 @@
 #include <condition_variable>
 #include <functional>
 #include <mutex>
+#include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "deformable_gf/contact/haptic_renderer.h"
 #include "deformable_gf/realtime/loop_stats.h"
@@ -77,6 +80,9 @@ class HapticLoop {
   long overruns() const { return overruns_.load(); }   ///< steps that missed their slot
   long dropped() const { return dropped_.load(); }     ///< outputs the publisher could not keep up with
   bool realtime_priority() const { return rt_prio_; }
+  /// Rates, periods, step times, overruns and safety settings as named values appended to
+  /// `values`; a loop below 95% of its rate appends a problem.
+  void diagnostics(std::vector<std::pair<std::string, std::string>>& values, std::vector<std::string>& problems);
 
  private:
   void run();

@@ -1,0 +1,233 @@
+// Simulation: model loading, constraint levels, reset and the outputs read on demand.
+#include "deformable_gf/simulation/simulation.h"
+
+#include <stdexcept>
+
+#include "deformable_gf/haptics/surface_point.h"
+#include "deformable_gf/model/model_file.h"
+#include "deformable_gf/simulation/constraint_levels.h"
+
+namespace deformable_gf {
+
+Simulation::Simulation(SimulationConfig config) : config_(std::move(config)) {
+  config_.validate();
+  contact_options_.mode = config_.contact_mode;
+  contact_options_.max_passes = config_.max_passes;
+  const size_t nt = config_.tools.size();
+  for (size_t t = 0; t < nt; ++t)
+    for (const ToolPart& p : config_.tools[t].parts) {
+      parts_.push_back(p.shape);
+      part_to_link_.push_back(p.part_to_link);
+      part_tool_.push_back(static_cast<int>(t));
+    }
+  tool_pose_.assign(nt, Eigen::Isometry3d::Identity());
+  tool_seen_.assign(nt, false);
+  tool_stale_.assign(nt, false);
+  tool_time_.assign(nt, 0.0);
+  tool_force_.assign(nt, Eigen::Vector3d::Zero());
+  tool_torque_.assign(nt, Eigen::Vector3d::Zero());
+  solve_origins_.assign(nt, Eigen::Vector3d::Zero());
+  buffer_ = empty_buffer();
+}
+
+Simulation::~Simulation() = default;
+
+const GFModel& Simulation::model() const {
+  if (!model_) throw std::logic_error("Simulation: no model loaded");
+  return *model_;
+}
+
+std::string Simulation::load_model(const std::string& path) {
+  return load_model(std::make_shared<const GFModel>(deformable_gf::load_model(path)), path);
+}
+
+std::string Simulation::load_model(std::shared_ptr<const GFModel> model, const std::string& path) {
+  if (!model) throw std::invalid_argument("load_model: null model");
+  std::string warning;
+  std::unique_ptr<HierarchicalSolver> hier = make_level_solver(model, config_.shear_modulus, warning);
+  hier->set_gravity(config_.gravity, config_.density);  // density 0: gravity off
+  if (config_.cost_spd || config_.cost_general)
+    hier->set_cost_models(config_.cost_spd.value_or(CostModel()), config_.cost_general.value_or(CostModel()));
+  for (int l : hier->levels()) hier->solver(l);  // build every level now, not in a contact frame
+  ContactSolution rest = hier->solver(hier->finest_level()).solve(Eigen::Matrix3Xd(3, 0));
+  for (int v : config_.region_of_interest)
+    if (v >= model->num_vertices())
+      throw std::invalid_argument("the region of interest has vertex " + std::to_string(v) + " but the model has " +
+                                  std::to_string(model->num_vertices()) + " vertices");
+  auto broadphase = std::make_shared<const VertexBroadphase>(*model);
+  auto rays = std::make_unique<SurfaceRayCaster>(model->mesh, model->length_scale_m);
+  const Eigen::Matrix3Xd& X = model->mesh.vertices;
+  const double L = model->length_scale_m;
+  double edges = 0;
+  for (int f = 0; f < model->mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      edges += (X.col(model->mesh.faces(k, f)) - X.col(model->mesh.faces((k + 1) % 3, f))).norm();
+
+  // nothing below throws but the probes, which are reported and left out
+  model_ = std::move(model);
+  model_path_ = path;
+  hier_ = std::move(hier);
+  solution_ = std::move(rest);
+  contact_ = ContactResult();
+  warm_start_.clear();
+  deformation_.reset();
+  stiffness_model_.reset();
+  contact_options_.broadphase = std::move(broadphase);
+  surface_rays_ = std::move(rays);
+  extent_m_ = L * (X.rowwise().maxCoeff() - X.rowwise().minCoeff());
+  mean_edge_m_ = L * edges / (3.0 * model_->mesh.num_faces());
+  requested_level_ = hier_->finest_level();
+  use_level(requested_level_);
+  {
+    std::lock_guard<std::mutex> lock(pose_mutex_);
+    centre_m_ = L * 0.5 * (X.rowwise().maxCoeff() + X.rowwise().minCoeff());
+    size_m_ = extent_m_.norm();
+    poses_changed_ = true;
+  }
+  for (auto& f : tool_force_) f.setZero();
+  for (auto& t : tool_torque_) t.setZero();
+  buffer_ = empty_buffer();  // no forces from the old model
+  buffer_.solve_id = ++buffer_id_;
+  ++generation_;
+  try {
+    make_probes();
+  } catch (const std::exception& e) {
+    warning += (warning.empty() ? "" : "; ") + std::string(e.what());
+  }
+  return warning;
+}
+
+void Simulation::make_probes() {
+  probes_.clear();
+  probes_.resize(config_.tools.size());
+  std::string problems;
+  for (size_t t = 0; t < config_.tools.size(); ++t) {
+    const SimulationTool& tool = config_.tools[t];
+    if (!tool.point) continue;
+    try {
+      stiffness_model();  // O(n) pressure-mask solves, once per model
+      probes_[t] = std::make_unique<PointProbe>(stiffness_model_, tool.static_friction, tool.kinetic_friction);
+    } catch (const std::exception& e) {
+      problems += (problems.empty() ? "" : "; ") + ("point probe '" + tool.name + "' cannot run on this model: " + e.what());
+    }
+  }
+  if (!problems.empty()) throw std::runtime_error(problems);
+}
+
+const SurfaceStiffnessModel& Simulation::stiffness_model() {
+  if (!stiffness_model_)
+    stiffness_model_ = std::make_shared<SurfaceStiffnessModel>(model_, config_.shear_modulus, config_.probe_radius,
+                                                               config_.rigid_stiffness);
+  return *stiffness_model_;
+}
+
+int Simulation::finest_level() const { return hier_ ? hier_->finest_level() : 0; }
+
+void Simulation::use_level(int level) {
+  solver_ = &hier_->solver(level);
+  level_ = level;
+  // the finest level of a point-GF model constrains every vertex; coarser ones their nodes (3.4)
+  if (level >= hier_->finest_level() && model_->column_level.empty()) contact_options_.allowed.clear();
+  else contact_options_.allowed = hier_->level_mask(level);
+}
+
+void Simulation::set_constraint_level(int level) {
+  if (!model_) throw std::logic_error("no model loaded");
+  hier_->set_level(level);  // refuses a level above the finest, with the reason
+  requested_level_ = hier_->level();
+  std::lock_guard<std::mutex> lock(pose_mutex_);
+  poses_changed_ = true;  // solve again with the new constraints
+}
+
+void Simulation::reset() {
+  if (!model_) throw std::logic_error("no model loaded");
+  for (int l : hier_->levels()) hier_->solver(l).set_constraints({});
+  requested_level_ = hier_->finest_level();
+  hier_->set_level(requested_level_);
+  use_level(requested_level_);
+  solution_ = solver_->solve(Eigen::Matrix3Xd(3, 0));
+  warm_start_.clear();
+  contact_ = ContactResult();
+  deformation_.reset();
+  for (auto& p : probes_)
+    if (p) p->reset();
+  for (auto& f : tool_force_) f.setZero();
+  for (auto& t : tool_torque_) t.setZero();
+  buffer_ = empty_buffer();
+  buffer_.solve_id = ++buffer_id_;
+  std::lock_guard<std::mutex> lock(pose_mutex_);
+  poses_changed_ = true;
+}
+
+HapticBuffer Simulation::empty_buffer() const {
+  HapticBuffer b;
+  b.num_tools = static_cast<int>(config_.tools.size());
+  for (auto& k : b.K) k.setZero();
+  for (auto& k : b.KT) k.setZero();
+  return b;
+}
+
+void Simulation::hold_haptic_force() {
+  HapticBuffer held = buffer_;  // the last good force, not extrapolated
+  for (auto& k : held.K) k.setZero();
+  for (auto& k : held.KT) k.setZero();
+  held.solve_id = ++buffer_id_;
+  buffer_ = held;
+}
+
+SupportWrench Simulation::support_wrench() const {
+  SupportWrench w;
+  if (!model_) return w;
+  const Eigen::Matrix3Xd p = solver_->support_tractions(solution_);
+  const double L = model_->length_scale_m;
+  for (size_t j = 0; j < model_->fixed.size(); ++j) {
+    const int v = model_->fixed[j];
+    const Eigen::Vector3d fj = -model_->areas(v) * L * L * p.col(j);  // on the support
+    w.force += fj;
+    w.torque += (L * model_->mesh.vertices.col(v)).cross(fj);
+  }
+  return w;
+}
+
+Eigen::Matrix3Xd Simulation::deformation() {
+  if (!model_) throw std::logic_error("no model loaded");
+  const std::vector<int>& roi = config_.region_of_interest;
+  Eigen::Matrix3Xd full;
+  if (roi.empty()) {
+    full = deformation_.update(*solver_, solution_);  // only the columns whose loads changed (2.21)
+  } else {
+    const Eigen::Matrix3Xd u = solver_->displacements(solution_, roi);  // selective (2.39)
+    full = Eigen::Matrix3Xd::Zero(3, model_->num_vertices());
+    for (size_t i = 0; i < roi.size(); ++i) full.col(roi[i]) = u.col(i);
+  }
+  // point probes' loads (4.34), superposed: exact alone, an approximation next to
+  // rigid-tool constraints (the point load does not see those constraints)
+  for (const auto& p : probes_)
+    if (p && p->state().in_contact) full += p->deformation();
+  ++counters_.deformations;
+  return full;
+}
+
+std::optional<StiffnessQuery> Simulation::stiffness(const Eigen::Vector3d& x) {
+  if (!model_) throw std::logic_error("no model loaded");
+  if (!x.allFinite()) throw std::invalid_argument("stiffness: the point has NaN/Inf coordinates");
+  const SurfaceStiffnessModel& sm = stiffness_model();
+  const std::optional<SurfacePoint> found = surface_rays_->closest_point(x, extent_m_.norm());
+  if (!found) return std::nullopt;
+  StiffnessQuery q;
+  q.surface_point = model_->length_scale_m * surface_position(model_->mesh, *found);
+  q.stiffness = sm.stiffness(*found);
+  q.haptic_stiffness = sm.haptic_stiffness(*found);
+  for (int k = 0; k < 3; ++k)
+    if (!model_->is_free(model_->mesh.faces(k, found->triangle))) q.support_weight += found->bary(k);
+  return q;
+}
+
+SimulationCounters Simulation::counters() const {
+  SimulationCounters c = counters_;
+  std::lock_guard<std::mutex> lock(pose_mutex_);
+  c.refused_poses += refused_;
+  return c;
+}
+
+}  // namespace deformable_gf

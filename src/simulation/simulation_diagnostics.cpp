@@ -1,0 +1,55 @@
+// Simulation: counters and solver state as named diagnostic values.
+#include <sstream>
+
+#include "deformable_gf/simulation/simulation.h"
+
+namespace deformable_gf {
+
+void Simulation::count_refused_pose() {
+  std::lock_guard<std::mutex> lock(pose_mutex_);
+  ++refused_;
+}
+
+Diagnostics Simulation::diagnostics() const {
+  Diagnostics d;
+  if (!model_) {
+    d.problems.push_back("no model loaded");
+    return d;
+  }
+  auto kv = [&](const std::string& k, const std::string& v) { d.values.emplace_back(k, v); };
+  auto num = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  const SimulationCounters n = counters();
+  kv("constraint level", std::to_string(level_) + " of 0.." + std::to_string(finest_level()));
+  kv("constrained vertices", std::to_string(solution_.constrained.size()));
+  kv("contact solves", std::to_string(n.solves));
+  kv("last solve [ms]", num(1e3 * n.last_solve_seconds));
+  kv("last capacitance update [ms]", num(1e3 * n.last_update_seconds));
+  const auto& c = solver_->inverse_counters();
+  kv("capacitance refactorizations", std::to_string(c.refactorizations));
+  kv("capacitance additions/deletions", std::to_string(c.additions) + "/" + std::to_string(c.deletions));
+  if (const InverseCache* cache = solver_->inverse_cache()) {
+    const auto& cc = cache->counters();
+    const long total = cc.hits + cc.near_hits + cc.misses;
+    kv("inverse cache hit rate", total ? num(double(cc.hits + cc.near_hits) / total) : "n/a");
+  }
+  kv("skipped: solves with nothing moved", std::to_string(n.solves_skipped_unchanged));
+  kv("skipped: capacitance updates (unchanged active set)", std::to_string(n.refactor_skipped));
+  kv("global deformations computed", std::to_string(n.deformations));
+  const size_t roi = config_.region_of_interest.size();
+  kv("region of interest", roi == 0 ? "all vertices" : std::to_string(roi) + " vertices");
+  kv("rejected inputs", std::to_string(n.rejected));
+  kv("refused tool poses", std::to_string(n.refused_poses));
+  kv("in-contact solves", std::to_string(n.contact_solves));
+  kv("unconverged in-contact solves", std::to_string(n.unconverged));
+  kv("converged fraction", n.contact_solves ? num(1.0 - double(n.unconverged) / n.contact_solves) : "n/a");
+  kv("contact budget exceeded", std::to_string(n.budget_exceeded));
+  if (n.unconverged > 0) d.problems.push_back("contact active set unconverged in " + std::to_string(n.unconverged) + " solves");
+  if (n.budget_exceeded > 0) d.problems.push_back("contact budget exceeded");
+  return d;
+}
+
+}  // namespace deformable_gf
