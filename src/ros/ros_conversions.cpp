@@ -7,10 +7,12 @@
 namespace deformable_gf {
 
 std::string contacts_from_msg(const ContactConstraints& msg, ContactInput& out) {
-  if (msg.vertex_ids.size() != msg.displacements.size() || msg.traction_vertex_ids.size() != msg.tractions.size())
+  if (msg.vertex_ids.size() != msg.displacements.size())
     return "contacts message has " + std::to_string(msg.vertex_ids.size()) + " vertex_ids but " +
-           std::to_string(msg.displacements.size()) + " displacements, or " + std::to_string(msg.traction_vertex_ids.size()) +
-           " traction_vertex_ids but " + std::to_string(msg.tractions.size()) + " tractions";
+           std::to_string(msg.displacements.size()) + " displacements";
+  if (msg.traction_vertex_ids.size() != msg.tractions.size())
+    return "contacts message has " + std::to_string(msg.traction_vertex_ids.size()) + " traction_vertex_ids but " +
+           std::to_string(msg.tractions.size()) + " tractions";
   // ids beyond int become negative: refused by the simulation as out of range
   out.constrained.assign(msg.vertex_ids.begin(), msg.vertex_ids.end());
   out.traction_ids.assign(msg.traction_vertex_ids.begin(), msg.traction_vertex_ids.end());
