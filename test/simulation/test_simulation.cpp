@@ -290,6 +290,35 @@ TEST(Simulation, PointProbeRendersTheSurfaceStiffnessAtItsProxy) {
   EXPECT_TRUE(sim.solution().constrained.empty());
 }
 
+TEST(Simulation, AModelThatCannotBeLoadedLeavesTheRunningOne) {
+  const auto p = test::pressed_simulation(test::sphere_config(), 0.002);
+  Simulation& sim = *p;
+  const unsigned generation = sim.generation();
+  const Eigen::Vector3d F = sim.tool_force()[0];
+  EXPECT_THROW(sim.load_model("/nonexistent/model.h5"), std::exception);
+  EXPECT_THROW(sim.load_model(std::shared_ptr<const GFModel>()), std::invalid_argument);
+  EXPECT_EQ(sim.generation(), generation);
+  EXPECT_EQ(sim.model_ptr(), default_model());
+  EXPECT_EQ(sim.tool_force()[0], F);
+  EXPECT_FALSE(sim.solution().constrained.empty());
+  // a new model starts at rest, with no force from the old one
+  sim.load_model(default_model());
+  EXPECT_EQ(sim.generation(), generation + 1);
+  EXPECT_TRUE(sim.solution().constrained.empty());
+  EXPECT_FALSE(sim.haptic_buffer().tool[0].in_contact);
+  EXPECT_EQ(sim.tool_force()[0].norm(), 0.0);
+  // the diagnostics count what happened
+  const Diagnostics d = sim.diagnostics();
+  auto value = [&](const std::string& key) {
+    for (const auto& kv : d.values)
+      if (kv.first == key) return kv.second;
+    return std::string("missing");
+  };
+  EXPECT_EQ(value("contact solves"), "1");
+  EXPECT_EQ(value("constraint level"), "3 of 0..3");
+  EXPECT_TRUE(d.problems.empty());
+}
+
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
