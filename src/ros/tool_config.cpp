@@ -2,7 +2,6 @@
 
 #include <ros/package.h>
 
-#include <cmath>
 #include <set>
 #include <stdexcept>
 
@@ -88,8 +87,6 @@ std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& 
         t.point = true;
         if (e.hasMember("static_friction")) t.static_friction = number(e["static_friction"], "static_friction");
         if (e.hasMember("kinetic_friction")) t.kinetic_friction = number(e["kinetic_friction"], "kinetic_friction");
-        if (!(t.kinetic_friction >= 0 && t.kinetic_friction <= t.static_friction && std::isfinite(t.static_friction)))
-          throw std::invalid_argument("needs 0 <= kinetic_friction <= static_friction");
       } else {
         t.parts.push_back(ToolPart{inline_shape(e["shape"]), Eigen::Isometry3d::Identity(), "tool '" + t.name + "' shape"});
       }
@@ -101,6 +98,7 @@ std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& 
       if (!spec.point_topic.empty() && !spec.pose_topic.empty())
         throw std::invalid_argument("give one of 'point_topic' and 'pose_topic'/'device'");
       if (t.parts.size() > 64) throw std::invalid_argument("has more than 64 convex pieces");
+      t.validate();
       out.push_back(std::move(spec));
     } catch (const std::exception& ex) {
       problems.push_back(where + ": " + ex.what());

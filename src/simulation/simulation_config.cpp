@@ -65,15 +65,22 @@ void SimulationConfig::validate() const {
                                 std::to_string(tools.size()));
   std::set<std::string> names;
   for (size_t i = 0; i < tools.size(); ++i) {
-    const SimulationTool& t = tools[i];
-    const std::string where = "tools[" + std::to_string(i) + "] ('" + t.name + "')";
-    if (t.name.empty()) throw std::invalid_argument("tools[" + std::to_string(i) + "] has no name");
-    if (!names.insert(t.name).second) throw std::invalid_argument(where + ": the name is used twice");
-    if (t.point != t.parts.empty())
-      throw std::invalid_argument(where + (t.point ? ": a point probe has no convex pieces" : ": has no convex pieces"));
-    if (t.point && !(t.kinetic_friction >= 0 && t.kinetic_friction <= t.static_friction && std::isfinite(t.static_friction)))
-      throw std::invalid_argument(where + ": needs 0 <= kinetic_friction <= static_friction");
+    const std::string where = "tools[" + std::to_string(i) + "] ('" + tools[i].name + "'): ";
+    try {
+      tools[i].validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(where + e.what());
+    }
+    if (!names.insert(tools[i].name).second) throw std::invalid_argument(where + "the name is used twice");
   }
+}
+
+void SimulationTool::validate() const {
+  if (name.empty()) throw std::invalid_argument("has no name");
+  if (point != parts.empty())
+    throw std::invalid_argument(point ? "a point probe has no convex pieces" : "has no convex pieces");
+  if (point && !(kinetic_friction >= 0 && kinetic_friction <= static_friction && std::isfinite(static_friction)))
+    throw std::invalid_argument("needs 0 <= kinetic_friction <= static_friction");
 }
 
 }  // namespace deformable_gf

@@ -20,6 +20,10 @@ struct SimulationTool {
   std::vector<ToolPart> parts;  ///< convex pieces in the tool frame (none for a point probe)
   bool point = false;
   double static_friction = 0.3, kinetic_friction = 0.2;  ///< Coulomb coefficients of a point probe
+
+  /// Throws std::invalid_argument: no name, a point probe with pieces or a rigid tool
+  /// without, or frictions outside 0 <= kinetic <= static.
+  void validate() const;
 };
 
 struct SimulationConfig {
