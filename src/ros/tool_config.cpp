@@ -2,7 +2,6 @@
 
 #include <ros/package.h>
 
-#include <cmath>
 #include <set>
 #include <stdexcept>
 
@@ -67,7 +66,8 @@ std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& 
     const std::string where = "~tools[" + std::to_string(i) + "]";
     try {
       if (e.getType() != XmlRpc::XmlRpcValue::TypeStruct) throw std::invalid_argument("must be a dict");
-      ToolSpec t;
+      ToolSpec spec;
+      SimulationTool& t = spec.tool;
       t.name = text(e, "name", "");
       std::string name_error;
       if (t.name.empty() || !ros::names::validate(t.name, name_error) || t.name.find('/') != std::string::npos)
@@ -87,20 +87,19 @@ std::vector<ToolSpec> parse_tools(XmlRpc::XmlRpcValue tools, const std::string& 
         t.point = true;
         if (e.hasMember("static_friction")) t.static_friction = number(e["static_friction"], "static_friction");
         if (e.hasMember("kinetic_friction")) t.kinetic_friction = number(e["kinetic_friction"], "kinetic_friction");
-        if (!(t.kinetic_friction >= 0 && t.kinetic_friction <= t.static_friction && std::isfinite(t.static_friction)))
-          throw std::invalid_argument("needs 0 <= kinetic_friction <= static_friction");
       } else {
         t.parts.push_back(ToolPart{inline_shape(e["shape"]), Eigen::Isometry3d::Identity(), "tool '" + t.name + "' shape"});
       }
-      t.frame = text(e, "frame", link.empty() ? t.name : link);
+      spec.frame = text(e, "frame", link.empty() ? t.name : link);
       const std::string device = text(e, "device", "");
-      t.pose_topic = text(e, "pose_topic", device.empty() ? "" : device + "/pose");
-      t.point_topic = text(e, "point_topic", "");
-      if (!t.point_topic.empty() && !t.point) throw std::invalid_argument("'point_topic' is for shape type 'point' only");
-      if (!t.point_topic.empty() && !t.pose_topic.empty())
+      spec.pose_topic = text(e, "pose_topic", device.empty() ? "" : device + "/pose");
+      spec.point_topic = text(e, "point_topic", "");
+      if (!spec.point_topic.empty() && !t.point) throw std::invalid_argument("'point_topic' is for shape type 'point' only");
+      if (!spec.point_topic.empty() && !spec.pose_topic.empty())
         throw std::invalid_argument("give one of 'point_topic' and 'pose_topic'/'device'");
       if (t.parts.size() > 64) throw std::invalid_argument("has more than 64 convex pieces");
-      out.push_back(std::move(t));
+      t.validate();
+      out.push_back(std::move(spec));
     } catch (const std::exception& ex) {
       problems.push_back(where + ": " + ex.what());
     }
