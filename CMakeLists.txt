@@ -64,6 +64,7 @@ add_library(deformable_gf_core
   src/model/gf_model.cpp
   src/model/model_file.cpp
   src/model/model_checkpoint.cpp
+  src/model/model_health.cpp
   src/capacitance/principal_inverse.cpp
   src/capacitance/blas_threads.cpp
   src/capacitance/cost_model.cpp
@@ -188,6 +189,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_fem.cpp
     test/core/test_support_factor.cpp
     test/core/test_bem.cpp
+    test/core/test_model_health.cpp
     test/core/test_verification.cpp
     test/core/test_precompute_runs.cpp
     test/core/test_cma.cpp

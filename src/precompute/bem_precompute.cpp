@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "bem_integrals.h"
+#include "deformable_gf/model/model_health.h"
 #include "deformable_gf/precompute/column_plan.h"
 #include "deformable_gf/precompute/hierarchical_columns.h"
 #include "deformable_gf/precompute/rbvp_setup.h"
@@ -240,6 +241,16 @@ GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fi
     up.resize(3 * fixed.size(), x.cols());
     for (size_t f = 0; f < model.free.size(); ++f) pp.middleRows<3>(3 * f) = x.middleRows<3>(3 * model.free[f]);
     for (size_t u = 0; u < fixed.size(); ++u) up.middleRows<3>(3 * u) = x.middleRows<3>(3 * fixed[u]);
+    // Force balance of every column (model/model_health.h): the support tractions carry
+    // the load's resultant sum_j w a_j e_k, in double before storage rounding.
+    for (size_t b = 0; b < block.size(); ++b) {
+      double resultant = 0;
+      for (const auto& [j, w] : loads[b]) resultant += w * hier.point_areas(j);
+      for (int k = 0; k < 3; ++k) {
+        rep.force_imbalance.push_back(support_imbalance(model, resultant, k, up.col(3 * b + k)));
+        rep.force_imbalance_vertex.push_back(block[b]);
+      }
+    }
   };
   const ColumnRunStats stats = run_columns(model, plan, opt.block_vertices, opt.precision, opt.progress, solve_block);
   rep.gf_columns = 3 * stats.computed;

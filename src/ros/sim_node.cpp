@@ -86,6 +86,13 @@ void DeformableSimNode::read_parameters(ros::NodeHandle& pnh) {
   pnh.param("broadcast_tool_frames", broadcast_tool_frames_, true);
   pnh.param("blas_threads", blas_threads_, 1);
   if (blas_threads_ < 1) throw std::invalid_argument("parameter ~blas_threads must be >= 1, got " + std::to_string(blas_threads_));
+  std::string indefinite;
+  pnh.param<std::string>("indefinite_model", indefinite, "refuse");
+  try {
+    indefinite_policy_ = parse_indefinite_policy(indefinite);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("parameter ~indefinite_model ") + e.what());
+  }
   std::vector<int> roi;
   pnh.param("region_of_interest", roi, std::vector<int>{});
   roi_ = roi;
@@ -173,7 +180,12 @@ void DeformableSimNode::load_cost_model(const std::string& path) {
 // Loads and swaps in a model; on failure nothing changes and `err` says why.
 bool DeformableSimNode::load(const std::string& path, std::string& err) {
   try {
-    auto model = std::make_shared<const GFModel>(load_model(path));
+    GFModel loaded = load_model(path);
+    // Forces are rendered from this compliance: an indefinite one is refused or symmetrised
+    // (~indefinite_model) before anything uses it (model/model_health.h).
+    const RenderingCheck health = check_model_health_for_rendering(loaded, indefinite_policy_);
+    if (health.verdict != HealthVerdict::Healthy) ROS_WARN("deformable_sim: %s:\n%s", path.c_str(), health.report.c_str());
+    auto model = std::make_shared<const GFModel>(std::move(loaded));
     // Constraint levels (thesis 3.4-3.6): a model of hierarchical columns has its one level;
     // a point-GF model with nested subdivision ids has levels 0..L, built from it by (3.79).
     std::unique_ptr<HierarchicalSolver> hier;

@@ -36,6 +36,7 @@
 #include "deformable_gf/contact/point_probe.h"
 #include "deformable_gf/contact/unilateral_contact.h"
 #include "deformable_gf/haptics/surface_stiffness.h"
+#include "deformable_gf/model/model_health.h"
 #include "deformable_gf/multires/hierarchical_solver.h"
 #include "deformable_gf/realtime/haptic_loop.h"
 #include "deformable_gf/realtime/loop_stats.h"
@@ -109,6 +110,7 @@ class DeformableSimNode {
   ros::NodeHandle nh_, pnh_;
   // parameters
   std::string model_path_, frame_id_;
+  IndefinitePolicy indefinite_policy_ = IndefinitePolicy::Refuse;  // ~indefinite_model
   double shear_modulus_ = 1e4, publish_rate_ = 30, density_ = 0;
   Eigen::Vector3d gravity_ = Eigen::Vector3d(0, 0, -9.81);
   double contact_rate_ = 100, haptic_rate_ = 1000, k_max_ = 0, tf_timeout_ = 0.5;

@@ -1,22 +1,61 @@
-// gf_info: what a GF model file holds; exits non-zero if it is not a valid model.
+// gf_info: what a GF model file holds and how healthy its compliance is (model/model_health.h);
+// exits non-zero if it is not a valid model, and with --check if its compliance is indefinite.
 #include <algorithm>
 #include <cstdio>
-#include <random>
 
+#include "cli_args.h"
 #include "deformable_gf/model/model_file.h"
+#include "deformable_gf/model/model_health.h"
 #include "deformable_gf/multires/wavelet_gf.h"
 
 using namespace deformable_gf;
 
+namespace {
+
+const char* kUsage =
+    "usage: gf_info [options] MODEL_FILE\n"
+    "  --no-health          skip the health section (reciprocity, eigenvalues, force balance)\n"
+    "  --exact-limit N      scalar size up to which the whole compliance block is formed (default 6000)\n"
+    "  --eigen-limit N      scalar size up to which all eigenvalues are computed (default 3000)\n"
+    "  --sample-rows N      rows sampled for reciprocity above the exact limit (default 300)\n"
+    "  --check              exit 3 if the compliance is indefinite\n"
+    "exit status: 0 valid, 1 invalid model, 2 usage, 3 indefinite (with --check)\n";
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  if (argc != 2 || std::string(argv[1]) == "--help") {
-    std::fprintf(stderr, "usage: gf_info MODEL_FILE\n");
+  cli::Args args;
+  HealthOptions health_opt;
+  try {
+    args = cli::parse(argc, argv, {"--help", "--no-health", "--check"},
+                      {"--exact-limit", "--eigen-limit", "--sample-rows"});
+    if (args.count("--help") || args.positional.size() != 1) {
+      std::fprintf(stderr, "%s", kUsage);
+      return 2;
+    }
+    auto limit = [&](const char* name, Eigen::Index& value) {
+      if (!args.count(name)) return;
+      const int v = cli::to_int(name, args[name]);
+      if (v < 3) throw std::invalid_argument(std::string(name) + " must be at least 3");
+      value = v;
+    };
+    limit("--exact-limit", health_opt.exact_limit);
+    limit("--eigen-limit", health_opt.eigen_limit);
+    limit("--sample-rows", health_opt.sample_rows);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gf_info: %s\n%s", e.what(), kUsage);
     return 2;
   }
+  const bool health = !args.count("--no-health"), check = args.count("--check") > 0;
+  if (check && !health) {
+    std::fprintf(stderr, "gf_info: --check needs the health section; drop --no-health\n%s", kUsage);
+    return 2;
+  }
+  const char* path = args.positional[0].c_str();
   try {
-    const GFModel m = load_model(argv[1]);
+    const GFModel m = load_model(path);
     const Provenance& p = m.provenance;
-    std::printf("model file      %s (format version %d, valid: checksums and mesh hash verified)\n", argv[1],
+    std::printf("model file      %s (format version %d, valid: checksums and mesh hash verified)\n", path,
                 p.format_version);
     std::printf("method          %s\n", p.method.c_str());
     std::printf("source          %s\n", p.source.c_str());
@@ -57,23 +96,13 @@ int main(int argc, char** argv) {
       std::printf("wavelet GFs     none (dense)\n");
     }
     std::printf("body force      %s\n", m.has_gravity() ? "gravity response stored (eq. 2.19)" : "none");
-    if (hier_level >= 0) return 0;  // hierarchical columns are not reciprocal: nothing to sample
-    // Maxwell-Betti reciprocity on sampled blocks: Xi_ij / a_j = (Xi_ji / a_i)^T, over
-    // pairs of vertices that both have GF columns.
-    const std::vector<int>& cols = m.columns.empty() ? m.free : m.columns;
-    std::mt19937 rng(1);
-    std::uniform_int_distribution<int> pick(0, static_cast<int>(cols.size()) - 1);
-    double num = 0, den = 0;
-    for (int s = 0; s < 500; ++s) {
-      const int i = m.free_index[cols[pick(rng)]], j = m.free_index[cols[pick(rng)]];
-      const std::vector<Eigen::Index> ri = {3 * i, 3 * i + 1, 3 * i + 2}, rj = {3 * j, 3 * j + 1, 3 * j + 2};
-      const Eigen::MatrixXd a = m.xi_pp.gather(ri, rj) / m.areas(m.free[j]);
-      const Eigen::MatrixXd b = m.xi_pp.gather(rj, ri).transpose() / m.areas(m.free[i]);
-      num = std::max(num, (a - b).norm());
-      den = std::max(den, a.norm());
+    if (health) {
+      const ModelHealth h = model_health(m, health_opt);
+      std::printf("%s", health_report(h).c_str());
+      if (check && h.verdict == HealthVerdict::Indefinite) return 3;
+    } else {
+      std::printf("health          not measured (--no-health)\n");
     }
-    std::printf("reciprocity     max |Xi_ij/a_j - (Xi_ji/a_i)^T| / max |Xi_ij/a_j| = %.2e (500 sampled pairs)\n",
-                den > 0 ? num / den : 0.0);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_info: invalid model: %s\n", e.what());

@@ -16,6 +16,7 @@
 #include "deformable_gf/mesh/vertex_selection.h"
 #include "deformable_gf/model/model_checkpoint.h"
 #include "deformable_gf/model/model_file.h"
+#include "deformable_gf/model/model_health.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 
@@ -274,7 +275,7 @@ int main(int argc, char** argv) {
                    mesh.num_vertices(), fixed.size(), nu, method.c_str());
     }
     GFModel model;
-    char timing[256];
+    char timing[256], balance[256] = "";
     if (method == "fem") {
       FemReport rep;
       model = precompute_fem(mesh, fixed, nu, opt, &rep);
@@ -296,6 +297,13 @@ int main(int argc, char** argv) {
       std::snprintf(timing, sizeof(timing), "%d boundary elements; assemble %.2fs, LU %.2fs, %d solves %.2fs",
                     model.mesh.num_faces(), rep.assemble_seconds, rep.factor_seconds, rep.gf_columns,
                     rep.solve_seconds);
+      if (!rep.force_imbalance.empty()) {
+        const ImbalanceSummary b = summarize_imbalance(rep.force_imbalance);
+        std::snprintf(balance, sizeof(balance),
+                      "force balance: relative imbalance of the support reactions per unit load, median %.3g, "
+                      "max %.3g (vertex %d), over the %zu columns solved\n",
+                      b.median, b.max, rep.force_imbalance_vertex[b.worst], rep.force_imbalance.size());
+      }
     }
     checkpoint->write_gravity(model.gravity_pp, model.gravity_up);
     checkpoint->write_fixed_columns(model);
@@ -307,6 +315,7 @@ int main(int argc, char** argv) {
                   output.c_str(), method.c_str(), complete ? "" : ", partial: join the shards with gf_merge",
                   model.num_vertices(), model.free.size(), model.fixed.size(), resumed, range_total, timing, total,
                   peak_rss_mib());
+    if (!quiet) std::printf("%s", balance);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_precompute: error: %s\n", e.what());

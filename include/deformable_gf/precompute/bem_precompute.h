@@ -50,6 +50,13 @@ struct BemReport {
   int gf_columns = 0;       ///< scalar columns solved in this run
   int resumed_columns = 0;  ///< scalar columns skipped as already done
   double assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0;
+  /// Force balance of each scalar column solved in this run (in solve order): the
+  /// relative imbalance |F e_k + sum_u a_u p_u| / F between the load's resultant F e_k
+  /// and the support reactions (support_imbalance, model/model_health.h), and the
+  /// column's vertex. Zero up to rounding for an exact solution; BEM's discretisation
+  /// error shows here.
+  std::vector<double> force_imbalance;
+  std::vector<int> force_imbalance_vertex;
 };
 
 /// The factored BEM system of one RBVP on the unit surface: what precompute_bem uses,
