@@ -38,6 +38,13 @@ struct GaussLegendre {
 const double kTriA1 = 0.0597158717897698, kTriB1 = 0.4701420641051151, kTriW1 = 0.1323941527885062;
 const double kTriA2 = 0.7974269853530873, kTriB2 = 0.1012865073234563, kTriW2 = 0.1259391805448271;
 
+// Rule thresholds in rho = centroid distance / diameter (see regular()).
+constexpr double kThreePoint = 30;  // degree 2 at and beyond
+constexpr double kSevenPoint = 4;   // degree 5 at and beyond, the Gauss product below
+constexpr double kSubdivide = 1.5;  // split below
+constexpr int kMaxDepth = 10;
+constexpr int kProductOrder = 6;    // points per direction of the product rule
+
 struct Accumulator {
   const Eigen::Vector3d& x;
   Eigen::Vector3d n;
@@ -56,15 +63,38 @@ struct Accumulator {
   }
 };
 
+// Collapsed Gauss product rule (the Duffy map of the square onto the sub-triangle, here
+// with no singularity to cancel): n x n points, exact for polynomials of degree 2n - 2.
+void gauss_product(Accumulator& acc, const Eigen::Matrix3d& Q, const Eigen::Vector3d& b0, const Eigen::Vector3d& b1,
+                   const Eigen::Vector3d& b2, double area) {
+  static const GaussLegendre gl(kProductOrder);
+  for (int i = 0; i < gl.n; ++i)
+    for (int j = 0; j < gl.n; ++j) {
+      const double s = gl.x[i], t = gl.x[j];
+      const Eigen::Vector3d bary = (1 - s) * b0 + s * (1 - t) * b1 + s * t * b2;
+      acc.add(Q * bary, gl.w[i] * gl.w[j] * 2 * s * area, bary);
+    }
+}
+
 // Regular rule on the sub-triangle with barycentric corners b0, b1, b2 of the parent
-// (q0, q1, q2); splits into four while x is within 2.5 diameters of its centroid, and
-// uses fewer points far away (most elements are far: this sets the assembly time).
+// (q0, q1, q2), chosen by rho = (distance from x to the sub-triangle's centroid) / (its
+// diameter). Relative errors of the element integrals (both kernels, all three shape
+// functions, worst over directions of x, against a fine reference), measured:
+//   rho             1.5     2       4       6       8       12      24      30
+//   3-point deg 2   1.2e-2  6.3e-3  1.4e-3  6.1e-4  3.4e-4  1.5e-4  3.6e-5  ~2.3e-5
+//   7-point deg 5   2.7e-4  6.2e-5  2.0e-6  2.6e-7  6.3e-8
+//   6x6 product     1.6e-8  5.1e-10 3.2e-13
+// so the 3-point rule (error falling only like rho^-2) is kept for rho >= 30, the 7-point
+// for 4 <= rho < 30, the product rule for 1.5 <= rho < 4, and below 1.5 the triangle is
+// split into four, down to kMaxDepth levels (1/1024 of the element): the nearly singular
+// integrals of close, non-adjacent elements (the two faces of a thin part), whose peak
+// of width d at distance d from x needs sub-triangles of that size.
 void regular(Accumulator& acc, const Eigen::Matrix3d& Q, const Eigen::Vector3d& b0,
              const Eigen::Vector3d& b1, const Eigen::Vector3d& b2, double parent_area, int depth) {
   const Eigen::Vector3d p0 = Q * b0, p1 = Q * b1, p2 = Q * b2;
   const double diam = std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()});
-  const double dist = ((p0 + p1 + p2) / 3.0 - acc.x).norm();
-  if (dist < 2.5 * diam && depth < 6) {
+  const double rho = ((p0 + p1 + p2) / 3.0 - acc.x).norm() / diam;
+  if (rho < kSubdivide && depth < kMaxDepth) {
     const Eigen::Vector3d m01 = 0.5 * (b0 + b1), m12 = 0.5 * (b1 + b2), m20 = 0.5 * (b2 + b0);
     regular(acc, Q, b0, m01, m20, parent_area / 4, depth + 1);
     regular(acc, Q, m01, b1, m12, parent_area / 4, depth + 1);
@@ -72,11 +102,15 @@ void regular(Accumulator& acc, const Eigen::Matrix3d& Q, const Eigen::Vector3d& 
     regular(acc, Q, m01, m12, m20, parent_area / 4, depth + 1);
     return;
   }
+  if (rho < kSevenPoint) {
+    gauss_product(acc, Q, b0, b1, b2, parent_area);
+    return;
+  }
   auto point = [&](double l0, double l1, double l2, double w) {
     const Eigen::Vector3d bary = l0 * b0 + l1 * b1 + l2 * b2;  // parent shape functions
     acc.add(Q * bary, w * parent_area, bary);
   };
-  if (dist > 6 * diam) {  // far: degree-2 rule (error ~ (diam/dist)^3, < 1e-4 relative)
+  if (rho >= kThreePoint) {  // far: degree-2 rule
     for (int k = 0; k < 3; ++k) {
       double l[3] = {2.0 / 3, 1.0 / 6, 1.0 / 6};
       point(l[k], l[(k + 1) % 3], l[(k + 2) % 3], 1.0 / 3);

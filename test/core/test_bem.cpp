@@ -2,6 +2,9 @@
 // system, and the model it writes.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
 #include "../../src/precompute/bem_integrals.h"
 #include "deformable_gf/mesh/box_surface.h"
 #include "deformable_gf/mesh/default_models.h"
@@ -154,4 +157,86 @@ TEST(BadInput, SupportsThatCannotHoldEveryBodyAreRefused) {
   inner.row(1).swap(inner.row(2));
   cavity.faces << a.faces, inner;
   EXPECT_NO_THROW(check_support_holds(cavity, bottom));
+}
+
+namespace {
+
+// Independent reference for the integrals of one flat triangle against a nearby point x:
+// the triangle split at the foot F of x into three, each mapped from F (y = F + s (A - F)
+// + s t (B - A), dGamma = 2 area s ds dt), composite Gauss-Legendre: geometrically graded
+// in s, which resolves the 1/r peak of width |x - F| at s = 0, and 32 equal pieces in t,
+// which resolve the peak along the edge AB when F is close to it (width dist(F, AB) / |AB|).
+bem::ElementIntegrals reference_integrals(const Eigen::Vector3d& x, const Eigen::Vector3d q[3], double nu) {
+  const Eigen::Vector3d cr = (q[1] - q[0]).cross(q[2] - q[0]);
+  const Eigen::Vector3d n = cr.normalized();
+  const double area = 0.5 * cr.norm();
+  const Eigen::Vector3d F = x - n.dot(x - q[0]) * n;
+  // Gauss-Legendre on [0, 1] by Eigen's eigenvalues of the Jacobi matrix (Golub-Welsch)
+  const int order = 12;
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(order, order);
+  for (int i = 1; i < order; ++i) J(i, i - 1) = J(i - 1, i) = i / std::sqrt(4.0 * i * i - 1);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(J);
+  const Eigen::VectorXd gx = 0.5 * (es.eigenvalues().array() + 1), gw = es.eigenvectors().row(0).array().square();
+  bem::ElementIntegrals out;
+  for (int a = 0; a < 3; ++a) out.g[a].setZero(), out.h[a].setZero();
+  auto bary = [&](const Eigen::Vector3d& y) {  // barycentrics of y in the parent (in its plane)
+    Eigen::Matrix<double, 3, 2> E;
+    E << q[1] - q[0], q[2] - q[0];
+    const Eigen::Vector2d l = (E.transpose() * E).ldlt().solve(E.transpose() * (y - q[0]));
+    return Eigen::Vector3d(1 - l(0) - l(1), l(0), l(1));
+  };
+  for (int e = 0; e < 3; ++e) {
+    const Eigen::Vector3d& A = q[e];
+    const Eigen::Vector3d& B = q[(e + 1) % 3];
+    const double sub = 0.5 * (A - F).cross(B - F).dot(n);  // signed: F may lie outside the triangle
+    const int levels = 24, pieces = 32;
+    for (int level = 0; level < levels; ++level) {  // s in [2^-(level+1), 2^-level], then [0, 2^-(levels-1)]
+      const double s1 = std::ldexp(1.0, -level), s0 = level == levels - 1 ? 0.0 : 0.5 * s1;
+      for (int i = 0; i < order; ++i)
+        for (int j = 0; j < order * pieces; ++j) {
+          const double s = s0 + (s1 - s0) * gx(i), t = (j / order + gx(j % order)) / pieces;
+          const Eigen::Vector3d y = F + s * (A - F) + s * t * (B - A);
+          const double w = (s1 - s0) * gw(i) * gw(j % order) / pieces * 2 * sub * s;
+          const Eigen::Vector3d phi = bary(y);
+          const Eigen::Matrix3d u = bem::kelvin_u(y - x, nu) * w, p = bem::kelvin_p(y - x, n, nu) * w;
+          for (int a = 0; a < 3; ++a) out.g[a] += phi(a) * u, out.h[a] += phi(a) * p;
+        }
+    }
+  }
+  return out;
+}
+
+double relative_error(const bem::ElementIntegrals& a, const bem::ElementIntegrals& b, bool traction) {
+  double num = 0, den = 0;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Matrix3d& x = traction ? a.h[k] : a.g[k];
+    const Eigen::Matrix3d& y = traction ? b.h[k] : b.g[k];
+    num += (x - y).squaredNorm();
+    den += y.squaredNorm();
+  }
+  return std::sqrt(num / den);
+}
+
+}  // namespace
+
+// Close, non-adjacent elements (the two faces of a thin part, a point near the middle or
+// an edge of a triangle): the element integrals against the independent reference, at
+// distances from 2 element sizes down to a thousandth of one.
+TEST(BemKernel, NearlySingularIntegralsOfCloseElementsAreAccurate) {
+  const Eigen::Vector3d q[3] = {{0, 0, 0}, {1, 0, 0}, {0.3, 0.9, 0}};
+  const double nu = 0.3;
+  double worst = 0;
+  for (const Eigen::Vector3d foot : {Eigen::Vector3d(0.43, 0.3, 0), Eigen::Vector3d(0.5, 0.02, 0),
+                                     Eigen::Vector3d(0.2, 0.1, 0), Eigen::Vector3d(1.3, 0.4, 0)})
+    for (double height : {2.0, 0.5, 0.1, 0.02, 0.004, 0.001}) {
+      const Eigen::Vector3d x = foot + Eigen::Vector3d(0, 0, height);
+      const bem::ElementIntegrals ref = reference_integrals(x, q, nu);
+      const bem::ElementIntegrals got = bem::integrate_element(x, q[0], q[1], q[2], -1, nu);
+      for (bool traction : {false, true}) {
+        const double err = relative_error(got, ref, traction);
+        worst = std::max(worst, err);
+        EXPECT_LT(err, 1e-5) << (traction ? "h" : "g") << " foot " << foot.transpose() << " height " << height;
+      }
+    }
+  RecordProperty("worst_relative_error", std::to_string(worst));
 }

@@ -4,7 +4,8 @@
 //
 // Discretisation: linear, vertex-based triangle elements (displacement and traction
 // interpolated by the hat functions phi_j), collocation at the vertices, giving
-// H u = G p (eq. B.4). Regular integrals by adaptive Gauss quadrature, the weakly
+// H u = G p (eq. B.4). Regular integrals by Gauss rules chosen by distance / size, the
+// nearly singular ones of close, non-adjacent elements by adaptive subdivision, the weakly
 // singular g_ii by a Duffy transform, the strongly singular h_ii (with the free term
 // c_i) by the rigid-body identity (eq. B.6). Mixed conditions: fixed vertices have
 // u = 0 and unknown traction, free vertices given traction and unknown u, so the
