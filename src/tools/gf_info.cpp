@@ -97,7 +97,13 @@ int main(int argc, char** argv) {
     }
     std::printf("body force      %s\n", m.has_gravity() ? "gravity response stored (eq. 2.19)" : "none");
     if (health) {
-      const ModelHealth h = model_health(m, health_opt);
+      ModelHealth h;
+      try {
+        h = model_health(m, health_opt);
+      } catch (const std::exception& e) {  // the model is valid; its measurement failed
+        std::fprintf(stderr, "gf_info: %s\n", e.what());
+        return 1;
+      }
       std::printf("%s", health_report(h).c_str());
       if (check && h.verdict == HealthVerdict::Indefinite) return 3;
     } else {
