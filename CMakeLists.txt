@@ -57,6 +57,7 @@ add_library(deformable_gf_core
   src/model/dense_sum_kernel.cpp
   src/model/dense_sum_avx2.cpp
   src/model/gf_model.cpp
+  src/model/model_health.cpp
   src/capacitance/principal_inverse.cpp
   src/capacitance/blas_threads.cpp
   src/capacitance/cost_model.cpp
@@ -212,6 +213,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_fem.cpp
     test/core/test_support_factor.cpp
     test/core/test_bem.cpp
+    test/core/test_model_health.cpp
     test/core/test_verification.cpp
     test/core/test_precompute_runs.cpp
     test/core/test_cma.cpp

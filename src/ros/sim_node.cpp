@@ -101,6 +101,13 @@ SimulationConfig DeformableSimNode::read_parameters(ros::NodeHandle& pnh) {
   tools_ = parse_tools(list, urdf, uopt, tool_problems_);
   for (const std::string& p : tool_problems_) ROS_ERROR("deformable_sim: tool left out: %s", p.c_str());
   for (const ToolSpec& t : tools_) c.tools.push_back(t.tool);
+  std::string indefinite;
+  pnh.param<std::string>("indefinite_model", indefinite, "refuse");
+  try {
+    c.indefinite_model = parse_indefinite_policy(indefinite);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("parameter ~indefinite_model ") + e.what());
+  }
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {

@@ -38,7 +38,14 @@ const GFModel& Simulation::model() const {
 }
 
 std::string Simulation::load_model(const std::string& path) {
-  return load_model(std::make_shared<const GFModel>(deformable_gf::load_model(path)), path);
+  GFModel loaded = deformable_gf::load_model(path);
+  // Forces are rendered from this compliance: an indefinite one is refused or symmetrised
+  // (config().indefinite_model) before anything uses it (model/model_health.h).
+  const RenderingCheck health = check_model_health_for_rendering(loaded, config_.indefinite_model);
+  std::string warning = load_model(std::make_shared<const GFModel>(std::move(loaded)), path);
+  if (health.verdict != HealthVerdict::Healthy)
+    warning = path + ": " + health.report + (warning.empty() ? "" : "\n" + warning);
+  return warning;
 }
 
 std::string Simulation::load_model(std::shared_ptr<const GFModel> model, const std::string& path) {

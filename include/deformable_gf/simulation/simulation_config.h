@@ -10,6 +10,7 @@
 #include "deformable_gf/capacitance/cost_model.h"
 #include "deformable_gf/contact/unilateral_contact.h"
 #include "deformable_gf/contact/urdf_tools.h"
+#include "deformable_gf/model/model_health.h"
 
 namespace deformable_gf {
 
@@ -39,6 +40,9 @@ struct SimulationConfig {
   double pose_timeout = 0;         ///< [s] a tool without a pose for longer leaves the contact; 0: never
   double probe_radius = 0.005;     ///< [m] pressure-mask radius of point probes and stiffness queries (4.2.2)
   double rigid_stiffness = 5000;   ///< [N/m] stiffness at the rigid support (4.31)
+  /// A model file whose compliance is indefinite (model/model_health.h): refused, or
+  /// symmetrised in memory, by load_model(path) before anything renders from it.
+  IndefinitePolicy indefinite_model = IndefinitePolicy::Refuse;
   std::vector<int> region_of_interest;  ///< vertices whose deformation is evaluated (2.39); empty: all
   std::vector<SimulationTool> tools;    ///< at most kMaxHapticTools
   std::optional<CostModel> cost_spd, cost_general;  ///< update-vs-refactor models (2.3.7); none: defaults
