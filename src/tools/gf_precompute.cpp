@@ -325,7 +325,7 @@ int main(int argc, char** argv) {
                   output.c_str(), method.c_str(), complete ? "" : ", partial: join the shards with gf_merge",
                   model.num_vertices(), model.free.size(), model.fixed.size(), resumed, range_total, timing, total,
                   peak_rss_mib());
-    if (!quiet) std::printf("%s", balance);
+    std::printf("%s", balance);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_precompute: error: %s\n", e.what());
