@@ -261,7 +261,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_realtime deformable_gf_precompute deformable_gf_realtime)
 
   # Simulation without ROS, on the embedded default model
-  catkin_add_gtest(test_simulation test/simulation/test_simulation.cpp test/simulation/test_simulation_levels.cpp)
+  catkin_add_gtest(test_simulation test/simulation/test_simulation.cpp test/simulation/test_simulation_levels.cpp
+    test/simulation/test_simulation_wavelet.cpp)
   target_link_libraries(test_simulation deformable_gf_simulation)
   target_compile_definitions(test_simulation PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
   add_dependencies(test_simulation default_model)

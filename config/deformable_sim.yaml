@@ -6,6 +6,7 @@ shear_modulus: 10000.0      # G [Pa]; GFs are stored for G = 1 and scaled at run
 density: 0.0                # [kg/m^3]; > 0 turns on gravity as a body force (eq. 2.38)
 gravity: [0.0, 0.0, -9.81]  # [m/s^2] in the object frame
 indefinite_model: refuse    # refuse | symmetrize a model whose compliance is indefinite (docs/ros_api.md)
+decompress_wavelet_models: false  # true: dense GFs for a compressed model (point tools, ~get_stiffness)
 
 # rates
 publish_rate: 30.0          # graphics loop: deformed surface [Hz]; 0: after every solve

@@ -37,10 +37,19 @@ std::vector<int> set_positions(const GFModel& m, const std::vector<int>& vertice
   return pos;
 }
 
+// Entries of a GF block, from the model's dense block or through `g`.
+Eigen::MatrixXd gathered(const GFMatrix& block, const HealthOptions::Gather& g, const std::vector<Eigen::Index>& rows,
+                         const std::vector<Eigen::Index>& cols) {
+  if (!g) return block.gather(rows, cols);
+  Eigen::MatrixXd out(rows.size(), cols.size());
+  g(rows, cols, out);
+  return out;
+}
+
 // M(rows, cols) = Xi_pp(rows, cols) D_a^-1: displacement per unit nodal force.
 Eigen::MatrixXd compliance(const GFModel& m, const std::vector<Eigen::Index>& rows,
-                           const std::vector<Eigen::Index>& cols) {
-  Eigen::MatrixXd out = m.xi_pp.gather(rows, cols);
+                           const std::vector<Eigen::Index>& cols, const HealthOptions::Gather& g = {}) {
+  Eigen::MatrixXd out = gathered(m.xi_pp, g, rows, cols);
   for (size_t j = 0; j < cols.size(); ++j) out.col(j) /= m.areas(m.free[cols[j] / 3]);
   return out;
 }
@@ -133,7 +142,8 @@ double support_imbalance(const GFModel& m, double resultant, int axis, const Eig
   return sum.norm() / std::abs(resultant);
 }
 
-std::vector<double> column_force_imbalance(const GFModel& m, const std::vector<int>& vertices) {
+std::vector<double> column_force_imbalance(const GFModel& m, const std::vector<int>& vertices,
+                                           const HealthOptions::Gather& gather_up) {
   const std::vector<int> pos = set_positions(m, vertices);
   const std::vector<Eigen::Index> cols = scalar_indices(pos);
   std::vector<Eigen::Index> rows(3 * m.fixed.size());
@@ -142,7 +152,7 @@ std::vector<double> column_force_imbalance(const GFModel& m, const std::vector<i
   const Eigen::Index batch = 256;  // bounded memory: 3|fixed| x batch at a time
   for (size_t c0 = 0; c0 < cols.size(); c0 += batch) {
     const std::vector<Eigen::Index> part(cols.begin() + c0, cols.begin() + std::min(cols.size(), c0 + batch));
-    const Eigen::MatrixXd up = m.xi_up.gather(rows, part);
+    const Eigen::MatrixXd up = gathered(m.xi_up, gather_up, rows, part);
     for (size_t c = 0; c < part.size(); ++c)
       out[c0 + c] = support_imbalance(m, m.areas(m.free[part[c] / 3]), static_cast<int>(part[c] % 3), up.col(c));
   }
@@ -175,14 +185,14 @@ ModelHealth model_health(const GFModel& m, const HealthOptions& o) {
   const bool whole = h.size <= o.exact_limit;
   auto subset_eigen = [&]() {  // the eigenvalues of a random principal submatrix
     const std::vector<Eigen::Index> sub = scalar_indices(random_subset(pos, static_cast<size_t>(std::max<Eigen::Index>(1, o.eigen_limit / 3)), rng));
-    Eigen::MatrixXd a = compliance(m, sub, sub);
+    Eigen::MatrixXd a = compliance(m, sub, sub, o.gather_pp);
     symmetrise(a);
     h.eig_size = a.rows();
     return symmetric_eigen(a, nullptr);
   };
   Eigen::VectorXd eig;
   if (whole) {
-    Eigen::MatrixXd M = compliance(m, S, S);
+    Eigen::MatrixXd M = compliance(m, S, S, o.gather_pp);
     h.asymmetry = frobenius_asymmetry(M, M.transpose());
     h.asymmetry_rows = h.size;
     symmetrise(M);
@@ -201,7 +211,7 @@ ModelHealth model_health(const GFModel& m, const HealthOptions& o) {
     std::shuffle(R.begin(), R.end(), rng);
     R.resize(static_cast<size_t>(std::min<Eigen::Index>(o.sample_rows, h.size)));
     std::sort(R.begin(), R.end());
-    h.asymmetry = frobenius_asymmetry(compliance(m, R, S), compliance(m, S, R).transpose());
+    h.asymmetry = frobenius_asymmetry(compliance(m, R, S, o.gather_pp), compliance(m, S, R, o.gather_pp).transpose());
     h.asymmetry_rows = static_cast<Eigen::Index>(R.size());
     eig = subset_eigen();
   }
@@ -210,10 +220,10 @@ ModelHealth model_health(const GFModel& m, const HealthOptions& o) {
   h.negative_eigenvalues = static_cast<int>((eig.array() < 0).count());
 
   if (o.force_balance) {
-    if (m.fixed.empty() || m.xi_up.rows() != 3 * static_cast<Eigen::Index>(m.fixed.size())) {
+    if (m.fixed.empty() || (!o.gather_up && m.xi_up.rows() != 3 * static_cast<Eigen::Index>(m.fixed.size()))) {
       h.force_balance_missing = "the model has no support tractions Xi_up";
     } else {
-      const std::vector<double> imb = column_force_imbalance(m, o.vertices);
+      const std::vector<double> imb = column_force_imbalance(m, o.vertices, o.gather_up);
       const ImbalanceSummary s = summarize_imbalance(imb);
       h.has_force_balance = true;
       h.balance_columns = static_cast<int>(imb.size());

@@ -103,6 +103,7 @@ SimulationConfig DeformableSimNode::read_parameters(ros::NodeHandle& pnh) {
   for (const ToolSpec& t : tools_) c.tools.push_back(t.tool);
   std::string indefinite;
   pnh.param<std::string>("indefinite_model", indefinite, "refuse");
+  pnh.param("decompress_wavelet_models", c.decompress_wavelet, false);
   try {
     c.indefinite_model = parse_indefinite_policy(indefinite);
   } catch (const std::invalid_argument& e) {

@@ -5,6 +5,7 @@
 
 #include "deformable_gf/haptics/surface_point.h"
 #include "deformable_gf/io/model_file.h"
+#include "deformable_gf/multires/solver_factory.h"
 #include "deformable_gf/simulation/constraint_levels.h"
 
 namespace deformable_gf {
@@ -38,11 +39,24 @@ const GFModel& Simulation::model() const {
 }
 
 std::string Simulation::load_model(const std::string& path) {
-  GFModel loaded = deformable_gf::load_model(path);
+  LoadOptions options;
+  options.decompress = config_.decompress_wavelet;
+  auto loaded = std::make_shared<GFModel>(deformable_gf::load_model(path, options));
   // Forces are rendered from this compliance: an indefinite one is refused or symmetrised
-  // (config().indefinite_model) before anything uses it (model/model_health.h).
-  const RenderingCheck health = check_model_health_for_rendering(loaded, config_.indefinite_model);
-  std::string warning = load_model(std::make_shared<const GFModel>(std::move(loaded)), path);
+  // (config().indefinite_model) before anything uses it (model/model_health.h). A
+  // compressed model is measured through the fast-summation solver's GF blocks.
+  HealthOptions ho;
+  std::unique_ptr<CapacitanceSolver> blocks;
+  if (loaded->xi_pp.cols() == 0) {
+    blocks = make_solver(loaded, config_.shear_modulus);
+    ho.gather_pp = [&](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c,
+                       Eigen::Ref<Eigen::MatrixXd> out) { blocks->gf_pp().gather_into(r, c, out); };
+    ho.gather_up = [&](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c,
+                       Eigen::Ref<Eigen::MatrixXd> out) { blocks->gf_up().gather_into(r, c, out); };
+  }
+  const RenderingCheck health = check_model_health_for_rendering(*loaded, config_.indefinite_model, ho);
+  blocks.reset();
+  std::string warning = load_model(std::shared_ptr<const GFModel>(std::move(loaded)), path);
   if (health.verdict != HealthVerdict::Healthy)
     warning = path + ": " + health.report + (warning.empty() ? "" : "\n" + warning);
   return warning;

@@ -18,6 +18,7 @@
 //      exact for FEM (nodal reactions), discretisation error for BEM.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,12 @@ struct HealthOptions {
   /// ill-conditioned beyond what the GF storage resolves. 0: 16 unit roundoffs of the
   /// storage precision.
   double condition_warning = 0;
+  /// Where the measurements read Xi_pp and Xi_up (scalar rows, columns, into a matrix of
+  /// that size); unset: the model's dense blocks. A wavelet-only model has none: measure
+  /// it through its solver's blocks (CapacitanceSolver::gf_pp() / gf_up(), gather_into).
+  using Gather = std::function<void(const std::vector<Eigen::Index>&, const std::vector<Eigen::Index>&,
+                                    Eigen::Ref<Eigen::MatrixXd>)>;
+  Gather gather_pp, gather_up;
 };
 
 enum class HealthVerdict { Healthy, Warnings, Indefinite };
@@ -81,7 +88,8 @@ ModelHealth model_health(const GFModel& model, const HealthOptions& options = {}
 
 /// Relative force imbalance of every GF column of the vertices `vertices` (empty: every
 /// vertex with a column), in the order of (vertex, axis): eq. (c) above. Needs Xi_up.
-std::vector<double> column_force_imbalance(const GFModel& model, const std::vector<int>& vertices = {});
+std::vector<double> column_force_imbalance(const GFModel& model, const std::vector<int>& vertices = {},
+                                           const HealthOptions::Gather& gather_up = {});
 
 /// Relative imbalance of one column: |r e_axis + sum_u a_u up(3u..3u+2)| / r for a load of
 /// resultant r e_axis and the column's support tractions `up` (3|fixed|, fixed order).

@@ -43,6 +43,11 @@ struct SimulationConfig {
   /// A model file whose compliance is indefinite (model/model_health.h): refused, or
   /// symmetrised in memory, by load_model(path) before anything renders from it.
   IndefinitePolicy indefinite_model = IndefinitePolicy::Refuse;
+  /// load_model(path) of a wavelet-compressed model file: false keeps its GFs compressed
+  /// and solves by fast summation (thesis 3.3.4; memory near the compressed size, no
+  /// decompression at load); true decompresses them into dense blocks, which point probes
+  /// and stiffness queries need (they are refused on a compressed model).
+  bool decompress_wavelet = false;
   std::vector<int> region_of_interest;  ///< vertices whose deformation is evaluated (2.39); empty: all
   std::vector<SimulationTool> tools;    ///< at most kMaxHapticTools
   std::optional<CostModel> cost_spd, cost_general;  ///< update-vs-refactor models (2.3.7); none: defaults
