@@ -30,7 +30,9 @@ const GFModel& non_null(const std::shared_ptr<const GFModel>& m) {
   return *m;
 }
 
-std::unique_ptr<GFColumns> dense_block(const GFModel& m, const GFMatrix& g) {
+std::unique_ptr<GFColumns> dense_block(const std::shared_ptr<const GFModel>& model, GFMatrix GFModel::*block) {
+  const GFModel& m = non_null(model);
+  const GFMatrix& g = m.*block;
   if (g.cols() == 0 && m.wavelet)
     throw std::invalid_argument(
         "CapacitanceSolver: the model holds its GFs in wavelet form only; build the solver with make_solver "
@@ -91,8 +93,8 @@ void CapacitanceSolver::capacitance_block(const std::vector<Eigen::Index>& r, co
 }
 
 CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa)
-    : CapacitanceSolver(model, shear_modulus_pa, dense_block(non_null(model), model->xi_pp),
-                        dense_block(non_null(model), model->xi_up)) {}
+    : CapacitanceSolver(model, shear_modulus_pa, dense_block(model, &GFModel::xi_pp),
+                        dense_block(model, &GFModel::xi_up)) {}
 
 CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, double shear_modulus_pa,
                                      std::unique_ptr<GFColumns> pp, std::unique_ptr<GFColumns> up)
