@@ -161,12 +161,14 @@ target_link_libraries(deformable_gf_realtime PUBLIC deformable_gf_contact Thread
 # buffer, the support wrench and the deformation (no ROS; the node adapts it).
 add_library(deformable_gf_simulation
   src/simulation/constraint_levels.cpp
+  src/simulation/node_parameters.cpp
   src/simulation/simulation.cpp
   src/simulation/simulation_config.cpp
   src/simulation/simulation_diagnostics.cpp
   src/simulation/simulation_step.cpp
+  src/simulation/tool_specs.cpp
 )
-target_link_libraries(deformable_gf_simulation PUBLIC deformable_gf_contact deformable_gf_core)
+target_link_libraries(deformable_gf_simulation PUBLIC deformable_gf_contact deformable_gf_core yaml-cpp)
 
 # ---------------------------------------------------------------------------
 # ros: the thin node.
@@ -175,7 +177,6 @@ add_executable(deformable_sim
   src/ros/sim_contact.cpp
   src/ros/sim_publish.cpp
   src/ros/sim_services.cpp
-  src/ros/tool_config.cpp
   src/ros/ros_conversions.cpp)
 target_include_directories(deformable_sim PRIVATE ${catkin_INCLUDE_DIRS})
 target_compile_definitions(deformable_sim PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
@@ -262,9 +263,10 @@ if(CATKIN_ENABLE_TESTING)
 
   # Simulation without ROS, on the embedded default model
   catkin_add_gtest(test_simulation test/simulation/test_simulation.cpp test/simulation/test_simulation_levels.cpp
-    test/simulation/test_simulation_wavelet.cpp)
+    test/simulation/test_simulation_wavelet.cpp test/simulation/test_node_parameters.cpp)
   target_link_libraries(test_simulation deformable_gf_simulation)
-  target_compile_definitions(test_simulation PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
+  target_compile_definitions(test_simulation PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}"
+    DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_simulation default_model)
 
   add_rostest_gtest(test_node test/ros/node.test test/ros/test_node.cpp)

@@ -92,4 +92,25 @@ bool pose_from_msg(const geometry_msgs::Pose& p, Eigen::Isometry3d& out) {
   return true;
 }
 
+YAML::Node yaml_from_xmlrpc(XmlRpc::XmlRpcValue& v) {
+  using V = XmlRpc::XmlRpcValue;
+  switch (v.getType()) {
+    case V::TypeBoolean: return YAML::Node(static_cast<bool>(v));
+    case V::TypeInt: return YAML::Node(static_cast<int>(v));
+    case V::TypeDouble: return YAML::Node(static_cast<double>(v));
+    case V::TypeString: return YAML::Node(static_cast<std::string>(v));
+    case V::TypeArray: {
+      YAML::Node n(YAML::NodeType::Sequence);
+      for (int i = 0; i < v.size(); ++i) n.push_back(yaml_from_xmlrpc(v[i]));
+      return n;
+    }
+    case V::TypeStruct: {
+      YAML::Node n(YAML::NodeType::Map);
+      for (auto& kv : v) n[kv.first] = yaml_from_xmlrpc(kv.second);
+      return n;
+    }
+    default: return YAML::Node(YAML::NodeType::Null);
+  }
+}
+
 }  // namespace deformable_gf

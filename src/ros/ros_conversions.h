@@ -8,6 +8,8 @@
 #include <geometry_msgs/Wrench.h>
 #include <shape_msgs/Mesh.h>
 #include <visualization_msgs/Marker.h>
+#include <xmlrpcpp/XmlRpcValue.h>
+#include <yaml-cpp/yaml.h>
 
 #include <string>
 #include <vector>
@@ -46,5 +48,9 @@ shape_msgs::Mesh shape_mesh(const GFModel& model);
 /// A pose message as an isometry; returns false (out untouched) for NaN/Inf entries or
 /// a quaternion far from unit length (|q| outside [0.9, 1.1]); a near-unit q is normalised.
 bool pose_from_msg(const geometry_msgs::Pose& msg, Eigen::Isometry3d& out);
+
+/// A parameter-server value (e.g. a whole namespace) as a YAML tree, for
+/// read_node_parameters; values of types YAML has no word for (date, binary) are null.
+YAML::Node yaml_from_xmlrpc(XmlRpc::XmlRpcValue& v);
 
 }  // namespace deformable_gf

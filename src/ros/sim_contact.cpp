@@ -11,7 +11,7 @@ namespace deformable_gf {
 
 void DeformableSimNode::refuse_pose(int t, const std::string& why) {
   ++refused_poses_;
-  ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': %s; keeping its last good pose", tools_[t].tool.name.c_str(), why.c_str());
+  ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': %s; keeping its last good pose", params_.tools[t].tool.name.c_str(), why.c_str());
 }
 
 // Into the object frame through tf2 at the message's stamp; a stamp just ahead of the
@@ -19,25 +19,25 @@ void DeformableSimNode::refuse_pose(int t, const std::string& why) {
 // newest transform if it is within ~tf_timeout of the stamp. Stale transforms are refused.
 bool DeformableSimNode::to_object_frame(int t, const std_msgs::Header& header, Eigen::Isometry3d& pose) {
   const std::string& frame = header.frame_id;
-  if (frame.empty() || frame == frame_id_) return true;
+  if (frame.empty() || frame == params_.frame_id) return true;
   geometry_msgs::TransformStamped T;
   try {
-    T = tf_buffer_.lookupTransform(frame_id_, frame, header.stamp, ros::Duration(0));
+    T = tf_buffer_.lookupTransform(params_.frame_id, frame, header.stamp, ros::Duration(0));
   } catch (const tf2::ExtrapolationException& e) {
     try {
-      T = tf_buffer_.lookupTransform(frame_id_, frame, ros::Time(0));
+      T = tf_buffer_.lookupTransform(params_.frame_id, frame, ros::Time(0));
     } catch (const tf2::TransformException& e2) {
-      refuse_pose(t, "no transform " + frame + " -> " + frame_id_ + " (" + e2.what() + ")");
+      refuse_pose(t, "no transform " + frame + " -> " + params_.frame_id + " (" + e2.what() + ")");
       return false;
     }
     const double gap = std::abs((header.stamp - T.header.stamp).toSec());
-    if (!T.header.stamp.isZero() && !header.stamp.isZero() && gap > tf_timeout_) {
-      refuse_pose(t, "the newest transform " + frame + " -> " + frame_id_ + " is " + std::to_string(gap) +
+    if (!T.header.stamp.isZero() && !header.stamp.isZero() && gap > params_.tf_timeout) {
+      refuse_pose(t, "the newest transform " + frame + " -> " + params_.frame_id + " is " + std::to_string(gap) +
                          " s from the pose's stamp (> ~tf_timeout)");
       return false;
     }
   } catch (const tf2::TransformException& e) {
-    refuse_pose(t, "no transform " + frame + " -> " + frame_id_ + " (" + e.what() + ")");
+    refuse_pose(t, "no transform " + frame + " -> " + params_.frame_id + " (" + e.what() + ")");
     return false;
   }
   pose = tf2::transformToEigen(T) * pose;
@@ -54,30 +54,30 @@ void DeformableSimNode::accept_pose(int t, const std_msgs::Header& header, Eigen
       return;
     }
     if (haptic_) haptic_->set_pose(t, ToolPose{pose.translation(), pose.linear(), true});
-    if (solve_on_pose_) solve_contact(header.stamp.isZero() ? ros::Time::now() : header.stamp);
+    if (params_.solve_on_pose) solve_contact(header.stamp.isZero() ? ros::Time::now() : header.stamp);
   } catch (const std::exception& e) {  // nothing a message carries may end the node
     ++callback_errors_;
-    ROS_ERROR_THROTTLE(1.0, "deformable_sim: tool '%s': pose not used: %s", tools_[t].tool.name.c_str(), e.what());
+    ROS_ERROR_THROTTLE(1.0, "deformable_sim: tool '%s': pose not used: %s", params_.tools[t].tool.name.c_str(), e.what());
   }
 }
 
 void DeformableSimNode::update_tf_poses() {
-  for (size_t t = 0; t < tools_.size(); ++t) {
-    if (!tools_[t].pose_topic.empty() || !tools_[t].point_topic.empty()) continue;
-    const char* name = tools_[t].tool.name.c_str();
+  for (size_t t = 0; t < params_.tools.size(); ++t) {
+    if (!params_.tools[t].pose_topic.empty() || !params_.tools[t].point_topic.empty()) continue;
+    const char* name = params_.tools[t].tool.name.c_str();
     geometry_msgs::TransformStamped T;
     try {
-      T = tf_buffer_.lookupTransform(frame_id_, tools_[t].frame, ros::Time(0));
+      T = tf_buffer_.lookupTransform(params_.frame_id, params_.tools[t].frame, ros::Time(0));
     } catch (const tf2::TransformException& e) {
-      ROS_WARN_THROTTLE(2.0, "deformable_sim: tool '%s': no transform %s -> %s yet (%s)", name, tools_[t].frame.c_str(),
-                        frame_id_.c_str(), e.what());
+      ROS_WARN_THROTTLE(2.0, "deformable_sim: tool '%s': no transform %s -> %s yet (%s)", name, params_.tools[t].frame.c_str(),
+                        params_.frame_id.c_str(), e.what());
       continue;
     }
     // A static transform has stamp 0 and never goes stale.
     const double age = (ros::Time::now() - T.header.stamp).toSec();
-    if (!T.header.stamp.isZero() && age > tf_timeout_) {
+    if (!T.header.stamp.isZero() && age > params_.tf_timeout) {
       ROS_WARN_THROTTLE(2.0, "deformable_sim: tool '%s': transform %s -> %s is %.2f s old (> ~tf_timeout); keeping its "
-                        "last good pose", name, tools_[t].frame.c_str(), frame_id_.c_str(), age);
+                        "last good pose", name, params_.tools[t].frame.c_str(), params_.frame_id.c_str(), age);
       continue;
     }
     const Eigen::Isometry3d pose = tf2::transformToEigen(T);
@@ -114,16 +114,16 @@ void DeformableSimNode::broadcast_tool_frames(const ros::Time& stamp) {
   if (!tf_broadcaster_ || stamp == last_tf_stamp_) return;
   last_tf_stamp_ = stamp;
   std::vector<geometry_msgs::TransformStamped> out;
-  for (size_t t = 0; t < tools_.size(); ++t) {
+  for (size_t t = 0; t < params_.tools.size(); ++t) {
     const int ti = static_cast<int>(t);
     // tf-driven tools' frames are someone else's; the object frame is never a tool frame
-    if (!sim_->tool_seen(ti) || sim_->tool_stale(ti) || (tools_[t].pose_topic.empty() && tools_[t].point_topic.empty()) ||
-        tools_[t].frame == frame_id_)
+    if (!sim_->tool_seen(ti) || sim_->tool_stale(ti) || (params_.tools[t].pose_topic.empty() && params_.tools[t].point_topic.empty()) ||
+        params_.tools[t].frame == params_.frame_id)
       continue;
     geometry_msgs::TransformStamped T = tf2::eigenToTransform(sim_->tool_pose(ti));
     T.header.stamp = stamp;
-    T.header.frame_id = frame_id_;
-    T.child_frame_id = tools_[t].frame;
+    T.header.frame_id = params_.frame_id;
+    T.child_frame_id = params_.tools[t].frame;
     out.push_back(T);
   }
   if (!out.empty()) tf_broadcaster_->sendTransform(out);
@@ -149,7 +149,7 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
   stamp_ = stamp;
   surface_dirty_ = true;
   publish_solve_outputs(stamp);
-  if (publish_rate_ <= 0) publish_surface();
+  if (params_.publish_rate <= 0) publish_surface();
 }
 
 void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
@@ -160,8 +160,8 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
   ContactInput in;
   std::string err = contacts_from_msg(*msg, in);
   // Without a transform the displacements would be misread in another frame.
-  if (err.empty() && !msg->header.frame_id.empty() && msg->header.frame_id != frame_id_)
-    err = "contacts message in frame '" + msg->header.frame_id + "', but the object frame is '" + frame_id_ +
+  if (err.empty() && !msg->header.frame_id.empty() && msg->header.frame_id != params_.frame_id)
+    err = "contacts message in frame '" + msg->header.frame_id + "', but the object frame is '" + params_.frame_id +
           "' (send it in the object frame or leave frame_id empty)";
   if (!err.empty()) {
     ++rejected_;
@@ -180,9 +180,9 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
   publish_solve_outputs(stamp_);
   surface_dirty_ = true;
   SolveStats stats;
-  if (publish_rate_ <= 0) stats.deformation_seconds = publish_surface();
+  if (params_.publish_rate <= 0) stats.deformation_seconds = publish_surface();
   stats.header.stamp = stamp_;
-  stats.header.frame_id = frame_id_;
+  stats.header.frame_id = params_.frame_id;
   stats.model_generation = sim_->generation();
   stats.constraint_level = p.level;
   stats.predicted_update_seconds = p.predicted_update_seconds;

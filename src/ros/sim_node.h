@@ -1,5 +1,5 @@
 // deformable_sim: the ROS face of Simulation (include/deformable_gf/simulation). An
-// adapter: parameters -> SimulationConfig, messages -> calls, results -> messages,
+// adapter: parameters -> NodeParameters, messages -> calls, results -> messages,
 // threads, timers and tf2.
 //
 // Three paths, from fast to slow:
@@ -31,8 +31,9 @@
 
 #include "deformable_gf/realtime/haptic_loop.h"
 #include "deformable_gf/realtime/loop_stats.h"
+#include "deformable_gf/simulation/node_parameters.h"
 #include "deformable_gf/simulation/simulation.h"
-#include "tool_config.h"
+
 
 namespace deformable_gf {
 
@@ -61,10 +62,9 @@ class DeformableSimNode {
   }
 
   // --- setup (sim_node.cpp)
-  SimulationConfig read_parameters(ros::NodeHandle& pnh);
   bool load(const std::string& path, std::string& err);
   void publish_topology();
-  void start_tools(ros::NodeHandle& pnh);
+  void start_tools();
 
   // --- contact (sim_contact.cpp; publishing in sim_publish.cpp)
   void accept_pose(int tool, const std_msgs::Header& header, Eigen::Isometry3d pose);
@@ -87,17 +87,9 @@ class DeformableSimNode {
   void publish_diagnostics();
 
   ros::NodeHandle nh_, pnh_;
-  // parameters of the node itself (the simulation's are in sim_->config())
-  std::string model_path_, frame_id_;
-  double publish_rate_ = 30, contact_rate_ = 100, haptic_rate_ = 1000, tf_timeout_ = 0.5;
-  HapticRenderOptions haptic_options_;   // safety limits, blending, staleness of the haptic loop
-  double max_extrapolation_param_ = 0;   // ~haptic_max_extrapolation; 0: the model's mean edge length
-  bool broadcast_tool_frames_ = true, solve_on_pose_ = false;
-  int blas_threads_ = 1;  // process-wide BLAS/LAPACK threads (capacitance/blas_threads.h)
-
+  NodeParameters params_;    // read once at start (simulation/node_parameters.h)
+  std::string model_path_;   // of the model in force (or the last one tried)
   std::unique_ptr<Simulation> sim_;  // main thread, but for its pose calls
-  std::vector<ToolSpec> tools_;
-  std::vector<std::string> tool_problems_;  // entries of ~tools left out, and why
   std::vector<ros::Time> tf_stamp_;         // stamp of each tf-driven tool's last transform
   bool surface_dirty_ = true;
   ros::Time stamp_;

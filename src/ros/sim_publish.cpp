@@ -19,15 +19,15 @@ void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
   const std::vector<Eigen::Vector3d>& torque = sim_->tool_torque();
   geometry_msgs::WrenchStamped w;
   w.header.stamp = stamp;
-  w.header.frame_id = frame_id_;
+  w.header.frame_id = params_.frame_id;
   w.wrench = wrench_msg(sol);
   wrench_pub_.publish(w);
   if (!haptic_)  // without a haptic loop every solve gives each tool its wrench, within the force limit
-    for (size_t t = 0; t < tools_.size(); ++t) {
+    for (size_t t = 0; t < params_.tools.size(); ++t) {
       geometry_msgs::WrenchStamped tw;
       tw.header.stamp = stamp;
-      tw.header.frame_id = tools_[t].frame;
-      const double n = force[t].norm(), fmax = haptic_options_.safety.max_force;
+      tw.header.frame_id = params_.tools[t].frame;
+      const double n = force[t].norm(), fmax = params_.haptic.safety.max_force;
       const double s = n > fmax ? fmax / n : 1.0;
       tw.wrench = wrench_msg(s * force[t], s * torque[t]);
       tool_wrench_pub_[t].publish(tw);
@@ -49,8 +49,8 @@ void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
   cs.passes = contact.passes;
   cs.converged = contact.converged;
   const std::vector<Eigen::Vector3d>& origins = sim_->solve_origins();
-  for (size_t t = 0; t < tools_.size(); ++t) {
-    cs.tool_names.push_back(tools_[t].tool.name);
+  for (size_t t = 0; t < params_.tools.size(); ++t) {
+    cs.tool_names.push_back(params_.tools[t].tool.name);
     // the pose the contact was solved for: the buffer model's linearisation point
     cs.tool_origins.push_back(tf2::toMsg(t < origins.size() ? origins[t] : Eigen::Vector3d::Zero()));
     cs.tool_wrenches.push_back(wrench_msg(force[t], torque[t]));
@@ -66,8 +66,8 @@ void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
     cs.stiffness_cols = static_cast<uint32_t>(K.cols());
     for (Eigen::Index r = 0; r < 3; ++r)
       for (Eigen::Index c = 0; c < K.cols(); ++c) cs.contact_stiffness.push_back(K(r, c));
-    if (!tools_.empty() && contact.tool_of_vertex.size() == sol.constrained.size()) {
-      const Eigen::MatrixXd KT = sim_->solver().translation_stiffness(contact.tool_of_vertex, static_cast<int>(tools_.size()));
+    if (!params_.tools.empty() && contact.tool_of_vertex.size() == sol.constrained.size()) {
+      const Eigen::MatrixXd KT = sim_->solver().translation_stiffness(contact.tool_of_vertex, static_cast<int>(params_.tools.size()));
       for (Eigen::Index r = 0; r < KT.rows(); ++r)
         for (Eigen::Index c = 0; c < KT.cols(); ++c) cs.tool_stiffness.push_back(KT(r, c));
     }
@@ -99,7 +99,7 @@ double DeformableSimNode::publish_surface() {
   }
   s.deformation_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   s.header.stamp = stamp_.isZero() ? ros::Time::now() : stamp_;
-  s.header.frame_id = frame_id_;
+  s.header.frame_id = params_.frame_id;
   s.model_generation = sim_->generation();
   if (want_surface) surface_pub_.publish(s);
   if (want_marker) {
@@ -119,7 +119,7 @@ void DeformableSimNode::publish_haptic(const HapticOutput& out) {
   for (int t = 0; t < out.num_tools && t < static_cast<int>(tool_wrench_pub_.size()); ++t) {
     geometry_msgs::WrenchStampedPtr w(new geometry_msgs::WrenchStamped);
     w->header.stamp = stamp;
-    w->header.frame_id = tools_[t].frame;
+    w->header.frame_id = params_.tools[t].frame;
     w->wrench = wrench_msg(out.force[t], out.torque[t]);
     tool_wrench_pub_[t].publish(w);
   }

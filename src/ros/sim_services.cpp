@@ -119,21 +119,21 @@ void DeformableSimNode::publish_diagnostics() {
     kv.emplace_back("deformation p99 [ms]", num(1e3 * gs.p99));
     kv.emplace_back("callback errors", std::to_string(callback_errors_));
     std::string stale;
-    for (size_t t = 0; t < tools_.size(); ++t) {
+    for (size_t t = 0; t < params_.tools.size(); ++t) {
       const int ti = static_cast<int>(t);
       const bool seen = sim_->tool_seen(ti);
       const bool is_stale = sim_->tool_stale(ti) || (haptic_ && seen && haptic_->stale(ti));
-      kv.emplace_back("tool '" + tools_[t].tool.name + "' pose",
+      kv.emplace_back("tool '" + params_.tools[t].tool.name + "' pose",
                       !seen ? "never received" : is_stale ? "stale (older than ~pose_timeout)" : "fresh");
-      if (seen && is_stale) stale += (stale.empty() ? "" : ", ") + tools_[t].tool.name;
+      if (seen && is_stale) stale += (stale.empty() ? "" : ", ") + params_.tools[t].tool.name;
     }
     kv.emplace_back("stale tools", stale.empty() ? "none" : stale);
     if (!stale.empty()) d.problems.push_back("stale tool pose: " + stale);
     if (haptic_) haptic_->diagnostics(kv, d.problems);
   }
   std::vector<std::string> problems = d.problems;  // "no model loaded" first
-  for (size_t i = 0; i < tool_problems_.size(); ++i)
-    problems.insert(problems.begin() + (sim_->has_model() ? i : i + 1), "tool left out: " + tool_problems_[i]);
+  for (size_t i = 0; i < params_.tool_problems.size(); ++i)
+    problems.insert(problems.begin() + (sim_->has_model() ? i : i + 1), "tool left out: " + params_.tool_problems[i]);
   for (const auto& [key, value] : kv) {
     diagnostic_msgs::KeyValue p;
     p.key = key;

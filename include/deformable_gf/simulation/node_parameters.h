@@ -1,0 +1,38 @@
+// The deformable_sim node's parameters as one tree (its private namespace, or the YAML
+// file a launch loads into it), read without ROS: every name, default, unit and range is
+// checked here once, and a wrong value is refused naming the parameter.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "deformable_gf/contact/haptic_renderer.h"
+#include "deformable_gf/simulation/simulation_config.h"
+#include "deformable_gf/simulation/tool_specs.h"
+
+namespace deformable_gf {
+
+struct NodeParameters {
+  SimulationConfig simulation;     ///< validated (SimulationConfig::validate)
+  HapticRenderOptions haptic;      ///< safety limits, blending, staleness of the haptic loop
+  double max_extrapolation = 0;    ///< ~haptic_max_extrapolation [m]; 0: the model's mean edge length
+  std::string model_path;          ///< empty: the embedded default model
+  std::string frame_id = "deformable_object";
+  std::string cost_model_file;     ///< empty: not given (the node picks one under ROS_HOME)
+  double publish_rate = 30, contact_rate = 100, haptic_rate = 1000, tf_timeout = 0.5;
+  bool broadcast_tool_frames = true, solve_on_pose = false;
+  int blas_threads = 1;
+  std::vector<ToolSpec> tools;              ///< also in simulation.tools, in the same order
+  std::vector<std::string> tool_problems;   ///< entries of ~tools left out, and why
+  std::vector<std::string> unknown;         ///< parameters nothing reads (a misspelling?)
+};
+
+/// Reads `params` (a map; a missing or null entry takes its default). Throws
+/// std::invalid_argument "parameter ~<name> ..." for a value of the wrong type or out of
+/// range; a bad ~tools entry is left out and reported in tool_problems instead.
+/// `resolve` maps package:// URIs of URDF meshes to files.
+NodeParameters read_node_parameters(const YAML::Node& params, const PathResolver& resolve = {});
+
+}  // namespace deformable_gf
