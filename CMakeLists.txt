@@ -315,6 +315,7 @@ endif()
 include(cmake/suite.cmake)
 include(cmake/remesh.cmake)
 include(cmake/wavelets.cmake)
+include(cmake/model_kinds.cmake)
 include(cmake/hier.cmake)
 
 # ---------------------------------------------------------------------------
