@@ -101,7 +101,9 @@ void DeformableSimNode::publish_diagnostics() {
   diagnostic_msgs::DiagnosticStatus st;
   st.name = ros::this_node::getName() + ": simulation";
   st.hardware_id = model_path_;
-  Diagnostics d = sim_->diagnostics();
+  std::vector<bool> haptic_stale(params_.tools.size(), false);
+  for (size_t t = 0; haptic_ && t < haptic_stale.size(); ++t) haptic_stale[t] = haptic_->stale(static_cast<int>(t));
+  Diagnostics d = sim_->diagnostics(haptic_stale);
   auto& kv = d.values;
   auto num = [](double v) {
     std::ostringstream o;
@@ -118,17 +120,6 @@ void DeformableSimNode::publish_diagnostics() {
     kv.emplace_back("deformation p50 [ms]", num(1e3 * gs.p50));
     kv.emplace_back("deformation p99 [ms]", num(1e3 * gs.p99));
     kv.emplace_back("callback errors", std::to_string(callback_errors_));
-    std::string stale;
-    for (size_t t = 0; t < params_.tools.size(); ++t) {
-      const int ti = static_cast<int>(t);
-      const bool seen = sim_->tool_seen(ti);
-      const bool is_stale = sim_->tool_stale(ti) || (haptic_ && seen && haptic_->stale(ti));
-      kv.emplace_back("tool '" + params_.tools[t].tool.name + "' pose",
-                      !seen ? "never received" : is_stale ? "stale (older than ~pose_timeout)" : "fresh");
-      if (seen && is_stale) stale += (stale.empty() ? "" : ", ") + params_.tools[t].tool.name;
-    }
-    kv.emplace_back("stale tools", stale.empty() ? "none" : stale);
-    if (!stale.empty()) d.problems.push_back("stale tool pose: " + stale);
     if (haptic_) haptic_->diagnostics(kv, d.problems);
   }
   std::vector<std::string> problems = d.problems;  // "no model loaded" first

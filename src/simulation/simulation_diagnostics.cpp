@@ -10,7 +10,7 @@ void Simulation::count_refused_pose() {
   ++refused_;
 }
 
-Diagnostics Simulation::diagnostics() const {
+Diagnostics Simulation::diagnostics(const std::vector<bool>& stale_elsewhere) const {
   Diagnostics d;
   if (!model_) {
     d.problems.push_back("no model loaded");
@@ -47,6 +47,16 @@ Diagnostics Simulation::diagnostics() const {
   kv("unconverged in-contact solves", std::to_string(n.unconverged));
   kv("converged fraction", n.contact_solves ? num(1.0 - double(n.unconverged) / n.contact_solves) : "n/a");
   kv("contact budget exceeded", std::to_string(n.budget_exceeded));
+  std::string stale;
+  for (size_t t = 0; t < config_.tools.size(); ++t) {
+    const int ti = static_cast<int>(t);
+    const bool seen = tool_seen(ti);
+    const bool is_stale = tool_stale(ti) || (seen && t < stale_elsewhere.size() && stale_elsewhere[t]);
+    kv("tool '" + config_.tools[t].name + "' pose", !seen ? "never received" : is_stale ? "stale (older than the pose timeout)" : "fresh");
+    if (seen && is_stale) stale += (stale.empty() ? "" : ", ") + config_.tools[t].name;
+  }
+  kv("stale tools", stale.empty() ? "none" : stale);
+  if (!stale.empty()) d.problems.push_back("stale tool pose: " + stale);
   if (n.unconverged > 0) d.problems.push_back("contact active set unconverged in " + std::to_string(n.unconverged) + " solves");
   if (n.budget_exceeded > 0) d.problems.push_back("contact budget exceeded");
   return d;

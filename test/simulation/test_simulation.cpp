@@ -124,11 +124,27 @@ TEST(Simulation, StaleToolLeavesTheContactAndComesBack) {
   EXPECT_FALSE(sim.haptic_buffer().tool[0].in_contact);
   ASSERT_EQ(r.warnings.size(), 1u);
   EXPECT_NE(r.warnings[0].find("tool 'ball': no pose for"), std::string::npos) << r.warnings[0];
+  auto value = [](const Diagnostics& d, const std::string& key) {
+    for (const auto& kv : d.values)
+      if (kv.first == key) return kv.second;
+    return std::string("missing");
+  };
+  Diagnostics d = sim.diagnostics();
+  EXPECT_EQ(value(d, "tool 'ball' pose").rfind("stale", 0), 0u);
+  EXPECT_EQ(value(d, "stale tools"), "ball");
+  ASSERT_FALSE(d.problems.empty());
+  EXPECT_EQ(d.problems.front(), "stale tool pose: ball");
   sim.set_tool_pose(0, pressed(sim.model(), 0.002), 0.25);
   r = sim.step(0.26);
   ASSERT_TRUE(r.solved);
   EXPECT_FALSE(sim.tool_stale(0));
   EXPECT_GT(r.tool_force_object[0].z(), 0);
+  d = sim.diagnostics();
+  EXPECT_EQ(value(d, "tool 'ball' pose"), "fresh");
+  EXPECT_TRUE(d.problems.empty());
+  // the haptic loop's own timeout (stale_elsewhere) makes it stale too
+  d = sim.diagnostics({true});
+  EXPECT_EQ(value(d, "stale tools"), "ball");
 }
 
 TEST(Simulation, RefusedPosesAndFramesKeepTheLastGoodState) {

@@ -149,8 +149,10 @@ class Simulation {
   double mean_edge_m() const { return mean_edge_m_; }
   Eigen::Vector3d object_extent_m() const { return extent_m_; }
   SimulationCounters counters() const;
-  /// Counters, constraint level and the capacitance inverse's counters as named values.
-  Diagnostics diagnostics() const;
+  /// Counters, constraint level, the capacitance inverse's counters and each tool's pose
+  /// state as named values; a tool also counts as stale where `stale_elsewhere[t]` (e.g.
+  /// the haptic loop's own pose timeout), and a stale tool is a problem.
+  Diagnostics diagnostics(const std::vector<bool>& stale_elsewhere = {}) const;
   /// Inputs the caller refused before they reached the simulation (a malformed message,
   /// a missing transform), counted with its own; count_refused_pose from any thread.
   void count_rejected_input() { ++counters_.rejected; }
