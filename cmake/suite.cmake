@@ -7,7 +7,12 @@ foreach(b ${DGF_SUITE_BENCHES})
   target_compile_definitions(${b} PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endforeach()
 target_compile_definitions(bench_fem_baseline PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-add_custom_target(benchmarks DEPENDS ${DGF_SUITE_BENCHES} bench_fem_baseline bench_capacitance_updating
+# large-model bench (bench/suite_large.list): the node's simulation on a compressed model
+add_executable(bench_model_memory bench/bench_model_memory.cpp)
+target_link_libraries(bench_model_memory deformable_gf_simulation)
+target_compile_definitions(bench_model_memory PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
+add_dependencies(bench_model_memory default_model)
+add_custom_target(benchmarks DEPENDS bench_model_memory ${DGF_SUITE_BENCHES} bench_fem_baseline bench_capacitance_updating
   bench_precompute_cma bench_precompute_methods)
 
 if(CATKIN_ENABLE_TESTING)

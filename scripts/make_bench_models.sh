@@ -1,21 +1,22 @@
 #!/usr/bin/env bash
-# Dense BEM models of the remeshed bunny for the large benchmarks (bench/suite_large.list):
+# Models for the large benchmarks (bench/suite_large.list), each made only when missing:
 #   scripts/make_bench_models.sh DIR [BIN]
 # writes DIR/bunny5122_bem.h5 (measured: 4 min, 1.9 GB RAM, 0.8 GB file) and DIR/bunny10242_bem.h5
-# (2,365 s CPU: 20-55 min, 7.5 GB RAM, 3.2 GB file) unless a complete model is already there (gf_info
+# (2,365 s CPU: 20-55 min, 7.5 GB RAM, 3.2 GB file), DIR/bunny10242_fem.h5 (FEM, all columns)
+# with its compression DIR/bunny10242_fem_w05.h5, unless a complete model is already there (gf_info
 # reads it). Then the FEM models of hierarchical GFs computed directly (3.83: one solve per
 # coarse vertex and direction, as the thesis did for its dragon): DIR/bunny10242_fem_h0.h5
 # (the 10,242 bunny's 137 level-0 GFs; measured 1 min 47 s), DIR/ico10242_fem_h2.h5 (the
 # 10,242-vertex icosphere's 139 level-2 GFs; 5 min 28 s) and DIR/bunny15362_fem_h1.h5 (the
 # bunny remeshed with 4 levels on a 120-face base into DIR/bunny_remeshed_15362.off, 216
 # level-1 GFs; 5 min 15 s, 12 GB peak).
-# BIN: folder of gf_precompute, gf_info and gf_remesh (default: the workspace's, built if needed).
+# BIN: folder of gf_precompute, gf_info, gf_remesh and gf_compress (default: the workspace's, built if needed).
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 dir="${1:?usage: make_bench_models.sh DIR [BIN]}"
 bin="${2:-${DGF_WS}/devel/lib/deformable_gf}"
-if [ ! -x "${bin}/gf_precompute" ] || [ ! -x "${bin}/gf_info" ] || [ ! -x "${bin}/gf_remesh" ]; then
-  bash "${DGF_REPO}/scripts/build.sh" gf_precompute gf_info gf_remesh
+if [ ! -x "${bin}/gf_precompute" ] || [ ! -x "${bin}/gf_info" ] || [ ! -x "${bin}/gf_remesh" ] || [ ! -x "${bin}/gf_compress" ]; then
+  bash "${DGF_REPO}/scripts/build.sh" gf_precompute gf_info gf_remesh gf_compress
   bin="${DGF_WS}/devel/lib/deformable_gf"
 fi
 mkdir -p "${dir}"
@@ -30,6 +31,18 @@ for n in 5122 10242; do
   "${bin}/gf_precompute" --mesh "${DGF_REPO}/data/bunny_remeshed_${n}.off" --scale 0.01 --fix-bottom 0.05 --axis y \
     --method bem --quiet --output "${out}"
 done
+# The 10,242 bunny by FEM with every column, and its wavelet compression kept compressed
+# in the simulation (bench_model_memory): the dense file is 3.6 GB of float32 GFs.
+out="${dir}/bunny10242_fem.h5"
+if [ -f "${out}" ] && "${bin}/gf_info" "${out}" > /dev/null 2>&1; then
+  echo "== ${out}: present"
+else
+  echo "== ${out}: FEM precompute of data/bunny_remeshed_10242.off"
+  "${bin}/gf_precompute" --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" --scale 0.01 --fix-bottom 0.05 --axis y \
+    --method fem --quiet --output "${out}"
+fi
+[ -f "${dir}/bunny10242_fem_w05.h5" ] ||
+  "${bin}/gf_compress" --epsilon 0.05 --basis linear "${out}" "${dir}/bunny10242_fem_w05.h5"
 # a base gf_remesh fits with 4 levels: 120 faces (4.2% Hausdorff; with 80 or 96 the fit misses the default --max-hausdorff)
 [ -f "${dir}/bunny_remeshed_15362.off" ] ||
   "${bin}/gf_remesh" "${DGF_REPO}/data/bunny.off" "${dir}/bunny_remeshed_15362.off" --base-faces 120 --levels 4

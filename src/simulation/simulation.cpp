@@ -1,6 +1,10 @@
 // Simulation: model loading, constraint levels, reset and the outputs read on demand.
 #include "deformable_gf/simulation/simulation.h"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <stdexcept>
 
 #include "deformable_gf/haptics/surface_point.h"
@@ -115,6 +119,11 @@ std::string Simulation::load_model(std::shared_ptr<const GFModel> model, const s
   } catch (const std::exception& e) {
     warning += (warning.empty() ? "" : "; ") + std::string(e.what());
   }
+#ifdef __GLIBC__
+  // The load's temporaries (file buffers, the health check's matrices) and the previous
+  // model are freed; give their pages back so a long-running node holds only the model.
+  malloc_trim(0);
+#endif
   return warning;
 }
 
