@@ -20,6 +20,8 @@ if(CATKIN_ENABLE_TESTING)
     COMMENT "Precomputing the nodule's level-2 hierarchical GFs for the rostests")
   add_custom_target(test_models DEPENDS ${DGF_MODEL_wavelet} ${DGF_MODEL_hierarchical})
   add_dependencies(tests test_models)
+  add_dependencies(test_simulation test_models)
+  target_compile_definitions(test_simulation PRIVATE DGF_TEST_MODELS="${DGF_TEST_MODELS}")
 
   set(_deps deformable_sim test_models ${PROJECT_NAME}_generate_messages_py)
   # test: the .test file in test/ros; kinds: the model kinds it runs on besides dense

@@ -20,42 +20,36 @@ if [ ! -x "${bin}/gf_precompute" ] || [ ! -x "${bin}/gf_info" ] || [ ! -x "${bin
   bin="${DGF_WS}/devel/lib/deformable_gf"
 fi
 mkdir -p "${dir}"
-for n in 5122 10242; do
-  out="${dir}/bunny${n}_bem.h5"
+# precompute_once FILE WHAT ARGS...: gf_precompute ARGS into DIR/FILE unless a complete model is
+# there; a partial file from an interrupted run is resumed by the same command.
+precompute_once() {
+  local out="${dir}/$1" what="$2"
+  shift 2
   if [ -f "${out}" ] && "${bin}/gf_info" "${out}" > /dev/null 2>&1; then
     echo "== ${out}: present"
-    continue
+    return
   fi
-  echo "== ${out}: BEM precompute of data/bunny_remeshed_${n}.off"
-  # a partial file from an interrupted run is resumed by the same command
-  "${bin}/gf_precompute" --mesh "${DGF_REPO}/data/bunny_remeshed_${n}.off" --scale 0.01 --fix-bottom 0.05 --axis y \
-    --method bem --quiet --output "${out}"
+  echo "== ${out}: ${what}"
+  "${bin}/gf_precompute" "$@" --quiet --output "${out}"
+}
+bunny=(--scale 0.01 --fix-bottom 0.05 --axis y)
+for n in 5122 10242; do
+  precompute_once "bunny${n}_bem.h5" "BEM precompute of data/bunny_remeshed_${n}.off" \
+    --mesh "${DGF_REPO}/data/bunny_remeshed_${n}.off" "${bunny[@]}" --method bem
 done
 # The 10,242 bunny by FEM with every column, and its wavelet compression kept compressed
 # in the simulation (bench_model_memory): the dense file is 3.6 GB of float32 GFs.
-out="${dir}/bunny10242_fem.h5"
-if [ -f "${out}" ] && "${bin}/gf_info" "${out}" > /dev/null 2>&1; then
-  echo "== ${out}: present"
-else
-  echo "== ${out}: FEM precompute of data/bunny_remeshed_10242.off"
-  "${bin}/gf_precompute" --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" --scale 0.01 --fix-bottom 0.05 --axis y \
-    --method fem --quiet --output "${out}"
-fi
+precompute_once bunny10242_fem.h5 "FEM precompute of data/bunny_remeshed_10242.off" \
+  --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" "${bunny[@]}" --method fem
 [ -f "${dir}/bunny10242_fem_w05.h5" ] ||
-  "${bin}/gf_compress" --epsilon 0.05 --basis linear "${out}" "${dir}/bunny10242_fem_w05.h5"
+  "${bin}/gf_compress" --epsilon 0.05 --basis linear "${dir}/bunny10242_fem.h5" "${dir}/bunny10242_fem_w05.h5"
 # a base gf_remesh fits with 4 levels: 120 faces (4.2% Hausdorff; with 80 or 96 the fit misses the default --max-hausdorff)
 [ -f "${dir}/bunny_remeshed_15362.off" ] ||
   "${bin}/gf_remesh" "${DGF_REPO}/data/bunny.off" "${dir}/bunny_remeshed_15362.off" --base-faces 120 --levels 4
-# "name|gf_precompute arguments": hierarchical GFs by FEM, a few minutes each
-for spec in "bunny10242_fem_h0|--mesh ${DGF_REPO}/data/bunny_remeshed_10242.off --scale 0.01 --fix-bottom 0.05 --axis y --hierarchical-level 0" \
-            "ico10242_fem_h2|--builtin icosphere --levels 5 --hierarchical-level 2" \
-            "bunny15362_fem_h1|--mesh ${dir}/bunny_remeshed_15362.off --scale 0.01 --fix-bottom 0.05 --axis y --hierarchical-level 1"; do
-  out="${dir}/${spec%%|*}.h5"
-  if [ -f "${out}" ] && "${bin}/gf_info" "${out}" > /dev/null 2>&1; then
-    echo "== ${out}: present"
-    continue
-  fi
-  echo "== ${out}: FEM precompute of hierarchical GFs"
-  # shellcheck disable=SC2086
-  "${bin}/gf_precompute" ${spec#*|} --method fem --quiet --output "${out}"
-done
+# hierarchical GFs by FEM, a few minutes each
+precompute_once bunny10242_fem_h0.h5 "FEM precompute of hierarchical GFs" \
+  --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" "${bunny[@]}" --hierarchical-level 0 --method fem
+precompute_once ico10242_fem_h2.h5 "FEM precompute of hierarchical GFs" \
+  --builtin icosphere --levels 5 --hierarchical-level 2 --method fem
+precompute_once bunny15362_fem_h1.h5 "FEM precompute of hierarchical GFs" \
+  --mesh "${dir}/bunny_remeshed_15362.off" "${bunny[@]}" --hierarchical-level 1 --method fem

@@ -35,8 +35,7 @@ Eigen::Matrix3Xd point_load_displacements(const GFModel& m, double G, const std:
     const int v = m.mesh.faces(k, x.triangle);
     if (!m.is_free(v) || x.bary(k) == 0) continue;  // support share: no deformation
     const PressureMask& mk = masks[v];
-    if (mk.vertices.empty())
-      throw std::invalid_argument("point_load_displacements: free vertex " + std::to_string(v) + " has an empty mask");
+    if (mk.vertices.empty()) continue;  // held through its coarse patch: a support share
     if (mk.density.size() != static_cast<Eigen::Index>(mk.vertices.size()))
       throw std::invalid_argument("point_load_displacements: mask of vertex " + std::to_string(v) +
                                   " has mismatched sizes");
@@ -63,6 +62,20 @@ SurfaceStiffnessModel::SurfaceStiffnessModel(std::shared_ptr<const GFModel> mode
   const std::string problem = model_->validate();
   if (!problem.empty()) throw std::invalid_argument("SurfaceStiffnessModel: invalid model: " + problem);
   masks_ = vertex_pressure_masks(*model_, radius_);
+  K_ = vertex_stiffnesses(*model_, G_, masks_, k_rigid_);
+  KH_ = clamp_stiffnesses(K_, k_rigid_);
+}
+
+SurfaceStiffnessModel::SurfaceStiffnessModel(std::shared_ptr<const GFModel> model, double G, std::vector<PressureMask> masks,
+                                             double mask_radius_m, double rigid_stiffness)
+    : model_(std::move(model)), G_(G), radius_(mask_radius_m), k_rigid_(rigid_stiffness), masks_(std::move(masks)) {
+  const char* what = "SurfaceStiffnessModel";
+  if (!model_) throw std::invalid_argument("SurfaceStiffnessModel: null model");
+  haptics_checks::positive(G_, what, "shear modulus [Pa]");
+  haptics_checks::positive(radius_, what, "mask radius [m]");
+  haptics_checks::positive(k_rigid_, what, "rigid stiffness [N/m]");
+  const std::string problem = model_->validate();
+  if (!problem.empty()) throw std::invalid_argument("SurfaceStiffnessModel: invalid model: " + problem);
   K_ = vertex_stiffnesses(*model_, G_, masks_, k_rigid_);
   KH_ = clamp_stiffnesses(K_, k_rigid_);
 }

@@ -30,7 +30,7 @@ void mask_columns(const GFModel& m, const PressureMask& mask, std::vector<Eigen:
 Eigen::Matrix3d mask_compliance(const GFModel& m, double G, int vertex, const PressureMask& mask) {
   const char* what = "mask_compliance";
   haptics_checks::positive(G, what, "shear modulus [Pa]");
-  haptics_checks::free_vertex(m, vertex, what);
+  haptics_checks::free_row(m, vertex, what);  // the masked vertices need columns, the row does not
   check_mask(m, mask, what);
   std::vector<Eigen::Index> cols;
   mask_columns(m, mask, cols);
@@ -70,7 +70,8 @@ std::vector<Eigen::Matrix3d> vertex_stiffnesses(const GFModel& m, double G, cons
                                 std::to_string(m.num_vertices()) + " vertices");
   const Eigen::Matrix3d KR = rigid_vertex_stiffness(k_rigid);
   std::vector<Eigen::Matrix3d> K(m.num_vertices(), KR);  // eq. 4.32 at the support
-  for (int v : m.free) K[v] = elastic_vertex_stiffness(m, G, v, masks[v]);
+  for (int v : m.free)
+    if (!masks[v].vertices.empty()) K[v] = elastic_vertex_stiffness(m, G, v, masks[v]);  // empty: held (coarse patch)
   return K;
 }
 

@@ -1,5 +1,6 @@
 #include "deformable_gf/multires/coarse_point_mask.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -57,6 +58,23 @@ PressureMask coarse_point_mask(const GFModel& m, const HierarchicalBasis& basis,
   mask.density.resize(w.size());
   for (size_t i = 0; i < w.size(); ++i) mask.density(i) = w[i] / total / (m.areas(mask.vertices[i]) * L2);
   return mask;
+}
+
+std::vector<PressureMask> coarse_vertex_masks(const GFModel& m, const HierarchicalBasis& basis, int level) {
+  const int n = m.num_vertices();
+  // one triangle and corner per vertex
+  std::vector<std::pair<int, int>> corner(n, {-1, -1});
+  for (int t = 0; t < m.mesh.num_faces(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (corner[m.mesh.faces(k, t)].first < 0) corner[m.mesh.faces(k, t)] = {t, k};
+  std::vector<PressureMask> masks(n);
+  for (int v : m.free) {
+    if (corner[v].first < 0) throw std::invalid_argument("coarse_vertex_masks: vertex " + std::to_string(v) + " is on no triangle");
+    const CoarseBarycentric c = coarse_barycentric(basis, m.mesh, corner[v].first, Eigen::Vector3d::Unit(corner[v].second), level);
+    if (std::none_of(c.vertices.begin(), c.vertices.end(), [&](int u) { return m.is_free(u); })) continue;  // held patch
+    masks[v] = coarse_point_mask(m, basis, corner[v].first, Eigen::Vector3d::Unit(corner[v].second), level);
+  }
+  return masks;
 }
 
 }  // namespace deformable_gf

@@ -9,6 +9,7 @@
 
 #include "deformable_gf/haptics/surface_point.h"
 #include "deformable_gf/io/model_file.h"
+#include "deformable_gf/multires/coarse_point_mask.h"
 #include "deformable_gf/multires/solver_factory.h"
 #include "deformable_gf/simulation/constraint_levels.h"
 
@@ -69,7 +70,8 @@ std::string Simulation::load_model(const std::string& path) {
 std::string Simulation::load_model(std::shared_ptr<const GFModel> model, const std::string& path) {
   if (!model) throw std::invalid_argument("load_model: null model");
   std::string warning;
-  std::unique_ptr<HierarchicalSolver> hier = make_level_solver(model, config_.shear_modulus, warning);
+  std::shared_ptr<const HierarchicalBasis> basis = model_basis(*model, warning);
+  std::unique_ptr<HierarchicalSolver> hier = make_level_solver(model, basis, config_.shear_modulus);
   hier->set_gravity(config_.gravity, config_.density);  // density 0: gravity off
   if (config_.cost_spd || config_.cost_general)
     hier->set_cost_models(config_.cost_spd.value_or(CostModel()), config_.cost_general.value_or(CostModel()));
@@ -92,6 +94,7 @@ std::string Simulation::load_model(std::shared_ptr<const GFModel> model, const s
   model_ = std::move(model);
   model_path_ = path;
   hier_ = std::move(hier);
+  basis_ = std::move(basis);
   solution_ = std::move(rest);
   contact_ = ContactResult();
   warm_start_.clear();
@@ -129,6 +132,7 @@ std::string Simulation::load_model(std::shared_ptr<const GFModel> model, const s
 
 void Simulation::make_probes() {
   probes_.clear();
+  probe_level_ = level_;
   probes_.resize(config_.tools.size());
   std::string problems;
   for (size_t t = 0; t < config_.tools.size(); ++t) {
@@ -144,10 +148,22 @@ void Simulation::make_probes() {
   if (!problems.empty()) throw std::runtime_error(problems);
 }
 
+// Point contact on the constraint level in force: pressure masks of radius probe_radius
+// at the finest level of a point-GF model (4.2.2), the level's coarse point masks over its
+// hierarchical GFs otherwise (5.3).
 const SurfaceStiffnessModel& Simulation::stiffness_model() {
-  if (!stiffness_model_)
-    stiffness_model_ = std::make_shared<SurfaceStiffnessModel>(model_, config_.shear_modulus, config_.probe_radius,
-                                                               config_.rigid_stiffness);
+  if (stiffness_model_ && stiffness_level_ == level_) return *stiffness_model_;
+  const double G = config_.shear_modulus, r = config_.probe_radius, k = config_.rigid_stiffness;
+  if (model_->column_level.empty() && level_ >= hier_->finest_level()) {
+    stiffness_model_ = std::make_shared<SurfaceStiffnessModel>(model_, G, r, k);
+  } else {
+    if (level_ > basis_->levels())
+      throw std::invalid_argument("point contact on level " + std::to_string(level_) +
+                                  " needs the model's subdivision hierarchy, which cannot be recovered");
+    std::shared_ptr<const GFModel> lm = hier_->model(level_);
+    stiffness_model_ = std::make_shared<SurfaceStiffnessModel>(lm, G, coarse_vertex_masks(*lm, *basis_, level_), r, k);
+  }
+  stiffness_level_ = level_;
   return *stiffness_model_;
 }
 

@@ -79,6 +79,7 @@ Eigen::Isometry3d Simulation::tool_pose(int tool) const {
 // local model for the haptic loop: f(p) = -K^H(x_C) (p - x_C), i.e. f0 at p0 with K^H.
 void Simulation::update_probes(const std::vector<Eigen::Isometry3d>& poses, const std::vector<bool>& fresh,
                                HapticBuffer& b) {
+  if (probe_level_ != level_) make_probes();  // a new constraint level: its stiffness and masks (5.3)
   for (size_t t = 0; t < probes_.size(); ++t) {
     if (!probes_[t] || !fresh[t]) continue;
     const GodObjectState& st = probes_[t]->update(poses[t].translation());

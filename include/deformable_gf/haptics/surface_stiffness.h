@@ -27,7 +27,8 @@ Eigen::Matrix3d interpolate_stiffness(const TriangleMesh& mesh, const std::vecto
                                       const SurfacePoint& x);
 
 /// Displacements [m] of every vertex (3 x n) for the force [N] at x (eq. 4.34). `masks`
-/// has one entry per vertex (empty at fixed vertices, as vertex_pressure_masks gives).
+/// has one entry per vertex (empty at fixed vertices, as vertex_pressure_masks gives; an
+/// empty mask at a free vertex: its share goes to the support, as at a fixed vertex).
 /// Throws std::invalid_argument for a bad G, surface point, mask list or force.
 Eigen::Matrix3Xd point_load_displacements(const GFModel& model, double shear_modulus_pa,
                                           const std::vector<PressureMask>& masks, const SurfacePoint& x,
@@ -43,6 +44,13 @@ class SurfaceStiffnessModel {
   /// std::invalid_argument for a null or invalid model, or a non-positive G, radius or k_rigid.
   SurfaceStiffnessModel(std::shared_ptr<const GFModel> model, double shear_modulus_pa, double mask_radius_m,
                         double rigid_stiffness);
+  /// The same with the vertices' masks given, one per vertex: e.g. the coarse masks of a
+  /// constraint level (multires/coarse_point_mask.h, thesis 5.3) over that level's GF
+  /// model. An empty mask at a free vertex means its whole coarse patch is held: it
+  /// renders as the support does (K^R) and its share of a point load deforms nothing.
+  /// Throws as above, and for masks of the wrong count.
+  SurfaceStiffnessModel(std::shared_ptr<const GFModel> model, double shear_modulus_pa, std::vector<PressureMask> masks,
+                        double mask_radius_m, double rigid_stiffness);
 
   const GFModel& model() const { return *model_; }
   double shear_modulus() const { return G_; }

@@ -19,7 +19,8 @@
 
 namespace deformable_gf {
 
-/// sum_{j in M} rho_j Xi_ij [m/N]: displacement of free vertex i per unit force spread
+/// sum_{j in M} rho_j Xi_ij [m/N]: displacement of free vertex i (a row: it needs no column of
+/// its own) per unit force spread
 /// by `mask` (eq. 4.28). Throws std::invalid_argument for a bad G, i out of range or
 /// fixed, or a mask that is empty, has mismatched sizes, non-finite values or a fixed
 /// or out-of-range vertex.
@@ -37,7 +38,8 @@ Eigen::Matrix3d rigid_vertex_stiffness(double k_rigid);
 std::vector<PressureMask> vertex_pressure_masks(const GFModel& model, double radius_m);
 
 /// K_i for every vertex (eq. 4.32): K^E_i with masks[i] at free vertices, K^R at fixed
-/// ones. `masks` has one entry per vertex (as vertex_pressure_masks returns).
+/// ones and at free vertices with an empty mask (held through a coarse patch). `masks`
+/// has one entry per vertex (as vertex_pressure_masks returns).
 std::vector<Eigen::Matrix3d> vertex_stiffnesses(const GFModel& model, double shear_modulus_pa,
                                                 const std::vector<PressureMask>& masks, double k_rigid);
 

@@ -39,4 +39,11 @@ CoarseBarycentric coarse_barycentric(const HierarchicalBasis& basis, const Trian
 PressureMask coarse_point_mask(const GFModel& level_model, const HierarchicalBasis& basis, int triangle,
                                const Eigen::Vector3d& barycentric, int level);
 
+/// The coarse mask of a point force at each vertex of the mesh (one per vertex, for
+/// SurfaceStiffnessModel): coarse_point_mask at the vertex as a corner of one of its
+/// triangles, so that point contact renders on constraint level `level` as the thesis's
+/// hierarchical point masks do (5.3). Empty at fixed vertices and at free vertices whose
+/// whole level-l patch is held.
+std::vector<PressureMask> coarse_vertex_masks(const GFModel& level_model, const HierarchicalBasis& basis, int level);
+
 }  // namespace deformable_gf

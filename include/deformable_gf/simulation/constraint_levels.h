@@ -11,10 +11,16 @@
 
 namespace deformable_gf {
 
-/// The per-level CMA of `model` at shear modulus G [Pa]. A subdivision hierarchy that
-/// cannot be recovered from the mesh gives one level, and `warning` says why. Throws
-/// like HierarchicalSolver's constructors.
-std::unique_ptr<HierarchicalSolver> make_level_solver(std::shared_ptr<const GFModel> model, double shear_modulus_pa,
-                                                      std::string& warning);
+/// The constraint-level basis of the model's nested subdivision ids (GFModel::vertex_level),
+/// also for a model of hierarchical columns (its coarse point masks need it); one level
+/// of point constraints when there are none or the hierarchy cannot be recovered, and
+/// then `warning` says why.
+std::shared_ptr<const HierarchicalBasis> model_basis(const GFModel& model, std::string& warning);
+
+/// The per-level CMA of `model` at shear modulus G [Pa] over `basis` (model_basis; not
+/// used by a model of hierarchical columns, which has its one level). Throws like
+/// HierarchicalSolver's constructors.
+std::unique_ptr<HierarchicalSolver> make_level_solver(std::shared_ptr<const GFModel> model,
+                                                      std::shared_ptr<const HierarchicalBasis> basis, double shear_modulus_pa);
 
 }  // namespace deformable_gf

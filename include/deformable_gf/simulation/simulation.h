@@ -181,7 +181,9 @@ class Simulation {
   ContactResult contact_;
   std::vector<int> warm_start_;
   IncrementalDeformation deformation_;
-  std::shared_ptr<SurfaceStiffnessModel> stiffness_model_;
+  std::shared_ptr<const HierarchicalBasis> basis_;  // constraint levels of the mesh (coarse point masks)
+  std::shared_ptr<SurfaceStiffnessModel> stiffness_model_;  // of stiffness_level_
+  int stiffness_level_ = -1, probe_level_ = -1;
   std::vector<std::unique_ptr<PointProbe>> probes_;
   std::unique_ptr<SurfaceRayCaster> surface_rays_;
   int level_ = 0, requested_level_ = 0;
