@@ -51,31 +51,31 @@ Eigen::Matrix3Xd point_load_displacements(const GFModel& m, double G, const std:
   return mask_load_displacements(m, G, combined, force);
 }
 
+namespace {
+
+const GFModel& checked(const std::shared_ptr<const GFModel>& model, double G, double radius, double k_rigid) {
+  const char* what = "SurfaceStiffnessModel";
+  if (!model) throw std::invalid_argument("SurfaceStiffnessModel: null model");
+  haptics_checks::positive(G, what, "shear modulus [Pa]");
+  haptics_checks::positive(radius, what, "mask radius [m]");
+  haptics_checks::positive(k_rigid, what, "rigid stiffness [N/m]");
+  const std::string problem = model->validate();
+  if (!problem.empty()) throw std::invalid_argument("SurfaceStiffnessModel: invalid model: " + problem);
+  return *model;
+}
+
+}  // namespace
+
 SurfaceStiffnessModel::SurfaceStiffnessModel(std::shared_ptr<const GFModel> model, double G, double mask_radius_m,
                                              double rigid_stiffness)
-    : model_(std::move(model)), G_(G), radius_(mask_radius_m), k_rigid_(rigid_stiffness) {
-  const char* what = "SurfaceStiffnessModel";
-  if (!model_) throw std::invalid_argument("SurfaceStiffnessModel: null model");
-  haptics_checks::positive(G_, what, "shear modulus [Pa]");
-  haptics_checks::positive(radius_, what, "mask radius [m]");
-  haptics_checks::positive(k_rigid_, what, "rigid stiffness [N/m]");
-  const std::string problem = model_->validate();
-  if (!problem.empty()) throw std::invalid_argument("SurfaceStiffnessModel: invalid model: " + problem);
-  masks_ = vertex_pressure_masks(*model_, radius_);
-  K_ = vertex_stiffnesses(*model_, G_, masks_, k_rigid_);
-  KH_ = clamp_stiffnesses(K_, k_rigid_);
-}
+    : SurfaceStiffnessModel(model, G,
+                            vertex_pressure_masks(checked(model, G, mask_radius_m, rigid_stiffness), mask_radius_m),
+                            mask_radius_m, rigid_stiffness) {}
 
 SurfaceStiffnessModel::SurfaceStiffnessModel(std::shared_ptr<const GFModel> model, double G, std::vector<PressureMask> masks,
                                              double mask_radius_m, double rigid_stiffness)
     : model_(std::move(model)), G_(G), radius_(mask_radius_m), k_rigid_(rigid_stiffness), masks_(std::move(masks)) {
-  const char* what = "SurfaceStiffnessModel";
-  if (!model_) throw std::invalid_argument("SurfaceStiffnessModel: null model");
-  haptics_checks::positive(G_, what, "shear modulus [Pa]");
-  haptics_checks::positive(radius_, what, "mask radius [m]");
-  haptics_checks::positive(k_rigid_, what, "rigid stiffness [N/m]");
-  const std::string problem = model_->validate();
-  if (!problem.empty()) throw std::invalid_argument("SurfaceStiffnessModel: invalid model: " + problem);
+  checked(model_, G_, radius_, k_rigid_);
   K_ = vertex_stiffnesses(*model_, G_, masks_, k_rigid_);
   KH_ = clamp_stiffnesses(K_, k_rigid_);
 }

@@ -28,6 +28,17 @@ inline SimulationConfig sphere_config() {
   return c;
 }
 
+/// One frictionless point probe (the proxy is the closest surface point).
+inline SimulationConfig probe_config() {
+  SimulationConfig c;
+  SimulationTool probe;
+  probe.name = "probe";
+  probe.point = true;
+  probe.static_friction = probe.kinetic_friction = 0;
+  c.tools.push_back(probe);
+  return c;
+}
+
 /// The top vertex of the model [m].
 inline Eigen::Vector3d top_point(const GFModel& m) {
   Eigen::Index top;

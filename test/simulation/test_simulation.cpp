@@ -279,12 +279,7 @@ TEST(Simulation, ConfigurationErrorsNameTheField) {
 }
 
 TEST(Simulation, PointProbeRendersTheSurfaceStiffnessAtItsProxy) {
-  SimulationConfig c;
-  SimulationTool probe;
-  probe.name = "probe";
-  probe.point = true;
-  probe.static_friction = probe.kinetic_friction = 0;  // frictionless: the proxy is the closest point
-  c.tools.push_back(probe);
+  const SimulationConfig c = test::probe_config();
   Simulation sim(c);
   sim.load_model(default_model());
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

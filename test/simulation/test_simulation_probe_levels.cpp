@@ -12,15 +12,7 @@
 namespace deformable_gf {
 namespace {
 
-SimulationConfig probe_config() {
-  SimulationConfig c;
-  SimulationTool probe;
-  probe.name = "probe";
-  probe.point = true;
-  probe.static_friction = probe.kinetic_friction = 0;  // frictionless: the proxy is the closest point
-  c.tools.push_back(probe);
-  return c;
-}
+using test::probe_config;
 
 // The probe `depth` [m] below the top vertex, a little off it (inside a coarse patch).
 Eigen::Isometry3d probe_pose(const GFModel& m, double depth) {
