@@ -113,6 +113,55 @@ def free_port():
     raise RuntimeError("no free port in 20000-40000")
 
 
+def ros_session(bin_arg, tmp_prefix, name):
+    """The node binary, an environment for a private ROS master on a free port (also set
+    in this process) and a temporary folder for its logs; imports rospy."""
+    ws = os.environ.get("DGF_WS", os.path.join(REPO, ".ws"))
+    bindir = os.path.abspath(bin_arg) if bin_arg else os.path.join(ws, "devel", "lib", "deformable_gf")
+    node_bin = os.path.join(bindir, "deformable_sim")
+    if not os.access(node_bin, os.X_OK):
+        sys.exit("%s: no node binary %s (build the workspace or pass --bin)" % (name, node_bin))
+    devel = os.path.dirname(os.path.dirname(bindir))
+    tmp = tempfile.mkdtemp(prefix=tmp_prefix)
+    port = free_port()
+    env = dict(os.environ)
+    env["PATH"] = "/usr/bin:/bin:" + env.get("PATH", "")
+    env["ROS_MASTER_URI"] = "http://localhost:%d" % port
+    env["ROS_HOME"] = tmp
+    env["ROS_LOG_DIR"] = os.path.join(tmp, "log")
+    env.pop("ROS_IP", None)
+    env["ROS_HOSTNAME"] = "localhost"
+    env.pop("ROS_NAMESPACE", None)
+    for k in ("ROS_MASTER_URI", "ROS_HOME", "ROS_LOG_DIR", "ROS_HOSTNAME"):
+        os.environ[k] = env[k]
+    os.environ.pop("ROS_IP", None)
+    os.environ.pop("ROS_NAMESPACE", None)
+    ros_imports(devel)
+    return node_bin, env, tmp
+
+
+def start_master(procs, env, tmp, caller):
+    master = procs.start("rosmaster", ["rosmaster", "--core", "-p", env["ROS_MASTER_URI"].rsplit(":", 1)[1]], env,
+                         os.path.join(tmp, "master.log"))
+    m = rosgraph.Master(caller, master_uri=env["ROS_MASTER_URI"])
+    if not wait_for(lambda: master.poll() is None and m.is_online(), 20, 0.1):
+        raise RuntimeError("rosmaster at %s did not come up (%s)" % (env["ROS_MASTER_URI"], os.path.join(tmp, "master.log")))
+    return master
+
+
+def run_or_exit(name, tmp, procs, body):
+    """body(); on any exception the reason and the log folder are printed, every process
+    this bench started is stopped and the bench exits 1."""
+    try:
+        return body()
+    except Exception as e:
+        print("%s: FAILED: %s (logs in %s)" % (name, e, tmp), file=sys.stderr)
+        procs.stop_all()
+        sys.exit(1)
+    finally:
+        procs.stop_all()
+
+
 class Procs:
     """The processes this bench started; stopped by their PIDs only."""
 
@@ -841,29 +890,8 @@ def main():
     if a.steps is None:
         a.steps = 30 if a.quick else 500
     wall0 = time.monotonic()
-    ws = os.environ.get("DGF_WS", os.path.join(REPO, ".ws"))
-    bindir = os.path.abspath(a.bin) if a.bin else os.path.join(ws, "devel", "lib", "deformable_gf")
-    node_bin = os.path.join(bindir, "deformable_sim")
-    if not os.access(node_bin, os.X_OK):
-        sys.exit("bench_node_haptics: no node binary %s (build the workspace or pass --bin)" % node_bin)
-    devel = os.path.dirname(os.path.dirname(bindir))
+    node_bin, env, tmp = ros_session(a.bin, "dgf_node_haptics_", "bench_node_haptics")
     yamls = [os.path.join(REPO, "config", "deformable_sim.yaml"), os.path.join(REPO, "config", "tools_probe.yaml")]
-
-    tmp = tempfile.mkdtemp(prefix="dgf_node_haptics_")
-    port = free_port()
-    env = dict(os.environ)
-    env["PATH"] = "/usr/bin:/bin:" + env.get("PATH", "")
-    env["ROS_MASTER_URI"] = "http://localhost:%d" % port
-    env["ROS_HOME"] = tmp
-    env["ROS_LOG_DIR"] = os.path.join(tmp, "log")
-    env.pop("ROS_IP", None)
-    env["ROS_HOSTNAME"] = "localhost"
-    env.pop("ROS_NAMESPACE", None)
-    for k in ("ROS_MASTER_URI", "ROS_HOME", "ROS_LOG_DIR", "ROS_HOSTNAME"):
-        os.environ[k] = env[k]
-    os.environ.pop("ROS_IP", None)
-    os.environ.pop("ROS_NAMESPACE", None)
-    ros_imports(devel)
 
     procs = Procs()
 
@@ -875,11 +903,9 @@ def main():
     load0 = "%.2f" % os.getloadavg()[0]
     date = datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
     res = []
-    try:
-        master = procs.start("rosmaster", ["rosmaster", "--core", "-p", str(port)], env, os.path.join(tmp, "master.log"))
-        m = rosgraph.Master("/bench_node_haptics", master_uri=env["ROS_MASTER_URI"])
-        if not wait_for(lambda: master.poll() is None and m.is_online(), 20, 0.1):
-            raise RuntimeError("rosmaster on port %d did not come up (%s)" % (port, os.path.join(tmp, "master.log")))
+
+    def session():
+        start_master(procs, env, tmp, "/bench_node_haptics")
         rospy.init_node("bench_node_haptics", disable_signals=True)
         logs = Logs()
         driver = Driver(phase_jitter=not a.fixed_phase)
@@ -893,12 +919,7 @@ def main():
                                                      1e3 * sl["df_max"], 1e3 * sl["df_max_bound"]), file=sys.stderr)
         driver.stop()
         rospy.signal_shutdown("done")
-    except Exception as e:
-        print("bench_node_haptics: FAILED: %s (logs in %s)" % (e, tmp), file=sys.stderr)
-        procs.stop_all()
-        sys.exit(1)
-    finally:
-        procs.stop_all()
+    run_or_exit("bench_node_haptics", tmp, procs, session)
     wall = time.monotonic() - wall0
     load1 = "%.2f" % os.getloadavg()[0]
     shown = ["bench/node/bench_node_haptics.py"] + [x for x in sys.argv[1:]]
