@@ -6,21 +6,18 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <visualization_msgs/Marker.h>
 
-#include <algorithm>
-
 #include "ros_conversions.h"
 #include "sim_node.h"
 
 namespace deformable_gf {
 
 void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
-  const ContactSolution& sol = sim_->solution();
   const std::vector<Eigen::Vector3d>& force = sim_->tool_force();
   const std::vector<Eigen::Vector3d>& torque = sim_->tool_torque();
   geometry_msgs::WrenchStamped w;
   w.header.stamp = stamp;
   w.header.frame_id = params_.frame_id;
-  w.wrench = wrench_msg(sol);
+  w.wrench = wrench_msg(sim_->solution());
   wrench_pub_.publish(w);
   if (!haptic_)  // without a haptic loop every solve gives each tool its wrench, within the force limit
     for (size_t t = 0; t < params_.tools.size(); ++t) {
@@ -40,38 +37,30 @@ void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
     support_pub_.publish(sw);
   }
   if (contact_state_pub_.getNumSubscribers() == 0) return;
-  const ContactResult& contact = sim_->contact();
+  const ContactReport r = sim_->contact_report();
   ContactState cs;
   cs.header = w.header;
   cs.model_generation = sim_->generation();
-  cs.constraint_level = sim_->level();
-  cs.frictionless = sim_->config().contact_mode == ContactMode::Frictionless;
-  cs.passes = contact.passes;
-  cs.converged = contact.converged;
-  const std::vector<Eigen::Vector3d>& origins = sim_->solve_origins();
-  for (size_t t = 0; t < params_.tools.size(); ++t) {
-    cs.tool_names.push_back(params_.tools[t].tool.name);
-    // the pose the contact was solved for: the buffer model's linearisation point
-    cs.tool_origins.push_back(tf2::toMsg(t < origins.size() ? origins[t] : Eigen::Vector3d::Zero()));
-    cs.tool_wrenches.push_back(wrench_msg(force[t], torque[t]));
+  cs.constraint_level = r.level;
+  cs.frictionless = r.frictionless;
+  cs.passes = r.passes;
+  cs.converged = r.converged;
+  cs.tool_names = r.tool_names;
+  for (size_t t = 0; t < r.tool_names.size(); ++t) {
+    cs.tool_origins.push_back(tf2::toMsg(r.tool_origins[t]));
+    cs.tool_wrenches.push_back(wrench_msg(r.tool_force[t], r.tool_torque[t]));
   }
-  for (size_t i = 0; i < sol.constrained.size(); ++i) {
-    cs.vertex_ids.push_back(sol.constrained[i]);
-    cs.vertex_tool.push_back(i < contact.tool_of_vertex.size() ? std::max(0, contact.tool_of_vertex[i]) : 0);
+  cs.vertex_ids.assign(r.vertex_ids.begin(), r.vertex_ids.end());
+  cs.vertex_tool.assign(r.vertex_tool.begin(), r.vertex_tool.end());
+  for (Eigen::Index i = 0; i < r.vertex_forces.cols(); ++i) {
     cs.vertex_forces.emplace_back();
-    tf2::toMsg(Eigen::Vector3d(sol.nodal_forces.col(i)), cs.vertex_forces.back());
+    tf2::toMsg(Eigen::Vector3d(r.vertex_forces.col(i)), cs.vertex_forces.back());
   }
-  if (!sol.constrained.empty()) {
-    const Eigen::MatrixXd K = sim_->solver().contact_stiffness();
-    cs.stiffness_cols = static_cast<uint32_t>(K.cols());
-    for (Eigen::Index r = 0; r < 3; ++r)
-      for (Eigen::Index c = 0; c < K.cols(); ++c) cs.contact_stiffness.push_back(K(r, c));
-    if (!params_.tools.empty() && contact.tool_of_vertex.size() == sol.constrained.size()) {
-      const Eigen::MatrixXd KT = sim_->solver().translation_stiffness(contact.tool_of_vertex, static_cast<int>(params_.tools.size()));
-      for (Eigen::Index r = 0; r < KT.rows(); ++r)
-        for (Eigen::Index c = 0; c < KT.cols(); ++c) cs.tool_stiffness.push_back(KT(r, c));
-    }
-  }
+  cs.stiffness_cols = static_cast<uint32_t>(r.contact_stiffness.cols());
+  for (Eigen::Index i = 0; i < r.contact_stiffness.rows(); ++i)  // row-major, as the message says
+    for (Eigen::Index c = 0; c < r.contact_stiffness.cols(); ++c) cs.contact_stiffness.push_back(r.contact_stiffness(i, c));
+  for (Eigen::Index i = 0; i < r.tool_stiffness.rows(); ++i)
+    for (Eigen::Index c = 0; c < r.tool_stiffness.cols(); ++c) cs.tool_stiffness.push_back(r.tool_stiffness(i, c));
   contact_state_pub_.publish(cs);
 }
 

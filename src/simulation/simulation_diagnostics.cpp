@@ -1,4 +1,5 @@
-// Simulation: counters and solver state as named diagnostic values.
+// Simulation: counters, solver state and the last contact solve as reported values.
+#include <algorithm>
 #include <sstream>
 
 #include "deformable_gf/simulation/simulation.h"
@@ -60,6 +61,35 @@ Diagnostics Simulation::diagnostics(const std::vector<bool>& stale_elsewhere) co
   if (n.unconverged > 0) d.problems.push_back("contact active set unconverged in " + std::to_string(n.unconverged) + " solves");
   if (n.budget_exceeded > 0) d.problems.push_back("contact budget exceeded");
   return d;
+}
+
+ContactReport Simulation::contact_report() const {
+  if (!model_) throw std::logic_error("no model loaded");
+  ContactReport r;
+  r.level = level_;
+  r.frictionless = config_.contact_mode == ContactMode::Frictionless;
+  r.passes = contact_.passes;
+  r.converged = contact_.converged;
+  for (size_t t = 0; t < config_.tools.size(); ++t) {
+    r.tool_names.push_back(config_.tools[t].name);
+    // the pose the contact was solved for: the buffer model's linearisation point
+    r.tool_origins.push_back(t < solve_origins_.size() ? solve_origins_[t] : Eigen::Vector3d::Zero());
+  }
+  r.tool_force = tool_force_;
+  r.tool_torque = tool_torque_;
+  const ContactSolution& sol = solution_;
+  const bool tools_known = contact_.tool_of_vertex.size() == sol.constrained.size();
+  for (size_t i = 0; i < sol.constrained.size(); ++i) {
+    r.vertex_ids.push_back(sol.constrained[i]);
+    r.vertex_tool.push_back(tools_known ? std::max(0, contact_.tool_of_vertex[i]) : 0);
+  }
+  r.vertex_forces = sol.nodal_forces.leftCols(static_cast<Eigen::Index>(sol.constrained.size()));
+  if (!sol.constrained.empty()) {
+    r.contact_stiffness = solver_->contact_stiffness();
+    if (!config_.tools.empty() && tools_known)
+      r.tool_stiffness = solver_->translation_stiffness(contact_.tool_of_vertex, static_cast<int>(config_.tools.size()));
+  }
+  return r;
 }
 
 }  // namespace deformable_gf

@@ -3,6 +3,8 @@
 // stale and refused tools; prescribed displacements and the deformation.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 
 #include "deformable_gf/mesh/triangle_mesh.h"
@@ -78,6 +80,25 @@ TEST(Simulation, SphereForceOpposesPenetrationGrowsWithDepthAndEqualsTheDirectCM
     // the object's total force is the contacts' (eq. 4.11)
     EXPECT_LT((sim.solution().force + F).norm(), 1e-9 * F.norm());
   }
+}
+
+TEST(Simulation, ContactReportBalancesAndGivesTheStiffnessOfTheContact) {
+  const auto p = test::pressed_simulation(test::sphere_config(), 0.002);
+  Simulation& sim = *p;
+  const ContactReport r = sim.contact_report();
+  ASSERT_EQ(r.tool_names, std::vector<std::string>{"ball"});
+  ASSERT_FALSE(r.vertex_ids.empty());
+  ASSERT_EQ(r.vertex_forces.cols(), static_cast<Eigen::Index>(r.vertex_ids.size()));
+  // the nodal forces on the object balance the force on the tool (Newton's third law)
+  const Eigen::Vector3d on_object = r.vertex_forces.rowwise().sum();
+  EXPECT_LT((on_object + r.tool_force[0]).norm(), 1e-9 * on_object.norm());
+  EXPECT_GT(r.tool_force[0].z(), 0);
+  ASSERT_EQ(r.contact_stiffness.rows(), 3);
+  ASSERT_EQ(r.tool_stiffness.rows(), 3);
+  const Eigen::Matrix3d KT = r.tool_stiffness;
+  EXPECT_LT((KT - KT.transpose()).norm(), 1e-6 * KT.norm());  // frictionless FEM: symmetric
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (KT + KT.transpose()));
+  EXPECT_GE(es.eigenvalues().minCoeff(), -1e-9 * KT.norm());  // never pulls
 }
 
 TEST(Simulation, RotatedToolReportsItsWrenchInTheToolFrame) {

@@ -60,6 +60,22 @@ struct StiffnessQuery {
   double support_weight = 0;  ///< barycentric weight of fixed vertices (0: fully elastic)
 };
 
+/// The last contact solve as a remote device driver needs it to render at its own rate
+/// from the local buffer model (4.1): per tool its wrench and linearisation point, per
+/// constrained vertex its tool and nodal force, and the stiffnesses of eq. 4.11 and
+/// 4.14-4.16. Object frame, SI units.
+struct ContactReport {
+  int level = 0;
+  bool frictionless = true, converged = true;
+  int passes = 0;
+  std::vector<std::string> tool_names;
+  std::vector<Eigen::Vector3d> tool_origins, tool_force, tool_torque;  ///< wrench on each tool, about its origin
+  std::vector<int> vertex_ids, vertex_tool;  ///< constrained vertices (solution order) and each one's tool
+  Eigen::Matrix3Xd vertex_forces;            ///< nodal force at each [N]
+  Eigen::MatrixXd contact_stiffness;         ///< K_S = -a_S^T C^-1 (eq. 4.11): 3 x columns [N/m]; empty out of contact
+  Eigen::MatrixXd tool_stiffness;            ///< tools' translation stiffness, 3T x 3T [N/m] (4.14-4.16); empty without tools
+};
+
 struct SimulationCounters {
   long solves = 0, solves_skipped_unchanged = 0, refactor_skipped = 0, deformations = 0;
   long rejected = 0, budget_exceeded = 0, contact_solves = 0, unconverged = 0, refused_poses = 0;
@@ -139,6 +155,7 @@ class Simulation {
   const HapticBuffer& haptic_buffer() const { return buffer_; }
   HapticBuffer empty_buffer() const;  ///< every tool out of contact
   SupportWrench support_wrench() const;
+  ContactReport contact_report() const;
   /// Displacements [m] of every vertex (3 x n): incremental (2.21) without a region of
   /// interest, else selective (2.39) with zeros outside it; point probes' loads (4.34)
   /// superposed.
