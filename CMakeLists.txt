@@ -35,7 +35,7 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 # Public headers include Eigen; the libraries' other dependencies are private.
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh
+  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_measured deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs visualization_msgs shape_msgs diagnostic_msgs
   DEPENDS EIGEN3
 )
@@ -129,6 +129,20 @@ add_library(deformable_gf_contact
 target_link_libraries(deformable_gf_contact PUBLIC deformable_gf_core
   PRIVATE PkgConfig::BULLET PkgConfig::URDFDOM ${HACD_LIBRARY})
 
+# measured: GF models estimated from probing (thesis 6.2): measurement files, robust
+# block fits, Laplace fill, odd-vertex inference (no ROS). Contact for Bullet's
+# closest-point queries (observed points -> vertices, shifted responses).
+add_library(deformable_gf_measured
+  src/measured/probe_measurements.cpp
+  src/measured/point_mapping.cpp
+  src/measured/block_fit.cpp
+  src/measured/laplace_fill.cpp
+  src/measured/odd_vertex_inference.cpp
+  src/measured/fixed_region.cpp
+  src/measured/measured_model.cpp
+)
+target_link_libraries(deformable_gf_measured PUBLIC deformable_gf_contact deformable_gf_core)
+
 # command-line tools
 add_executable(gf_precompute src/tools/gf_precompute.cpp)
 target_link_libraries(gf_precompute deformable_gf_precompute)
@@ -138,7 +152,9 @@ add_executable(gf_info src/tools/gf_info.cpp)
 target_link_libraries(gf_info deformable_gf_core)
 add_executable(gf_solve src/tools/gf_solve.cpp)
 target_link_libraries(gf_solve deformable_gf_core)
-set_target_properties(gf_precompute gf_merge gf_info gf_solve PROPERTIES
+add_executable(gf_estimate src/tools/gf_estimate.cpp)
+target_link_libraries(gf_estimate deformable_gf_measured)
+set_target_properties(gf_precompute gf_merge gf_info gf_solve gf_estimate PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # The embedded default model, made at build time and remade only when gf_precompute changes.
@@ -267,6 +283,15 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_simulation PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
   add_dependencies(test_simulation default_model)
 
+  # Measured GF models (thesis 6.2) against FEM models as the "real object"
+  catkin_add_gtest(test_measured test/measured/test_measured_estimate.cpp test/measured/test_measured_fill.cpp
+    test/measured/test_measured_files.cpp test/measured/main.cpp)
+  target_link_libraries(test_measured deformable_gf_measured deformable_gf_simulation deformable_gf_precompute ${HDF5_C_LIBRARIES})
+  target_include_directories(test_measured PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_compile_definitions(test_measured PRIVATE DGF_GF_ESTIMATE="$<TARGET_FILE:gf_estimate>"
+    DGF_GF_INFO="$<TARGET_FILE:gf_info>" DGF_GF_COMPRESS="$<TARGET_FILE:gf_compress>")
+  add_dependencies(test_measured gf_estimate gf_info gf_compress)
+
   add_rostest_gtest(test_node test/ros/node.test test/ros/test_node.cpp)
   target_include_directories(test_node PRIVATE ${catkin_INCLUDE_DIRS})
   target_compile_definitions(test_node PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}"
@@ -319,11 +344,11 @@ include(cmake/hier.cmake)
 # install space: the libraries and headers other packages build against, the node and
 # the tools, what roslaunch needs, and the default model (the node finds it through the
 # package path at run time).
-install(TARGETS deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh
+install(TARGETS deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_measured deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh
+install(TARGETS deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh gf_estimate
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config urdf rviz data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -282,6 +282,12 @@ void save_model(const GFModel& model, const std::string& path) {
       w.dataset("/gf/gravity_up", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.gravity_up.data(), 3,
                 model.gravity_up.rows(), sizeof(double));
     }
+    if (model.measured()) {  // required by method "measured" (under root_crc32), so no presence line
+      const auto origin = to_i32(model.column_origin);
+      w.dataset("/gf/column_origin", H5T_STD_I32LE, H5T_NATIVE_INT32, origin.data(), origin.size(), 0, sizeof(int32_t));
+      w.dataset("/gf/column_uncertainty", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.column_uncertainty.data(),
+                model.column_uncertainty.size(), 0, sizeof(double));
+    }
     layout::write_root_crc(w, file, path);
     close_written_file(file, path);
   });
@@ -303,6 +309,33 @@ ModelFileState model_file_state(const std::string& path) {
   }
   return r.has_attr(file, layout::kPartialAttr) ? ModelFileState::Partial : ModelFileState::Complete;
 }
+
+namespace {
+
+// Measured models (method "measured", thesis 6.2) carry their column origins and
+// uncertainties; the method is under the root checksum, so these datasets are required
+// exactly when it says "measured" (files of other methods, and older files, have none).
+void read_measured_columns(const Reader& r, hid_t file, GFModel& m) {
+  const bool origin = H5Lexists(file, "/gf/column_origin", H5P_DEFAULT) > 0;
+  const bool sigma = H5Lexists(file, "/gf/column_uncertainty", H5P_DEFAULT) > 0;
+  const bool measured = m.provenance.method == kMeasuredMethod;
+  if (!measured && (origin || sigma))
+    r.fail("has measured-column datasets (/gf/column_origin, /gf/column_uncertainty) but method '" +
+           m.provenance.method + "'");
+  if (!measured) return;
+  if (!origin || !sigma) r.fail("is a measured model without /gf/column_origin and /gf/column_uncertainty");
+  const size_t nc = layout::stored_columns(m).size();
+  if (layout::dataset_rows(r, file, "/gf/column_origin") != nc ||
+      layout::dataset_rows(r, file, "/gf/column_uncertainty") != 3 * nc)
+    r.fail("/gf/column_origin or /gf/column_uncertainty does not have one entry per GF column vertex / column");
+  std::vector<int32_t> o(nc);
+  r.dataset("/gf/column_origin", H5T_NATIVE_INT32, o.data(), nc, 0, sizeof(int32_t));
+  m.column_origin.assign(o.begin(), o.end());
+  m.column_uncertainty.resize(3 * nc);
+  r.dataset("/gf/column_uncertainty", H5T_NATIVE_DOUBLE, m.column_uncertainty.data(), 3 * nc, 0, sizeof(double));
+}
+
+}  // namespace
 
 GFModel load_model(const std::string& path) { return load_model(path, LoadOptions{}); }
 
@@ -358,6 +391,7 @@ GFModel load_model(const std::string& path, const LoadOptions& options) {
     r.dataset("/gf/gravity_pp", H5T_NATIVE_DOUBLE, m.gravity_pp.data(), 3, 3 * np, sizeof(double));
     r.dataset("/gf/gravity_up", H5T_NATIVE_DOUBLE, m.gravity_up.data(), 3, 3 * nu, sizeof(double));
   }
+  read_measured_columns(r, file, m);
   const std::string problem_mesh = check_closed_manifold(m.mesh);
   if (!problem_mesh.empty()) r.fail("stored mesh is invalid: " + problem_mesh);
   if (mesh_hash(m.mesh, m.fixed) != m.provenance.mesh_hash)

@@ -3,6 +3,7 @@
 #include <openssl/evp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -111,6 +112,16 @@ std::string GFModel::validate() const {
     if (gravity_pp.rows() != np || gravity_pp.cols() != 3 || gravity_up.rows() != nu || gravity_up.cols() != 3)
       return "gravity response blocks have the wrong shape";
     if (!gravity_pp.allFinite() || !gravity_up.allFinite()) return "gravity response is not finite";
+  }
+  if (!column_origin.empty() || column_uncertainty.size()) {  // measured models (thesis 6.2)
+    const size_t nc = columns.empty() ? free.size() : columns.size();
+    if (column_origin.size() != nc || static_cast<size_t>(column_uncertainty.size()) != 3 * nc)
+      return "measured column origins / uncertainties do not have one entry per GF column vertex / column";
+    for (int o : column_origin)
+      if (o < 0 || o > static_cast<int>(MeasuredColumnOrigin::Inferred)) return "measured column origin outside 0..2";
+    for (Eigen::Index c = 0; c < column_uncertainty.size(); ++c)
+      if (!(std::isfinite(column_uncertainty(c)) && column_uncertainty(c) >= 0) && column_uncertainty(c) != -1)
+        return "measured column uncertainty is neither >= 0 nor -1 (unknown)";
   }
   return {};
 }

@@ -105,6 +105,10 @@ GFModel hierarchical_model(const GFModel& fine, const HierarchicalBasis& basis, 
   if (fine.xi_pp.cols() == 0)
     throw std::invalid_argument("hierarchical GFs are built from dense point GFs; this model holds wavelet GFs only");
   GFModel m = fine;
+  // the columns become combinations of point columns: a measured model's per-column
+  // origins and uncertainties (gf_model.h) describe the point columns only
+  m.column_origin.clear();
+  m.column_uncertainty.resize(0);
   const Eigen::Index np3 = fine.xi_pp.rows(), nu3 = fine.xi_up.rows();
   Eigen::MatrixXd pp = Eigen::MatrixXd::Zero(np3, np3), up = Eigen::MatrixXd::Zero(nu3, np3);
   m.columns.clear();

@@ -82,6 +82,23 @@ int main(int argc, char** argv) {
                   m.columns.size(), hier_level, m.free.size());
     else if (m.columns.empty()) std::printf("GF columns      all %zu free vertices\n", m.free.size());
     else std::printf("GF columns      %zu of %zu free vertices (contactable subset)\n", m.columns.size(), m.free.size());
+    if (m.measured()) {  // thesis 6.2: estimated from probing (gf_estimate)
+      int count[3] = {0, 0, 0};
+      for (int o : m.column_origin) ++count[o];
+      std::vector<double> known;
+      for (Eigen::Index c = 0; c < m.column_uncertainty.size(); ++c)
+        if (m.column_uncertainty(c) >= 0) known.push_back(m.column_uncertainty(c));
+      std::sort(known.begin(), known.end());
+      std::printf("measured        %d vertices pressed in 3 directions, %d in fewer (only those responses), "
+                  "%d odd vertices inferred (thesis 6.2); not reciprocal (LU path)\n",
+                  count[0], count[1], count[2]);
+      if (known.empty())
+        std::printf("uncertainty     unknown (no redundant presses)\n");
+      else
+        std::printf("uncertainty     per GF column: median %.3g, largest %.3g (model units); %zu of %ld columns unknown\n",
+                    known[known.size() / 2], known.back(), static_cast<size_t>(m.column_uncertainty.size()) - known.size(),
+                    static_cast<long>(m.column_uncertainty.size()));
+    }
     if (m.wavelet) {
       const WaveletGF& w = *m.wavelet;
       const int nc = static_cast<int>(m.columns.empty() ? m.free.size() : m.columns.size());

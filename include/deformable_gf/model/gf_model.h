@@ -29,6 +29,13 @@ struct Provenance {
   int format_version = 0;    ///< layout version of the file it was read from (0: not read)
 };
 
+/// How the GF columns of a vertex of a measured model were obtained (thesis 6.2).
+enum class MeasuredColumnOrigin {
+  Probed = 0,         ///< pressed in three independent directions: all three columns estimated
+  ProbedPartial = 1,  ///< pressed in fewer directions: only the response to those (the rest zero)
+  Inferred = 2,       ///< odd vertex not pressed: inferred from its parent edge (6.2.3)
+};
+
 struct GFModel {
   TriangleMesh mesh;         ///< rest surface, nondimensional
   double length_scale_m = 1; ///< L: metres per model length unit
@@ -85,6 +92,16 @@ struct GFModel {
   /// load_model without decompression) has empty Xi_pp / Xi_up: only solvers over its
   /// wavelet GFs read it (make_solver).
   std::shared_ptr<const WaveletGF> wavelet;
+
+  /// Measured models (thesis 6.2; method "measured", measured/measured_model.h): per
+  /// stored GF column (3 per column vertex, x y z, in column_positions() order) the
+  /// standard uncertainty of its estimated entries (RMS over the rows estimated from
+  /// observations, model units; -1: unknown, no redundant press), and per column vertex
+  /// its MeasuredColumnOrigin (as int).
+  /// Both empty for computed models; both set for measured ones.
+  Eigen::VectorXd column_uncertainty;
+  std::vector<int> column_origin;
+  bool measured() const { return !column_origin.empty(); }
 
   Provenance provenance;
 
