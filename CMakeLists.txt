@@ -285,7 +285,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # Measured GF models (thesis 6.2) against FEM models as the "real object"
   catkin_add_gtest(test_measured test/measured/test_measured_estimate.cpp test/measured/test_measured_fill.cpp
-    test/measured/test_measured_files.cpp test/measured/main.cpp)
+    test/measured/test_measured_files.cpp test/measured/test_measured_points.cpp test/measured/main.cpp)
   target_link_libraries(test_measured deformable_gf_measured deformable_gf_simulation deformable_gf_precompute ${HDF5_C_LIBRARIES})
   target_include_directories(test_measured PRIVATE ${HDF5_INCLUDE_DIRS})
   target_compile_definitions(test_measured PRIVATE DGF_GF_ESTIMATE="$<TARGET_FILE:gf_estimate>"
@@ -327,7 +327,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_install PRIVATE DGF_CHECK_INSTALL="${CMAKE_CURRENT_SOURCE_DIR}/test/install/check_install.sh"
     DGF_BUILD_DIR="${CMAKE_BINARY_DIR}" DGF_CHECK_DEPS="${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_deps.py"
     DGF_PACKAGE_XML="${CMAKE_CURRENT_SOURCE_DIR}/package.xml" DGF_INSTALL_DEPS="${CMAKE_CURRENT_SOURCE_DIR}/scripts/install_deps.sh")
-  add_dependencies(test_install deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh default_model)
+  add_dependencies(test_install deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh gf_estimate default_model)
 
   add_rostest_gtest(test_bad_start test/ros/bad_start.test test/ros/test_bad_start.cpp)
   target_include_directories(test_bad_start PRIVATE ${catkin_INCLUDE_DIRS})

@@ -282,7 +282,7 @@ void save_model(const GFModel& model, const std::string& path) {
       w.dataset("/gf/gravity_up", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.gravity_up.data(), 3,
                 model.gravity_up.rows(), sizeof(double));
     }
-    if (model.measured()) {  // required by method "measured" (under root_crc32), so no presence line
+    if (model.measured()) {  // optional for method "measured" (under root_crc32), so no presence line
       const auto origin = to_i32(model.column_origin);
       w.dataset("/gf/column_origin", H5T_STD_I32LE, H5T_NATIVE_INT32, origin.data(), origin.size(), 0, sizeof(int32_t));
       w.dataset("/gf/column_uncertainty", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, model.column_uncertainty.data(),
@@ -312,18 +312,17 @@ ModelFileState model_file_state(const std::string& path) {
 
 namespace {
 
-// Measured models (method "measured", thesis 6.2) carry their column origins and
-// uncertainties; the method is under the root checksum, so these datasets are required
-// exactly when it says "measured" (files of other methods, and older files, have none).
+// Measured models (method "measured", thesis 6.2) written by gf_estimate carry their
+// column origins and uncertainties: both datasets or neither (a measured model made by
+// other means), each under its own checksum; files of other methods have none.
 void read_measured_columns(const Reader& r, hid_t file, GFModel& m) {
   const bool origin = H5Lexists(file, "/gf/column_origin", H5P_DEFAULT) > 0;
   const bool sigma = H5Lexists(file, "/gf/column_uncertainty", H5P_DEFAULT) > 0;
-  const bool measured = m.provenance.method == kMeasuredMethod;
-  if (!measured && (origin || sigma))
+  if (!origin && !sigma) return;
+  if (m.provenance.method != kMeasuredMethod)
     r.fail("has measured-column datasets (/gf/column_origin, /gf/column_uncertainty) but method '" +
            m.provenance.method + "'");
-  if (!measured) return;
-  if (!origin || !sigma) r.fail("is a measured model without /gf/column_origin and /gf/column_uncertainty");
+  if (!origin || !sigma) r.fail("has only one of /gf/column_origin and /gf/column_uncertainty");
   const size_t nc = layout::stored_columns(m).size();
   if (layout::dataset_rows(r, file, "/gf/column_origin") != nc ||
       layout::dataset_rows(r, file, "/gf/column_uncertainty") != 3 * nc)

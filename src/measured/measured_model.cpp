@@ -107,8 +107,18 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
   // 3.-4. the pressed columns
   std::map<int, std::vector<int>> by_vertex;
   for (size_t p = 0; p < m.presses.size(); ++p) by_vertex[m.presses[p].vertex].push_back(static_cast<int>(p));
-  Eigen::MatrixXd xi = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+  // the columns over all vertices, one block of three per pressed or inferable vertex
   std::vector<char> has_column(n, 0);
+  for (const auto& bv : by_vertex) has_column[bv.first] = 1;
+  const SubdivisionHierarchy h = recover_subdivision_hierarchy(unit);
+  const bool infer = o.infer_odd && h.levels() > 0;
+  std::vector<int> slot(n, -1), blocks_of;
+  for (const auto& bv : by_vertex) blocks_of.push_back(bv.first);
+  if (infer)
+    for (int k : inferable_vertices(h, is_free, has_column)) blocks_of.push_back(k);
+  for (size_t s = 0; s < blocks_of.size(); ++s) slot[blocks_of[s]] = static_cast<int>(s);
+  std::fill(has_column.begin(), has_column.end(), 0);
+  Eigen::MatrixXd xi = Eigen::MatrixXd::Zero(3 * n, 3 * blocks_of.size());
   std::vector<int> origin(n, -1);
   Eigen::Matrix3Xd sigma = Eigen::Matrix3Xd::Constant(3, n, -1);
   const Eigen::SparseMatrix<double> lap = uniform_laplacian(unit);
@@ -159,7 +169,7 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
     for (int i = 0; i < n; ++i)
       if (is_free[i])
         for (int c = 0; c < 3; ++c)
-          for (int r = 0; r < 3; ++r) xi(3 * i + r, 3 * j + c) = blocks(i, 3 * c + r);
+          for (int r = 0; r < 3; ++r) xi(3 * i + r, 3 * slot[j] + c) = blocks(i, 3 * c + r);
     has_column[j] = 1;
     origin[j] = static_cast<int>(cr.rank == 3 ? MeasuredColumnOrigin::Probed : MeasuredColumnOrigin::ProbedPartial);
     if (se_rows) sigma.col(j) = (se2 / se_rows).sqrt().matrix();
@@ -170,9 +180,8 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
   }
 
   // 5. odd vertices (6.2.3)
-  SubdivisionHierarchy h = recover_subdivision_hierarchy(unit);
-  if (o.infer_odd && h.levels() > 0) {
-    report.inferred = infer_odd_columns(h, areas, is_free, o.odd, xi, has_column);
+  if (infer) {
+    report.inferred = infer_odd_columns(h, areas, is_free, o.odd, slot, xi, has_column);
     for (int k : report.inferred) {
       origin[k] = static_cast<int>(MeasuredColumnOrigin::Inferred);
       const auto [k1, k2] = h.parent_edge[k];
@@ -205,7 +214,7 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
   model.column_uncertainty.resize(3 * nc);
   for (Eigen::Index c = 0; c < nc; ++c) {
     const int j = cols[c];
-    for (Eigen::Index r = 0; r < np; ++r) pp.block<3, 3>(3 * r, 3 * c) = xi.block<3, 3>(3 * model.free[r], 3 * j);
+    for (Eigen::Index r = 0; r < np; ++r) pp.block<3, 3>(3 * r, 3 * c) = xi.block<3, 3>(3 * model.free[r], 3 * slot[j]);
     for (int k = 0; k < 3; ++k) stored.push_back(3 * model.free_index[j] + k);
     model.column_uncertainty.segment<3>(3 * c) = sigma.col(j);
     model.column_origin.push_back(origin[j]);

@@ -30,54 +30,74 @@ std::vector<std::set<int>> one_rings(const TriangleMesh& mesh) {
 
 }  // namespace
 
-std::vector<int> infer_odd_columns(const SubdivisionHierarchy& h, const Eigen::VectorXd& areas,
-                                   const std::vector<char>& free, OddInference mode, Eigen::MatrixXd& xi,
-                                   std::vector<char>& has_column) {
-  const TriangleMesh& mesh = h.mesh;
-  const int n = mesh.num_vertices();
-  if (xi.rows() != 3 * n || xi.cols() != 3 * n || areas.size() != n || static_cast<int>(free.size()) != n ||
-      static_cast<int>(has_column.size()) != n || static_cast<int>(h.vertex_level.size()) != n)
-    throw std::invalid_argument("infer_odd_columns: sizes do not match the mesh");
+std::vector<int> inferable_vertices(const SubdivisionHierarchy& h, const std::vector<char>& free,
+                                    const std::vector<char>& has_column) {
+  const int n = h.mesh.num_vertices();
+  if (static_cast<int>(free.size()) != n || static_cast<int>(has_column.size()) != n ||
+      static_cast<int>(h.vertex_level.size()) != n)
+    throw std::invalid_argument("inferable_vertices: sizes do not match the mesh");
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return h.vertex_level[a] < h.vertex_level[b]; });
+  std::vector<char> col = has_column;
+  std::vector<int> out;
+  for (int k : order) {
+    if (col[k] || !free[k] || h.vertex_level[k] == 0) continue;
+    const auto [k1, k2] = h.parent_edge[k];
+    if (!col[k1] || !col[k2]) continue;
+    col[k] = 1;
+    out.push_back(k);
+  }
+  return out;
+}
+
+std::vector<int> infer_odd_columns(const SubdivisionHierarchy& h, const Eigen::VectorXd& areas,
+                                   const std::vector<char>& free, OddInference mode, const std::vector<int>& slot,
+                                   Eigen::MatrixXd& xi, std::vector<char>& has_column) {
+  const TriangleMesh& mesh = h.mesh;
+  const int n = mesh.num_vertices();
+  const std::vector<int> order = inferable_vertices(h, free, has_column);
+  if (xi.rows() != 3 * n || areas.size() != n || static_cast<int>(slot.size()) != n)
+    throw std::invalid_argument("infer_odd_columns: sizes do not match the mesh");
+  for (int v = 0; v < n; ++v)
+    if (slot[v] >= 0 && 3 * slot[v] + 3 > xi.cols()) throw std::invalid_argument("infer_odd_columns: a slot outside xi");
+  for (int v : order)
+    if (slot[v] < 0) throw std::invalid_argument("infer_odd_columns: no column block for inferable vertex " + std::to_string(v));
   const auto ring = one_rings(mesh);
   const Eigen::Matrix3Xd normals = vertex_normals(mesh);
   std::unique_ptr<SurfaceRayCaster> caster;  // model units (length scale 1)
-  double search = 0;
-  if (mode == OddInference::Shifted) {
-    caster = std::make_unique<SurfaceRayCaster>(mesh, 1.0);
-    search = caster->bounding_diagonal_m();
-  }
+  if (mode == OddInference::Shifted) caster = std::make_unique<SurfaceRayCaster>(mesh, 1.0);
   std::vector<int> inferred;
   for (int k : order) {
-    if (has_column[k] || !free[k] || h.vertex_level[k] == 0) continue;
     const auto [k1, k2] = h.parent_edge[k];
-    if (!has_column[k1] || !has_column[k2]) continue;
     const int parents[2] = {k1, k2};
     // linear interpolation per unit nodal force, every row
     Eigen::MatrixXd col = Eigen::MatrixXd::Zero(3 * n, 3);
-    for (int p : parents) col += 0.5 * areas(k) / areas(p) * xi.middleCols<3>(3 * p);
+    for (int p : parents) col += 0.5 * areas(k) / areas(p) * xi.middleCols<3>(3 * slot[p]);
     if (mode == OddInference::Shifted) {
       std::vector<int> local(ring[k].begin(), ring[k].end());
       local.push_back(k);
+      // a shifted point lies within its offset |x_i - x_k| of the surface
+      double search = 0;
+      for (int i : local) search = std::max(search, 2 * (mesh.vertices.col(i) - mesh.vertices.col(k)).norm());
       for (int i : local) {
         if (!free[i]) continue;
         Eigen::Matrix3d b = Eigen::Matrix3d::Zero();
         for (int p : parents) {
           const Eigen::Vector3d y = mesh.vertices.col(p) + mesh.vertices.col(i) - mesh.vertices.col(k);
-          const auto sp = caster->closest_point(y, search);
+          auto sp = caster->closest_point(y, search);
+          if (!sp) sp = caster->closest_point(y, caster->bounding_diagonal_m());
           if (!sp) throw std::runtime_error("odd-vertex inference: no surface point near a shifted vertex");
           Eigen::Matrix3d v = Eigen::Matrix3d::Zero();
           for (int c = 0; c < 3; ++c)
-            v += sp->bary(c) * xi.block<3, 3>(3 * mesh.faces(c, sp->triangle), 3 * p);
+            v += sp->bary(c) * xi.block<3, 3>(3 * mesh.faces(c, sp->triangle), 3 * slot[p]);
           const Eigen::Matrix3d R = rotation_between(normals.col(p), normals.col(k));
           b += 0.5 * areas(k) / areas(p) * R * v * R.transpose();
         }
         col.middleRows<3>(3 * i) = b;
       }
     }
-    xi.middleCols<3>(3 * k) = col;
+    xi.middleCols<3>(3 * slot[k]) = col;
     has_column[k] = 1;
     inferred.push_back(k);
   }

@@ -130,7 +130,7 @@ TEST(MeasuredModelFile, KeepsUncertaintyAndOriginAndOlderFilesStillLoad) {
   const GFModel fem = load_model(dir + "/fem.h5");
   EXPECT_FALSE(fem.measured());
   EXPECT_TRUE(fem.reciprocal());
-  // a measured file without its uncertainty is refused
+  // a measured file with its uncertainty but not the origins (or the reverse) is refused
   {
     const hid_t f = H5Fopen((dir + "/est.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     ASSERT_GE(f, 0);
@@ -139,10 +139,23 @@ TEST(MeasuredModelFile, KeepsUncertaintyAndOriginAndOlderFilesStillLoad) {
   }
   try {
     load_model(dir + "/est.h5");
-    ADD_FAILURE() << "a measured model without uncertainty loaded";
+    ADD_FAILURE() << "a measured model with origins but no uncertainties loaded";
   } catch (const ModelFileError& e) {
-    EXPECT_NE(std::string(e.what()).find("measured model without"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("has only one of /gf/column_origin and /gf/column_uncertainty"),
+              std::string::npos)
+        << e.what();
   }
+  // neither (a measured model made by other means): loads, without column information
+  {
+    const hid_t f = H5Fopen((dir + "/est.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(H5Ldelete(f, "/gf/column_origin", H5P_DEFAULT), 0);
+    H5Fclose(f);
+  }
+  const GFModel bare = load_model(dir + "/est.h5");
+  EXPECT_EQ(bare.provenance.method, "measured");
+  EXPECT_FALSE(bare.measured());
+  EXPECT_FALSE(bare.reciprocal());
 }
 
 // The whole path on disk: measurements + rest mesh -> gf_estimate -> gf_info,
@@ -220,6 +233,21 @@ TEST(GfEstimate, WritesAModelThatGfInfoGfCompressAndSimulationRead) {
     EXPECT_LT((f_meas - f_true).norm(), 0.02 * f_true.norm()) << path << ": " << f_meas.transpose() << " vs "
                                                                << f_true.transpose();
   }
+}
+
+TEST(GfEstimate, TakesTheRestSurfaceFromAModelFile) {
+  const ToolCase c;
+  save_model(*c.truth, c.dir + "/truth.h5");
+  ToolRun r = run(std::string(DGF_GF_ESTIMATE) + " --measurements " + c.csv + " --model " + c.dir +
+                  "/truth.h5 --shear-modulus 1e4 --fix-vertices " + c.dir + "/fixed.txt --precision float64 --output " +
+                  c.dir + "/from_model.h5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run(c.estimate("--precision float64"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const GFModel a = load_model(c.dir + "/from_model.h5"), b = load_model(c.out);
+  EXPECT_EQ(a.provenance.mesh_hash, b.provenance.mesh_hash);
+  EXPECT_LT((a.xi_pp.to_double() - b.xi_pp.to_double()).cwiseAbs().maxCoeff(),
+            1e-12 * b.xi_pp.to_double().cwiseAbs().maxCoeff());
 }
 
 TEST(GfEstimate, RefusesMalformedInputNamingTheFileAndLine) {

@@ -36,7 +36,7 @@ constexpr int kHierarchicalModelFormatVersion = 5;
 constexpr int kNewestReadableModelFormatVersion = 6;
 
 /// The provenance method of measured models (thesis 6.2, gf_estimate): not reciprocal
-/// (the LU path), with /gf/column_origin and /gf/column_uncertainty required.
+/// (the LU path); only these may have /gf/column_origin and /gf/column_uncertainty.
 constexpr const char* kMeasuredMethod = "measured";
 
 /// What is at a path, for tools deciding whether they may write there.

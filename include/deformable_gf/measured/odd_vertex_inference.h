@@ -24,13 +24,19 @@ enum class OddInference {
   Linear,   ///< plain linear interpolation of the parents' columns (every row)
 };
 
-/// Infers the columns of every vertex v with has_column[v] == 0, free[v] != 0, level > 0
-/// and both parents with columns (coarse levels first, so an inferred vertex can be a
-/// parent). `xi` is 3n x 3n over all vertices of h.mesh (column block j: response to a
-/// unit traction at j; rows of support vertices zero), `areas` the nodal areas. Sets
-/// has_column of the inferred vertices and returns them in the order inferred.
+/// The vertices infer_odd_columns will infer: every v with has_column[v] == 0,
+/// free[v] != 0, level > 0 and both parents with columns or inferable themselves
+/// (coarse levels first, so an inferred vertex can be a parent), in that order.
+std::vector<int> inferable_vertices(const SubdivisionHierarchy& h, const std::vector<char>& free,
+                                    const std::vector<char>& has_column);
+
+/// Infers the columns of the inferable_vertices. `xi` is 3n x 3c over all vertices of
+/// h.mesh: column block slot[j] holds vertex j's three columns (the response to a unit
+/// traction at j; rows of support vertices zero), with a block for every vertex with a
+/// column and every inferable one. `areas` are the nodal areas. Sets has_column of the
+/// inferred vertices and returns them in the order inferred.
 std::vector<int> infer_odd_columns(const SubdivisionHierarchy& h, const Eigen::VectorXd& areas,
-                                   const std::vector<char>& free, OddInference mode, Eigen::MatrixXd& xi,
-                                   std::vector<char>& has_column);
+                                   const std::vector<char>& free, OddInference mode, const std::vector<int>& slot,
+                                   Eigen::MatrixXd& xi, std::vector<char>& has_column);
 
 }  // namespace deformable_gf
