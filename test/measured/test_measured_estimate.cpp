@@ -43,6 +43,21 @@ TEST(MeasuredEstimate, ErrorShrinksAsOneOverSqrtOfRepeatedPresses) {
   EXPECT_NEAR(e1 / e16, 4.0, 0.4) << "e1 " << e1 << " e16 " << e16;
 }
 
+TEST(MeasuredEstimate, ReportedUncertaintyMatchesTheActualError) {
+  // displacement noise only: the least-squares standard errors are then exact in
+  // expectation, and over every column their RMS must match the RMS of the actual
+  // errors against the truth
+  const auto truth = truth_model(2);
+  SessionOptions s;
+  s.repeats = 4;
+  s.displacement_noise_m = 0.01 * peak_displacement(*truth, s.force_n);
+  const GFModel est = estimate_measured_model(rest_mesh(*truth), probe_session(*truth, s), estimate_options(*truth));
+  const ColumnError e = column_error(est, *truth, truth->free);
+  const double reported = std::sqrt(est.column_uncertainty.squaredNorm() / est.column_uncertainty.size());
+  RecordProperty("actual_over_reported", std::to_string(e.rms / reported));
+  EXPECT_NEAR(e.rms / reported, 1.0, 0.2) << "actual " << e.rms << " reported " << reported;
+}
+
 TEST(MeasuredEstimate, PokeContactForceWithinTheStatedBound) {
   // A poke prescribing 2 mm at the top vertex and its ring, solved by the CMA (2.2.3)
   // with the estimated and the true model. The compliance error of the estimate is the
