@@ -49,6 +49,48 @@ TEST(PointMapping, NormalMotionOfTheSurfaceReachesTheVertices) {
   EXPECT_EQ(few[0].vertex, rest.faces(0, f0));
 }
 
+TEST(PointMapping, NormalPressesSeenAsPointsGiveTheNormalResponse) {
+  // a depth camera's view: the deformed surface sampled on every triangle, no
+  // correspondences; pressed along the inward normal at a few top vertices
+  const auto truth = truth_model(3);
+  const TriangleMesh rest = rest_mesh(*truth);
+  const Eigen::Matrix3Xd n = vertex_normals(rest);
+  const Eigen::MatrixXd pp = truth->xi_pp.to_double();
+  std::vector<int> pressed(truth->free.end() - 4, truth->free.end());
+  ProbeMeasurements m;
+  for (int j : pressed)
+    for (double f : {0.02, 0.04, 0.06}) {
+      ProbePress p;
+      p.id = static_cast<int>(m.presses.size());
+      p.vertex = j;
+      p.force_n = -f * n.col(j);
+      const Eigen::Matrix3Xd moved = rest.vertices + truth_displacement(*truth, pp, j, p.force_n);
+      std::vector<Eigen::Vector3d> pts;
+      for (int t = 0; t < rest.num_faces(); ++t)
+        for (int a = 0; a <= 4; ++a)
+          for (int b = 0; a + b <= 4; ++b)
+            pts.push_back(a / 4.0 * moved.col(rest.faces(0, t)) + b / 4.0 * moved.col(rest.faces(1, t)) +
+                          (1 - a / 4.0 - b / 4.0) * moved.col(rest.faces(2, t)));
+      p.points_m.resize(3, pts.size());
+      for (size_t k = 0; k < pts.size(); ++k) p.points_m.col(k) = pts[k];
+      m.presses.push_back(p);
+    }
+  MeasuredModelReport report;
+  const GFModel est = estimate_measured_model(rest, m, estimate_options(*truth), &report);
+  const Eigen::MatrixXd a = all_vertex_gf(est), b = all_vertex_gf(*truth);
+  double e = 0, t = 0;
+  for (int j : pressed)
+    for (int i : truth->free) {
+      const double na = n.col(i).dot(a.block<3, 3>(3 * i, 3 * j) * n.col(j));
+      const double nb = n.col(i).dot(b.block<3, 3>(3 * i, 3 * j) * n.col(j));
+      e += (na - nb) * (na - nb);
+      t += nb * nb;
+    }
+  RecordProperty("normal_response_error", std::to_string(std::sqrt(e / t)));
+  EXPECT_LT(std::sqrt(e / t), 0.15);  // the facets' turn against the vertex normals, and the tangential motion unseen
+  for (const auto& c : report.pressed) EXPECT_EQ(c.rank, 1);
+}
+
 TEST(MeasuredModelLoad, AnIndefiniteNoisyModelIsRefusedUnlessSymmetrised) {
   const auto truth = truth_model(2);
   SessionOptions s;
