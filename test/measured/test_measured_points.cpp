@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/io/model_file.h"
 #include "deformable_gf/model/model_health.h"
 #include "deformable_gf/simulation/simulation.h"
@@ -89,6 +90,36 @@ TEST(PointMapping, NormalPressesSeenAsPointsGiveTheNormalResponse) {
   RecordProperty("normal_response_error", std::to_string(std::sqrt(e / t)));
   EXPECT_LT(std::sqrt(e / t), 0.15);  // the facets' turn against the vertex normals, and the tangential motion unseen
   for (const auto& c : report.pressed) EXPECT_EQ(c.rank, 1);
+}
+
+TEST(MeasuredModelLoad, APartlyPressedModelLoadsAndPressesOnlyItsColumns) {
+  // the coarser levels pressed, the finest neither pressed nor inferred: a contactable
+  // subset whose constraint levels Simulation builds as for any model
+  const auto truth = truth_model(2);
+  SessionOptions s;
+  const std::vector<int> level = nodule(2).vertex_level;
+  for (int v : truth->free)
+    if (level[v] < 2) s.pressed.push_back(v);
+  MeasuredModelOptions o = estimate_options(*truth);
+  o.infer_odd = false;
+  auto est = std::make_shared<const GFModel>(estimate_measured_model(rest_mesh(*truth), probe_session(*truth, s), o));
+  ASSERT_EQ(est->columns, s.pressed);
+  SimulationConfig c;
+  c.shear_modulus = kShearModulus;
+  Simulation sim(c);
+  sim.load_model(est);
+  EXPECT_TRUE(sim.has_model());
+  // a prescribed press at a pressed vertex gives the truth's force (noise-free columns)
+  CapacitanceSolver exact(truth, kShearModulus), measured(est, kShearModulus);
+  const std::vector<int> S = {s.pressed.back()};
+  exact.set_constraints(S);
+  measured.set_constraints(S);
+  const Eigen::Matrix3Xd u = Eigen::Vector3d(0, 0, -0.001);
+  const Eigen::Vector3d f = exact.solve(u).force;
+  EXPECT_LT((measured.solve(u).force - f).norm(), 1e-9 * f.norm());
+  // a vertex without a column cannot be constrained
+  const int unpressed = *std::find_if(truth->free.begin(), truth->free.end(), [&](int v) { return level[v] == 2; });
+  EXPECT_THROW(measured.set_constraints({unpressed}), std::exception);
 }
 
 TEST(MeasuredModelLoad, AnIndefiniteNoisyModelIsRefusedUnlessSymmetrised) {
