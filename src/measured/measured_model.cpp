@@ -55,6 +55,11 @@ void fill_support_columns(GFModel& model, const std::vector<int>& column_vertice
   }
 }
 
+// "press 3 (line 17)": where the user finds it in the measurement file.
+std::string press_name(const ProbePress& p) {
+  return "press " + std::to_string(p.id) + (p.line > 0 ? " (line " + std::to_string(p.line) + ")" : "");
+}
+
 }  // namespace
 
 GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasurements& m,
@@ -68,14 +73,13 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
   if (m.presses.empty()) throw std::invalid_argument("no presses");
   for (const ProbePress& p : m.presses)
     if (p.vertex < 0 || p.vertex >= n)
-      throw std::invalid_argument("press " + std::to_string(p.id) + " is at vertex " + std::to_string(p.vertex) +
-                                  ", not in the rest mesh");
+      throw std::invalid_argument(press_name(p) + " is at vertex " + std::to_string(p.vertex) + ", not in the rest mesh");
 
   // 1. observations
   const auto obs = observations(rest_m, m, o.points);
   for (size_t p = 0; p < obs.size(); ++p)
     if (obs[p].empty())
-      throw std::invalid_argument("press " + std::to_string(m.presses[p].id) +
+      throw std::invalid_argument(press_name(m.presses[p]) +
                                   " observes no vertex (no displacement, or no point near the rest surface)");
   // 2. support
   std::vector<int> fixed = checked_support(o.fixed, n);
@@ -92,7 +96,7 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
   for (int v : fixed) is_free[v] = 0;
   for (const ProbePress& p : m.presses)
     if (!is_free[p.vertex])
-      throw std::invalid_argument("press " + std::to_string(p.id) + " is at vertex " + std::to_string(p.vertex) +
+      throw std::invalid_argument(press_name(p) + " is at vertex " + std::to_string(p.vertex) +
                                   ", which is in the fixed region");
 
   // nondimensional (thesis 2.2.5): lengths / L, tractions / G

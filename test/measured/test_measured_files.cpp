@@ -264,7 +264,16 @@ TEST(GfEstimate, RefusesMalformedInputNamingTheFileAndLine) {
   r = run(std::string(DGF_GF_ESTIMATE) + " --measurements " + c.dir + "/fixedpress.csv --mesh " + c.off +
           " --shear-modulus 1e4 --fix-vertices " + c.dir + "/fixed.txt --output " + c.out);
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.output.find("which is in the fixed region"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("press 0 (line 2) is at vertex " + std::to_string(c.truth->fixed[0]) +
+                          ", which is in the fixed region"),
+            std::string::npos)
+      << r.output;
+  // a press whose points are all far from the object
+  write_text(c.dir + "/far.csv", std::string(kHeader) + "press,0,2,0,0,-1\npress,1,3,0,0,-1\npoint,1,5,5,5\n");
+  r = run(std::string(DGF_GF_ESTIMATE) + " --measurements " + c.dir + "/far.csv --mesh " + c.off +
+          " --shear-modulus 1e4 --fix-vertices " + c.dir + "/fixed.txt --output " + c.out);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("press 0 (line 2) observes no vertex"), std::string::npos) << r.output;
   // options: missing shear modulus, two supports, a missing output folder
   r = run(std::string(DGF_GF_ESTIMATE) + " --measurements " + c.csv + " --mesh " + c.off + " --fix-bottom 0.1 --output " + c.out);
   EXPECT_EQ(r.status, 1);
