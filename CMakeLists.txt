@@ -10,7 +10,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp roslib std_msgs std_srvs geometry_msgs visualization_msgs shape_msgs diagnostic_msgs
-  tf2 tf2_ros tf2_eigen rosbag message_generation)
+  tf2 tf2_ros tf2_eigen tf2_msgs sensor_msgs rosbag message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(assimp REQUIRED)
@@ -314,6 +314,7 @@ include(cmake/suite.cmake)
 include(cmake/remesh.cmake)
 include(cmake/wavelets.cmake)
 include(cmake/hier.cmake)
+include(cmake/measured_pipeline.cmake)
 
 # ---------------------------------------------------------------------------
 # install space: the libraries and headers other packages build against, the node and

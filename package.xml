@@ -35,6 +35,9 @@
   <depend>zlib</depend>
   <depend>yaml-cpp</depend>
   <depend>cgal</depend>
+  <depend>libopen3d-dev</depend>
+  <depend>sensor_msgs</depend>
+  <depend>tf2_msgs</depend>
   <depend>liblapack-dev</depend>
   <depend>libopenblas-dev</depend>
 
@@ -47,5 +50,4 @@
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
-  <test_depend>tf2_msgs</test_depend>
 </package>

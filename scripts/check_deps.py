@@ -42,6 +42,8 @@ DEBIAN = {
     "zlib": ["zlib1g-dev"],
     "yaml-cpp": ["libyaml-cpp-dev"],
     "cgal": ["libcgal-dev"],
+    "libopen3d-dev": ["libopen3d-dev"],
+    "sensor_msgs": ["libsensor-msgs-dev", "ros-sensor-msgs", "python3-sensor-msgs"],
     "liblapack-dev": ["libopenblas-dev"],  # OpenBLAS provides LAPACK through Debian's alternatives
     "libopenblas-dev": ["libopenblas-dev"],
     "gtest": ["libgtest-dev"],

@@ -24,6 +24,8 @@ PKGS=(
   libeigen3-dev libhdf5-dev hdf5-tools libassimp-dev zlib1g-dev libssl-dev libyaml-cpp-dev
   # gf_remesh: decimation, hole filling, exact self-intersection tests, Hausdorff distance
   libcgal-dev
+  # registering a probed object's rest pose: point-to-plane ICP of a depth cloud on the mesh
+  libopen3d-dev
   # collision queries (contact generation)
   libbullet-dev libbullet-extras-dev
   # FEM precompute

@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "cli_args.h"
+#include "fixed_region_args.h"
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/subdivision_connectivity.h"
 #include "deformable_gf/mesh/mesh_io.h"
@@ -140,26 +141,12 @@ int main(int argc, char** argv) {
       default_fixed = true;
     }
 
-    int selections = 0;
-    for (const char* k : {"--fix-bottom", "--fix-below", "--fix-box", "--fix-vertices"})
-      selections += static_cast<int>(args.count(k));
-    if (selections > 1) throw std::invalid_argument("give only one fixed-region option");
-    if (args.count("--fix-bottom")) {
-      const std::string ax = args.count("--axis") ? args["--axis"] : "z";
-      if (ax != "x" && ax != "y" && ax != "z") throw std::invalid_argument("--axis must be x, y or z");
-      fixed = select_bottom_fraction(mesh, ax[0] - 'x', cli::to_double("--fix-bottom", args["--fix-bottom"]));
-    } else if (args.count("--fix-below")) {
-      const Eigen::VectorXd p = cli::to_vector("--fix-below", args["--fix-below"], 4);
-      fixed = select_below_plane(mesh, p.head<3>(), p(3));
-    } else if (args.count("--fix-box")) {
-      const Eigen::VectorXd b = cli::to_vector("--fix-box", args["--fix-box"], 6);
-      fixed = select_in_box(mesh, b.head<3>(), b.tail<3>());
-    } else if (args.count("--fix-vertices")) {
-      fixed = read_vertex_list(args["--fix-vertices"], mesh.num_vertices());
-    } else if (default_fixed) {
+    bool fixed_given = false;
+    fixed = cli::fixed_region(args, mesh, fixed_given);
+    if (!fixed_given) {
+      if (!default_fixed)
+        throw std::invalid_argument("no fixed region: give --fix-bottom, --fix-below, --fix-box or --fix-vertices");
       fixed = select_bottom_fraction(mesh, 2, 0.15);
-    } else {
-      throw std::invalid_argument("no fixed region: give --fix-bottom, --fix-below, --fix-box or --fix-vertices");
     }
     if (fixed.empty())
       throw std::invalid_argument("the fixed region selects no vertex: the reference problem needs at "
