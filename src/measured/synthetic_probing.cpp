@@ -1,0 +1,179 @@
+#include "deformable_gf/measured/synthetic_probing.h"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "deformable_gf/contact/surface_ray_caster.h"
+
+namespace deformable_gf {
+namespace {
+
+// Two unit tangents perpendicular to the unit vector n.
+void tangents(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::Vector3d& t2) {
+  const Eigen::Vector3d a = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  t1 = n.cross(a).normalized();
+  t2 = n.cross(t1);
+}
+
+void check_options(const SyntheticProbingOptions& o) {
+  auto positive = [](double v, const char* what) {
+    if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument(std::string(what) + " must be positive");
+  };
+  auto non_negative = [](double v, const char* what) {
+    if (!(v >= 0) || !std::isfinite(v)) throw std::invalid_argument(std::string(what) + " must be >= 0");
+  };
+  positive(o.shear_modulus_pa, "the shear modulus");
+  non_negative(o.force_noise_n, "the force noise");
+  non_negative(o.camera.depth_noise_m, "the depth noise");
+  positive(o.camera.max_range_m, "the camera range");
+  positive(o.camera.fov_x_rad, "the horizontal field of view");
+  positive(o.camera.fov_y_rad, "the vertical field of view");
+  positive(o.press_period_s, "the press period");
+  positive(o.start_time_s - 0.5 * o.press_period_s, "the start time less half the press period (the rest view's time)");
+  if (o.camera.fov_x_rad >= M_PI || o.camera.fov_y_rad >= M_PI)
+    throw std::invalid_argument("a field of view must be below pi");
+  if (o.repeats < 1) throw std::invalid_argument("repeats must be >= 1");
+  if (o.directions != 1 && o.directions != 3) throw std::invalid_argument("directions must be 1 or 3");
+  if (o.directions == 3 && !(o.tilt_rad > 0 && o.tilt_rad < M_PI / 2))
+    throw std::invalid_argument("the tilt must be in (0, pi/2)");
+}
+
+}  // namespace
+
+Eigen::Matrix3Xd rest_positions_m(const GFModel& model) { return model.mesh.vertices * model.length_scale_m; }
+
+Eigen::Matrix3Xd press_displacement(const GFModel& model, double shear_modulus_pa, int vertex,
+                                    const Eigen::Vector3d& force_n) {
+  if (!(shear_modulus_pa > 0)) throw std::invalid_argument("the shear modulus must be positive");
+  if (!model.has_column(vertex))
+    throw std::invalid_argument("vertex " + std::to_string(vertex) + " has no GF column (held, or not computed)");
+  const double L = model.length_scale_m;
+  const int j = model.free_index[vertex];
+  const Eigen::Vector3d p = force_n / (shear_modulus_pa * L * L * model.areas(vertex));  // traction / G
+  const Eigen::VectorXd u = model.xi_pp.multiply_columns({3 * j, 3 * j + 1, 3 * j + 2}, p) * L;
+  Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, model.num_vertices());
+  for (size_t i = 0; i < model.free.size(); ++i) out.col(model.free[i]) = u.segment<3>(3 * i);
+  return out;
+}
+
+std::vector<int> visible_vertices(const TriangleMesh& surface_m, const Eigen::Isometry3d& object_in_world,
+                                  const DepthCamera& camera) {
+  const SurfaceRayCaster caster(surface_m, 1.0);
+  const Eigen::Matrix3Xd normals = vertex_normals(surface_m);
+  const Eigen::Isometry3d object_in_camera = camera.camera_in_world.inverse() * object_in_world;
+  const Eigen::Vector3d eye = object_in_world.inverse() * camera.camera_in_world.translation();  // object frame
+  // The ray stops this short of the vertex: a ray aimed exactly at a mesh vertex may slip
+  // between its triangles in Bullet's test, and the vertex's own triangles are not in
+  // the way of a front-facing vertex.
+  const double gap = 1e-4 * caster.bounding_diagonal_m();
+  std::vector<int> out;
+  for (int v = 0; v < surface_m.num_vertices(); ++v) {
+    const Eigen::Vector3d x = surface_m.vertices.col(v);
+    const Eigen::Vector3d xc = object_in_camera * x;
+    if (!(xc.z() > 0) || xc.norm() > camera.max_range_m) continue;
+    if (std::abs(std::atan2(xc.x(), xc.z())) > camera.fov_x_rad / 2 ||
+        std::abs(std::atan2(xc.y(), xc.z())) > camera.fov_y_rad / 2)
+      continue;
+    const Eigen::Vector3d to_eye = eye - x;
+    if (!(to_eye.dot(normals.col(v)) > 0) || to_eye.norm() <= gap) continue;  // back-facing
+    if (!caster.first_hit(eye, x + to_eye.normalized() * gap)) out.push_back(v);  // nothing in between
+  }
+  return out;
+}
+
+Eigen::Isometry3d camera_looking_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  if (!z.allFinite()) throw std::invalid_argument("the camera position and target coincide");
+  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
+  if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitX();
+  x.normalize();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() << x, z.cross(x), z;
+  T.translation() = eye;
+  return T;
+}
+
+SyntheticSession simulate_probing(const GFModel& model, const ProbePlan& plan, const SyntheticProbingOptions& o) {
+  check_options(o);
+  if (plan.num_vertices != model.num_vertices())
+    throw std::invalid_argument("the plan is for a mesh of " + std::to_string(plan.num_vertices) +
+                                " vertices, the model has " + std::to_string(model.num_vertices()));
+  std::mt19937 rng(o.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  SyntheticSession s;
+  s.object_in_world = o.object_in_world;
+  s.registered_in_world = o.object_in_world * o.registration_error;
+  s.camera_in_world = o.camera.camera_in_world;
+  s.observation = o.observation;
+  const Eigen::Matrix3Xd rest = rest_positions_m(model);
+  const Eigen::Isometry3d camera_to_registered = s.registered_in_world.inverse() * s.camera_in_world;
+  const Eigen::Isometry3d object_in_camera = s.camera_in_world.inverse() * s.object_in_world;
+  // What the camera sees of a surface (object frame): camera-frame points with depth noise.
+  auto look = [&](const Eigen::Matrix3Xd& surface, Eigen::Matrix3Xd& points, std::vector<int>& vertex) {
+    TriangleMesh m = model.mesh;
+    m.vertices = surface;
+    vertex = visible_vertices(m, o.object_in_world, o.camera);
+    points.resize(3, vertex.size());
+    for (size_t k = 0; k < vertex.size(); ++k) {
+      const Eigen::Vector3d xc = object_in_camera * surface.col(vertex[k]);
+      points.col(k) = xc + o.camera.depth_noise_m * gauss(rng) * xc.normalized();
+    }
+  };
+  s.rest_time_s = o.start_time_s - 0.5 * o.press_period_s;
+  look(rest, s.rest_camera_points_m, s.rest_point_vertex);
+  int id = 0;
+  for (const ProbeTarget& t : plan.probes) {
+    if (!model.has_column(t.vertex))
+      throw std::invalid_argument("planned vertex " + std::to_string(t.vertex) + " has no GF column in the model (held?)");
+    Eigen::Vector3d t1, t2;
+    tangents(t.approach, t1, t2);
+    std::vector<Eigen::Vector3d> dirs{t.approach};
+    if (o.directions == 3) {
+      dirs.push_back(std::cos(o.tilt_rad) * t.approach + std::sin(o.tilt_rad) * t1);
+      dirs.push_back(std::cos(o.tilt_rad) * t.approach + std::sin(o.tilt_rad) * t2);
+    }
+    for (const Eigen::Vector3d& dir : dirs)
+      for (int r = 0; r < o.repeats; ++r) {
+        SyntheticPress p;
+        p.time_s = o.start_time_s + id * o.press_period_s;
+        if (plan.press.kind == PressSpec::Kind::Force) {
+          p.true_force_n = plan.press.value * dir;
+        } else {  // the force along dir whose displacement along the approach is the depth
+          const double per_newton = t.approach.dot(press_displacement(model, o.shear_modulus_pa, t.vertex, dir).col(t.vertex));
+          if (!(per_newton > 0))
+            throw std::invalid_argument("pressing vertex " + std::to_string(t.vertex) + " does not move it inwards");
+          p.true_force_n = plan.press.value / per_newton * dir;
+        }
+        p.displacement_m = press_displacement(model, o.shear_modulus_pa, t.vertex, p.true_force_n);
+        const Eigen::Vector3d noise(gauss(rng), gauss(rng), gauss(rng));
+        p.force_world_n = o.object_in_world.linear() * p.true_force_n + o.force_noise_n * noise;
+        p.probe_in_world = o.object_in_world * Eigen::Translation3d(rest.col(t.vertex) + p.displacement_m.col(t.vertex)) *
+                           approach_orientation(dir);
+
+        look(rest + p.displacement_m, p.camera_points_m, p.point_vertex);
+
+        p.record.id = id;
+        p.record.vertex = t.vertex;
+        p.record.force_n = s.registered_in_world.linear().transpose() * p.force_world_n;
+        const Eigen::Matrix3Xd seen = camera_to_registered * p.camera_points_m;
+        if (o.observation == Observation::Points) {
+          p.record.points_m = seen;
+        } else {
+          for (size_t k = 0; k < p.point_vertex.size(); ++k)
+            p.record.displacements.push_back({p.point_vertex[k], seen.col(k) - rest.col(p.point_vertex[k])});
+        }
+        s.presses.push_back(std::move(p));
+        ++id;
+      }
+  }
+  return s;
+}
+
+ProbeMeasurements session_measurements(const SyntheticSession& session) {
+  ProbeMeasurements m;
+  for (const SyntheticPress& p : session.presses) m.presses.push_back(p.record);
+  return m;
+}
+
+}  // namespace deformable_gf

@@ -1,0 +1,94 @@
+// The options of the synthetic probing robot, shared by gf_synthetic_probe (measurement
+// file) and gf_synthetic_probe_bag (the same presses as a bag).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "cli_args.h"
+#include "deformable_gf/measured/synthetic_probing.h"
+
+namespace deformable_gf::cli {
+
+inline const char* kSyntheticUsage = R"(Real object and robot
+  --model FILE          GF model playing the real object (e.g. from gf_precompute)
+  --plan FILE           probe plan (gf_probe_plan) made for the model's mesh
+  --shear-modulus G     shear modulus of the real object in Pa (default 1e4)
+  --directions 1|3      presses per target: along the approach, or also two tilted ones (default 1)
+  --tilt RAD            tilt of the extra directions from the approach (default 0.3)
+  --repeats K           presses per direction (default 1)
+  --force-noise N       standard deviation of each measured force component in N (default 0)
+  --object-pose x,y,z,roll,pitch,yaw      true rest pose of the object in the world (default 0)
+  --registration-error x,y,z,roll,pitch,yaw  registered pose = true pose * this (default 0)
+  --period S            seconds between presses (default 2)
+  --seed N              random seed (default 1)
+Camera (optical frame: looks along +z)
+  --observation markers|points   markers: the seen vertices with their ids (default);
+                        points: a depth cloud without correspondences
+  --camera-position x,y,z   in the world (default: above and in front of the object)
+  --camera-target x,y,z     where it looks (default: the object's centre)
+  --fov-x RAD, --fov-y RAD  full fields of view (default 1.0, 0.8)
+  --range M             farthest point seen (default 2)
+  --depth-noise M       standard deviation of each point's depth in m (default 0)
+)";
+
+inline const std::vector<std::string>& synthetic_options() {
+  static const std::vector<std::string> o{
+      "--model", "--plan", "--shear-modulus", "--directions", "--tilt", "--repeats", "--force-noise", "--object-pose",
+      "--registration-error", "--period", "--seed", "--observation", "--camera-position", "--camera-target", "--fov-x",
+      "--fov-y", "--range", "--depth-noise"};
+  return o;
+}
+
+/// x,y,z,roll,pitch,yaw (radians, rotation Rz(yaw) Ry(pitch) Rx(roll)) as an isometry.
+inline Eigen::Isometry3d to_pose(const std::string& opt, const std::string& s) {
+  const Eigen::VectorXd v = to_vector(opt, s, 6);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translate(v.head<3>());
+  T.rotate(Eigen::AngleAxisd(v(5), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(v(4), Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(v(3), Eigen::Vector3d::UnitX()));
+  return T;
+}
+
+/// The options given (defaults for the others); the camera defaults use the model's rest mesh.
+inline SyntheticProbingOptions synthetic_probing_options(Args& a, const GFModel& model) {
+  SyntheticProbingOptions o;
+  auto number = [&](const char* k, double& v) {
+    if (a.count(k)) v = to_double(k, a[k]);
+  };
+  auto integer = [&](const char* k, int& v) {
+    if (a.count(k)) v = to_int(k, a[k]);
+  };
+  number("--shear-modulus", o.shear_modulus_pa);
+  integer("--directions", o.directions);
+  number("--tilt", o.tilt_rad);
+  integer("--repeats", o.repeats);
+  number("--force-noise", o.force_noise_n);
+  number("--period", o.press_period_s);
+  int seed = 1;
+  integer("--seed", seed);
+  if (seed < 0) throw std::invalid_argument("--seed must be >= 0");
+  o.seed = static_cast<std::uint32_t>(seed);
+  if (a.count("--object-pose")) o.object_in_world = to_pose("--object-pose", a["--object-pose"]);
+  if (a.count("--registration-error")) o.registration_error = to_pose("--registration-error", a["--registration-error"]);
+  const std::string obs = a.count("--observation") ? a["--observation"] : "markers";
+  if (obs == "points") o.observation = Observation::Points;
+  else if (obs != "markers") throw std::invalid_argument("--observation must be markers or points");
+  number("--fov-x", o.camera.fov_x_rad);
+  number("--fov-y", o.camera.fov_y_rad);
+  number("--range", o.camera.max_range_m);
+  number("--depth-noise", o.camera.depth_noise_m);
+  const Eigen::Matrix3Xd rest = rest_positions_m(model);
+  const Eigen::Vector3d lo = rest.rowwise().minCoeff(), hi = rest.rowwise().maxCoeff();
+  const Eigen::Vector3d centre = o.object_in_world * Eigen::Vector3d(0.5 * (lo + hi));
+  const double diag = (hi - lo).norm();
+  const Eigen::Vector3d target = a.count("--camera-target") ? Eigen::Vector3d(to_vector("--camera-target", a["--camera-target"], 3)) : centre;
+  const Eigen::Vector3d eye = a.count("--camera-position")
+                                  ? Eigen::Vector3d(to_vector("--camera-position", a["--camera-position"], 3))
+                                  : Eigen::Vector3d(centre + 2 * diag * Eigen::Vector3d(0, -0.5, 1).normalized());
+  o.camera.camera_in_world = camera_looking_at(eye, target);
+  return o;
+}
+
+}  // namespace deformable_gf::cli
