@@ -329,5 +329,5 @@ install(TARGETS deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compre
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config urdf rviz data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES ${DGF_DEFAULT_MODEL} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/models)
-catkin_install_python(PROGRAMS scripts/play_contact_bag.py scripts/make_tool_bag.py
+catkin_install_python(PROGRAMS scripts/play_contact_bag.py scripts/make_tool_bag.py scripts/publish_rest_pose.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -54,3 +54,7 @@ install(TARGETS deformable_gf_probe_plan deformable_gf_synthetic_probing ${DGF_M
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  add_rostest(test/ros/record_probing.test DEPENDENCIES gf_precompute ${DGF_MEASURED_TOOLS} ${PROJECT_NAME}_generate_messages_py)
+endif()

@@ -17,7 +17,7 @@ tail -n 1 build/test_summary.txt
 # crashed before writing results counts as a failure.
 for name in gtest-test_core gtest-test_realtime gtest-test_install rostest-test_ros_node rostest-test_ros_demo rostest-test_ros_tools rostest-test_ros_bag_replay rostest-test_ros_bad_start \
     rostest-test_ros_press_sweep rostest-test_ros_slide rostest-test_ros_fuzz rostest-test_ros_staleness \
-    rostest-test_ros_moving_frame rostest-test_ros_record_contacts rostest-test_ros_lift_off gtest-test_measured_pipeline; do
+    rostest-test_ros_moving_frame rostest-test_ros_record_contacts rostest-test_ros_lift_off gtest-test_measured_pipeline rostest-test_ros_record_probing; do
   if ! ls build/test_results/deformable_gf/${name}*.xml >/dev/null 2>&1; then
     echo "missing test results for ${name}"; status=1
   fi

@@ -12,6 +12,7 @@
 #include <tf2/exceptions.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <limits>
@@ -107,16 +108,14 @@ int main(int argc, char** argv) {
     }
 
     rosbag::Bag bag(args["--bag"], rosbag::bagmode::Read);
-    rosbag::View all(bag);
-    const double span = (all.getEndTime() - all.getBeginTime()).toSec();
-    tf2::BufferCore tf(ros::Duration(span + 10.0));
+    std::vector<std::pair<geometry_msgs::TransformStamped, bool>> transforms;  // (transform, static)
     std::vector<Wrench> wrenches;
     std::vector<sensor_msgs::PointCloud2::ConstPtr> clouds;
     for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
       if (m.getTopic() == "/tf" || m.getTopic() == "/tf_static") {
         const auto msg = m.instantiate<tf2_msgs::TFMessage>();
         if (!msg) throw std::invalid_argument("topic " + m.getTopic() + " is not tf2_msgs/TFMessage");
-        for (const auto& t : msg->transforms) tf.setTransform(t, "bag", m.getTopic() == "/tf_static");
+        for (const auto& t : msg->transforms) transforms.emplace_back(t, m.getTopic() == "/tf_static");
       } else if (m.getTopic() == wrench_topic) {
         const auto w = m.instantiate<geometry_msgs::WrenchStamped>();
         if (!w) throw std::invalid_argument("topic " + wrench_topic + " is not geometry_msgs/WrenchStamped");
@@ -130,6 +129,15 @@ int main(int argc, char** argv) {
     }
     if (clouds.empty()) throw std::invalid_argument("no PointCloud2 on " + cloud_topic + " in " + args["--bag"]);
     if (wrenches.empty()) throw std::invalid_argument("no WrenchStamped on " + wrench_topic + " in " + args["--bag"]);
+    // tf keeps what lies within its cache time of the latest stamp: all of the session.
+    double t_lo = 0, t_hi = 0;
+    for (size_t k = 0; k < transforms.size(); ++k) {
+      const double t = transforms[k].first.header.stamp.toSec();
+      t_lo = k ? std::min(t_lo, t) : t;
+      t_hi = k ? std::max(t_hi, t) : t;
+    }
+    tf2::BufferCore tf(ros::Duration(t_hi - t_lo + 10.0));
+    for (const auto& [t, is_static] : transforms) tf.setTransform(t, "bag", is_static);
 
     // The wrench closest in time to t, within max_dt, or null.
     auto closest_wrench = [&](double t) {

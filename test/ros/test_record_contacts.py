@@ -7,18 +7,15 @@ NAME.bag, and reads the bag back: the pose topic, the contact states (in contact
 the probe's wrench stream, each with what was going on.
 """
 import os
-import signal
 import sys
 import time
 import unittest
-from xmlrpc.client import ServerProxy
 
 import rosbag
-import rosgraph
-import rosnode
 import rospy
 import rostest
 
+import recorder
 import sim_client as sc
 
 SIM = "/deformable_sim"
@@ -27,17 +24,11 @@ TOPICS = ["/phantom/pose", SIM + "/contact_state", SIM + "/probe/wrench"]
 RADIUS = 0.008
 
 
-def subscribed(node, topics):
-    _, subs, _ = rosgraph.Master("/test_record_contacts").getSystemState()
-    have = {t for t, nodes in subs if node in nodes}
-    return all(t in have for t in topics)
-
-
 class RecordContactsTest(unittest.TestCase):
     def test_bag_holds_poses_states_and_wrenches(self):
         bag_path = rospy.get_param("~bag")
         nodule = sc.Nodule(SIM)
-        self.assertTrue(sc.wait_for(lambda: subscribed(RECORDER, TOPICS), 60, 0.2),
+        self.assertTrue(sc.wait_for(lambda: recorder.subscribed("/test_record_contacts", RECORDER, TOPICS), 60, 0.2),
                         "%s never subscribed to %s" % (RECORDER, TOPICS))
         driver = sc.Driver("/phantom/pose", rate=200.0)
         self.assertTrue(driver.wait_connected(60), "the node never subscribed to /phantom/pose")
@@ -50,14 +41,7 @@ class RecordContactsTest(unittest.TestCase):
         time.sleep(0.3)  # the last messages reach the recorder
         sent = len(driver.sent)
 
-        api = rosnode.get_api_uri(rosgraph.Master("/test_record_contacts"), RECORDER, skip_cache=True)
-        self.assertTrue(api, "no API URI for " + RECORDER)
-        code, _, pid = ServerProxy(api).getPid("/test_record_contacts")
-        self.assertEqual(code, 1, "getPid failed on " + RECORDER)
-        os.kill(pid, signal.SIGINT)
-        closed = sc.wait_for(lambda: os.path.exists(bag_path) and not os.path.exists(bag_path + ".active"), 20, 0.1)
-        self.assertTrue(closed, "rosbag did not close %s after SIGINT (exists: %s, .active: %s)"
-                        % (bag_path, os.path.exists(bag_path), os.path.exists(bag_path + ".active")))
+        recorder.stop(self, "/test_record_contacts", RECORDER, bag_path)
 
         with rosbag.Bag(bag_path) as bag:
             info = bag.get_type_and_topic_info().topics
