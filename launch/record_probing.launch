@@ -10,7 +10,7 @@
   <arg name="cloud_topic" default="/camera/depth/points" doc="PointCloud2 of the observed surface ('' for none)"/>
   <arg name="marker_topics" default="" doc="space-separated PointStamped topics of tracked markers"/>
   <arg name="world_frame" default="world" doc="parent frame of the object's rest pose"/>
-  <arg name="object_frame" default="object" doc="frame of the rest mesh"/>
+  <arg name="object_frame" default="deformable_object" doc="frame of the rest mesh"/>
   <arg name="object_pose" default="" doc="'x y z roll pitch yaw' of object_frame in world_frame ('': already on tf)"/>
   <node if="$(eval arg('object_pose') != '')" pkg="deformable_gf" type="publish_rest_pose.py" name="object_rest_pose">
     <param name="pose" value="$(arg object_pose)"/>

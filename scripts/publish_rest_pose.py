@@ -4,7 +4,7 @@ launch/record_probing.launch: the bag then holds the registration it was recorde
 
 ROS parameters (private): ~pose ("x y z roll pitch yaw", metres and radians; rotation
 Rz(yaw) Ry(pitch) Rx(roll), as gf_bag_to_measurements --object-pose), ~parent (default
-world), ~child (default object).
+world), ~child (default deformable_object).
 """
 import math
 import sys
@@ -35,7 +35,7 @@ def main():
     t = TransformStamped()
     t.header.stamp = rospy.Time.now()
     t.header.frame_id = rospy.get_param("~parent", "world")
-    t.child_frame_id = rospy.get_param("~child", "object")
+    t.child_frame_id = rospy.get_param("~child", "deformable_object")
     t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = v[:3]
     q = quaternion(*v[3:])
     t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z, t.transform.rotation.w = q

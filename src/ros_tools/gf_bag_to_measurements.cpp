@@ -41,7 +41,7 @@ const char* kUsage = R"(usage: gf_bag_to_measurements --bag FILE --model FILE --
 Topics and frames
   --wrench-topic T      geometry_msgs/WrenchStamped of the probe (default /probe/wrench)
   --cloud-topic T       sensor_msgs/PointCloud2 of the surface (default /camera/depth/points)
-  --world-frame F       (default world)     --object-frame F   the rest mesh's frame (default object)
+  --world-frame F       (default world)     --object-frame F   the rest mesh's frame (default deformable_object)
   --probe-frame F       the probe tip, z along its motion (default probe)
   --max-dt S            largest time between a cloud and its wrench (default 0.05)
   --min-force N         clouds whose wrench is weaker are not presses and are skipped (default 0.01)

@@ -20,7 +20,7 @@ namespace {
 const char* kUsage = R"(usage: gf_probe_poses PLAN.yaml (--bag FILE | --yaml FILE)... [options]
   --bag FILE            write the PoseArray into a bag (one message on --topic)
   --yaml FILE           write the PoseArray message as YAML
-  --frame F             frame of the poses: the object's rest frame (default object)
+  --frame F             frame of the poses: the object's rest frame (default deformable_object)
   --topic T             topic in the bag (default /probe_plan)
 )";
 

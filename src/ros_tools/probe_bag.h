@@ -23,7 +23,7 @@ namespace deformable_gf::probe_bag {
 inline const char* kWrenchTopic = "/probe/wrench";
 inline const char* kCloudTopic = "/camera/depth/points";
 inline const char* kWorldFrame = "world";
-inline const char* kObjectFrame = "object";
+inline const char* kObjectFrame = "deformable_object";  // the node's ~frame_id default
 inline const char* kProbeFrame = "probe";
 inline const char* kCameraFrame = "camera";
 

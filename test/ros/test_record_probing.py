@@ -82,7 +82,7 @@ class RecordProbingTest(unittest.TestCase):
         with rosbag.Bag(synthetic) as bag:
             for topic, msg, _ in bag.read_messages():
                 if topic == "/tf_static":  # the camera; the rest pose is the launch file's
-                    static.sendTransform([t for t in msg.transforms if t.child_frame_id != "object"])
+                    static.sendTransform([t for t in msg.transforms if t.child_frame_id != "deformable_object"])
                 else:
                     pubs[topic].publish(msg)
                     sent += 1
