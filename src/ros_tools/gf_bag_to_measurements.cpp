@@ -36,7 +36,9 @@ const char* kUsage = R"(usage: gf_bag_to_measurements --bag FILE --model FILE --
   --model FILE          GF model (or --mesh FILE [--scale S]): the rest mesh and its vertex ids
   --mesh FILE           rest mesh instead of a model
   --scale S             multiply --mesh coordinates by S to get metres (default 1)
-  --plan FILE           probe plan: the pressed vertex is the closest planned one (default: any vertex)
+  --plan FILE           probe plan: the pressed vertex is the planned one closest to the probe tip
+                        (default: any vertex); a cloud whose tip is not within half the spacing
+                        of the candidates from one of them is skipped
   --output FILE         probe measurements (docs/file_format.md "Probe measurements")
 Topics and frames
   --wrench-topic T      geometry_msgs/WrenchStamped of the probe (default /probe/wrench)
@@ -184,8 +186,15 @@ int main(int argc, char** argv) {
     }
     const Eigen::Isometry3d world_to_object = object_in_world.inverse();
 
+    // Per candidate, the distance to the nearest other candidate: a press names its vertex
+    // only when the tip lies within half of it.
+    std::vector<double> spacing(mesh_m.num_vertices(), std::numeric_limits<double>::infinity());
+    for (int a : candidates)
+      for (int b : candidates)
+        if (a != b) spacing[a] = std::min(spacing[a], (mesh_m.vertices.col(a) - mesh_m.vertices.col(b)).norm());
+
     ProbeMeasurements out;
-    int skipped_no_wrench = 0, skipped_weak = 0;
+    int skipped_no_wrench = 0, skipped_weak = 0, skipped_far = 0;
     for (const auto& c : clouds) {
       const ros::Time t = c->header.stamp;
       const Wrench* best = closest_wrench(t.toSec());
@@ -204,6 +213,10 @@ int main(int argc, char** argv) {
       double bd = std::numeric_limits<double>::infinity();
       for (int v : candidates)
         if ((mesh_m.vertices.col(v) - tip).norm() < bd) bd = (mesh_m.vertices.col(v) - tip).norm(), p.vertex = v;
+      if (!(bd < 0.5 * spacing[p.vertex])) {  // the tip is not clearly at one candidate
+        ++skipped_far;
+        continue;
+      }
       Eigen::Matrix3Xd pts;
       std::vector<int> ids;
       probe_bag::read_cloud(*c, pts, ids);
@@ -221,10 +234,13 @@ int main(int argc, char** argv) {
       out.presses.push_back(std::move(p));
     }
     bag.close();
-    if (out.presses.empty()) throw std::invalid_argument("no press found in " + args["--bag"] + " (see --max-dt, --min-force)");
+    if (out.presses.empty())
+      throw std::invalid_argument("no press found in " + args["--bag"] + " (see --max-dt, --min-force, --plan)");
     write_probe_measurements(out, args["--output"]);
-    std::printf("gf_bag_to_measurements: %zu presses from %zu clouds (%d without a wrench within %g s, %d below %g N)\n",
-                out.presses.size(), clouds.size(), skipped_no_wrench, max_dt, skipped_weak, min_force);
+    std::printf("gf_bag_to_measurements: %zu presses from %zu clouds (%d without a wrench within %g s, %d below %g N, "
+                "%d with the probe tip not within half the spacing of a %s vertex)\n",
+                out.presses.size(), clouds.size(), skipped_no_wrench, max_dt, skipped_weak, min_force, skipped_far,
+                args.count("--plan") ? "planned" : "mesh");
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_bag_to_measurements: error: %s\n", e.what());

@@ -78,16 +78,17 @@ TEST(BagRoundTrip, ConvertedBagEqualsTheRosFreeSyntheticOutput) {
   }
 }
 
-// ICP on the mesh undoes a registration error of a few millimetres: the converted points
-// land where the exactly registered robot would have seen them.
+// ICP on the mesh undoes a registration error of a few millimetres and degrees, with depth
+// noise: the converted points land where the exactly registered robot would have seen them
+// (both sessions draw the same noise).
 TEST(BagRoundTrip, IcpRecoversTheRestPose) {
   const std::string model = model_and_plan();
   const int n = load_model(model).num_vertices();
   const std::string scene = " --model " + model + " --plan " + tmp("plan.yaml") +
                             " --shear-modulus 1e5 --object-pose 0.4,-0.1,0.7,0,0,0 --camera-position 0.45,-0.3,1.0 --camera-target 0.4,-0.1,0.7"
-                            " --observation points";
+                            " --observation points --depth-noise 0.0002";
   ASSERT_EQ(test::run(std::string(DGF_GF_SYNTHETIC_PROBE) + scene + " --output " + tmp("truth.txt")).status, 0);
-  ASSERT_EQ(test::run(std::string(DGF_GF_SYNTHETIC_PROBE_BAG) + scene + " --registration-error 0.004,-0.003,0.002,0,0,0 --output " +
+  ASSERT_EQ(test::run(std::string(DGF_GF_SYNTHETIC_PROBE_BAG) + scene + " --registration-error 0.004,-0.003,0.002,0.03,-0.02,0.04 --output " +
                       tmp("off.bag")).status, 0);
   const test::ToolRun conv = test::run(std::string(DGF_GF_BAG_TO_MEASUREMENTS) + " --bag " + tmp("off.bag") + " --model " + model +
                                        " --plan " + tmp("plan.yaml") + " --icp --output " + tmp("icp.txt"));
@@ -100,7 +101,7 @@ TEST(BagRoundTrip, IcpRecoversTheRestPose) {
     ASSERT_EQ(truth.presses[k].points_m.cols(), icp.presses[k].points_m.cols());
     worst = std::max(worst, (truth.presses[k].points_m - icp.presses[k].points_m).colwise().norm().maxCoeff());
   }
-  EXPECT_LT(worst, 0.5e-3) << "the registration error was 5.4 mm";
+  EXPECT_LT(worst, 0.5e-3) << "the registration error was 5.4 mm and 0.054 rad";
 }
 
 TEST(BagRoundTrip, PlanAsPoseArray) {
@@ -138,4 +139,9 @@ TEST(BagRoundTrip, ConverterRefusesBadInput) {
   EXPECT_NE(r.output.find("no transform"), std::string::npos) << r.output;
   r = test::run(conv + " --bag " + tmp("markers.bag") + " --model " + model + " --output " + model);
   EXPECT_NE(r.status, 0);
+  // A rest pose half a metre off: no probe tip is near a planned vertex, so no cloud is a press.
+  r = test::run(conv + " --bag " + tmp("markers.bag") + " --model " + model + " --plan " + tmp("plan.yaml") +
+                " --object-pose 0.9,-0.1,0.7,0.1,-0.2,0.5 --output " + tmp("x.txt"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("no press found"), std::string::npos) << r.output;
 }
