@@ -47,6 +47,7 @@ Topics and frames
   --probe-frame F       the probe tip, z along its motion (default probe)
   --max-dt S            largest time between a cloud and its wrench (default 0.05)
   --min-force N         clouds whose wrench is weaker are not presses and are skipped (default 0.01)
+  --stride K            keep every K-th point of each cloud (default 1: all)
 Registration of the rest pose (world -> object); default: the bag's transform
   --object-pose x,y,z,roll,pitch,yaw   this pose instead
   --icp                 refine it by point-to-plane ICP (Open3D) on the mesh of the first cloud
@@ -67,7 +68,7 @@ int main(int argc, char** argv) {
     auto args = cli::parse(argc, argv, {"--help", "--icp"},
                            {"--bag", "--model", "--mesh", "--scale", "--plan", "--output", "--wrench-topic",
                             "--cloud-topic", "--world-frame", "--object-frame", "--probe-frame", "--max-dt",
-                            "--min-force", "--object-pose", "--icp-max-distance"});
+                            "--min-force", "--object-pose", "--icp-max-distance", "--stride"});
     if (args.count("--help") || argc == 1) {
       std::cout << kUsage;
       return args.count("--help") ? 0 : 2;
@@ -87,6 +88,8 @@ int main(int argc, char** argv) {
     const double max_dt = args.count("--max-dt") ? cli::to_double("--max-dt", args["--max-dt"]) : 0.05;
     const double min_force = args.count("--min-force") ? cli::to_double("--min-force", args["--min-force"]) : 0.01;
     if (!(max_dt > 0)) throw std::invalid_argument("--max-dt must be positive");
+    const int stride = args.count("--stride") ? cli::to_int("--stride", args["--stride"]) : 1;
+    if (stride < 1) throw std::invalid_argument("--stride must be >= 1");
 
     TriangleMesh mesh_m;
     if (args.count("--model")) {
@@ -109,28 +112,32 @@ int main(int argc, char** argv) {
       for (int v = 0; v < mesh_m.num_vertices(); ++v) candidates.push_back(v);
     }
 
+    // Two passes over the bag: tf and wrenches first (small), then the clouds one at a
+    // time (a depth camera's clouds do not all fit in memory).
     rosbag::Bag bag(args["--bag"], rosbag::bagmode::Read);
     std::vector<std::pair<geometry_msgs::TransformStamped, bool>> transforms;  // (transform, static)
     std::vector<Wrench> wrenches;
-    std::vector<sensor_msgs::PointCloud2::ConstPtr> clouds;
-    for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
-      if (m.getTopic() == "/tf" || m.getTopic() == "/tf_static") {
-        const auto msg = m.instantiate<tf2_msgs::TFMessage>();
-        if (!msg) throw std::invalid_argument("topic " + m.getTopic() + " is not tf2_msgs/TFMessage");
-        for (const auto& t : msg->transforms) transforms.emplace_back(t, m.getTopic() == "/tf_static");
-      } else if (m.getTopic() == wrench_topic) {
+    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery({"/tf", "/tf_static", wrench_topic}))) {
+      if (m.getTopic() == wrench_topic) {
         const auto w = m.instantiate<geometry_msgs::WrenchStamped>();
         if (!w) throw std::invalid_argument("topic " + wrench_topic + " is not geometry_msgs/WrenchStamped");
         wrenches.push_back({w->header.stamp.toSec(), w->header.frame_id,
                             {w->wrench.force.x, w->wrench.force.y, w->wrench.force.z}});
-      } else if (m.getTopic() == cloud_topic) {
-        const auto c = m.instantiate<sensor_msgs::PointCloud2>();
-        if (!c) throw std::invalid_argument("topic " + cloud_topic + " is not sensor_msgs/PointCloud2");
-        clouds.push_back(c);
+      } else {
+        const auto msg = m.instantiate<tf2_msgs::TFMessage>();
+        if (!msg) throw std::invalid_argument("topic " + m.getTopic() + " is not tf2_msgs/TFMessage");
+        for (const auto& t : msg->transforms) transforms.emplace_back(t, m.getTopic() == "/tf_static");
       }
     }
-    if (clouds.empty()) throw std::invalid_argument("no PointCloud2 on " + cloud_topic + " in " + args["--bag"]);
+    rosbag::View clouds(bag, rosbag::TopicQuery(cloud_topic));
+    auto cloud = [&](const rosbag::MessageInstance& m) {
+      const auto c = m.instantiate<sensor_msgs::PointCloud2>();
+      if (!c) throw std::invalid_argument("topic " + cloud_topic + " is not sensor_msgs/PointCloud2");
+      return c;
+    };
+    if (clouds.size() == 0) throw std::invalid_argument("no PointCloud2 on " + cloud_topic + " in " + args["--bag"]);
     if (wrenches.empty()) throw std::invalid_argument("no WrenchStamped on " + wrench_topic + " in " + args["--bag"]);
+    std::sort(wrenches.begin(), wrenches.end(), [](const Wrench& a, const Wrench& b) { return a.t < b.t; });
     // tf keeps what lies within its cache time of the latest stamp: all of the session.
     double t_lo = 0, t_hi = 0;
     for (size_t k = 0; k < transforms.size(); ++k) {
@@ -142,11 +149,13 @@ int main(int argc, char** argv) {
     for (const auto& [t, is_static] : transforms) tf.setTransform(t, "bag", is_static);
 
     // The wrench closest in time to t, within max_dt, or null.
-    auto closest_wrench = [&](double t) {
+    auto closest_wrench = [&](double t) -> const Wrench* {
+      const auto after = std::lower_bound(wrenches.begin(), wrenches.end(), t,
+                                          [](const Wrench& w, double x) { return w.t < x; });
       const Wrench* best = nullptr;
-      for (const Wrench& w : wrenches)
-        if (std::abs(w.t - t) <= max_dt && (!best || std::abs(w.t - t) < std::abs(best->t - t))) best = &w;
-      return best;
+      if (after != wrenches.end()) best = &*after;
+      if (after != wrenches.begin() && (!best || t - std::prev(after)->t < best->t - t)) best = &*std::prev(after);
+      return best && std::abs(best->t - t) <= max_dt ? best : nullptr;
     };
     // The registered rest pose, once: world -> object.
     auto lookup = [&](const std::string& target, const std::string& source, const ros::Time& t) {
@@ -157,19 +166,23 @@ int main(int argc, char** argv) {
                                     " s in the bag: " + e.what());
       }
     };
-    const ros::Time first = clouds.front()->header.stamp;
+    const ros::Time first = cloud(*clouds.begin())->header.stamp;
     Eigen::Isometry3d object_in_world = args.count("--object-pose") ? cli::to_pose("--object-pose", args["--object-pose"])
                                                                      : lookup(world, object, first);
     if (args.count("--icp")) {
       // The first cloud at rest (its wrench below --min-force), else the first one.
-      const sensor_msgs::PointCloud2* ref = nullptr;
-      for (size_t k = 0; k < clouds.size() && !ref; ++k) {
-        const Wrench* w = closest_wrench(clouds[k]->header.stamp.toSec());
-        if (w && w->f.norm() < min_force) ref = clouds[k].get();
+      sensor_msgs::PointCloud2::ConstPtr ref;
+      for (const rosbag::MessageInstance& m : clouds) {
+        const auto c = cloud(m);
+        const Wrench* w = closest_wrench(c->header.stamp.toSec());
+        if (w && w->f.norm() < min_force) {
+          ref = c;
+          break;
+        }
       }
       if (!ref) {
         std::printf("gf_bag_to_measurements: no cloud at rest in the bag: ICP registers on a pressed surface\n");
-        ref = clouds.front().get();
+        ref = cloud(*clouds.begin());
       }
       Eigen::Matrix3Xd pts;
       std::vector<int> ids;
@@ -195,7 +208,8 @@ int main(int argc, char** argv) {
 
     ProbeMeasurements out;
     int skipped_no_wrench = 0, skipped_weak = 0, skipped_far = 0;
-    for (const auto& c : clouds) {
+    for (const rosbag::MessageInstance& m : clouds) {
+      const auto c = cloud(m);
       const ros::Time t = c->header.stamp;
       const Wrench* best = closest_wrench(t.toSec());
       if (!best) {
@@ -220,6 +234,17 @@ int main(int argc, char** argv) {
       Eigen::Matrix3Xd pts;
       std::vector<int> ids;
       probe_bag::read_cloud(*c, pts, ids);
+      if (stride > 1) {  // every stride-th point
+        const Eigen::Index kept = (pts.cols() + stride - 1) / stride;
+        Eigen::Matrix3Xd fewer(3, kept);
+        std::vector<int> fewer_ids;
+        for (Eigen::Index k = 0; k < kept; ++k) {
+          fewer.col(k) = pts.col(k * stride);
+          if (!ids.empty()) fewer_ids.push_back(ids[k * stride]);
+        }
+        pts.swap(fewer);
+        ids.swap(fewer_ids);
+      }
       const Eigen::Matrix3Xd seen = (world_to_object * lookup(world, c->header.frame_id, t)) * pts;
       if (ids.empty()) {
         p.points_m = seen;
@@ -239,7 +264,7 @@ int main(int argc, char** argv) {
     write_probe_measurements(out, args["--output"]);
     std::printf("gf_bag_to_measurements: %zu presses from %zu clouds (%d without a wrench within %g s, %d below %g N, "
                 "%d with the probe tip not within half the spacing of a %s vertex)\n",
-                out.presses.size(), clouds.size(), skipped_no_wrench, max_dt, skipped_weak, min_force, skipped_far,
+                out.presses.size(), static_cast<size_t>(clouds.size()), skipped_no_wrench, max_dt, skipped_weak, min_force, skipped_far,
                 args.count("--plan") ? "planned" : "mesh");
     return 0;
   } catch (const std::exception& e) {

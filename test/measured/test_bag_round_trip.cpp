@@ -76,6 +76,18 @@ TEST(BagRoundTrip, ConvertedBagEqualsTheRosFreeSyntheticOutput) {
     else EXPECT_GT(a.presses[0].points_m.cols(), 0);
     expect_same(a, b);
   }
+  // --stride 3 keeps every third point of each cloud.
+  const test::ToolRun thin = test::run(std::string(DGF_GF_BAG_TO_MEASUREMENTS) + " --bag " + tmp("points.bag") + " --model " +
+                                       model + " --plan " + tmp("plan.yaml") + " --stride 3 --output " + tmp("thin.txt"));
+  ASSERT_EQ(thin.status, 0) << thin.output;
+  const ProbeMeasurements all = read_probe_measurements(tmp("points.txt"), n), few = read_probe_measurements(tmp("thin.txt"), n);
+  ASSERT_EQ(all.presses.size(), few.presses.size());
+  for (size_t k = 0; k < all.presses.size(); ++k) {
+    const Eigen::Matrix3Xd& p = all.presses[k].points_m;
+    ASSERT_EQ(few.presses[k].points_m.cols(), (p.cols() + 2) / 3);
+    for (Eigen::Index i = 0; i < few.presses[k].points_m.cols(); ++i)
+      EXPECT_LT((few.presses[k].points_m.col(i) - p.col(3 * i)).norm(), 1e-12);
+  }
 }
 
 // ICP on the mesh undoes a registration error of a few millimetres and degrees, with depth
