@@ -111,8 +111,19 @@ std::vector<int> short_path(const Eigen::Matrix3Xd& points) {
   return path_length(points, nn) <= path_length(points, given) ? nn : given;
 }
 
+std::vector<Eigen::Vector3d> press_directions(const Eigen::Vector3d& approach, int directions, double tilt_rad) {
+  if (directions != 1 && directions != 3) throw std::invalid_argument("directions must be 1 or 3");
+  const Eigen::Vector3d n = approach.normalized();
+  if (directions == 1) return {n};
+  if (!(tilt_rad > 0 && tilt_rad < M_PI / 2)) throw std::invalid_argument("the tilt must be in (0, pi/2)");
+  const Eigen::Vector3d a = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d t1 = n.cross(a).normalized(), t2 = n.cross(t1);
+  return {n, std::cos(tilt_rad) * n + std::sin(tilt_rad) * t1, std::cos(tilt_rad) * n + std::sin(tilt_rad) * t2};
+}
+
 ProbePlan plan_probes(const SubdivisionHierarchy& h, double length_scale_m, int level, const std::vector<int>& held,
-                      const PressSpec& press) {
+                      const PressSpec& press, int directions, double tilt_rad) {
+  press_directions(Eigen::Vector3d::UnitZ(), directions, tilt_rad);  // refuses bad counts and tilts before any work
   if (!(length_scale_m > 0) || !std::isfinite(length_scale_m))
     throw std::invalid_argument("the length scale must be positive");
   if (!(press.value > 0) || !std::isfinite(press.value))
@@ -124,6 +135,8 @@ ProbePlan plan_probes(const SubdivisionHierarchy& h, double length_scale_m, int 
   for (size_t k = 0; k < ids.size(); ++k) x.col(k) = h.mesh.vertices.col(ids[k]) * length_scale_m;
   ProbePlan plan;
   plan.level = level;
+  plan.directions = directions;
+  plan.tilt_rad = directions == 3 ? tilt_rad : 0;
   plan.num_vertices = h.mesh.num_vertices();
   plan.length_scale_m = length_scale_m;
   plan.held = held;
@@ -136,13 +149,15 @@ ProbePlan plan_probes(const SubdivisionHierarchy& h, double length_scale_m, int 
   plan.tour_length_m = path_length(x, order);
   plan.input_order_length_m = path_length(x, identity);
   for (int k : order) {
-    ProbeTarget t;
-    t.vertex = ids[k];
-    t.position_m = x.col(k);
-    t.approach = -normals.col(ids[k]);
-    if (!(t.approach.norm() > 0.5))
-      throw std::invalid_argument("vertex " + std::to_string(t.vertex) + " has no normal (no incident face)");
-    plan.probes.push_back(t);
+    if (!(normals.col(ids[k]).norm() > 0.5))
+      throw std::invalid_argument("vertex " + std::to_string(ids[k]) + " has no normal (no incident face)");
+    for (const Eigen::Vector3d& d : press_directions(-normals.col(ids[k]), directions, tilt_rad)) {
+      ProbeTarget t;
+      t.vertex = ids[k];
+      t.position_m = x.col(k);
+      t.approach = d;
+      plan.probes.push_back(t);
+    }
   }
   return plan;
 }
@@ -160,6 +175,8 @@ void write_probe_plan(const std::string& path, const ProbePlan& plan, const std:
   y << YAML::Key << "version" << YAML::Value << 1;
   y << YAML::Key << "source" << YAML::Value << source;
   y << YAML::Key << "level" << YAML::Value << plan.level;
+  y << YAML::Key << "directions" << YAML::Value << plan.directions;
+  y << YAML::Key << "tilt_rad" << YAML::Value << plan.tilt_rad;
   y << YAML::Key << "num_vertices" << YAML::Value << plan.num_vertices;
   y << YAML::Key << "length_scale_m" << YAML::Value << plan.length_scale_m;
   y << YAML::Key << (plan.press.kind == PressSpec::Kind::Depth ? "press_depth_m" : "press_force_n") << YAML::Value
@@ -198,6 +215,9 @@ ProbePlan read_probe_plan(const std::string& path) {
   if (field<int>(root, "version", path) != 1) bad_file(path, "unknown version (this build reads version 1)");
   ProbePlan p;
   p.level = field<int>(root, "level", path);
+  p.directions = field<int>(root, "directions", path);
+  p.tilt_rad = field<double>(root, "tilt_rad", path);
+  if (p.directions != 1 && p.directions != 3) bad_file(path, "'directions' must be 1 or 3");
   p.num_vertices = field<int>(root, "num_vertices", path);
   p.length_scale_m = field<double>(root, "length_scale_m", path);
   if (root["press_depth_m"].IsDefined() == root["press_force_n"].IsDefined())

@@ -9,13 +9,6 @@
 namespace deformable_gf {
 namespace {
 
-// Two unit tangents perpendicular to the unit vector n.
-void tangents(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::Vector3d& t2) {
-  const Eigen::Vector3d a = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  t1 = n.cross(a).normalized();
-  t2 = n.cross(t1);
-}
-
 void check_options(const SyntheticProbingOptions& o) {
   auto positive = [](double v, const char* what) {
     if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument(std::string(what) + " must be positive");
@@ -34,9 +27,7 @@ void check_options(const SyntheticProbingOptions& o) {
   if (o.camera.fov_x_rad >= M_PI || o.camera.fov_y_rad >= M_PI)
     throw std::invalid_argument("a field of view must be below pi");
   if (o.repeats < 1) throw std::invalid_argument("repeats must be >= 1");
-  if (o.directions != 1 && o.directions != 3) throw std::invalid_argument("directions must be 1 or 3");
-  if (o.directions == 3 && !(o.tilt_rad > 0 && o.tilt_rad < M_PI / 2))
-    throw std::invalid_argument("the tilt must be in (0, pi/2)");
+  press_directions(Eigen::Vector3d::UnitZ(), o.directions, o.tilt_rad);  // refuses a bad count or tilt
 }
 
 }  // namespace
@@ -126,14 +117,7 @@ SyntheticSession simulate_probing(const GFModel& model, const ProbePlan& plan, c
   for (const ProbeTarget& t : plan.probes) {
     if (!model.has_column(t.vertex))
       throw std::invalid_argument("planned vertex " + std::to_string(t.vertex) + " has no GF column in the model (held?)");
-    Eigen::Vector3d t1, t2;
-    tangents(t.approach, t1, t2);
-    std::vector<Eigen::Vector3d> dirs{t.approach};
-    if (o.directions == 3) {
-      dirs.push_back(std::cos(o.tilt_rad) * t.approach + std::sin(o.tilt_rad) * t1);
-      dirs.push_back(std::cos(o.tilt_rad) * t.approach + std::sin(o.tilt_rad) * t2);
-    }
-    for (const Eigen::Vector3d& dir : dirs)
+    for (const Eigen::Vector3d& dir : press_directions(t.approach, o.directions, o.tilt_rad))
       for (int r = 0; r < o.repeats; ++r) {
         SyntheticPress p;
         p.time_s = o.start_time_s + id * o.press_period_s;

@@ -30,6 +30,12 @@ Held region (the support; pick one; a model's fixed region is the default)
 Press
   --depth D             press each vertex D metres along its inward normal
   --force F             press each vertex with F newtons along its inward normal
+  --directions 1|3      presses per vertex: along the inward normal, or also two tilted by --tilt
+                        towards perpendicular tangents, so the forces span 3-space (default 1)
+  --tilt RAD            tilt of the extra directions (default 0.3)
+Robot time (printed only)
+  --seconds-per-press S  time one press takes (approach, press, release)
+  --speed V             the probe's travel speed between presses, m/s
 Output
   --output FILE         the plan (YAML, docs/file_format.md "Probe plans"); the presses in an
                         order that keeps the robot's travel short (nearest neighbour + 2-opt)
@@ -39,7 +45,8 @@ Output
 
 int main(int argc, char** argv) {
   try {
-    std::vector<std::string> options{"--mesh", "--scale", "--model", "--level", "--depth", "--force", "--output"};
+    std::vector<std::string> options{"--mesh",  "--scale",      "--model", "--level", "--depth", "--force",
+                                     "--output", "--directions", "--tilt", "--seconds-per-press", "--speed"};
     for (const auto& o : cli::fixed_region_options()) options.push_back(o);
     auto args = cli::parse(argc, argv, {"--help"}, options);
     if (args.count("--help") || argc == 1) {
@@ -83,12 +90,24 @@ int main(int argc, char** argv) {
     else if (args.count("--mesh"))
       throw std::invalid_argument("no held region: give --fix-bottom, --fix-below, --fix-box or --fix-vertices");
     const SubdivisionHierarchy h = recover_subdivision_hierarchy(mesh, level);
-    const ProbePlan plan = plan_probes(h, scale, level, held, press);
+    const int directions = args.count("--directions") ? cli::to_int("--directions", args["--directions"]) : 1;
+    const double tilt = args.count("--tilt") ? cli::to_double("--tilt", args["--tilt"]) : 0.3;
+    if (args.count("--tilt") && directions != 3) throw std::invalid_argument("--tilt needs --directions 3");
+    if (args.count("--seconds-per-press") != args.count("--speed"))
+      throw std::invalid_argument("give both --seconds-per-press and --speed, or neither");
+    const double per_press = args.count("--speed") ? cli::to_double("--seconds-per-press", args["--seconds-per-press"]) : 1;
+    const double speed = args.count("--speed") ? cli::to_double("--speed", args["--speed"]) : 1;
+    if (!(per_press > 0) || !(speed > 0)) throw std::invalid_argument("--seconds-per-press and --speed must be positive");
+    const ProbePlan plan = plan_probes(h, scale, level, held, press, directions, tilt);
     write_probe_plan(args["--output"], plan, input);
     std::printf("gf_probe_plan: level %d: %zu presses (%d level vertices, %zu held vertices in the mesh); "
                 "travel %.6g m in plan order, %.6g m in vertex order\n",
                 level, plan.probes.size(), h.level_vertex_count[level], plan.held.size(), plan.tour_length_m,
                 plan.input_order_length_m);
+    if (args.count("--speed"))
+      std::printf("gf_probe_plan: robot time %.6g s (%zu presses x %g s + %.6g m at %g m/s)\n",
+                  plan.probes.size() * per_press + plan.tour_length_m / speed, plan.probes.size(), per_press,
+                  plan.tour_length_m, speed);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_probe_plan: error: %s\n", e.what());

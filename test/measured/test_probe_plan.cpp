@@ -116,6 +116,37 @@ TEST(ProbePlan, TourIsAPermutationNoLongerThanTheInputOrder) {
   EXPECT_LT(plan.tour_length_m, 0.5 * plan.input_order_length_m) << "2-opt should shorten a vertex-order tour a lot";
 }
 
+// Three directions per vertex: the inward normal first, then two tilted by the tilt angle
+// from it and from each other's plane, spanning 3-space; the tour and its length as for one.
+TEST(ProbePlan, ThreeDirectionsSpanSpace) {
+  const SubdivisionHierarchy h = sphere(2, 0.05);
+  const ProbePlan one = plan_probes(h, 1.0, 1, {}, {PressSpec::Kind::Force, 1});
+  const ProbePlan three = plan_probes(h, 1.0, 1, {}, {PressSpec::Kind::Force, 1}, 3, 0.25);
+  ASSERT_EQ(three.probes.size(), 3 * one.probes.size());
+  EXPECT_EQ(three.tour_length_m, one.tour_length_m);
+  for (size_t k = 0; k < one.probes.size(); ++k) {
+    const ProbeTarget *t = &three.probes[3 * k];
+    Eigen::Matrix3d d;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(t[i].vertex, one.probes[k].vertex);
+      EXPECT_EQ(t[i].position_m, one.probes[k].position_m);
+      EXPECT_NEAR(t[i].approach.norm(), 1.0, 1e-12);
+      d.col(i) = t[i].approach;
+    }
+    EXPECT_LT((t[0].approach - one.probes[k].approach).norm(), 1e-15);
+    EXPECT_NEAR(std::acos(t[1].approach.dot(t[0].approach)), 0.25, 1e-9);
+    EXPECT_NEAR(std::acos(t[2].approach.dot(t[0].approach)), 0.25, 1e-9);
+    EXPECT_NEAR(std::abs(d.determinant()), std::pow(std::sin(0.25), 2), 1e-12);  // det(n, c n + s t1, c n + s t2) = s^2
+  }
+  write_probe_plan(tmp("three.yaml"), three, "test");
+  const ProbePlan back = read_probe_plan(tmp("three.yaml"));
+  EXPECT_EQ(back.directions, 3);
+  EXPECT_EQ(back.tilt_rad, 0.25);
+  ASSERT_EQ(back.probes.size(), three.probes.size());
+  EXPECT_THROW(plan_probes(h, 1.0, 1, {}, {PressSpec::Kind::Force, 1}, 2, 0.25), std::invalid_argument);
+  EXPECT_THROW(plan_probes(h, 1.0, 1, {}, {PressSpec::Kind::Force, 1}, 3, 2.0), std::invalid_argument);
+}
+
 TEST(ProbePlan, LengthScaleGivesMetres) {
   const SubdivisionHierarchy h = sphere(1, 1.0);
   const ProbePlan plan = plan_probes(h, 0.05, 1, {}, {PressSpec::Kind::Force, 1});
@@ -152,6 +183,9 @@ TEST(ProbePlan, BadInputIsRefusedByName) {
   expect_error(mesh + "--level 1 --fix-bottom 0.1 --force 1 --output /nonexistent/plan.yaml", "does not exist");
   expect_error(mesh + "--level 1 --fix-bottom 0.1 --force 1 --output " + tmp("bad.off"), "input");
   expect_error(mesh + "--level 1 --axis y --force 1" + out, "--axis needs --fix-bottom");
+  expect_error(mesh + "--level 1 --fix-bottom 0.1 --force 1 --tilt 0.2" + out, "--tilt needs --directions 3");
+  expect_error(mesh + "--level 1 --fix-bottom 0.1 --force 1 --directions 2" + out, "directions must be 1 or 3");
+  expect_error(mesh + "--level 1 --fix-bottom 0.1 --force 1 --speed 0.1" + out, "give both --seconds-per-press and --speed");
   // Not semi-regular: a level above 0 cannot be recovered.
   TriangleMesh shuffled = h.mesh;
   shuffled.vertices.col(0).swap(shuffled.vertices.col(shuffled.num_vertices() - 1));

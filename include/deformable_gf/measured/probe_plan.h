@@ -32,11 +32,13 @@ struct ProbeTarget {
 
 struct ProbePlan {
   int level = 0;             ///< constraint level l whose vertices are pressed
+  int directions = 1;        ///< presses per vertex (press_directions)
+  double tilt_rad = 0;       ///< their tilt from the approach (directions = 3)
   int num_vertices = 0;      ///< of the mesh the plan was made for (finest level)
   double length_scale_m = 1; ///< metres per mesh unit of that mesh
   std::vector<int> held;     ///< vertices held by the support (sorted), never pressed
   PressSpec press;
-  std::vector<ProbeTarget> probes;  ///< in the order to press them
+  std::vector<ProbeTarget> probes;  ///< in the order to press them (a vertex's directions in a row)
   double tour_length_m = 0;         ///< straight moves between consecutive probes, in plan order
   double input_order_length_m = 0;  ///< the same in ascending vertex order
 };
@@ -54,12 +56,19 @@ double path_length(const Eigen::Matrix3Xd& points, const std::vector<int>& order
 /// none shortens it; the shorter of the two. So it is never longer than the identity order.
 std::vector<int> short_path(const Eigen::Matrix3Xd& points);
 
+/// The directions a vertex is pressed in: its approach (directions = 1), or also the
+/// approach tilted by `tilt_rad` towards two perpendicular tangents (directions = 3:
+/// forces that span 3-space, so that all three GF columns of the vertex are measured,
+/// the "spanning tractions" of thesis 6.2). Unit vectors. Throws std::invalid_argument for
+/// another count or a tilt outside (0, pi/2) with 3 directions.
+std::vector<Eigen::Vector3d> press_directions(const Eigen::Vector3d& approach, int directions, double tilt_rad);
+
 /// The plan for level `level` of `h` (coordinates times `length_scale_m` are metres):
-/// probe_vertices in short_path order, each approached along its inward area-weighted
-/// vertex normal of the finest mesh. Throws std::invalid_argument for a non-positive
-/// length scale or press value, and as probe_vertices.
+/// probe_vertices in short_path order, each pressed along press_directions of its inward
+/// area-weighted vertex normal of the finest mesh. Throws std::invalid_argument for a
+/// non-positive length scale or press value, and as probe_vertices and press_directions.
 ProbePlan plan_probes(const SubdivisionHierarchy& h, double length_scale_m, int level, const std::vector<int>& held,
-                      const PressSpec& press);
+                      const PressSpec& press, int directions = 1, double tilt_rad = 0.3);
 
 /// The probe orientation for a robot: the rotation taking the probe's z axis onto the
 /// (unit) approach direction.

@@ -40,8 +40,8 @@ struct SyntheticProbingOptions {
   double shear_modulus_pa = 1e4;    ///< G of the real object
   double force_noise_n = 0;         ///< standard deviation of each force component (world frame)
   int repeats = 1;                  ///< presses per direction and target
-  /// Directions per target: 1 = along the approach; 3 = the approach and two tilted
-  /// by `tilt_rad` towards two perpendicular tangents (forces spanning 3-space).
+  /// Presses per plan entry: 1 = along its approach; 3 = press_directions of it (for a
+  /// plan made with one direction per vertex).
   int directions = 1;
   double tilt_rad = 0.3;
   Eigen::Isometry3d object_in_world = Eigen::Isometry3d::Identity();  ///< true rest pose
