@@ -18,14 +18,16 @@ void check_options(const SyntheticProbingOptions& o) {
   };
   positive(o.shear_modulus_pa, "the shear modulus");
   non_negative(o.force_noise_n, "the force noise");
-  non_negative(o.camera.depth_noise_m, "the depth noise");
-  positive(o.camera.max_range_m, "the camera range");
-  positive(o.camera.fov_x_rad, "the horizontal field of view");
-  positive(o.camera.fov_y_rad, "the vertical field of view");
+  if (o.cameras.empty()) throw std::invalid_argument("the synthetic robot needs at least one camera");
+  for (const DepthCamera& c : o.cameras) {
+    non_negative(c.depth_noise_m, "the depth noise");
+    positive(c.max_range_m, "the camera range");
+    positive(c.fov_x_rad, "the horizontal field of view");
+    positive(c.fov_y_rad, "the vertical field of view");
+    if (c.fov_x_rad >= M_PI || c.fov_y_rad >= M_PI) throw std::invalid_argument("a field of view must be below pi");
+  }
   positive(o.press_period_s, "the press period");
   positive(o.start_time_s - 0.5 * o.press_period_s, "the start time less half the press period (the rest view's time)");
-  if (o.camera.fov_x_rad >= M_PI || o.camera.fov_y_rad >= M_PI)
-    throw std::invalid_argument("a field of view must be below pi");
   if (o.repeats < 1) throw std::invalid_argument("repeats must be >= 1");
   press_directions(Eigen::Vector3d::UnitZ(), o.directions, o.tilt_rad);  // refuses a bad count or tilt
 }
@@ -95,24 +97,30 @@ SyntheticSession simulate_probing(const GFModel& model, const ProbePlan& plan, c
   SyntheticSession s;
   s.object_in_world = o.object_in_world;
   s.registered_in_world = o.object_in_world * o.registration_error;
-  s.camera_in_world = o.camera.camera_in_world;
+  for (const DepthCamera& c : o.cameras) s.camera_in_world.push_back(c.camera_in_world);
   s.observation = o.observation;
   const Eigen::Matrix3Xd rest = rest_positions_m(model);
-  const Eigen::Isometry3d camera_to_registered = s.registered_in_world.inverse() * s.camera_in_world;
-  const Eigen::Isometry3d object_in_camera = s.camera_in_world.inverse() * s.object_in_world;
-  // What the camera sees of a surface (object frame): camera-frame points with depth noise.
-  auto look = [&](const Eigen::Matrix3Xd& surface, Eigen::Matrix3Xd& points, std::vector<int>& vertex) {
+  // What the cameras see of a surface (object frame): per camera, points in its frame
+  // with depth noise.
+  auto look = [&](const Eigen::Matrix3Xd& surface) {
     TriangleMesh m = model.mesh;
     m.vertices = surface;
-    vertex = visible_vertices(m, o.object_in_world, o.camera);
-    points.resize(3, vertex.size());
-    for (size_t k = 0; k < vertex.size(); ++k) {
-      const Eigen::Vector3d xc = object_in_camera * surface.col(vertex[k]);
-      points.col(k) = xc + o.camera.depth_noise_m * gauss(rng) * xc.normalized();
+    std::vector<CameraView> views;
+    for (const DepthCamera& c : o.cameras) {
+      CameraView v;
+      v.vertex = visible_vertices(m, o.object_in_world, c);
+      const Eigen::Isometry3d object_in_camera = c.camera_in_world.inverse() * s.object_in_world;
+      v.points_m.resize(3, v.vertex.size());
+      for (size_t k = 0; k < v.vertex.size(); ++k) {
+        const Eigen::Vector3d xc = object_in_camera * surface.col(v.vertex[k]);
+        v.points_m.col(k) = xc + c.depth_noise_m * gauss(rng) * xc.normalized();
+      }
+      views.push_back(std::move(v));
     }
+    return views;
   };
   s.rest_time_s = o.start_time_s - 0.5 * o.press_period_s;
-  look(rest, s.rest_camera_points_m, s.rest_point_vertex);
+  s.rest_views = look(rest);
   int id = 0;
   for (const ProbeTarget& t : plan.probes) {
     if (!model.has_column(t.vertex))
@@ -135,17 +143,25 @@ SyntheticSession simulate_probing(const GFModel& model, const ProbePlan& plan, c
         p.probe_in_world = o.object_in_world * Eigen::Translation3d(rest.col(t.vertex) + p.displacement_m.col(t.vertex)) *
                            approach_orientation(dir);
 
-        look(rest + p.displacement_m, p.camera_points_m, p.point_vertex);
+        p.views = look(rest + p.displacement_m);
 
         p.record.id = id;
         p.record.vertex = t.vertex;
         p.record.force_n = s.registered_in_world.linear().transpose() * p.force_world_n;
-        const Eigen::Matrix3Xd seen = camera_to_registered * p.camera_points_m;
-        if (o.observation == Observation::Points) {
-          p.record.points_m = seen;
-        } else {
-          for (size_t k = 0; k < p.point_vertex.size(); ++k)
-            p.record.displacements.push_back({p.point_vertex[k], seen.col(k) - rest.col(p.point_vertex[k])});
+        std::vector<char> recorded(model.num_vertices(), 0);
+        for (size_t c = 0; c < p.views.size(); ++c) {
+          const Eigen::Matrix3Xd seen = (s.registered_in_world.inverse() * s.camera_in_world[c]) * p.views[c].points_m;
+          if (o.observation == Observation::Points) {
+            const Eigen::Index n = p.record.points_m.cols();
+            p.record.points_m.conservativeResize(3, n + seen.cols());
+            p.record.points_m.rightCols(seen.cols()) = seen;
+          } else {
+            for (size_t k = 0; k < p.views[c].vertex.size(); ++k) {
+              const int v = p.views[c].vertex[k];
+              if (!recorded[v]) p.record.displacements.push_back({v, seen.col(k) - rest.col(v)});
+              recorded[v] = 1;
+            }
+          }
         }
         s.presses.push_back(std::move(p));
         ++id;

@@ -1,7 +1,8 @@
 // gf_bag_to_measurements: a probing session's bag (probe_bag.h; recorded from a robot with
 // launch/record_probing.launch, or written by gf_synthetic_probe_bag) -> the probe
-// measurement file gf_estimate reads. Each cloud on the cloud topic is one press: it is
-// paired with the wrench closest in time, the probe's pose on tf at the cloud's stamp
+// measurement file gf_estimate reads. Each cloud on the cloud topic is paired with the
+// wrench closest in time (consecutive clouds sharing it, e.g. of several cameras, are one
+// press), the probe's pose on tf at the cloud's stamp
 // names the pressed vertex, and the points go into the object frame through tf (the
 // registered rest pose: the bag's transform, one given here, or ICP of a cloud at rest
 // on the mesh).
@@ -208,6 +209,8 @@ int main(int argc, char** argv) {
 
     ProbeMeasurements out;
     int skipped_no_wrench = 0, skipped_weak = 0, skipped_far = 0;
+    const Wrench* last = nullptr;  // the wrench of the last press: clouds sharing it are one press
+    std::vector<char> recorded;     // its vertices with a disp record
     for (const rosbag::MessageInstance& m : clouds) {
       const auto c = cloud(m);
       const ros::Time t = c->header.stamp;
@@ -220,17 +223,23 @@ int main(int argc, char** argv) {
         ++skipped_weak;
         continue;
       }
-      ProbePress p;
-      p.id = static_cast<int>(out.presses.size());
-      p.force_n = (world_to_object * lookup(world, best->frame, t)).linear() * best->f;
-      const Eigen::Vector3d tip = world_to_object * lookup(world, probe, t).translation();
-      double bd = std::numeric_limits<double>::infinity();
-      for (int v : candidates)
-        if ((mesh_m.vertices.col(v) - tip).norm() < bd) bd = (mesh_m.vertices.col(v) - tip).norm(), p.vertex = v;
-      if (!(bd < 0.5 * spacing[p.vertex])) {  // the tip is not clearly at one candidate
-        ++skipped_far;
-        continue;
+      if (best != last) {  // a new press
+        ProbePress p;
+        p.id = static_cast<int>(out.presses.size());
+        p.force_n = (world_to_object * lookup(world, best->frame, t)).linear() * best->f;
+        const Eigen::Vector3d tip = world_to_object * lookup(world, probe, t).translation();
+        double bd = std::numeric_limits<double>::infinity();
+        for (int v : candidates)
+          if ((mesh_m.vertices.col(v) - tip).norm() < bd) bd = (mesh_m.vertices.col(v) - tip).norm(), p.vertex = v;
+        if (!(bd < 0.5 * spacing[p.vertex])) {  // the tip is not clearly at one candidate
+          ++skipped_far;
+          continue;
+        }
+        out.presses.push_back(std::move(p));
+        recorded.assign(mesh_m.num_vertices(), 0);
+        last = best;
       }
+      ProbePress& p = out.presses.back();
       Eigen::Matrix3Xd pts;
       std::vector<int> ids;
       probe_bag::read_cloud(*c, pts, ids);
@@ -247,16 +256,18 @@ int main(int argc, char** argv) {
       }
       const Eigen::Matrix3Xd seen = (world_to_object * lookup(world, c->header.frame_id, t)) * pts;
       if (ids.empty()) {
-        p.points_m = seen;
-      } else {
+        const Eigen::Index n = p.points_m.cols();
+        p.points_m.conservativeResize(3, n + seen.cols());
+        p.points_m.rightCols(seen.cols()) = seen;
+      } else {  // a vertex seen by several cameras: the first
         for (size_t k = 0; k < ids.size(); ++k) {
           if (ids[k] < 0 || ids[k] >= mesh_m.num_vertices())
             throw std::invalid_argument("cloud at t = " + std::to_string(t.toSec()) + " s: marker vertex " +
                                         std::to_string(ids[k]) + " is outside the mesh");
-          p.displacements.push_back({ids[k], seen.col(k) - mesh_m.vertices.col(ids[k])});
+          if (!recorded[ids[k]]) p.displacements.push_back({ids[k], seen.col(k) - mesh_m.vertices.col(ids[k])});
+          recorded[ids[k]] = 1;
         }
       }
-      out.presses.push_back(std::move(p));
     }
     bag.close();
     if (out.presses.empty())

@@ -1,7 +1,7 @@
 // gf_synthetic_probe_bag: the presses of gf_synthetic_probe (same options, same random
 // draws) written as what a probing robot records (probe_bag.h): per press the probe's
-// WrenchStamped, its pose on /tf, and the camera's PointCloud2; the registered rest pose
-// and the camera as static transforms.
+// WrenchStamped, its pose on /tf, and each camera's PointCloud2 (frames camera, camera_1,
+// ...); the registered rest pose and the cameras as static transforms.
 #include <geometry_msgs/WrenchStamped.h>
 #include <rosbag/bag.h>
 #include <tf2_msgs/TFMessage.h>
@@ -44,11 +44,15 @@ int main(int argc, char** argv) {
       const double t0 = s.rest_time_s;
       tf2_msgs::TFMessage statics;
       statics.transforms.push_back(probe_bag::to_transform(s.registered_in_world, probe_bag::kWorldFrame, probe_bag::kObjectFrame, t0));
-      statics.transforms.push_back(probe_bag::to_transform(s.camera_in_world, probe_bag::kWorldFrame, probe_bag::kCameraFrame, t0));
+      auto camera_frame = [](size_t c) {
+        return c == 0 ? std::string(probe_bag::kCameraFrame) : std::string(probe_bag::kCameraFrame) + "_" + std::to_string(c);
+      };
+      for (size_t c = 0; c < s.camera_in_world.size(); ++c)
+        statics.transforms.push_back(probe_bag::to_transform(s.camera_in_world[c], probe_bag::kWorldFrame, camera_frame(c), t0));
       bag.write("/tf_static", ros::Time(t0), statics);
-      // One frame: the probe's pose and wrench (probe frame) and the camera's cloud.
+      // One frame: the probe's pose and wrench (probe frame) and each camera's cloud.
       auto frame = [&](double time, const Eigen::Isometry3d& probe_in_world, const Eigen::Vector3d& force_world,
-                       const Eigen::Matrix3Xd& points, const std::vector<int>& vertex) {
+                       const std::vector<CameraView>& views) {
         const ros::Time t(time);
         tf2_msgs::TFMessage tf;
         tf.transforms.push_back(probe_bag::to_transform(probe_in_world, probe_bag::kWorldFrame, probe_bag::kProbeFrame, time));
@@ -61,19 +65,21 @@ int main(int argc, char** argv) {
         w.wrench.force.y = f.y();
         w.wrench.force.z = f.z();
         bag.write(wrench_topic, t, w);
-        sensor_msgs::PointCloud2 c =
-            probe_bag::make_cloud(points, s.observation == Observation::Markers ? vertex : std::vector<int>{});
-        c.header.stamp = t;
-        c.header.frame_id = probe_bag::kCameraFrame;
-        bag.write(cloud_topic, t, c);
+        for (size_t k = 0; k < views.size(); ++k) {  // one topic: the bag keeps their order
+          sensor_msgs::PointCloud2 c = probe_bag::make_cloud(
+              views[k].points_m, s.observation == Observation::Markers ? views[k].vertex : std::vector<int>{});
+          c.header.stamp = t;
+          c.header.frame_id = camera_frame(k);
+          bag.write(cloud_topic, t, c);
+        }
       };
       // At rest before the first press: the probe off the surface, no force.
       if (!s.presses.empty()) {
         Eigen::Isometry3d standoff = s.presses.front().probe_in_world;
         standoff.translate(Eigen::Vector3d(0, 0, -0.05));
-        frame(t0, standoff, Eigen::Vector3d::Zero(), s.rest_camera_points_m, s.rest_point_vertex);
+        frame(t0, standoff, Eigen::Vector3d::Zero(), s.rest_views);
       }
-      for (const SyntheticPress& p : s.presses) frame(p.time_s, p.probe_in_world, p.force_world_n, p.camera_points_m, p.point_vertex);
+      for (const SyntheticPress& p : s.presses) frame(p.time_s, p.probe_in_world, p.force_world_n, p.views);
       bag.close();
     });
     std::printf("gf_synthetic_probe_bag: %zu presses written to %s\n", s.presses.size(), args["--output"].c_str());

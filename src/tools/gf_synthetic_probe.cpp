@@ -30,8 +30,8 @@ int main(int argc, char** argv) {
     const SyntheticSession s = simulate_probing(model, plan, cli::synthetic_probing_options(args, model));
     write_probe_measurements(session_measurements(s), args["--output"]);
     size_t seen = 0;
-    for (const SyntheticPress& p : s.presses) seen += p.point_vertex.size();
-    std::printf("gf_synthetic_probe: %zu presses, %.1f vertices seen per press of %d\n", s.presses.size(),
+    for (const SyntheticPress& p : s.presses) seen += p.record.displacements.size() + p.record.points_m.cols();
+    std::printf("gf_synthetic_probe: %zu presses, %.1f observations per press (%d vertices)\n", s.presses.size(),
                 s.presses.empty() ? 0.0 : double(seen) / s.presses.size(), model.num_vertices());
     return 0;
   } catch (const std::exception& e) {

@@ -26,8 +26,9 @@ inline const char* kSyntheticUsage = R"(Real object and robot
 Camera (optical frame: looks along +z)
   --observation markers|points   markers: the seen vertices with their ids (default);
                         points: a depth cloud without correspondences
-  --camera-position x,y,z   in the world (default: above and in front of the object)
-  --camera-target x,y,z     where it looks (default: the object's centre)
+  --camera-position x,y,z[;x,y,z...]   in the world, one per camera (default: one camera
+                        above and in front of the object)
+  --camera-target x,y,z[;x,y,z...]     where each looks (default: the object's centre)
   --fov-x RAD, --fov-y RAD  full fields of view (default 1.0, 0.8)
   --range M             farthest point seen (default 2)
   --depth-noise M       standard deviation of each point's depth in m (default 0)
@@ -75,19 +76,34 @@ inline SyntheticProbingOptions synthetic_probing_options(Args& a, const GFModel&
   const std::string obs = a.count("--observation") ? a["--observation"] : "markers";
   if (obs == "points") o.observation = Observation::Points;
   else if (obs != "markers") throw std::invalid_argument("--observation must be markers or points");
-  number("--fov-x", o.camera.fov_x_rad);
-  number("--fov-y", o.camera.fov_y_rad);
-  number("--range", o.camera.max_range_m);
-  number("--depth-noise", o.camera.depth_noise_m);
+  DepthCamera camera;
+  number("--fov-x", camera.fov_x_rad);
+  number("--fov-y", camera.fov_y_rad);
+  number("--range", camera.max_range_m);
+  number("--depth-noise", camera.depth_noise_m);
   const Eigen::Matrix3Xd rest = rest_positions_m(model);
   const Eigen::Vector3d lo = rest.rowwise().minCoeff(), hi = rest.rowwise().maxCoeff();
   const Eigen::Vector3d centre = o.object_in_world * Eigen::Vector3d(0.5 * (lo + hi));
   const double diag = (hi - lo).norm();
-  const Eigen::Vector3d target = a.count("--camera-target") ? Eigen::Vector3d(to_vector("--camera-target", a["--camera-target"], 3)) : centre;
-  const Eigen::Vector3d eye = a.count("--camera-position")
-                                  ? Eigen::Vector3d(to_vector("--camera-position", a["--camera-position"], 3))
-                                  : Eigen::Vector3d(centre + 2 * diag * Eigen::Vector3d(0, -0.5, 1).normalized());
-  o.camera.camera_in_world = camera_looking_at(eye, target);
+  // ';'-separated points, or the default
+  auto points = [&](const char* k, const Eigen::Vector3d& fallback) {
+    if (!a.count(k)) return std::vector<Eigen::Vector3d>{fallback};
+    std::vector<Eigen::Vector3d> out;
+    std::stringstream ss(a[k]);
+    for (std::string one; std::getline(ss, one, ';');) out.push_back(to_vector(k, one, 3));
+    return out;
+  };
+  const std::vector<Eigen::Vector3d> eyes =
+      points("--camera-position", centre + 2 * diag * Eigen::Vector3d(0, -0.5, 1).normalized());
+  std::vector<Eigen::Vector3d> targets = points("--camera-target", centre);
+  if (targets.size() == 1) targets.resize(eyes.size(), targets[0]);
+  if (targets.size() != eyes.size())
+    throw std::invalid_argument("--camera-target gives " + std::to_string(targets.size()) + " targets for " +
+                                std::to_string(eyes.size()) + " cameras");
+  for (size_t k = 0; k < eyes.size(); ++k) {
+    camera.camera_in_world = camera_looking_at(eyes[k], targets[k]);
+    o.cameras.push_back(camera);
+  }
   return o;
 }
 

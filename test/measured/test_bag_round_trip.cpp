@@ -1,7 +1,7 @@
 // The ROS side of the pipeline through its tools: a plan as PoseArray, the synthetic robot
 // as a bag, the bag converted back. The converted measurements must equal the ROS-free
 // synthetic output (same presses, vertices, forces and observations to round-off), with
-// the object, the camera and the registration error all away from the identity.
+// the object, two cameras and the registration error all away from the identity.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -34,7 +34,7 @@ const std::string& model_and_plan() {
 
 const char* kScene =
     " --directions 3 --shear-modulus 1e5 --object-pose 0.4,-0.1,0.7,0.1,-0.2,0.5 --registration-error 0.002,-0.001,0.0005,0.01,0,-0.02"
-    " --camera-position 0.5,-0.35,1.0 --camera-target 0.4,-0.1,0.7 --fov-x 1.2 --fov-y 1.0";
+    " --camera-position '0.5,-0.35,1.0;0.4,0.3,0.5' --camera-target 0.4,-0.1,0.7 --fov-x 1.2 --fov-y 1.0";
 
 void expect_same(const ProbeMeasurements& a, const ProbeMeasurements& b) {
   ASSERT_EQ(a.presses.size(), b.presses.size());
@@ -76,11 +76,14 @@ TEST(BagRoundTrip, ConvertedBagEqualsTheRosFreeSyntheticOutput) {
     else EXPECT_GT(a.presses[0].points_m.cols(), 0);
     expect_same(a, b);
   }
-  // --stride 3 keeps every third point of each cloud.
-  const test::ToolRun thin = test::run(std::string(DGF_GF_BAG_TO_MEASUREMENTS) + " --bag " + tmp("points.bag") + " --model " +
+  // --stride 3 keeps every third point of each cloud (one camera here).
+  const std::string one = " --model " + model + " --plan " + tmp("plan.yaml") + " --shear-modulus 1e5 --observation points";
+  ASSERT_EQ(test::run(std::string(DGF_GF_SYNTHETIC_PROBE) + one + " --output " + tmp("one.txt")).status, 0);
+  ASSERT_EQ(test::run(std::string(DGF_GF_SYNTHETIC_PROBE_BAG) + one + " --output " + tmp("one.bag")).status, 0);
+  const test::ToolRun thin = test::run(std::string(DGF_GF_BAG_TO_MEASUREMENTS) + " --bag " + tmp("one.bag") + " --model " +
                                        model + " --plan " + tmp("plan.yaml") + " --stride 3 --output " + tmp("thin.txt"));
   ASSERT_EQ(thin.status, 0) << thin.output;
-  const ProbeMeasurements all = read_probe_measurements(tmp("points.txt"), n), few = read_probe_measurements(tmp("thin.txt"), n);
+  const ProbeMeasurements all = read_probe_measurements(tmp("one.txt"), n), few = read_probe_measurements(tmp("thin.txt"), n);
   ASSERT_EQ(all.presses.size(), few.presses.size());
   for (size_t k = 0; k < all.presses.size(); ++k) {
     const Eigen::Matrix3Xd& p = all.presses[k].points_m;

@@ -4,7 +4,9 @@
 // registration error and noise show up as stated.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "../core/fixtures.h"
 #include "deformable_gf/measured/synthetic_probing.h"
@@ -24,7 +26,9 @@ ProbePlan nodule_plan(const GFModel& m, int level, PressSpec press) {
 SyntheticProbingOptions nodule_options() {
   SyntheticProbingOptions o;
   o.shear_modulus_pa = kG;
-  o.camera.camera_in_world = camera_looking_at(Eigen::Vector3d(0, -0.12, 0.2), Eigen::Vector3d::Zero());
+  DepthCamera c;
+  c.camera_in_world = camera_looking_at(Eigen::Vector3d(0, -0.12, 0.2), Eigen::Vector3d::Zero());
+  o.cameras = {c};
   return o;
 }
 
@@ -82,6 +86,36 @@ TEST(SyntheticProbing, DisplacementsAreTheFemSolutionForTheForce) {
   EXPECT_GT(std::abs(dirs.determinant()), 0.01);
 }
 
+// Six cameras around the nodule see every free vertex: each press is observed in full,
+// the first camera's view of a vertex seen twice, and every vertex's record is the truth.
+TEST(SyntheticProbing, CamerasAllAroundObserveEveryVertex) {
+  const GFModel& m = *test::nodule_fixture(2, GFPrecision::Float64).model;
+  const ProbePlan plan = nodule_plan(m, 1, {PressSpec::Kind::Force, 1.0});
+  SyntheticProbingOptions o = nodule_options();
+  o.cameras.clear();
+  for (const Eigen::Vector3d& eye : {Eigen::Vector3d(0.3, 0, 0.01), Eigen::Vector3d(-0.3, 0, 0.01), Eigen::Vector3d(0, 0.3, 0.01),
+                                    Eigen::Vector3d(0, -0.3, 0.01), Eigen::Vector3d(0.01, 0, 0.3), Eigen::Vector3d(0.01, 0, -0.3)}) {
+    DepthCamera c;
+    c.camera_in_world = camera_looking_at(eye, Eigen::Vector3d::Zero());
+    o.cameras.push_back(c);
+  }
+  const SyntheticSession s = simulate_probing(m, plan, o);
+  ASSERT_EQ(s.camera_in_world.size(), 6u);
+  for (const SyntheticPress& p : s.presses) {
+    ASSERT_EQ(p.views.size(), 6u);
+    std::vector<int> seen;
+    for (const ObservedDisplacement& od : p.record.displacements) {
+      seen.push_back(od.vertex);
+      EXPECT_LT((od.u_m - p.displacement_m.col(od.vertex)).norm(), 1e-15) << "vertex " << od.vertex;
+    }
+    std::sort(seen.begin(), seen.end());
+    EXPECT_TRUE(std::adjacent_find(seen.begin(), seen.end()) == seen.end()) << "a vertex recorded twice";
+    std::vector<int> all(m.num_vertices());
+    std::iota(all.begin(), all.end(), 0);
+    EXPECT_EQ(seen, all);
+  }
+}
+
 TEST(SyntheticProbing, DepthPressesMoveTheVertexByTheDepth) {
   const GFModel& m = *test::nodule_fixture(2, GFPrecision::Float64).model;
   const ProbePlan plan = nodule_plan(m, 1, {PressSpec::Kind::Depth, 0.002});
@@ -122,16 +156,17 @@ TEST(SyntheticProbing, RegistrationErrorAndNoiseShowAsStated) {
   // Depth noise: each point stays on the ray from the camera through its vertex.
   o.force_noise_n = 0;
   o.repeats = 1;
-  o.camera.depth_noise_m = 1e-3;
+  o.cameras[0].depth_noise_m = 1e-3;
   const SyntheticSession deep = simulate_probing(m, plan, o);
   double dsq = 0;
   int dn = 0;
-  const Eigen::Isometry3d cam_inv = o.camera.camera_in_world.inverse();
+  const Eigen::Isometry3d cam_inv = o.cameras[0].camera_in_world.inverse();
   for (const SyntheticPress& p : deep.presses)
-    for (size_t k = 0; k < p.point_vertex.size(); ++k) {
-      const Eigen::Vector3d truth = cam_inv * (rest.col(p.point_vertex[k]) + p.displacement_m.col(p.point_vertex[k]));
-      EXPECT_LT(truth.normalized().cross(p.camera_points_m.col(k).normalized()).norm(), 1e-12);
-      dsq += std::pow(p.camera_points_m.col(k).norm() - truth.norm(), 2), ++dn;
+    for (size_t k = 0; k < p.views[0].vertex.size(); ++k) {
+      const int v = p.views[0].vertex[k];
+      const Eigen::Vector3d truth = cam_inv * (rest.col(v) + p.displacement_m.col(v)), seen = p.views[0].points_m.col(k);
+      EXPECT_LT(truth.normalized().cross(seen.normalized()).norm(), 1e-12);
+      dsq += std::pow(seen.norm() - truth.norm(), 2), ++dn;
     }
   ASSERT_GT(dn, 100);
   EXPECT_NEAR(std::sqrt(dsq / dn), 1e-3, 1e-3 * 4 / std::sqrt(2.0 * dn));
@@ -204,13 +239,15 @@ TEST(SyntheticProbing, CameraSeesOnlyFrontFacingUnoccludedVerticesInItsView) {
 TEST(SyntheticProbing, BadInputIsRefused) {
   const GFModel& m = *test::nodule_fixture(2, GFPrecision::Float64).model;
   ProbePlan plan = nodule_plan(m, 1, {PressSpec::Kind::Force, 1.0});
-  SyntheticProbingOptions o;
+  SyntheticProbingOptions o = nodule_options();
   test::expect_msg([&] { o.shear_modulus_pa = -1; simulate_probing(m, plan, o); }, "shear modulus");
-  o = {};
+  o = nodule_options();
   test::expect_msg([&] { o.directions = 2; simulate_probing(m, plan, o); }, "directions");
-  o = {};
-  test::expect_msg([&] { o.camera.fov_x_rad = 4; simulate_probing(m, plan, o); }, "field of view");
-  o = {};
+  o = nodule_options();
+  test::expect_msg([&] { o.cameras.clear(); simulate_probing(m, plan, o); }, "at least one camera");
+  o = nodule_options();
+  test::expect_msg([&] { o.cameras[0].fov_x_rad = 4; simulate_probing(m, plan, o); }, "field of view");
+  o = nodule_options();
   ProbePlan other = plan;
   other.num_vertices += 1;
   test::expect_msg([&] { simulate_probing(m, other, o); }, "plan is for a mesh");

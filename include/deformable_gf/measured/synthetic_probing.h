@@ -47,11 +47,18 @@ struct SyntheticProbingOptions {
   Eigen::Isometry3d object_in_world = Eigen::Isometry3d::Identity();  ///< true rest pose
   /// registered rest pose = object_in_world * registration_error (identity: exact)
   Eigen::Isometry3d registration_error = Eigen::Isometry3d::Identity();
-  DepthCamera camera;
+  /// The cameras (at least one); a press is seen by all of them at once.
+  std::vector<DepthCamera> cameras;
   Observation observation = Observation::Markers;
   std::uint32_t seed = 1;
   double start_time_s = 10.0;       ///< time of the first press (> half a period: the rest view comes first)
   double press_period_s = 2.0;      ///< between presses
+};
+
+/// What one camera saw: points in its frame, and the vertex of each.
+struct CameraView {
+  Eigen::Matrix3Xd points_m;
+  std::vector<int> vertex;
 };
 
 /// One simulated press: what the robot's sensors report, and the object-frame record.
@@ -62,20 +69,18 @@ struct SyntheticPress {
   Eigen::Vector3d force_world_n = Eigen::Vector3d::Zero(); ///< as the force sensor reports it (noisy), world frame
   Eigen::Isometry3d probe_in_world = Eigen::Isometry3d::Identity();  ///< the tip on the deformed vertex
   Eigen::Matrix3Xd displacement_m;           ///< true displacement of every vertex, object frame
-  Eigen::Matrix3Xd camera_points_m;          ///< what the camera saw, camera frame
-  std::vector<int> point_vertex;             ///< vertex of each camera point
+  std::vector<CameraView> views;             ///< what each camera saw
 };
 
 struct SyntheticSession {
   Eigen::Isometry3d object_in_world = Eigen::Isometry3d::Identity();      ///< true
   Eigen::Isometry3d registered_in_world = Eigen::Isometry3d::Identity();  ///< what the robot believes
-  Eigen::Isometry3d camera_in_world = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Isometry3d> camera_in_world;  ///< per camera
   Observation observation = Observation::Markers;
-  /// Before the first press, the camera's view of the object at rest (for registering
-  /// its pose), camera frame, half a press period before the first press.
+  /// Before the first press, the cameras' views of the object at rest (for registering
+  /// its pose), half a press period before the first press.
   double rest_time_s = 0;
-  Eigen::Matrix3Xd rest_camera_points_m;
-  std::vector<int> rest_point_vertex;
+  std::vector<CameraView> rest_views;
   std::vector<SyntheticPress> presses;
 };
 
@@ -96,7 +101,8 @@ std::vector<int> visible_vertices(const TriangleMesh& surface_m, const Eigen::Is
 /// (perpendicular to the world z axis). Throws std::invalid_argument when they coincide.
 Eigen::Isometry3d camera_looking_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
 
-/// Simulates the presses of `plan` (in its order; force presses at the plan's force, depth
+/// Simulates the presses of `plan` (in its order; a vertex seen by several cameras is
+/// recorded from the first of them; force presses at the plan's force, depth
 /// presses at the force that moves the pressed vertex by the depth along the approach).
 /// Throws std::invalid_argument for a plan made for another mesh, a held or column-less
 /// vertex, or bad options.
