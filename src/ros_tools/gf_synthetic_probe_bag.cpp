@@ -19,14 +19,16 @@ using namespace deformable_gf;
 int main(int argc, char** argv) {
   try {
     std::vector<std::string> options = cli::synthetic_options();
-    for (const char* o : {"--output", "--wrench-topic", "--cloud-topic"}) options.push_back(o);
+    for (const char* o : {"--output", "--wrench-topic", "--cloud-topic", "--cloud-lag"}) options.push_back(o);
     auto args = cli::parse(argc, argv, {"--help"}, options);
     if (args.count("--help") || argc == 1) {
       std::cout << "usage: gf_synthetic_probe_bag --model FILE --plan FILE --output FILE.bag [options]\n\n"
                 << cli::kSyntheticUsage
                 << "Output\n  --output FILE         the bag\n"
                    "  --wrench-topic T      (default " << probe_bag::kWrenchTopic << ")\n"
-                   "  --cloud-topic T       (default " << probe_bag::kCloudTopic << ")\n";
+                   "  --cloud-topic T       (default " << probe_bag::kCloudTopic << ")\n"
+                   "  --cloud-lag S         the clouds are stamped S seconds after the wrench (camera latency;\n"
+                   "                        the probe holds its pose on tf meanwhile; default 0)\n";
       return args.count("--help") ? 0 : 2;
     }
     if (!args.positional.empty()) throw std::invalid_argument("unexpected argument '" + args.positional[0] + "'");
@@ -35,9 +37,12 @@ int main(int argc, char** argv) {
     cli::check_output(args["--output"], {args["--model"], args["--plan"]}, false);
     const std::string wrench_topic = args.count("--wrench-topic") ? args["--wrench-topic"] : probe_bag::kWrenchTopic;
     const std::string cloud_topic = args.count("--cloud-topic") ? args["--cloud-topic"] : probe_bag::kCloudTopic;
+    const double lag = args.count("--cloud-lag") ? cli::to_double("--cloud-lag", args["--cloud-lag"]) : 0.0;
     const GFModel model = load_model(args["--model"]);
     const ProbePlan plan = read_probe_plan(args["--plan"]);
     const SyntheticSession s = simulate_probing(model, plan, cli::synthetic_probing_options(args, model));
+    if (!(lag >= 0) || !(lag < 0.5 * (s.presses.size() > 1 ? s.presses[1].time_s - s.presses[0].time_s : 1.0)))
+      throw std::invalid_argument("--cloud-lag must be >= 0 and below half the press period");
 
     write_atomically(args["--output"], [&](const std::string& tmp) {
       rosbag::Bag bag(tmp, rosbag::bagmode::Write);
@@ -57,6 +62,10 @@ int main(int argc, char** argv) {
         tf2_msgs::TFMessage tf;
         tf.transforms.push_back(probe_bag::to_transform(probe_in_world, probe_bag::kWorldFrame, probe_bag::kProbeFrame, time));
         bag.write("/tf", t, tf);
+        if (lag > 0) {  // still there when the camera's frame is taken
+          tf.transforms[0].header.stamp = ros::Time(time + lag);
+          bag.write("/tf", ros::Time(time + lag), tf);
+        }
         geometry_msgs::WrenchStamped w;
         w.header.stamp = t;
         w.header.frame_id = probe_bag::kProbeFrame;
@@ -68,9 +77,9 @@ int main(int argc, char** argv) {
         for (size_t k = 0; k < views.size(); ++k) {  // one topic: the bag keeps their order
           sensor_msgs::PointCloud2 c = probe_bag::make_cloud(
               views[k].points_m, s.observation == Observation::Markers ? views[k].vertex : std::vector<int>{});
-          c.header.stamp = t;
+          c.header.stamp = ros::Time(time + lag);
           c.header.frame_id = camera_frame(k);
-          bag.write(cloud_topic, t, c);
+          bag.write(cloud_topic, c.header.stamp, c);
         }
       };
       // At rest before the first press: the probe off the surface, no force.

@@ -76,6 +76,20 @@ TEST(BagRoundTrip, ConvertedBagEqualsTheRosFreeSyntheticOutput) {
     else EXPECT_GT(a.presses[0].points_m.cols(), 0);
     expect_same(a, b);
   }
+  // Association by time: clouds 20 ms after their wrench still pair with it (--max-dt
+  // 0.05 s), and give the same measurements; 40 ms is refused with --max-dt 0.03.
+  const std::string lagged = " --model " + model + " --plan " + tmp("plan.yaml") + kScene + " --observation markers";
+  ASSERT_EQ(test::run(std::string(DGF_GF_SYNTHETIC_PROBE_BAG) + lagged + " --cloud-lag 0.02 --output " + tmp("lag.bag")).status, 0);
+  const test::ToolRun lag = test::run(std::string(DGF_GF_BAG_TO_MEASUREMENTS) + " --bag " + tmp("lag.bag") + " --model " + model +
+                                      " --plan " + tmp("plan.yaml") + " --output " + tmp("lag.txt"));
+  ASSERT_EQ(lag.status, 0) << lag.output;
+  expect_same(read_probe_measurements(tmp("markers.txt"), n), read_probe_measurements(tmp("lag.txt"), n));
+  ASSERT_EQ(test::run(std::string(DGF_GF_SYNTHETIC_PROBE_BAG) + lagged + " --cloud-lag 0.04 --output " + tmp("lag2.bag")).status, 0);
+  const test::ToolRun late = test::run(std::string(DGF_GF_BAG_TO_MEASUREMENTS) + " --bag " + tmp("lag2.bag") + " --model " + model +
+                                       " --plan " + tmp("plan.yaml") + " --max-dt 0.03 --output " + tmp("lag2.txt"));
+  EXPECT_NE(late.status, 0);
+  EXPECT_NE(late.output.find("no press found"), std::string::npos) << late.output;
+
   // --stride 3 keeps every third point of each cloud (one camera here).
   const std::string one = " --model " + model + " --plan " + tmp("plan.yaml") + " --shear-modulus 1e5 --observation points";
   ASSERT_EQ(test::run(std::string(DGF_GF_SYNTHETIC_PROBE) + one + " --output " + tmp("one.txt")).status, 0);
