@@ -25,6 +25,10 @@ void check_options(const SyntheticProbingOptions& o) {
     positive(c.fov_x_rad, "the horizontal field of view");
     positive(c.fov_y_rad, "the vertical field of view");
     if (c.fov_x_rad >= M_PI || c.fov_y_rad >= M_PI) throw std::invalid_argument("a field of view must be below pi");
+    if (c.width < 0 || c.height < 0 || (c.width > 0) != (c.height > 0))
+      throw std::invalid_argument("a depth image needs both width and height (or neither)");
+    if (c.width > 0 && o.observation == Observation::Markers)
+      throw std::invalid_argument("a depth image gives points, not markers (use Observation::Points)");
   }
   positive(o.press_period_s, "the press period");
   positive(o.start_time_s - 0.5 * o.press_period_s, "the start time less half the press period (the rest view's time)");
@@ -75,6 +79,26 @@ std::vector<int> visible_vertices(const TriangleMesh& surface_m, const Eigen::Is
   return out;
 }
 
+Eigen::Matrix3Xd depth_image(const TriangleMesh& surface_m, const Eigen::Isometry3d& object_in_world,
+                             const DepthCamera& camera) {
+  if (camera.width < 1 || camera.height < 1) throw std::invalid_argument("a depth image needs width and height >= 1");
+  const SurfaceRayCaster caster(surface_m, 1.0);
+  const Eigen::Isometry3d camera_in_object = object_in_world.inverse() * camera.camera_in_world;
+  const double tx = std::tan(camera.fov_x_rad / 2), ty = std::tan(camera.fov_y_rad / 2);
+  std::vector<Eigen::Vector3d> hits;
+  for (int j = 0; j < camera.height; ++j)
+    for (int i = 0; i < camera.width; ++i) {
+      const Eigen::Vector3d ray = Eigen::Vector3d(tx * (2 * (i + 0.5) / camera.width - 1),
+                                                  ty * (2 * (j + 0.5) / camera.height - 1), 1).normalized();
+      const auto hit = caster.first_hit(camera_in_object.translation(),
+                                        camera_in_object * Eigen::Vector3d(ray * camera.max_range_m));
+      if (hit && hit->entering) hits.push_back(camera_in_object.inverse() * hit->position_m);
+    }
+  Eigen::Matrix3Xd out(3, hits.size());
+  for (size_t k = 0; k < hits.size(); ++k) out.col(k) = hits[k];
+  return out;
+}
+
 Eigen::Isometry3d camera_looking_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
   const Eigen::Vector3d z = (target - eye).normalized();
   if (!z.allFinite()) throw std::invalid_argument("the camera position and target coincide");
@@ -108,13 +132,16 @@ SyntheticSession simulate_probing(const GFModel& model, const ProbePlan& plan, c
     std::vector<CameraView> views;
     for (const DepthCamera& c : o.cameras) {
       CameraView v;
-      v.vertex = visible_vertices(m, o.object_in_world, c);
-      const Eigen::Isometry3d object_in_camera = c.camera_in_world.inverse() * s.object_in_world;
-      v.points_m.resize(3, v.vertex.size());
-      for (size_t k = 0; k < v.vertex.size(); ++k) {
-        const Eigen::Vector3d xc = object_in_camera * surface.col(v.vertex[k]);
-        v.points_m.col(k) = xc + c.depth_noise_m * gauss(rng) * xc.normalized();
+      if (c.width > 0) {
+        v.points_m = depth_image(m, o.object_in_world, c);
+      } else {
+        v.vertex = visible_vertices(m, o.object_in_world, c);
+        const Eigen::Isometry3d object_in_camera = c.camera_in_world.inverse() * s.object_in_world;
+        v.points_m.resize(3, v.vertex.size());
+        for (size_t k = 0; k < v.vertex.size(); ++k) v.points_m.col(k) = object_in_camera * surface.col(v.vertex[k]);
       }
+      for (Eigen::Index k = 0; k < v.points_m.cols(); ++k)
+        v.points_m.col(k) += c.depth_noise_m * gauss(rng) * v.points_m.col(k).normalized();
       views.push_back(std::move(v));
     }
     return views;

@@ -32,13 +32,15 @@ Camera (optical frame: looks along +z)
   --fov-x RAD, --fov-y RAD  full fields of view (default 1.0, 0.8)
   --range M             farthest point seen (default 2)
   --depth-noise M       standard deviation of each point's depth in m (default 0)
+  --image WxH           with --observation points: a depth image of W x H pixels (one point
+                        where each pixel's ray enters the surface) instead of the seen vertices
 )";
 
 inline const std::vector<std::string>& synthetic_options() {
   static const std::vector<std::string> o{
       "--model", "--plan", "--shear-modulus", "--directions", "--tilt", "--repeats", "--force-noise", "--object-pose",
       "--registration-error", "--period", "--seed", "--observation", "--camera-position", "--camera-target", "--fov-x",
-      "--fov-y", "--range", "--depth-noise"};
+      "--fov-y", "--range", "--depth-noise", "--image"};
   return o;
 }
 
@@ -81,6 +83,14 @@ inline SyntheticProbingOptions synthetic_probing_options(Args& a, const GFModel&
   number("--fov-y", camera.fov_y_rad);
   number("--range", camera.max_range_m);
   number("--depth-noise", camera.depth_noise_m);
+  if (a.count("--image")) {
+    const std::string img = a["--image"];
+    const size_t x = img.find('x');
+    if (x == std::string::npos) throw std::invalid_argument("--image takes WxH, e.g. 64x48, got '" + img + "'");
+    camera.width = to_int("--image", img.substr(0, x));
+    camera.height = to_int("--image", img.substr(x + 1));
+    if (camera.width < 1 || camera.height < 1) throw std::invalid_argument("--image needs positive W and H");
+  }
   const Eigen::Matrix3Xd rest = rest_positions_m(model);
   const Eigen::Vector3d lo = rest.rowwise().minCoeff(), hi = rest.rowwise().maxCoeff();
   const Eigen::Vector3d centre = o.object_in_world * Eigen::Vector3d(0.5 * (lo + hi));

@@ -60,8 +60,10 @@ void expect_same(const ProbeMeasurements& a, const ProbeMeasurements& b) {
 TEST(BagRoundTrip, ConvertedBagEqualsTheRosFreeSyntheticOutput) {
   const std::string model = model_and_plan();
   const int n = load_model(model).num_vertices();
-  for (const std::string obs : {"markers", "points"}) {
-    const std::string common = " --model " + model + " --plan " + tmp("plan.yaml") + kScene + " --observation " + obs;
+  const std::vector<std::pair<std::string, std::string>> kinds{
+      {"markers", " --observation markers"}, {"points", " --observation points"}, {"image", " --observation points --image 48x36"}};
+  for (const auto& [obs, how] : kinds) {
+    const std::string common = " --model " + model + " --plan " + tmp("plan.yaml") + kScene + how;
     const test::ToolRun direct = test::run(std::string(DGF_GF_SYNTHETIC_PROBE) + common + " --output " + tmp(obs + ".txt"));
     ASSERT_EQ(direct.status, 0) << direct.output;
     const test::ToolRun bag = test::run(std::string(DGF_GF_SYNTHETIC_PROBE_BAG) + common + " --output " + tmp(obs + ".bag"));

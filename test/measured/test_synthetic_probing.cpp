@@ -236,6 +236,47 @@ TEST(SyntheticProbing, CameraSeesOnlyFrontFacingUnoccludedVerticesInItsView) {
   EXPECT_FALSE(visible_vertices(big, Eigen::Isometry3d::Identity(), near).empty());
 }
 
+// A depth image of a sphere: every pixel whose ray passes inside the polyhedron's inscribed
+// ball hits, none whose ray misses the circumscribed ball does, and each hit lies on the
+// polyhedron (between the two balls), on its pixel's ray.
+TEST(SyntheticProbing, DepthImageOfASphere) {
+  const double R = 0.05;
+  const Eigen::Vector3d c(0.01, -0.02, 0.0);
+  const TriangleMesh ball = sphere_mesh(3, R, c);
+  double inradius = R;
+  for (int f = 0; f < ball.num_faces(); ++f) {
+    const Eigen::Vector3d a = ball.vertices.col(ball.faces(0, f)), b = ball.vertices.col(ball.faces(1, f)),
+                          d = ball.vertices.col(ball.faces(2, f));
+    inradius = std::min(inradius, std::abs((a - c).dot((b - a).cross(d - a).normalized())));
+  }
+  DepthCamera cam;
+  cam.camera_in_world = camera_looking_at(Eigen::Vector3d(0.05, -0.1, 0.25), c);
+  cam.fov_x_rad = 0.5;
+  cam.fov_y_rad = 0.4;
+  cam.width = 40;
+  cam.height = 32;
+  const Eigen::Matrix3Xd img = depth_image(ball, Eigen::Isometry3d::Identity(), cam);
+  const Eigen::Vector3d eye = cam.camera_in_world.translation();
+  int surely_hit = 0, maybe = 0;
+  for (int j = 0; j < cam.height; ++j)
+    for (int i = 0; i < cam.width; ++i) {
+      const Eigen::Vector3d ray = cam.camera_in_world.linear() *
+                                  Eigen::Vector3d(std::tan(0.25) * (2 * (i + 0.5) / 40 - 1), std::tan(0.2) * (2 * (j + 0.5) / 32 - 1), 1).normalized();
+      const double miss = (c - eye - ray * ray.dot(c - eye)).norm();  // distance of the centre from the ray
+      surely_hit += miss < inradius;
+      maybe += miss < inradius || miss < R;
+    }
+  EXPECT_GE(img.cols(), surely_hit);
+  EXPECT_LE(img.cols(), maybe);
+  EXPECT_GT(surely_hit, 100);
+  for (Eigen::Index k = 0; k < img.cols(); ++k) {
+    const Eigen::Vector3d x = cam.camera_in_world * Eigen::Vector3d(img.col(k));
+    EXPECT_GE((x - c).norm(), inradius - 1e-12);
+    EXPECT_LE((x - c).norm(), R + 1e-12);
+    EXPECT_GT((eye - x).dot(x - c), 0) << "a hit on the far side";
+  }
+}
+
 TEST(SyntheticProbing, BadInputIsRefused) {
   const GFModel& m = *test::nodule_fixture(2, GFPrecision::Float64).model;
   ProbePlan plan = nodule_plan(m, 1, {PressSpec::Kind::Force, 1.0});
@@ -247,6 +288,8 @@ TEST(SyntheticProbing, BadInputIsRefused) {
   test::expect_msg([&] { o.cameras.clear(); simulate_probing(m, plan, o); }, "at least one camera");
   o = nodule_options();
   test::expect_msg([&] { o.cameras[0].fov_x_rad = 4; simulate_probing(m, plan, o); }, "field of view");
+  o = nodule_options();
+  test::expect_msg([&] { o.cameras[0].width = o.cameras[0].height = 8; simulate_probing(m, plan, o); }, "not markers");
   o = nodule_options();
   ProbePlan other = plan;
   other.num_vertices += 1;

@@ -29,6 +29,10 @@ struct DepthCamera {
   double fov_y_rad = 0.8;       ///< full vertical field of view (about the camera's x axis)
   double max_range_m = 2.0;     ///< farther points are not seen
   double depth_noise_m = 0;     ///< standard deviation of each point's depth along its ray
+  /// Pixels of a depth image (Observation::Points): one ray per pixel of a pinhole camera
+  /// with these fields of view, a point where it first enters the surface. 0: the points
+  /// are the visible vertices instead.
+  int width = 0, height = 0;
 };
 
 enum class Observation {
@@ -96,6 +100,12 @@ Eigen::Matrix3Xd press_displacement(const GFModel& model, double shear_modulus_p
 /// camera to just short of the vertex). Ascending.
 std::vector<int> visible_vertices(const TriangleMesh& surface_m, const Eigen::Isometry3d& object_in_world,
                                   const DepthCamera& camera);
+
+/// The depth image of `surface_m` (object frame, metres; in the world at `object_in_world`)
+/// that `camera` (width x height pixels) takes, noise-free: per pixel whose ray enters the
+/// surface within range, the entry point (Bullet ray test), camera frame, row by row.
+Eigen::Matrix3Xd depth_image(const TriangleMesh& surface_m, const Eigen::Isometry3d& object_in_world,
+                             const DepthCamera& camera);
 
 /// A camera pose at `eye` looking at `target` (its +z axis), its image x axis horizontal
 /// (perpendicular to the world z axis). Throws std::invalid_argument when they coincide.
