@@ -1,14 +1,15 @@
 // A synthetic probing robot (thesis 6.2: measuring GFs without a robot): a GF model
 // plays the real object. Each press applies a point force at a vertex (with sensor
-// noise), the surface moves by the model's GF columns times the force, and a depth
-// camera sees the deformed surface: the vertices it can see (inside its field of view
-// and range, not back-facing, not occluded: Bullet ray tests on the deformed surface),
-// with depth noise along each ray. The robot knows the object's rest pose only up to a
-// registration error, so what it records in the object frame carries that error.
+// noise), the surface moves by the model's GF columns times the force, and depth
+// cameras see the deformed surface: the vertices each can see (inside its field of view
+// and range, not back-facing, not occluded: Bullet ray tests on the deformed surface), or
+// a depth image (a point where each pixel's ray enters the surface), with depth noise
+// along each ray. The robot knows the object's rest pose only up to a registration
+// error, so what it records in the object frame carries that error.
 //
 // Frames: "world" (the robot's base), the object (its rest mesh, metres) at
-// object_in_world, the camera at camera_in_world looking along its +z axis, the probe
-// tip at probe_in_world with its z axis along the direction of motion.
+// object_in_world, each camera at its camera_in_world looking along its +z axis, the
+// probe tip at probe_in_world with its z axis along the direction of motion.
 #pragma once
 
 #include <Eigen/Core>
