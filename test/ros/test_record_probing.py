@@ -87,7 +87,7 @@ class RecordProbingTest(unittest.TestCase):
                     pubs[topic].publish(msg)
                     sent += 1
                 time.sleep(0.01)
-        time.sleep(0.5)  # the last messages reach the recorder
+        time.sleep(2.0)  # the last messages reach the recorder, also on a loaded machine
 
         recorder.stop(self, "/test_record_probing", RECORDER, bag_path)
         with rosbag.Bag(bag_path) as bag:
