@@ -10,7 +10,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp roslib std_msgs std_srvs geometry_msgs visualization_msgs shape_msgs diagnostic_msgs
-  tf2 tf2_ros tf2_eigen rosbag message_generation)
+  tf2 tf2_ros tf2_eigen tf2_msgs sensor_msgs rosbag message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(assimp REQUIRED)
@@ -140,8 +140,10 @@ add_library(deformable_gf_measured
   src/measured/odd_vertex_inference.cpp
   src/measured/fixed_region.cpp
   src/measured/measured_model.cpp
+  src/measured/probe_plan.cpp
+  src/measured/synthetic_probing.cpp
 )
-target_link_libraries(deformable_gf_measured PUBLIC deformable_gf_contact deformable_gf_core)
+target_link_libraries(deformable_gf_measured PUBLIC deformable_gf_contact deformable_gf_core PRIVATE yaml-cpp)
 
 # command-line tools
 add_executable(gf_precompute src/tools/gf_precompute.cpp)
@@ -342,6 +344,7 @@ include(cmake/remesh.cmake)
 include(cmake/wavelets.cmake)
 include(cmake/model_kinds.cmake)
 include(cmake/hier.cmake)
+include(cmake/measured_pipeline.cmake)
 
 # ---------------------------------------------------------------------------
 # install space: the libraries and headers other packages build against, the node and
@@ -356,5 +359,5 @@ install(TARGETS deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compre
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config urdf rviz data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES ${DGF_DEFAULT_MODEL} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/models)
-catkin_install_python(PROGRAMS scripts/play_contact_bag.py scripts/make_tool_bag.py
+catkin_install_python(PROGRAMS scripts/play_contact_bag.py scripts/make_tool_bag.py scripts/publish_rest_pose.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

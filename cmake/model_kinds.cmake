@@ -19,6 +19,9 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDS gf_precompute
     COMMENT "Precomputing the nodule's level-2 hierarchical GFs for the rostests")
   add_custom_target(test_models DEPENDS ${DGF_MODEL_wavelet} ${DGF_MODEL_hierarchical})
+  # the default model's rule must run in its own target first: a file that two targets
+  # make concurrently is made twice (the partial-file race of gf_precompute)
+  add_dependencies(test_models default_model)
   add_dependencies(tests test_models)
   add_dependencies(test_simulation test_models)
   target_compile_definitions(test_simulation PRIVATE DGF_TEST_MODELS="${DGF_TEST_MODELS}")

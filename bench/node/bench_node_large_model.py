@@ -13,7 +13,8 @@ config/tools_probe.yaml posed by /phantom/pose, ~model_path MODEL), then:
 Prints a Markdown report; --out DIR also writes DIR/node_large_model.md. Exits non-zero
 when the measurement fails (the node dies, no topology, no wrench, no contact force).
 
-  bench/node/bench_node_large_model.py --model ~/.cache/deformable_gf/models/bunny65538_fem_h1.h5
+  bench/node/bench_node_large_model.py --model ~/.cache/deformable_gf/models/bunny65538_fem_h1.h5 \
+      --param indefinite_model=symmetrize
 """
 import argparse
 import os
@@ -44,6 +45,9 @@ def run(a, procs, env, tmp, node_bin):
             bn.rosparam.upload_params(pns, params)
     bn.rospy.set_param(bn.SIM + "/model_path", os.path.abspath(a.model))
     bn.rospy.set_param(bn.SIM + "/haptic_rate", bn.RATE)
+    for kv in a.param:
+        key, _, value = kv.partition("=")
+        bn.rospy.set_param(bn.SIM + "/" + key.strip(), bn.yaml.safe_load(value))
     got = []
     sub = bn.rospy.Subscriber(bn.SIM + "/surface_topology", bn.SurfaceTopology, lambda m: got.append(m))
     logs = bn.Logs()
@@ -99,6 +103,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--model", required=True, help="GF model file")
     ap.add_argument("--out", help="write OUT/node_large_model.md")
+    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                    help="a node parameter (YAML value), after the config files; e.g. indefinite_model=symmetrize")
     ap.add_argument("--timeout", type=float, default=1800.0, help="[s] for the load")
     ap.add_argument("--bin", help="folder of the deformable_sim binary (default: the workspace's devel space)")
     a = ap.parse_args()
