@@ -53,3 +53,11 @@ precompute_once ico10242_fem_h2.h5 "FEM precompute of hierarchical GFs" \
   --builtin icosphere --levels 5 --hierarchical-level 2 --method fem
 precompute_once bunny15362_fem_h1.h5 "FEM precompute of hierarchical GFs" \
   --mesh "${dir}/bunny_remeshed_15362.off" "${bunny[@]}" --hierarchical-level 1 --method fem
+# A model whose dense Xi would not fit in memory (121 GB as float32): the bunny remeshed
+# with 5 levels on a 128-face base (65,538 vertices; 120 faces self-intersect at 5 levels)
+# and its 229 level-1 hierarchical GFs, on a coarse interior (--max-volume 1e-6: 410k
+# tets; the default interior bound fails to allocate). Measured: 2 min, 2 GB peak.
+[ -f "${dir}/bunny_remeshed_65538.off" ] ||
+  "${bin}/gf_remesh" "${DGF_REPO}/data/bunny.off" "${dir}/bunny_remeshed_65538.off" --base-faces 128 --levels 5
+precompute_once bunny65538_fem_h1.h5 "FEM precompute of hierarchical GFs" \
+  --mesh "${dir}/bunny_remeshed_65538.off" "${bunny[@]}" --hierarchical-level 1 --max-volume 1e-6 --method fem

@@ -7,14 +7,14 @@ config/tools_probe.yaml posed by /phantom/pose, ~model_path MODEL), then:
   load     from the node's start to its latched ~surface_topology (the model loaded and
            every constraint level built), and the node's resident memory then and at its
            peak (/proc/PID/status VmRSS, VmHWM);
-  press    the probe above the vertex farthest along +z, pressed DEPTH along -z over 1 s,
+  press    the probe above the vertex farthest along +z (of the first --nodes ids), pressed DEPTH along -z over 1 s,
            held HOLD s, lifted: the wrench rate during the hold, the force there, and the
            node's contact-solve rate and p50/p99 from /diagnostics.
 Prints a Markdown report; --out DIR also writes DIR/node_large_model.md. Exits non-zero
 when the measurement fails (the node dies, no topology, no wrench, no contact force).
 
   bench/node/bench_node_large_model.py --model ~/.cache/deformable_gf/models/bunny65538_fem_h1.h5 \
-      --param indefinite_model=symmetrize
+      --param indefinite_model=symmetrize --nodes 258
 """
 import argparse
 import os
@@ -58,8 +58,11 @@ def run(a, procs, env, tmp, node_bin):
                            % (a.timeout, "exited" if node.poll() is not None else "running", node._log.name))
     load_s = time.monotonic() - t0
     sub.unregister()
+    print("bench_node_large_model: loaded in %.1f s; pressing" % load_s, file=sys.stderr)
     mem_loaded = proc_status(node.pid)
-    top = max(got[0].rest_positions, key=lambda p: p.z)
+    # a model of hierarchical GFs constrains only the nodes of its level (ids [0, n_l) of
+    # the nested subdivision order): press one of them
+    top = max(got[0].rest_positions[:a.nodes or None], key=lambda p: p.z)
     n = len(got[0].rest_positions)
     driver = bn.Driver(phase_jitter=False)
     driver.start()
@@ -105,6 +108,9 @@ def main():
     ap.add_argument("--out", help="write OUT/node_large_model.md")
     ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                     help="a node parameter (YAML value), after the config files; e.g. indefinite_model=symmetrize")
+    ap.add_argument("--nodes", type=int, default=0,
+                    help="press the highest of the vertices 0..N-1 (the constraint level's nodes of a model of "
+                         "hierarchical GFs); default: of all")
     ap.add_argument("--timeout", type=float, default=1800.0, help="[s] for the load")
     ap.add_argument("--bin", help="folder of the deformable_sim binary (default: the workspace's devel space)")
     a = ap.parse_args()
