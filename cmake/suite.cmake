@@ -12,7 +12,10 @@ add_executable(bench_model_memory bench/bench_model_memory.cpp)
 target_link_libraries(bench_model_memory deformable_gf_simulation)
 target_compile_definitions(bench_model_memory PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}")
 add_dependencies(bench_model_memory default_model)
-add_custom_target(benchmarks DEPENDS bench_model_memory ${DGF_SUITE_BENCHES} bench_fem_baseline bench_capacitance_updating
+# measured GF models from a synthetic probing session (thesis 6.2)
+add_executable(bench_measured_estimation bench/bench_measured_estimation.cpp)
+target_link_libraries(bench_measured_estimation deformable_gf_measured deformable_gf_precompute)
+add_custom_target(benchmarks DEPENDS bench_model_memory bench_measured_estimation ${DGF_SUITE_BENCHES} bench_fem_baseline bench_capacitance_updating
   bench_precompute_cma bench_precompute_methods)
 
 if(CATKIN_ENABLE_TESTING)
