@@ -30,7 +30,6 @@ namespace {
 struct LoadRun {
   bool ok;
   double peak_mib, rss_mib, load_s;
-  char error[200];
 };
 
 SimulationConfig config() {
@@ -48,7 +47,7 @@ LoadRun measure_load(const std::string& path) {
       r.load_s = seconds_since(t0);
       r.rss_mib = rss_mib();
     } catch (const std::exception& e) {
-      std::snprintf(r.error, sizeof r.error, "%s", e.what());
+      std::fprintf(stderr, "bench_model_memory: %s: %s\n", path.c_str(), e.what());
       _exit(1);
     }
   });
