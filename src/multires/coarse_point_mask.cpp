@@ -1,6 +1,5 @@
 #include "deformable_gf/multires/coarse_point_mask.h"
 
-#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -39,9 +38,10 @@ CoarseBarycentric coarse_barycentric(const HierarchicalBasis& basis, const Trian
   return out;
 }
 
-PressureMask coarse_point_mask(const GFModel& m, const HierarchicalBasis& basis, int triangle,
-                               const Eigen::Vector3d& b, int level) {
-  const CoarseBarycentric c = coarse_barycentric(basis, m.mesh, triangle, b, level);
+namespace {
+
+// The mask of a point with coarse coordinates c; empty when its whole patch is held.
+PressureMask mask_of(const GFModel& m, const CoarseBarycentric& c) {
   PressureMask mask;
   double total = 0;
   std::vector<double> w;
@@ -51,12 +51,20 @@ PressureMask coarse_point_mask(const GFModel& m, const HierarchicalBasis& basis,
       w.push_back(c.weights(i));
       total += c.weights(i);
     }
-  if (mask.vertices.empty())
-    throw std::invalid_argument("coarse point mask: the level-" + std::to_string(level) + " patch of triangle " +
-                                std::to_string(triangle) + " has only fixed vertices");
   const double L2 = m.length_scale_m * m.length_scale_m;
   mask.density.resize(w.size());
   for (size_t i = 0; i < w.size(); ++i) mask.density(i) = w[i] / total / (m.areas(mask.vertices[i]) * L2);
+  return mask;
+}
+
+}  // namespace
+
+PressureMask coarse_point_mask(const GFModel& m, const HierarchicalBasis& basis, int triangle,
+                               const Eigen::Vector3d& b, int level) {
+  PressureMask mask = mask_of(m, coarse_barycentric(basis, m.mesh, triangle, b, level));
+  if (mask.vertices.empty())
+    throw std::invalid_argument("coarse point mask: the level-" + std::to_string(level) + " patch of triangle " +
+                                std::to_string(triangle) + " has only fixed vertices");
   return mask;
 }
 
@@ -70,9 +78,8 @@ std::vector<PressureMask> coarse_vertex_masks(const GFModel& m, const Hierarchic
   std::vector<PressureMask> masks(n);
   for (int v : m.free) {
     if (corner[v].first < 0) throw std::invalid_argument("coarse_vertex_masks: vertex " + std::to_string(v) + " is on no triangle");
-    const CoarseBarycentric c = coarse_barycentric(basis, m.mesh, corner[v].first, Eigen::Vector3d::Unit(corner[v].second), level);
-    if (std::none_of(c.vertices.begin(), c.vertices.end(), [&](int u) { return m.is_free(u); })) continue;  // held patch
-    masks[v] = coarse_point_mask(m, basis, corner[v].first, Eigen::Vector3d::Unit(corner[v].second), level);
+    // empty where the whole patch is held
+    masks[v] = mask_of(m, coarse_barycentric(basis, m.mesh, corner[v].first, Eigen::Vector3d::Unit(corner[v].second), level));
   }
   return masks;
 }

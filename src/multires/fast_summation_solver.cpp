@@ -21,7 +21,7 @@ std::shared_ptr<const GFModel> non_null(std::shared_ptr<const GFModel> m) {
 
 // The wavelet GFs must belong to this model and hierarchy; checked before the row space
 // is built so that a wrong pairing gets a message that says so.
-const WaveletGF* matching(const GFModel& m, const std::shared_ptr<const WaveletGF>& w, const SubdivisionHierarchy& h) {
+void check_matching(const GFModel& m, const std::shared_ptr<const WaveletGF>& w, const SubdivisionHierarchy& h) {
   if (!w) throw std::invalid_argument("FastSummationSolver: no wavelet GFs");
   size_t rows = 0;
   bool free_only = true;
@@ -35,7 +35,6 @@ const WaveletGF* matching(const GFModel& m, const std::shared_ptr<const WaveletG
                                 std::to_string(w->levels) + " levels) were not made from this model (" +
                                 std::to_string(m.free.size()) + " free vertices) and hierarchy (" +
                                 std::to_string(h.levels()) + " levels)");
-  return w.get();
 }
 
 std::unique_ptr<GFColumns> wavelet_block(const GFModel& m, const std::shared_ptr<const WaveletGF>& w,
@@ -52,7 +51,7 @@ FastSummationSolver::Blocks FastSummationSolver::make_blocks(const std::shared_p
                                                              const std::shared_ptr<const WaveletGF>& w,
                                                              const SubdivisionHierarchy& h) {
   const GFModel& m = *non_null(model);
-  matching(m, w, h);
+  check_matching(m, w, h);
   return {wavelet_block(m, w, h, WaveletGFColumns::Block::pp), wavelet_block(m, w, h, WaveletGFColumns::Block::up)};
 }
 

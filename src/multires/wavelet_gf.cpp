@@ -162,9 +162,13 @@ GFMatrix decompress_gf(const SparseBlockColumns& c, const WaveletRowSpace& rows,
 
 namespace {
 
-// The wavelet GFs must have one column per free vertex and domains covering the free and
-// fixed vertices of this mesh's hierarchy.
-void check_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, const std::shared_ptr<const WaveletGF>& w) {
+// The row spaces of the wavelet GFs' two blocks, after checking that they have one
+// column per free vertex and domains covering the free and fixed vertices of this mesh's
+// hierarchy.
+struct RowSpaces {
+  WaveletRowSpace pp, up;
+};
+RowSpaces checked_row_spaces(const GFModel& m, const SubdivisionHierarchy& h, const std::shared_ptr<const WaveletGF>& w) {
   if (!w) throw std::invalid_argument("with_wavelet_gf: no wavelet GFs");
   if (w->pp.cols() != static_cast<int>(m.free.size()) || w->up.cols() != static_cast<int>(m.free.size()))
     throw std::invalid_argument("wavelet GFs have " + std::to_string(w->pp.cols()) + " columns for " +
@@ -172,35 +176,33 @@ void check_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, const std
   if (h.levels() != w->levels)
     throw std::invalid_argument("the wavelet GFs were made on " + std::to_string(w->levels) +
                                 " subdivision levels, the mesh has " + std::to_string(h.levels()));
+  RowSpaces r{WaveletRowSpace(h, w->domains_pp, m.free_index, m.areas, w->options.wavelet),
+              WaveletRowSpace(h, w->domains_up, m.fixed_index, m.areas, w->options.wavelet)};
+  if (r.pp.size() != static_cast<int>(m.free.size()) || r.up.size() != static_cast<int>(m.fixed.size()))
+    throw std::invalid_argument("wavelet domains do not cover the free and fixed vertices");
+  return r;
 }
 
 }  // namespace
 
 GFModel with_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::shared_ptr<const WaveletGF> w,
                         GFPrecision precision) {
-  check_wavelet_gf(m, h, w);
-  const WaveletRowSpace rp(h, w->domains_pp, m.free_index, m.areas, w->options.wavelet);
-  const WaveletRowSpace ru(h, w->domains_up, m.fixed_index, m.areas, w->options.wavelet);
-  if (rp.size() != static_cast<int>(m.free.size()) || ru.size() != static_cast<int>(m.fixed.size()))
-    throw std::invalid_argument("wavelet domains do not cover the free and fixed vertices");
+  const RowSpaces r = checked_row_spaces(m, h, w);
   const std::vector<int> cols = m.column_positions();
   const bool subset = !m.columns.empty();
   // (the copy of m's own dense Xi is replaced below; load_model's m holds none)
   GFModel out = m;
   out.xi_pp = GFMatrix();
   out.xi_up = GFMatrix();
-  out.xi_pp = decompress_gf(w->pp, rp, cols, subset, precision);
-  out.xi_up = decompress_gf(w->up, ru, cols, subset, precision);
+  out.xi_pp = decompress_gf(w->pp, r.pp, cols, subset, precision);
+  out.xi_up = decompress_gf(w->up, r.up, cols, subset, precision);
   out.wavelet = std::move(w);
   return out;
 }
 
 GFModel attach_wavelet_gf(const GFModel& m, const SubdivisionHierarchy& h, std::shared_ptr<const WaveletGF> w) {
-  check_wavelet_gf(m, h, w);
-  const WaveletRowSpace rp(h, w->domains_pp, m.free_index, m.areas, w->options.wavelet);
-  const WaveletRowSpace ru(h, w->domains_up, m.fixed_index, m.areas, w->options.wavelet);
-  if (rp.size() != static_cast<int>(m.free.size()) || ru.size() != static_cast<int>(m.fixed.size()) ||
-      w->pp.block_rows != rp.size() || w->up.block_rows != ru.size())
+  const RowSpaces r = checked_row_spaces(m, h, w);
+  if (w->pp.block_rows != r.pp.size() || w->up.block_rows != r.up.size())
     throw std::invalid_argument("wavelet domains do not cover the free and fixed vertices");
   GFModel out = m;
   out.xi_pp = GFMatrix();
