@@ -39,17 +39,10 @@ struct Row {
   double noise, missing;
 };
 
-// Relative RMS error of the model's GF columns (every free row) against the truth's.
+// Relative RMS error (eq. 7.1) of the model's GF columns over every free row, against the
+// truth's, in the all-vertex layout (support rows are zero in both).
 double column_error(const GFModel& est, const GFModel& truth) {
-  const Eigen::MatrixXd a = all_vertex_gf(est), b = all_vertex_gf(truth);
-  const std::vector<int>& cols = est.columns.empty() ? est.free : est.columns;
-  double e = 0, t = 0;
-  for (int j : cols)
-    for (int i : truth.free) {
-      e += (a.block<3, 3>(3 * i, 3 * j) - b.block<3, 3>(3 * i, 3 * j)).squaredNorm();
-      t += b.block<3, 3>(3 * i, 3 * j).squaredNorm();
-    }
-  return std::sqrt(e / t);
+  return gf_error(all_vertex_gf(truth), all_vertex_gf(est), est.columns.empty() ? est.free : est.columns).rms;
 }
 
 // Force [N] of a 1 mm press along -z at vertex v, all other vertices free (CMA, 2.3).
