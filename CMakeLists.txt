@@ -76,6 +76,7 @@ add_library(deformable_gf_core
   src/multires/domain_transform.cpp
   src/multires/wavelet_gf.cpp
   src/multires/wavelet_gf_columns.cpp
+  src/multires/definite_compression.cpp
   src/multires/fast_summation_solver.cpp
   src/multires/solver_factory.cpp
   src/multires/hierarchical_basis.cpp

@@ -1,5 +1,7 @@
 #include "deformable_gf/measured/measured_model.h"
 
+#include "deformable_gf/model/model_health.h"
+
 #include <algorithm>
 #include <cmath>
 #include <ctime>
@@ -12,12 +14,15 @@
 #include "deformable_gf/measured/fixed_region.h"
 #include "deformable_gf/measured/laplace_fill.h"
 #include "deformable_gf/mesh/subdivision_connectivity.h"
+#include "deformable_gf/model/model_health.h"
 
 namespace deformable_gf {
 
 namespace {
 
-// The vertex displacements [m] each press observed, as given or mapped from points.
+// The vertex displacements [m] each press observed, as given or mapped from points;
+// the pressed vertex's from the probe tip where the press has one (the cameras see
+// least of the vertex under the probe, the robot knows where its tip is).
 std::vector<std::vector<ObservedDisplacement>> observations(const TriangleMesh& rest_m, const ProbeMeasurements& m,
                                                             const PointMappingOptions& po) {
   std::unique_ptr<SurfaceRayCaster> caster;
@@ -25,10 +30,15 @@ std::vector<std::vector<ObservedDisplacement>> observations(const TriangleMesh& 
   for (const ProbePress& p : m.presses) {
     if (p.points_m.cols() == 0) {
       out.push_back(p.displacements);
-      continue;
+    } else {
+      if (!caster) caster = std::make_unique<SurfaceRayCaster>(rest_m, 1.0);
+      out.push_back(map_points_to_vertices(*caster, p.points_m, po));
     }
-    if (!caster) caster = std::make_unique<SurfaceRayCaster>(rest_m, 1.0);
-    out.push_back(map_points_to_vertices(*caster, p.points_m, po));
+    if (!p.has_tip) continue;
+    std::vector<ObservedDisplacement>& seen = out.back();
+    seen.erase(std::remove_if(seen.begin(), seen.end(), [&](const ObservedDisplacement& d) { return d.vertex == p.vertex; }),
+               seen.end());
+    seen.push_back({p.vertex, p.tip_m - rest_m.vertices.col(p.vertex)});
   }
   return out;
 }
@@ -235,6 +245,7 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
     model.xi_up = GFMatrix::with_columns(Eigen::MatrixXf(up.cast<float>()), stored, 3 * np);
   }
   model.reciprocal_gf = false;  // measured: no Maxwell-Betti symmetry to rely on (LU path)
+  if (o.reciprocal) report.raised_eigenvalues = symmetrise_compliance(model).raised;
   char when[32];
   const std::time_t t = std::time(nullptr);
   std::strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
@@ -243,6 +254,7 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
           << " odd vertices inferred (" << (o.odd == OddInference::Shifted ? "shifted" : "linear")
           << "), support " << (report.fixed_detected ? "detected" : "given") << " (" << fixed.size()
           << " vertices), nondimensional with shear_modulus_pa=" << G;
+  if (o.reciprocal) details << ", made reciprocal and definite (" << report.raised_eigenvalues << " eigenvalues raised)";
   model.provenance.method = kMeasuredMethod;
   model.provenance.mesh_hash = mesh_hash(model.mesh, model.fixed);
   model.provenance.tool_version = tool_version();

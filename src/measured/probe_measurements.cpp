@@ -137,10 +137,19 @@ ProbeMeasurements read_probe_measurements(const std::string& path, int num_verti
       } else {
         points[it->second].push_back(line.vector_at(2, "point"));
       }
+    } else if (kind == "tip") {
+      line.expect_fields(5, "tip,ID,X,Y,Z");
+      const int id = line.integer_at(1, "press id");
+      const auto it = by_id.find(id);
+      if (it == by_id.end()) line.fail("press " + std::to_string(id) + " is not declared on an earlier line");
+      ProbePress& p = out.presses[it->second];
+      if (p.has_tip) line.fail("a second 'tip' record for press " + std::to_string(id));
+      p.has_tip = true;
+      p.tip_m = line.vector_at(2, "tip");
     } else if (kind == "format") {
       line.fail("a second 'format' record");
     } else {
-      line.fail("unknown record '" + kind + "' (format, press, disp or point)");
+      line.fail("unknown record '" + kind + "' (format, press, tip, disp or point)");
     }
   }
   if (in.bad()) throw ProbeFileError(path + ": read error");
@@ -163,6 +172,7 @@ void write_probe_measurements(const ProbeMeasurements& m, const std::string& pat
     std::fprintf(f, "format,%s,%d\n", kFormatName, kFormatVersion);
     for (const ProbePress& p : m.presses) {
       std::fprintf(f, "press,%d,%d,%.17g,%.17g,%.17g\n", p.id, p.vertex, p.force_n.x(), p.force_n.y(), p.force_n.z());
+      if (p.has_tip) std::fprintf(f, "tip,%d,%.17g,%.17g,%.17g\n", p.id, p.tip_m.x(), p.tip_m.y(), p.tip_m.z());
       for (const ObservedDisplacement& d : p.displacements)
         std::fprintf(f, "disp,%d,%d,%.17g,%.17g,%.17g\n", p.id, d.vertex, d.u_m.x(), d.u_m.y(), d.u_m.z());
       for (Eigen::Index k = 0; k < p.points_m.cols(); ++k)

@@ -175,6 +175,8 @@ SyntheticSession simulate_probing(const GFModel& model, const ProbePlan& plan, c
         p.record.id = id;
         p.record.vertex = t.vertex;
         p.record.force_n = s.registered_in_world.linear().transpose() * p.force_world_n;
+        p.record.has_tip = true;  // the robot's kinematics: the tip in the registered frame
+        p.record.tip_m = s.registered_in_world.inverse() * p.probe_in_world.translation();
         std::vector<char> recorded(model.num_vertices(), 0);
         for (size_t c = 0; c < p.views.size(); ++c) {
           const Eigen::Matrix3Xd seen = (s.registered_in_world.inverse() * s.camera_in_world[c]) * p.views[c].points_m;

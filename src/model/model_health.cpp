@@ -290,33 +290,36 @@ IndefinitePolicy parse_indefinite_policy(const std::string& name) {
   throw std::invalid_argument("must be 'refuse' or 'symmetrize', got '" + name + "'");
 }
 
-RenderingCheck check_model_health_for_rendering(GFModel& m, IndefinitePolicy policy, const HealthOptions& o) {
-  const ModelHealth h = model_health(m, o);
-  RenderingCheck out;
-  out.verdict = h.verdict;
-  const std::string report = health_report(h);
-  out.report = report;
-  if (h.verdict != HealthVerdict::Indefinite) return out;
-  if (policy == IndefinitePolicy::Refuse)
-    throw std::runtime_error("the model's compliance is indefinite; refused before rendering forces from it\n" + report);
-  if (m.wavelet) throw std::runtime_error("cannot symmetrise a wavelet-compressed model\n" + report);
-  if (h.size > o.eigen_limit)
-    throw std::runtime_error("cannot symmetrise: the contactable set (" + std::to_string(h.size) +
-                             " scalars) is above the eigenvalue limit " + std::to_string(o.eigen_limit) + "\n" + report);
+Eigen::MatrixXd compliance_block(const GFModel& m, const std::vector<int>& vertices) {
+  const std::vector<Eigen::Index> S = scalar_indices(set_positions(m, vertices));
+  return compliance(m, S, S);
+}
+
+Eigen::VectorXd symmetric_part_eigenvalues(Eigen::MatrixXd a) {
+  if (a.rows() != a.cols()) throw std::invalid_argument("symmetric_part_eigenvalues: the matrix is not square");
+  symmetrise(a);
+  return symmetric_eigen(a, nullptr);
+}
+
+SymmetrisedCompliance symmetrise_compliance(GFModel& m, const HealthOptions& o) {
+  if (m.wavelet) throw std::runtime_error("cannot symmetrise a wavelet-compressed model");
   const std::vector<int> pos = set_positions(m, o.vertices);
   const std::vector<Eigen::Index> S = scalar_indices(pos);
+  if (static_cast<Eigen::Index>(S.size()) > o.eigen_limit)
+    throw std::runtime_error("cannot symmetrise: the contactable set (" + std::to_string(S.size()) +
+                             " scalars) is above the eigenvalue limit " + std::to_string(o.eigen_limit));
   Eigen::MatrixXd M = compliance(m, S, S);
   symmetrise(M);
   Eigen::MatrixXd V;
   Eigen::VectorXd w = symmetric_eigen(M, &V);
   const double floor = condition_floor(m, o) * w(w.size() - 1);
-  double lambda_plus = 0;
-  for (Eigen::Index i = 0; i < w.size() && lambda_plus == 0; ++i)
-    if (w(i) > floor) lambda_plus = w(i);
-  if (!(lambda_plus > 0)) throw std::runtime_error("cannot symmetrise: no positive eigenvalue\n" + report);
-  int raised = 0;
+  SymmetrisedCompliance out;
+  out.size = static_cast<Eigen::Index>(S.size());
+  for (Eigen::Index i = 0; i < w.size() && out.lambda_plus == 0; ++i)
+    if (w(i) > floor) out.lambda_plus = w(i);
+  if (!(out.lambda_plus > 0)) throw std::runtime_error("cannot symmetrise: no positive eigenvalue");
   for (Eigen::Index i = 0; i < w.size(); ++i)
-    if (w(i) < lambda_plus) w(i) = lambda_plus, ++raised;
+    if (w(i) < out.lambda_plus) w(i) = out.lambda_plus, ++out.raised;
   const Eigen::MatrixXd fixed_m = V * w.asDiagonal() * V.transpose();
   // write M~ D_a back into the stored columns of Xi_pp (a copy, then the block replaced)
   std::vector<Eigen::Index> held;
@@ -336,10 +339,28 @@ RenderingCheck check_model_health_for_rendering(GFModel& m, IndefinitePolicy pol
       },
       m.xi_pp.data());
   m.xi_pp = std::move(replaced);
+  return out;
+}
+
+RenderingCheck check_model_health_for_rendering(GFModel& m, IndefinitePolicy policy, const HealthOptions& o) {
+  const ModelHealth h = model_health(m, o);
+  RenderingCheck out;
+  out.verdict = h.verdict;
+  const std::string report = health_report(h);
+  out.report = report;
+  if (h.verdict != HealthVerdict::Indefinite) return out;
+  if (policy == IndefinitePolicy::Refuse)
+    throw std::runtime_error("the model's compliance is indefinite; refused before rendering forces from it\n" + report);
+  SymmetrisedCompliance sc;
+  try {
+    sc = symmetrise_compliance(m, o);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string(e.what()) + "\n" + report);
+  }
   std::ostringstream s;
-  s << report << "symmetrised     the contactable block Xi_SS of Xi_pp (" << h.size << "x" << h.size
-    << ") replaced by M~ D_a: M~ the symmetric part of Xi_SS D_a^-1 with " << raised
-    << " eigenvalues raised to the smallest positive one, " << sci(lambda_plus) << "\n";
+  s << report << "symmetrised     the contactable block Xi_SS of Xi_pp (" << sc.size << "x" << sc.size
+    << ") replaced by M~ D_a: M~ the symmetric part of Xi_SS D_a^-1 with " << sc.raised
+    << " eigenvalues raised to the smallest positive one, " << sci(sc.lambda_plus) << "\n";
   out.symmetrised = true;
   out.report = s.str();
   return out;

@@ -235,6 +235,8 @@ int main(int argc, char** argv) {
           ++skipped_far;
           continue;
         }
+        p.has_tip = true;  // the tip is on the pressed vertex: its displacement
+        p.tip_m = tip;
         out.presses.push_back(std::move(p));
         recorded.assign(mesh_m.num_vertices(), 0);
         last = best;

@@ -4,17 +4,20 @@
 
 #include "cli_args.h"
 #include "deformable_gf/io/model_file.h"
+#include "deformable_gf/multires/definite_compression.h"
 #include "deformable_gf/multires/wavelet_gf.h"
 
 using namespace deformable_gf;
 
 int main(int argc, char** argv) {
   const char* usage =
-      "usage: gf_compress --epsilon E --basis linear|butterfly [--unlifted] [--threshold-base] IN.h5 OUT.h5\n"
+      "usage: gf_compress --epsilon E --basis linear|butterfly [--unlifted] [--threshold-base] [--allow-indefinite] IN.h5 OUT.h5\n"
       "  OUT.h5 is written atomically; it may replace a complete model, never IN.h5, a checkpoint or another file\n"
-      "  E in (0, 1): relative block threshold, eps_l = 2^(l-L) E on level l (thesis 3.49-3.51)\n";
+      "  E in (0, 1): relative block threshold, eps_l = 2^(l-L) E on level l (thesis 3.49-3.51)\n"
+      "  a definite model stays definite: a point compliance is added at every contactable vertex if the\n"
+      "  thresholding made it indefinite (--allow-indefinite: not)\n";
   try {
-    const auto a = cli::parse(argc, argv, {"--unlifted", "--threshold-base", "--help"}, {"--epsilon", "--basis"});
+    const auto a = cli::parse(argc, argv, {"--unlifted", "--threshold-base", "--allow-indefinite", "--help"}, {"--epsilon", "--basis"});
     if (a.count("--help")) {
       std::fputs(usage, stdout);
       return 0;
@@ -35,6 +38,23 @@ int main(int argc, char** argv) {
     if (m.wavelet) throw std::invalid_argument("'" + in + "' is already wavelet-compressed");
     const SubdivisionHierarchy h = model_hierarchy(m);
     auto w = compress_gf(m, h, o);
+    std::string definite;
+    if (!a.count("--allow-indefinite")) {
+      const DefiniteCompression d = keep_compression_definite(m, h, *w);
+      char line[320];
+      if (!d.checked)
+        std::snprintf(line, sizeof(line), "definiteness not kept: %s", d.why.c_str());
+      else if (d.shift > 0)
+        std::snprintf(line, sizeof(line),
+                      "thresholding made the compliance indefinite (smallest eigenvalue of the Jacobi-scaled "
+                      "symmetric part %.3g, uncompressed %.3g): every contactable vertex softened by %.3g of its own "
+                      "compliance, smallest now %.3g",
+                      d.compressed_min, d.input_min, d.shift, d.after_min);
+      else
+        std::snprintf(line, sizeof(line), "compliance definite (smallest eigenvalue of the Jacobi-scaled symmetric "
+                      "part %.3g, uncompressed %.3g)", d.compressed_min, d.input_min);
+      definite = std::string("; ") + line;
+    }
     const std::vector<int> cols = m.column_positions();
     // errors chunk by chunk, and the file written from the sparse blocks: a 10k-vertex
     // model needs no decompressed or double copy of its 3.4 GB dense matrix
@@ -43,10 +63,10 @@ int main(int argc, char** argv) {
     save_model(m, out);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%s: %s wavelets, eps %g%s, %d levels: Xi_pp %lld nonzero blocks (compression %.1f), Xi_up %lld; "
-                "RMS error %.3g, MAX error %.3g (eqs. 7.1-7.2); %.2f s\n",
+                "RMS error %.3g, MAX error %.3g (eqs. 7.1-7.2)%s; %.2f s\n",
                 out.c_str(), wavelet_name(o.wavelet).c_str(), o.epsilon, o.threshold_base ? " (base thresholded)" : "",
                 h.levels(), static_cast<long long>(w->pp.nnz()), compression_ratio(*w, static_cast<int>(cols.size())),
-                static_cast<long long>(w->up.nnz()), e.rms, e.max, secs);
+                static_cast<long long>(w->up.nnz()), e.rms, e.max, definite.c_str(), secs);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gf_compress: %s\n%s", e.what(), usage);

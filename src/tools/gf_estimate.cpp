@@ -26,6 +26,7 @@ const char* kUsage =
     "  --detect-fixed D     support: vertices no press moved more than D metres\n"
     "  --odd shifted|linear|none  odd vertices not pressed: inferred from their parent edge (default shifted, 6.2.3)\n"
     "  --plain-least-squares      no robust weighting or rejection of outlying presses\n"
+    "  --reciprocal         impose reciprocity and positive compliance (nearest symmetric definite compliance)\n"
     "  --max-point-distance M     point records farther than M metres from the rest surface are ignored (default 0.01)\n"
     "  --min-point-weight W       a vertex is observed through points with weight >= W (default 0.5)\n"
     "  --poisson NU         recorded in the model only (default 0.4)\n"
@@ -54,7 +55,7 @@ void write_report(const std::string& path, const GFModel& model, const MeasuredM
 
 int main(int argc, char** argv) {
   try {
-    const auto a = cli::parse(argc, argv, {"--plain-least-squares", "--help"},
+    const auto a = cli::parse(argc, argv, {"--plain-least-squares", "--reciprocal", "--help"},
                               {"--measurements", "--mesh", "--scale", "--model", "--shear-modulus", "--fix-vertices",
                                "--fix-bottom", "--axis", "--detect-fixed", "--odd", "--max-point-distance",
                                "--min-point-weight", "--poisson", "--precision", "--report", "--output"});
@@ -85,6 +86,7 @@ int main(int argc, char** argv) {
     else if (odd == "linear") o.odd = OddInference::Linear;
     else if (odd != "shifted") throw std::invalid_argument("--odd must be shifted, linear or none, got '" + odd + "'");
     o.fit.robust = !a.count("--plain-least-squares");
+    o.reciprocal = a.count("--reciprocal") > 0;
     if (a.count("--max-point-distance"))
       o.points.max_distance_m = cli::to_double("--max-point-distance", a.at("--max-point-distance"));
     if (a.count("--min-point-weight")) o.points.min_weight = cli::to_double("--min-point-weight", a.at("--min-point-weight"));
@@ -132,6 +134,9 @@ int main(int argc, char** argv) {
       worst = std::max(worst, c.residual_rms_m);
     }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (report.raised_eigenvalues >= 0)
+      std::printf("reciprocal: compliance symmetrised, %d eigenvalues raised to make it positive definite\n",
+                  report.raised_eigenvalues);
     for (size_t w = 0; w < report.warnings.size() && w < 10; ++w) std::printf("warning: %s\n", report.warnings[w].c_str());
     if (report.warnings.size() > 10) std::printf("warning: ... and %zu more\n", report.warnings.size() - 10);
     std::printf("%s: measured model, %zu presses at %zu vertices (%d pressed in fewer than 3 directions), "

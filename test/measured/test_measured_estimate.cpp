@@ -1,6 +1,9 @@
 // Measured GF estimation (thesis 6.2) against the FEM truth: exactness, noise, outliers.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "measured_fixture.h"
 
@@ -182,6 +185,75 @@ TEST(MeasuredEstimate, DetectsTheFixedRegion) {
   // the support's vertices and nothing that moves: every detected vertex is fixed in
   // the truth (the free vertices were pressed, so never "unmoved")
   EXPECT_EQ(est.fixed, truth->fixed);
+}
+
+
+// A pressed vertex sinks under the probe, out of the cameras' view: every press loses
+// its own vertex's observation. Laplace's equation fills it from the neighbours and
+// misses the peak under the probe; the tip record (the robot's kinematics) gives it.
+TEST(MeasuredEstimate, TheProbeTipObservesThePressedVertexTheCamerasMiss) {
+  const auto truth = truth_model(2);
+  SessionOptions s;
+  s.random_directions = true;
+  ProbeMeasurements hidden = probe_session(*truth, s);
+  const TriangleMesh rest = rest_mesh(*truth);
+  ProbeMeasurements tipped = hidden;
+  for (size_t p = 0; p < hidden.presses.size(); ++p) {
+    auto& d = hidden.presses[p].displacements;
+    const int v = hidden.presses[p].vertex;
+    const auto own = std::find_if(d.begin(), d.end(), [&](const ObservedDisplacement& o) { return o.vertex == v; });
+    ASSERT_NE(own, d.end());
+    tipped.presses[p].has_tip = true;
+    tipped.presses[p].tip_m = rest.vertices.col(v) + own->u_m;
+    d.erase(own);
+    auto& t = tipped.presses[p].displacements;  // the camera's own-vertex record is wrong: the tip wins
+    std::find_if(t.begin(), t.end(), [&](const ObservedDisplacement& o) { return o.vertex == v; })->u_m *= 0.5;
+  }
+  const GFModel with_tip = estimate_measured_model(rest, tipped, estimate_options(*truth));
+  const Eigen::MatrixXd a = with_tip.xi_pp.to_double(), b = truth->xi_pp.to_double();
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-9 * b.cwiseAbs().maxCoeff());
+  const GFModel filled = estimate_measured_model(rest, hidden, estimate_options(*truth));
+  // the own blocks: the diagonal of the compliance
+  double worst = 0;
+  for (int j : truth->free) {
+    const Eigen::Index c = truth->free_index[j];
+    const Eigen::Matrix3d e = filled.xi_pp.to_double().block<3, 3>(3 * c, 3 * c), t = b.block<3, 3>(3 * c, 3 * c);
+    worst = std::max(worst, (e - t).norm() / t.norm());
+  }
+  RecordProperty("own_block_error_without_tip", std::to_string(worst));
+  EXPECT_GT(worst, 0.1);
+}
+
+// sym(Xi_SS D_a^-1) and its smallest eigenvalue, computed here (Eigen, not LAPACK).
+double asymmetry(const GFModel& m, double* eig_min) {
+  Eigen::MatrixXd M = m.xi_pp.to_double();
+  for (Eigen::Index j = 0; j < M.cols(); ++j) M.col(j) /= m.areas(m.free[j / 3]);
+  const Eigen::MatrixXd S = 0.5 * (M + M.transpose());
+  *eig_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  return (M - M.transpose()).norm() / M.norm();
+}
+
+TEST(MeasuredEstimate, ReciprocalOptionGivesASymmetricDefiniteAndMoreAccurateModel) {
+  const auto truth = truth_model(2);
+  SessionOptions s;
+  s.force_noise = 0.03;
+  s.displacement_noise_m = 0.03 * peak_displacement(*truth, s.force_n);
+  s.occluded = 0.1;
+  const ProbeMeasurements m = probe_session(*truth, s);
+  MeasuredModelOptions o = estimate_options(*truth);
+  const GFModel plain = estimate_measured_model(rest_mesh(*truth), m, o);
+  o.reciprocal = true;
+  MeasuredModelReport report;
+  const GFModel recip = estimate_measured_model(rest_mesh(*truth), m, o, &report);
+  double eig_plain = 0, eig_recip = 0;
+  EXPECT_GT(asymmetry(plain, &eig_plain), 0.01);
+  EXPECT_LT(asymmetry(recip, &eig_recip), 1e-12);
+  EXPECT_GT(eig_recip, 0);
+  EXPECT_GE(report.raised_eigenvalues, 0);
+  // averaging M_ij with M_ji halves the variance of the noise off the diagonal
+  const double e_plain = column_error(plain, *truth, truth->free).rms, e_recip = column_error(recip, *truth, truth->free).rms;
+  RecordProperty("error_ratio", std::to_string(e_recip / e_plain));
+  EXPECT_LT(e_recip, 0.85 * e_plain) << "plain " << e_plain << " reciprocal " << e_recip;
 }
 
 }  // namespace

@@ -54,7 +54,11 @@ TEST(ProbeMeasurementFile, RoundTripKeepsEveryValue) {
   pts.vertex = 3;
   pts.force_n = Eigen::Vector3d(0.1, -0.2, 1.0 / 3.0);
   pts.points_m = Eigen::Matrix3Xd::Random(3, 5);
+  pts.has_tip = true;
+  pts.tip_m = Eigen::Vector3d(1.0 / 7.0, -2e-3, 0.25);
   m.presses.push_back(pts);
+  m.presses[1].has_tip = true;
+  m.presses[1].tip_m = Eigen::Vector3d(-1.0 / 3.0, 1e-9, 0);
   const std::string path = temp_dir() + "/m.csv";
   write_probe_measurements(m, path);
   const ProbeMeasurements r = read_probe_measurements(path, truth->num_vertices());
@@ -69,12 +73,14 @@ TEST(ProbeMeasurementFile, RoundTripKeepsEveryValue) {
       EXPECT_EQ(r.presses[p].displacements[d].u_m, m.presses[p].displacements[d].u_m);
     }
     EXPECT_EQ(r.presses[p].points_m, m.presses[p].points_m);
+    EXPECT_EQ(r.presses[p].has_tip, m.presses[p].has_tip);
+    if (m.presses[p].has_tip) EXPECT_EQ(r.presses[p].tip_m, m.presses[p].tip_m);
   }
 }
 
 TEST(ProbeMeasurementFile, AcceptsCommentsSpacesAndTheDocumentedExample) {
   const std::string text = std::string("# session\n\n") + kHeader +
-                           "press,0,2,0,0,-1.5\n disp , 0 , 3 , 0.0001 , 0 , -0.0008 \r\n# next\npress,1,2,0.1,0,-1.4\n";
+                           "press,0,2,0,0,-1.5\ntip,0,0.01,0,-0.001\n disp , 0 , 3 , 0.0001 , 0 , -0.0008 \r\n# next\npress,1,2,0.1,0,-1.4\n";
   EXPECT_EQ(read_error(text), "");
 }
 
@@ -99,6 +105,10 @@ TEST(ProbeMeasurementFile, MalformedInputNamesTheLineAndTheProblem) {
       {h + "press,0,1,0,0,1\ndisp,0,3,0,0,1\npoint,0,1,2,3\n", ":4: press 0 mixes 'disp' and 'point' records"},
       {h + "press,0,1,0,0,1\ndisp,0,3,0,0,1\ndisp,0,3,0,0,2\n", ":4: vertex 3 is observed twice in press 0"},
       {h + "press,0,1,0,0,1\nforce,0,1,2,3\n", ":3: unknown record 'force'"},
+      {h + "press,0,1,0,0,1\ntip,0,1,2\n", ":3: 'tip' record has 4 fields, expected 5"},
+      {h + "tip,0,1,2,3\n", ":2: press 0 is not declared on an earlier line"},
+      {h + "press,0,1,0,0,1\ntip,0,1,2,3\ntip,0,1,2,3\n", ":4: a second 'tip' record for press 0"},
+      {h + "press,0,1,0,0,1\ntip,0,1,inf,3\n", ":3: tip 'inf' is not a finite number"},
       {h + h, ":2: a second 'format' record"},
   };
   for (const Case& c : cases) {

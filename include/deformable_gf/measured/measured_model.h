@@ -11,7 +11,7 @@
 //   5. the columns of odd vertices that were not pressed from their parent edge (6.2.3,
 //      odd_vertex_inference.h).
 // The result is an ordinary GFModel (method "measured", not reciprocal: the CMA takes
-// the LU path) whose GF columns are the pressed and inferred vertices (a contactable
+// the LU path; optionally made reciprocal and definite) whose GF columns are the pressed and inferred vertices (a contactable
 // subset, thesis 2.1.6), with the uncertainty of every column.
 #pragma once
 
@@ -40,6 +40,12 @@ struct MeasuredModelOptions {
   OddInference odd = OddInference::Shifted;
   PointMappingOptions points;
   GFPrecision precision = GFPrecision::Float64;
+  /// Impose Maxwell-Betti reciprocity and positive compliance, which a linear elastic
+  /// object has and noisy, partly observed estimates lack: the compliance of the GF
+  /// columns is replaced by its nearest symmetric positive definite one
+  /// (symmetrise_compliance, model/model_health.h). Averaging M_ij with M_ji also halves
+  /// the noise variance of the off-diagonal blocks; a haptic loop never gains energy.
+  bool reciprocal = false;
   std::string source;          ///< provenance: the measurement file
 };
 
@@ -58,7 +64,8 @@ struct MeasuredModelReport {
   std::vector<int> inferred;                  ///< odd vertices inferred (6.2.3)
   std::vector<int> fixed;                     ///< the support used
   bool fixed_detected = false;
-  int unreachable_rows = 0;   ///< filled rows with no observed vertex in their mesh component (set to zero)
+  int unreachable_rows = 0;
+  int raised_eigenvalues = -1;  ///< reciprocal: eigenvalues raised to make it definite (-1: not imposed)   ///< filled rows with no observed vertex in their mesh component (set to zero)
   std::vector<std::string> warnings;          ///< e.g. presses along fewer than three directions
 };
 

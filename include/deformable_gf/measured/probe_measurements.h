@@ -24,6 +24,11 @@ struct ProbePress {
   Eigen::Vector3d force_n = Eigen::Vector3d::Zero();  ///< force applied to the object [N], object frame
   std::vector<ObservedDisplacement> displacements;    ///< "disp" records (unlisted vertices: unobserved)
   Eigen::Matrix3Xd points_m;  ///< "point" records: observed deformed-surface points [m]
+  /// "tip" record: the probe tip's position [m], object frame, from the robot's
+  /// kinematics. The tip is on the pressed vertex, so tip - rest is that vertex's
+  /// displacement, known even where the probe hides the vertex from the cameras.
+  bool has_tip = false;
+  Eigen::Vector3d tip_m = Eigen::Vector3d::Zero();
   int line = 0;               ///< line of its "press" record in the file (0: not read from a file)
 };
 

@@ -111,6 +111,29 @@ enum class IndefinitePolicy { Refuse, Symmetrize };
 /// "refuse" or "symmetrize" (also "symmetrise"); std::invalid_argument ("must be ...") otherwise.
 IndefinitePolicy parse_indefinite_policy(const std::string& name);
 
+/// The compliance block M = Xi_SS D_a^-1 of the set S (vertex ids; empty: every vertex
+/// with a GF column), dense, 3|S| square, from the model's dense Xi_pp. Throws as
+/// model_health does for a bad set.
+Eigen::MatrixXd compliance_block(const GFModel& model, const std::vector<int>& vertices = {});
+
+/// Ascending eigenvalues of the symmetric part of `a` (LAPACK dsyevr).
+Eigen::VectorXd symmetric_part_eigenvalues(Eigen::MatrixXd a);
+
+/// What symmetrise_compliance did.
+struct SymmetrisedCompliance {
+  Eigen::Index size = 0;   ///< 3|S|
+  int raised = 0;          ///< eigenvalues raised to lambda_plus
+  double lambda_plus = 0;  ///< the smallest positive eigenvalue (above condition_warning lambda_max)
+};
+
+/// The nearest reciprocal, positive definite compliance on the contactable set S
+/// (options.vertices): replaces the block Xi_SS of model.xi_pp by M~ D_a, where M~ is
+/// the symmetric part of M = Xi_SS D_a^-1 with every eigenvalue below the smallest
+/// positive one lambda_+ raised to it; the other rows of Xi_pp (displacements away
+/// from S), Xi_up and the body-force response are kept. Throws std::runtime_error for a
+/// wavelet model, a set above eigen_limit scalars or one without a positive eigenvalue.
+SymmetrisedCompliance symmetrise_compliance(GFModel& model, const HealthOptions& options = {});
+
 /// What check_model_health_for_rendering found and did.
 struct RenderingCheck {
   HealthVerdict verdict = HealthVerdict::Healthy;  ///< before any symmetrising
@@ -120,13 +143,9 @@ struct RenderingCheck {
 
 /// Checks a model before forces are rendered from it (the node's load). Healthy or with
 /// warnings: the model is unchanged. Indefinite and Refuse: throws std::runtime_error
-/// with the report. Indefinite and Symmetrize: replaces the contactable block Xi_SS of
-/// model.xi_pp by M~ D_a, where M~ is the symmetric part of M = Xi_SS D_a^-1 with every
-/// eigenvalue below the smallest positive one lambda_+ (the smallest above
-/// condition_warning lambda_max) raised to lambda_+; the other rows of Xi_pp
-/// (displacements away from S), Xi_up and the body-force response are kept.
-/// Symmetrize needs the whole set within eigen_limit and a dense (not wavelet) model:
-/// otherwise it throws as Refuse does.
+/// with the report. Indefinite and Symmetrize: symmetrise_compliance, which needs the
+/// whole set within eigen_limit and a dense (not wavelet) model: otherwise it throws as
+/// Refuse does.
 RenderingCheck check_model_health_for_rendering(GFModel& model, IndefinitePolicy policy,
                                                 const HealthOptions& options = {});
 
