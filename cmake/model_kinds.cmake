@@ -1,12 +1,15 @@
 # The node's rostests on every kind of model file: the embedded dense nodule, its
-# wavelet compression (kept compressed in the node) and hierarchical GFs of constraint
-# level 2. The two extra files are made at build time, as the default model is; each
+# wavelet compression (kept compressed in the node), hierarchical GFs of constraint
+# level 2, and a measured model of it (thesis 6.2: a synthetic probing session on the
+# nodule, estimated and compressed). The extra files are made at build time, as the
+# default model is; each
 # model-dependent rostest runs once more per kind through a generated wrapper that
 # passes ~model_path and a test-name suffix (one result file per kind).
 if(CATKIN_ENABLE_TESTING)
   set(DGF_TEST_MODELS ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/test_models)
   set(DGF_MODEL_wavelet ${DGF_TEST_MODELS}/nodule_wavelet.h5)
   set(DGF_MODEL_hierarchical ${DGF_TEST_MODELS}/nodule_h2.h5)
+  set(DGF_MODEL_measured ${DGF_TEST_MODELS}/nodule_measured_w.h5)
   # eps 0.02: gf_compress states the GF error it leaves (RMS and MAX) when it writes
   add_custom_command(OUTPUT ${DGF_MODEL_wavelet}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${DGF_TEST_MODELS}
@@ -18,7 +21,23 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND $<TARGET_FILE:gf_precompute> --builtin nodule --hierarchical-level 2 --output ${DGF_MODEL_hierarchical} --quiet
     DEPENDS gf_precompute
     COMMENT "Precomputing the nodule's level-2 hierarchical GFs for the rostests")
-  add_custom_target(test_models DEPENDS ${DGF_MODEL_wavelet} ${DGF_MODEL_hierarchical})
+  # the robot presses every free vertex in three directions with 1 N (1 % force noise),
+  # five cameras track the vertices (20 um depth noise), the tip is known; the estimate
+  # is made reciprocal and compressed like the FEM model
+  set(_m ${DGF_TEST_MODELS}/measured)
+  add_custom_command(OUTPUT ${DGF_MODEL_measured}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_m}
+    COMMAND $<TARGET_FILE:gf_probe_plan> --model ${DGF_DEFAULT_MODEL} --level 3 --directions 3 --force 1.0 --output ${_m}/plan.yaml
+    COMMAND $<TARGET_FILE:gf_synthetic_probe> --model ${DGF_DEFAULT_MODEL} --plan ${_m}/plan.yaml --output ${_m}/presses.csv
+      --force-noise 0.01 --depth-noise 2e-5 --camera-target 0,0,0
+      --camera-position "0.3,0,0.01$<SEMICOLON>-0.3,0,0.01$<SEMICOLON>0,0.3,0.01$<SEMICOLON>0,-0.3,0.01$<SEMICOLON>0.01,0,0.3"
+    COMMAND $<TARGET_FILE:gf_estimate> --measurements ${_m}/presses.csv --model ${DGF_DEFAULT_MODEL} --shear-modulus 1e4
+      --fix-bottom 0.15 --reciprocal --output ${_m}/measured.h5
+    COMMAND $<TARGET_FILE:gf_compress> --epsilon 0.02 --basis linear ${_m}/measured.h5 ${DGF_MODEL_measured}
+    DEPENDS gf_probe_plan gf_synthetic_probe gf_estimate gf_compress ${DGF_DEFAULT_MODEL}
+    COMMENT "Estimating a measured model of the nodule from a synthetic probing session for the rostests"
+    VERBATIM)
+  add_custom_target(test_models DEPENDS ${DGF_MODEL_wavelet} ${DGF_MODEL_hierarchical} ${DGF_MODEL_measured})
   # the default model's rule must run in its own target first: a file that two targets
   # make concurrently is made twice (the partial-file race of gf_precompute)
   add_dependencies(test_models default_model)
@@ -38,7 +57,9 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(${wrapper} DEPENDENCIES ${_deps})
     endforeach()
   endfunction()
-  foreach(test slide staleness moving_frame lift_off fuzz record_contacts)
+  # the tests whose physics depends on the solver; staleness, moving_frame and
+  # record_contacts exercise the node's timing, frames and recording, the same on every kind
+  foreach(test slide lift_off fuzz)
     dgf_rostest_on_models(${test} wavelet hierarchical)
   endforeach()
   # Not on the hierarchical model: in sticking contact its force drops when a ring of
@@ -50,6 +71,7 @@ if(CATKIN_ENABLE_TESTING)
     "  <include file=\"${CMAKE_CURRENT_SOURCE_DIR}/test/ros/model_kinds.test\">\n"
     "    <arg name=\"wavelet_model\" value=\"${DGF_MODEL_wavelet}\"/>\n"
     "    <arg name=\"hierarchical_model\" value=\"${DGF_MODEL_hierarchical}\"/>\n"
+    "    <arg name=\"measured_model\" value=\"${DGF_MODEL_measured}\"/>\n"
     "    <arg name=\"wavelet_tolerance\" value=\"0.025\"/>\n  </include>\n</launch>\n")
   add_rostest(${CMAKE_CURRENT_BINARY_DIR}/rostest/model_kinds.test DEPENDENCIES ${_deps})
 endif()

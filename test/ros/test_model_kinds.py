@@ -6,6 +6,9 @@ model files (model_kinds.test), one pose per step, solved forces compared:
   - hierarchical GFs of level 2 against the dense model constrained at level 2
     (~set_constraint_level): the same constraint problem, so the same forces to the
     float32 storage of both files;
+  - the measured model (a synthetic probing session on the dense model: 1 % force
+    noise, 20 um marker noise; estimated reciprocal, compressed at eps 0.02) against
+    dense: within MEASURED_TOLERANCE of the dense force's scale at every depth;
   - each: pushing (force_z >= 0) and non-decreasing with depth within 5 %.
 """
 import sys
@@ -21,7 +24,10 @@ import sim_client as sc
 STEP = 0.0004    # [m]
 DEPTH = 0.004    # [m] deepest step: inside ~max_penetration of the nodule
 RADIUS = 0.008   # [m] the sphere of tools_probe.yaml
-SIMS = ["dense", "dense_level2", "wavelet", "hierarchical"]
+SIMS = ["dense", "dense_level2", "wavelet", "hierarchical", "measured"]
+# measured against the truth: the estimate's error at 1 % noise, within the
+# compression's 2 %
+MEASURED_TOLERANCE = 0.02
 
 
 def press(sim):
@@ -69,6 +75,10 @@ class ModelKindsTest(unittest.TestCase):
             self.assertLessEqual(abs(fw - fd), tol * scale,
                                  "wavelet model off by %.5f N at depth %.4f m (allowed %.5f N):\n%s"
                                  % (fw - fd, d, tol * scale, table))
+        for (d, fd), (_, fm) in zip(f["dense"], f["measured"]):
+            self.assertLessEqual(abs(fm - fd), MEASURED_TOLERANCE * scale,
+                                 "measured model off the truth by %.5f N at depth %.4f m (allowed %.5f N):\n%s"
+                                 % (fm - fd, d, MEASURED_TOLERANCE * scale, table))
         scale2 = max(abs(fz) for _, fz in f["dense_level2"])
         for (d, fd), (_, fh) in zip(f["dense_level2"], f["hierarchical"]):
             self.assertLessEqual(abs(fh - fd), 1e-4 * scale2,
