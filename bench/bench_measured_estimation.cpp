@@ -7,12 +7,15 @@
 // with the truth. Swept: the noise (force noise sigma as a fraction of the 1 N press and
 // marker depth noise sigma as the same fraction of the press's peak displacement), the
 // fraction of marker records missing (dropped at random per press, except the pressed
-// vertex's, which the robot's kinematics gives), the probing level and
-// the repeats per direction. Reported per row: the relative RMS error of the estimated GF
+// vertex's, which the robot's kinematics gives), the probing level, the repeats per
+// direction, and two variants: without the probe tip's position (the pressed vertex then
+// only as the cameras see it) and with reciprocity imposed (gf_estimate --reciprocal).
+// Reported per row: the relative RMS error of the estimated GF
 // columns (pressed and inferred) over every free row, the relative error of the force of
 // a 1 mm normal poke at the top vertex through the CMA, the presses and the probing time a
 // robot needs (presses x --seconds-per-press), and the estimate's time. Last: the wavelet
-// compression (6.2.4) of one measured model, its ratio and GF error against the truth.
+// compression (6.2.4) of one measured model as gf_compress makes it (kept definite), its
+// ratio and GF error against the truth.
 //
 //   bench_measured_estimation [--quick] [--out DIR] [--seconds-per-press S]
 #include <cstdio>
@@ -24,6 +27,7 @@
 #include "deformable_gf/measured/probe_plan.h"
 #include "deformable_gf/measured/synthetic_probing.h"
 #include "deformable_gf/mesh/default_models.h"
+#include "deformable_gf/multires/definite_compression.h"
 #include "deformable_gf/multires/wavelet_gf.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 
@@ -37,6 +41,8 @@ constexpr double kG = 1e4;  // [Pa]
 struct Row {
   int level, repeats;
   double noise, missing;
+  bool tip = true, reciprocal = false;
+  const char* variant() const { return !tip ? "no tip" : reciprocal ? "reciprocal" : "plain"; }
 };
 
 // Relative RMS error (eq. 7.1) of the model's GF columns over every free row, against the
@@ -81,7 +87,7 @@ int main(int argc, char** argv) {
                                  seconds_per_press = std::atof(argv[i + 1]);
                                  return 1;
                                });
-  std::printf("%s\n", use_blas_threads(1).c_str());
+  std::printf("```\n%s\n", use_blas_threads(1).c_str());  // plain text: a Markdown code block
   const TriangleMesh mesh = nodule(3).mesh;
   FemOptions fo;
   fo.precision = GFPrecision::Float64;
@@ -99,12 +105,14 @@ int main(int argc, char** argv) {
   for (int k : {1, 4, 16}) rows.push_back({3, k, 0.03, 0.0});                       // repeats
   for (double miss : {0.1, 0.3, 0.5}) rows.push_back({3, 1, 0.01, miss});          // missing markers
   for (int l : {1, 2}) rows.push_back({l, 1, 0.01, 0.0});                           // probing level (odd vertices inferred)
-  if (args.quick) rows = {{3, 1, 0.01, 0.0}, {2, 1, 0.01, 0.3}};
+  rows.push_back({3, 1, 0.0, 0.0, false});                                          // the pressed vertex from the cameras only
+  for (double noise : {0.01, 0.03, 0.1}) rows.push_back({3, 1, noise, 0.0, true, true});  // reciprocity imposed
+  if (args.quick) rows = {{3, 1, 0.01, 0.0}, {2, 1, 0.01, 0.3}, {3, 1, 0.01, 0.0, true, true}};
 
-  Csv csv(args, "measured_estimation", {"level", "repeats", "noise", "missing", "presses", "probing_hours", "gf_rms_error",
-                                         "poke_force_error", "estimate_s"});
-  std::printf("%5s %7s %6s %7s %7s %9s %12s %12s %10s\n", "level", "repeats", "noise", "missing", "presses", "robot [h]",
-              "GF RMS err", "poke F err", "estim. [s]");
+  Csv csv(args, "measured_estimation", {"variant", "level", "repeats", "noise", "missing", "presses", "probing_hours",
+                                         "gf_rms_error", "poke_force_error", "estimate_s"});
+  std::printf("%-10s %5s %7s %6s %7s %7s %9s %12s %12s %10s\n", "variant", "level", "repeats", "noise", "missing", "presses",
+              "robot [h]", "GF RMS err", "poke F err", "estim. [s]");
   std::shared_ptr<const GFModel> kept;
   for (const Row& r : rows) {
     const ProbePlan plan = plan_probes(h, truth->length_scale_m, r.level, truth->fixed, {PressSpec::Kind::Force, 1.0});
@@ -112,6 +120,7 @@ int main(int argc, char** argv) {
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> uni(0, 1);
     for (ProbePress& p : m.presses) {  // markers lost (occlusion, tracking), per press
+      p.has_tip = r.tip;
       std::vector<ObservedDisplacement> kept_d;
       for (const ObservedDisplacement& d : p.displacements)  // the robot's kinematics gives the pressed vertex's
         if (d.vertex == p.vertex || uni(rng) >= r.missing) kept_d.push_back(d);
@@ -120,24 +129,32 @@ int main(int argc, char** argv) {
     MeasuredModelOptions eo;
     eo.shear_modulus_pa = kG;
     eo.fixed = truth->fixed;
+    eo.reciprocal = r.reciprocal;
     std::shared_ptr<const GFModel> est;
     const double t = time_seconds([&] { est = std::make_shared<const GFModel>(estimate_measured_model(rest, m, eo)); });
     const double err = column_error(*est, *truth);
     const double ferr = est->column_mask[top] ? (poke(est, static_cast<int>(top)) - f_truth).norm() / f_truth.norm() : NAN;
     const double hours = m.presses.size() * seconds_per_press / 3600.0;
-    std::printf("%5d %7d %6.3f %7.2f %7zu %9.2f %12.4f %12.4f %10.3f\n", r.level, r.repeats, r.noise, r.missing,
-                m.presses.size(), hours, err, ferr, t);
-    csv.row({num(r.level), num(r.repeats), num(r.noise), num(r.missing), num(m.presses.size()), num(hours), num(err), num(ferr), num(t)});
-    if (r.level == 3 && r.repeats == 1 && r.noise == 0.01 && r.missing == 0) kept = est;
+    std::printf("%-10s %5d %7d %6.3f %7.2f %7zu %9.2f %12.4f %12.4f %10.3f\n", r.variant(), r.level, r.repeats, r.noise,
+                r.missing, m.presses.size(), hours, err, ferr, t);
+    csv.row({std::string("\"") + r.variant() + "\"", num(r.level), num(r.repeats), num(r.noise), num(r.missing),
+             num(m.presses.size()), num(hours), num(err), num(ferr), num(t)});
+    if (r.level == 3 && r.repeats == 1 && r.noise == 0.01 && r.missing == 0 && r.reciprocal) kept = est;
   }
-  if (kept) {  // 6.2.4: the measured model compressed like any other
-    CompressOptions co;
-    co.epsilon = 0.05;
-    const auto w = compress_gf(*kept, h, co);
-    const GFModel wm = with_wavelet_gf(*kept, h, w);
+  if (kept) {  // 6.2.4: the measured model compressed as gf_compress does (kept definite)
     const int cols = static_cast<int>(kept->columns.empty() ? kept->free.size() : kept->columns.size());
-    std::printf("compressed (lifted linear, eps 0.05): ratio %.1f, GF RMS error against the truth %.4f (uncompressed %.4f)\n",
-                compression_ratio(*w, cols), column_error(wm, *truth), column_error(*kept, *truth));
+    for (double eps : {0.02, 0.05}) {
+      CompressOptions co;
+      co.epsilon = eps;
+      auto w = compress_gf(*kept, h, co);
+      const DefiniteCompression d = keep_compression_definite(*kept, h, *w);
+      const GFModel wm = with_wavelet_gf(*kept, h, w);
+      std::printf("compressed (reciprocal estimate at noise 0.01, lifted linear, eps %.2f): ratio %.1f, GF RMS error "
+                  "against the truth %.4f (uncompressed %.4f), definiteness %s, point compliance %.3g\n",
+                  eps, compression_ratio(*w, cols), column_error(wm, *truth), column_error(*kept, *truth),
+                  d.checked ? "kept" : d.why.c_str(), d.shift);
+    }
   }
+  std::printf("```\n");
   return 0;
 }

@@ -394,6 +394,45 @@ def plot_skip(raw, out):
     return [save(fig, out, "skip.png")], ""
 
 
+@plotter("bench_measured_estimation")
+def plot_measured(raw, out):
+    rows = read_csv(raw, "measured_estimation")
+    if not rows:
+        return [], ""
+
+    def pick(variant, **fixed):
+        return [r for r in rows if r["variant"].strip('"') == variant
+                and all(fl(r[k]) == v for k, v in fixed.items())]
+
+    fig, axes = plt.subplots(1, 4, figsize=(13, 3.2))
+    panels = [("noise", dict(level=3, repeats=1, missing=0), "noise (fraction of force and peak displacement)"),
+              ("repeats", dict(level=3, noise=0.03, missing=0), "presses per direction k"),
+              ("missing", dict(level=3, repeats=1, noise=0.01), "fraction of markers lost"),
+              ("level", dict(repeats=1, noise=0.01, missing=0), "probing level (finer: inferred)")]
+    for ax, (x, fixed, label) in zip(axes, panels):
+        for variant, style in (("plain", "o-"), ("reciprocal", "s--")):
+            sel = sorted({fl(r[x]): r for r in pick(variant, **fixed)}.items())
+            if len(sel) < 2:
+                continue
+            ax.plot([k for k, _ in sel], [fl(r["gf_rms_error"]) for _, r in sel], style, label=variant + " GF")
+            ax.plot([k for k, _ in sel], [fl(r["poke_force_error"]) for _, r in sel], style, alpha=0.5,
+                    label=variant + " poke force")
+        if x == "repeats":
+            sel = sorted({fl(r[x]): r for r in pick("plain", **fixed)}.items())
+            if sel:
+                k0, r0 = sel[0]
+                ks = [k for k, _ in sel]
+                ax.plot(ks, [fl(r0["gf_rms_error"]) * math.sqrt(k0 / k) for k in ks], "k:", label="1/sqrt(k)")
+            ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(label, fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0].set_ylabel("relative error against the FEM truth", fontsize=8)
+    axes[0].legend(fontsize=6)
+    axes[1].legend(fontsize=6)
+    return [save(fig, out, "measured_estimation.png")], ""
+
+
 # ---------------------------------------------------------------------------- results
 
 
