@@ -8,7 +8,8 @@ model files (model_kinds.test), one pose per step, solved forces compared:
     float32 storage of both files;
   - the measured model (a synthetic probing session on the dense model: 1 % force
     noise, 20 um marker noise; estimated reciprocal, compressed at eps 0.02) against
-    dense: within MEASURED_TOLERANCE of the dense force's scale at every depth;
+    dense: within MEASURED_TOLERANCE of the dense force's scale at every depth, both
+    the solved force and the 1 kHz haptic wrench the device gets at each held pose;
   - each: pushing (force_z >= 0) and non-decreasing with depth within 5 %.
 """
 import sys
@@ -30,11 +31,13 @@ SIMS = ["dense", "dense_level2", "wavelet", "hierarchical", "measured"]
 MEASURED_TOLERANCE = 0.02
 
 
-def press(sim):
-    """Solved force_z of the probe at each depth, from the contact state answering each pose."""
+def press(sim, haptic=None):
+    """Solved force_z of the probe at each depth, from the contact state answering each pose;
+    with a list `haptic`, also the settled haptic wrench's force_z at each depth into it."""
     node = "/%s/deformable_sim" % sim
     nodule = sc.Nodule(node)
     states = sc.StateLog(node + "/contact_state")
+    wrench = sc.WrenchLog(node + "/probe/wrench") if haptic is not None else None
     pub = rospy.Publisher("/%s/phantom/pose" % sim, PoseStamped, queue_size=10, tcp_nodelay=True)
     try:
         assert sc.wait_for(lambda: pub.get_num_connections() > 0, 60), sim + ": no subscriber to phantom/pose"
@@ -47,9 +50,15 @@ def press(sim):
             assert sc.wait_for(lambda: states.with_stamp(stamp) is not None, 5.0, 0.002), \
                 "%s: no answer at depth %.4f m" % (sim, d)
             out.append((d, states.with_stamp(stamp)[1].tool_wrenches[0].force.z))
+            if wrench is not None:
+                settled = wrench.settled(sc.stamp_sec(stamp))
+                assert settled is not None, "%s: no haptic wrench at depth %.4f m" % (sim, d)
+                haptic.append(settled[2])
             d += STEP
         return out
     finally:
+        if wrench is not None:
+            wrench.close()
         states.close()
         pub.unregister()
 
@@ -59,7 +68,8 @@ class ModelKindsTest(unittest.TestCase):
         rospy.wait_for_service("/dense_level2/deformable_sim/set_constraint_level", 60)
         r = rospy.ServiceProxy("/dense_level2/deformable_sim/set_constraint_level", SetConstraintLevel)(2)
         self.assertTrue(r.success, r.message)
-        f = {s: press(s) for s in SIMS}
+        haptic = []
+        f = {s: press(s, haptic if s == "measured" else None) for s in SIMS}
         table = "\n".join("  d=%.4f " % f["dense"][i][0] + " ".join("%s=%.5f" % (s, f[s][i][1]) for s in SIMS)
                           for i in range(len(f["dense"])))
         for s in SIMS:
@@ -75,10 +85,13 @@ class ModelKindsTest(unittest.TestCase):
             self.assertLessEqual(abs(fw - fd), tol * scale,
                                  "wavelet model off by %.5f N at depth %.4f m (allowed %.5f N):\n%s"
                                  % (fw - fd, d, tol * scale, table))
-        for (d, fd), (_, fm) in zip(f["dense"], f["measured"]):
+        for (d, fd), (_, fm), fh in zip(f["dense"], f["measured"], haptic):
             self.assertLessEqual(abs(fm - fd), MEASURED_TOLERANCE * scale,
                                  "measured model off the truth by %.5f N at depth %.4f m (allowed %.5f N):\n%s"
                                  % (fm - fd, d, MEASURED_TOLERANCE * scale, table))
+            self.assertLessEqual(abs(fh - fd), MEASURED_TOLERANCE * scale,
+                                 "measured model's haptic force %.5f N off the truth's %.5f N at depth %.4f m:\n%s"
+                                 % (fh, fd, d, table))
         scale2 = max(abs(fz) for _, fz in f["dense_level2"])
         for (d, fd), (_, fh) in zip(f["dense_level2"], f["hierarchical"]):
             self.assertLessEqual(abs(fh - fd), 1e-4 * scale2,
