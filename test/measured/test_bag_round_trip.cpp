@@ -48,6 +48,8 @@ void expect_same(const ProbeMeasurements& a, const ProbeMeasurements& b) {
       EXPECT_EQ(p.displacements[i].vertex, q.displacements[i].vertex);
       EXPECT_LT((p.displacements[i].u_m - q.displacements[i].u_m).norm(), 1e-12);
     }
+    ASSERT_TRUE(p.has_tip && q.has_tip) << "press " << k;  // the probe's pose on tf gives the tip
+    EXPECT_LT((p.tip_m - q.tip_m).norm(), 1e-12) << "press " << k;
     ASSERT_EQ(p.points_m.cols(), q.points_m.cols()) << "press " << k;
     if (p.points_m.cols()) {
       EXPECT_LT((p.points_m - q.points_m).cwiseAbs().maxCoeff(), 1e-12);

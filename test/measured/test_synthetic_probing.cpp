@@ -79,6 +79,9 @@ TEST(SyntheticProbing, DisplacementsAreTheFemSolutionForTheForce) {
       EXPECT_LT((od.u_m - p.displacement_m.col(od.vertex)).norm(), 1e-12 * (1 + rest.col(od.vertex).norm()));
     // The probe tip sits on the deformed vertex.
     EXPECT_LT((p.probe_in_world.translation() - rest.col(v) - p.displacement_m.col(v)).norm(), 1e-15);
+    // ... and the record carries it: the pressed vertex's displacement
+    ASSERT_TRUE(p.record.has_tip);
+    EXPECT_LT((p.record.tip_m - rest.col(v) - p.displacement_m.col(v)).norm(), 1e-15);
   }
   // Three presses per target in independent directions.
   const Eigen::Matrix3d dirs = (Eigen::Matrix3d() << s.presses[0].true_force_n, s.presses[1].true_force_n,
