@@ -33,14 +33,15 @@ SurfaceTopology topology_msg(const GFModel& model, const std::string& path, uint
   t.triangles.reserve(3 * model.mesh.num_faces());
   for (int f = 0; f < model.mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) t.triangles.push_back(model.mesh.faces(k, f));
-  fill_positions(model, Eigen::Matrix3Xd::Zero(3, model.num_vertices()), t.rest_positions);
+  t.rest_positions = points_msg(model.length_scale_m * model.mesh.vertices);
   t.fixed_vertex_ids.assign(model.fixed.begin(), model.fixed.end());
   return t;
 }
 
-void fill_positions(const GFModel& model, const Eigen::Matrix3Xd& u, std::vector<geometry_msgs::Point>& out) {
-  out.resize(model.num_vertices());
-  for (int v = 0; v < model.num_vertices(); ++v) out[v] = tf2::toMsg(Eigen::Vector3d(model.length_scale_m * model.mesh.vertices.col(v) + u.col(v)));
+std::vector<geometry_msgs::Point> points_msg(const Eigen::Matrix3Xd& x) {
+  std::vector<geometry_msgs::Point> out(x.cols());
+  for (Eigen::Index v = 0; v < x.cols(); ++v) out[v] = tf2::toMsg(Eigen::Vector3d(x.col(v)));
+  return out;
 }
 
 void fill_marker(const GFModel& model, const std::vector<geometry_msgs::Point>& positions,
@@ -71,8 +72,7 @@ geometry_msgs::Wrench wrench_msg(const Eigen::Vector3d& f, const Eigen::Vector3d
 
 shape_msgs::Mesh shape_mesh(const GFModel& model) {
   shape_msgs::Mesh m;
-  m.vertices.resize(model.num_vertices());
-  for (int v = 0; v < model.num_vertices(); ++v) m.vertices[v] = tf2::toMsg(Eigen::Vector3d(model.length_scale_m * model.mesh.vertices.col(v)));
+  m.vertices = points_msg(model.length_scale_m * model.mesh.vertices);
   m.triangles.resize(model.mesh.num_faces());
   for (int f = 0; f < model.mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) m.triangles[f].vertex_indices[k] = model.mesh.faces(k, f);

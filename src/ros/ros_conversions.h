@@ -32,8 +32,8 @@ std::string contacts_from_msg(const ContactConstraints& msg, ContactInput& out);
 
 SurfaceTopology topology_msg(const GFModel& model, const std::string& path, uint32_t generation);
 
-/// Deformed positions x = L x^ + u.
-void fill_positions(const GFModel& model, const Eigen::Matrix3Xd& u, std::vector<geometry_msgs::Point>& out);
+/// Positions (3 x n) [m] as points.
+std::vector<geometry_msgs::Point> points_msg(const Eigen::Matrix3Xd& x);
 
 /// RViz TRIANGLE_LIST of the deformed surface.
 void fill_marker(const GFModel& model, const std::vector<geometry_msgs::Point>& positions,

@@ -10,7 +10,7 @@
 namespace deformable_gf {
 
 void DeformableSimNode::refuse_pose(int t, const std::string& why) {
-  ++refused_poses_;
+  sim_->count_refused_pose();  // reported with the simulation's own refusals
   ROS_WARN_THROTTLE(1.0, "deformable_sim: tool '%s': %s; keeping its last good pose", params_.tools[t].tool.name.c_str(), why.c_str());
 }
 
@@ -63,7 +63,7 @@ void DeformableSimNode::accept_pose(int t, const std_msgs::Header& header, Eigen
 
 void DeformableSimNode::update_tf_poses() {
   for (size_t t = 0; t < params_.tools.size(); ++t) {
-    if (!params_.tools[t].pose_topic.empty() || !params_.tools[t].point_topic.empty()) continue;
+    if (!params_.tools[t].from_tf()) continue;
     const char* name = params_.tools[t].tool.name.c_str();
     geometry_msgs::TransformStamped T;
     try {
@@ -84,10 +84,7 @@ void DeformableSimNode::update_tf_poses() {
     const int ti = static_cast<int>(t);
     try {
       // a fresh transform keeps the tool alive even when it does not move
-      if (sim_->tool_seen(ti) && sim_->tool_pose(ti).isApprox(pose, 1e-15) && tf_stamp_[t] == T.header.stamp)
-        sim_->refresh_tool(ti, now_s());
-      else
-        sim_->set_tool_pose(ti, pose, now_s());
+      if (tf_stamp_[t] != T.header.stamp || !sim_->refresh_tool_if_at(ti, pose, now_s())) sim_->set_tool_pose(ti, pose, now_s());
     } catch (const std::invalid_argument& e) {
       ROS_WARN_THROTTLE(2.0, "deformable_sim: %s; keeping its last good pose", e.what());
       continue;
@@ -117,8 +114,7 @@ void DeformableSimNode::broadcast_tool_frames(const ros::Time& stamp) {
   for (size_t t = 0; t < params_.tools.size(); ++t) {
     const int ti = static_cast<int>(t);
     // tf-driven tools' frames are someone else's; the object frame is never a tool frame
-    if (!sim_->tool_seen(ti) || sim_->tool_stale(ti) || (params_.tools[t].pose_topic.empty() && params_.tools[t].point_topic.empty()) ||
-        params_.tools[t].frame == params_.frame_id)
+    if (!sim_->tool_seen(ti) || sim_->tool_stale(ti) || params_.tools[t].from_tf() || params_.tools[t].frame == params_.frame_id)
       continue;
     geometry_msgs::TransformStamped T = tf2::eigenToTransform(sim_->tool_pose(ti));
     T.header.stamp = stamp;
@@ -145,7 +141,6 @@ void DeformableSimNode::solve_contact(const ros::Time& stamp) {
   for (const std::string& w : r.warnings) ROS_WARN_THROTTLE(1.0, "deformable_sim: %s", w.c_str());
   if (!r.solved) return;
   if (haptic_) haptic_->set_buffer(sim_->haptic_buffer());
-  solve_stats_.record(now_s(), r.seconds);
   stamp_ = stamp;
   surface_dirty_ = true;
   publish_solve_outputs(stamp);
@@ -164,7 +159,7 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
     err = "contacts message in frame '" + msg->header.frame_id + "', but the object frame is '" + params_.frame_id +
           "' (send it in the object frame or leave frame_id empty)";
   if (!err.empty()) {
-    ++rejected_;
+    sim_->count_rejected_input();
     ROS_ERROR_THROTTLE(1.0, "deformable_sim: rejected %s; keeping the last good state", err.c_str());
     return;
   }
@@ -175,7 +170,6 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
     ROS_ERROR_THROTTLE(1.0, "deformable_sim: rejected contacts message: %s; keeping the last good state", e.what());
     return;
   }
-  solve_stats_.record(now_s(), p.factor_seconds + p.force_seconds);
   stamp_ = msg->header.stamp.isZero() ? ros::Time::now() : msg->header.stamp;
   publish_solve_outputs(stamp_);
   surface_dirty_ = true;
@@ -183,15 +177,15 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
   if (params_.publish_rate <= 0) stats.deformation_seconds = publish_surface();
   stats.header.stamp = stamp_;
   stats.header.frame_id = params_.frame_id;
-  stats.model_generation = sim_->generation();
+  stats.model_generation = p.model_generation;
   stats.constraint_level = p.level;
   stats.predicted_update_seconds = p.predicted_update_seconds;
   stats.refactored = p.refactored;
   stats.factor_seconds = p.factor_seconds;
   stats.force_seconds = p.force_seconds;
   stats.constrained_vertices = static_cast<uint32_t>(p.constrained_vertices);
-  stats.capacitance_rcond = sim_->solver().capacitance_rcond();
-  stats.wrench = wrench_msg(sim_->solution());
+  stats.capacitance_rcond = p.capacitance_rcond;
+  stats.wrench = wrench_msg(p.wrench.force, p.wrench.torque);
   stats_pub_.publish(stats);
 }
 

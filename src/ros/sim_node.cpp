@@ -52,13 +52,9 @@ DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) 
   // Before the cost model is calibrated: it must time the updates as they will run.
   if (set_blas_threads(params_.blas_threads) < 0)
     ROS_INFO("deformable_sim: the BLAS in use has no thread control; ~blas_threads has no effect");
-  const char* ros_home = std::getenv("ROS_HOME");
-  const char* home = std::getenv("HOME");
-  const std::string dir = ros_home ? ros_home : std::string(home ? home : "/tmp") + "/.ros";
-  const std::string cost_path = params_.cost_model_file.empty() ? dir + "/deformable_gf_cost_model" : params_.cost_model_file;
   // update-vs-refactor decisions (thesis 2.3.7): calibrated on this machine once
   SimulationConfig config = params_.simulation;
-  const std::string warning = config.load_cost_models(cost_path);
+  const std::string warning = config.load_cost_models(cost_model_path(params_, std::getenv("ROS_HOME"), std::getenv("HOME")));
   if (!warning.empty()) ROS_WARN("deformable_sim: %s", warning.c_str());
   sim_ = std::make_unique<Simulation>(std::move(config));
   std::string err;
@@ -134,10 +130,7 @@ void DeformableSimNode::start_tools() {
   if (params_.tools.empty()) return;
   const size_t nt = params_.tools.size();
   tf_stamp_.assign(nt, ros::Time());
-  // The buffer model is trusted within a mesh spacing of its linearisation point.
-  params_.haptic.max_extrapolation = params_.max_extrapolation > 0 ? params_.max_extrapolation
-                                      : sim_->mean_edge_m() > 0    ? sim_->mean_edge_m()
-                                                                   : 0.002;
+  params_.haptic.max_extrapolation = sim_->haptic_extrapolation_m(params_.max_extrapolation);
   if (params_.haptic_rate > 0)
     haptic_ = std::make_unique<HapticLoop>(params_.haptic_rate, params_.haptic, [this](const HapticOutput& o) { publish_haptic(o); });
   if (params_.broadcast_tool_frames) tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
@@ -181,10 +174,7 @@ void DeformableSimNode::start_tools() {
     haptic_->set_buffer(sim_->empty_buffer());
     haptic_->start();
   }
-  for (const ToolSpec& t : params_.tools)
-    ROS_INFO("deformable_sim: tool '%s' (%s), frame '%s', pose from %s", t.tool.name.c_str(),
-             t.tool.point ? "point probe" : (std::to_string(t.tool.parts.size()) + " convex piece(s)").c_str(),
-             t.frame.c_str(), !t.pose_topic.empty() ? t.pose_topic.c_str() : !t.point_topic.empty() ? t.point_topic.c_str() : "tf2");
+  for (const ToolSpec& t : params_.tools) ROS_INFO("deformable_sim: %s", describe(t).c_str());
 }
 
 }  // namespace deformable_gf

@@ -30,7 +30,6 @@
 #include <memory>
 
 #include "deformable_gf/realtime/haptic_loop.h"
-#include "deformable_gf/realtime/loop_stats.h"
 #include "deformable_gf/simulation/node_parameters.h"
 #include "deformable_gf/simulation/simulation.h"
 
@@ -101,10 +100,8 @@ class DeformableSimNode {
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   ros::Time last_tf_stamp_;
 
-  // measurements, and what the node itself refused or skipped
-  LoopStats solve_stats_{1024}, graphics_stats_{1024};
-  long deformation_skipped_ = 0, rejected_ = 0;
-  std::atomic<long> refused_poses_{0}, callback_errors_{0};  // also counted on the pose thread
+  // refused inputs, solve and deformation times: counted by the simulation
+  std::atomic<long> callback_errors_{0};  // also counted on the pose thread
 
   ros::Publisher wrench_pub_, stats_pub_, surface_pub_, marker_pub_, topology_pub_, mesh_pub_;
   ros::Publisher contact_state_pub_, support_pub_, diag_pub_;

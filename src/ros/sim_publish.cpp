@@ -12,8 +12,6 @@
 namespace deformable_gf {
 
 void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
-  const std::vector<Eigen::Vector3d>& force = sim_->tool_force();
-  const std::vector<Eigen::Vector3d>& torque = sim_->tool_torque();
   geometry_msgs::WrenchStamped w;
   w.header.stamp = stamp;
   w.header.frame_id = params_.frame_id;
@@ -24,9 +22,8 @@ void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
       geometry_msgs::WrenchStamped tw;
       tw.header.stamp = stamp;
       tw.header.frame_id = params_.tools[t].frame;
-      const double n = force[t].norm(), fmax = params_.haptic.safety.max_force;
-      const double s = n > fmax ? fmax / n : 1.0;
-      tw.wrench = wrench_msg(s * force[t], s * torque[t]);
+      const Wrench lw = sim_->limited_tool_wrench(static_cast<int>(t), params_.haptic.safety.max_force);
+      tw.wrench = wrench_msg(lw.force, lw.torque);
       tool_wrench_pub_[t].publish(tw);
     }
   if (support_pub_.getNumSubscribers() > 0) {
@@ -71,14 +68,11 @@ double DeformableSimNode::publish_surface() {
   const bool want_surface = surface_pub_.getNumSubscribers() > 0;
   const bool want_marker = marker_pub_.getNumSubscribers() > 0;
   if (!want_surface && !want_marker) {
-    ++deformation_skipped_;
+    sim_->count_skipped_deformation();
     return 0.0;
   }
-  const auto t0 = Clock::now();
-  const GFModel& model = sim_->model();
   const std::vector<int>& roi = sim_->config().region_of_interest;
-  std::vector<geometry_msgs::Point> all;
-  fill_positions(model, sim_->deformation(), all);
+  const std::vector<geometry_msgs::Point> all = points_msg(sim_->deformed_positions());
   DeformedSurface s;
   if (roi.empty()) {
     s.positions = all;
@@ -86,7 +80,7 @@ double DeformableSimNode::publish_surface() {
     s.vertex_ids.assign(roi.begin(), roi.end());
     for (int v : roi) s.positions.push_back(all[v]);
   }
-  s.deformation_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  s.deformation_seconds = sim_->counters().last_deformation_seconds;
   s.header.stamp = stamp_.isZero() ? ros::Time::now() : stamp_;
   s.header.frame_id = params_.frame_id;
   s.model_generation = sim_->generation();
@@ -94,10 +88,9 @@ double DeformableSimNode::publish_surface() {
   if (want_marker) {
     visualization_msgs::Marker m;
     m.header = s.header;
-    fill_marker(model, all, m);
+    fill_marker(sim_->model(), all, m);
     marker_pub_.publish(m);
   }
-  graphics_stats_.record(std::chrono::duration<double>(t0.time_since_epoch()).count(), s.deformation_seconds);
   surface_dirty_ = false;
   return s.deformation_seconds;
 }

@@ -143,4 +143,10 @@ NodeParameters read_node_parameters(const YAML::Node& params, const PathResolver
   return p;
 }
 
+std::string cost_model_path(const NodeParameters& p, const char* ros_home, const char* home) {
+  if (!p.cost_model_file.empty()) return p.cost_model_file;
+  const std::string dir = ros_home ? ros_home : std::string(home ? home : "/tmp") + "/.ros";
+  return dir + "/deformable_gf_cost_model";
+}
+
 }  // namespace deformable_gf

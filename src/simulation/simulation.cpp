@@ -5,6 +5,8 @@
 #include <malloc.h>
 #endif
 
+#include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include "deformable_gf/haptics/surface_point.h"
@@ -179,10 +181,21 @@ void Simulation::use_level(int level) {
 
 void Simulation::set_constraint_level(int level) {
   if (!model_) throw std::logic_error("no model loaded");
-  hier_->set_level(level);  // refuses a level above the finest, with the reason
+  try {
+    hier_->set_level(level);  // refuses a level above the finest, with the reason
+  } catch (const std::invalid_argument& e) {
+    if (level >= -1) throw;
+    throw std::invalid_argument(std::string(e.what()) + " (levels are 0.." + std::to_string(finest_level()) + ", -1: finest)");
+  }
   requested_level_ = hier_->level();
   std::lock_guard<std::mutex> lock(pose_mutex_);
   poses_changed_ = true;  // solve again with the new constraints
+}
+
+std::string Simulation::describe_level(int level) const {
+  const int finest = finest_level();
+  return "constraint level " + std::to_string(level) + " of 0.." + std::to_string(finest) +
+         (level < finest ? ": hierarchical constraints (thesis 3.4)" : ": point constraints");
 }
 
 void Simulation::reset() {
@@ -235,8 +248,25 @@ SupportWrench Simulation::support_wrench() const {
   return w;
 }
 
+Wrench Simulation::limited_tool_wrench(int tool, double max_force) const {
+  check_tool(tool);
+  if (!(max_force > 0 && std::isfinite(max_force)))
+    throw std::invalid_argument("limited_tool_wrench: max_force must be a positive finite number [N], got " +
+                                std::to_string(max_force));
+  const double n = tool_force_[tool].norm();
+  const double s = n > max_force ? max_force / n : 1.0;
+  return Wrench{s * tool_force_[tool], s * tool_torque_[tool]};
+}
+
+double Simulation::haptic_extrapolation_m(double requested) const {
+  if (requested > 0) return requested;
+  return mean_edge_m_ > 0 ? mean_edge_m_ : 0.002;
+}
+
 Eigen::Matrix3Xd Simulation::deformation() {
   if (!model_) throw std::logic_error("no model loaded");
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t0 = Clock::now();
   const std::vector<int>& roi = config_.region_of_interest;
   Eigen::Matrix3Xd full;
   if (roi.empty()) {
@@ -251,7 +281,14 @@ Eigen::Matrix3Xd Simulation::deformation() {
   for (const auto& p : probes_)
     if (p && p->state().in_contact) full += p->deformation();
   ++counters_.deformations;
+  counters_.last_deformation_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  deformation_times_.record(std::chrono::duration<double>(t0.time_since_epoch()).count(), counters_.last_deformation_seconds);
   return full;
+}
+
+Eigen::Matrix3Xd Simulation::deformed_positions() {
+  const Eigen::Matrix3Xd u = deformation();  // throws without a model
+  return model_->length_scale_m * model_->mesh.vertices + u;
 }
 
 std::optional<StiffnessQuery> Simulation::stiffness(const Eigen::Vector3d& x) {

@@ -11,12 +11,12 @@ void Simulation::count_refused_pose() {
   ++refused_;
 }
 
-Diagnostics Simulation::diagnostics(const std::vector<bool>& stale_elsewhere) const {
+Diagnostics Simulation::diagnostics(const std::vector<bool>& stale_elsewhere,
+                                    const std::vector<std::string>& tools_left_out) const {
   Diagnostics d;
-  if (!model_) {
-    d.problems.push_back("no model loaded");
-    return d;
-  }
+  if (!model_) d.problems.push_back("no model loaded");
+  for (const std::string& p : tools_left_out) d.problems.push_back("tool left out: " + p);
+  if (!model_) return d;
   auto kv = [&](const std::string& k, const std::string& v) { d.values.emplace_back(k, v); };
   auto num = [](double v) {
     std::ostringstream o;
@@ -57,6 +57,14 @@ Diagnostics Simulation::diagnostics(const std::vector<bool>& stale_elsewhere) co
     if (seen && is_stale) stale += (stale.empty() ? "" : ", ") + config_.tools[t].name;
   }
   kv("stale tools", stale.empty() ? "none" : stale);
+  const LoopStats::Summary ss = solve_times_.summary(), ds = deformation_times_.summary();
+  kv("contact solve rate [Hz]", num(ss.rate_hz));
+  kv("contact solve p50 [ms]", num(1e3 * ss.p50));
+  kv("contact solve p99 [ms]", num(1e3 * ss.p99));
+  kv("skipped: global deformation (no mesh subscriber)", std::to_string(n.deformations_skipped));
+  kv("graphics (deformation) rate [Hz]", num(ds.rate_hz));
+  kv("deformation p50 [ms]", num(1e3 * ds.p50));
+  kv("deformation p99 [ms]", num(1e3 * ds.p99));
   if (!stale.empty()) d.problems.push_back("stale tool pose: " + stale);
   if (n.unconverged > 0) d.problems.push_back("contact active set unconverged in " + std::to_string(n.unconverged) + " solves");
   if (n.budget_exceeded > 0) d.problems.push_back("contact budget exceeded");

@@ -13,6 +13,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_of(Clock::time_point t) { return std::chrono::duration<double>(t.time_since_epoch()).count(); }
 
 std::string format(const char* fmt, double a, double b = 0, double c = 0, double d = 0) {
   char buf[512];
@@ -55,6 +56,14 @@ void Simulation::refresh_tool(int tool, double time) {
   check_tool(tool);
   std::lock_guard<std::mutex> lock(pose_mutex_);
   tool_time_[tool] = time;
+}
+
+bool Simulation::refresh_tool_if_at(int tool, const Eigen::Isometry3d& pose, double time) {
+  check_tool(tool);
+  std::lock_guard<std::mutex> lock(pose_mutex_);
+  if (!tool_seen_[tool] || !tool_pose_[tool].isApprox(pose, 1e-15)) return false;
+  tool_time_[tool] = time;
+  return true;
 }
 
 bool Simulation::tool_seen(int tool) const {
@@ -214,6 +223,7 @@ StepResult Simulation::step(double now) {
     }
   }
   counters_.last_solve_seconds = r.seconds;
+  solve_times_.record(seconds_of(t0), r.seconds);
   r.tool_force.resize(nt);
   r.tool_torque.resize(nt);
   for (size_t t = 0; t < nt; ++t) {
@@ -281,7 +291,8 @@ PrescribedResult Simulation::set_prescribed_contacts(const std::vector<int>& S, 
         uk.conservativeResize(3, uk.cols() + 1);
         uk.col(uk.cols() - 1) = u.col(i);
       }
-    auto t0 = Clock::now();
+    const Clock::time_point start = Clock::now();
+    auto t0 = start;
     out.refactored = kept != solver_->constrained();
     if (out.refactored) solver_->set_constraints(kept);
     out.factor_seconds = since(t0);
@@ -289,6 +300,7 @@ PrescribedResult Simulation::set_prescribed_contacts(const std::vector<int>& S, 
     solution_ = solver_->solve(uk, traction_ids, tractions);
     out.force_seconds = since(t0);
     out.constrained_vertices = static_cast<int>(kept.size());
+    solve_times_.record(seconds_of(start), out.factor_seconds + out.force_seconds);
   } catch (...) {
     ++counters_.rejected;
     if (level_ != previous_level) use_level(previous_level);
@@ -298,7 +310,10 @@ PrescribedResult Simulation::set_prescribed_contacts(const std::vector<int>& S, 
   counters_.last_solve_seconds = out.factor_seconds + out.force_seconds;
   ++counters_.solves;
   contact_ = ContactResult();
+  out.model_generation = generation_;
   out.level = level_;
+  out.capacitance_rcond = solver_->capacitance_rcond();
+  out.wrench = Wrench{solution_.force, solution_.torque};
   return out;
 }
 

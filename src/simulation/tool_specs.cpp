@@ -82,6 +82,11 @@ ToolSpec parse_entry(const YAML::Node& e, const std::string& urdf_xml, const Urd
 
 }  // namespace
 
+std::string describe(const ToolSpec& t) {
+  return "tool '" + t.tool.name + "' (" + (t.tool.point ? "point probe" : std::to_string(t.tool.parts.size()) + " convex piece(s)") +
+         "), frame '" + t.frame + "', pose from " + (!t.pose_topic.empty() ? t.pose_topic : !t.point_topic.empty() ? t.point_topic : "tf2");
+}
+
 std::vector<ToolSpec> parse_tools(const YAML::Node& tools, const std::string& urdf_xml,
                                   const UrdfToolOptions& urdf_options, const PathResolver& resolve,
                                   std::vector<std::string>& problems) {

@@ -129,5 +129,28 @@ tools:
     EXPECT_EQ(p.tool_problems[i].rfind(expect[i], 0), 0u) << p.tool_problems[i];
 }
 
+TEST(NodeParameters, CostModelPathIsTheGivenFileOrInRosHome) {
+  NodeParameters p = read_node_parameters(YAML::Node());
+  EXPECT_EQ(cost_model_path(p, "/r", "/h"), "/r/deformable_gf_cost_model");
+  EXPECT_EQ(cost_model_path(p, nullptr, "/h"), "/h/.ros/deformable_gf_cost_model");
+  EXPECT_EQ(cost_model_path(p, nullptr, nullptr), "/tmp/.ros/deformable_gf_cost_model");
+  p = read_node_parameters(YAML::Load("cost_model_file: /data/cm"));
+  EXPECT_EQ(cost_model_path(p, "/r", "/h"), "/data/cm");
+}
+
+TEST(NodeParameters, ToolDescriptionsSayWhatAndWhereFrom) {
+  const NodeParameters p = read_node_parameters(YAML::Load(R"(
+tools:
+  - {name: ball, shape: {type: sphere, radius: 0.01}, frame: ball_link, pose_topic: dev/pose}
+  - {name: pt, shape: {type: point}, point_topic: stylus}
+  - {name: held, shape: {type: sphere, radius: 0.01}, frame: hand}
+)"));
+  ASSERT_EQ(p.tools.size(), 3u) << (p.tool_problems.empty() ? "" : p.tool_problems.front());
+  EXPECT_EQ(describe(p.tools[0]), "tool 'ball' (1 convex piece(s)), frame 'ball_link', pose from dev/pose");
+  EXPECT_EQ(describe(p.tools[1]), "tool 'pt' (point probe), frame 'pt', pose from stylus");  // frame: the name by default
+  EXPECT_EQ(describe(p.tools[2]), "tool 'held' (1 convex piece(s)), frame 'hand', pose from tf2");
+  EXPECT_TRUE(p.tools[2].from_tf());
+}
+
 }  // namespace
 }  // namespace deformable_gf

@@ -20,7 +20,7 @@ struct NodeParameters {
   double max_extrapolation = 0;    ///< ~haptic_max_extrapolation [m]; 0: the model's mean edge length
   std::string model_path;          ///< empty: the embedded default model
   std::string frame_id = "deformable_object";
-  std::string cost_model_file;     ///< empty: not given (the node picks one under ROS_HOME)
+  std::string cost_model_file;     ///< empty: not given (cost_model_path picks one under ROS_HOME)
   double publish_rate = 30, contact_rate = 100, haptic_rate = 1000, tf_timeout = 0.5;
   bool broadcast_tool_frames = true, solve_on_pose = false;
   int blas_threads = 1;
@@ -34,5 +34,10 @@ struct NodeParameters {
 /// range; a bad ~tools entry is left out and reported in tool_problems instead.
 /// `resolve` maps package:// URIs of URDF meshes to files.
 NodeParameters read_node_parameters(const YAML::Node& params, const PathResolver& resolve = {});
+
+/// The cost model files' path (SimulationConfig::load_cost_models): ~cost_model_file, or
+/// deformable_gf_cost_model in ROS's home for such files, `ros_home` ($ROS_HOME), else
+/// `home`/.ros ($HOME), else /tmp/.ros; either may be null (unset).
+std::string cost_model_path(const NodeParameters& p, const char* ros_home, const char* home);
 
 }  // namespace deformable_gf

@@ -23,6 +23,7 @@
 #include "deformable_gf/contact/point_probe.h"
 #include "deformable_gf/haptics/surface_stiffness.h"
 #include "deformable_gf/multires/hierarchical_solver.h"
+#include "deformable_gf/realtime/loop_stats.h"
 #include "deformable_gf/simulation/simulation_config.h"
 
 namespace deformable_gf {
@@ -38,19 +39,26 @@ struct StepResult {
   double seconds = 0;                         ///< wall time of the contact solve
 };
 
-/// Result of a prescribed-displacement frame.
+/// A force [N] and a torque [N m].
+struct Wrench {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+};
+
+/// What a force/torque sensor under the support reads: the force the object exerts on
+/// it and its torque about the model origin.
+using SupportWrench = Wrench;
+
+/// Result of a prescribed-displacement frame: everything a per-frame report of the
+/// capacitance solve carries.
 struct PrescribedResult {
+  unsigned model_generation = 0;         ///< of the model solved on
   int level = 0;
   bool refactored = false;               ///< the constraint set changed
   double predicted_update_seconds = 0;   ///< cost model (2.3.7) at the level in force
   double factor_seconds = 0, force_seconds = 0;
   int constrained_vertices = 0;          ///< kept on the level in force
-};
-
-/// What a force/torque sensor under the support reads: the force the object exerts on
-/// it [N] and its torque about the model origin [N m].
-struct SupportWrench {
-  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+  double capacitance_rcond = 0;          ///< reciprocal condition estimate of C after the frame
+  Wrench wrench;                         ///< total contact force on the object, torque about the model origin
 };
 
 /// The stiffness at the surface point closest to a query (4.33, 4.35).
@@ -79,7 +87,8 @@ struct ContactReport {
 struct SimulationCounters {
   long solves = 0, solves_skipped_unchanged = 0, refactor_skipped = 0, deformations = 0;
   long rejected = 0, budget_exceeded = 0, contact_solves = 0, unconverged = 0, refused_poses = 0;
-  double last_solve_seconds = 0, last_update_seconds = 0;
+  long deformations_skipped = 0;  ///< deformations the caller did not need (count_skipped_deformation)
+  double last_solve_seconds = 0, last_update_seconds = 0, last_deformation_seconds = 0;
 };
 
 /// Named values for a diagnostics display, and the problems among them (none: ok).
@@ -115,6 +124,10 @@ class Simulation {
   void set_tool_pose(int tool, const Eigen::Isometry3d& pose, double time);
   /// The tool's pose is still current at `time` (an unchanged transform): it stays fresh.
   void refresh_tool(int tool, double time);
+  /// refresh_tool if the tool has a pose and it is `pose` (within 1e-15, relative): a
+  /// re-read of an unmoved pose keeps the tool fresh without a new solve. Returns whether
+  /// it did; otherwise nothing changes.
+  bool refresh_tool_if_at(int tool, const Eigen::Isometry3d& pose, double time);
   bool tool_seen(int tool) const;
   bool tool_stale(int tool) const;  ///< at the last step
   Eigen::Isometry3d tool_pose(int tool) const;
@@ -138,8 +151,11 @@ class Simulation {
                                            const Eigen::Matrix3Xd& tractions = Eigen::Matrix3Xd());
 
   /// Requested constraint level (-1: finest), in force from the next step on. Throws
-  /// std::invalid_argument naming the level.
+  /// std::invalid_argument naming the level (and, below -1, the levels there are).
   void set_constraint_level(int level);
+  /// "constraint level l of 0..L: " and what level l constrains (hierarchical
+  /// constraints below the finest level L, thesis 3.4; point constraints at L).
+  std::string describe_level(int level) const;
   int level() const { return level_; }
   int requested_level() const { return requested_level_; }
   int finest_level() const;
@@ -152,24 +168,41 @@ class Simulation {
   const std::vector<Eigen::Vector3d>& tool_force() const { return tool_force_; }    ///< last good, tool frame
   const std::vector<Eigen::Vector3d>& tool_torque() const { return tool_torque_; }  ///< last good, tool frame
   const std::vector<Eigen::Vector3d>& solve_origins() const { return solve_origins_; }
+  /// The last good wrench on `tool` (tool frame, as tool_force/tool_torque) scaled so that
+  /// |force| <= max_force [N], the torque by the same factor (the same contact, weaker):
+  /// what a device may be sent per solve when no haptic loop filters the force. Throws
+  /// std::invalid_argument for a bad tool index or a max_force that is not positive.
+  Wrench limited_tool_wrench(int tool, double max_force) const;
   const HapticBuffer& haptic_buffer() const { return buffer_; }
   HapticBuffer empty_buffer() const;  ///< every tool out of contact
   SupportWrench support_wrench() const;
   ContactReport contact_report() const;
   /// Displacements [m] of every vertex (3 x n): incremental (2.21) without a region of
   /// interest, else selective (2.39) with zeros outside it; point probes' loads (4.34)
-  /// superposed.
+  /// superposed. Timed (counters().last_deformation_seconds, diagnostics()).
   Eigen::Matrix3Xd deformation();
+  /// The deformed positions x = L x^ + u [m] of every vertex (3 x n), u = deformation().
+  Eigen::Matrix3Xd deformed_positions();
+  /// A deformation the caller skipped (nobody displays it), counted for diagnostics().
+  void count_skipped_deformation() { ++counters_.deformations_skipped; }
   /// The stiffness at the surface point closest to x [m], if one is within the object's size.
   std::optional<StiffnessQuery> stiffness(const Eigen::Vector3d& x);
 
   double mean_edge_m() const { return mean_edge_m_; }
+  /// How far from its linearisation point the haptic buffer model is evaluated [m]: the
+  /// `requested` distance if positive, else the buffer model is trusted within a mesh
+  /// spacing (mean_edge_m), 2 mm before a model is loaded.
+  double haptic_extrapolation_m(double requested = 0) const;
   Eigen::Vector3d object_extent_m() const { return extent_m_; }
   SimulationCounters counters() const;
-  /// Counters, constraint level, the capacitance inverse's counters and each tool's pose
-  /// state as named values; a tool also counts as stale where `stale_elsewhere[t]` (e.g.
-  /// the haptic loop's own pose timeout), and a stale tool is a problem.
-  Diagnostics diagnostics(const std::vector<bool>& stale_elsewhere = {}) const;
+  /// Counters, constraint level, the capacitance inverse's counters, each tool's pose
+  /// state, and the rate and p50/p99 time of the contact solves (step and prescribed
+  /// frames) and of the deformations over their last 1024, as named values; a tool also
+  /// counts as stale where `stale_elsewhere[t]` (e.g. the haptic loop's own pose timeout),
+  /// and a stale tool is a problem. `tools_left_out` (tools the caller's configuration
+  /// could not make, and why) come first among the problems, after "no model loaded".
+  Diagnostics diagnostics(const std::vector<bool>& stale_elsewhere = {},
+                          const std::vector<std::string>& tools_left_out = {}) const;
   /// Inputs the caller refused before they reached the simulation (a malformed message,
   /// a missing transform), counted with its own; count_refused_pose from any thread.
   void count_rejected_input() { ++counters_.rejected; }
@@ -221,6 +254,8 @@ class Simulation {
   HapticBuffer buffer_;
   uint64_t buffer_id_ = 0;
   SimulationCounters counters_;
+  // wall times [s, steady clock] of solves and deformations (summary() sorts: mutable)
+  mutable LoopStats solve_times_{1024}, deformation_times_{1024};
 };
 
 }  // namespace deformable_gf

@@ -21,6 +21,9 @@ struct ToolSpec {
   bool from_tf() const { return pose_topic.empty() && point_topic.empty(); }
 };
 
+/// "tool '<name>' (point probe | N convex piece(s)), frame '<frame>', pose from <topic | tf2>".
+std::string describe(const ToolSpec& t);
+
 /// Parses `tools` (a list of maps; null: no tools) with `urdf_xml` (may be empty when no
 /// entry uses urdf_link). A bad entry (e.g. a URDF link without collision geometry) is
 /// left out and its problem, naming the entry, appended to `problems`; a value that is not
