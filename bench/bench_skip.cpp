@@ -1,22 +1,22 @@
-// Skip what the scene does not need (benchmark suite), measured on the core calls the
-// node makes per frame (through Simulation::step and deformation()): a ball pressing and
+// Skip what the scene does not need (benchmark suite), measured on the calls the node
+// makes per frame, Simulation::step and Simulation::deformation(): a ball pressing and
 // scraping the top (frictionless, constraints along the object's rest normals, as the
 // node runs it), per frame
-//   - with a mesh subscriber: contact solve + the incremental full-surface sum (2.20-2.21);
-//   - also the plain full sum (eq. 2.15) for reference;
-//   - without subscribers: the contact solve alone;
-//   - with a region of interest (10% of the vertices, around the contact): contact solve +
-//     selective evaluation (eq. 2.39);
+//   - with a mesh subscriber: the step (contact solve, penetration check, haptic buffer
+//     model) + the incremental full-surface sum (2.20-2.21);
+//   - also the plain full sum (eq. 2.15) of the same solution for reference;
+//   - without subscribers: the step alone;
+//   - with a region of interest (10% of the vertices, around the contact): the step of a
+//     Simulation configured with it + its selective evaluation (eq. 2.39);
 //   - with an unchanged contact set: the tool moved by 1e-6 of the object's size after
-//     the frame's solve, so the active set stays and the capacitance needs no update;
-//   - nothing moved: the node skips the solve (its cost is the pose comparison only).
+//     the frame's step, so the active set stays and the capacitance needs no update;
+//   - nothing moved: the step finds no change and computes nothing.
 // Medians [p25, p75] over the frames; ratios against the frame with a subscriber.
 // Writes skip.csv.
 //   usage: bench_skip [--quick] [--out DIR]
 #include "bench_common.h"
 #include "bench_scenes.h"
-#include "deformable_gf/cma/incremental_deformation.h"
-#include "deformable_gf/contact/unilateral_contact.h"
+#include "deformable_gf/simulation/simulation.h"
 
 using namespace deformable_gf;
 using namespace deformable_gf::bench;
@@ -30,45 +30,58 @@ int main(int argc, char** argv) {
     const GFModel& m = *sc.model;
     const Eigen::Vector3d hi = bounds(m).hi;
     const double size = bounds(m).size, r = 0.3 * size;
-    CapacitanceSolver cma(sc.model, 1e4);
-    ContactOptions opt = loop_contact_options(m, ContactMode::Frictionless);
-    std::vector<RigidTool> tools{RigidTool::sphere(r)};
+    SimulationConfig config;
+    config.shear_modulus = 1e4;
+    config.max_contact_vertices = m.num_vertices();  // every frame at the finest level: nothing degraded
+    SimulationTool ball;
+    ball.name = "ball";
+    ball.parts.push_back(ToolPart{RigidTool::sphere(r), Eigen::Isometry3d::Identity(), "ball"});
+    config.tools.push_back(ball);
+    Simulation sim(config);
+    sim.load_model(sc.model);
     // region of interest: the 10% of the vertices nearest the top
-    const std::vector<int> roi = top_patch(m, m.num_vertices() / 10);
-    IncrementalDeformation incremental;
+    config.region_of_interest = top_patch(m, m.num_vertices() / 10);
+    Simulation roi_sim(config);
+    roi_sim.load_model(sc.model);
     std::vector<double> t_solve, t_inc, t_full, t_roi, t_same, t_skip;
-    std::vector<int> warm;
     long unchanged_updates = 0;
+    auto solved = [](const StepResult& st) {
+      if (!st.solved) throw std::logic_error("a moved tool was not solved");
+    };
     for (int k = 0; k < frames; ++k) {
-      const double a = static_cast<double>(k) / (frames - 1);
+      const double a = static_cast<double>(k) / (frames - 1), t = 0.01 * k;
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.translation() << (-0.1 + 0.2 * a) * size, 0.03 * size * std::sin(6.28 * a),
           hi.z() + r - (0.02 + 0.04 * std::sin(3.14 * a)) * size;
-      tools[0].set_pose(T);
-      ContactResult res;
-      t_solve.push_back(time_seconds([&] { res = solve_unilateral_contact(cma, tools, opt, warm); }));
-      warm = res.vertices;
+      sim.set_tool_pose(0, T, t);
+      StepResult st;
+      t_solve.push_back(time_seconds([&] { st = sim.step(t); }));
+      solved(st);
+      if (sim.contact().vertices.empty()) throw std::logic_error("frame " + std::to_string(k) + ": the ball touches nothing");
       Eigen::Matrix3Xd u;
-      t_inc.push_back(time_seconds([&] { u = incremental.update(cma, res.solution); }));
-      t_full.push_back(time_seconds([&] { u = cma.displacements(res.solution); }));
-      t_roi.push_back(time_seconds([&] { u = cma.displacements(res.solution, roi); }));
+      t_inc.push_back(time_seconds([&] { u = sim.deformation(); }));
+      t_full.push_back(time_seconds([&] { u = sim.solver().displacements(sim.solution()); }));
+      roi_sim.set_tool_pose(0, T, t);
+      t_roi.push_back(time_seconds([&] {
+        st = roi_sim.step(t);
+        u = roi_sim.deformation();
+      }));
+      solved(st);
       // the same frame again with the tool moved by a hair: the active set is unchanged
-      const auto before = cma.inverse_counters();
+      const auto before = sim.solver().inverse_counters();
+      const std::vector<int> set = sim.contact().vertices;
       T.translation().x() += 1e-6 * size;
-      tools[0].set_pose(T);
-      ContactResult again;
-      t_same.push_back(time_seconds([&] { again = solve_unilateral_contact(cma, tools, opt, warm); }));
-      const auto after = cma.inverse_counters();
-      if (again.vertices == res.vertices && after.additions == before.additions &&
+      sim.set_tool_pose(0, T, t);
+      t_same.push_back(time_seconds([&] { st = sim.step(t); }));
+      solved(st);
+      const auto after = sim.solver().inverse_counters();
+      if (sim.contact().vertices == set && after.additions == before.additions &&
           after.deletions == before.deletions && after.refactorizations == before.refactorizations)
         ++unchanged_updates;
-      warm = again.vertices;
-      incremental.update(cma, again.solution);
-      // nothing moved: skipped (an unchanged transform is compared, Simulation::step sees no change)
-      const Eigen::Isometry3d last = T;
-      bool moved = true;
-      t_skip.push_back(time_seconds([&] { moved = !tools[0].pose().isApprox(last, 1e-15); }));
-      if (moved) throw std::logic_error("pose comparison failed");
+      sim.deformation();
+      // nothing moved: the step compares and returns
+      t_skip.push_back(time_seconds([&] { st = sim.step(t); }));
+      if (st.solved) throw std::logic_error("a step with nothing moved was solved");
     }
     auto add = [](std::vector<double> a, const std::vector<double>& b) {
       for (size_t i = 0; i < a.size(); ++i) a[i] += b[i];
@@ -80,12 +93,12 @@ int main(int argc, char** argv) {
       Stats st;
     };
     const std::vector<Row> rows{
-        {"mesh subscriber: contact solve + incremental full sum", with_sub},
+        {"mesh subscriber: step + incremental full sum", with_sub},
         {"mesh subscriber, plain full sum (reference)", stats(add(t_solve, t_full))},
-        {"no subscriber: contact solve only", stats(t_solve)},
-        {"region of interest (10% of vertices): solve + selective sum", stats(add(t_solve, t_roi))},
-        {"unchanged contact set: contact solve, no capacitance update", stats(t_same)},
-        {"nothing moved: skipped (pose comparison)", stats(t_skip)},
+        {"no subscriber: step only", stats(t_solve)},
+        {"region of interest (10% of vertices): step + selective sum", stats(t_roi)},
+        {"unchanged contact set: step, no capacitance update", stats(t_same)},
+        {"nothing moved: step skipped (no change)", stats(t_skip)},
     };
     std::printf("Per-frame cost on nodule L%d (%d vertices), %d frames of a frictionless ball pressing and scraping; "
                 "%ld of %d re-solves with an unchanged set needed no capacitance update\n\n"

@@ -137,7 +137,46 @@ def all_finite(rows):
     return all(all(math.isfinite(c) for c in r[2:8]) for r in rows)
 
 
+def diag_count(status, key):
+    for kv in status.values:
+        if kv.key == key:
+            return int(kv.value)
+    raise AssertionError("no diagnostics value '%s' in %s" % (key, status.name))
+
+
 class FuzzTest(unittest.TestCase):
+    def test_node_refusals_are_counted(self):
+        """Messages the node refuses before the simulation sees them (a zero quaternion,
+        mismatched contacts arrays) are counted once each in the diagnostics."""
+        n = 20
+        pose_pub = rospy.Publisher("/phantom/pose", PoseStamped, queue_size=100, tcp_nodelay=True)
+        cpub = rospy.Publisher(CSIM + "/contacts", ContactConstraints, queue_size=100, tcp_nodelay=True)
+        self.assertTrue(sc.wait_for(lambda: pose_pub.get_num_connections() > 0 and cpub.get_num_connections() > 0,
+                                    60), "no subscriber on the pose and contacts topics")
+        for node, pub, key in ((SIM, pose_pub, "refused tool poses"), (CSIM, cpub, "rejected inputs")):
+            diag = sc.DiagLog(node + ": ")  # not the other node's status, whose name starts alike
+            status = diag.next_status(30)
+            self.assertIsNotNone(status, "no diagnostics from %s" % node)
+            before = diag_count(status, key)
+            for _ in range(n):
+                if pub is pose_pub:
+                    m = sc.pose_msg(0.0, 0.0, 0.05, q=(0.0, 0.0, 0.0, 0.0))
+                else:
+                    m = ContactConstraints()
+                    m.header.frame_id = sc.OBJECT_FRAME
+                    m.vertex_ids = [0, 1]
+                    m.displacements = [v3(0.0, 0.0, -1e-4)]
+                pub.publish(m)
+
+            def counted():
+                st = diag.next_status(5)
+                return -1 if st is None else diag_count(st, key) - before
+            self.assertTrue(sc.wait_for(lambda: counted() >= n, 20, 0.1), "%s: '%s' never grew by %d" % (node, key, n))
+            self.assertEqual(counted(), n, "%s: '%s'" % (node, key))
+            diag.close()
+        pose_pub.unregister()
+        cpub.unregister()
+
     def test_storm(self):
         nodule = sc.Nodule(SIM)
         cnodule = sc.Nodule(CSIM)
