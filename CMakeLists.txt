@@ -282,6 +282,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # Simulation without ROS, on the embedded default model
   catkin_add_gtest(test_simulation test/simulation/test_simulation.cpp test/simulation/test_simulation_levels.cpp
+    test/simulation/test_simulation_sticking.cpp
     test/simulation/test_simulation_wavelet.cpp test/simulation/test_node_parameters.cpp test/simulation/test_simulation_probe_levels.cpp
     test/simulation/test_simulation_reports.cpp)
   target_link_libraries(test_simulation deformable_gf_simulation)

@@ -12,12 +12,15 @@ namespace {
 // its rest normal, and whether it is in the active set. Sticking mode: a vertex that
 // pulls while stuck slides (normal constraint only) from then on in this call; with
 // the tangential constraints of stuck vertices the problem is no longer an LCP in the
-// normal forces and stick/release alone can cycle.
+// normal forces and stick/release alone can cycle. A stuck vertex is held at its gap
+// along the normal plus the tangential displacement it had when it came into contact.
 struct Candidate {
   int vertex = -1, tool = -1;
   double gap = 0;
   bool active = false;
   bool slides = false;
+  Eigen::Vector3d anchor = Eigen::Vector3d::Zero();  // sticking: tangential displacement held
+  Eigen::Vector3d seen = Eigen::Vector3d::Zero();    // inactive: displacement in the last pass
 };
 
 // Vertices near any tool (Bullet's AABB tree), sorted and unique.
@@ -47,8 +50,13 @@ bool smallest_gap(const std::vector<RigidTool>& tools, const Eigen::Vector3d& x,
 }  // namespace
 
 ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vector<RigidTool>& tools,
-                                       const ContactOptions& opt, const std::vector<int>& warm_start) {
+                                       const ContactOptions& opt, const std::vector<int>& warm_start,
+                                       const std::vector<Eigen::Vector3d>& warm_tangential) {
   if (opt.max_passes < 1) throw std::invalid_argument("contact needs max_passes >= 1");
+  if (!warm_tangential.empty() && warm_tangential.size() != warm_start.size())
+    throw std::invalid_argument("contact: " + std::to_string(warm_tangential.size()) + " warm tangential displacements for " +
+                                std::to_string(warm_start.size()) + " warm-start vertices");
+  const bool sticking = opt.mode == ContactMode::Sticking;
   const GFModel& m = solver.model();
   const double L = m.length_scale_m;
   if (!opt.allowed.empty() && opt.allowed.size() != static_cast<size_t>(m.num_vertices()))
@@ -78,8 +86,10 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     }
   }
   const double reach = 2 * deepest + tol;
-  std::vector<int> warm = warm_start;
-  std::sort(warm.begin(), warm.end());
+  std::vector<std::pair<int, Eigen::Vector3d>> warm;  // sorted by vertex
+  for (size_t k = 0; k < warm_start.size(); ++k)
+    warm.emplace_back(warm_start[k], warm_tangential.empty() ? Eigen::Vector3d::Zero() : warm_tangential[k]);
+  std::sort(warm.begin(), warm.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<Candidate> cand;
   auto in = inside.begin();
   for (int v : near_tools(*bp, lo, hi, reach)) {
@@ -88,7 +98,12 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     c.vertex = v;
     if (in != inside.end() && in->vertex == v) c = *in;
     else if (!eligible(v) || !smallest_gap(tools, rest(v), normal(v), reach, c)) continue;
-    c.active = c.gap < -tol || std::binary_search(warm.begin(), warm.end(), v);
+    const auto w = std::lower_bound(warm.begin(), warm.end(), v, [](const auto& a, int b) { return a.first < b; });
+    const bool was = w != warm.end() && w->first == v;
+    // sticking: a vertex inside the tool but not in the last contact set is activated by
+    // the pivoting, from the displacement it has now, so that it sticks where it touched
+    c.active = was || (!sticking && c.gap < -tol);
+    if (was && sticking) c.anchor = w->second - normal(v).dot(w->second) * normal(v);
     cand.push_back(c);
   }
 
@@ -117,7 +132,7 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     Eigen::VectorXd delta(S_slide.size());
     for (size_t k = 0; k < S.size(); ++k) {
       const double g = cand[active_idx[k]].gap;
-      if (k < ns) target.col(k) = g * dirs.col(k);
+      if (k < ns) target.col(k) = g * dirs.col(k) + cand[active_idx[k]].anchor;
       else {
         slide_dirs.col(k - ns) = dirs.col(k);
         delta(k - ns) = g;
@@ -136,8 +151,10 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     std::vector<int> D;
     for (size_t i : inactive_idx) D.push_back(cand[i].vertex);
     const Eigen::Matrix3Xd u = solver.displacements(res.solution, D);
-    for (size_t k = 0; k < D.size(); ++k)
+    for (size_t k = 0; k < D.size(); ++k) {
+      cand[inactive_idx[k]].seen = u.col(k);
       if (cand[inactive_idx[k]].gap - normal(D[k]).dot(u.col(k)) < -tol) bad.push_back(inactive_idx[k]);
+    }
     res.infeasible = static_cast<int>(bad.size());
     res.converged = bad.empty();
     if (res.converged || res.passes >= opt.max_passes) break;
@@ -150,8 +167,15 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     }
     auto pivot = [&](size_t i) {
       Candidate& c = cand[i];
-      if (c.active && opt.mode == ContactMode::Sticking && !c.slides) c.slides = true;  // stuck and pulling: slide
-      else c.active = !c.active;
+      if (c.active && sticking && !c.slides) {
+        c.slides = true;  // stuck and pulling: slide
+      } else {
+        c.active = !c.active;
+        if (c.active && sticking) {  // sticks where it is now
+          const Eigen::Vector3d n = normal(c.vertex);
+          c.anchor = c.seen - n.dot(c.seen) * n;
+        }
+      }
     };
     if (stalled < 3) {
       for (size_t i : bad) pivot(i);
@@ -168,6 +192,7 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     res.tool_of_vertex.push_back(c.tool);
     res.gaps.push_back(c.gap);
     res.sliding.push_back(opt.mode == ContactMode::Frictionless || c.slides);
+    res.stuck_tangential.push_back(res.sliding.back() ? Eigen::Vector3d::Zero() : c.anchor);
     res.max_depth = std::max(res.max_depth, -c.gap);
     // reaction on the tool, in the tool frame, about its origin
     const Eigen::Matrix3d Rt = tools[c.tool].pose().linear().transpose();

@@ -100,6 +100,7 @@ std::string Simulation::load_model(std::shared_ptr<const GFModel> model, const s
   solution_ = std::move(rest);
   contact_ = ContactResult();
   warm_start_.clear();
+  warm_tangential_.clear();
   deformation_.reset();
   stiffness_model_.reset();
   contact_options_.broadphase = std::move(broadphase);
@@ -206,6 +207,7 @@ void Simulation::reset() {
   use_level(requested_level_);
   solution_ = solver_->solve(Eigen::Matrix3Xd(3, 0));
   warm_start_.clear();
+  warm_tangential_.clear();
   contact_ = ContactResult();
   deformation_.reset();
   for (auto& p : probes_)

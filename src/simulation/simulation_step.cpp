@@ -159,7 +159,7 @@ StepResult Simulation::step(double now) {
                                   config_.max_update_seconds, requested_level_, choice.level));
     if (level_ != choice.level) use_level(choice.level);
     for (;;) {
-      res = solve_unilateral_contact(*solver_, posed, contact_options_, warm_start_);
+      res = solve_unilateral_contact(*solver_, posed, contact_options_, warm_start_, warm_tangential_);
       const double count = static_cast<double>(res.vertices.size());
       if (count <= config_.max_contact_vertices) break;
       ++counters_.budget_exceeded;
@@ -235,6 +235,8 @@ StepResult Simulation::step(double now) {
   solve_origins_ = r.tool_origins;
   contact_ = std::move(res);
   warm_start_ = contact_.vertices;
+  warm_tangential_ = contact_.stuck_tangential;
+  if (warm_tangential_.size() != warm_start_.size()) warm_tangential_.clear();  // a result made elsewhere: no anchors
   solution_ = contact_.solution;
   r.solved = true;
   r.level = level_;

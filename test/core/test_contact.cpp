@@ -88,7 +88,10 @@ TEST(UnilateralContact, SpherePressedOnTheNoduleMeetsTheComplementarityCondition
       if (it != res.vertices.end()) {
         const size_t i = it - res.vertices.begin();
         EXPECT_NEAR(res.gaps[i], g, 1e-9) << v;  // Bullet's gap equals the analytic one
-        if (!res.sliding[i]) EXPECT_LT((u.col(v) - g * n).norm(), 1e-9) << v;
+        if (!res.sliding[i]) {  // stuck: at its gap along n, plus where it touched tangentially
+          EXPECT_NEAR(n.dot(res.stuck_tangential[i]), 0, 1e-15) << v;
+          EXPECT_LT((u.col(v) - g * n - res.stuck_tangential[i]).norm(), 1e-9) << v;
+        }
         else EXPECT_NEAR(n.dot(u.col(v)), g, 1e-9) << v;
         EXPECT_GE(-res.solution.nodal_forces.col(i).dot(n), -1e-9 * res.solution.force.norm()) << "pulling vertex " << v;
         if (res.sliding[i]) {  // zero tangential traction

@@ -3,8 +3,9 @@
 // delta along it (RigidTool::gap_along: negative when the rest position is inside the
 // tool, and then the distance to leave the tool by moving along -n, never towards its
 // far side). A vertex in contact is displaced to n.u = delta (frictionless: the normal
-// component only, zero tangential traction; sticking: u = delta n, or the normal
-// component only for a vertex that would pull while stuck), a vertex out of
+// component only, zero tangential traction; sticking: u = delta n + t, t the tangential
+// displacement the vertex had when it came into contact (it sticks where it touched), or
+// the normal component only for a vertex that would pull while stuck), a vertex out of
 // contact must not reach the tool (n.u <= delta), and contact only pushes
 // (lambda = -n.f >= 0). These are the complementarity conditions of a linear
 // complementarity problem in the contact forces, whose matrix is the normal contact
@@ -48,6 +49,10 @@ struct ContactResult {
   /// Per constrained vertex: constrained along its normal only. Every vertex when
   /// frictionless; sticking: a vertex that would pull while stuck slides instead.
   std::vector<char> sliding;
+  /// Per constrained vertex: the tangential displacement t [m] it is held at while stuck
+  /// (n.t = 0; zero when sliding). Pass it back with the vertices as the next call's warm
+  /// start, so that a vertex stays where it stuck.
+  std::vector<Eigen::Vector3d> stuck_tangential;
   ContactSolution solution;        ///< forces on the object, tractions, loads
   std::vector<Eigen::Vector3d> tool_force;   ///< [N] on each tool (the object's reaction), tool frame
   std::vector<Eigen::Vector3d> tool_torque;  ///< [N m] on each tool about its origin, tool frame
@@ -63,9 +68,16 @@ struct ContactResult {
 /// Solves contact of the model (at rest, in the object frame) with `tools` at their
 /// poses, starting the pivoting from `warm_start` (last frame's vertices: temporal
 /// coherence; the solver's inverse is updated, not refactored, when the set changes
-/// little). Throws std::invalid_argument for an empty pass budget, a wrong `allowed`
-/// size or a broadphase of another model; the solver's errors pass through.
+/// little). Sticking: `warm_tangential` (empty, or one per warm_start vertex: the last
+/// result's stuck_tangential) holds warm vertices where they stuck; a vertex that comes
+/// into contact in the call sticks with the tangential displacement it has in the
+/// solution that finds it penetrating (in sticking mode only the warm vertices start
+/// active, so a vertex the tool reached since the last call is found so, with the last
+/// frame's contact set, and sticks where it touched). Throws std::invalid_argument for an
+/// empty pass budget, a wrong `allowed` or `warm_tangential` size or a broadphase of
+/// another model; the solver's errors pass through.
 ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vector<RigidTool>& tools,
-                                       const ContactOptions& options, const std::vector<int>& warm_start = {});
+                                       const ContactOptions& options, const std::vector<int>& warm_start = {},
+                                       const std::vector<Eigen::Vector3d>& warm_tangential = {});
 
 }  // namespace deformable_gf

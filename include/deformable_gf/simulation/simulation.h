@@ -230,6 +230,7 @@ class Simulation {
   ContactSolution solution_;
   ContactResult contact_;
   std::vector<int> warm_start_;
+  std::vector<Eigen::Vector3d> warm_tangential_;  ///< the stuck vertices' tangential displacements, per warm_start_ vertex
   IncrementalDeformation deformation_;
   std::shared_ptr<const HierarchicalBasis> basis_;  // constraint levels of the mesh (coarse point masks)
   std::shared_ptr<SurfaceStiffnessModel> stiffness_model_;  // of stiffness_level_
