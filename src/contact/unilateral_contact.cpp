@@ -185,6 +185,14 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
   }
 
   res.vertices = res.solution.constrained;
+  if (sticking) {  // a sliding vertex sticks next frame where it slid to
+    const Eigen::Matrix3Xd u = solver.displacements(res.solution, res.vertices);
+    for (size_t k = 0; k < active_idx.size(); ++k) {
+      Candidate& c = cand[active_idx[k]];
+      const Eigen::Vector3d n = normal(c.vertex);
+      if (c.slides) c.anchor = u.col(k) - n.dot(u.col(k)) * n;
+    }
+  }
   res.tool_force.assign(tools.size(), Eigen::Vector3d::Zero());
   res.tool_torque.assign(tools.size(), Eigen::Vector3d::Zero());
   for (size_t k = 0; k < active_idx.size(); ++k) {
@@ -192,7 +200,7 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     res.tool_of_vertex.push_back(c.tool);
     res.gaps.push_back(c.gap);
     res.sliding.push_back(opt.mode == ContactMode::Frictionless || c.slides);
-    res.stuck_tangential.push_back(res.sliding.back() ? Eigen::Vector3d::Zero() : c.anchor);
+    res.stuck_tangential.push_back(c.anchor);
     res.max_depth = std::max(res.max_depth, -c.gap);
     // reaction on the tool, in the tool frame, about its origin
     const Eigen::Matrix3d Rt = tools[c.tool].pose().linear().transpose();

@@ -91,6 +91,8 @@ TEST(UnilateralContact, SpherePressedOnTheNoduleMeetsTheComplementarityCondition
         if (!res.sliding[i]) {  // stuck: at its gap along n, plus where it touched tangentially
           EXPECT_NEAR(n.dot(res.stuck_tangential[i]), 0, 1e-15) << v;
           EXPECT_LT((u.col(v) - g * n - res.stuck_tangential[i]).norm(), 1e-9) << v;
+        } else if (mode == ContactMode::Sticking) {  // sliding: sticks next frame where it slid to
+          EXPECT_LT((u.col(v) - n.dot(u.col(v)) * n - res.stuck_tangential[i]).norm(), 1e-12) << v;
         }
         else EXPECT_NEAR(n.dot(u.col(v)), g, 1e-9) << v;
         EXPECT_GE(-res.solution.nodal_forces.col(i).dot(n), -1e-9 * res.solution.force.norm()) << "pulling vertex " << v;

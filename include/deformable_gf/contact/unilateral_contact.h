@@ -49,9 +49,9 @@ struct ContactResult {
   /// Per constrained vertex: constrained along its normal only. Every vertex when
   /// frictionless; sticking: a vertex that would pull while stuck slides instead.
   std::vector<char> sliding;
-  /// Per constrained vertex: the tangential displacement t [m] it is held at while stuck
-  /// (n.t = 0; zero when sliding). Pass it back with the vertices as the next call's warm
-  /// start, so that a vertex stays where it stuck.
+  /// Per constrained vertex: its tangential displacement t [m] (n.t = 0): where a stuck
+  /// vertex is held, where a sliding one slid to (zero when frictionless). Pass it back
+  /// with the vertices as the next call's warm start, so that a vertex stays where it stuck.
   std::vector<Eigen::Vector3d> stuck_tangential;
   ContactSolution solution;        ///< forces on the object, tractions, loads
   std::vector<Eigen::Vector3d> tool_force;   ///< [N] on each tool (the object's reaction), tool frame
