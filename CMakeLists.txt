@@ -35,7 +35,7 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 # Public headers include Eigen; the libraries' other dependencies are private.
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_measured deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh
+  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_measured deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh deformable_gf_multizone
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs visualization_msgs shape_msgs diagnostic_msgs
   DEPENDS EIGEN3
 )
@@ -347,12 +347,14 @@ include(cmake/wavelets.cmake)
 include(cmake/model_kinds.cmake)
 include(cmake/hier.cmake)
 include(cmake/measured_pipeline.cmake)
+include(cmake/multizone.cmake)
 
 # ---------------------------------------------------------------------------
 # install space: the libraries and headers other packages build against, the node and
 # the tools, what roslaunch needs, and the default model (the node finds it through the
 # package path at run time).
 install(TARGETS deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_measured deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh
+  deformable_gf_multizone
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

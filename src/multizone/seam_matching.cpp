@@ -1,0 +1,164 @@
+#include "deformable_gf/multizone/seam_matching.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <unsupported/Eigen/BVH>
+
+namespace deformable_gf {
+
+namespace {
+
+using Box = Eigen::AlignedBox3d;
+using Tree = Eigen::KdBVH<double, 3, int>;
+
+std::string point(const Eigen::Vector3d& x) {
+  return "(" + std::to_string(x.x()) + ", " + std::to_string(x.y()) + ", " + std::to_string(x.z()) + ")";
+}
+
+// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
+Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Objects of a KdBVH whose boxes meet `query`.
+struct BoxQuery {
+  Box query;
+  std::vector<int> hits;
+  bool intersectVolume(const Box& box) const { return box.intersects(query); }
+  bool intersectObject(int i) {
+    hits.push_back(i);
+    return false;  // keep going
+  }
+};
+
+std::vector<int> hits(const Tree& tree, const Box& query) {
+  BoxQuery q{query, {}};
+  Eigen::BVIntersect(tree, q);
+  return q.hits;
+}
+
+Tree vertex_tree(const TriangleMesh& m) {
+  std::vector<int> ids(m.num_vertices());
+  std::vector<Box> boxes(m.num_vertices());
+  for (int v = 0; v < m.num_vertices(); ++v) ids[v] = v, boxes[v] = Box(m.vertices.col(v), m.vertices.col(v));
+  return Tree(ids.begin(), ids.end(), boxes.begin(), boxes.end());
+}
+
+Tree face_tree(const TriangleMesh& m, double tolerance) {
+  std::vector<int> ids(m.num_faces());
+  std::vector<Box> boxes(m.num_faces());
+  for (int f = 0; f < m.num_faces(); ++f) {
+    ids[f] = f;
+    boxes[f] = Box(m.vertices.col(m.faces(0, f)));
+    boxes[f].extend(m.vertices.col(m.faces(1, f))).extend(m.vertices.col(m.faces(2, f)));
+    boxes[f].min().array() -= tolerance;
+    boxes[f].max().array() += tolerance;
+  }
+  return Tree(ids.begin(), ids.end(), boxes.begin(), boxes.end());
+}
+
+// Vertices of `a` without a partner must not lie on the surface of `b`.
+void check_conforming(const TriangleMesh& a, const std::vector<int>& partner, const TriangleMesh& b, double tolerance,
+                      const std::string& name_a, const std::string& name_b) {
+  const Tree faces = face_tree(b, tolerance);
+  for (int v = 0; v < a.num_vertices(); ++v) {
+    if (partner[v] >= 0) continue;
+    const Eigen::Vector3d x = a.vertices.col(v);
+    for (int f : hits(faces, Box(x, x))) {
+      const Eigen::Vector3d c =
+          closest_on_triangle(x, b.vertices.col(b.faces(0, f)), b.vertices.col(b.faces(1, f)), b.vertices.col(b.faces(2, f)));
+      if ((c - x).norm() <= tolerance)
+        throw std::invalid_argument("non-conforming seam: vertex " + std::to_string(v) + " of " + name_a + " at " +
+                                    point(x) + " lies on face " + std::to_string(f) + " of " + name_b +
+                                    " but matches none of its vertices");
+    }
+  }
+}
+
+}  // namespace
+
+VertexMatch match_coincident_vertices(const TriangleMesh& a, const TriangleMesh& b, double tolerance,
+                                      const std::string& name_a, const std::string& name_b) {
+  if (!(std::isfinite(tolerance) && tolerance > 0))
+    throw std::invalid_argument("seam matching: tolerance " + std::to_string(tolerance) + " is not positive and finite");
+  const Tree tree_b = vertex_tree(b);
+  std::vector<int> partner_a(a.num_vertices(), -1), partner_b(b.num_vertices(), -1);
+  VertexMatch out;
+  for (int v = 0; v < a.num_vertices(); ++v) {
+    const Eigen::Vector3d x = a.vertices.col(v);
+    std::vector<int> near;
+    for (int w : hits(tree_b, Box(x.array() - tolerance, x.array() + tolerance)))
+      if ((b.vertices.col(w) - x).norm() <= tolerance) near.push_back(w);
+    if (near.empty()) continue;
+    if (near.size() > 1)
+      throw std::invalid_argument("seam matching: vertex " + std::to_string(v) + " of " + name_a + " at " + point(x) +
+                                  " is within the tolerance of vertices " + std::to_string(near[0]) + " and " +
+                                  std::to_string(near[1]) + " of " + name_b + " (tolerance too large?)");
+    const int w = near[0];
+    if (partner_b[w] >= 0)
+      throw std::invalid_argument("seam matching: vertex " + std::to_string(w) + " of " + name_b +
+                                  " is within the tolerance of vertices " + std::to_string(partner_b[w]) + " and " +
+                                  std::to_string(v) + " of " + name_a + " (tolerance too large?)");
+    partner_a[v] = w;
+    partner_b[w] = v;
+    out.vertices_a.push_back(v);
+    out.vertices_b.push_back(w);
+  }
+  if (out.vertices_a.empty())
+    throw std::invalid_argument("seam matching: " + name_a + " and " + name_b + " share no vertex within " +
+                                std::to_string(tolerance));
+  check_conforming(a, partner_a, b, tolerance, name_a, name_b);
+  check_conforming(b, partner_b, a, tolerance, name_b, name_a);
+  return out;
+}
+
+Seam find_seam(const std::vector<Zone>& zones, int a, int b, double tolerance_m) {
+  const int nz = static_cast<int>(zones.size());
+  if (a < 0 || a >= nz || b < 0 || b >= nz || a == b)
+    throw std::invalid_argument("find_seam: zones " + std::to_string(a) + " and " + std::to_string(b) +
+                                " are not two distinct zones of " + std::to_string(nz));
+  for (int k : {a, b})
+    if (!zones[k].model) throw std::invalid_argument("find_seam: " + zone_label(zones[k], k) + " has no model");
+  const GFModel& ma = *zones[a].model;
+  const GFModel& mb = *zones[b].model;
+  const VertexMatch m = match_coincident_vertices(zone_surface_m(zones[a]), zone_surface_m(zones[b]), tolerance_m,
+                                                  zone_label(zones[a], a), zone_label(zones[b], b));
+  Seam s;
+  s.zone_a = a;
+  s.zone_b = b;
+  for (size_t j = 0; j < m.vertices_a.size(); ++j) {
+    const int va = m.vertices_a[j], vb = m.vertices_b[j];
+    const bool fa = !ma.is_free(va), fb = !mb.is_free(vb);
+    if (fa && fb) continue;  // held on both sides
+    if (fa || fb)
+      throw std::invalid_argument("find_seam: vertex " + std::to_string(va) + " of " + zone_label(zones[a], a) +
+                                  " and vertex " + std::to_string(vb) + " of " + zone_label(zones[b], b) +
+                                  " coincide but only the " + (fa ? "first" : "second") +
+                                  " is fixed by its support: a traction seam needs both free (or both fixed)");
+    s.vertices_a.push_back(va);
+    s.vertices_b.push_back(vb);
+  }
+  if (s.vertices_a.empty())
+    throw std::invalid_argument("find_seam: every coincident vertex of " + zone_label(zones[a], a) + " and " +
+                                zone_label(zones[b], b) + " is fixed on both sides: nothing to bond");
+  return s;
+}
+
+}  // namespace deformable_gf

@@ -1,0 +1,15 @@
+#include "deformable_gf/multizone/zone.h"
+
+namespace deformable_gf {
+
+TriangleMesh zone_surface_m(const Zone& zone) {
+  TriangleMesh m = zone.model->mesh;
+  m.vertices = zone.pose * (m.vertices * zone.model->length_scale_m);
+  return m;
+}
+
+std::string zone_label(const Zone& zone, int index) {
+  return zone.name.empty() ? "zone " + std::to_string(index) : "zone '" + zone.name + "'";
+}
+
+}  // namespace deformable_gf
