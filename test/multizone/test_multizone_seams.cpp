@@ -6,7 +6,7 @@
 #include <string>
 
 #include "deformable_gf/multizone/multizone_solver.h"
-#include "two_boxes.h"
+#include "cubes.h"
 
 namespace deformable_gf::test {
 namespace {
@@ -64,9 +64,9 @@ TEST(SeamMatching, RefusesBadToleranceAmbiguityAndNoContact) {
 
 TEST(SeamMatching, FindSeamLeavesOutPairsHeldOnBothSides) {
   const TwoCubes& t = two_cubes(4);
-  for (size_t j = 0; j < t.seam.vertices_a.size(); ++j) {
-    EXPECT_TRUE(t.zones[0].model->is_free(t.seam.vertices_a[j]));
-    EXPECT_TRUE(t.zones[1].model->is_free(t.seam.vertices_b[j]));
+  for (size_t j = 0; j < t.seams[0].vertices_a.size(); ++j) {
+    EXPECT_TRUE(t.zones[0].model->is_free(t.seams[0].vertices_a[j]));
+    EXPECT_TRUE(t.zones[1].model->is_free(t.seams[0].vertices_b[j]));
   }
   // Zone 1 held on its face x = s instead: the seam is half held, half free.
   const TriangleMesh right = cube_at(kSide, 2);
@@ -83,11 +83,11 @@ TEST(SeamMatching, FindSeamLeavesOutPairsHeldOnBothSides) {
 
 TEST(MultizoneSolver, RefusesBadZonesAndSeams) {
   const TwoCubes& t = two_cubes(4);
-  const Seam& s = t.seam;
+  const Seam& s = t.seams[0];
   expect_msg([&] { MultizoneSolver({}, {}); }, "no zones");
   std::vector<Zone> z = t.zones;
   z[1].shear_modulus_pa = -1;
-  expect_msg([&] { MultizoneSolver(z, {s}); }, "zone 'right': shear modulus");
+  expect_msg([&] { MultizoneSolver(z, {s}); }, "zone 'cube 1': shear modulus");
   z = t.zones;
   z[0].pose.linear() *= 1.01;
   expect_msg([&] { MultizoneSolver(z, {s}); }, "not a rigid transform");
@@ -113,8 +113,8 @@ TEST(MultizoneSolver, RefusesBadZonesAndSeams) {
 
 TEST(MultizoneSolver, RefusesBadConstraintsAndLoads) {
   const TwoCubes& t = two_cubes(4);
-  MultizoneSolver solver(t.zones, {t.seam});
-  const int seam_vertex = t.seam.vertices_b[0];
+  MultizoneSolver solver(t.zones, t.seams);
+  const int seam_vertex = t.seams[0].vertices_b[0];
   expect_msg([&] { solver.set_constraints({{}}); }, "1 constraint lists for 2 zones");
   expect_msg([&] { solver.set_constraints({{}, {seam_vertex}}); }, "is a seam vertex");
   expect_msg([&] { solver.set_constraints({{t.zones[0].model->fixed[0]}, {}}); }, "fixed by the zone's support");
@@ -125,9 +125,9 @@ TEST(MultizoneSolver, RefusesBadConstraintsAndLoads) {
   EXPECT_EQ(solver.constrained()[1], std::vector<int>{top});
 
   std::vector<ZoneLoad> loads(2);
-  expect_msg([&] { solver.solve(loads); }, "zone 'right' prescribed displacements has 0 columns, expected 1");
+  expect_msg([&] { solver.solve(loads); }, "zone 'cube 1' prescribed displacements has 0 columns, expected 1");
   loads[1].prescribed = Eigen::Matrix3Xd::Zero(3, 1);
-  loads[0].traction_ids = {t.seam.vertices_a[0]};
+  loads[0].traction_ids = {t.seams[0].vertices_a[0]};
   loads[0].tractions = Eigen::Matrix3Xd::Zero(3, 1);
   expect_msg([&] { solver.solve(loads); }, "is a seam vertex");
   loads[0] = ZoneLoad{};

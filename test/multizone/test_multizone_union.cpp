@@ -6,18 +6,24 @@
 
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/multizone/multizone_solver.h"
-#include "two_boxes.h"
+#include "cubes.h"
 
 namespace deformable_gf::test {
 namespace {
 
-// Free vertices of zone k on its top face (z = s) away from the seam plane x = s.
+// True on an interior plane x = k s, k = 1 .. zones - 1, where the seams are.
+bool on_seam_plane(const CubeRow& t, double x) {
+  const double k = std::round(x / kSide);
+  return std::abs(x - k * kSide) < 1e-9 && k >= 1 && k < static_cast<double>(t.zones.size());
+}
+
+// Free vertices of zone k on its top face (z = s) away from the seam planes.
 std::vector<int> top_off_seam(const TwoCubes& t, int k) {
   const GFModel& m = *t.zones[k].model;
   std::vector<int> out;
   for (int v : m.free) {
     const Eigen::Vector3d x = m.mesh.vertices.col(v) * m.length_scale_m;
-    if (std::abs(x.z() - kSide) < 1e-12 && std::abs(x.x() - kSide) > 1e-9) out.push_back(v);
+    if (std::abs(x.z() - kSide) < 1e-12 && !on_seam_plane(t, x.x())) out.push_back(v);
   }
   return out;
 }
@@ -53,7 +59,7 @@ UnionSolution union_solve(const TwoCubes& t, const std::vector<ZoneLoad>& loads,
   Eigen::Matrix3Xd f = Eigen::Matrix3Xd::Zero(3, N);
   std::vector<int> dir = t.union_fixed;
   std::vector<Eigen::Vector3d> vals(dir.size(), Eigen::Vector3d::Zero());
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < static_cast<int>(t.zones.size()); ++k) {
     const GFModel& m = *t.zones[k].model;
     const double L = m.length_scale_m;
     for (size_t i = 0; i < loads[k].traction_ids.size(); ++i) {
@@ -74,10 +80,10 @@ UnionSolution union_solve(const TwoCubes& t, const std::vector<ZoneLoad>& loads,
 
 double max_norm(const Eigen::Matrix3Xd& x) { return x.colwise().norm().maxCoeff(); }
 
-// Largest |u_zone - u_union| over both zones' surface vertices, relative to max |u_union|.
-double union_error(const TwoCubes& t, const MultizoneSolution& sol, const UnionSolution& ref) {
+// Largest |u_zone - u_union| over every zone's surface vertices, relative to max |u_union|.
+double union_error(const CubeRow& t, const MultizoneSolution& sol, const UnionSolution& ref) {
   double err = 0;
-  for (int k = 0; k < 2; ++k)
+  for (int k = 0; k < static_cast<int>(t.zones.size()); ++k)
     for (int v = 0; v < t.zones[k].model->num_vertices(); ++v)
       err = std::max(err, (sol.zones[k].displacements.col(v) - ref.u.col(t.node_map[k][v])).norm());
   return err / max_norm(ref.u);
@@ -86,19 +92,26 @@ double union_error(const TwoCubes& t, const MultizoneSolution& sol, const UnionS
 TEST(MultizoneUnion, SeamFoundOnTheSharedFace) {
   const TwoCubes& t = two_cubes(4);
   // 5 x 5 grid points on the shared face, minus the 5 held on the bottom edge.
-  EXPECT_EQ(t.seam.vertices_a.size(), 20u);
-  for (size_t j = 0; j < t.seam.vertices_a.size(); ++j) {
-    const Eigen::Vector3d xa = zone_surface_m(t.zones[0]).vertices.col(t.seam.vertices_a[j]);
-    const Eigen::Vector3d xb = zone_surface_m(t.zones[1]).vertices.col(t.seam.vertices_b[j]);
+  EXPECT_EQ(t.seams[0].vertices_a.size(), 20u);
+  for (size_t j = 0; j < t.seams[0].vertices_a.size(); ++j) {
+    const Eigen::Vector3d xa = zone_surface_m(t.zones[0]).vertices.col(t.seams[0].vertices_a[j]);
+    const Eigen::Vector3d xb = zone_surface_m(t.zones[1]).vertices.col(t.seams[0].vertices_b[j]);
     EXPECT_NEAR(xa.x(), kSide, 1e-12);
     EXPECT_LT((xa - xb).norm(), 1e-12);
   }
+  // On the seam's border the two sides' nodal areas differ (each has its own outer faces):
+  // Newton's third law then acts on nodal forces, not on tractions, which the exact tests see.
+  int differ = 0;
+  for (size_t j = 0; j < t.seams[0].vertices_a.size(); ++j)
+    differ += std::abs(t.zones[0].model->areas(t.seams[0].vertices_a[j]) - t.zones[1].model->areas(t.seams[0].vertices_b[j])) >
+              1e-3 * t.zones[0].model->areas(t.seams[0].vertices_a[j]);
+  EXPECT_GT(differ, 0);
 }
 
 // Tractions on both zones: the bonded zones are the union's own FEM problem, condensed.
 TEST(MultizoneUnion, TractionsEqualTheUnionStiffnessExactly) {
   const TwoCubes& t = two_cubes(4);
-  MultizoneSolver solver(t.zones, {t.seam});
+  MultizoneSolver solver(t.zones, t.seams);
   const std::vector<ZoneLoad> loads = {uniform_traction(top_off_seam(t, 0), {300, -100, -1000}),
                                        uniform_traction(top_off_seam(t, 1), {-200, 50, -500})};
   const MultizoneSolution sol = solver.solve(loads);
@@ -112,7 +125,7 @@ TEST(MultizoneUnion, TractionsEqualTheUnionStiffnessExactly) {
 // and the contact force carried to both supports through the seam.
 TEST(MultizoneUnion, ContactOnOneZoneTransmitsThroughTheSeam) {
   const TwoCubes& t = two_cubes(4);
-  MultizoneSolver solver(t.zones, {t.seam});
+  MultizoneSolver solver(t.zones, t.seams);
   const std::vector<std::vector<int>> S = {{}, top_patch(t, 1, 0.25 * kSide)};
   ASSERT_EQ(S[1].size(), 9u);
   solver.set_constraints(S);
@@ -140,22 +153,44 @@ TEST(MultizoneUnion, ContactOnOneZoneTransmitsThroughTheSeam) {
   EXPECT_LT((support1 + contact + sol.zones[1].seam_forces.rowwise().sum()).norm(), 1e-9 * contact.norm());
 }
 
+// Three cubes in a row: the middle one touches two seams and is pressed; the outer ones
+// carry tractions. Every zone a seam touches contributes its blocks to the seam system.
+TEST(MultizoneUnion, ThreeZonesTwoSeamsEqualTheUnionExactly) {
+  const CubeRow& t = cube_row(3, 3);
+  ASSERT_EQ(t.seams.size(), 2u);
+  MultizoneSolver solver(t.zones, t.seams);
+  const std::vector<std::vector<int>> S = {{}, top_patch(t, 1, 0.2 * kSide), {}};
+  ASSERT_FALSE(S[1].empty());
+  solver.set_constraints(S);
+  std::vector<ZoneLoad> loads = {uniform_traction(top_off_seam(t, 0), {0, 100, -200}), ZoneLoad{},
+                                 uniform_traction(top_off_seam(t, 2), {-50, 0, 300})};
+  loads[1].prescribed = Eigen::Vector3d(1e-5, 0, -8e-5).replicate(1, S[1].size());
+  const MultizoneSolution sol = solver.solve(loads);
+  const UnionSolution ref = union_solve(t, loads, S);
+  EXPECT_LT(union_error(t, sol, ref), 1e-9);
+  const Eigen::Matrix3Xd ref_contact = ref.reactions.rightCols(S[1].size());
+  EXPECT_LT((sol.zones[1].nodal_forces - ref_contact).norm(), 1e-9 * ref_contact.norm());
+  // The middle zone feels both seams, each with the opposite of what its neighbour feels.
+  EXPECT_EQ(sol.zones[1].seam_vertices.size(), t.seams[0].vertices_b.size() + t.seams[1].vertices_a.size());
+  for (int s = 0; s < 2; ++s) EXPECT_GT(sol.seam_forces[s].norm(), 0);
+}
+
 // Continuity (5.6) and Newton's third law (5.7) at every seam vertex, and each zone's
 // displacement recomputed independently by its own CMA from the forces reported on it.
 TEST(MultizoneSeam, ContinuityAndThirdLawAtEverySeamVertex) {
   const TwoCubes& t = two_cubes(4);
-  MultizoneSolver solver(t.zones, {t.seam});
+  MultizoneSolver solver(t.zones, t.seams);
   solver.set_constraints({{}, top_patch(t, 1, 0.25 * kSide)});
   std::vector<ZoneLoad> loads = {uniform_traction(top_off_seam(t, 0), {100, 0, -300}), ZoneLoad{}};
   loads[1].prescribed = Eigen::Vector3d(0, 1e-5, -5e-5).replicate(1, 9);
   const MultizoneSolution sol = solver.solve(loads);
   const double scale = std::max(max_norm(sol.zones[0].displacements), max_norm(sol.zones[1].displacements));
   const Eigen::Matrix3Xd& f = sol.seam_forces[0];
-  ASSERT_EQ(sol.zones[0].seam_vertices, t.seam.vertices_a);
-  ASSERT_EQ(sol.zones[1].seam_vertices, t.seam.vertices_b);
-  for (size_t j = 0; j < t.seam.vertices_a.size(); ++j) {
-    const Eigen::Vector3d ua = sol.zones[0].displacements.col(t.seam.vertices_a[j]);
-    const Eigen::Vector3d ub = sol.zones[1].displacements.col(t.seam.vertices_b[j]);
+  ASSERT_EQ(sol.zones[0].seam_vertices, t.seams[0].vertices_a);
+  ASSERT_EQ(sol.zones[1].seam_vertices, t.seams[0].vertices_b);
+  for (size_t j = 0; j < t.seams[0].vertices_a.size(); ++j) {
+    const Eigen::Vector3d ua = sol.zones[0].displacements.col(t.seams[0].vertices_a[j]);
+    const Eigen::Vector3d ub = sol.zones[1].displacements.col(t.seams[0].vertices_b[j]);
     EXPECT_LT((ua - ub).norm(), 1e-12 * scale) << "pair " << j;
     EXPECT_LT((sol.zones[0].seam_forces.col(j) + sol.zones[1].seam_forces.col(j)).norm(), 1e-14 * f.norm()) << "pair " << j;
     EXPECT_EQ(sol.zones[1].seam_forces.col(j), f.col(j));
@@ -198,7 +233,7 @@ TEST(MultizoneRigid, RotatingAllZonesRotatesTheSolution) {
   const std::vector<std::vector<int>> S = {{}, top_patch(t, 1, 0.25 * kSide)};
   std::vector<ZoneLoad> loads = {uniform_traction(top_off_seam(t, 0), {100, 40, -300}), ZoneLoad{}};
   loads[1].prescribed = Eigen::Vector3d(1e-5, -2e-5, -5e-5).replicate(1, S[1].size());
-  MultizoneSolver still(t.zones, {t.seam});
+  MultizoneSolver still(t.zones, t.seams);
   still.set_constraints(S);
   const MultizoneSolution a = still.solve(loads);
   std::vector<ZoneLoad> turned = loads;
@@ -226,7 +261,7 @@ std::pair<double, double> difference_to_union_precompute(int cells) {
   FemOptions opt;
   opt.precision = GFPrecision::Float64;
   auto model = std::make_shared<GFModel>(precompute_fem(whole, bottom_vertices(whole), kNu, opt));
-  MultizoneSolver solver(t.zones, {t.seam});
+  MultizoneSolver solver(t.zones, t.seams);
   const std::vector<std::vector<int>> S = {{}, top_patch(t, 1, 0.25 * kSide)};
   solver.set_constraints(S);
   std::vector<ZoneLoad> loads = {uniform_traction(top_off_seam(t, 0), {0, 0, -500}), ZoneLoad{}};

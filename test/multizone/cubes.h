@@ -1,5 +1,5 @@
-// Two cubes side by side, each precomputed by FEM on its own closed surface, bonded along
-// the face they share; and the stiffness of their union, assembled from the two zones'
+// Cubes side by side, each precomputed by FEM on its own closed surface, bonded along
+// the faces they share; and the stiffness of their union, assembled from the two zones'
 // own tetrahedra (the seam nodes merged), for exact comparisons.
 #pragma once
 
@@ -36,46 +36,55 @@ inline TriangleMesh cube_at(double x0, int cells) {
   return m;
 }
 
-struct TwoCubes {
-  std::vector<Zone> zones;  // 0: x in [0, s], 1: x in [s, 2s]; both held at z = 0
-  FemSetup setup[2];
-  Seam seam;                // found by find_seam
+/// `count` cubes in a row along x, zone k at x in [k s, (k + 1) s], all held at z = 0,
+/// seam k between zones k and k + 1 (found by find_seam).
+struct CubeRow {
+  std::vector<Zone> zones;
+  std::vector<FemSetup> setup;
+  std::vector<Seam> seams;
   // The union: zone k's tet node i is union node node_map[k][i]; nodes in metres.
   TetMesh union_tets;
-  std::vector<int> node_map[2];
+  std::vector<std::vector<int>> node_map;
   std::vector<int> union_fixed;
   Eigen::SparseMatrix<double> K;  // [N/m], for shear modulus kG
 };
+using TwoCubes = CubeRow;
 
-inline const TwoCubes& two_cubes(int cells) {
-  static std::map<int, TwoCubes> cache;
-  auto it = cache.find(cells);
+inline const CubeRow& cube_row(int cells, int count) {
+  static std::map<std::pair<int, int>, CubeRow> cache;
+  const auto key = std::make_pair(cells, count);
+  auto it = cache.find(key);
   if (it != cache.end()) return it->second;
-  TwoCubes t;
+  CubeRow t;
   FemOptions opt;
   opt.precision = GFPrecision::Float64;
-  for (int k = 0; k < 2; ++k) {
+  t.setup.resize(count);
+  for (int k = 0; k < count; ++k) {
     const TriangleMesh surface = cube_at(k * kSide, cells);
     auto model = std::make_shared<GFModel>(
         precompute_fem(surface, bottom_vertices(surface), kNu, opt, nullptr, &t.setup[k]));
-    t.zones.push_back(Zone{model, kG, Eigen::Isometry3d::Identity(), k ? "right" : "left"});
+    t.zones.push_back(Zone{model, kG, Eigen::Isometry3d::Identity(), "cube " + std::to_string(k)});
   }
-  t.seam = find_seam(t.zones, 0, 1, 1e-9);
-  // Merge zone 1's tet nodes into zone 0's at every coincident surface vertex (the seam,
-  // including its held bottom edge).
-  const VertexMatch all =
-      match_coincident_vertices(zone_surface_m(t.zones[0]), zone_surface_m(t.zones[1]), 1e-9);
-  const int n0 = static_cast<int>(t.setup[0].tets.nodes.cols()), n1 = static_cast<int>(t.setup[1].tets.nodes.cols());
-  t.node_map[0].resize(n0);
-  for (int i = 0; i < n0; ++i) t.node_map[0][i] = i;
-  t.node_map[1].assign(n1, -1);
-  for (size_t j = 0; j < all.vertices_a.size(); ++j) t.node_map[1][all.vertices_b[j]] = all.vertices_a[j];
-  int next = n0;
-  for (int i = 0; i < n1; ++i)
-    if (t.node_map[1][i] < 0) t.node_map[1][i] = next++;
+  for (int k = 0; k + 1 < count; ++k) t.seams.push_back(find_seam(t.zones, k, k + 1, 1e-9));
+  // Merge zone k's tet nodes into zone k-1's at every coincident surface vertex (the seam,
+  // including its held bottom edge); the other nodes get new union ids.
+  int next = 0;
+  t.node_map.resize(count);
+  for (int k = 0; k < count; ++k) {
+    t.node_map[k].assign(t.setup[k].tets.nodes.cols(), -1);
+    if (k > 0) {
+      const VertexMatch all =
+          match_coincident_vertices(zone_surface_m(t.zones[k - 1]), zone_surface_m(t.zones[k]), 1e-9);
+      for (size_t j = 0; j < all.vertices_a.size(); ++j) t.node_map[k][all.vertices_b[j]] = t.node_map[k - 1][all.vertices_a[j]];
+    }
+    for (int& id : t.node_map[k])
+      if (id < 0) id = next++;
+  }
   t.union_tets.nodes.resize(3, next);
-  t.union_tets.tets.resize(4, t.setup[0].tets.tets.cols() + t.setup[1].tets.tets.cols());
-  for (int k = 0, col = 0; k < 2; ++k) {
+  Eigen::Index tets = 0;
+  for (const FemSetup& s : t.setup) tets += s.tets.tets.cols();
+  t.union_tets.tets.resize(4, tets);
+  for (int k = 0, col = 0; k < count; ++k) {
     const FemSetup& s = t.setup[k];
     for (int i = 0; i < s.tets.nodes.cols(); ++i) t.union_tets.nodes.col(t.node_map[k][i]) = s.tets.nodes.col(i) * s.length_scale_m;
     for (int e = 0; e < s.tets.tets.cols(); ++e, ++col)
@@ -85,7 +94,9 @@ inline const TwoCubes& two_cubes(int cells) {
   std::sort(t.union_fixed.begin(), t.union_fixed.end());
   t.union_fixed.erase(std::unique(t.union_fixed.begin(), t.union_fixed.end()), t.union_fixed.end());
   t.K = assemble_stiffness(t.union_tets, kG, kNu);
-  return cache.emplace(cells, std::move(t)).first->second;
+  return cache.emplace(key, std::move(t)).first->second;
 }
+
+inline const CubeRow& two_cubes(int cells) { return cube_row(cells, 2); }
 
 }  // namespace deformable_gf::test
