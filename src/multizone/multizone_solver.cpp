@@ -50,6 +50,17 @@ void check_matrix(const Eigen::Matrix3Xd& x, Eigen::Index cols, const std::strin
   if (!x.allFinite()) refuse(what + " is not finite");
 }
 
+struct DisjointSets {
+  std::vector<int> parent;
+  explicit DisjointSets(int n) : parent(n) {
+    for (int i = 0; i < n; ++i) parent[i] = i;
+  }
+  int find(int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  }
+};
+
 }  // namespace
 
 MultizoneSolver::MultizoneSolver(std::vector<Zone> zones, std::vector<Seam> seams, const MultizoneOptions& options)
@@ -69,6 +80,10 @@ MultizoneSolver::MultizoneSolver(std::vector<Zone> zones, std::vector<Seam> seam
   seam_inc_.assign(nz, {});
   on_seam_.resize(nz);
   for (int k = 0; k < nz; ++k) on_seam_[k].assign(zones_[k].model->num_vertices(), 0);
+  // Every zone vertex as one node of a union-find over the seam pairs.
+  std::vector<int> node_id(nz + 1, 0);
+  for (int k = 0; k < nz; ++k) node_id[k + 1] = node_id[k] + zones_[k].model->num_vertices();
+  DisjointSets bonded(node_id[nz]);
   for (size_t s = 0; s < seams_.size(); ++s) {
     const Seam& sm = seams_[s];
     const std::string who = "seam " + std::to_string(s);
@@ -94,6 +109,15 @@ MultizoneSolver::MultizoneSolver(std::vector<Zone> zones, std::vector<Seam> seam
         refuse(who + ": pair " + std::to_string(j) + " (vertex " + std::to_string(va) + " at " + vec(xa) +
                " and vertex " + std::to_string(vb) + " at " + vec(xb) + ") is " + std::to_string((xa - xb).norm()) +
                " m apart, more than the seam tolerance");
+      // A pair joining two zone vertices already bonded through other pairs (the same pair
+      // twice, or a vertex where three zones meet bonded around the loop) repeats a
+      // continuity row: the seam system would be singular.
+      const int ra = bonded.find(node_id[sm.zone_a] + va), rb = bonded.find(node_id[sm.zone_b] + vb);
+      if (ra == rb)
+        refuse(who + ": pair " + std::to_string(j) + " (vertex " + std::to_string(va) + " of " +
+               zone_label(za, sm.zone_a) + ", vertex " + std::to_string(vb) + " of " + zone_label(zb, sm.zone_b) +
+               ") is already bonded through other seam pairs; leave it out");
+      bonded.parent[ra] = rb;
       // Newton's third law (5.7) on nodal forces: -f on zone a, +f on zone b.
       seam_inc_[sm.zone_a].push_back({va, -1.0, n_seam_ + static_cast<Eigen::Index>(j)});
       seam_inc_[sm.zone_b].push_back({vb, +1.0, n_seam_ + static_cast<Eigen::Index>(j)});
@@ -108,7 +132,7 @@ MultizoneSolver::MultizoneSolver(std::vector<Zone> zones, std::vector<Seam> seam
     seam_rcond_ = seam_lu_.rcond();
     if (!(seam_rcond_ >= min_rcond_))
       throw std::runtime_error("MultizoneSolver: the seam system is numerically singular (rcond " +
-                               std::to_string(seam_rcond_) + "): a pair bonded twice, or a loop of seams");
+                               std::to_string(seam_rcond_) + ")");
   }
   n_seam_ *= 3;
   set_constraints(std::vector<std::vector<int>>(nz));

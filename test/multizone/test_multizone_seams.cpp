@@ -11,19 +11,14 @@
 namespace deformable_gf::test {
 namespace {
 
-template <class Error, class Call>
-void expect_error(Call&& call, const std::string& what) {
+template <class Call>
+void expect_msg(Call&& call, const std::string& what) {
   try {
     call();
     FAIL() << "accepted: " << what;
-  } catch (const Error& e) {
+  } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
   }
-}
-
-template <class Call>
-void expect_msg(Call&& call, const std::string& what) {
-  expect_error<std::invalid_argument>(call, what);
 }
 
 TEST(SeamMatching, MatchesTheSharedFaceOfTwoCubes) {
@@ -107,8 +102,30 @@ TEST(MultizoneSolver, RefusesBadZonesAndSeams) {
   bad = s;
   bad.vertices_a[1] = bad.vertices_a[0];
   expect_msg([&] { MultizoneSolver(t.zones, {bad}); }, "is listed twice");
-  // The same pairs bonded twice: the seam system is singular.
-  expect_error<std::runtime_error>([&] { MultizoneSolver(t.zones, {s, s}); }, "numerically singular");
+  // The same pairs bonded twice would repeat continuity rows.
+  expect_msg([&] { MultizoneSolver(t.zones, {s, s}); }, "seam 1: pair 0 (vertex " + std::to_string(s.vertices_a[0]) +
+                                                           " of zone 'cube 0', vertex " + std::to_string(s.vertices_b[0]) +
+                                                           " of zone 'cube 1') is already bonded");
+}
+
+// Three cubes around the edge x = y = s: where they meet, the third seam closes a loop of
+// continuity conditions the other two already impose.
+TEST(MultizoneSolver, RefusesALoopOfSeamsAtAVertexWhereThreeZonesMeet) {
+  FemOptions opt;
+  opt.precision = GFPrecision::Float64;
+  std::vector<Zone> zones;
+  for (const Eigen::Vector3d& at : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(kSide, 0, 0), Eigen::Vector3d(0, kSide, 0)}) {
+    TriangleMesh m = cube_at(0, 2);
+    m.vertices.colwise() += at;
+    zones.push_back(Zone{std::make_shared<GFModel>(precompute_fem(m, bottom_vertices(m), kNu, opt)), kG,
+                         Eigen::Isometry3d::Identity(), ""});
+  }
+  const std::vector<Seam> seams = {find_seam(zones, 0, 1, 1e-9), find_seam(zones, 0, 2, 1e-9), find_seam(zones, 1, 2, 1e-9)};
+  EXPECT_EQ(seams[2].vertices_a.size(), 2u);  // the shared edge above the support
+  expect_msg([&] { MultizoneSolver(zones, seams); }, "seam 2: pair 0");
+  expect_msg([&] { MultizoneSolver(zones, seams); }, "is already bonded through other seam pairs");
+  MultizoneSolver two_seams(zones, {seams[0], seams[1]});  // the loop left open
+  EXPECT_EQ(two_seams.seam_unknowns(), 3 * static_cast<Eigen::Index>(seams[0].vertices_a.size() + seams[1].vertices_a.size()));
 }
 
 TEST(MultizoneSolver, RefusesBadConstraintsAndLoads) {

@@ -59,8 +59,10 @@ class MultizoneSolver {
   /// columns or a contactable subset missing a seam vertex), a shear modulus that is not
   /// positive and finite, a pose that is not rigid; a seam with a zone index out of range
   /// or the same zone twice, lists of different or zero length, a vertex out of range,
-  /// fixed by the support, repeated, or whose partner is farther than the tolerance; and
-  /// std::runtime_error if A_ss is numerically singular (e.g. the same pair bonded twice).
+  /// fixed by the support, repeated, or whose partner is farther than the tolerance; a pair
+  /// whose two vertices are already bonded through other pairs (the same pair in two
+  /// seams; where three zones meet at a vertex, its third pair around the loop: a repeated
+  /// continuity row); and std::runtime_error if A_ss is numerically singular.
   MultizoneSolver(std::vector<Zone> zones, std::vector<Seam> seams, const MultizoneOptions& options = {});
 
   /// Constrained vertices per zone (one list per zone, may be empty): their displacement is
