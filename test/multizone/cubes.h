@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 #include <memory>
 #include <vector>
 
@@ -50,6 +51,44 @@ struct CubeRow {
 };
 using TwoCubes = CubeRow;
 
+/// Builds the union of the zones' tetrahedra in the object frame: every zone's nodes
+/// placed by its pose, zone k's surface vertices merged into those of earlier zones they
+/// coincide with; its stiffness and support.
+inline void merge_union(CubeRow& t) {
+  const int count = static_cast<int>(t.zones.size());
+  int next = 0;
+  t.node_map.resize(count);
+  for (int k = 0; k < count; ++k) {
+    t.node_map[k].assign(t.setup[k].tets.nodes.cols(), -1);
+    for (int j = 0; j < k; ++j) {
+      VertexMatch all;
+      try {
+        all = match_coincident_vertices(zone_surface_m(t.zones[j]), zone_surface_m(t.zones[k]), 1e-9);
+      } catch (const std::invalid_argument&) {
+        continue;  // zones j and k do not touch
+      }
+      for (size_t i = 0; i < all.vertices_a.size(); ++i) t.node_map[k][all.vertices_b[i]] = t.node_map[j][all.vertices_a[i]];
+    }
+    for (int& id : t.node_map[k])
+      if (id < 0) id = next++;
+  }
+  t.union_tets.nodes.resize(3, next);
+  Eigen::Index tets = 0;
+  for (const FemSetup& s : t.setup) tets += s.tets.tets.cols();
+  t.union_tets.tets.resize(4, tets);
+  for (int k = 0, col = 0; k < count; ++k) {
+    const FemSetup& s = t.setup[k];
+    for (int i = 0; i < s.tets.nodes.cols(); ++i)
+      t.union_tets.nodes.col(t.node_map[k][i]) = t.zones[k].pose * (s.tets.nodes.col(i) * s.length_scale_m);
+    for (int e = 0; e < s.tets.tets.cols(); ++e, ++col)
+      for (int a = 0; a < 4; ++a) t.union_tets.tets(a, col) = t.node_map[k][s.tets.tets(a, e)];
+    for (int v : t.zones[k].model->fixed) t.union_fixed.push_back(t.node_map[k][v]);
+  }
+  std::sort(t.union_fixed.begin(), t.union_fixed.end());
+  t.union_fixed.erase(std::unique(t.union_fixed.begin(), t.union_fixed.end()), t.union_fixed.end());
+  t.K = assemble_stiffness(t.union_tets, kG, kNu);
+}
+
 inline const CubeRow& cube_row(int cells, int count) {
   static std::map<std::pair<int, int>, CubeRow> cache;
   const auto key = std::make_pair(cells, count);
@@ -66,35 +105,30 @@ inline const CubeRow& cube_row(int cells, int count) {
     t.zones.push_back(Zone{model, kG, Eigen::Isometry3d::Identity(), "cube " + std::to_string(k)});
   }
   for (int k = 0; k + 1 < count; ++k) t.seams.push_back(find_seam(t.zones, k, k + 1, 1e-9));
-  // Merge zone k's tet nodes into zone k-1's at every coincident surface vertex (the seam,
-  // including its held bottom edge); the other nodes get new union ids.
-  int next = 0;
-  t.node_map.resize(count);
-  for (int k = 0; k < count; ++k) {
-    t.node_map[k].assign(t.setup[k].tets.nodes.cols(), -1);
-    if (k > 0) {
-      const VertexMatch all =
-          match_coincident_vertices(zone_surface_m(t.zones[k - 1]), zone_surface_m(t.zones[k]), 1e-9);
-      for (size_t j = 0; j < all.vertices_a.size(); ++j) t.node_map[k][all.vertices_b[j]] = t.node_map[k - 1][all.vertices_a[j]];
-    }
-    for (int& id : t.node_map[k])
-      if (id < 0) id = next++;
-  }
-  t.union_tets.nodes.resize(3, next);
-  Eigen::Index tets = 0;
-  for (const FemSetup& s : t.setup) tets += s.tets.tets.cols();
-  t.union_tets.tets.resize(4, tets);
-  for (int k = 0, col = 0; k < count; ++k) {
-    const FemSetup& s = t.setup[k];
-    for (int i = 0; i < s.tets.nodes.cols(); ++i) t.union_tets.nodes.col(t.node_map[k][i]) = s.tets.nodes.col(i) * s.length_scale_m;
-    for (int e = 0; e < s.tets.tets.cols(); ++e, ++col)
-      for (int a = 0; a < 4; ++a) t.union_tets.tets(a, col) = t.node_map[k][s.tets.tets(a, e)];
-    for (int v : t.zones[k].model->fixed) t.union_fixed.push_back(t.node_map[k][v]);
-  }
-  std::sort(t.union_fixed.begin(), t.union_fixed.end());
-  t.union_fixed.erase(std::unique(t.union_fixed.begin(), t.union_fixed.end()), t.union_fixed.end());
-  t.K = assemble_stiffness(t.union_tets, kG, kNu);
+  merge_union(t);
   return cache.emplace(key, std::move(t)).first->second;
+}
+
+/// Two copies of one cube model: zone 0 in place, zone 1 turned 90 degrees about z and
+/// moved beside it (its face y = 0 on the seam), so the two zones' frames differ.
+inline const CubeRow& turned_pair(int cells) {
+  static std::map<int, CubeRow> cache;
+  auto it = cache.find(cells);
+  if (it != cache.end()) return it->second;
+  CubeRow t;
+  FemOptions opt;
+  opt.precision = GFPrecision::Float64;
+  t.setup.resize(2);
+  const TriangleMesh surface = cube_at(0, cells);
+  auto model = std::make_shared<GFModel>(precompute_fem(surface, bottom_vertices(surface), kNu, opt, nullptr, &t.setup[0]));
+  t.setup[1] = t.setup[0];
+  Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+  turn.linear() = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();  // (x, y) -> (y, -x)
+  turn.translation() << kSide, kSide, 0;
+  t.zones = {Zone{model, kG, Eigen::Isometry3d::Identity(), "in place"}, Zone{model, kG, turn, "turned"}};
+  t.seams.push_back(find_seam(t.zones, 0, 1, 1e-9));
+  merge_union(t);
+  return cache.emplace(cells, std::move(t)).first->second;
 }
 
 inline const CubeRow& two_cubes(int cells) { return cube_row(cells, 2); }

@@ -20,9 +20,10 @@ bool on_seam_plane(const CubeRow& t, double x) {
 // Free vertices of zone k on its top face (z = s) away from the seam planes.
 std::vector<int> top_off_seam(const TwoCubes& t, int k) {
   const GFModel& m = *t.zones[k].model;
+  const Eigen::Matrix3Xd xs = zone_surface_m(t.zones[k]).vertices;
   std::vector<int> out;
   for (int v : m.free) {
-    const Eigen::Vector3d x = m.mesh.vertices.col(v) * m.length_scale_m;
+    const Eigen::Vector3d x = xs.col(v);
     if (std::abs(x.z() - kSide) < 1e-12 && !on_seam_plane(t, x.x())) out.push_back(v);
   }
   return out;
@@ -30,11 +31,11 @@ std::vector<int> top_off_seam(const TwoCubes& t, int k) {
 
 // Zone k's top vertices inside a central square patch of half-width `half` [m].
 std::vector<int> top_patch(const TwoCubes& t, int k, double half) {
-  const GFModel& m = *t.zones[k].model;
+  const Eigen::Matrix3Xd xs = zone_surface_m(t.zones[k]).vertices;
   const Eigen::Vector2d c((k + 0.5) * kSide, 0.5 * kSide);
   std::vector<int> out;
   for (int v : top_off_seam(t, k)) {
-    const Eigen::Vector3d x = m.mesh.vertices.col(v) * m.length_scale_m;
+    const Eigen::Vector3d x = xs.col(v);
     if ((x.head<2>() - c).cwiseAbs().maxCoeff() <= half + 1e-12) out.push_back(v);
   }
   return out;
@@ -173,6 +174,25 @@ TEST(MultizoneUnion, ThreeZonesTwoSeamsEqualTheUnionExactly) {
   // The middle zone feels both seams, each with the opposite of what its neighbour feels.
   EXPECT_EQ(sol.zones[1].seam_vertices.size(), t.seams[0].vertices_b.size() + t.seams[1].vertices_a.size());
   for (int s = 0; s < 2; ++s) EXPECT_GT(sol.seam_forces[s].norm(), 0);
+}
+
+// Two copies of one model, the second turned about z: the zones' compliances are rotated
+// into the object frame before they are added (eq. 5.8 in a common frame).
+TEST(MultizoneUnion, ZonesInDifferentFramesEqualTheUnionExactly) {
+  const CubeRow& t = turned_pair(4);
+  EXPECT_EQ(t.zones[0].model, t.zones[1].model);
+  EXPECT_EQ(t.seams[0].vertices_a.size(), 20u);
+  MultizoneSolver solver(t.zones, t.seams);
+  const std::vector<std::vector<int>> S = {{}, top_patch(t, 1, 0.25 * kSide)};
+  ASSERT_EQ(S[1].size(), 9u);
+  solver.set_constraints(S);
+  std::vector<ZoneLoad> loads = {uniform_traction(top_off_seam(t, 0), {150, -60, -400}), ZoneLoad{}};
+  loads[1].prescribed = Eigen::Vector3d(3e-5, 1e-5, -8e-5).replicate(1, S[1].size());
+  const MultizoneSolution sol = solver.solve(loads);
+  const UnionSolution ref = union_solve(t, loads, S);
+  EXPECT_LT(union_error(t, sol, ref), 1e-9);
+  const Eigen::Matrix3Xd ref_contact = ref.reactions.rightCols(S[1].size());
+  EXPECT_LT((sol.zones[1].nodal_forces - ref_contact).norm(), 1e-9 * ref_contact.norm());
 }
 
 // Continuity (5.6) and Newton's third law (5.7) at every seam vertex, and each zone's
