@@ -101,7 +101,8 @@ TEST(HapticBuffer, RendersTheExactForceOfATranslatedStickingTool) {
   const Eigen::Matrix3Xd normals = vertex_normals(m.mesh);
   for (size_t i = 0; i < res.vertices.size(); ++i) {
     const int v = res.vertices[i];
-    u.col(i) = res.gaps[i] * normals.col(v) + delta;  // held at its gap along the rest normal
+    // held at its gap along the rest normal, where it touched tangentially
+    u.col(i) = res.gaps[i] * normals.col(v) + res.stuck_tangential[i] + delta;
   }
   CapacitanceSolver fresh(f.model, 1e4);
   fresh.set_constraints(res.vertices);
