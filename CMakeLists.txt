@@ -99,6 +99,8 @@ target_link_libraries(deformable_gf_core PRIVATE ${HDF5_C_LIBRARIES} assimp Open
 add_library(deformable_gf_precompute
   src/precompute/tet_mesh.cpp
   src/precompute/linear_elasticity.cpp
+  src/precompute/quadratic_tet.cpp
+  src/precompute/fem_loads.cpp
   src/precompute/support_factor.cpp
   src/precompute/fem_precompute.cpp
   src/precompute/rbvp_setup.cpp
@@ -231,6 +233,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_model_file.cpp
     test/core/test_dense_sum.cpp
     test/core/test_fem.cpp
+    test/core/test_fem_quadratic.cpp
     test/core/test_support_factor.cpp
     test/core/test_bem.cpp
     test/core/test_model_health.cpp

@@ -50,4 +50,5 @@
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
+  <test_depend>calculix-ccx</test_depend>
 </package>

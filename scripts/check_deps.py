@@ -49,6 +49,7 @@ DEBIAN = {
     "gtest": ["libgtest-dev"],
     "python3-matplotlib": ["python3-matplotlib"],
     "python3-numpy": ["python3-numpy"],
+    "calculix-ccx": ["calculix-ccx"],
 }
 
 DEP_TAGS = ("depend", "build_depend", "build_export_depend", "exec_depend", "test_depend", "buildtool_depend")

@@ -36,6 +36,8 @@ PKGS=(
   libopenblas-dev
   # tests and benchmarks
   libgtest-dev googletest libbenchmark-dev
+  # the independent quadratic-tetrahedron FEM reference (test/data/make_ccx_reference.py)
+  calculix-ccx
   # the demo's picture
   python3-numpy python3-matplotlib
 )

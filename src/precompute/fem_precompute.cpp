@@ -11,6 +11,7 @@
 #include "deformable_gf/precompute/linear_elasticity.h"
 #include "deformable_gf/precompute/column_plan.h"
 #include "deformable_gf/precompute/hierarchical_columns.h"
+#include "deformable_gf/precompute/quadratic_tet.h"
 #include "deformable_gf/precompute/rbvp_setup.h"
 
 namespace deformable_gf {
@@ -21,6 +22,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 }  // namespace
+
+const char* element_order_name(ElementOrder order) { return order == ElementOrder::Quadratic ? "quadratic" : "linear"; }
+
+ElementOrder parse_element_order(const std::string& name) {
+  if (name == "linear") return ElementOrder::Linear;
+  if (name == "quadratic") return ElementOrder::Quadratic;
+  throw std::invalid_argument("element order must be linear or quadratic, got '" + name + "'");
+}
 
 FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions& tet,
                      FemReport* report, const std::vector<int>* fixed) {
@@ -45,13 +54,14 @@ FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions&
   s.tets = tetrahedralize_surface(unit, tet_unit);
   if (report) report->mesh_seconds = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
-  s.K = assemble_stiffness(s.tets, 1.0, nu);
+  s.K = s.tets.quadratic() ? assemble_quadratic_stiffness(s.tets, 1.0, nu) : assemble_stiffness(s.tets, 1.0, nu);
   if (report) {
     report->assemble_seconds = seconds_since(t0);
     report->tet_nodes = static_cast<int>(s.tets.nodes.cols());
     report->tets = static_cast<int>(s.tets.tets.cols());
   }
   s.areas = vertex_areas(unit);
+  s.hat_loads = hat_traction_loads(s.tets, unit);
   return s;
 }
 
@@ -63,7 +73,9 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
 
   FemReport local_report;
   FemReport& rep = report ? *report : local_report;
-  FemSetup setup = prepare_fem(surface_m, nu, opt.tet, &rep, &fixed);
+  TetOptions tet = opt.tet;
+  tet.second_order = opt.element == ElementOrder::Quadratic;
+  FemSetup setup = prepare_fem(surface_m, nu, tet, &rep, &fixed);
 
   // the (snapped) unit surface TetGen meshed: its first n nodes
   TriangleMesh unit = surface_m;
@@ -75,8 +87,10 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   apply_columns(model, plan);
 
   const int N = static_cast<int>(setup.tets.nodes.cols());
+  // held nodes: the fixed vertices and (quadratic) the midside nodes of their edges
+  const SupportNodes support = support_nodes(setup.tets, fixed);
   std::vector<int> free_dofs, fixed_dofs, dof_to_free;
-  partition_dofs(N, fixed, free_dofs, fixed_dofs, dof_to_free);
+  partition_dofs(N, support.nodes, free_dofs, fixed_dofs, dof_to_free);
 
   // K_ff and K_uf (support rows), built in one pass over K.
   auto t0 = std::chrono::steady_clock::now();
@@ -123,31 +137,61 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
 
   const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(model.free.size());
   const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(fixed.size());
-  // Rows of the free-DOF solution that are free surface DOFs, in GF row order.
-  std::vector<int> surface_rows(np3);
-  for (size_t i = 0; i < model.free.size(); ++i)
-    for (int k = 0; k < 3; ++k) surface_rows[3 * i + k] = dof_to_free[3 * model.free[i] + k];
+  const Eigen::Index nh3 = static_cast<Eigen::Index>(fixed_dofs.size());  // held DOFs (nodes of `support`)
+  // Surface read u_i = int phi_i u dA / a_i = sum_a (f_a(phi_i) / a_i) u_a: the nodal
+  // value for linear tets (weight 1). U: free DOFs; `held`: the held DOFs' displacements
+  // (moving-support columns), or none (at rest).
+  std::vector<std::vector<std::pair<int, double>>> read(model.free.size());
+  for (size_t i = 0; i < model.free.size(); ++i) {
+    const int v = model.free[i];
+    for (const auto& [a, f] : setup.hat_loads[v]) read[i].emplace_back(a, setup.tets.quadratic() ? f / setup.areas(v) : 1.0);
+  }
+  const auto read_surface = [&](const Eigen::MatrixXd& U, Eigen::MatrixXd& out, const Eigen::MatrixXd* held = nullptr) {
+    out.setZero(np3, U.cols());
+    for (size_t i = 0; i < read.size(); ++i)
+      for (const auto& [a, w] : read[i])
+        for (int k = 0; k < 3; ++k) {
+          const int q = 3 * a + k;
+          if (dof_to_free[q] >= 0) out.row(3 * i + k) += w * U.row(dof_to_free[q]);
+          else if (held) out.row(3 * i + k) += w * held->row(dof_to_fixed[q]);
+        }
+  };
+  // Nodal forces at the held DOFs -> tractions at the fixed vertices: spread by the
+  // support weights (keeps resultant and moment), divided by the nodal areas.
+  const auto support_tractions = [&](const Eigen::MatrixXd& R, Eigen::MatrixXd& out) {
+    out.setZero(nu3, R.cols());
+    for (size_t h = 0; h < support.nodes.size(); ++h)
+      for (const auto& [i, w] : support.spread[h])
+        for (int k = 0; k < 3; ++k) out.row(3 * i + k) += w * R.row(3 * h + k);
+    for (Eigen::Index r = 0; r < nu3; ++r) out.row(r) /= model.areas(fixed[r / 3]);  // traction = force / area
+  };
 
   std::ostringstream details;
-  details << "linear tetrahedra: " << rep.tet_nodes << " nodes, " << rep.tets
-          << " tets (TetGen q" << opt.tet.max_radius_edge_ratio << "); CHOLMOD supernodal LLT";
+  details << element_order_name(opt.element) << " tetrahedra" << (setup.tets.quadratic() ? " (10-node)" : "") << ": "
+          << rep.tet_nodes << " nodes, " << rep.tets << " tets (TetGen q" << opt.tet.max_radius_edge_ratio
+          << (setup.tets.quadratic() ? " o2" : "") << "); CHOLMOD supernodal LLT";
   stamp_provenance(model, "fem", opt.source, details.str());
-  model.reciprocal_gf = true;  // K^-1 is symmetric: Xi_ij = (K^-1)_ij a_j (Maxwell-Betti)
+  // Maxwell-Betti: Xi D_a^-1 = D_a^-1 F^T K_ff^-1 F D_a^-1 is symmetric (F: hat loads)
+  model.reciprocal_gf = true;
   t0 = std::chrono::steady_clock::now();
   const auto solve_block = [&](const std::vector<int>& block, Eigen::MatrixXd& pp, Eigen::MatrixXd& up) {
     const Eigen::Index nb = 3 * static_cast<Eigen::Index>(block.size());
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, nb);
+    Eigen::MatrixXd held_load = Eigen::MatrixXd::Zero(nh3, nb);  // (quadratic) hat loads on held midside nodes
     for (Eigen::Index c = 0; c < nb; ++c) {  // free vertex block[c/3], direction c%3
-      // nodal forces a_j w_j e_d: the point GF's a_k e_d, or (3.84) over the hat's support
+      // the hat loads of phi_k e_d: the point GF's, or (3.84) w_j-weighted over the hat's support
       const int d = static_cast<int>(c % 3);
-      for (const auto& [j, w] : hier.load(model, block[c / 3])) rhs(dof_to_free[3 * j + d], c) = hier.point_areas(j) * w;
+      for (const auto& [j, w] : hier.load(model, block[c / 3]))
+        for (const auto& [a, f] : setup.hat_loads[j]) {
+          const int q = 3 * a + d;
+          if (dof_to_free[q] >= 0) rhs(dof_to_free[q], c) += f * w;
+          else held_load(dof_to_fixed[q], c) += f * w;
+        }
     }
     const Eigen::MatrixXd U = chol.solve(rhs);
-    const Eigen::MatrixXd R = Kuf * U;  // support nodal forces
-    pp.resize(np3, nb);
-    for (Eigen::Index r = 0; r < np3; ++r) pp.row(r) = U.row(surface_rows[r]);
-    up.resize(nu3, nb);
-    for (Eigen::Index r = 0; r < nu3; ++r) up.row(r) = R.row(r) / model.areas(fixed[r / 3]);  // traction = force / area
+    const Eigen::MatrixXd R = Kuf * U - held_load;  // support nodal forces: (K u)_u - f_u
+    read_surface(U, pp);
+    support_tractions(R, up);
   };
   const ColumnRunStats stats = run_columns(model, plan, std::max(1, opt.block_columns / 3),
                                            opt.precision, opt.progress, solve_block);
@@ -156,28 +200,33 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   // Fixed-vertex columns: unit displacement of support DOF r, K_ff u_f = -K_fu e_r, and
   // the support nodal forces K_uu e_r + K_uf u_f, as tractions.
   if (opt.fixed_columns) {
-    const Eigen::MatrixXd Kfu = Eigen::MatrixXd(Kuf.transpose());
-    Eigen::MatrixXd pu(np3, nu3), uu(nu3, nu3);
+    // S: unit displacement of fixed-vertex DOF -> held-DOF displacements (support weights)
+    std::vector<Eigen::Triplet<double>> ts;
+    for (size_t h = 0; h < support.nodes.size(); ++h)
+      for (const auto& [i, w] : support.spread[h])
+        for (int k = 0; k < 3; ++k) ts.emplace_back(3 * h + k, 3 * i + k, w);
+    Eigen::SparseMatrix<double> S(nh3, nu3);
+    S.setFromTriplets(ts.begin(), ts.end());
+    const Eigen::MatrixXd KfuS = Eigen::MatrixXd(Eigen::SparseMatrix<double>(Kuf.transpose()) * S);
+    const Eigen::SparseMatrix<double> KuuS = Kuu * S;
+    Eigen::MatrixXd pu(np3, nu3), uu(nu3, nu3), pb, ub;
     for (Eigen::Index c0 = 0; c0 < nu3; c0 += opt.block_columns) {
       const Eigen::Index nb = std::min<Eigen::Index>(opt.block_columns, nu3 - c0);
-      const Eigen::MatrixXd U = chol.solve(-Kfu.middleCols(c0, nb));
-      const Eigen::MatrixXd R = Eigen::MatrixXd(Kuu.middleCols(c0, nb)) + Kuf * U;
-      for (Eigen::Index r = 0; r < np3; ++r) pu.block(r, c0, 1, nb) = U.row(surface_rows[r]);
-      for (Eigen::Index r = 0; r < nu3; ++r) uu.block(r, c0, 1, nb) = R.row(r) / model.areas(fixed[r / 3]);
+      const Eigen::MatrixXd U = chol.solve(-KfuS.middleCols(c0, nb));
+      const Eigen::MatrixXd R = Eigen::MatrixXd(KuuS.middleCols(c0, nb)) + Kuf * U;
+      const Eigen::MatrixXd held = Eigen::MatrixXd(S.middleCols(c0, nb));
+      read_surface(U, pb, &held);
+      support_tractions(R, ub);
+      pu.middleCols(c0, nb) = pb;
+      uu.middleCols(c0, nb) = ub;
     }
     model.xi_pu = GFMatrix(pu, opt.precision);
     model.xi_uu = GFMatrix(uu, opt.precision);
   }
   // Body force (eq. 2.19): consistent nodal loads of a unit nondimensional body force,
-  // V/4 per node of every tetrahedron, in each direction.
+  // int N_a dV per node, in each direction.
   {
-    Eigen::VectorXd node_load = Eigen::VectorXd::Zero(N);  // V/4 summed per node
-    Eigen::Matrix<double, 6, 12> B;
-    for (int t = 0; t < setup.tets.tets.cols(); ++t) {
-      double V = 0;
-      tet_strain_matrix(setup.tets, t, B, V);
-      for (int a = 0; a < 4; ++a) node_load(setup.tets.tets(a, t)) += V / 4.0;
-    }
+    const Eigen::VectorXd node_load = nodal_volume_loads(setup.tets);
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, 3);
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < 3; ++k)
@@ -188,10 +237,11 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < 3; ++k)
         if (dof_to_fixed[3 * i + k] >= 0) R(dof_to_fixed[3 * i + k], k) -= node_load(i);
-    model.gravity_pp.resize(np3, 3);
-    model.gravity_up.resize(nu3, 3);
-    for (Eigen::Index r = 0; r < np3; ++r) model.gravity_pp.row(r) = U.row(surface_rows[r]);
-    for (Eigen::Index r = 0; r < nu3; ++r) model.gravity_up.row(r) = R.row(r) / model.areas(fixed[r / 3]);
+    Eigen::MatrixXd pp, up;
+    read_surface(U, pp);
+    support_tractions(R, up);
+    model.gravity_pp = pp;
+    model.gravity_up = up;
   }
   rep.solve_seconds = seconds_since(t0);
 

@@ -29,16 +29,7 @@ void tet_strain_matrix(const TetMesh& mesh, int t, Eigen::Matrix<double, 6, 12>&
   Eigen::Matrix<double, 3, 4> grad;
   grad.rightCols<3>() = inv.transpose();
   grad.col(0) = -grad.rightCols<3>().rowwise().sum();
-  B.setZero();
-  for (int a = 0; a < 4; ++a) {
-    const double bx = grad(0, a), by = grad(1, a), bz = grad(2, a);
-    B(0, 3 * a) = bx;
-    B(1, 3 * a + 1) = by;
-    B(2, 3 * a + 2) = bz;
-    B(3, 3 * a) = by; B(3, 3 * a + 1) = bx;
-    B(4, 3 * a + 1) = bz; B(4, 3 * a + 2) = by;
-    B(5, 3 * a) = bz; B(5, 3 * a + 2) = bx;
-  }
+  strain_matrix_from_gradients<4>(grad, B);
 }
 
 Eigen::SparseMatrix<double> assemble_stiffness(const TetMesh& mesh, double G, double nu) {

@@ -43,7 +43,8 @@ void fill_plc(const TriangleMesh& surface, tetgenio& in) {
 // What the parent needs of TetGen's output.
 struct TetgenOut {
   std::vector<double> points;  // 3 per point
-  std::vector<int> tets;       // 4 per tetrahedron
+  int corners = 4;             // nodes per tetrahedron (10 with -o2)
+  std::vector<int> tets;       // `corners` per tetrahedron
   int trifaces = 0;            // -d: intersecting faces found
   int first_triface[3] = {0, 0, 0};
 };
@@ -77,11 +78,11 @@ TetgenOut run_tetgen(const TriangleMesh& surface, const std::string& switches, c
                                  ") while " + what);
       }
       const int corners = out.numberofcorners > 0 ? out.numberofcorners : 4;
-      const int head[3] = {out.numberofpoints, out.numberoftetrahedra, out.numberoftrifaces};
+      const int head[4] = {out.numberofpoints, out.numberoftetrahedra, out.numberoftrifaces, corners};
       std::vector<char> b;
-      put(b, head, 3);
+      put(b, head, 4);
       put(b, out.pointlist, 3 * static_cast<size_t>(std::max(out.numberofpoints, 0)));
-      for (int t = 0; t < out.numberoftetrahedra; ++t) put(b, out.tetrahedronlist + corners * t, 4);
+      put(b, out.tetrahedronlist, corners * static_cast<size_t>(std::max(out.numberoftetrahedra, 0)));
       if (out.numberoftrifaces > 0) put(b, out.trifacelist, 3);
       return b;
     });
@@ -90,15 +91,39 @@ TetgenOut run_tetgen(const TriangleMesh& surface, const std::string& switches, c
   }
   TetgenOut r;
   size_t at = 0;
-  int head[3];
-  get(bytes, at, head, 3);
+  int head[4];
+  get(bytes, at, head, 4);
+  r.corners = head[3];
   r.points.resize(3 * static_cast<size_t>(std::max(head[0], 0)));
   get(bytes, at, r.points.data(), r.points.size());
-  r.tets.resize(4 * static_cast<size_t>(std::max(head[1], 0)));
+  r.tets.resize(r.corners * static_cast<size_t>(std::max(head[1], 0)));
   get(bytes, at, r.tets.data(), r.tets.size());
   r.trifaces = head[2];
   if (r.trifaces > 0) get(bytes, at, r.first_triface, 3);
   return r;
+}
+
+// Puts TetGen's six -o2 nodes of each tetrahedron into TetMesh::midsides' edge order by
+// position (each is its edge's midpoint), so that no node-numbering convention is assumed.
+void sort_midsides(TetMesh& mesh, const Eigen::Ref<const Eigen::MatrixXi>& extra) {
+  mesh.midsides.resize(6, extra.cols());
+  for (Eigen::Index t = 0; t < extra.cols(); ++t) {
+    bool taken[6] = {false, false, false, false, false, false};
+    for (int e = 0; e < 6; ++e) {
+      const Eigen::Vector3d a = mesh.nodes.col(mesh.tets(kTetEdges[e][0], t)), b = mesh.nodes.col(mesh.tets(kTetEdges[e][1], t));
+      const Eigen::Vector3d mid = 0.5 * (a + b);
+      int best = -1;
+      for (int k = 0; k < 6; ++k)
+        if (!taken[k] && (best < 0 || (mesh.nodes.col(extra(k, t)) - mid).squaredNorm() <
+                                          (mesh.nodes.col(extra(best, t)) - mid).squaredNorm()))
+          best = k;
+      if ((mesh.nodes.col(extra(best, t)) - mid).norm() > 1e-9 * (b - a).norm())
+        throw std::runtime_error("TetGen's second-order node of tetrahedron " + std::to_string(t) +
+                                 " is not at the midpoint of its edge");
+      taken[best] = true;
+      mesh.midsides(e, t) = extra(best, t);
+    }
+  }
 }
 
 }  // namespace
@@ -138,8 +163,13 @@ TetMesh tetrahedralize_surface(const TriangleMesh& surface, const TetOptions& op
   std::ostringstream sw;
   sw << "pYQq" << options.max_radius_edge_ratio;
   if (options.max_volume > 0) sw << "a" << options.max_volume;
+  if (options.second_order) sw << "o2";
   const TetgenOut out = run_tetgen(surface, sw.str(), "tetrahedralising the surface");
-  const int points = static_cast<int>(out.points.size() / 3), tets = static_cast<int>(out.tets.size() / 4);
+  const int expected_corners = options.second_order ? 10 : 4;
+  if (out.corners != expected_corners)
+    throw std::runtime_error("TetGen returned " + std::to_string(out.corners) + " nodes per tetrahedron, expected " +
+                             std::to_string(expected_corners));
+  const int points = static_cast<int>(out.points.size() / 3), tets = static_cast<int>(out.tets.size() / out.corners);
   if (tets <= 0 || points < surface.num_vertices())
     throw std::runtime_error("TetGen produced no tetrahedra for the surface");
 
@@ -150,7 +180,9 @@ TetMesh tetrahedralize_surface(const TriangleMesh& surface, const TetOptions& op
   const double tol = 1e-12 * (surface.vertices.cwiseAbs().maxCoeff() + 1.0);
   if ((mesh.nodes.leftCols(surface.num_vertices()) - surface.vertices).cwiseAbs().maxCoeff() > tol)
     throw std::runtime_error("TetGen reordered or moved surface vertices (duplicate vertices in the input?)");
-  mesh.tets = Eigen::Map<const Eigen::Matrix4Xi>(out.tets.data(), 4, tets);
+  const Eigen::Map<const Eigen::MatrixXi> all(out.tets.data(), out.corners, tets);
+  mesh.tets = all.topRows<4>();
+  if (options.second_order) sort_midsides(mesh, all.bottomRows<6>());
   return mesh;
 }
 

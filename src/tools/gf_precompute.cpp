@@ -46,8 +46,11 @@ Contactable subset (thesis 2.1.6: GF columns only for vertices that can be touch
   --contactable-below nx,ny,nz,d        free vertices with n.x <= d (metres)
   --contactable-vertices FILE           text file of vertex ids (fixed ones are an error)
 Material and discretisation
-  --method fem|bem      fem (default): TetGen + linear tetrahedra + CHOLMOD;
+  --method fem|bem      fem (default): TetGen + tetrahedra + CHOLMOD;
                         bem: Kelvin boundary elements on the surface, dense LAPACK LU
+  --element linear|quadratic  fem tetrahedra: linear 4-node (default) or quadratic
+                        10-node (TetGen -o2; no locking in bending on thin parts, several
+                        times the nodes of the same mesh)
   --poisson NU          Poisson's ratio, fixed in the model (default 0.4)
   --quality Q           TetGen radius-edge bound (default 1.5; fem only)
   --max-volume V        TetGen maximum tetrahedron volume in m^3 (default: a regular
@@ -87,7 +90,8 @@ int main(int argc, char** argv) {
                            {"--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
                             "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below",
                             "--contactable-vertices", "--columns", "--shard", "--block-vertices", "--poisson",
-                            "--quality", "--max-volume", "--precision", "--output", "--hierarchical-level"});
+                            "--quality", "--max-volume", "--precision", "--output", "--hierarchical-level",
+                            "--element"});
     if (args.count("--help") || argc == 1) {
       std::cout << kUsage;
       return args.count("--help") ? 0 : 2;
@@ -222,13 +226,14 @@ int main(int argc, char** argv) {
     };
     const std::string method = args.count("--method") ? args["--method"] : "fem";
     if (method != "fem" && method != "bem") throw std::invalid_argument("--method must be fem or bem");
-    if (method == "bem" && (args.count("--quality") || args.count("--max-volume")))
-      throw std::invalid_argument("--quality and --max-volume set the tetrahedral mesh: fem only");
+    if (method == "bem" && (args.count("--quality") || args.count("--max-volume") || args.count("--element")))
+      throw std::invalid_argument("--quality, --max-volume and --element set the tetrahedral mesh: fem only");
     FemOptions opt;
     opt.source = source;
     const double nu = args.count("--poisson") ? cli::to_double("--poisson", args["--poisson"]) : 0.4;
     if (args.count("--quality")) opt.tet.max_radius_edge_ratio = cli::to_double("--quality", args["--quality"]);
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
+    if (args.count("--element")) opt.element = parse_element_order(args["--element"]);
     opt.precision = precision;
     opt.columns = plan;
     opt.fixed_columns = fixed_columns;

@@ -36,6 +36,20 @@ inline const FemFixture& nodule_fixture(int levels, GFPrecision precision) {
   return cache.emplace(key, std::move(f)).first->second;
 }
 
+/// The largest |sum of the support reactions + the applied hat resultant a_j e_k| / a_j
+/// over the GF columns (force balance of each column's RBVP).
+inline double worst_support_imbalance(const GFModel& m) {
+  const Eigen::MatrixXd up = m.xi_up.to_double();
+  double worst = 0;
+  for (Eigen::Index c = 0; c < up.cols(); ++c) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < m.fixed.size(); ++i) sum += m.areas(m.fixed[i]) * up.col(c).segment<3>(3 * i);
+    sum(c % 3) += m.areas(m.free[c / 3]);  // the applied nodal force a_j e_k
+    worst = std::max(worst, sum.norm() / m.areas(m.free[c / 3]));
+  }
+  return worst;
+}
+
 struct DirectResult {
   Eigen::Matrix3Xd u;   // surface displacements [m]
   Eigen::Matrix3Xd pS;  // tractions at S [Pa]

@@ -52,15 +52,7 @@ TEST(FemPrecompute, GreensFunctionsAreReciprocalBeforeFloatStorage) {
 TEST(FemPrecompute, SupportReactionsBalanceTheUnitLoad) {
   const auto& f = test::nodule_fixture(2, GFPrecision::Float64);
   const GFModel& m = *f.model;
-  const Eigen::MatrixXd up = m.xi_up.to_double();
-  double worst = 0;
-  for (Eigen::Index c = 0; c < up.cols(); ++c) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (size_t i = 0; i < m.fixed.size(); ++i) sum += m.areas(m.fixed[i]) * up.col(c).segment<3>(3 * i);
-    sum(c % 3) += m.areas(m.free[c / 3]);  // the applied nodal force a_j e_k
-    worst = std::max(worst, sum.norm() / m.areas(m.free[c / 3]));
-  }
-  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(test::worst_support_imbalance(m), 1e-9);
 }
 
 TEST(FemPrecompute, ColumnsEqualFreshDirectSolves) {

@@ -1,8 +1,12 @@
 // FEM precompute of the reference-BVP Green's functions (thesis 2.1.5-2.1.6):
-// TetGen volume mesh -> linear-tetrahedron stiffness with G = 1 -> one sparse
-// Cholesky factorisation (CHOLMOD) of the free-DOF block -> one solve per free
-// surface vertex and direction. GF column (j, k) is the response to the nodal
-// force a_j e_k, i.e. to a unit traction at vertex j (eq. 2.5, 2.16).
+// TetGen volume mesh -> linear or quadratic tetrahedron stiffness with G = 1 -> one
+// sparse Cholesky factorisation (CHOLMOD) of the free-DOF block -> one solve per free
+// surface vertex and direction. GF column (j, k) is the response to the unit traction
+// hat phi_j e_k (eq. 2.5, 2.16): linear tets, the lumped nodal force a_j e_k at j;
+// quadratic tets, its consistent nodal forces f_a = int N_a phi_j dA (fem_loads.h).
+// Rows are the hat-weighted surface displacements u_i = int phi_i u dA / a_i, the read
+// that is work-conjugate to those loads, so Xi D_a^-1 = D_a^-1 F^T K^-1 F D_a^-1 is
+// symmetric for either order (Maxwell-Betti); for linear tets it is the nodal value.
 #pragma once
 
 #include <functional>
@@ -13,6 +17,7 @@
 #include "deformable_gf/multires/hierarchical_basis.h"
 #include <memory>
 #include "deformable_gf/precompute/column_plan.h"
+#include "deformable_gf/precompute/fem_loads.h"
 #include "deformable_gf/precompute/tet_mesh.h"
 #include <Eigen/Sparse>
 
@@ -24,12 +29,23 @@ struct FemSetup {
   TetMesh tets;               ///< nodes in units of L; first nodes = surface vertices
   Eigen::SparseMatrix<double> K;  ///< stiffness with G = 1
   Eigen::VectorXd areas;      ///< surface nodal areas (units of L^2)
+  std::vector<NodalWeights> hat_loads;  ///< nodal forces of each surface vertex's unit traction hat
 };
+
+/// Tetrahedron order of the FEM discretisation.
+enum class ElementOrder { Linear, Quadratic };
+const char* element_order_name(ElementOrder order);  ///< "linear" / "quadratic"
+/// Parses "linear" / "quadratic"; throws std::invalid_argument naming the bad value.
+ElementOrder parse_element_order(const std::string& name);
 
 struct FemOptions {
   /// Volume-mesh quality / size. max_volume is in m^3 here: 0 (default) picks a regular
   /// tetrahedron on the mean surface edge length; negative: no size bound.
+  /// TetOptions::second_order is set from `element`.
   TetOptions tet;
+  /// Linear (4-node) tets lock in bending: thin features come out too stiff. Quadratic
+  /// (10-node) tets on the same mesh (TetGen -o2) do not, at several times the nodes.
+  ElementOrder element = ElementOrder::Linear;
   GFPrecision precision = GFPrecision::Float32; ///< GF storage
   int block_columns = 96;                       ///< right-hand sides solved together (rounded to whole vertices)
   ColumnPlan columns;                           ///< subset / shard / resume / streaming (all columns in memory by default)
@@ -51,7 +67,8 @@ struct FemReport {
   double mesh_seconds = 0, assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0;
 };
 
-/// Checks the input and builds the nondimensional FemSetup (TetGen + assembly).
+/// Checks the input and builds the nondimensional FemSetup (TetGen + assembly), with
+/// quadratic tets if tet.second_order.
 /// Throws std::invalid_argument naming the problem for an open/non-manifold mesh,
 /// a Poisson's ratio outside (-1, 0.5), or (when `fixed` is given) a support that does
 /// not hold every body (check_support_holds), before any meshing.

@@ -13,6 +13,22 @@ namespace deformable_gf {
 /// engineering shear strains, for shear modulus G and Poisson's ratio nu.
 Eigen::Matrix<double, 6, 6> isotropic_elasticity(double G, double nu);
 
+/// Strain-displacement matrix B (6 x 3n) from the shape-function gradients (3 x n) at a
+/// point, Voigt order as isotropic_elasticity.
+template <int Nodes>
+void strain_matrix_from_gradients(const Eigen::Matrix<double, 3, Nodes>& grad, Eigen::Matrix<double, 6, 3 * Nodes>& B) {
+  B.setZero();
+  for (int a = 0; a < Nodes; ++a) {
+    const double bx = grad(0, a), by = grad(1, a), bz = grad(2, a);
+    B(0, 3 * a) = bx;
+    B(1, 3 * a + 1) = by;
+    B(2, 3 * a + 2) = bz;
+    B(3, 3 * a) = by; B(3, 3 * a + 1) = bx;
+    B(4, 3 * a + 1) = bz; B(4, 3 * a + 2) = by;
+    B(5, 3 * a) = bz; B(5, 3 * a + 2) = bx;
+  }
+}
+
 /// Strain-displacement matrix B (6x12) and volume of tetrahedron t.
 void tet_strain_matrix(const TetMesh& mesh, int t, Eigen::Matrix<double, 6, 12>& B, double& volume);
 

@@ -10,13 +10,22 @@ namespace deformable_gf {
 /// Volume mesh whose first `num_surface_nodes` nodes are the surface vertices, in order.
 struct TetMesh {
   Eigen::Matrix3Xd nodes;
-  Eigen::Matrix4Xi tets;
+  Eigen::Matrix4Xi tets;  ///< corner nodes
   int num_surface_nodes = 0;
+  /// Quadratic (10-node) tetrahedra only: the midside node of each tet's edges, in the
+  /// order (0,1), (1,2), (2,0), (0,3), (1,3), (2,3) of its corners (CalculiX C3D10's);
+  /// empty (0 columns) for linear tetrahedra.
+  Eigen::Matrix<int, 6, Eigen::Dynamic> midsides;
+  bool quadratic() const { return midsides.cols() > 0; }
 };
+
+/// The corner pairs of TetMesh::midsides' rows.
+constexpr int kTetEdges[6][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}};
 
 struct TetOptions {
   double max_radius_edge_ratio = 1.5;  ///< TetGen -q quality bound
   double max_volume = 0;               ///< TetGen -a bound in mesh units^3; <= 0: none
+  bool second_order = false;           ///< TetGen -o2: a midside node on every edge (TetMesh::midsides)
 };
 
 /// What TetGen's error code (the int it throws) means.
