@@ -148,14 +148,24 @@ PartInfo read_part(const Reader& r, hid_t file) {
   return p;
 }
 
+// The discretisation the provenance details name before their ':' (e.g. "linear
+// tetrahedra" or "quadratic tetrahedra (10-node)"), or empty.
+std::string discretisation(const GFModel& m) {
+  const size_t colon = m.provenance.details.find(':');
+  return colon == std::string::npos ? std::string() : m.provenance.details.substr(0, colon);
+}
+
 // Empty if `b` belongs to the same problem as `a` as far as known before the columns are
-// planned (mesh and support, material, method, precision, length scale), otherwise what differs.
+// planned (mesh and support, material, method, discretisation where both name one,
+// precision, length scale), otherwise what differs.
 std::string problem_mismatch(const GFModel& a, GFPrecision pa, const GFModel& b, GFPrecision pb) {
   if (a.provenance.mesh_hash != b.provenance.mesh_hash) return "mesh hash (a different mesh or fixed region)";
   if (a.poisson_ratio != b.poisson_ratio)
     return "material (Poisson's ratio " + std::to_string(b.poisson_ratio) + " vs " + std::to_string(a.poisson_ratio) + ")";
   if (a.provenance.method != b.provenance.method)
     return "method (" + b.provenance.method + " vs " + a.provenance.method + ")";
+  const std::string da = discretisation(a), db = discretisation(b);
+  if (!da.empty() && !db.empty() && da != db) return "discretisation (" + db + " vs " + da + ")";
   if (pa != pb) return "GF precision";
   if (a.length_scale_m != b.length_scale_m) return "length scale";
   return {};

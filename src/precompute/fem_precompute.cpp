@@ -31,6 +31,10 @@ ElementOrder parse_element_order(const std::string& name) {
   throw std::invalid_argument("element order must be linear or quadratic, got '" + name + "'");
 }
 
+std::string fem_discretisation(ElementOrder order) {
+  return order == ElementOrder::Quadratic ? "quadratic tetrahedra (10-node)" : "linear tetrahedra";
+}
+
 FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions& tet,
                      FemReport* report, const std::vector<int>* fixed) {
   check_precompute_input(surface_m, nu);
@@ -167,8 +171,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   };
 
   std::ostringstream details;
-  details << element_order_name(opt.element) << " tetrahedra" << (setup.tets.quadratic() ? " (10-node)" : "") << ": "
-          << rep.tet_nodes << " nodes, " << rep.tets << " tets (TetGen q" << opt.tet.max_radius_edge_ratio
+  details << fem_discretisation(opt.element) << ": " << rep.tet_nodes << " nodes, " << rep.tets << " tets (TetGen q" << opt.tet.max_radius_edge_ratio
           << (setup.tets.quadratic() ? " o2" : "") << "); CHOLMOD supernodal LLT";
   stamp_provenance(model, "fem", opt.source, details.str());
   // Maxwell-Betti: Xi D_a^-1 = D_a^-1 F^T K_ff^-1 F D_a^-1 is symmetric (F: hat loads)

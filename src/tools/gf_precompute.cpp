@@ -273,6 +273,7 @@ int main(int argc, char** argv) {
       const TriangleMesh unit = unit_surface(mesh, &L);  // sets L: before model_skeleton reads it
       GFModel probe = model_skeleton(unit, L, nu, checked_fixed_set(fixed, mesh.num_vertices()));
       probe.provenance.method = method;
+      if (method == "fem") probe.provenance.details = fem_discretisation(opt.element) + ":";
       probe.provenance.mesh_hash = mesh_hash(probe.mesh, probe.fixed);
       const std::string stale = partial_problem_mismatch(output, probe, precision);
       if (!stale.empty()) throw std::invalid_argument("cannot resume " + stale);

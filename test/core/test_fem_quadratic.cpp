@@ -457,7 +457,8 @@ TEST(QuadraticTetCalculix, DisplacementsMatchCalculixC3D10OnTheSameMesh) {
 }
 
 // gf_precompute --element: the order reaches the model's provenance (gf_info prints it);
-// a bad value, or --element with BEM, is refused naming the option.
+// a bad value, or --element with BEM, is refused naming the option; partial files of the
+// other order are not resumed or merged.
 TEST(QuadraticTetTools, ElementOptionReachesTheModelAndBadValuesAreRefused) {
   const std::string out = "/tmp/dgf_quadratic_tool.h5";
   const test::ToolRun pre =
@@ -474,6 +475,20 @@ TEST(QuadraticTetTools, ElementOptionReachesTheModelAndBadValuesAreRefused) {
   EXPECT_NE(bem.status, 0);
   EXPECT_NE(bem.output.find("--element"), std::string::npos) << bem.output;
   std::remove(out.c_str());
+  // a partial file (shard) of the other element order is neither resumed nor merged
+  const std::string a = "/tmp/dgf_quadratic_shard_a.h5", b = "/tmp/dgf_quadratic_shard_b.h5", merged = "/tmp/dgf_quadratic_merged.h5";
+  const std::string pre_cmd = std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 1 --quiet ";
+  ASSERT_EQ(test::run(pre_cmd + "--shard 0/2 --output " + a).status, 0);
+  const test::ToolRun resume = test::run(pre_cmd + "--element quadratic --shard 0/2 --output " + a);
+  EXPECT_NE(resume.status, 0);
+  EXPECT_NE(resume.output.find("different discretisation (linear tetrahedra vs quadratic tetrahedra (10-node))"),
+            std::string::npos)
+      << resume.output;
+  ASSERT_EQ(test::run(pre_cmd + "--element quadratic --shard 1/2 --output " + b).status, 0);
+  const test::ToolRun merge = test::run(std::string(DGF_GF_MERGE) + " " + merged + " " + a + " " + b);
+  EXPECT_NE(merge.status, 0);
+  EXPECT_NE(merge.output.find("different discretisation"), std::string::npos) << merge.output;
+  for (const auto& p : {a, b, merged}) std::remove(p.c_str());
 }
 
 // Moving-support columns with quadratic tets: a unit displacement of a fixed vertex moves

@@ -37,6 +37,10 @@ enum class ElementOrder { Linear, Quadratic };
 const char* element_order_name(ElementOrder order);  ///< "linear" / "quadratic"
 /// Parses "linear" / "quadratic"; throws std::invalid_argument naming the bad value.
 ElementOrder parse_element_order(const std::string& name);
+/// What a FEM model's provenance details start with, before their ':' ("linear
+/// tetrahedra", "quadratic tetrahedra (10-node)"): partial files and shards of another
+/// discretisation are refused by it (io/model_checkpoint.h).
+std::string fem_discretisation(ElementOrder order);
 
 struct FemOptions {
   /// Volume-mesh quality / size. max_volume is in m^3 here: 0 (default) picks a regular
