@@ -221,6 +221,9 @@ add_executable(bench_capacitance_updating bench/bench_capacitance_updating.cpp)
 target_link_libraries(bench_capacitance_updating deformable_gf_precompute)
 add_executable(bench_fem_baseline bench/bench_fem_baseline.cpp)
 target_link_libraries(bench_fem_baseline deformable_gf_precompute deformable_gf_contact)
+add_executable(bench_element_order bench/bench_element_order.cpp)
+target_link_libraries(bench_element_order deformable_gf_precompute)
+target_include_directories(bench_element_order PRIVATE test/core)  # cantilever_beam.h, shared with the tests
 
 
 # ---------------------------------------------------------------------------
