@@ -148,7 +148,8 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   std::vector<std::vector<std::pair<int, double>>> read(model.free.size());
   for (size_t i = 0; i < model.free.size(); ++i) {
     const int v = model.free[i];
-    for (const auto& [a, f] : setup.hat_loads[v]) read[i].emplace_back(a, setup.tets.quadratic() ? f / setup.areas(v) : 1.0);
+    for (const auto& [a, f] : setup.hat_loads[v])
+      read[i].emplace_back(a, setup.tets.quadratic() ? f / setup.areas(v) : 1.0);
   }
   const auto read_surface = [&](const Eigen::MatrixXd& U, Eigen::MatrixXd& out, const Eigen::MatrixXd* held = nullptr) {
     out.setZero(np3, U.cols());
@@ -171,8 +172,8 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   };
 
   std::ostringstream details;
-  details << fem_discretisation(opt.element) << ": " << rep.tet_nodes << " nodes, " << rep.tets << " tets (TetGen q" << opt.tet.max_radius_edge_ratio
-          << (setup.tets.quadratic() ? " o2" : "") << "); CHOLMOD supernodal LLT";
+  details << fem_discretisation(opt.element) << ": " << rep.tet_nodes << " nodes, " << rep.tets << " tets (TetGen q"
+          << opt.tet.max_radius_edge_ratio << (setup.tets.quadratic() ? " o2" : "") << "); CHOLMOD supernodal LLT";
   stamp_provenance(model, "fem", opt.source, details.str());
   // Maxwell-Betti: Xi D_a^-1 = D_a^-1 F^T K_ff^-1 F D_a^-1 is symmetric (F: hat loads)
   model.reciprocal_gf = true;
