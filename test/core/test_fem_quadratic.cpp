@@ -194,6 +194,40 @@ TEST(QuadraticTetPatch, UniformTractionOnACubeFaceGivesTheExactLinearField) {
   }
 }
 
+// Higher-order patch test: pure bending of the cube, sigma_xx = k (y - 1/2), whose exact
+// displacement is quadratic, u = k/E (x y', -(x^2 + nu (y'^2 - z'^2)) / 2, -nu y' z')
+// with y' = y - 1/2, z' = z - 1/2: quadratic tets reproduce it at every node with the
+// consistent loads of the linearly varying end traction; linear tets cannot.
+TEST(QuadraticTetPatch, PureBendingIsExactForQuadraticTetsOnly) {
+  const double nu = 0.3, E = 2 * (1 + nu), k = 1e-3;
+  const TriangleMesh s = box_surface({1, 1, 1}, {3, 3, 3});
+  auto exact = [&](const Eigen::Vector3d& x) {
+    const double y = x.y() - 0.5, z = x.z() - 0.5;
+    return Eigen::Vector3d(k * x.x() * y / E, -k * (x.x() * x.x() + nu * (y * y - z * z)) / (2 * E), -nu * k * y * z / E);
+  };
+  Eigen::Matrix3Xd traction = Eigen::Matrix3Xd::Zero(3, s.num_vertices());
+  for (int v = 0; v < s.num_vertices(); ++v) traction(0, v) = k * (s.vertices(1, v) - 0.5);  // sigma n on x = 1
+  const auto loaded = faces_where(s, [](const Eigen::Vector3d& x) { return x.x() > 1 - 1e-9; });
+  std::vector<int> held;
+  for (int v = 0; v < s.num_vertices(); ++v)
+    if (s.vertices(0, v) < 1e-9) held.push_back(v);
+  for (bool quadratic : {false, true}) {
+    const TetMesh tm = mesh_of(s, quadratic, 2e-3);
+    const SupportNodes sup = support_nodes(tm, held);
+    Eigen::Matrix3Xd values(3, sup.nodes.size());
+    for (size_t i = 0; i < sup.nodes.size(); ++i) values.col(i) = exact(tm.nodes.col(sup.nodes[i]));
+    const Eigen::Matrix3Xd u = solve_dirichlet(stiffness(tm, nu), sup.nodes, values, face_traction_loads(tm, s, loaded, traction));
+    double err = 0, scale = 0;
+    for (Eigen::Index i = 0; i < tm.nodes.cols(); ++i) {
+      err = std::max(err, (u.col(i) - exact(tm.nodes.col(i))).norm());
+      scale = std::max(scale, exact(tm.nodes.col(i)).norm());
+    }
+    std::printf("[ pure bending %s ] max error / max displacement %.2e\n", quadratic ? "quadratic" : "linear", err / scale);
+    if (quadratic) EXPECT_LT(err, 1e-10 * scale);
+    else EXPECT_GT(err, 1e-3 * scale);
+  }
+}
+
 namespace {
 
 struct Cantilever {
