@@ -43,7 +43,7 @@ GFModel compute(const test::CantileverBeam& beam, ElementOrder order, double max
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  const bool quick = bench::parse_args(argc, argv, "bench_element_order [--quick]").quick;
   const double nu = 0.3;
   const test::CantileverBeam beam = test::cantilever_beam({20, 2, 2});
   std::vector<double> volumes = {2e-5, 2.5e-6};  // m^3 (the beam is 1 m long)
