@@ -99,8 +99,10 @@ class RecordProbingTest(unittest.TestCase):
         a, b = records(direct), records(converted)
         self.assertEqual(len(a), len(b))
         for ra, rb in zip(a, b):
-            self.assertEqual(ra[:3], rb[:3])  # record kind, press id, vertex
-            for x, y in zip(ra[3:], rb[3:]):
+            ids = 2 if ra[0] == "tip" else 3  # record kind, press id and (but for a tip) vertex
+            self.assertEqual(ra[:ids], rb[:ids])
+            self.assertEqual(len(ra), len(rb), "%s vs %s" % (ra, rb))
+            for x, y in zip(ra[ids:], rb[ids:]):
                 self.assertAlmostEqual(float(x), float(y), delta=1e-9, msg="%s vs %s" % (ra, rb))
         os.remove(bag_path)
 
