@@ -13,13 +13,13 @@ echo "================ test results ================"
 catkin_test_results --verbose build/test_results > build/test_summary.txt 2>&1 && status=0 || status=$?
 grep -E "FAILURE|ERROR" build/test_summary.txt || true
 tail -n 1 build/test_summary.txt
-# xunit files for the core and node tests must all be there: a test binary that
+# xunit files for the core and node tests (and the model-kind variants of cmake/model_kinds.cmake) must all be there: a test binary that
 # crashed before writing results counts as a failure.
 for name in gtest-test_core gtest-test_realtime gtest-test_measured gtest-test_install rostest-test_ros_node rostest-test_ros_demo rostest-test_ros_tools rostest-test_ros_bag_replay rostest-test_ros_bad_start \
     rostest-test_ros_press_sweep rostest-test_ros_slide rostest-test_ros_fuzz rostest-test_ros_staleness \
     rostest-test_ros_moving_frame rostest-test_ros_record_contacts rostest-test_ros_lift_off gtest-test_measured_pipeline rostest-test_ros_record_probing \
-    rostest-rostest_model_kinds rostest-rostest_press_sweep_wavelet \
-    $(for t in slide staleness moving_frame lift_off fuzz record_contacts; do echo rostest-rostest_${t}_wavelet rostest-rostest_${t}_hierarchical; done); do
+    gtest-test_simulation gtest-test_multizone rostest-rostest_model_kinds \
+    $(for t in slide lift_off fuzz press_sweep; do echo rostest-rostest_${t}_wavelet rostest-rostest_${t}_hierarchical; done); do
   if ! ls build/test_results/deformable_gf/${name}*.xml >/dev/null 2>&1; then
     echo "missing test results for ${name}"; status=1
   fi
