@@ -220,7 +220,7 @@ target_link_libraries(bench_precompute_methods deformable_gf_precompute)
 add_executable(bench_capacitance_updating bench/bench_capacitance_updating.cpp)
 target_link_libraries(bench_capacitance_updating deformable_gf_precompute)
 add_executable(bench_fem_baseline bench/bench_fem_baseline.cpp)
-target_link_libraries(bench_fem_baseline deformable_gf_precompute deformable_gf_contact)
+target_link_libraries(bench_fem_baseline deformable_gf_precompute deformable_gf_contact deformable_gf_simulation)
 add_executable(bench_element_order bench/bench_element_order.cpp)
 target_link_libraries(bench_element_order deformable_gf_precompute)
 target_include_directories(bench_element_order PRIVATE test/core)  # cantilever_beam.h, shared with the tests
@@ -234,6 +234,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_subdivision_connectivity.cpp
     test/core/test_child_process.cpp
     test/core/test_model_file.cpp
+    test/core/test_model_builder.cpp
     test/core/test_dense_sum.cpp
     test/core/test_fem.cpp
     test/core/test_fem_quadratic.cpp

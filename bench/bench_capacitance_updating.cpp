@@ -64,7 +64,7 @@ int main() {
   auto scalar = [&](int begin, int end) {
     std::vector<Eigen::Index> idx;
     for (int i = begin; i < end; ++i)
-      for (int k = 0; k < 3; ++k) idx.push_back(3 * m.free_index[order[i]] + k);
+      for (int k = 0; k < 3; ++k) idx.push_back(3 * m.free_index()[order[i]] + k);
     return idx;
   };
   auto block = [&m](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c) {

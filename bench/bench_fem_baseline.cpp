@@ -12,12 +12,15 @@
 //   naive re-solve: solve_dirichlet per frame (K_ff rebuilt, fresh CHOLMOD analysis and
 //     factorisation), kept to check the fair solutions (printed: they agree to ~1e-10)
 //     and as the cost of the obvious code; no speed-up is quoted against it.
-// The speed-ups are (fair FEM per frame) / (CMA per frame): the CMA's frame is the
-// capacitance set-up of the frame's S (updated from the last frame's, as the contact loop
-// does) + the solve + the full-surface deformation. Besides: the CMA's unilateral-contact
-// solve (Bullet queries and all active-set passes, 5.3), the force from the maintained
-// C^-1 for a new u_S on the same S (p_S = -C^-1 u_S, f = a_S^T p_S, eq. 4.10-4.11, O(s^2)),
-// and the haptic buffer's evaluation (4.1: no solve at all), as times, not ratios.
+// Two speed-ups against each fair variant. Whole step: (fair FEM per frame) / (the user's
+// step, Simulation::step + Simulation::deformation: Bullet queries of the ball, every
+// active-set pass with its capacitance updates (5.3), the force, the full-surface
+// deformation), the figure quoted (fair_fem_speedup_min); the FEM side is charged one
+// solve of the final S only, so the ratio is a lower bound. Same BVP: (fair FEM per frame)
+// / (capacitance set-up of the frame's S, updated from the last frame's, + solve +
+// full-surface deformation), the two solvers on the same problem. Besides: the force from
+// the maintained C^-1 for a new u_S on the same S (p_S = -C^-1 u_S, f = a_S^T p_S, eq.
+// 4.10-4.11, O(s^2)), and the haptic buffer's evaluation (4.1: no solve at all), as times.
 // Both sides run single-threaded BLAS by default (the CMA as in the real-time loop; the
 // FEM's CHOLMOD on --fem-threads OpenBLAS threads, default 1: the same core count, and
 // on the shared 2-core machine under load two threads made its solves up to 8x slower).
@@ -48,6 +51,7 @@
 
 #include "bench_common.h"
 #include "bench_scenes.h"
+#include "bench_simulation.h"
 #include "deformable_gf/multires/fast_summation_solver.h"
 #include "deformable_gf/contact/haptic_buffer.h"
 #include "deformable_gf/precompute/support_factor.h"
@@ -84,7 +88,7 @@ Eigen::Vector3d ball_centre(int k, int frames, double size, double top, double r
 /// Timings and errors of one GF representation over the frames.
 struct Acc {
   std::string name;
-  std::vector<double> contact, setup, deform, haptic, cap, err_u, err_f;
+  std::vector<double> whole, setup, deform, haptic, cap, err_u, err_f;
   int refused = 0;  ///< frames the solver refused (singular capacitance of thresholded GFs)
 };
 
@@ -121,10 +125,16 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
   const double factor_s = time_seconds([&] { factor = std::make_unique<SupportFactor>(sc.setup.K, m.fixed, m.num_vertices()); });
   use_blas_threads(1);
 
-  CapacitanceSolver cma(sc.model, G);
+  // the user's step: the Simulation the node runs, one per GF representation
+  SimulationConfig config = ball_simulation_config(m, r, G, ContactMode::Sticking);  // the finest level, as the FEM
+  config.max_passes = 20;
+  std::vector<std::unique_ptr<Simulation>> sims;
+  auto add_sim = [&](std::shared_ptr<const GFModel> model) {
+    sims.push_back(std::make_unique<Simulation>(config));
+    sims.back()->load_model(std::move(model));
+  };
+  add_sim(sc.model);
   CapacitanceSolver bvp(sc.model, G);  // the dense CMA on each frame's S, u_S alone, as the FEM and the wavelet rows
-  ContactOptions opt = loop_contact_options(m, ContactMode::Sticking);
-  opt.max_passes = 20;
   // wavelet representations (need the mesh's subdivision hierarchy)
   const SubdivisionHierarchy h = model_hierarchy(m);
   const std::vector<WaveletScene> wav = wavelet_scenes(m, h, eps_list);
@@ -134,6 +144,7 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
   acc[0].name = "dense";
   for (size_t w = 0; w < wav.size(); ++w) {
     fast.push_back(std::make_unique<FastSummationSolver>(wav[w].model, h, G));
+    add_sim(wav[w].model);
     wcap.push_back(std::make_unique<CapacitanceSolver>(wav[w].model, G));
     acc[1 + w].name = wav[w].name;
   }
@@ -145,7 +156,6 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
   };
   const std::vector<bool> naive_frame = spread(c.fem_frames), fair_frame = spread(c.fair_frames);
 
-  std::vector<int> warm;
   std::vector<double> sizes, solved_reuse;
   FemAcc naive, fair, reuse;
   int contact_frames = 0;
@@ -154,9 +164,20 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = centres[k];
     ball.set_pose(T);
-    ContactResult res;
-    acc[0].contact.push_back(time_seconds([&] { res = solve_unilateral_contact(cma, {ball}, opt, warm); }));
-    warm = res.vertices;
+    const double now = 0.001 * k;
+    for (size_t i = 0; i < sims.size(); ++i) {
+      Simulation& sim = *sims[i];
+      sim.set_tool_pose(0, T, now);
+      StepResult st;
+      const double t = time_seconds([&] {
+        st = sim.step(now);
+        sim.deformation();
+      });
+      if (!st.solved) throw std::runtime_error(c.name + ": frame " + std::to_string(k) + " was not solved");
+      if (!sim.contact().vertices.empty()) acc[i].whole.push_back(t);
+    }
+    const Simulation& dense_sim = *sims[0];
+    const ContactResult& res = dense_sim.contact();
     if (res.vertices.empty()) continue;
     ++contact_frames;
     const std::vector<int>& S = res.vertices;
@@ -164,7 +185,7 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
     // the prescribed displacements [m] of this frame's BVP: the contact's own at S (held
     // at their gaps; a vertex that slides keeps its tangential motion, which with zero
     // tangential traction is what prescribing the whole displacement reproduces)
-    const Eigen::Matrix3Xd uS = cma.displacements(res.solution, S);
+    const Eigen::Matrix3Xd uS = dense_sim.solver().displacements(dense_sim.solution(), S);
     const Eigen::Vector3d p0 = T.translation() + Eigen::Vector3d(1e-5, 0, -1e-5);
     auto buffer_eval = [&](const HapticBuffer& buf) {
       Eigen::Vector3d p = p0, F, tau;
@@ -183,7 +204,7 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
     }));
     acc[0].deform.push_back(time_seconds([&] { u_rep[0] = bvp.displacements(sol0); }));
     f_rep[0] = sol0.force;
-    acc[0].haptic.push_back(buffer_eval(make_haptic_buffer(cma, res, {ball})));
+    acc[0].haptic.push_back(buffer_eval(make_haptic_buffer(dense_sim.solver(), res, {ball})));
     Eigen::Vector3d f_cap = Eigen::Vector3d::Zero();
     acc[0].cap.push_back(time_seconds([&] {
                            for (int i = 0; i < 100; ++i) f_cap += bvp.solve(uS).force;
@@ -265,36 +286,40 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
   std::printf("| naive re-solve: K_ff rebuilt, fresh CHOLMOD analysis + factorisation per frame | %s | %.3g ms | %zu | - | "
               "%s | (reference) |\n\n", fmt_unit(qn, 1e3, "ms").c_str(), 1e3 * mean_of(naive.t), naive.t.size(),
               fmt(stats(sizes), 3, "%.0f").c_str());
-  std::printf("| model | vertices | GFs | CMA per frame (set-up + solve + deformation) | fair FEM per frame | "
-              "speed-up vs fair FEM | fair FEM + reuse per frame | speed-up vs fair FEM + reuse | max rel. error u | "
-              "max rel. error force | CMA contact solve (active set) | force from C^-1, same S | haptic buffer evaluation "
-              "(no solve) | full deformation | precompute [s] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| model | vertices | GFs | whole step (Simulation: query + active set + force + deformation) | "
+              "fair FEM per frame | speed-up vs fair FEM, whole step | fair FEM + reuse per frame | speed-up vs fair "
+              "FEM + reuse, whole step | CMA on the same BVP (set-up + solve + deformation) | speed-up vs fair FEM, same "
+              "BVP | speed-up vs fair FEM + reuse, same BVP | max rel. error u | max rel. error force | force from C^-1, "
+              "same S | haptic buffer evaluation (no solve) | full deformation | precompute [s] |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   double worst = NAN;
   for (size_t i = 0; i < acc.size(); ++i) {
     const Acc& a = acc[i];
     std::vector<double> frame;
     for (size_t k = 0; k < a.setup.size() && k < a.deform.size(); ++k) frame.push_back(a.setup[k] + a.deform[k]);
-    const Stats qc = stats(frame), qd = stats(a.deform), qh = stats(a.haptic), qk = stats(a.cap), qa = stats(a.contact);
+    const Stats qc = stats(frame), qd = stats(a.deform), qh = stats(a.haptic), qk = stats(a.cap), qa = stats(a.whole);
     const double sp_fair = qf.median / qc.median, sp_reuse = qr.median / qc.median;
-    if (i == 0) worst = std::min(sp_fair, sp_reuse);
+    const double wf = qf.median / qa.median, wr = qr.median / qa.median;
+    if (i == 0) worst = std::min(wf, wr);
     const double eu = max_of(a.err_u), ef = max_of(a.err_f);
     const std::string gfs = a.name + (c.subset ? " (" + std::to_string(m.columns.size()) + " column vertices)" : "") +
                             (a.refused ? " (" + std::to_string(a.refused) + " frames refused)" : "");
     if (frame.empty()) {  // every frame refused: thresholded GFs whose capacitance lost its rank
-      std::printf("| %s | %d | %s | refused in all %d frames (singular capacitance) ||||||||||||\n", c.name.c_str(),
+      std::printf("| %s | %d | %s | refused in all %d frames (singular capacitance) ||||||||||||||\n", c.name.c_str(),
                   m.num_vertices(), a.name.c_str(), a.refused);
     } else {
-      std::printf("| %s | %d | %s | %s | %s | %.0fx | %s | %.0fx | %.2g | %.2g | %s | %s | %s | %s | %.1f |\n",
-                  c.name.c_str(), m.num_vertices(), gfs.c_str(), fmt_unit(qc, 1e3, "ms").c_str(),
-                  fmt_unit(qf, 1e3, "ms").c_str(), sp_fair, fmt_unit(qr, 1e3, "ms").c_str(), sp_reuse, eu, ef,
-                  a.contact.empty() ? "-" : fmt_unit(qa, 1e3, "ms").c_str(), fmt_unit(qk, 1e6, "us").c_str(),
+      std::printf("| %s | %d | %s | %s | %s | %.0fx | %s | %.0fx | %s | %.0fx | %.0fx | %.2g | %.2g | %s | %s | %s | "
+                  "%.1f |\n",
+                  c.name.c_str(), m.num_vertices(), gfs.c_str(), fmt_unit(qa, 1e3, "ms").c_str(),
+                  fmt_unit(qf, 1e3, "ms").c_str(), wf, fmt_unit(qr, 1e3, "ms").c_str(), wr,
+                  fmt_unit(qc, 1e3, "ms").c_str(), sp_fair, sp_reuse, eu, ef, fmt_unit(qk, 1e6, "us").c_str(),
                   fmt_unit(qh, 1e6, "us").c_str(), fmt_unit(qd, 1e3, "ms").c_str(), sc.precompute_seconds);
     }
     csv.row({c.name, num(m.num_vertices()), num(nodes), num(sc.precompute_seconds), a.name, num(qs.median),
              num(qn.median * 1e3), num(qf.median * 1e3), num(qf.p25 * 1e3), num(qf.p75 * 1e3), num(qr.median * 1e3),
              num(mean_of(reuse.t) * 1e3), num(qc.median * 1e3), num(qc.p25 * 1e3), num(qc.p75 * 1e3),
              num(stats(a.setup).median * 1e3), num(qd.median * 1e3), num(qa.median * 1e3), num(qk.median * 1e6),
-             num(qh.median * 1e6), num(sp_fair), num(sp_reuse), num(eu), num(ef),
+             num(qh.median * 1e6), num(sp_fair), num(sp_reuse), num(wf), num(wr), num(eu), num(ef),
              num(std::max(max_of(fair.diff_u), max_of(reuse.diff_u))),
              num(std::max(max_of(fair.diff_f), max_of(reuse.diff_f))), num(contact_frames), num(naive.t.size()),
              num(fair.t.size()), num(m.columns.empty() ? m.free.size() : m.columns.size()), num(a.refused),
@@ -360,8 +385,9 @@ int main(int argc, char** argv) {
     Csv csv(args, "fem_baseline", {"model", "vertices", "tet_nodes", "precompute_s", "representation", "s_median",
                                    "naive_ms", "fair_ms", "fair_p25_ms", "fair_p75_ms", "fair_reuse_ms",
                                    "fair_reuse_mean_ms", "cma_frame_ms", "cma_frame_p25_ms", "cma_frame_p75_ms",
-                                   "cma_setup_solve_ms", "cma_deform_ms", "cma_contact_solve_ms", "cap_force_us",
-                                   "haptic_buffer_us", "speedup_fair", "speedup_fair_reuse", "max_err_u",
+                                   "cma_setup_solve_ms", "cma_deform_ms", "whole_step_ms", "cap_force_us",
+                                   "haptic_buffer_us", "speedup_fair", "speedup_fair_reuse", "speedup_whole_fair",
+                                   "speedup_whole_fair_reuse", "max_err_u",
                                    "max_err_force", "fair_vs_naive_u", "fair_vs_naive_force", "frames_in_contact",
                                    "naive_frames", "fair_frames", "column_vertices", "frames_refused", "factor_s",
                                    "kept_columns_mib"});
@@ -376,9 +402,10 @@ int main(int argc, char** argv) {
       }
     }
     summary.set("fair_fem_speedup_min", worst,
-                "smallest (fair FEM per frame) / (dense CMA per frame: set-up + solve + full deformation) over the "
-                "models, against the faster fair variant (kept factor + Schur complement, with or without column "
-                "reuse); at " + worst_model + "; same contact sequence, errors in bench_fem_baseline.md");
+                "smallest (fair FEM per frame) / (dense CMA whole step: Simulation::step, i.e. Bullet queries, "
+                "active set, force, + full deformation) over the models, against the faster fair variant (kept "
+                "factor + Schur complement, with or without column reuse); at " + worst_model +
+                    "; same contact sequence, errors in bench_fem_baseline.md");
     summary.write();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_fem_baseline: %s\n", e.what());

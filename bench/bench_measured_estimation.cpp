@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
     std::shared_ptr<const GFModel> est;
     const double t = time_seconds([&] { est = std::make_shared<const GFModel>(estimate_measured_model(rest, m, eo)); });
     const double err = column_error(*est, *truth);
-    const double ferr = est->column_mask[top] ? (poke(est, static_cast<int>(top)) - f_truth).norm() / f_truth.norm() : NAN;
+    const double ferr = est->column_mask()[top] ? (poke(est, static_cast<int>(top)) - f_truth).norm() / f_truth.norm() : NAN;
     const double hours = m.presses.size() * seconds_per_press / 3600.0;
     std::printf("%-10s %5d %7d %6.3f %7.2f %7zu %9.2f %12.4f %12.4f %10.3f\n", r.variant(), r.level, r.repeats, r.noise,
                 r.missing, m.presses.size(), hours, err, ferr, t);

@@ -158,7 +158,7 @@ void fast_summation(const Args& args, Csv& csv) {
     const GFModel& m = *sc.model;
     std::vector<Eigen::Index> cols;
     for (int v : m.columns)
-      for (int a = 0; a < 3; ++a) cols.push_back(3 * m.free_index[v] + a);
+      for (int a = 0; a < 3; ++a) cols.push_back(3 * m.free_index()[v] + a);
     std::mt19937 rng(1);
     std::normal_distribution<double> N;
     Eigen::VectorXd x(cols.size());

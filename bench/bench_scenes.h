@@ -184,7 +184,7 @@ inline ContactOptions loop_contact_options(const GFModel& m, ContactMode mode) {
   ContactOptions opt;
   opt.mode = mode;
   opt.broadphase = std::make_shared<const VertexBroadphase>(m);
-  if (!m.columns.empty()) opt.allowed = m.column_mask;
+  if (!m.columns.empty()) opt.allowed = m.column_mask();
   return opt;
 }
 

@@ -16,7 +16,7 @@
 //   usage: bench_skip [--quick] [--out DIR]
 #include "bench_common.h"
 #include "bench_scenes.h"
-#include "deformable_gf/simulation/simulation.h"
+#include "bench_simulation.h"
 
 using namespace deformable_gf;
 using namespace deformable_gf::bench;
@@ -30,13 +30,7 @@ int main(int argc, char** argv) {
     const GFModel& m = *sc.model;
     const Eigen::Vector3d hi = bounds(m).hi;
     const double size = bounds(m).size, r = 0.3 * size;
-    SimulationConfig config;
-    config.shear_modulus = 1e4;
-    config.max_contact_vertices = m.num_vertices();  // every frame at the finest level: nothing degraded
-    SimulationTool ball;
-    ball.name = "ball";
-    ball.parts.push_back(ToolPart{RigidTool::sphere(r), Eigen::Isometry3d::Identity(), "ball"});
-    config.tools.push_back(ball);
+    SimulationConfig config = ball_simulation_config(m, r, 1e4);
     Simulation sim(config);
     sim.load_model(sc.model);
     // region of interest: the 10% of the vertices nearest the top

@@ -6,7 +6,8 @@
 //     sparse FEM solve, at sampled steps; RSS sampled over the run;
 //  2. 10^6 haptic steps (--quick 10^4): Bullet queries of a moving ball at the active
 //     contact vertices and the force of the local buffer model (4.1), with a contact
-//     re-solve every 100 steps; every force finite; RSS sampled;
+//     re-solve (Simulation::step, as the node's contact loop) every 100 steps; every force
+//     finite; RSS sampled;
 //  3. ill-conditioned cases: nu = 0.45 / 0.49 / 0.499, a thin plate, G = 1e8 Pa with float32
 //     storage, a millimetre-sized object: the CMA against a direct solve;
 //  4. a near-singular capacitance: vertex b's GF row and column made a copy of vertex a's
@@ -25,6 +26,7 @@
 
 #include "bench_common.h"
 #include "bench_scenes.h"
+#include "bench_simulation.h"
 #include "deformable_gf/multires/fast_summation_solver.h"
 #include "deformable_gf/contact/haptic_buffer.h"
 #include "deformable_gf/mesh/box_surface.h"
@@ -115,32 +117,33 @@ void haptic_steps(const Args& args, Csv& csv, Csv& rss, const FemScene& sc) {
   const double L = m.length_scale_m;
   const Eigen::Vector3d hi = bounds(m).hi;
   const double size = bounds(m).size, r = 0.3 * size;
-  CapacitanceSolver cma(sc.model, 1e4);
-  const ContactOptions opt = loop_contact_options(m, ContactMode::Sticking);
-  std::vector<RigidTool> tools{RigidTool::sphere(r)};
+  Simulation sim(ball_simulation_config(m, r, 1e4, ContactMode::Sticking));
+  sim.load_model(sc.model);
+  RigidTool probe = RigidTool::sphere(r);  // the haptic thread's own Bullet check at the active vertices
   std::mt19937 rng(7);
   std::normal_distribution<double> step_dist(0, 2e-4 * size);
   Eigen::Vector3d centre(0, 0, hi.z() + r - 0.05 * size), p = centre;
-  ContactResult res;
   HapticBuffer buf;
+  long k = 0;
   auto resolve = [&] {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = p;
-    tools[0].set_pose(T);
-    res = solve_unilateral_contact(cma, tools, opt, res.vertices);
-    buf = make_haptic_buffer(cma, res, tools);
+    probe.set_pose(T);
+    sim.set_tool_pose(0, T, 1e-3 * k);
+    if (!sim.step(1e-3 * k).solved) throw std::runtime_error("haptic run: a contact re-solve was refused");
+    buf = sim.haptic_buffer();
   };
   resolve();
   const long steps = args.quick ? 10000 : 1000000;
   long nonfinite = 0, in_contact = 0, solves = 1;
   double fmax = 0, dmin = 0;
   const auto t0 = Clock::now();
-  for (long k = 1; k <= steps; ++k) {
+  for (k = 1; k <= steps; ++k) {
     // bounded random walk of the device around the press point
     p += Eigen::Vector3d(step_dist(rng), step_dist(rng), step_dist(rng));
     p = centre + (p - centre).cwiseMax(-0.04 * size).cwiseMin(0.04 * size);
     // collision check of the tool at the active vertices (Bullet) and the force (4.1)
-    for (int v : res.vertices) dmin = std::min(dmin, tools[0].query(L * m.mesh.vertices.col(v)).signed_distance);
+    for (int v : sim.contact().vertices) dmin = std::min(dmin, probe.query(L * m.mesh.vertices.col(v)).signed_distance);
     Eigen::Vector3d F, tau;
     render_haptic_buffer(buf, &p, &F, &tau);
     if (!F.allFinite() || !tau.allFinite()) ++nonfinite;
@@ -204,7 +207,7 @@ void near_singular(Csv& csv) {
   const GFModel& m0 = *sc.model;
   const std::vector<int> patch = top_patch(m0, 4);
   const int a = patch[0], b = patch[1];
-  const Eigen::Index ia = 3 * m0.free_index[a], ib = 3 * m0.free_index[b];
+  const Eigen::Index ia = 3 * m0.free_index()[a], ib = 3 * m0.free_index()[b];
   // M = Xi D_a^-1 is the SPD matrix the solver inverts (Maxwell-Betti); copy a into b
   Eigen::MatrixXd Xi = m0.xi_pp.to_double();
   Eigen::VectorXd d(Xi.cols());
@@ -232,8 +235,8 @@ void near_singular(Csv& csv) {
     try {
       cma.set_constraints(S);
       // independent reference: dense LU of p = -C^-1 u = Xi_SS^-1 u (eq. 4.10, nondimensional)
-      const std::vector<Eigen::Index> idx = scalar_indices({m0.free_index[a], m0.free_index[b],
-                                                            m0.free_index[patch[2]], m0.free_index[patch[3]]});
+      const std::vector<Eigen::Index> idx = scalar_indices({m0.free_index()[a], m0.free_index()[b],
+                                                            m0.free_index()[patch[2]], m0.free_index()[patch[3]]});
       const Eigen::MatrixXd XiSS = mod->xi_pp.gather(idx, idx);
       Eigen::VectorXd u = Eigen::VectorXd::Zero(12);
       for (int i = 0; i < 4; ++i) u.segment<3>(3 * i) << 1e-4 * (i + 1), -2e-4, -1e-4 * i;

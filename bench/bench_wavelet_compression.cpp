@@ -133,7 +133,7 @@ void run_case(const Case& c, const std::vector<Basis>& bases, const std::vector<
       // the wavelet GFs are held apart from the dense model, never decompressed whole
       const std::shared_ptr<const WaveletGF> wp = compress_gf(m, h, o);
       const WaveletGF& w = *wp;
-      const WaveletRowSpace rs(h, w.domains_pp, m.free_index, m.areas, wo);
+      const WaveletRowSpace rs(h, w.domains_pp, m.free_index(), m.areas, wo);
       const GFError e = gf_error(m.xi_pp, w, rs, colpos);
       const double ratio = compression_ratio(w, static_cast<int>(colpos.size()));
       FastSummationSolver fast(c.model, wp, h, G);

@@ -7,6 +7,7 @@ foreach(b ${DGF_SUITE_BENCHES})
   target_compile_definitions(${b} PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endforeach()
 target_link_libraries(bench_skip deformable_gf_simulation)  # times Simulation::step, the node's frame
+target_link_libraries(bench_stability deformable_gf_simulation)  # haptic run re-solves through Simulation::step
 target_compile_definitions(bench_fem_baseline PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # large-model bench (bench/suite_large.list): the node's simulation on a compressed model
 add_executable(bench_model_memory bench/bench_model_memory.cpp)

@@ -291,7 +291,8 @@ def plot_baseline(raw, out):
     models = list(dict.fromkeys(r["model"] for r in rows))
     fig, axes = plt.subplots(1, len(models), figsize=(6 * len(models), 4.5), squeeze=False, sharey=True)
     keys = (("naive_ms", 1, "naive FEM re-solve"), ("fair_ms", 1, "fair FEM (kept factor, Schur)"),
-            ("fair_reuse_ms", 1, "fair FEM + column reuse"), ("cma_frame_ms", 1, "CMA frame"),
+            ("fair_reuse_ms", 1, "fair FEM + column reuse"), ("whole_step_ms", 1, "CMA whole step"),
+            ("cma_frame_ms", 1, "CMA same BVP"),
             ("cap_force_us", 1e-3, "force from C^-1"), ("haptic_buffer_us", 1e-3, "buffer evaluation"))
     for ax, model in zip(axes[0], models):
         mrows = [r for r in rows if r["model"] == model]
@@ -463,20 +464,25 @@ def results(raw, runs, logs, mode):
     fb = read_csv(raw, "fem_baseline")
     L += ["", "## Peer baseline: a fair FEM (kept CHOLMOD factor + Schur complement) vs the CMA", ""]
     if fb:
-        L += ["| model | n | GFs | s | fair FEM [ms] | fair FEM + column reuse [ms] | CMA frame [ms] | speed-up vs fair | "
-              "speed-up vs fair + reuse | max rel. error u / force | naive re-solve [ms] | fair vs naive (u / force) |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        L += ["| model | n | GFs | s | fair FEM [ms] | fair FEM + column reuse [ms] | CMA whole step [ms] | "
+              "speed-up vs fair | speed-up vs fair + reuse | CMA same BVP [ms] | same BVP: vs fair / vs fair + reuse | "
+              "max rel. error u / force | naive re-solve [ms] | fair vs naive (u / force) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in fb:
-            L.append("| %s | %s | %s | %s | %s | %s | %s | %sx | %sx | %s / %s | %s | %s / %s |" % (
+            L.append("| %s | %s | %s | %s | %s | %s | %s | %sx | %sx | %s | %sx / %sx | %s / %s | %s | %s / %s |" % (
                 r["model"], r["vertices"], r["representation"] + (
                     " (%s frames refused)" % r["frames_refused"] if r.get("frames_refused", "0") != "0" else ""),
-                g(fl(r["s_median"])), g(fl(r["fair_ms"])), g(fl(r["fair_reuse_ms"])), g(fl(r["cma_frame_ms"])),
+                g(fl(r["s_median"])), g(fl(r["fair_ms"])), g(fl(r["fair_reuse_ms"])), g(fl(r["whole_step_ms"])),
+                g(fl(r["speedup_whole_fair"]), 4), g(fl(r["speedup_whole_fair_reuse"]), 4), g(fl(r["cma_frame_ms"])),
                 g(fl(r["speedup_fair"]), 4), g(fl(r["speedup_fair_reuse"]), 4), g(fl(r["max_err_u"]), 2),
                 g(fl(r["max_err_force"]), 2), g(fl(r["naive_ms"])), g(fl(r["fair_vs_naive_u"]), 2),
                 g(fl(r["fair_vs_naive_force"]), 2)))
         L += ["", "Fair FEM: the support's K_ff factored once (CHOLMOD), each frame's contact through the Schur "
-              "complement of its 3s DOFs; + column reuse: solved columns kept, keyed by DOF. CMA frame: capacitance "
-              "set-up of the frame's S (updated from the last frame's) + solve + full-surface deformation. The "
+              "complement of its 3s DOFs; + column reuse: solved columns kept, keyed by DOF. CMA whole step: the "
+              "user's step, Simulation::step (Bullet queries, every active-set pass with its capacitance updates, "
+              "the force) + the full-surface deformation; the FEM is charged one solve of the final active set only. "
+              "CMA same BVP: capacitance set-up of the frame's S (updated from the last frame's) + solve + "
+              "full-surface deformation, the FEM's problem exactly. The "
               "naive re-solve (fresh factorisation per frame) only checks the fair solutions; no ratio is quoted "
               "against it. Errors are against the fair FEM over every frame."]
         part = [r for r in fb if r.get("naive_frames") and r["naive_frames"] != r["frames_in_contact"]]

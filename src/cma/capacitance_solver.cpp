@@ -303,7 +303,7 @@ ContactSolution CapacitanceSolver::solve(const Eigen::Matrix3Xd& u_S, const Eige
   sol.load_columns.clear();
   sol.loads.resize(3 * s + pT.size());
   for (Eigen::Index i = 0; i < s; ++i) {
-    const Eigen::Index b = 3 * static_cast<Eigen::Index>(m.free_index[sol.constrained[i]]);
+    const Eigen::Index b = 3 * static_cast<Eigen::Index>(m.free_index()[sol.constrained[i]]);
     for (int a = 0; a < 3; ++a) {
       sol.load_columns.push_back(b + a);
       sol.loads(3 * i + a) = p(a, i);
@@ -424,7 +424,7 @@ Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol,
   for (int v : D) {
     if (v < 0 || v >= m.num_vertices())
       throw std::invalid_argument("requested vertex id " + std::to_string(v) + " is out of range");
-    if (m.free_index[v] >= 0) free_D.push_back(m.free_index[v]);
+    if (m.free_index()[v] >= 0) free_D.push_back(m.free_index()[v]);
   }
   const std::vector<Eigen::Index> rows = scalar_indices(free_D);
   Eigen::VectorXd uD = pp_->multiply_block(rows, sol.load_columns, sol.loads);
@@ -434,8 +434,8 @@ Eigen::Matrix3Xd CapacitanceSolver::displacements(const ContactSolution& sol,
     for (size_t r = 0; r < rows.size(); ++r) uD(r) += sol.support->pp(rows[r]);
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, D.size());
   for (size_t i = 0, k = 0; i < D.size(); ++i) {
-    if (m.free_index[D[i]] >= 0) u.col(i) = uD.segment<3>(3 * k++) * m.length_scale_m;
-    else if (sol.support) u.col(i) = sol.support->u_m.col(m.fixed_index[D[i]]);
+    if (m.free_index()[D[i]] >= 0) u.col(i) = uD.segment<3>(3 * k++) * m.length_scale_m;
+    else if (sol.support) u.col(i) = sol.support->u_m.col(m.fixed_index()[D[i]]);
   }
   return u;
 }

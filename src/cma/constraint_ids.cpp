@@ -20,10 +20,10 @@ void free_positions(const GFModel& m, const std::vector<int>& ids, const char* w
     if (v < 0 || v >= m.num_vertices())
       throw std::invalid_argument(std::string(what) + " vertex id " + std::to_string(v) +
                                   " is out of range [0, " + std::to_string(m.num_vertices()) + ")");
-    if (m.free_index[v] < 0)
+    if (m.free_index()[v] < 0)
       throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
                                   " is fixed by the support and cannot be constrained or loaded");
-    if (!m.column_mask[v])
+    if (!m.column_mask()[v])
       throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
                                   (m.column_level.empty()
                                        ? " has no GF column: the model was precomputed for a contactable "
@@ -33,7 +33,7 @@ void free_positions(const GFModel& m, const std::vector<int>& ids, const char* w
     if (used.test_and_set(static_cast<size_t>(v)))
       throw std::invalid_argument(std::string(what) + " vertex " + std::to_string(v) +
                                   " appears more than once");
-    pos.push_back(m.free_index[v]);
+    pos.push_back(m.free_index()[v]);
   }
 }
 

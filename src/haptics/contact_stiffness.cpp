@@ -18,7 +18,7 @@ constexpr double kMinRcond = 1e-13;  // as PrincipalInverse: below this C is tre
 Eigen::MatrixXd area_weighted_inverse(const GFModel& m, const std::vector<int>& S, const Eigen::MatrixXd& R,
                                       const char* what) {
   std::vector<int> pos;
-  for (int v : S) pos.push_back(m.free_index[v]);
+  for (int v : S) pos.push_back(m.free_index()[v]);
   const std::vector<Eigen::Index> cols = scalar_indices(pos);
   Eigen::MatrixXd xi = m.xi_pp.gather(cols, cols);
   double rcond;

@@ -21,7 +21,7 @@ void check_mask(const GFModel& m, const PressureMask& mask, const char* what) {
 // Scalar columns of Xi_pp (free-block positions) of the mask's vertices.
 void mask_columns(const GFModel& m, const PressureMask& mask, std::vector<Eigen::Index>& cols) {
   std::vector<int> pos;
-  for (int v : mask.vertices) pos.push_back(m.free_index[v]);
+  for (int v : mask.vertices) pos.push_back(m.free_index()[v]);
   cols = scalar_indices(pos);
 }
 
@@ -34,7 +34,7 @@ Eigen::Matrix3d mask_compliance(const GFModel& m, double G, int vertex, const Pr
   check_mask(m, mask, what);
   std::vector<Eigen::Index> cols;
   mask_columns(m, mask, cols);
-  const std::vector<Eigen::Index> rows = scalar_indices({m.free_index[vertex]});
+  const std::vector<Eigen::Index> rows = scalar_indices({m.free_index()[vertex]});
   const Eigen::MatrixXd xi = m.xi_pp.gather(rows, cols);  // 3 x 3|M|: blocks Xi_ij
   Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
   for (size_t j = 0; j < mask.vertices.size(); ++j) c += mask.density(j) * xi.middleCols<3>(3 * j);

@@ -137,7 +137,7 @@ PartInfo read_part(const Reader& r, hid_t file) {
     r.fail("is a complete model, not a partial (checkpoint or shard) file");
   p.precision = layout::read_metadata(r, file, p.meta);
   p.range = r.attr_string(file, layout::kPartialAttr);
-  p.meta.index_partition();
+  derive_indices(p.meta);
   const size_t nc = layout::stored_columns(p.meta).size();
   p.done.resize(nc);
   // no checksum: the mask changes with every block
@@ -376,8 +376,8 @@ void merge_models(const std::vector<std::string>& parts, const std::string& out)
       owner[c] = static_cast<int>(k);
       read_rows(file, "/gf/xi_pp", H5T_NATIVE_DOUBLE, rows_pp.data(), 3 * c, 3, pp.rows());
       read_rows(file, "/gf/xi_up", H5T_NATIVE_DOUBLE, rows_up.data(), 3 * c, 3, up.rows());
-      pp.middleCols<3>(3 * merged.free_index[cols[c]]) = rows_pp;
-      up.middleCols<3>(3 * merged.free_index[cols[c]]) = rows_up;
+      pp.middleCols<3>(3 * merged.free_index()[cols[c]]) = rows_pp;
+      up.middleCols<3>(3 * merged.free_index()[cols[c]]) = rows_up;
     }
     if (!merged.has_fixed_columns() && H5Lexists(file, "/gf/xi_pu", H5P_DEFAULT) > 0) {
       const size_t np3 = pp.rows(), nu3 = up.rows();

@@ -31,7 +31,7 @@ std::vector<int> iota(size_t n) {
 // Positions in `free` of the stored column vertices (all of them when columns is empty).
 std::vector<int> column_positions(const GFModel& m) {
   std::vector<int> pos;
-  for (int v : layout::stored_columns(m)) pos.push_back(m.free_index.at(v));
+  for (int v : layout::stored_columns(m)) pos.push_back(m.free_index().at(v));
   return pos;
 }
 
@@ -81,6 +81,8 @@ void write_gf(Writer& w, const char* name, const GFMatrix& m, const std::vector<
 namespace {
 
 const char* const kKindNames[] = {"point", "wavelet", "hierarchical"};
+// Version 7: 1 when the GFs satisfy Maxwell-Betti reciprocity exactly (GFModel::reciprocal_gf).
+const char* const kReciprocalAttr = "reciprocal_gf";
 // Root attributes under root_crc32, by type.
 const char* const kRootStrings[] = {"format", "gf_columns", "method", "mesh_hash", "tool_version",
                                     "created_utc", "source", "details", "gf_precision"};
@@ -106,7 +108,9 @@ ColumnKind column_kind(const Reader& r, hid_t file, int version) {
 
 std::string root_record(const Reader& r, hid_t file) {
   std::ostringstream s;
-  s << "format_version=" << r.attr_scalar<int32_t>(file, "format_version", H5T_NATIVE_INT32) << "\n";
+  const int version = r.attr_scalar<int32_t>(file, "format_version", H5T_NATIVE_INT32);
+  s << "format_version=" << version << "\n";
+  if (version >= 7) s << kReciprocalAttr << "=" << r.attr_scalar<int32_t>(file, kReciprocalAttr, H5T_NATIVE_INT32) << "\n";
   for (const char* a : kRootStrings) {
     const std::string v = r.attr_string(file, a);
     s << a << "[" << v.size() << "]=" << v << "\n";
@@ -140,6 +144,7 @@ void write_metadata(Writer& w, hid_t file, const GFModel& model, GFPrecision pre
                                                                 : model.column_level.empty() ? ColumnKind::Point
                                                                                              : ColumnKind::Hierarchical)]);
   w.attr_string(file, "method", model.provenance.method);
+  w.attr_scalar<int32_t>(file, kReciprocalAttr, H5T_STD_I32LE, model.reciprocal_gf ? 1 : 0);
   w.attr_string(file, "mesh_hash", model.provenance.mesh_hash);
   w.attr_string(file, "tool_version", model.provenance.tool_version);
   w.attr_string(file, "created_utc", model.provenance.created_utc);
@@ -188,12 +193,14 @@ GFPrecision read_metadata(const Reader& r, hid_t file, GFModel& m, ColumnKind* k
   if (version < kOldestReadableModelFormatVersion || version > kNewestReadableModelFormatVersion)
     r.fail("format version " + std::to_string(version) + " is not supported; this build (" +
            tool_version() + ") reads versions " + std::to_string(kOldestReadableModelFormatVersion) + " to " +
-           std::to_string(kNewestReadableModelFormatVersion) + " (6: root attributes under a checksum); recompute the model with this build's gf_precompute");
+           std::to_string(kNewestReadableModelFormatVersion) + " (6: root attributes under a checksum; 7: the declared reciprocity); recompute the model with this build's gf_precompute");
   m.provenance.format_version = version;
   const ColumnKind kind = column_kind(r, file, version);
   if (kind_out) *kind_out = kind;
   m.provenance.method = r.attr_string(file, "method");
-  m.reciprocal_gf = m.provenance.method == "fem";  // the file format's meaning of its method
+  // version 7 records what the precompute declared; older files meant it by their method
+  m.reciprocal_gf = version >= 7 ? r.attr_scalar<int32_t>(file, kReciprocalAttr, H5T_NATIVE_INT32) != 0
+                                 : m.provenance.method == "fem";
   m.provenance.mesh_hash = r.attr_string(file, "mesh_hash");
   m.provenance.tool_version = r.attr_string(file, "tool_version");
   m.provenance.created_utc = r.attr_string(file, "created_utc");
@@ -358,7 +365,7 @@ GFModel load_model(const std::string& path, const LoadOptions& options) {
   const std::string prec = precision == GFPrecision::Float32 ? "float32" : "float64";
   const int version = m.provenance.format_version;
   const size_t nu = m.fixed.size(), np = m.free.size();
-  m.index_partition();
+  derive_indices(m);
   for (int v : m.columns)
     if (!m.is_free(v)) r.fail("GF column list names vertex " + std::to_string(v) + ", which is not free");
   std::shared_ptr<WaveletGF> wavelet;
@@ -403,9 +410,11 @@ GFModel load_model(const std::string& path, const LoadOptions& options) {
       r.fail(std::string("wavelet GFs: ") + e.what());
     }
   }
-  const std::string problem = m.validate();
-  if (!problem.empty()) r.fail(problem);
-  return m;
+  try {
+    return build_model(std::move(m));
+  } catch (const std::invalid_argument& e) {
+    r.fail(e.what());
+  }
 }
 
 }  // namespace deformable_gf

@@ -40,7 +40,7 @@ void write_metadata(h5::Writer& w, hid_t file, const GFModel& model, GFPrecision
 
 /// Reads and checks what write_metadata wrote (any readable version; files before
 /// version 3 have every free vertex as column). Fills everything but the GF blocks and
-/// index_partition(); returns the GF precision.
+/// derive_indices; returns the GF precision.
 GFPrecision read_metadata(const h5::Reader& r, hid_t file, GFModel& m, ColumnKind* kind = nullptr);
 
 /// Wavelet GFs of a wavelet model file (group /wavelet; src/io/wavelet_gf_file.cpp).

@@ -220,7 +220,7 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
   for (int v : model.free)
     if (has_column[v]) cols.push_back(v);
   if (cols.size() != model.free.size()) model.columns = cols;
-  model.index_partition();
+  derive_indices(model);
   const Eigen::Index np = static_cast<Eigen::Index>(model.free.size()), nu = static_cast<Eigen::Index>(fixed.size());
   const Eigen::Index nc = static_cast<Eigen::Index>(cols.size());
   Eigen::MatrixXd pp(3 * np, 3 * nc), up = Eigen::MatrixXd::Zero(3 * nu, 3 * nc);
@@ -229,7 +229,7 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
   for (Eigen::Index c = 0; c < nc; ++c) {
     const int j = cols[c];
     for (Eigen::Index r = 0; r < np; ++r) pp.block<3, 3>(3 * r, 3 * c) = xi.block<3, 3>(3 * model.free[r], 3 * slot[j]);
-    for (int k = 0; k < 3; ++k) stored.push_back(3 * model.free_index[j] + k);
+    for (int k = 0; k < 3; ++k) stored.push_back(3 * model.free_index()[j] + k);
     model.column_uncertainty.segment<3>(3 * c) = sigma.col(j);
     model.column_origin.push_back(origin[j]);
   }
@@ -261,8 +261,11 @@ GFModel estimate_measured_model(const TriangleMesh& rest_m, const ProbeMeasureme
   model.provenance.created_utc = when;
   model.provenance.source = o.source;
   model.provenance.details = details.str();
-  const std::string problem = model.validate();
-  if (!problem.empty()) throw std::logic_error("estimated model is invalid: " + problem);
+  try {
+    model = build_model(std::move(model));
+  } catch (const std::invalid_argument& e) {
+    throw std::logic_error(std::string("estimated model: ") + e.what());
+  }
   report.fixed = fixed;
   if (report_out) *report_out = std::move(report);
   return model;

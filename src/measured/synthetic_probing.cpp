@@ -46,7 +46,7 @@ Eigen::Matrix3Xd press_displacement(const GFModel& model, double shear_modulus_p
   if (!model.has_column(vertex))
     throw std::invalid_argument("vertex " + std::to_string(vertex) + " has no GF column (held, or not computed)");
   const double L = model.length_scale_m;
-  const int j = model.free_index[vertex];
+  const int j = model.free_index()[vertex];
   const Eigen::Vector3d p = force_n / (shear_modulus_pa * L * L * model.areas(vertex));  // traction / G
   const Eigen::VectorXd u = model.xi_pp.multiply_columns({3 * j, 3 * j + 1, 3 * j + 2}, p) * L;
   Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, model.num_vertices());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 #ifndef DEFORMABLE_GF_VERSION
 #define DEFORMABLE_GF_VERSION "unknown"
@@ -22,16 +23,28 @@ std::vector<int> GFModel::column_positions() const {
   return out;
 }
 
-void GFModel::index_partition() {
-  free_index.assign(num_vertices(), -1);
-  fixed_index.assign(num_vertices(), -1);
-  for (size_t i = 0; i < free.size(); ++i)
-    if (free[i] >= 0 && free[i] < num_vertices()) free_index[free[i]] = static_cast<int>(i);
-  for (size_t i = 0; i < fixed.size(); ++i)
-    if (fixed[i] >= 0 && fixed[i] < num_vertices()) fixed_index[fixed[i]] = static_cast<int>(i);
-  column_mask.assign(num_vertices(), columns.empty() ? 1 : 0);
-  for (int v : columns)
-    if (v >= 0 && v < num_vertices()) column_mask[v] = 1;
+void derive_indices(GFModel& m) {
+  const int n = m.num_vertices();
+  m.free_index_.assign(n, -1);
+  m.fixed_index_.assign(n, -1);
+  for (size_t i = 0; i < m.free.size(); ++i)
+    if (m.free[i] >= 0 && m.free[i] < n) m.free_index_[m.free[i]] = static_cast<int>(i);
+  for (size_t i = 0; i < m.fixed.size(); ++i)
+    if (m.fixed[i] >= 0 && m.fixed[i] < n) m.fixed_index_[m.fixed[i]] = static_cast<int>(i);
+  m.column_mask_.assign(n, m.columns.empty() ? 1 : 0);
+  for (int v : m.columns)
+    if (v >= 0 && v < n) m.column_mask_[v] = 1;
+}
+
+GFModel build_model(GFModel draft) {
+  derive_indices(draft);
+  const std::string problem = draft.validate();
+  if (!problem.empty()) throw std::invalid_argument("invalid GF model: " + problem);
+  return draft;
+}
+
+std::shared_ptr<const GFModel> share_model(GFModel draft) {
+  return std::make_shared<const GFModel>(build_model(std::move(draft)));
 }
 
 std::string GFModel::validate() const {
@@ -73,21 +86,21 @@ std::string GFModel::validate() const {
       if ((l >= 0) != listed) return "column_level and the GF column list disagree at vertex " + std::to_string(v);
     }
   }
-  // the derived indices (index_partition) must describe this partition: solvers index with them
-  if (free_index.size() != static_cast<size_t>(n) || fixed_index.size() != static_cast<size_t>(n) ||
-      column_mask.size() != static_cast<size_t>(n))
-    return "derived vertex indices are missing or stale (call index_partition())";
+  // the derived indices (derive_indices) must describe this partition: solvers index with them
+  if (free_index_.size() != static_cast<size_t>(n) || fixed_index_.size() != static_cast<size_t>(n) ||
+      column_mask_.size() != static_cast<size_t>(n))
+    return "derived vertex indices are missing or stale (build the model with build_model)";
   for (int v = 0; v < n; ++v) {
-    const int fi = free_index[v], xi = fixed_index[v];
+    const int fi = free_index_[v], xi = fixed_index_[v];
     const bool is_free_v = seen[v] == 2;
     if ((is_free_v ? fi < 0 || fi >= static_cast<int>(free.size()) || free[fi] != v : fi != -1) ||
         (is_free_v ? xi != -1 : xi < 0 || xi >= static_cast<int>(fixed.size()) || fixed[xi] != v))
       return "derived vertex indices disagree with the fixed/free lists at vertex " + std::to_string(v) +
-             " (call index_partition())";
+             " (build the model with build_model)";
     const bool col = columns.empty() || std::binary_search(columns.begin(), columns.end(), v);
-    if (is_free_v && (column_mask[v] != 0) != col)
+    if (is_free_v && (column_mask_[v] != 0) != col)
       return "derived column mask disagrees with the GF column list at vertex " + std::to_string(v) +
-             " (call index_partition())";
+             " (build the model with build_model)";
   }
   if (areas.size() != n) return "areas has the wrong length";
   if (!(areas.array() > 0).all()) return "a nodal area is not positive";

@@ -32,7 +32,7 @@ std::vector<int> set_positions(const GFModel& m, const std::vector<int>& vertice
     if (!m.has_column(v))
       throw std::invalid_argument("model health: vertex " + std::to_string(v) + " has no GF column");
     if (seen[v]++) throw std::invalid_argument("model health: vertex " + std::to_string(v) + " is given twice");
-    pos.push_back(m.free_index[v]);
+    pos.push_back(m.free_index()[v]);
   }
   return pos;
 }
@@ -178,6 +178,7 @@ ModelHealth model_health(const GFModel& m, const HealthOptions& o) {
   const std::vector<int> pos = set_positions(m, o.vertices);
   if (pos.empty()) throw std::invalid_argument("model health: the contactable set is empty");
   ModelHealth h;
+  h.declared_reciprocal = m.reciprocal();
   h.vertices = static_cast<int>(pos.size());
   h.size = 3 * h.vertices;
   const std::vector<Eigen::Index> S = scalar_indices(pos);
@@ -251,8 +252,12 @@ ModelHealth model_health(const GFModel& m, const HealthOptions& o) {
             "positive definiteness is not certified for the whole set (" + std::to_string(h.size) +
                 " scalars above the exact limit): only a principal submatrix was examined");
   if (h.asymmetry > o.asymmetry_warning)
-    finding(h, HealthVerdict::Warnings, "the compliance is not reciprocal (Maxwell-Betti): relative asymmetry " +
-                                            sci(h.asymmetry) + " above " + sci(o.asymmetry_warning));
+    finding(h, HealthVerdict::Warnings,
+            "the compliance is not reciprocal (Maxwell-Betti): relative asymmetry " + sci(h.asymmetry) + " above " +
+                sci(o.asymmetry_warning) +
+                (h.declared_reciprocal ? "; yet the model declares its GFs reciprocal (reciprocal_gf), so the capacitance "
+                                         "would use Cholesky on one triangle of a nonsymmetric matrix"
+                                       : ""));
   if (h.has_force_balance && h.imbalance_max > o.imbalance_warning)
     finding(h, HealthVerdict::Warnings,
             "the support reactions do not balance the unit loads: largest relative imbalance " + sci(h.imbalance_max) +
@@ -266,7 +271,8 @@ std::string health_report(const ModelHealth& h) {
   s << "health          " << verdict_name(h.verdict) << " (contactable set: " << h.vertices << " vertices, "
     << h.size << " scalar columns)\n";
   s << "reciprocity     ||M - M^T||_F / ||M||_F = " << sci(h.asymmetry) << ", M = Xi_SS D_a^-1"
-    << (h.asymmetry_rows == h.size ? " (exact)" : " (on " + std::to_string(h.asymmetry_rows) + " random rows)") << "\n";
+    << (h.asymmetry_rows == h.size ? " (exact)" : " (on " + std::to_string(h.asymmetry_rows) + " random rows)")
+    << (h.declared_reciprocal ? "; declared reciprocal (Cholesky path)" : "; not declared reciprocal (LU path)") << "\n";
   s << "compliance      symmetric part: smallest eigenvalue " << sci(h.eig_min) << ", largest " << sci(h.eig_max)
     << ", " << h.negative_eigenvalues << " negative"
     << (h.eig_size == h.size ? " (all eigenvalues)"

@@ -82,7 +82,7 @@ DefiniteCompression keep_compression_definite(const GFModel& dense, const Subdiv
     add[pos[c]] = (out.shift * a * d.segment<3>(3 * c)).asDiagonal();
   }
   // the row space's natural order is free_index, so column f's own block row is f
-  const WaveletRowSpace rows(h, w.domains_pp, dense.free_index, dense.areas, w.options.wavelet);
+  const WaveletRowSpace rows(h, w.domains_pp, dense.free_index(), dense.areas, w.options.wavelet);
   w.pp = with_own_blocks(rows, w.pp, add);
   out.after_min = scaled_min(compressed(), d);
   return out;

@@ -27,7 +27,7 @@ void check_matching(const GFModel& m, const std::shared_ptr<const WaveletGF>& w,
   bool free_only = true;
   for (const auto& d : w->domains_pp) {
     rows += d.size();
-    for (int v : d) free_only = free_only && v >= 0 && v < m.num_vertices() && m.free_index[v] >= 0;
+    for (int v : d) free_only = free_only && v >= 0 && v < m.num_vertices() && m.free_index()[v] >= 0;
   }
   if (w->pp.cols() != static_cast<int>(m.free.size()) || rows != m.free.size() || !free_only ||
       w->levels != h.levels() || h.mesh.num_vertices() != m.num_vertices())
@@ -41,7 +41,7 @@ std::unique_ptr<GFColumns> wavelet_block(const GFModel& m, const std::shared_ptr
                                          const SubdivisionHierarchy& h, WaveletGFColumns::Block b) {
   const bool pp = b == WaveletGFColumns::Block::pp;
   return std::make_unique<WaveletGFColumns>(
-      w, b, WaveletRowSpace(h, pp ? w->domains_pp : w->domains_up, pp ? m.free_index : m.fixed_index, m.areas,
+      w, b, WaveletRowSpace(h, pp ? w->domains_pp : w->domains_up, pp ? m.free_index() : m.fixed_index(), m.areas,
                             w->options.wavelet));
 }
 

@@ -37,7 +37,7 @@ FreeLevelBasis free_level_basis(const GFModel& model, const HierarchicalBasis& b
     for (Eigen::SparseMatrix<double>::InnerIterator it(phi, k); it; ++it) {
       const int j = static_cast<int>(it.row());
       if (!model.is_free(j)) continue;  // held by the support: no traction there
-      t.emplace_back(model.free_index[j], col_of[k], it.value());
+      t.emplace_back(model.free_index()[j], col_of[k], it.value());
       b.areas(col_of[k]) += model.areas(j) * it.value();
     }
   }
@@ -56,7 +56,7 @@ Eigen::MatrixXd hierarchical_gf(const GFMatrix& G, const GFModel& model, const F
       Eigen::Index i = 0;
       for (Eigen::SparseMatrix<double>::InnerIterator it(b.phi, c); it; ++it) {
         const int v = model.free[it.row()];
-        if (!model.column_mask.empty() && !model.column_mask[v])
+        if (!model.column_mask().empty() && !model.column_mask()[v])
           throw std::invalid_argument("the hierarchical GF of vertex " + std::to_string(b.vertices[c]) + " on level " +
                                       std::to_string(b.level) + " needs the GF column of vertex " + std::to_string(v) +
                                       ", which the model does not have (contactable subset)");
@@ -135,7 +135,7 @@ GFModel hierarchical_model(const GFModel& fine, const HierarchicalBasis& basis, 
     const Eigen::MatrixXd hp = hierarchical_gf(fine.xi_pp, fine, sub);
     const Eigen::MatrixXd hu = nu3 ? hierarchical_gf(fine.xi_up, fine, sub) : Eigen::MatrixXd(0, hp.cols());
     for (size_t c = 0; c < sub.vertices.size(); ++c) {
-      const Eigen::Index f3 = 3 * fine.free_index[sub.vertices[c]];
+      const Eigen::Index f3 = 3 * fine.free_index()[sub.vertices[c]];
       pp.middleCols<3>(f3) = hp.middleCols<3>(3 * c);
       if (nu3) up.middleCols<3>(f3) = hu.middleCols<3>(3 * c);
     }
@@ -144,8 +144,7 @@ GFModel hierarchical_model(const GFModel& fine, const HierarchicalBasis& basis, 
   m.xi_up = GFMatrix(up, fine.xi_up.precision());
   m.column_level = column_level;
   m.provenance.details += (m.provenance.details.empty() ? "" : "; ") + std::string("hierarchical GF columns (3.79)");
-  m.index_partition();
-  return m;
+  return build_model(std::move(m));
 }
 
 }  // namespace deformable_gf

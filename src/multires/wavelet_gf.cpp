@@ -91,8 +91,8 @@ std::shared_ptr<WaveletGF> compress_gf(const GFModel& m, const SubdivisionHierar
   w->options = o;
   w->levels = h.levels();
   model_domains(m, h, w->domains_pp, w->domains_up);
-  const WaveletRowSpace rp(h, w->domains_pp, m.free_index, m.areas, o.wavelet);
-  const WaveletRowSpace ru(h, w->domains_up, m.fixed_index, m.areas, o.wavelet);
+  const WaveletRowSpace rp(h, w->domains_pp, m.free_index(), m.areas, o.wavelet);
+  const WaveletRowSpace ru(h, w->domains_up, m.fixed_index(), m.areas, o.wavelet);
   w->pp.block_rows = rp.size();
   w->up.block_rows = ru.size();
   std::vector<Eigen::Index> all_p(3 * m.free.size()), all_u(3 * m.fixed.size());
@@ -176,8 +176,8 @@ RowSpaces checked_row_spaces(const GFModel& m, const SubdivisionHierarchy& h, co
   if (h.levels() != w->levels)
     throw std::invalid_argument("the wavelet GFs were made on " + std::to_string(w->levels) +
                                 " subdivision levels, the mesh has " + std::to_string(h.levels()));
-  RowSpaces r{WaveletRowSpace(h, w->domains_pp, m.free_index, m.areas, w->options.wavelet),
-              WaveletRowSpace(h, w->domains_up, m.fixed_index, m.areas, w->options.wavelet)};
+  RowSpaces r{WaveletRowSpace(h, w->domains_pp, m.free_index(), m.areas, w->options.wavelet),
+              WaveletRowSpace(h, w->domains_up, m.fixed_index(), m.areas, w->options.wavelet)};
   if (r.pp.size() != static_cast<int>(m.free.size()) || r.up.size() != static_cast<int>(m.fixed.size()))
     throw std::invalid_argument("wavelet domains do not cover the free and fixed vertices");
   return r;

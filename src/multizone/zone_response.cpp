@@ -6,7 +6,7 @@ namespace {
 
 std::vector<int> free_positions(const GFModel& m, const std::vector<int>& vertices) {
   std::vector<int> pos(vertices.size());
-  for (size_t i = 0; i < vertices.size(); ++i) pos[i] = m.free_index[vertices[i]];
+  for (size_t i = 0; i < vertices.size(); ++i) pos[i] = m.free_index()[vertices[i]];
   return pos;
 }
 
@@ -34,7 +34,7 @@ void zone_response(const Zone& zone, const std::vector<int>& vertices, const Eig
   // Nondimensional tractions in the zone frame on the loaded free columns (repeats add).
   Eigen::VectorXd p = Eigen::VectorXd::Zero(3 * m.free.size());
   for (size_t i = 0; i < vertices.size(); ++i)
-    p.segment<3>(3 * m.free_index[vertices[i]]) += R.transpose() * forces.col(i) / (G * L * L * m.areas(vertices[i]));
+    p.segment<3>(3 * m.free_index()[vertices[i]]) += R.transpose() * forces.col(i) / (G * L * L * m.areas(vertices[i]));
   std::vector<int> loaded;
   for (size_t f = 0; f < m.free.size(); ++f)
     if (!p.segment<3>(3 * f).isZero(0)) loaded.push_back(static_cast<int>(f));

@@ -39,7 +39,7 @@ std::pair<int, int> column_range(const ColumnPlan& plan, int n) {
 void apply_columns(GFModel& model, const ColumnPlan& plan) {
   std::vector<int> cols = resolve_columns(plan, model);
   model.columns = cols.size() == model.free.size() ? std::vector<int>{} : std::move(cols);
-  model.index_partition();
+  derive_indices(model);
 }
 
 ColumnRunStats run_columns(
@@ -89,7 +89,7 @@ ColumnRunStats run_columns(
   if (progress && stats.computed == 0) progress(3 * done_count, 3 * (last - first));
   if (keep) {
     std::vector<int> pos;
-    for (int v : cols) pos.push_back(model.free_index[v]);
+    for (int v : cols) pos.push_back(model.free_index()[v]);
     const std::vector<Eigen::Index> at = scalar_indices(pos);  // ascending: cols and free are sorted
     if (f32) {
       model.xi_pp = GFMatrix::with_columns(std::move(pp_f), at, np3);

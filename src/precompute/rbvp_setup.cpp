@@ -115,7 +115,7 @@ GFModel model_skeleton(const TriangleMesh& unit_mesh, double L, double nu, const
     if (k < static_cast<int>(fixed.size()) && fixed[k] == v) ++k;
     else model.free.push_back(v);
   }
-  model.index_partition();
+  derive_indices(model);
   model.areas = vertex_areas(unit_mesh);
   return model;
 }

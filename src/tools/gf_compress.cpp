@@ -1,4 +1,4 @@
-// gf_compress: wavelet-compressed GF model (thesis 3.2; format version 4) from a dense one.
+// gf_compress: wavelet-compressed GF model (thesis 3.2; gf_columns "wavelet" in the model file) from a dense one.
 #include <chrono>
 #include <cstdio>
 
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
     const std::vector<int> cols = m.column_positions();
     // errors chunk by chunk, and the file written from the sparse blocks: a 10k-vertex
     // model needs no decompressed or double copy of its 3.4 GB dense matrix
-    const GFError e = gf_error(m.xi_pp, *w, WaveletRowSpace(h, w->domains_pp, m.free_index, m.areas, o.wavelet), cols);
+    const GFError e = gf_error(m.xi_pp, *w, WaveletRowSpace(h, w->domains_pp, m.free_index(), m.areas, o.wavelet), cols);
     m.wavelet = w;
     save_model(m, out);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -30,10 +30,10 @@ struct CantileverBeam {
   double tip_deflection(const GFModel& m) const {
     const Eigen::MatrixXd xi = m.xi_pp.to_double();
     Eigen::VectorXd load = Eigen::VectorXd::Zero(xi.cols());
-    for (int j : tip) load(3 * m.free_index[j] + 2) = 1;
+    for (int j : tip) load(3 * m.free_index()[j] + 2) = 1;
     const Eigen::VectorXd u = xi * load;
     double uz = 0;
-    for (int j : tip) uz += u(3 * m.free_index[j] + 2);
+    for (int j : tip) uz += u(3 * m.free_index()[j] + 2);
     return uz / tip.size();
   }
 };

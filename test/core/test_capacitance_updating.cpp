@@ -284,7 +284,7 @@ TEST(CapacitanceUpdating, NearlyDependentVertexRefusedOnFloatModelNamingIt) {
     const auto& f = test::nodule_fixture(3, precision);
     auto m = std::make_shared<GFModel>(*f.model);
     const int A = m->free[10], B = m->free[11];
-    const Eigen::Index a = 3 * m->free_index[A], b = 3 * m->free_index[B];
+    const Eigen::Index a = 3 * m->free_index()[A], b = 3 * m->free_index()[B];
     Eigen::MatrixXd X = m->xi_pp.to_double();
     // vertex B responds and is seen as A, up to a relative 3e-7 on its own block
     X.block(0, b, X.rows(), 3) = X.block(0, a, X.rows(), 3);

@@ -54,7 +54,7 @@ Eigen::MatrixXd normal_compliance(const GFModel& m, double G, const std::vector<
   Eigen::MatrixXd M(k, k);
   for (int a = 0; a < k; ++a)
     for (int b = 0; b < k; ++b) {
-      const int i = m.free_index[cand[a]], j = m.free_index[cand[b]];
+      const int i = m.free_index()[cand[a]], j = m.free_index()[cand[b]];
       M(a, b) = n.col(a).dot(Xi.block<3, 3>(3 * i, 3 * j) * n.col(b)) / (G * L * m.areas(cand[b]));
     }
   return M;

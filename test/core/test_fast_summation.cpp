@@ -101,7 +101,7 @@ TEST(FastSummation, LevelOfDetailIsThePartialReconstruction) {
   const ContactSolution sol = fast.solve(poke(8, 1e-3));
   const Eigen::Matrix3Xd full = fast.displacements(sol);
   // independent: transform the full displacement field, drop the details above level l, reconstruct
-  const WaveletRowSpace rs(h, mc->wavelet->domains_pp, mc->free_index, mc->areas, mc->wavelet->options.wavelet);
+  const WaveletRowSpace rs(h, mc->wavelet->domains_pp, mc->free_index(), mc->areas, mc->wavelet->options.wavelet);
   Eigen::VectorXd nat(3 * mc->free.size());
   for (size_t i = 0; i < mc->free.size(); ++i) nat.segment<3>(3 * i) = full.col(mc->free[i]);
   for (int l = 0; l < 3; ++l) {
@@ -130,7 +130,7 @@ std::vector<int> patch(const GFModel& m, int seed, int count) {
   std::vector<int> queue = {seed}, out;
   seen[seed] = 1;
   for (size_t q = 0; q < queue.size() && static_cast<int>(out.size()) < count; ++q) {
-    if (m.free_index[queue[q]] >= 0) out.push_back(queue[q]);
+    if (m.free_index()[queue[q]] >= 0) out.push_back(queue[q]);
     for (int w : adj[queue[q]])
       if (!seen[w]) seen[w] = 1, queue.push_back(w);
   }
@@ -191,7 +191,7 @@ TEST(FastSummation, EveryStoredColumnKeepsItsOwnVertexCoefficient) {
     o.epsilon = 0.9;
     o.keep_self = keep;
     const auto w = compress_gf(*f.model, h, o);
-    const WaveletRowSpace rs(h, w->domains_pp, f.model->free_index, f.model->areas, o.wavelet);
+    const WaveletRowSpace rs(h, w->domains_pp, f.model->free_index(), f.model->areas, o.wavelet);
     int missing = 0;
     for (int c = 0; c < w->pp.cols(); ++c) {
       const int self = rs.wavelet_row(c);

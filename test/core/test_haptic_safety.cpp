@@ -110,7 +110,9 @@ TEST(HapticSafety, ForceAndForceRateNeverExceedTheirLimits) {
     ASSERT_TRUE(out.allFinite());
     EXPECT_LE(out.norm(), o.max_force * (1 + 1e-12));
     const bool falls = out.norm() <= prev.norm() && out.dot(prev) >= 0;  // towards zero: allowed at once
-    if (!falls) EXPECT_LE((out - prev).norm(), o.max_force_rate * dt * (1 + 1e-9));
+    if (!falls) {
+      EXPECT_LE((out - prev).norm(), o.max_force_rate * dt * (1 + 1e-9));
+    }
     EXPECT_LE(out.norm() - prev.norm(), o.max_force_rate * dt * (1 + 1e-9));
     prev = out;
   }
@@ -180,8 +182,12 @@ TEST(HapticRenderer, AModelSwitchIsBlendedAndAStaleToolFadesOut) {
   for (double t = 0; t <= 0.2; t += dt) {
     age = t;
     r.step(b, &p, &age, dt, &f, &tau);
-    if (t > o.pose_timeout + o.stale_fade_time) EXPECT_EQ(f.norm(), 0.0) << t;
-    if (t <= o.pose_timeout) EXPECT_NEAR(f.z(), 1.0, 1e-12) << t;
+    if (t > o.pose_timeout + o.stale_fade_time) {
+      EXPECT_EQ(f.norm(), 0.0) << t;
+    }
+    if (t <= o.pose_timeout) {
+      EXPECT_NEAR(f.z(), 1.0, 1e-12) << t;
+    }
   }
   EXPECT_TRUE(r.stale(0));
   // the source comes back: the force returns, blended

@@ -112,7 +112,7 @@ TEST(HierarchicalGF, RefinementRelationEqualsDenseProduct) {
     EXPECT_FALSE(lm.reciprocal());
     const Eigen::MatrixXd lx = lm.xi_pp.to_double();
     for (size_t c = 0; c < b.vertices.size(); ++c)
-      EXPECT_LT((lx.middleCols<3>(3 * m.free_index[b.vertices[c]]) - expect.middleCols<3>(3 * c)).norm(),
+      EXPECT_LT((lx.middleCols<3>(3 * m.free_index()[b.vertices[c]]) - expect.middleCols<3>(3 * c)).norm(),
                 1e-12 * expect.norm());
   }
 }
@@ -156,7 +156,7 @@ TEST(HierarchicalCMA, MixedLevelsMatchDenseSolve) {
   }
   const Eigen::MatrixXd XB = X * B;
   Eigen::MatrixXd A(3 * S.size(), 3 * S.size());
-  for (size_t i = 0; i < S.size(); ++i) A.middleRows<3>(3 * i) = XB.middleRows<3>(3 * m.free_index[S[i]]);
+  for (size_t i = 0; i < S.size(); ++i) A.middleRows<3>(3 * i) = XB.middleRows<3>(3 * m.free_index()[S[i]]);
   const Eigen::VectorXd lambda =
       Eigen::FullPivLU<Eigen::MatrixXd>(A).solve(Eigen::Map<const Eigen::VectorXd>(u.data(), u.size()) / L);
   const Eigen::VectorXd uf = XB * lambda * L, p = B * lambda * G;

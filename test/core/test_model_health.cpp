@@ -246,7 +246,9 @@ TEST(ModelHealth, BemForceBalanceOnAClosedSurfaceWithHeldBottom) {
     const ImbalanceSummary s = summarize_imbalance(imb);
     EXPECT_LT(s.max, levels == 2 ? 0.06 : 0.025) << levels;
     EXPECT_LT(s.median, levels == 2 ? 0.03 : 0.01) << levels;
-    if (levels == 3) EXPECT_LT(s.max, 0.6 * previous_max);
+    if (levels == 3) {
+      EXPECT_LT(s.max, 0.6 * previous_max);
+    }
     previous_max = s.max;
     const ModelHealth h = model_health(m);
     EXPECT_NEAR(h.imbalance_max, s.max, 1e-15);

@@ -61,7 +61,7 @@ TEST(ContactableSubset, ColumnsMatchTheFullModelAndMissingOnesAreRefused) {
   EXPECT_EQ(loaded->columns, sub.columns);
   const Eigen::MatrixXd a = loaded->xi_pp.to_double(), b = full.xi_pp.to_double();
   for (int v : top) {
-    const Eigen::Index c = 3 * full.free_index[v];
+    const Eigen::Index c = 3 * full.free_index()[v];
     EXPECT_LT((a.middleCols<3>(c) - b.middleCols<3>(c)).norm(), 1e-12 * b.norm()) << "vertex " << v;
   }
   // The CMA on the subset model answers as on the full model for S inside it...

@@ -52,18 +52,18 @@ Direct direct_solve(const GFModel& m, const Eigen::MatrixXd& xi, const std::vect
   const Eigen::Index s = S.size(), q = Sn.size(), nc = 3 * s + q;
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(3 * m.free.size(), nc);  // unknowns -> free-column loads
   for (Eigen::Index i = 0; i < s; ++i)
-    for (int a = 0; a < 3; ++a) B(3 * m.free_index[S[i]] + a, 3 * i + a) = 1;
+    for (int a = 0; a < 3; ++a) B(3 * m.free_index()[S[i]] + a, 3 * i + a) = 1;
   Eigen::Matrix3Xd n(3, q);
   for (Eigen::Index k = 0; k < q; ++k) {
     n.col(k) = normals.col(k).normalized();
-    B.block<3, 1>(3 * m.free_index[Sn[k]], 3 * s + k) = n.col(k);
+    B.block<3, 1>(3 * m.free_index()[Sn[k]], 3 * s + k) = n.col(k);
   }
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(nc, 3 * m.free.size());  // free displacements -> prescribed values
   for (Eigen::Index i = 0; i < s; ++i)
-    for (int a = 0; a < 3; ++a) R(3 * i + a, 3 * m.free_index[S[i]] + a) = 1;
-  for (Eigen::Index k = 0; k < q; ++k) R.block<1, 3>(3 * s + k, 3 * m.free_index[Sn[k]]) = n.col(k).transpose();
+    for (int a = 0; a < 3; ++a) R(3 * i + a, 3 * m.free_index()[S[i]] + a) = 1;
+  for (Eigen::Index k = 0; k < q; ++k) R.block<1, 3>(3 * s + k, 3 * m.free_index()[Sn[k]]) = n.col(k).transpose();
   Eigen::VectorXd pt = Eigen::VectorXd::Zero(3 * m.free.size());
-  for (size_t j = 0; j < T.size(); ++j) pt.segment<3>(3 * m.free_index[T[j]]) = pT.col(j) / kG;
+  for (size_t j = 0; j < T.size(); ++j) pt.segment<3>(3 * m.free_index()[T[j]]) = pT.col(j) / kG;
   Eigen::VectorXd target(nc);
   for (Eigen::Index i = 0; i < s; ++i) target.segment<3>(3 * i) = u.col(i) / L;
   target.tail(q) = un / L;

@@ -96,7 +96,7 @@ TEST(Tools, GfSolveAgreesWithTheDirectFemSolve) {
     bool ok = true;
     for (int k = 0; k < 3; ++k) {
       const int v = m.mesh.faces(k, t);
-      ok &= m.free_index[v] >= 0 && m.mesh.vertices(2, v) < -0.1 && v != loaded;
+      ok &= m.free_index()[v] >= 0 && m.mesh.vertices(2, v) < -0.1 && v != loaded;
     }
     if (ok) { tri = t; break; }
   }
@@ -108,7 +108,7 @@ TEST(Tools, GfSolveAgreesWithTheDirectFemSolve) {
     y << "tractions:\n  - {vertex: " << loaded << ", p: [" << p_applied.x() << ", 0, " << p_applied.z() << "]}\n";
     y << "point_loads:\n  - {triangle: " << tri << ", barycentric: [0.2, 0.3, 0.5], force: [0, 0.5, -1]}\n";
   }
-  for (int k = 0; k < 3; ++k) ASSERT_TRUE(m.free_index[m.mesh.faces(k, tri)] >= 0) << "no free triangle found";
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(m.free_index()[m.mesh.faces(k, tri)] >= 0) << "no free triangle found";
   const ToolRun r = run(std::string(DGF_GF_SOLVE) +
                         " --model /tmp/dgf_solve_model.h5 --constraints /tmp/dgf_solve.yaml --output /tmp/dgf_solve.csv");
   ASSERT_EQ(r.status, 0) << r.output;
@@ -175,10 +175,11 @@ TEST(Tools, FemBaselineBenchmarkQuickMode) {
   const std::string line = b.output.substr(row, b.output.find('\n', row) - row);
   std::vector<std::string> cells;
   for (size_t a = 1, e; (e = line.find('|', a)) != std::string::npos; a = e + 1) cells.push_back(line.substr(a, e - a));
-  ASSERT_GE(cells.size(), 10u) << line;
-  EXPECT_LT(std::stod(cells[8]), 1e-5) << line;  // max relative displacement error
-  EXPECT_LT(std::stod(cells[9]), 1e-5) << line;  // max relative force error
-  EXPECT_GT(std::stod(cells[5]), 1.0) << line;   // the CMA frame is faster than the fair FEM's
+  ASSERT_GE(cells.size(), 13u) << line;
+  EXPECT_LT(std::stod(cells[11]), 1e-5) << line;  // max relative displacement error
+  EXPECT_LT(std::stod(cells[12]), 1e-5) << line;  // max relative force error
+  EXPECT_GT(std::stod(cells[5]), 1.0) << line;    // the whole step is faster than the fair FEM's frame
+  EXPECT_GT(std::stod(cells[9]), std::stod(cells[5])) << line;  // ... and the same BVP alone faster still
   const size_t fair = b.output.find("| fair: kept factor");
   ASSERT_NE(fair, std::string::npos) << b.output;
   const std::string fl = b.output.substr(fair, b.output.find('\n', fair) - fair);

@@ -98,7 +98,7 @@ TEST(WaveletFile, CompressAndInfoTools) {
   EXPECT_NE(r.output.find("lifted linear wavelets, eps 0.05"), std::string::npos) << r.output;
   r = run(std::string(DGF_GF_INFO) + " " + out);
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("format version 6"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("format version " + std::to_string(kModelFormatVersion)), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("wavelet GFs     lifted linear, eps 0.05 (base level kept), 2 levels"), std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("compression "), std::string::npos) << r.output;

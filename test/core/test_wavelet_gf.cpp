@@ -66,7 +66,7 @@ TEST(WaveletGF, ThresholdingFollowsTheLevelTolerances) {
       const DomainTransform t(h, dom, m.areas, o.wavelet);
       for (size_t j = 0; j < m.free.size(); ++j) {
         Eigen::MatrixXd X(3 * t.size(), 3);
-        for (int p = 0; p < t.size(); ++p) X.middleRows<3>(3 * p) = xi.block<3, 3>(3 * m.free_index[dom[p]], 3 * j);
+        for (int p = 0; p < t.size(); ++p) X.middleRows<3>(3 * p) = xi.block<3, 3>(3 * m.free_index()[dom[p]], 3 * j);
         double mx = 0;
         for (int p = 0; p < t.size(); ++p) mx = std::max(mx, X.middleRows<3>(3 * p).norm());
         t.forward(X);
@@ -111,7 +111,7 @@ TEST(WaveletGF, ErrorIsBoundedByTheThresholdAndCompressionGrows) {
         const double ratio = compression_ratio(*c.w, static_cast<int>(m.free.size()));
         EXPECT_LT(e.max, 3 * eps) << wavelet_name(o.wavelet) << " eps " << eps;
         // the chunked error of the sparse blocks (large models) is the same number
-        const WaveletRowSpace rs(h, c.w->domains_pp, m.free_index, m.areas, o.wavelet);
+        const WaveletRowSpace rs(h, c.w->domains_pp, m.free_index(), m.areas, o.wavelet);
         const GFError e2 = gf_error(m.xi_pp, *c.w, rs, all_columns(m));
         EXPECT_NEAR(e2.rms, e.rms, 1e-12 * e.rms);
         EXPECT_NEAR(e2.max, e.max, 1e-12 * e.max);
@@ -129,9 +129,9 @@ TEST(WaveletGF, SubsetModelsKeepOnlyTheirColumnsWhenDecompressed) {
   GFModel sub = *f.model;
   sub.columns.assign(f.model->free.begin() + 20, f.model->free.begin() + 32);
   std::sort(sub.columns.begin(), sub.columns.end());
-  sub.index_partition();  // the column mask
+  derive_indices(sub);  // the column mask
   std::vector<int> pos;
-  for (int v : sub.columns) pos.push_back(f.model->free_index[v]);
+  for (int v : sub.columns) pos.push_back(f.model->free_index()[v]);
   const std::vector<Eigen::Index> stored = scalar_indices(pos);
   std::vector<Eigen::Index> rows_p(f.model->xi_pp.rows()), rows_u(f.model->xi_up.rows());
   for (size_t i = 0; i < rows_p.size(); ++i) rows_p[i] = static_cast<Eigen::Index>(i);

@@ -53,7 +53,7 @@ inline Eigen::Matrix3Xd truth_displacement(const GFModel& t, const Eigen::Matrix
   const double L = t.length_scale_m;
   const Eigen::Vector3d p = f / (kShearModulus * L * L * t.areas(j));  // nondimensional traction
   Eigen::Matrix3Xd u = Eigen::Matrix3Xd::Zero(3, t.num_vertices());
-  const Eigen::Index c = t.free_index[j];
+  const Eigen::Index c = t.free_index()[j];
   for (size_t r = 0; r < t.free.size(); ++r) u.col(t.free[r]) = L * pp.block<3, 3>(3 * r, 3 * c) * p;
   return u;
 }

@@ -216,7 +216,7 @@ TEST(MeasuredEstimate, TheProbeTipObservesThePressedVertexTheCamerasMiss) {
   // the own blocks: the diagonal of the compliance
   double worst = 0;
   for (int j : truth->free) {
-    const Eigen::Index c = truth->free_index[j];
+    const Eigen::Index c = truth->free_index()[j];
     const Eigen::Matrix3d e = filled.xi_pp.to_double().block<3, 3>(3 * c, 3 * c), t = b.block<3, 3>(3 * c, 3 * c);
     worst = std::max(worst, (e - t).norm() / t.norm());
   }

@@ -74,7 +74,9 @@ TEST(ProbeMeasurementFile, RoundTripKeepsEveryValue) {
     }
     EXPECT_EQ(r.presses[p].points_m, m.presses[p].points_m);
     EXPECT_EQ(r.presses[p].has_tip, m.presses[p].has_tip);
-    if (m.presses[p].has_tip) EXPECT_EQ(r.presses[p].tip_m, m.presses[p].tip_m);
+    if (m.presses[p].has_tip) {
+      EXPECT_EQ(r.presses[p].tip_m, m.presses[p].tip_m);
+    }
   }
 }
 

@@ -35,7 +35,9 @@ TEST(LaplaceFill, ReproducesAHarmonicFunctionOnAPath) {
   Eigen::MatrixXd L = Eigen::MatrixXd(uniform_laplacian(strip));
   for (int i = 0; i < 2 * k; ++i) EXPECT_NEAR(L.row(i).sum(), 0.0, 1e-15);
   for (int i = 0; i < 2 * k; ++i) {
-    if (!known[i]) EXPECT_NEAR((L.row(i) * v)(0), 0.0, 1e-12) << "vertex " << i;
+    if (!known[i]) {
+      EXPECT_NEAR((L.row(i) * v)(0), 0.0, 1e-12) << "vertex " << i;
+    }
   }
   for (int i = 0; i < 2 * k; ++i) EXPECT_GE(v(i, 0), -1e-12);  // maximum principle
   for (int i = 0; i < 2 * k; ++i) EXPECT_LE(v(i, 0), 1 + 1e-12);

@@ -28,7 +28,7 @@ inline void vertex_in_range(const GFModel& m, int v, const char* what) {
 /// coarse constraint level).
 inline void free_row(const GFModel& m, int v, const char* what) {
   vertex_in_range(m, v, what);
-  if (m.free_index[v] < 0)
+  if (m.free_index()[v] < 0)
     throw std::invalid_argument(std::string(what) + ": vertex " + std::to_string(v) +
                                 " is fixed by the support (free vertices only)");
   if (m.xi_pp.cols() == 0)
@@ -40,7 +40,7 @@ inline void free_row(const GFModel& m, int v, const char* what) {
 /// free_row, and with GF columns.
 inline void free_vertex(const GFModel& m, int v, const char* what) {
   free_row(m, v, what);
-  if (!m.column_mask[v])
+  if (!m.column_mask()[v])
     throw std::invalid_argument(std::string(what) + ": vertex " + std::to_string(v) +
                                 " has no GF column (outside the model's contactable subset)");
 }

@@ -20,12 +20,13 @@ class ModelFileError : public std::runtime_error {
 /// and puts the root attributes (format, version, kind, provenance, length scale,
 /// Poisson's ratio, reference shear modulus, precision) and the presence of the optional
 /// datasets (levels, hierarchical levels, fixed-vertex columns, gravity, wavelets) under
-/// the checksum `root_crc32`. load_model reads versions 1 to 6: 1 (no body-force
+/// the checksum `root_crc32`; version 7 adds `reciprocal_gf`, the reciprocity the
+/// precompute declared (GFModel::reciprocal_gf; older files: method "fem"). load_model reads versions 1 to 7: 1 (no body-force
 /// response), 2 (optional /gf/gravity_pp, /gf/gravity_up), 3 (/gf/columns: the free
 /// vertices whose GF columns are stored, the rows of /gf/xi_pp and /gf/xi_up), 4 and 5
 /// below; those older files have checksums on their datasets only. It refuses any other
 /// version and partial files (checkpoints, shards: see model_checkpoint.h).
-constexpr int kModelFormatVersion = 6;
+constexpr int kModelFormatVersion = 7;
 /// Version of older wavelet-compressed files (GFModel::wavelet, gf_compress): the GF
 /// columns are sparse wavelet blocks in /wavelet instead of /gf/xi_pp and /gf/xi_up.
 constexpr int kCompressedModelFormatVersion = 4;
@@ -33,7 +34,7 @@ constexpr int kOldestReadableModelFormatVersion = 1;
 /// Version of older files whose GF columns are hierarchical (GFModel::column_level,
 /// dataset /gf/column_level; thesis 3.5).
 constexpr int kHierarchicalModelFormatVersion = 5;
-constexpr int kNewestReadableModelFormatVersion = 6;
+constexpr int kNewestReadableModelFormatVersion = 7;
 
 /// The provenance method of measured models (thesis 6.2, gf_estimate): not reciprocal
 /// (the LU path); only these may have /gf/column_origin and /gf/column_uncertainty.

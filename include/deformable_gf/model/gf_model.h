@@ -36,6 +36,13 @@ enum class MeasuredColumnOrigin {
   Inferred = 2,       ///< odd vertex not pressed: inferred from its parent edge (6.2.3)
 };
 
+struct GFModel;
+/// Derives GFModel's vertex indices (free_index, fixed_index, column_mask) from its
+/// partition (fixed, free, columns), checking nothing else: for pipelines that fill the GF
+/// blocks through those indices (precompute, file readers). Ids outside the mesh are
+/// skipped; build_model's validation names them.
+void derive_indices(GFModel& draft);
+
 struct GFModel {
   TriangleMesh mesh;         ///< rest surface, nondimensional
   double length_scale_m = 1; ///< L: metres per model length unit
@@ -43,8 +50,10 @@ struct GFModel {
 
   std::vector<int> fixed;    ///< Lambda_u^0: vertices held by the support (sorted)
   std::vector<int> free;     ///< Lambda_p^0: free (traction) vertices (sorted)
-  std::vector<int> free_index;   ///< vertex id -> position in `free`, or -1
-  std::vector<int> fixed_index;  ///< vertex id -> position in `fixed`, or -1
+  /// vertex id -> position in `free`, or -1 (derived: derive_indices, build_model)
+  const std::vector<int>& free_index() const { return free_index_; }
+  /// vertex id -> position in `fixed`, or -1 (derived)
+  const std::vector<int>& fixed_index() const { return fixed_index_; }
   Eigen::VectorXd areas;     ///< nodal areas a_j (eq. 2.5), nondimensional
   /// Subdivision level at which each vertex appears (Loop hierarchy, thesis 3.1): the
   /// constraint levels of the node's set_constraint_level. Empty: a single level.
@@ -56,7 +65,8 @@ struct GFModel {
   /// memory (GFMatrix::with_columns: they read as zero); asking the CMA to constrain or
   /// load such a vertex is an error.
   std::vector<int> columns;
-  std::vector<char> column_mask;  ///< vertex id -> has a GF column (rebuilt by index_partition)
+  /// vertex id -> has a GF column (derived)
+  const std::vector<char>& column_mask() const { return column_mask_; }
   /// Hierarchical GF columns (thesis 3.5, 3.88-3.89; multires/hierarchical_gf.h): per
   /// vertex, the constraint level l of its column, which is then the hierarchical GF
   /// Xi_[l,k] (the response to the traction field phi[l,k], a hat of level l) instead of
@@ -115,20 +125,31 @@ struct GFModel {
   /// reciprocity exactly (FEM), false for BEM and measured GFs. Model files record it
   /// through their method (load_model: "fem" is reciprocal).
   bool reciprocal_gf = false;
-  bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index[v] >= 0; }
-  bool has_column(int v) const { return is_free(v) && column_mask[v]; }
+  bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index_[v] >= 0; }
+  bool has_column(int v) const { return is_free(v) && column_mask_[v]; }
   /// Positions in `free` (ascending) of the vertices with a GF column: every position,
   /// or a contactable subset's.
   std::vector<int> column_positions() const;
-
-  /// Rebuilds free_index / fixed_index / column_mask from `fixed`, `free` and `columns`.
-  void index_partition();
 
   /// Consistency of sizes, partition, the derived indices (free_index, fixed_index,
   /// column_mask against fixed, free and columns), areas and finiteness; empty string if
   /// valid, otherwise the first problem found. Every solver refuses a model that fails it.
   std::string validate() const;
+
+ private:
+  // Derived from fixed/free/columns only by derive_indices: a model edited after that
+  // fails validate(), which every solver runs.
+  std::vector<int> free_index_, fixed_index_;
+  std::vector<char> column_mask_;
+  friend void derive_indices(GFModel& draft);
 };
+
+/// The one way to finish a model: derives the indices, validates every field
+/// (GFModel::validate) and throws std::invalid_argument("invalid GF model: <problem>")
+/// if anything is wrong. Loaders and precomputes return their models through it.
+GFModel build_model(GFModel draft);
+/// build_model, shared and immutable: the model every solver state holds.
+std::shared_ptr<const GFModel> share_model(GFModel draft);
 
 /// SHA-256 (hex) over mesh vertices, faces and the fixed set: identifies the geometry
 /// and support a model was computed for.

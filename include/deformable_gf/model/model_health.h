@@ -64,6 +64,9 @@ struct ModelHealth {
   int vertices = 0;           ///< |S|
   Eigen::Index size = 0;      ///< 3|S|, the scalar size of M
   // (a)
+  /// GFModel::reciprocal(): the model declares M symmetric (its precompute's reciprocal_gf,
+  /// point columns), so the capacitance takes the Cholesky path and reads one triangle.
+  bool declared_reciprocal = false;
   double asymmetry = 0;             ///< ||M - M^T||_F / ||M||_F, over asymmetry_rows rows of M
   Eigen::Index asymmetry_rows = 0;  ///< == size: exact
   // (b)
