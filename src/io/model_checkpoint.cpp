@@ -155,6 +155,18 @@ std::string discretisation(const GFModel& m) {
   return colon == std::string::npos ? std::string() : m.provenance.details.substr(0, colon);
 }
 
+// The volume mesh the details describe after the discretisation, up to the first ';'
+// (node and element counts, TetGen options), or empty: a different --max-volume or
+// --quality makes a different mesh, whose columns must not be mixed with these.
+std::string volume_mesh(const GFModel& m) {
+  const std::string& d = m.provenance.details;
+  const size_t colon = d.find(':');
+  if (colon == std::string::npos) return {};
+  const size_t from = d.find_first_not_of(' ', colon + 1), semi = d.find(';', colon);
+  if (from == std::string::npos || from >= semi) return {};
+  return d.substr(from, semi == std::string::npos ? std::string::npos : semi - from);
+}
+
 // Empty if `b` belongs to the same problem as `a` as far as known before the columns are
 // planned (mesh and support, material, method, discretisation where both name one,
 // precision, length scale), otherwise what differs.
@@ -166,6 +178,8 @@ std::string problem_mismatch(const GFModel& a, GFPrecision pa, const GFModel& b,
     return "method (" + b.provenance.method + " vs " + a.provenance.method + ")";
   const std::string da = discretisation(a), db = discretisation(b);
   if (!da.empty() && !db.empty() && da != db) return "discretisation (" + db + " vs " + da + ")";
+  const std::string va = volume_mesh(a), vb = volume_mesh(b);
+  if (!va.empty() && !vb.empty() && va != vb) return "volume mesh (" + vb + " vs " + va + ")";
   if (pa != pb) return "GF precision";
   if (a.length_scale_m != b.length_scale_m) return "length scale";
   return {};

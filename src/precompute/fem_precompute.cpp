@@ -173,7 +173,10 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
 
   std::ostringstream details;
   details << fem_discretisation(opt.element) << ": " << rep.tet_nodes << " nodes, " << rep.tets << " tets (TetGen q"
-          << opt.tet.max_radius_edge_ratio << (setup.tets.quadratic() ? " o2" : "") << "); CHOLMOD supernodal LLT";
+          << opt.tet.max_radius_edge_ratio << (setup.tets.quadratic() ? " o2" : "") << ", max volume ";
+  if (opt.tet.max_volume > 0) details << opt.tet.max_volume << " m^3";
+  else details << (opt.tet.max_volume == 0 ? "from the surface spacing" : "none");
+  details << "); CHOLMOD supernodal LLT";
   stamp_provenance(model, "fem", opt.source, details.str());
   // Maxwell-Betti: Xi D_a^-1 = D_a^-1 F^T K_ff^-1 F D_a^-1 is symmetric (F: hat loads)
   model.reciprocal_gf = true;

@@ -144,6 +144,18 @@ TEST(Sharding, MismatchedShardsAreNamed) {
   out = sh(kPre + " --poisson 0.3 --columns 0:10 --output " + a, &st);
   EXPECT_EQ(st, 1);
   EXPECT_NE(out.find("partial model of another problem (different material"), std::string::npos) << out;
+  // another interior density is another volume mesh: its columns must not be mixed in
+  std::remove(b.c_str());
+  sh(kPre + " --max-volume 1e-8 --columns 10:20 --output " + b);
+  out = sh(std::string(DGF_GF_MERGE) + " " + c + " " + a + " " + b, &st);
+  EXPECT_EQ(st, 1);
+  EXPECT_NE(out.find("different volume mesh (490 nodes"), std::string::npos) << out;
+  out = sh(kPre + " --max-volume 1e-8 --columns 0:10 --output " + a, &st);
+  EXPECT_EQ(st, 1);
+  EXPECT_NE(out.find("partial model of another problem (different volume mesh"), std::string::npos) << out;
+  out = sh(kPre + " --quality 1.3 --columns 0:10 --output " + a, &st);
+  EXPECT_EQ(st, 1);
+  EXPECT_NE(out.find("different volume mesh"), std::string::npos) << out;
   for (const auto& p : {a, b, c}) std::remove(p.c_str());
 }
 
