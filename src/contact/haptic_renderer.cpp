@@ -25,6 +25,13 @@ HapticRenderer::HapticRenderer(const HapticRenderOptions& o) : opt_(o) {
   safety_.fill(HapticSafetyFilter(o.safety));
 }
 
+void HapticRenderer::set_max_extrapolation(double m) {
+  HapticRenderOptions o = opt_;
+  o.max_extrapolation = m;
+  validate(o);
+  opt_.max_extrapolation = m;
+}
+
 void render_haptic_buffer_clamped(const HapticBuffer& b, const Eigen::Vector3d* p, double r,
                                   Eigen::Vector3d* force, Eigen::Vector3d* torque) {
   std::array<Eigen::Vector3d, kMaxHapticTools> q;

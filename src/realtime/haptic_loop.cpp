@@ -16,7 +16,15 @@ HapticLoop::HapticLoop(double rate_hz, const HapticRenderOptions& options, Publi
   if (!(rate_hz > 0 && rate_hz <= 20000))
     throw std::invalid_argument("haptic rate must be in (0, 20000] Hz, got " + std::to_string(rate_hz));
   validate(options);
+  max_extrapolation_.store(options.max_extrapolation);
   for (auto& s : stale_) s.store(true);
+}
+
+void HapticLoop::set_max_extrapolation(double m) {
+  HapticRenderOptions o = options_;
+  o.max_extrapolation = m;
+  validate(o);  // here, not in the realtime step
+  max_extrapolation_.store(m, std::memory_order_relaxed);
 }
 
 void HapticLoop::start() {
@@ -70,6 +78,8 @@ void HapticLoop::step(long long now_ns, double dt) {
     age_[t] = pose_[t].valid ? 1e-9 * static_cast<double>(now_ns - pose_[t].received_ns)
                              : std::numeric_limits<double>::infinity();
   }
+  const double clamp = max_extrapolation_.load(std::memory_order_relaxed);
+  if (clamp != renderer_.options().max_extrapolation) renderer_.set_max_extrapolation(clamp);  // validated when set
   // the first step after a stall must not look like one long hold
   renderer_.step(buf_, p_.data(), age_.data(), std::min(dt, 20.0 / rate_), f_.data(), tau_.data());
   long limited = 0;
@@ -137,7 +147,7 @@ void HapticLoop::diagnostics(std::vector<std::pair<std::string, std::string>>& v
   kv("haptic realtime priority", rt_prio_ ? "SCHED_FIFO" : "normal (no privilege)");
   kv("haptic max force [N]", num(options_.safety.max_force));
   kv("haptic max force rate [N/s]", num(options_.safety.max_force_rate));
-  kv("haptic max extrapolation [m]", num(options_.max_extrapolation));
+  kv("haptic max extrapolation [m]", num(max_extrapolation()));
   kv("haptic passivity controller", options_.safety.passivity ? "on" : "off");
   kv("haptic steps limited (force, rate or passivity)", std::to_string(limited()));
   kv("haptic energy dissipated by the passivity controller [J]", num(dissipated()));

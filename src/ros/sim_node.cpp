@@ -104,15 +104,20 @@ DeformableSimNode::~DeformableSimNode() {
 
 // Loads and swaps in a model; on failure nothing changes and `err` says why.
 bool DeformableSimNode::load(const std::string& path, std::string& err) {
+  bool loaded = false;
   try {
     const std::string warning = sim_->load_model(path);
     if (!warning.empty()) ROS_WARN("deformable_sim: %s", warning.c_str());
+    loaded = true;
   } catch (const std::exception& e) {
     err = e.what();
-    return false;
   }
+  // the extrapolation clamp of the model in use (about its mean edge), loaded or kept
+  params_.haptic.max_extrapolation = sim_->haptic_extrapolation_m(params_.max_extrapolation);
+  if (!loaded) return false;
   model_path_ = path;
   surface_dirty_ = true;
+  if (haptic_) haptic_->set_max_extrapolation(params_.haptic.max_extrapolation);
   if (haptic_) haptic_->set_buffer(sim_->haptic_buffer());  // no stale forces from the old model
   return true;
 }
@@ -130,7 +135,6 @@ void DeformableSimNode::start_tools() {
   if (params_.tools.empty()) return;
   const size_t nt = params_.tools.size();
   tf_stamp_.assign(nt, ros::Time());
-  params_.haptic.max_extrapolation = sim_->haptic_extrapolation_m(params_.max_extrapolation);
   if (params_.haptic_rate > 0)
     haptic_ = std::make_unique<HapticLoop>(params_.haptic_rate, params_.haptic, [this](const HapticOutput& o) { publish_haptic(o); });
   if (params_.broadcast_tool_frames) tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "deformable_gf/realtime/haptic_loop.h"
@@ -140,4 +142,29 @@ TEST(HapticLoopStep, NoBufferYetMeansNoForce) {
   EXPECT_EQ(c.out[0].num_tools, 0);
   EXPECT_THROW(HapticLoop(0, no_limits(), c.publish()), std::invalid_argument);
   EXPECT_THROW(HapticLoop(30000, no_limits(), c.publish()), std::invalid_argument);
+}
+
+// A model of another size is loaded while the loop runs: the extrapolation clamp follows
+// it from the next step, so a far pose is extrapolated only to the new bound.
+TEST(HapticLoopStep, TheExtrapolationClampFollowsTheLoadedModel) {
+  Collected c;
+  HapticLoop loop(1000, no_limits(), c.publish());  // clamp 10 mm
+  const HapticBuffer b = pressed_buffer();
+  loop.set_buffer(b);
+  const Eigen::Vector3d p(0, 0, -0.02);  // 20 mm below the solve point
+  auto force_z = [&](long long t) {
+    loop.set_pose(0, pose_at(p), t);
+    loop.step(t, 0.001);
+    loop.drain_once();
+    return c.out.back().force[0].z();
+  };
+  // f = f0 - K (q - p0), q the pose clamped to the bound: 1 N + 1000 N/m * bound
+  EXPECT_NEAR(force_z(kMs), 1 + 1000 * 0.01, 1e-9);
+  loop.set_max_extrapolation(0.002);
+  EXPECT_EQ(loop.max_extrapolation(), 0.002);
+  EXPECT_NEAR(force_z(2 * kMs), 1 + 1000 * 0.002, 1e-9);
+  EXPECT_THROW(loop.set_max_extrapolation(0), std::invalid_argument);
+  EXPECT_THROW(loop.set_max_extrapolation(std::nan("")), std::invalid_argument);
+  EXPECT_EQ(loop.max_extrapolation(), 0.002);  // a refused value changes nothing
+  EXPECT_NEAR(force_z(3 * kMs), 1 + 1000 * 0.002, 1e-9);
 }

@@ -44,6 +44,9 @@ class HapticRenderer {
   bool stale(int tool) const { return stale_[tool]; }
   const HapticSafetyFilter& safety(int tool) const { return safety_[tool]; }
   const HapticRenderOptions& options() const { return opt_; }
+  /// A new extrapolation clamp [m] (a model of another size was loaded); throws
+  /// std::invalid_argument unless positive and finite.
+  void set_max_extrapolation(double m);
 
  private:
   HapticRenderOptions opt_;

@@ -52,6 +52,11 @@ class HapticLoop {
   void start();
   void stop();
   void set_buffer(const HapticBuffer& b) { buffer_.write(b); }
+  /// The extrapolation clamp [m] from the next step on: the node sets it from each model
+  /// it loads (about one mean edge), so a smaller object is not extrapolated as far as the
+  /// one the loop started with. Throws std::invalid_argument unless positive and finite.
+  void set_max_extrapolation(double m);
+  double max_extrapolation() const { return max_extrapolation_.load(std::memory_order_relaxed); }
   /// One writer per tool (its pose source). Stamps the pose with its arrival time: a
   /// tool whose last pose is older than the options' pose_timeout is stale.
   void set_pose(int tool, ToolPose pose) {
@@ -99,6 +104,7 @@ class HapticLoop {
   std::atomic<bool> running_{false};
   std::atomic<long> overruns_{0}, dropped_{0}, limited_{0};
   std::atomic<double> dissipated_{0};
+  std::atomic<double> max_extrapolation_;
   std::array<std::atomic<bool>, kMaxHapticTools> stale_{};
   std::mutex wake_mutex_;
   std::condition_variable wake_;
