@@ -25,6 +25,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 const char* element_order_name(ElementOrder order) { return order == ElementOrder::Quadratic ? "quadratic" : "linear"; }
 
+InteriorSizing parse_interior_sizing(const std::string& name) {
+  if (name == "default") return InteriorSizing::Default;
+  if (name == "uniform") return InteriorSizing::Uniform;
+  if (name == "graded") return InteriorSizing::Graded;
+  throw std::invalid_argument("interior sizing must be default, uniform or graded, got '" + name + "'");
+}
+
 ElementOrder parse_element_order(const std::string& name) {
   if (name == "linear") return ElementOrder::Linear;
   if (name == "quadratic") return ElementOrder::Quadratic;
@@ -42,9 +49,10 @@ FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions&
   FemSetup s;
   const TriangleMesh unit = unit_surface(surface_m, &s.length_scale_m);
   TetOptions tet_unit = tet;
+  for (double& h : tet_unit.surface_sizes) h /= s.length_scale_m;
   if (tet.max_volume > 0) {
     tet_unit.max_volume = tet.max_volume / std::pow(s.length_scale_m, 3);
-  } else if (tet.max_volume == 0) {
+  } else if (tet.max_volume == 0 && tet.surface_sizes.empty()) {
     // Default interior resolution: a regular tetrahedron on the mean surface edge,
     // so the volume mesh is as fine inside as on the surface.
     double edge = 0;
@@ -79,6 +87,14 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   FemReport& rep = report ? *report : local_report;
   TetOptions tet = opt.tet;
   tet.second_order = opt.element == ElementOrder::Quadratic;
+  const bool subset = !opt.columns.vertices.empty() && opt.columns.vertices.size() + fixed.size() < static_cast<size_t>(n);
+  const bool graded = opt.interior == InteriorSizing::Graded ||
+                      (opt.interior == InteriorSizing::Default && subset && tet.max_volume == 0);
+  if (graded) {
+    if (opt.columns.vertices.empty())
+      throw std::invalid_argument("a graded interior grades away from the contactable vertices: give a contactable subset");
+    tet.surface_sizes = graded_interior_sizes(surface_m, opt.columns.vertices);
+  }
   FemSetup setup = prepare_fem(surface_m, nu, tet, &rep, &fixed);
 
   // the (snapped) unit surface TetGen meshed: its first n nodes
@@ -175,7 +191,8 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   details << fem_discretisation(opt.element) << ": " << rep.tet_nodes << " nodes, " << rep.tets << " tets (TetGen q"
           << opt.tet.max_radius_edge_ratio << (setup.tets.quadratic() ? " o2" : "") << ", max volume ";
   if (opt.tet.max_volume > 0) details << opt.tet.max_volume << " m^3";
-  else details << (opt.tet.max_volume == 0 ? "from the surface spacing" : "none");
+  else details << (opt.tet.max_volume != 0 ? "none" : graded ? "none" : "from the surface spacing");
+  if (graded) details << ", graded from the contactable vertices";
   details << "); CHOLMOD supernodal LLT";
   stamp_provenance(model, "fem", opt.source, details.str());
   // Maxwell-Betti: Xi D_a^-1 = D_a^-1 F^T K_ff^-1 F D_a^-1 is symmetric (F: hat loads)

@@ -6,7 +6,9 @@
 #include <tetgen.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -16,13 +18,19 @@ namespace deformable_gf {
 
 namespace {
 
-// The surface as a TetGen PLC: one triangle facet per face.
-void fill_plc(const TriangleMesh& surface, tetgenio& in) {
+// The surface as a TetGen PLC: one triangle facet per face; `sizes` (one per vertex, or
+// none) as its isotropic point metric for -m.
+void fill_plc(const TriangleMesh& surface, tetgenio& in, const std::vector<double>& sizes = {}) {
   in.firstnumber = 0;
   in.numberofpoints = surface.num_vertices();
   in.pointlist = new REAL[3 * in.numberofpoints];
   for (int i = 0; i < surface.num_vertices(); ++i)
     for (int k = 0; k < 3; ++k) in.pointlist[3 * i + k] = surface.vertices(k, i);
+  if (!sizes.empty()) {
+    in.numberofpointmtrs = 1;
+    in.pointmtrlist = new REAL[in.numberofpoints];
+    std::copy(sizes.begin(), sizes.end(), in.pointmtrlist);
+  }
   in.numberoffacets = surface.num_faces();
   in.facetlist = new tetgenio::facet[in.numberoffacets];
   in.facetmarkerlist = nullptr;
@@ -64,12 +72,13 @@ void get(const std::vector<char>& b, size_t& at, T* p, size_t n) {
 // Runs tetrahedralize() with `switches` in a child process (see child_process.h: Debian's
 // libtet crashes on its own error path), so every TetGen failure becomes an error that
 // names TetGen's code or, if it crashed, quotes what TetGen printed.
-TetgenOut run_tetgen(const TriangleMesh& surface, const std::string& switches, const char* what) {
+TetgenOut run_tetgen(const TriangleMesh& surface, const std::string& switches, const char* what,
+                     const std::vector<double>& sizes = {}) {
   std::vector<char> bytes;
   try {
     bytes = run_in_child([&] {
       tetgenio in, out;
-      fill_plc(surface, in);
+      fill_plc(surface, in, sizes);
       std::string sw = switches;
       try {
         tetrahedralize(&sw[0], &in, &out);
@@ -151,6 +160,37 @@ std::string find_self_intersections(const TriangleMesh& surface) {
   return m.str();
 }
 
+std::vector<double> graded_interior_sizes(const TriangleMesh& surface, const std::vector<int>& region,
+                                          double grading) {
+  const int n = surface.num_vertices();
+  if (region.empty()) throw std::invalid_argument("graded interior: the region is empty");
+  if (!(grading > 0 && std::isfinite(grading)))
+    throw std::invalid_argument("graded interior: the grading must be a positive number");
+  std::vector<char> in(n, 0);
+  for (int v : region) {
+    if (v < 0 || v >= n) throw std::invalid_argument("graded interior: vertex " + std::to_string(v) + " is not on the surface");
+    in[v] = 1;
+  }
+  double sum = 0;
+  long count = 0;
+  for (int f = 0; f < surface.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = surface.faces(k, f), b = surface.faces((k + 1) % 3, f);
+      if (in[a] || in[b]) sum += (surface.vertices.col(a) - surface.vertices.col(b)).norm(), ++count;
+    }
+  // TetGen's sizing meets the uniform default's accuracy at the contact with 0.6 of the
+  // region's edge length there (measured in test_fem_graded.cpp)
+  const double h0 = 0.6 * sum / std::max(count, 1L);
+  const double cap = std::max(h0, 0.25 * (surface.vertices.rowwise().maxCoeff() - surface.vertices.rowwise().minCoeff()).maxCoeff());
+  std::vector<double> sizes(n);
+  for (int i = 0; i < n; ++i) {
+    double d = std::numeric_limits<double>::infinity();
+    for (int v : region) d = std::min(d, (surface.vertices.col(i) - surface.vertices.col(v)).norm());
+    sizes[i] = std::min(cap, h0 + grading * d);
+  }
+  return sizes;
+}
+
 TetMesh tetrahedralize_surface(const TriangleMesh& surface, const TetOptions& options) {
   const std::string problem = check_closed_manifold(surface);
   if (!problem.empty())
@@ -160,11 +200,22 @@ TetMesh tetrahedralize_surface(const TriangleMesh& surface, const TetOptions& op
   if (!crossing.empty())
     throw std::runtime_error("cannot tetrahedralise: the surface self-intersects (TetGen -d): " + crossing);
 
+  const std::vector<double>& sizes = options.surface_sizes;
+  if (!sizes.empty()) {
+    if (sizes.size() != static_cast<size_t>(surface.num_vertices()))
+      throw std::invalid_argument("tetrahedralise: " + std::to_string(sizes.size()) + " surface sizes for " +
+                                  std::to_string(surface.num_vertices()) + " vertices");
+    for (size_t i = 0; i < sizes.size(); ++i)
+      if (!(std::isfinite(sizes[i]) && sizes[i] > 0))
+        throw std::invalid_argument("tetrahedralise: the size at surface vertex " + std::to_string(i) +
+                                    " is not a positive number");
+  }
   std::ostringstream sw;
   sw << "pYQq" << options.max_radius_edge_ratio;
   if (options.max_volume > 0) sw << "a" << options.max_volume;
+  if (!sizes.empty()) sw << "m";
   if (options.second_order) sw << "o2";
-  const TetgenOut out = run_tetgen(surface, sw.str(), "tetrahedralising the surface");
+  const TetgenOut out = run_tetgen(surface, sw.str(), "tetrahedralising the surface", sizes);
   const int expected_corners = options.second_order ? 10 : 4;
   if (out.corners != expected_corners)
     throw std::runtime_error("TetGen returned " + std::to_string(out.corners) + " nodes per tetrahedron, expected " +

@@ -55,6 +55,10 @@ Material and discretisation
   --quality Q           TetGen radius-edge bound (default 1.5; fem only)
   --max-volume V        TetGen maximum tetrahedron volume in m^3 (default: a regular
                         tetrahedron on the mean surface edge; negative: no bound)
+  --interior default|uniform|graded  fem interior sizing: uniform (the --max-volume
+                        bound everywhere) or graded (TetGen sizing: the contactable
+                        vertices' spacing at them, coarser with distance); default:
+                        graded with a contactable subset and no --max-volume, else uniform
   --precision P         GF storage: float32 (default) or float64
   --block-vertices K    free vertices (3K columns) solved and checkpointed together
                         (default 32); with the factorization, the memory bound
@@ -91,7 +95,7 @@ int main(int argc, char** argv) {
                             "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below",
                             "--contactable-vertices", "--columns", "--shard", "--block-vertices", "--poisson",
                             "--quality", "--max-volume", "--precision", "--output", "--hierarchical-level",
-                            "--element"});
+                            "--element", "--interior"});
     if (args.count("--help") || argc == 1) {
       std::cout << kUsage;
       return args.count("--help") ? 0 : 2;
@@ -226,14 +230,16 @@ int main(int argc, char** argv) {
     };
     const std::string method = args.count("--method") ? args["--method"] : "fem";
     if (method != "fem" && method != "bem") throw std::invalid_argument("--method must be fem or bem");
-    if (method == "bem" && (args.count("--quality") || args.count("--max-volume") || args.count("--element")))
-      throw std::invalid_argument("--quality, --max-volume and --element set the tetrahedral mesh: fem only");
+    if (method == "bem" && (args.count("--quality") || args.count("--max-volume") || args.count("--element") ||
+                            args.count("--interior")))
+      throw std::invalid_argument("--quality, --max-volume, --element and --interior set the tetrahedral mesh: fem only");
     FemOptions opt;
     opt.source = source;
     const double nu = args.count("--poisson") ? cli::to_double("--poisson", args["--poisson"]) : 0.4;
     if (args.count("--quality")) opt.tet.max_radius_edge_ratio = cli::to_double("--quality", args["--quality"]);
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
     if (args.count("--element")) opt.element = parse_element_order(args["--element"]);
+    if (args.count("--interior")) opt.interior = parse_interior_sizing(args["--interior"]);
     opt.precision = precision;
     opt.columns = plan;
     opt.fixed_columns = fixed_columns;

@@ -42,6 +42,10 @@ ElementOrder parse_element_order(const std::string& name);
 /// discretisation are refused by it (io/model_checkpoint.h).
 std::string fem_discretisation(ElementOrder order);
 
+enum class InteriorSizing { Default, Uniform, Graded };
+/// "default", "uniform", "graded"; std::invalid_argument otherwise.
+InteriorSizing parse_interior_sizing(const std::string& name);
+
 struct FemOptions {
   /// Volume-mesh quality / size. max_volume is in m^3 here: 0 (default) picks a regular
   /// tetrahedron on the mean surface edge length; negative: no size bound.
@@ -50,6 +54,11 @@ struct FemOptions {
   /// Linear (4-node) tets lock in bending: thin features come out too stiff. Quadratic
   /// (10-node) tets on the same mesh (TetGen -o2) do not, at several times the nodes.
   ElementOrder element = ElementOrder::Linear;
+  /// Interior sizing. Graded: TetGen's sizing function (TetOptions::surface_sizes from
+  /// graded_interior_sizes) fine at the contactable vertices, coarser with distance from
+  /// them, in place of the default uniform bound. Default: graded when a contactable
+  /// subset is given (columns.vertices) and tet.max_volume is 0, otherwise uniform.
+  InteriorSizing interior = InteriorSizing::Default;
   GFPrecision precision = GFPrecision::Float32; ///< GF storage
   int block_columns = 96;                       ///< right-hand sides solved together (rounded to whole vertices)
   ColumnPlan columns;                           ///< subset / shard / resume / streaming (all columns in memory by default)

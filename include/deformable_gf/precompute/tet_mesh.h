@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "deformable_gf/mesh/triangle_mesh.h"
 
@@ -26,7 +27,18 @@ struct TetOptions {
   double max_radius_edge_ratio = 1.5;  ///< TetGen -q quality bound
   double max_volume = 0;               ///< TetGen -a bound in mesh units^3; <= 0: none
   bool second_order = false;           ///< TetGen -o2: a midside node on every edge (TetMesh::midsides)
+  /// Target edge length at each surface vertex (mesh units; TetGen -m, a sizing function
+  /// interpolated into the interior), e.g. graded_interior_sizes. Empty: none.
+  std::vector<double> surface_sizes;
 };
+
+/// Sizes for TetOptions::surface_sizes that grade the volume mesh away from `region`
+/// (surface vertex ids, e.g. the contactable ones): h0 = 0.6 of the region's mean edge
+/// length at its vertices, growing as h0 + grading * (distance to the nearest region vertex),
+/// capped at a quarter of the surface's largest extent. Throws std::invalid_argument for
+/// an empty region, an id out of range or a grading that is not positive.
+std::vector<double> graded_interior_sizes(const TriangleMesh& surface, const std::vector<int>& region,
+                                          double grading = 0.2);
 
 /// What TetGen's error code (the int it throws) means.
 std::string tetgen_reason(int code);
