@@ -92,6 +92,9 @@ add_library(deformable_gf_core
 target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DIRS}
   PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(deformable_gf_core PRIVATE DEFORMABLE_GF_VERSION="${PROJECT_VERSION}")
+# Spectra (header-only): Lanczos estimates of extreme eigenvalues (multires/definite_compression)
+find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsSolver.h REQUIRED)
+target_include_directories(deformable_gf_core PRIVATE ${SPECTRA_INCLUDE_DIR})
 find_package(LAPACK REQUIRED)
 target_link_libraries(deformable_gf_core PRIVATE ${HDF5_C_LIBRARIES} assimp OpenSSL::Crypto ZLIB::ZLIB yaml-cpp ${LAPACK_LIBRARIES} ${CMAKE_DL_LIBS})
 

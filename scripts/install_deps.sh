@@ -34,6 +34,8 @@ PKGS=(
   openmpi-bin libopenmpi-dev
   # optimised BLAS/LAPACK (Debian alternatives then point libblas.so.3 at OpenBLAS)
   libopenblas-dev
+  # Lanczos eigenvalue estimates of compliances too large for dense eigenvalues (header-only)
+  libspectra-dev
   # tests and benchmarks
   libgtest-dev googletest libbenchmark-dev
   # the independent quadratic-tetrahedron FEM reference (test/data/make_ccx_reference.py)

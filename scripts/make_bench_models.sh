@@ -41,8 +41,16 @@ done
 # in the simulation (bench_model_memory): the dense file is 3.6 GB of float32 GFs.
 precompute_once bunny10242_fem.h5 "FEM precompute of data/bunny_remeshed_10242.off" \
   --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" "${bunny[@]}" --method fem
-[ -f "${dir}/bunny10242_fem_w05.h5" ] ||
-  "${bin}/gf_compress" --epsilon 0.05 --basis linear "${dir}/bunny10242_fem.h5" "${dir}/bunny10242_fem_w05.h5"
+# Thresholding makes its compliance indefinite; gf_compress repairs that (Lanczos estimate,
+# dense Cholesky certificate: 5.5 GB besides the model). Remade unless a complete model is there
+# whose health check (gf_info --check) passes, which a compression without the repair fails.
+w05="${dir}/bunny10242_fem_w05.h5"
+if [ -f "${w05}" ] && "${bin}/gf_info" --check "${w05}" > /dev/null 2>&1; then
+  echo "== ${w05}: present"
+else
+  echo "== ${w05}: gf_compress of bunny10242_fem.h5, eps 0.05, kept definite"
+  "${bin}/gf_compress" --epsilon 0.05 --basis linear "${dir}/bunny10242_fem.h5" "${w05}"
+fi
 # a base gf_remesh fits with 4 levels: 120 faces (4.2% Hausdorff; with 80 or 96 the fit misses the default --max-hausdorff)
 [ -f "${dir}/bunny_remeshed_15362.off" ] ||
   "${bin}/gf_remesh" "${DGF_REPO}/data/bunny.off" "${dir}/bunny_remeshed_15362.off" --base-faces 120 --levels 4

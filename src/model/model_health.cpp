@@ -87,14 +87,6 @@ Eigen::VectorXd symmetric_eigen(Eigen::MatrixXd& a, Eigen::MatrixXd* z) {
   return w;
 }
 
-bool cholesky_succeeds(Eigen::MatrixXd& a) {
-  const int n = static_cast<int>(a.rows());
-  int info = 0;
-  const char uplo = 'L';
-  dpotrf_(&uplo, &n, a.data(), &n, &info);
-  return info == 0;
-}
-
 double frobenius_asymmetry(const Eigen::MatrixXd& rows_part, const Eigen::MatrixXd& cols_part_t) {
   const double den = rows_part.norm();
   return den > 0 ? (rows_part - cols_part_t).norm() / den : 0.0;
@@ -200,7 +192,7 @@ ModelHealth model_health(const GFModel& m, const HealthOptions& o) {
       h.eig_size = h.size;
       eig = symmetric_eigen(M, nullptr);
     } else {
-      h.cholesky = cholesky_succeeds(M) ? ModelHealth::Certificate::PositiveDefinite
+      h.cholesky = cholesky_certifies(M) ? ModelHealth::Certificate::PositiveDefinite
                                         : ModelHealth::Certificate::NotPositiveDefinite;
       M.resize(0, 0);
       eig = subset_eigen();
@@ -293,6 +285,15 @@ IndefinitePolicy parse_indefinite_policy(const std::string& name) {
 Eigen::MatrixXd compliance_block(const GFModel& m, const std::vector<int>& vertices) {
   const std::vector<Eigen::Index> S = scalar_indices(set_positions(m, vertices));
   return compliance(m, S, S);
+}
+
+bool cholesky_certifies(Eigen::MatrixXd& a) {
+  if (a.rows() != a.cols()) throw std::invalid_argument("cholesky_certifies: the matrix is not square");
+  const int n = static_cast<int>(a.rows());
+  int info = 0;
+  const char uplo = 'L';
+  dpotrf_(&uplo, &n, a.data(), &n, &info);
+  return info == 0;
 }
 
 Eigen::VectorXd symmetric_part_eigenvalues(Eigen::MatrixXd a) {

@@ -1,6 +1,9 @@
 #include "deformable_gf/multires/definite_compression.h"
 
-#include <memory>
+#include <Spectra/SymEigsSolver.h>
+
+#include <algorithm>
+#include <chrono>
 #include <stdexcept>
 
 #include "deformable_gf/model/model_health.h"
@@ -8,10 +11,53 @@
 namespace deformable_gf {
 namespace {
 
-// Smallest eigenvalue of D^-1/2 sym(M) D^-1/2.
-double scaled_min(const Eigen::MatrixXd& M, const Eigen::VectorXd& d) {
-  const Eigen::VectorXd s = d.cwiseSqrt().cwiseInverse();
-  return symmetric_part_eigenvalues(s.asDiagonal() * M * s.asDiagonal())(0);
+// D^-1/2 sym(A) D^-1/2 in place (both triangles), s = D^-1/2.
+void scale_symmetrise(Eigen::MatrixXd& A, const Eigen::VectorXd& s) {
+  for (Eigen::Index j = 0; j < A.cols(); ++j) {
+    for (Eigen::Index i = j + 1; i < A.rows(); ++i) A(i, j) = A(j, i) = 0.5 * (A(i, j) + A(j, i)) * s(i) * s(j);
+    A(j, j) *= s(j) * s(j);
+  }
+}
+
+// The compliance M = Xi_SS D_a^-1 that the wavelet columns `pp` stand for, on the free
+// positions `pos`, into A (3|pos| square): decompressed 64 column vertices at a time, so
+// A is the only dense copy.
+void compressed_compliance(const GFModel& m, const WaveletRowSpace& rows, const SparseBlockColumns& pp,
+                           const std::vector<int>& pos, Eigen::MatrixXd& A) {
+  const Eigen::Index n = 3 * static_cast<Eigen::Index>(pos.size());
+  A.resize(n, n);
+  constexpr size_t kChunk = 64;
+  for (size_t b = 0; b < pos.size(); b += kChunk) {
+    const std::vector<int> chunk(pos.begin() + b, pos.begin() + std::min(pos.size(), b + kChunk));
+    const Eigen::MatrixXd cols = decompress(pp, rows, chunk);  // rows in free order
+    for (size_t c = 0; c < chunk.size(); ++c) {
+      const double a = m.areas(m.free[chunk[c]]);
+      for (size_t r = 0; r < pos.size(); ++r)
+        A.block<3, 3>(3 * r, 3 * (b + c)) = cols.block<3, 3>(3 * pos[r], 3 * c) / a;
+    }
+  }
+}
+
+// Spectra's solver, with its smallest Ritz value readable when it did not converge.
+class SmallestRitz : public Spectra::SymEigsSolver<Spectra::DenseSymMatProd<double>> {
+ public:
+  using SymEigsSolver::SymEigsSolver;
+  double smallest() const { return m_ritz_val.head(m_nev).minCoeff(); }
+};
+
+// Lanczos estimate of the smallest eigenvalue of the symmetric A (lower triangle read):
+// a Ritz value, so never below the true one. Relative accuracy 1e-3 is ample: the
+// target the shift aims at is a fraction of the unit diagonal, and the Cholesky
+// certificate, not the estimate, decides.
+double lanczos_min(const Eigen::MatrixXd& A, DefiniteCompression& out) {
+  Spectra::DenseSymMatProd<double> op(A);
+  const Eigen::Index nev = 2, ncv = std::min<Eigen::Index>(A.rows(), 40);
+  SmallestRitz eigs(op, nev, ncv);
+  eigs.init();  // Spectra's fixed-seed start vector: reproducible
+  eigs.compute(Spectra::SortRule::SmallestAlge, 1000, 1e-3, Spectra::SortRule::SmallestAlge);
+  out.products += eigs.num_operations();
+  out.converged = out.converged && eigs.info() == Spectra::CompInfo::Successful;
+  return eigs.smallest();
 }
 
 // w.pp with `add` (3 x 3|free|: per free position f the 3x3 block added at its own
@@ -44,48 +90,94 @@ SparseBlockColumns with_own_blocks(const WaveletRowSpace& rows, const SparseBloc
   return out;
 }
 
+// The thresholded columns `pp` with every contactable vertex softened by `shift` of its
+// own compliance d: Xi = M D_a, so the own block's diagonal gains shift d a_j.
+SparseBlockColumns softened(const GFModel& m, const WaveletRowSpace& rows, const SparseBlockColumns& pp,
+                            const std::vector<int>& pos, const Eigen::VectorXd& d, double shift) {
+  std::vector<Eigen::Matrix3d> add(m.free.size(), Eigen::Matrix3d::Zero());
+  for (size_t c = 0; c < pos.size(); ++c)
+    add[pos[c]] = (shift * m.areas(m.free[pos[c]]) * d.segment<3>(3 * c)).asDiagonal();
+  return with_own_blocks(rows, pp, add);
+}
+
 }  // namespace
 
+const char* method_name(DefiniteCompression::Method m) {
+  return m == DefiniteCompression::Method::Exact ? "exact eigenvalues" : "Lanczos estimate";
+}
+
 DefiniteCompression keep_compression_definite(const GFModel& dense, const SubdivisionHierarchy& h, WaveletGF& w,
-                                              double relative_target, Eigen::Index eigen_limit) {
+                                              double relative_target, Eigen::Index eigen_limit,
+                                              Eigen::Index certificate_limit, int max_attempts) {
   if (!(relative_target > 0 && relative_target < 1))
     throw std::invalid_argument("keep_compression_definite: the relative target must be in (0, 1)");
+  if (max_attempts < 1) throw std::invalid_argument("keep_compression_definite: max_attempts must be at least 1");
   if (w.pp.cols() != static_cast<int>(dense.free.size()))
     throw std::invalid_argument("keep_compression_definite: the wavelet GFs are not of this model");
   DefiniteCompression out;
   const std::vector<int> pos = dense.column_positions();
-  if (3 * static_cast<Eigen::Index>(pos.size()) > eigen_limit) {
-    out.why = "the contactable set (" + std::to_string(3 * pos.size()) + " scalars) is above the eigenvalue limit " +
-              std::to_string(eigen_limit);
+  out.size = 3 * static_cast<Eigen::Index>(pos.size());
+  if (out.size > certificate_limit) {
+    out.why = "the contactable set (" + std::to_string(out.size) + " scalars) is above the certificate limit " +
+              std::to_string(certificate_limit);
     return out;
   }
-  const Eigen::MatrixXd M0 = compliance_block(dense);
-  const Eigen::VectorXd d = M0.diagonal();
+  const bool exact = out.size <= eigen_limit;
+  out.method = exact ? DefiniteCompression::Method::Exact : DefiniteCompression::Method::Lanczos;
+  auto smallest = [&](const Eigen::MatrixXd& A) { return exact ? symmetric_part_eigenvalues(A)(0) : lanczos_min(A, out); };
+  Eigen::MatrixXd A = compliance_block(dense);  // the one dense buffer, reused below
+  const Eigen::VectorXd d = A.diagonal();
   if (!(d.minCoeff() > 0)) {
     out.why = "the uncompressed model is itself indefinite (a non-positive own compliance)";
     return out;
   }
-  out.input_min = scaled_min(M0, d);
+  const Eigen::VectorXd s = d.cwiseSqrt().cwiseInverse();
+  scale_symmetrise(A, s);
+  out.input_min = smallest(A);
   if (!(out.input_min > 0)) {
     out.why = "the uncompressed model is itself indefinite";
     return out;
   }
-  auto compressed = [&] { return compliance_block(with_wavelet_gf(dense, h, std::make_shared<const WaveletGF>(w))); };
-  out.checked = true;
-  out.compressed_min = out.after_min = scaled_min(compressed(), d);
-  const double target = std::min(out.input_min, relative_target);
-  if (out.compressed_min >= target) return out;
-  out.shift = target - out.compressed_min;
-  std::vector<Eigen::Matrix3d> add(dense.free.size(), Eigen::Matrix3d::Zero());
-  for (size_t c = 0; c < pos.size(); ++c) {  // Xi = M D_a: the own block's diagonal, delta D a_j
-    const double a = dense.areas(dense.free[pos[c]]);
-    add[pos[c]] = (out.shift * a * d.segment<3>(3 * c)).asDiagonal();
-  }
   // the row space's natural order is free_index, so column f's own block row is f
   const WaveletRowSpace rows(h, w.domains_pp, dense.free_index, dense.areas, w.options.wavelet);
-  w.pp = with_own_blocks(rows, w.pp, add);
-  out.after_min = scaled_min(compressed(), d);
-  return out;
+  auto fill = [&](const SparseBlockColumns& pp) {
+    compressed_compliance(dense, rows, pp, pos, A);
+    scale_symmetrise(A, s);
+  };
+  out.checked = true;
+  fill(w.pp);
+  out.compressed_min = out.after_min = smallest(A);
+  const double target = std::min(out.input_min, relative_target);
+  out.shift = out.compressed_min >= target ? 0 : target - out.compressed_min;
+  if (exact) {
+    if (out.shift == 0) return out;
+    w.pp = softened(dense, rows, w.pp, pos, d, out.shift);
+    fill(w.pp);
+    out.after_min = smallest(A);
+    return out;
+  }
+  // Lanczos: the estimate chooses delta, a Cholesky factorisation of what is stored certifies it
+  const SparseBlockColumns thresholded = w.pp;
+  for (out.cholesky_attempts = 1;; ++out.cholesky_attempts) {
+    if (out.shift > 0) {  // (always from the second attempt on)
+      w.pp = softened(dense, rows, thresholded, pos, d, out.shift);
+      fill(w.pp);
+    }
+    out.after_min = out.compressed_min + out.shift;
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool definite = cholesky_certifies(A);
+    out.certificate_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (definite) return out;
+    if (out.cholesky_attempts == max_attempts) {
+      w.pp = thresholded;
+      throw std::runtime_error(
+          "keep_compression_definite: the compressed compliance (" + std::to_string(out.size) +
+          " scalars) is still not positive definite (Cholesky fails) after softening every contactable vertex by " +
+          std::to_string(out.shift) + " of its own compliance (" + std::to_string(max_attempts) +
+          " attempts; Lanczos estimate of the smallest scaled eigenvalue " + std::to_string(out.compressed_min) + ")");
+    }
+    out.shift = 2 * out.shift + target;
+  }
 }
 
 }  // namespace deformable_gf

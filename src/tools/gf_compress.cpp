@@ -41,18 +41,26 @@ int main(int argc, char** argv) {
     std::string definite;
     if (!a.count("--allow-indefinite")) {
       const DefiniteCompression d = keep_compression_definite(m, h, *w);
-      char line[320];
+      char line[640];
+      const std::string how = std::string(method_name(d.method)) + " on " + std::to_string(d.size) + " scalars" +
+                              (d.method == DefiniteCompression::Method::Lanczos
+                                   ? ", " + std::to_string(d.products) + " products" + (d.converged ? "" : ", not converged")
+                                   : std::string());
+      char cert[160] = "";
+      if (d.cholesky_attempts > 0)
+        std::snprintf(cert, sizeof(cert), "; certified positive definite by a dense Cholesky factorisation (%d attempt%s, %.1f s)",
+                      d.cholesky_attempts, d.cholesky_attempts == 1 ? "" : "s", d.certificate_seconds);
       if (!d.checked)
         std::snprintf(line, sizeof(line), "definiteness not kept: %s", d.why.c_str());
       else if (d.shift > 0)
         std::snprintf(line, sizeof(line),
                       "thresholding made the compliance indefinite (smallest eigenvalue of the Jacobi-scaled "
-                      "symmetric part %.3g, uncompressed %.3g): every contactable vertex softened by %.3g of its own "
-                      "compliance, smallest now %.3g",
-                      d.compressed_min, d.input_min, d.shift, d.after_min);
+                      "symmetric part %.3g, uncompressed %.3g; %s): every contactable vertex softened by %.3g of its own "
+                      "compliance, smallest now %.3g%s",
+                      d.compressed_min, d.input_min, how.c_str(), d.shift, d.after_min, cert);
       else
         std::snprintf(line, sizeof(line), "compliance definite (smallest eigenvalue of the Jacobi-scaled symmetric "
-                      "part %.3g, uncompressed %.3g)", d.compressed_min, d.input_min);
+                      "part %.3g, uncompressed %.3g; %s)%s", d.compressed_min, d.input_min, how.c_str(), cert);
       definite = std::string("; ") + line;
     }
     const std::vector<int> cols = m.column_positions();

@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "deformable_gf/mesh/default_models.h"
+#include "deformable_gf/model/model_health.h"
 #include "deformable_gf/multires/definite_compression.h"
 #include "fixtures.h"
 
@@ -26,16 +27,27 @@ Eigen::MatrixXd decompressed(const GFModel& m, const SubdivisionHierarchy& h, co
   return with_wavelet_gf(m, h, std::make_shared<const WaveletGF>(w)).xi_pp.to_double();
 }
 
-TEST(DefiniteCompression, RepairsAnIllConditionedModelByTheStatedPointCompliance) {
-  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
-  const SubdivisionHierarchy h = nodule(3);
-  // the nodule made ill-conditioned but definite: M - c I, smallest eigenvalue 1e-5 of the largest
-  GFModel m = *f.model;
+// The nodule made ill-conditioned but definite: M - c I, smallest eigenvalue 1e-5 of the largest.
+GFModel ill_conditioned_nodule() {
+  GFModel m = *test::nodule_fixture(3, GFPrecision::Float64).model;
   Eigen::MatrixXd xi = m.xi_pp.to_double();
   const Eigen::VectorXd ev = sym_eigenvalues(compliance_of(xi, m));
   const double c = ev(0) - 1e-5 * ev(ev.size() - 1);
   for (Eigen::Index j = 0; j < xi.cols(); ++j) xi(j, j) -= c * m.areas(m.free[j / 3]);
   m.xi_pp = GFMatrix(xi, GFPrecision::Float64);
+  return m;
+}
+
+// Smallest eigenvalue of D^-1/2 sym(M) D^-1/2 (D the diagonal of M0), by Eigen.
+double scaled_min(const Eigen::MatrixXd& M, const Eigen::MatrixXd& M0) {
+  const Eigen::VectorXd s = M0.diagonal().cwiseSqrt().cwiseInverse();
+  return sym_eigenvalues(s.asDiagonal() * M * s.asDiagonal())(0);
+}
+
+TEST(DefiniteCompression, RepairsAnIllConditionedModelByTheStatedPointCompliance) {
+  const SubdivisionHierarchy h = nodule(3);
+  const GFModel m = ill_conditioned_nodule();
+  const Eigen::MatrixXd xi = m.xi_pp.to_double();
   const Eigen::MatrixXd M0 = compliance_of(xi, m);
   ASSERT_GT(sym_eigenvalues(M0)(0), 0);
 
@@ -46,6 +58,7 @@ TEST(DefiniteCompression, RepairsAnIllConditionedModelByTheStatedPointCompliance
   ASSERT_LT(sym_eigenvalues(compliance_of(before, m))(0), 0) << "the case must be indefinite after thresholding";
 
   const DefiniteCompression d = keep_compression_definite(m, h, *w);
+  EXPECT_EQ(d.method, DefiniteCompression::Method::Exact);
   ASSERT_TRUE(d.checked) << d.why;
   EXPECT_GT(d.shift, 0);
   EXPECT_LT(d.compressed_min, 0);
@@ -56,9 +69,64 @@ TEST(DefiniteCompression, RepairsAnIllConditionedModelByTheStatedPointCompliance
   for (Eigen::Index j = 0; j < xi.cols(); ++j) expected(j, j) += d.shift * M0(j, j) * m.areas(m.free[j / 3]);
   EXPECT_LT((after - expected).cwiseAbs().maxCoeff(), 1e-5 * xi.cwiseAbs().maxCoeff());
   // the scaled smallest eigenvalue is at the target min(input's, 1e-3)
-  const Eigen::VectorXd s = M0.diagonal().cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd Ms = s.asDiagonal() * compliance_of(after, m) * s.asDiagonal();
-  EXPECT_NEAR(sym_eigenvalues(Ms)(0), std::min(d.input_min, 1e-3), 1e-4);
+  EXPECT_NEAR(scaled_min(compliance_of(after, m), M0), std::min(d.input_min, 1e-3), 1e-4);
+}
+
+// Above the dense-eigenvalue limit (lowered here to a test size): Lanczos estimates pick
+// delta, a Cholesky factorisation certifies it; checked against Eigen's eigenvalues of
+// the decompressed GFs, and the load-time health check (sampled and whole-set) accepts it.
+TEST(DefiniteCompression, AboveTheEigenvalueLimitLanczosChoosesAndCholeskyCertifiesTheShift) {
+  const SubdivisionHierarchy h = nodule(3);
+  const GFModel m = ill_conditioned_nodule();
+  const Eigen::MatrixXd M0 = compliance_of(m.xi_pp.to_double(), m);
+  const Eigen::Index n = M0.rows();
+  const Eigen::Index limit = n / 3;  // the set is above it
+  CompressOptions o;
+  o.epsilon = 0.1;
+  auto w = compress_gf(m, h, o);
+  const double exact_input = scaled_min(M0, M0);
+  const double exact_compressed = scaled_min(compliance_of(decompressed(m, h, *w), m), M0);
+  ASSERT_LT(exact_compressed, 0) << "the case must be indefinite after thresholding";
+
+  const DefiniteCompression d = keep_compression_definite(m, h, *w, 1e-3, limit);
+  ASSERT_TRUE(d.checked) << d.why;
+  EXPECT_EQ(d.method, DefiniteCompression::Method::Lanczos);
+  EXPECT_EQ(d.size, n);
+  EXPECT_GT(d.products, 0);
+  EXPECT_GE(d.cholesky_attempts, 1);
+  // the estimates are Ritz values: not below the exact eigenvalues, and close to them
+  EXPECT_GE(d.input_min, exact_input - 1e-9);
+  EXPECT_NEAR(d.input_min, exact_input, 1e-2 * exact_input);
+  EXPECT_GE(d.compressed_min, exact_compressed - 1e-9);
+  EXPECT_NEAR(d.compressed_min, exact_compressed, 1e-2 * std::abs(exact_compressed));
+  // the shift needed to reach the target exactly, and the one chosen: not grossly larger
+  const double target = std::min(exact_input, 1e-3);
+  const double needed = target - exact_compressed;
+  EXPECT_GT(d.shift, 0);
+  EXPECT_LE(d.shift, needed + 0.1 * target) << "needed " << needed;
+  // certified: the repaired compliance's symmetric part is definite (Eigen, independent of
+  // the LAPACK factorisation), its smallest scaled eigenvalue near the target
+  const Eigen::MatrixXd after = compliance_of(decompressed(m, h, *w), m);
+  const double after_min = scaled_min(after, M0);
+  EXPECT_GT(after_min, 0);
+  EXPECT_NEAR(after_min, exact_compressed + d.shift, 1e-4);  // every scaled eigenvalue rose by delta
+  EXPECT_GT(sym_eigenvalues(after)(0), 0);
+
+  // the load-time check on the repaired model: a sampled principal submatrix (above
+  // exact_limit), and the whole set's Cholesky certificate (above eigen_limit only)
+  const GFModel repaired = with_wavelet_gf(m, h, std::make_shared<const WaveletGF>(*w), GFPrecision::Float32);
+  HealthOptions sampled;
+  sampled.exact_limit = limit;
+  sampled.eigen_limit = limit / 2;
+  EXPECT_NE(model_health(repaired, sampled).verdict, HealthVerdict::Indefinite);
+  HealthOptions whole;
+  whole.eigen_limit = limit;
+  const ModelHealth hw = model_health(repaired, whole);
+  EXPECT_EQ(hw.cholesky, ModelHealth::Certificate::PositiveDefinite);
+  EXPECT_NE(hw.verdict, HealthVerdict::Indefinite) << health_report(hw);
+  // the thresholded model fails that whole-set certificate
+  const GFModel thresholded = with_wavelet_gf(m, h, compress_gf(m, h, o), GFPrecision::Float32);
+  EXPECT_EQ(model_health(thresholded, whole).cholesky, ModelHealth::Certificate::NotPositiveDefinite);
 }
 
 TEST(DefiniteCompression, LeavesAWellConditionedCompressionAndAnIndefiniteInputAlone) {
@@ -71,6 +139,13 @@ TEST(DefiniteCompression, LeavesAWellConditionedCompressionAndAnIndefiniteInputA
   const DefiniteCompression d = keep_compression_definite(*f.model, h, *w);
   EXPECT_TRUE(d.checked);
   EXPECT_EQ(d.shift, 0);
+  EXPECT_EQ(w->pp.blocks, pp.blocks);
+  // the same above the eigenvalue limit: certified as it is, nothing added
+  const DefiniteCompression dl = keep_compression_definite(*f.model, h, *w, 1e-3, 30);
+  EXPECT_TRUE(dl.checked) << dl.why;
+  EXPECT_EQ(dl.method, DefiniteCompression::Method::Lanczos);
+  EXPECT_EQ(dl.shift, 0);
+  EXPECT_EQ(dl.cholesky_attempts, 1);
   EXPECT_EQ(w->pp.blocks, pp.blocks);
   // an indefinite input is not repaired: that would hide its error
   GFModel bad = *f.model;

@@ -119,6 +119,11 @@ Eigen::MatrixXd compliance_block(const GFModel& model, const std::vector<int>& v
 /// Ascending eigenvalues of the symmetric part of `a` (LAPACK dsyevr).
 Eigen::VectorXd symmetric_part_eigenvalues(Eigen::MatrixXd a);
 
+/// Whether the dense Cholesky factorisation (LAPACK dpotrf) of the symmetric `a` succeeds,
+/// i.e. `a` is positive definite: the certificate model_health gives a whole set. Reads
+/// the lower triangle and overwrites it with the factor (the strict upper one is kept).
+bool cholesky_certifies(Eigen::MatrixXd& a);
+
 /// What symmetrise_compliance did.
 struct SymmetrisedCompliance {
   Eigen::Index size = 0;   ///< 3|S|

@@ -19,23 +19,48 @@
 namespace deformable_gf {
 
 struct DefiniteCompression {
-  /// false: not measured (the contactable set is above eigen_limit scalars, or the
+  /// false: not measured (the contactable set is above certificate_limit scalars, or the
   /// uncompressed model is itself indefinite: a repair would hide its error); `why` says which
   bool checked = false;
   std::string why;
+  /// How the smallest eigenvalues below were found: exact (LAPACK dsyevr, sets up to
+  /// eigen_limit scalars) or estimated by Lanczos (Spectra, larger sets). A Lanczos
+  /// estimate is a Ritz value, never below the true eigenvalue.
+  enum class Method { Exact, Lanczos };
+  Method method = Method::Exact;
+  Eigen::Index size = 0;     ///< scalars of the contactable set
   double input_min = 0;      ///< smallest eigenvalue of D^-1/2 sym(M0) D^-1/2 (uncompressed)
   double compressed_min = 0; ///< the same for the compressed compliance, before the shift
   double shift = 0;          ///< delta (0: already definite enough)
-  double after_min = 0;      ///< after the shift (measured again)
+  /// after the shift: measured again (Exact), compressed_min + shift (Lanczos; the
+  /// Cholesky certificate, not this number, is what proves it definite)
+  double after_min = 0;
+  // Lanczos only
+  Eigen::Index products = 0;   ///< matrix-vector products of both estimates
+  bool converged = true;       ///< both estimates converged (else: the last Ritz values)
+  int cholesky_attempts = 0;   ///< dense Cholesky factorisations tried (the last one succeeded)
+  double certificate_seconds = 0;  ///< their time
 };
+
+/// "exact eigenvalues" or "Lanczos estimate".
+const char* method_name(DefiniteCompression::Method m);
 
 /// Measures the compressed compliance of `w` (wavelet GFs of `dense`, on its
 /// contactable set) and, if the uncompressed model is definite and the compressed one's
 /// scaled smallest eigenvalue is below target = min(input's, relative_target), adds
 /// delta = target - that eigenvalue as described above to w.pp (new wavelet
-/// coefficients where the transform of a point load has them). Exact eigenvalues
-/// (LAPACK) for sets up to eigen_limit scalars; larger sets are not checked.
+/// coefficients where the transform of a point load has them).
+///
+/// Sets up to eigen_limit scalars: exact eigenvalues (LAPACK), before and after.
+/// Larger sets, up to certificate_limit scalars (the scaled block is formed dense in
+/// double, 8 (3s)^2 bytes, decompressed 64 vertices at a time): Lanczos estimates
+/// (Spectra) choose delta, and a dense Cholesky factorisation (LAPACK dpotrf) of the
+/// repaired block's scaled symmetric part certifies it positive definite. If it fails,
+/// delta is raised to 2 delta + target and the repair redone from the thresholded
+/// coefficients, at most max_attempts factorisations; then std::runtime_error (w.pp
+/// is left as thresholded). Above certificate_limit: not checked.
 DefiniteCompression keep_compression_definite(const GFModel& dense, const SubdivisionHierarchy& h, WaveletGF& w,
-                                              double relative_target = 1e-3, Eigen::Index eigen_limit = 3000);
+                                              double relative_target = 1e-3, Eigen::Index eigen_limit = 3000,
+                                              Eigen::Index certificate_limit = 32768, int max_attempts = 4);
 
 }  // namespace deformable_gf
