@@ -38,23 +38,58 @@ void compressed_compliance(const GFModel& m, const WaveletRowSpace& rows, const 
   }
 }
 
-// Spectra's solver, with its smallest Ritz value readable when it did not converge.
-class SmallestRitz : public Spectra::SymEigsSolver<Spectra::DenseSymMatProd<double>> {
+// Spectra's solver, with its extreme Ritz values readable when it did not converge.
+template <class Op>
+class RitzValues : public Spectra::SymEigsSolver<Op> {
  public:
-  using SymEigsSolver::SymEigsSolver;
-  double smallest() const { return m_ritz_val.head(m_nev).minCoeff(); }
+  using Spectra::SymEigsSolver<Op>::SymEigsSolver;
+  double smallest() const { return this->m_ritz_val.head(this->m_nev).minCoeff(); }
+  double largest() const { return this->m_ritz_val.head(this->m_nev).maxCoeff(); }
 };
 
-// Lanczos estimate of the smallest eigenvalue of the symmetric A (lower triangle read):
-// a Ritz value, so never below the true one. Relative accuracy 1e-3 is ample: the
-// target the shift aims at is a fraction of the unit diagonal, and the Cholesky
+// x -> A^-1 x for A = L L^T, L in the lower triangle of `factor` (dpotrf's output).
+class InverseProduct {
+ public:
+  using Scalar = double;
+  explicit InverseProduct(const Eigen::MatrixXd& factor) : l_(factor) {}
+  Eigen::Index rows() const { return l_.rows(); }
+  Eigen::Index cols() const { return l_.rows(); }
+  void perform_op(const double* x, double* y) const {
+    Eigen::Map<Eigen::VectorXd> v(y, l_.rows());
+    v = Eigen::Map<const Eigen::VectorXd>(x, l_.rows());
+    l_.triangularView<Eigen::Lower>().solveInPlace(v);
+    l_.triangularView<Eigen::Lower>().adjoint().solveInPlace(v);
+  }
+
+ private:
+  const Eigen::MatrixXd& l_;
+};
+
+// Smallest eigenvalue of a positive definite A from its Cholesky factor: 1 / the largest
+// eigenvalue of A^-1, by Lanczos (shift-invert at 0). The small end of a compliance is
+// where its eigenvalues cluster (the stiffness' high modes), so plain Lanczos would
+// crawl there; inverted, they are the well-separated top. Relative accuracy 1e-4.
+double smallest_from_factor(const Eigen::MatrixXd& factor, DefiniteCompression& out) {
+  InverseProduct op(factor);
+  RitzValues<InverseProduct> eigs(op, 1, std::min<Eigen::Index>(factor.rows(), 20));
+  eigs.init();  // Spectra's fixed-seed start vector: reproducible
+  eigs.compute(Spectra::SortRule::LargestAlge, 100, 1e-4);
+  out.products += eigs.num_operations();
+  out.converged = out.converged && eigs.info() == Spectra::CompInfo::Successful;
+  return 1.0 / eigs.largest();
+}
+
+// Lanczos estimate of the smallest eigenvalue of the symmetric A (lower triangle read),
+// indefinite or not: a Ritz value, so never below the true one. At most ~kRestarts
+// restarts of a 100-vector basis (a few hundred products): where the small end is
+// clustered it may not converge, and the last Ritz value is used; the Cholesky
 // certificate, not the estimate, decides.
 double lanczos_min(const Eigen::MatrixXd& A, DefiniteCompression& out) {
+  constexpr int kRestarts = 8;
   Spectra::DenseSymMatProd<double> op(A);
-  const Eigen::Index nev = 2, ncv = std::min<Eigen::Index>(A.rows(), 40);
-  SmallestRitz eigs(op, nev, ncv);
-  eigs.init();  // Spectra's fixed-seed start vector: reproducible
-  eigs.compute(Spectra::SortRule::SmallestAlge, 1000, 1e-3, Spectra::SortRule::SmallestAlge);
+  RitzValues<Spectra::DenseSymMatProd<double>> eigs(op, 2, std::min<Eigen::Index>(A.rows(), 100));
+  eigs.init();
+  eigs.compute(Spectra::SortRule::SmallestAlge, kRestarts, 1e-3, Spectra::SortRule::SmallestAlge);
   out.products += eigs.num_operations();
   out.converged = out.converged && eigs.info() == Spectra::CompInfo::Successful;
   return eigs.smallest();
@@ -124,7 +159,6 @@ DefiniteCompression keep_compression_definite(const GFModel& dense, const Subdiv
   }
   const bool exact = out.size <= eigen_limit;
   out.method = exact ? DefiniteCompression::Method::Exact : DefiniteCompression::Method::Lanczos;
-  auto smallest = [&](const Eigen::MatrixXd& A) { return exact ? symmetric_part_eigenvalues(A)(0) : lanczos_min(A, out); };
   Eigen::MatrixXd A = compliance_block(dense);  // the one dense buffer, reused below
   const Eigen::VectorXd d = A.diagonal();
   if (!(d.minCoeff() > 0)) {
@@ -133,7 +167,19 @@ DefiniteCompression keep_compression_definite(const GFModel& dense, const Subdiv
   }
   const Eigen::VectorXd s = d.cwiseSqrt().cwiseInverse();
   scale_symmetrise(A, s);
-  out.input_min = smallest(A);
+  auto cholesky = [&] {  // of A, timed: the certificate
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool definite = cholesky_certifies(A);
+    out.certificate_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return definite;
+  };
+  // the input: exact eigenvalues, or (larger) a Cholesky factorisation proving it definite
+  // and the inverse Lanczos iteration on that factor
+  if (exact) {
+    out.input_min = symmetric_part_eigenvalues(A)(0);
+  } else if (cholesky()) {
+    out.input_min = smallest_from_factor(A, out);
+  }
   if (!(out.input_min > 0)) {
     out.why = "the uncompressed model is itself indefinite";
     return out;
@@ -146,28 +192,43 @@ DefiniteCompression keep_compression_definite(const GFModel& dense, const Subdiv
   };
   out.checked = true;
   fill(w.pp);
-  out.compressed_min = out.after_min = smallest(A);
+  out.compressed_min = out.after_min = exact ? symmetric_part_eigenvalues(A)(0) : lanczos_min(A, out);
   const double target = std::min(out.input_min, relative_target);
   out.shift = out.compressed_min >= target ? 0 : target - out.compressed_min;
   if (exact) {
     if (out.shift == 0) return out;
     w.pp = softened(dense, rows, w.pp, pos, d, out.shift);
     fill(w.pp);
-    out.after_min = smallest(A);
+    out.after_min = symmetric_part_eigenvalues(A)(0);
     return out;
   }
-  // Lanczos: the estimate chooses delta, a Cholesky factorisation of what is stored certifies it
+  // Lanczos: the estimate chooses delta, a Cholesky factorisation of what is stored
+  // certifies it, and the inverse iteration on that factor measures the result
   const SparseBlockColumns thresholded = w.pp;
   for (out.cholesky_attempts = 1;; ++out.cholesky_attempts) {
     if (out.shift > 0) {  // (always from the second attempt on)
       w.pp = softened(dense, rows, thresholded, pos, d, out.shift);
       fill(w.pp);
     }
-    out.after_min = out.compressed_min + out.shift;
-    const auto t0 = std::chrono::steady_clock::now();
-    const bool definite = cholesky_certifies(A);
-    out.certificate_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (definite) return out;
+    if (cholesky()) {
+      out.after_min = smallest_from_factor(A, out);
+      // a retry overshoots (the estimate was not low enough): aim at the target from the
+      // measured eigenvalue, which the shift raises one for one, if that certifies too
+      const double tight = out.shift - (out.after_min - target);
+      if (out.after_min > 2 * target && tight > 0 && out.cholesky_attempts < max_attempts) {
+        const SparseBlockColumns certified = w.pp;
+        w.pp = softened(dense, rows, thresholded, pos, d, tight);
+        fill(w.pp);
+        ++out.cholesky_attempts;
+        if (cholesky()) {
+          out.shift = tight;
+          out.after_min = smallest_from_factor(A, out);
+        } else {
+          w.pp = certified;
+        }
+      }
+      return out;
+    }
     if (out.cholesky_attempts == max_attempts) {
       w.pp = thresholded;
       throw std::runtime_error(

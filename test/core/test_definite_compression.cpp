@@ -110,6 +110,7 @@ TEST(DefiniteCompression, AboveTheEigenvalueLimitLanczosChoosesAndCholeskyCertif
   const double after_min = scaled_min(after, M0);
   EXPECT_GT(after_min, 0);
   EXPECT_NEAR(after_min, exact_compressed + d.shift, 1e-4);  // every scaled eigenvalue rose by delta
+  EXPECT_NEAR(d.after_min, after_min, 1e-3 * after_min);     // measured on the certified factor
   EXPECT_GT(sym_eigenvalues(after)(0), 0);
 
   // the load-time check on the repaired model: a sampled principal submatrix (above

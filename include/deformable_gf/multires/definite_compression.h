@@ -32,14 +32,13 @@ struct DefiniteCompression {
   double input_min = 0;      ///< smallest eigenvalue of D^-1/2 sym(M0) D^-1/2 (uncompressed)
   double compressed_min = 0; ///< the same for the compressed compliance, before the shift
   double shift = 0;          ///< delta (0: already definite enough)
-  /// after the shift: measured again (Exact), compressed_min + shift (Lanczos; the
-  /// Cholesky certificate, not this number, is what proves it definite)
+  /// after the shift, measured again (Lanczos: on the inverse, through the certificate's factor)
   double after_min = 0;
   // Lanczos only
-  Eigen::Index products = 0;   ///< matrix-vector products of both estimates
-  bool converged = true;       ///< both estimates converged (else: the last Ritz values)
-  int cholesky_attempts = 0;   ///< dense Cholesky factorisations tried (the last one succeeded)
-  double certificate_seconds = 0;  ///< their time
+  Eigen::Index products = 0;   ///< products with the block or its inverse, all estimates
+  bool converged = true;       ///< every estimate converged (else: the last Ritz values)
+  int cholesky_attempts = 0;   ///< Cholesky factorisations of repaired blocks (one certified)
+  double certificate_seconds = 0;  ///< time of every factorisation, the input's included
 };
 
 /// "exact eigenvalues" or "Lanczos estimate".
@@ -53,12 +52,17 @@ const char* method_name(DefiniteCompression::Method m);
 ///
 /// Sets up to eigen_limit scalars: exact eigenvalues (LAPACK), before and after.
 /// Larger sets, up to certificate_limit scalars (the scaled block is formed dense in
-/// double, 8 (3s)^2 bytes, decompressed 64 vertices at a time): Lanczos estimates
-/// (Spectra) choose delta, and a dense Cholesky factorisation (LAPACK dpotrf) of the
-/// repaired block's scaled symmetric part certifies it positive definite. If it fails,
-/// delta is raised to 2 delta + target and the repair redone from the thresholded
-/// coefficients, at most max_attempts factorisations; then std::runtime_error (w.pp
-/// is left as thresholded). Above certificate_limit: not checked.
+/// double, 8 (3s)^2 bytes, decompressed 64 vertices at a time; LAPACK's 32-bit indices
+/// bound it too): the input is factorised by Cholesky (LAPACK dpotrf: definite, or not
+/// repaired) and its smallest eigenvalue found by Lanczos on the inverse (Spectra); the
+/// compressed one's is estimated by Lanczos (a few hundred products; a Ritz value, never
+/// below it), which chooses delta; a Cholesky factorisation of the repaired block's
+/// scaled symmetric part certifies it positive definite, and Lanczos on its inverse
+/// measures after_min. If the factorisation fails, delta is raised to 2 delta + target
+/// and the repair redone from the thresholded coefficients; a certified retry that
+/// overshot (after_min > 2 target) is tightened to the measured need if that certifies
+/// too. At most max_attempts repaired factorisations; then std::runtime_error (w.pp is
+/// left as thresholded). Above certificate_limit: not checked.
 DefiniteCompression keep_compression_definite(const GFModel& dense, const SubdivisionHierarchy& h, WaveletGF& w,
                                               double relative_target = 1e-3, Eigen::Index eigen_limit = 3000,
                                               Eigen::Index certificate_limit = 32768, int max_attempts = 4);
