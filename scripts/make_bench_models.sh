@@ -42,7 +42,7 @@ done
 precompute_once bunny10242_fem.h5 "FEM precompute of data/bunny_remeshed_10242.off" \
   --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" "${bunny[@]}" --method fem
 # Thresholding makes its compliance indefinite; gf_compress repairs that (Lanczos estimate,
-# dense Cholesky certificate: 5.5 GB besides the model). Remade unless a complete model is there
+# dense Cholesky certificate: 5.5 GB besides the model; measured 12 min, 9 GB peak). Remade unless a complete model is there
 # whose health check (gf_info --check) passes, which a compression without the repair fails.
 w05="${dir}/bunny10242_fem_w05.h5"
 if [ -f "${w05}" ] && "${bin}/gf_info" --check "${w05}" > /dev/null 2>&1; then

@@ -167,17 +167,17 @@ DefiniteCompression keep_compression_definite(const GFModel& dense, const Subdiv
   }
   const Eigen::VectorXd s = d.cwiseSqrt().cwiseInverse();
   scale_symmetrise(A, s);
-  auto cholesky = [&] {  // of A, timed: the certificate
+  auto cholesky = [&](double& seconds) {  // of A, timed
     const auto t0 = std::chrono::steady_clock::now();
     const bool definite = cholesky_certifies(A);
-    out.certificate_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return definite;
   };
   // the input: exact eigenvalues, or (larger) a Cholesky factorisation proving it definite
   // and the inverse Lanczos iteration on that factor
   if (exact) {
     out.input_min = symmetric_part_eigenvalues(A)(0);
-  } else if (cholesky()) {
+  } else if (cholesky(out.input_seconds)) {
     out.input_min = smallest_from_factor(A, out);
   }
   if (!(out.input_min > 0)) {
@@ -210,7 +210,7 @@ DefiniteCompression keep_compression_definite(const GFModel& dense, const Subdiv
       w.pp = softened(dense, rows, thresholded, pos, d, out.shift);
       fill(w.pp);
     }
-    if (cholesky()) {
+    if (cholesky(out.certificate_seconds)) {
       out.after_min = smallest_from_factor(A, out);
       // a retry overshoots (the estimate was not low enough): aim at the target from the
       // measured eigenvalue, which the shift raises one for one, if that certifies too
@@ -220,7 +220,7 @@ DefiniteCompression keep_compression_definite(const GFModel& dense, const Subdiv
         w.pp = softened(dense, rows, thresholded, pos, d, tight);
         fill(w.pp);
         ++out.cholesky_attempts;
-        if (cholesky()) {
+        if (cholesky(out.certificate_seconds)) {
           out.shift = tight;
           out.after_min = smallest_from_factor(A, out);
         } else {

@@ -46,10 +46,12 @@ int main(int argc, char** argv) {
                               (d.method == DefiniteCompression::Method::Lanczos
                                    ? ", " + std::to_string(d.products) + " products" + (d.converged ? "" : ", not converged")
                                    : std::string());
-      char cert[160] = "";
+      char cert[200] = "";
       if (d.cholesky_attempts > 0)
-        std::snprintf(cert, sizeof(cert), "; certified positive definite by a dense Cholesky factorisation (%d attempt%s, %.1f s)",
-                      d.cholesky_attempts, d.cholesky_attempts == 1 ? "" : "s", d.certificate_seconds);
+        std::snprintf(cert, sizeof(cert),
+                      "; certified positive definite by a dense Cholesky factorisation (%d attempt%s, %.1f s; the "
+                      "input's %.1f s)",
+                      d.cholesky_attempts, d.cholesky_attempts == 1 ? "" : "s", d.certificate_seconds, d.input_seconds);
       if (!d.checked)
         std::snprintf(line, sizeof(line), "definiteness not kept: %s", d.why.c_str());
       else if (d.shift > 0)

@@ -38,7 +38,8 @@ struct DefiniteCompression {
   Eigen::Index products = 0;   ///< products with the block or its inverse, all estimates
   bool converged = true;       ///< every estimate converged (else: the last Ritz values)
   int cholesky_attempts = 0;   ///< Cholesky factorisations of repaired blocks (one certified)
-  double certificate_seconds = 0;  ///< time of every factorisation, the input's included
+  double certificate_seconds = 0;  ///< their time
+  double input_seconds = 0;        ///< of the input's factorisation
 };
 
 /// "exact eigenvalues" or "Lanczos estimate".
