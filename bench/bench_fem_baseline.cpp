@@ -90,6 +90,7 @@ struct Acc {
   std::string name;
   std::vector<double> whole, setup, deform, haptic, cap, err_u, err_f;
   int refused = 0;  ///< frames the solver refused (singular capacitance of thresholded GFs)
+  int whole_refused = 0;  ///< the same in the whole step (the Simulation's own contact solve)
 };
 
 /// Timings of one FEM variant and its largest difference from the naive re-solve.
@@ -169,10 +170,16 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
       Simulation& sim = *sims[i];
       sim.set_tool_pose(0, T, now);
       StepResult st;
-      const double t = time_seconds([&] {
-        st = sim.step(now);
-        sim.deformation();
-      });
+      double t = 0;
+      try {
+        t = time_seconds([&] {
+          st = sim.step(now);
+          sim.deformation();
+        });
+      } catch (const SingularCapacitanceError&) {  // thresholded GFs: the last good state stays
+        ++acc[i].whole_refused;
+        continue;
+      }
       if (!st.solved) throw std::runtime_error(c.name + ": frame " + std::to_string(k) + " was not solved");
       if (!sim.contact().vertices.empty()) acc[i].whole.push_back(t);
     }
@@ -303,7 +310,8 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
     if (i == 0) worst = std::min(wf, wr);
     const double eu = max_of(a.err_u), ef = max_of(a.err_f);
     const std::string gfs = a.name + (c.subset ? " (" + std::to_string(m.columns.size()) + " column vertices)" : "") +
-                            (a.refused ? " (" + std::to_string(a.refused) + " frames refused)" : "");
+                            (a.refused ? " (" + std::to_string(a.refused) + " frames refused)" : "") +
+                            (a.whole_refused ? " (" + std::to_string(a.whole_refused) + " whole steps refused)" : "");
     if (frame.empty()) {  // every frame refused: thresholded GFs whose capacitance lost its rank
       std::printf("| %s | %d | %s | refused in all %d frames (singular capacitance) ||||||||||||||\n", c.name.c_str(),
                   m.num_vertices(), a.name.c_str(), a.refused);

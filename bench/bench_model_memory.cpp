@@ -119,6 +119,11 @@ int main(int argc, char** argv) {
   std::vector<double> td, tw;
   Eigen::Matrix3Xd ud, uw;
   for (int k = 0; k < reps; ++k) {  // interleaved: both see the same machine state
+    // a new press depth every repetition: every constrained column's load changes, so
+    // the incremental deformation (2.21) recomputes the whole sum instead of copying it
+    const Eigen::Matrix3Xd uk = (1.0 + 0.01 * ((k + 1) % 2)) * u;
+    sd.set_prescribed_contacts(S, uk);
+    sw.set_prescribed_contacts(S, uk);
     td.push_back(time_seconds([&] { ud = sd.deformation(); }));
     tw.push_back(time_seconds([&] { uw = sw.deformation(); }));
   }
