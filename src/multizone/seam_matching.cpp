@@ -129,11 +129,19 @@ VertexMatch match_coincident_vertices(const TriangleMesh& a, const TriangleMesh&
   return out;
 }
 
-Seam find_seam(const std::vector<Zone>& zones, int a, int b, double tolerance_m) {
+namespace {
+
+void check_zone_pair(const std::vector<Zone>& zones, int a, int b, const std::string& who) {
   const int nz = static_cast<int>(zones.size());
   if (a < 0 || a >= nz || b < 0 || b >= nz || a == b)
-    throw std::invalid_argument("find_seam: zones " + std::to_string(a) + " and " + std::to_string(b) +
+    throw std::invalid_argument(who + ": zones " + std::to_string(a) + " and " + std::to_string(b) +
                                 " are not two distinct zones of " + std::to_string(nz));
+}
+
+}  // namespace
+
+Seam find_seam(const std::vector<Zone>& zones, int a, int b, double tolerance_m) {
+  check_zone_pair(zones, a, b, "find_seam");
   for (int k : {a, b})
     if (!zones[k].model) throw std::invalid_argument("find_seam: " + zone_label(zones[k], k) + " has no model");
   const GFModel& ma = *zones[a].model;
@@ -158,6 +166,67 @@ Seam find_seam(const std::vector<Zone>& zones, int a, int b, double tolerance_m)
   if (s.vertices_a.empty())
     throw std::invalid_argument("find_seam: every coincident vertex of " + zone_label(zones[a], a) + " and " +
                                 zone_label(zones[b], b) + " is fixed on both sides: nothing to bond");
+  return s;
+}
+
+namespace {
+
+// Each rigid point of `r` to the one vertex of `e` within tolerance (object frame).
+VertexMatch match_rigid_points(const Zone& r, const std::string& rname, const Zone& e, const std::string& ename,
+                               double tol) {
+  const TriangleMesh pr = zone_surface_m(r), pe = zone_surface_m(e);
+  VertexMatch out;
+  for (int i = 0; i < pr.num_vertices(); ++i) {
+    int hit = -1;
+    for (int v = 0; v < pe.num_vertices(); ++v)
+      if ((pe.vertices.col(v) - pr.vertices.col(i)).norm() <= tol) {
+        if (hit >= 0)
+          throw std::invalid_argument("find_held_seam: point " + std::to_string(i) + " of " + rname +
+                                      " is within tolerance of vertices " + std::to_string(hit) + " and " +
+                                      std::to_string(v) + " of " + ename + " (ambiguous)");
+        hit = v;
+      }
+    if (hit < 0)
+      throw std::invalid_argument("find_held_seam: point " + std::to_string(i) + " of " + rname + " has no vertex of " +
+                                  ename + " within " + std::to_string(tol) + " m");
+    out.vertices_a.push_back(i);
+    out.vertices_b.push_back(hit);
+  }
+  return out;
+}
+
+}  // namespace
+
+Seam find_held_seam(const std::vector<Zone>& zones, int a, int b, double tolerance_m) {
+  check_zone_pair(zones, a, b, "find_held_seam");
+  for (int k : {a, b})
+    if (!zones[k].model && !is_rigid(zones[k]))
+      throw std::invalid_argument("find_held_seam: " + zone_label(zones[k], k) + " has neither a model nor rigid points");
+  if (is_rigid(zones[a]) && is_rigid(zones[b]))
+    throw std::invalid_argument("find_held_seam: " + zone_label(zones[a], a) + " and " + zone_label(zones[b], b) +
+                                " are both rigid");
+  const std::string na = zone_label(zones[a], a), nb = zone_label(zones[b], b);
+  VertexMatch m;
+  if (is_rigid(zones[a])) {
+    m = match_rigid_points(zones[a], na, zones[b], nb, tolerance_m);
+  } else if (is_rigid(zones[b])) {
+    const VertexMatch r = match_rigid_points(zones[b], nb, zones[a], na, tolerance_m);
+    m.vertices_a = r.vertices_b;
+    m.vertices_b = r.vertices_a;
+  } else {
+    m = match_coincident_vertices(zone_surface_m(zones[a]), zone_surface_m(zones[b]), tolerance_m, na, nb);
+  }
+  for (size_t j = 0; j < m.vertices_a.size(); ++j)
+    for (int side = 0; side < 2; ++side) {
+      const Zone& z = zones[side ? b : a];
+      const int v = side ? m.vertices_b[j] : m.vertices_a[j];
+      if (z.model && z.model->is_free(v))
+        throw std::invalid_argument("find_held_seam: vertex " + std::to_string(m.vertices_a[j]) + " of " + na +
+                                    " and vertex " + std::to_string(m.vertices_b[j]) + " of " + nb + " coincide but " +
+                                    "vertex " + std::to_string(v) + " is free in " + (side ? nb : na) +
+                                    "'s RBVP: a held seam needs both fixed");
+    }
+  Seam s{a, b, m.vertices_a, m.vertices_b, SeamKind::Held};
   return s;
 }
 

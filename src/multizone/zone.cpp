@@ -3,6 +3,11 @@
 namespace deformable_gf {
 
 TriangleMesh zone_surface_m(const Zone& zone) {
+  if (!zone.model) {
+    TriangleMesh m;
+    m.vertices = zone.pose * zone.rigid_points;
+    return m;
+  }
   TriangleMesh m = zone.model->mesh;
   m.vertices = zone.pose * (m.vertices * zone.model->length_scale_m);
   return m;

@@ -7,19 +7,10 @@
 
 #include "deformable_gf/multizone/multizone_solver.h"
 #include "cubes.h"
+#include "expect_refusal.h"
 
 namespace deformable_gf::test {
 namespace {
-
-template <class Call>
-void expect_msg(Call&& call, const std::string& what) {
-  try {
-    call();
-    FAIL() << "accepted: " << what;
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-  }
-}
 
 TEST(SeamMatching, MatchesTheSharedFaceOfTwoCubes) {
   const TriangleMesh a = cube_at(0, 3), b = cube_at(kSide, 3);

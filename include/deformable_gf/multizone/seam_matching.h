@@ -32,4 +32,11 @@ VertexMatch match_coincident_vertices(const TriangleMesh& a, const TriangleMesh&
 /// vertices are free in each zone's reference BVP (5.1.2).
 Seam find_seam(const std::vector<Zone>& zones, int a, int b, double tolerance_m);
 
+/// The held seam (5.1.3) between zones[a] and zones[b]: their coincident vertices in the
+/// object frame within `tolerance_m`, every one fixed in both zones' RBVPs (a pair with a
+/// free vertex is refused, naming it). A rigid zone's points are matched one by one to
+/// the other zone's vertices (each to exactly one). The zones' own supports must not
+/// touch the seam: their coincident vertices would be taken as seam vertices.
+Seam find_held_seam(const std::vector<Zone>& zones, int a, int b, double tolerance_m);
+
 }  // namespace deformable_gf

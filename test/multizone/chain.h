@@ -1,0 +1,62 @@
+// Elastic kinematic chains of cubes stacked along z (thesis 5.1.3, Figure 5.2): zone k is
+// the cube [0, s]^2 x [k s, (k + 1) s], precomputed by FEM with its seam faces held (the
+// fixed-vertex columns computed), zone 0 also held at z = 0 (the base link) and, with
+// `tip_held`, the last zone at its top (the next link). Held seam k joins zones k, k + 1.
+// The union: the zones' own tetrahedra with the seam nodes merged, held at the base (and tip).
+#pragma once
+
+#include <tuple>
+
+#include "cubes.h"
+
+namespace deformable_gf::test {
+
+/// Vertices of `m` on the plane z = c.
+inline std::vector<int> plane_z(const TriangleMesh& m, double c) {
+  std::vector<int> out;
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (std::abs(m.vertices(2, v) - c) < 1e-12) out.push_back(v);
+  return out;
+}
+
+struct Chain : CubeRow {
+  std::vector<std::vector<int>> own_support;  // per zone: fixed vertices held by its own link
+};
+
+inline const Chain& cube_chain(int cells, int count, bool tip_held) {
+  static std::map<std::tuple<int, int, bool>, Chain> cache;
+  const auto key = std::make_tuple(cells, count, tip_held);
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  Chain t;
+  FemOptions opt;
+  opt.precision = GFPrecision::Float64;
+  opt.fixed_columns = true;
+  t.setup.resize(count);
+  t.own_support.resize(count);
+  for (int k = 0; k < count; ++k) {
+    TriangleMesh surface = box_surface(Eigen::Vector3d::Constant(kSide), Eigen::Vector3i::Constant(cells));
+    surface.vertices.row(2).array() += k * kSide;
+    std::vector<int> fixed;
+    for (double z : {k * kSide, (k + 1) * kSide}) {
+      const std::vector<int> face = plane_z(surface, z);
+      const bool own = (z == 0) || (tip_held && k + 1 == count && z == (k + 1) * kSide);
+      const bool seam = (k > 0 && z == k * kSide) || (k + 1 < count && z == (k + 1) * kSide);
+      if (own) t.own_support[k] = face;
+      if (own || seam) fixed.insert(fixed.end(), face.begin(), face.end());
+    }
+    std::sort(fixed.begin(), fixed.end());
+    auto model = std::make_shared<GFModel>(precompute_fem(surface, fixed, kNu, opt, nullptr, &t.setup[k]));
+    t.zones.push_back(Zone{model, kG, Eigen::Isometry3d::Identity(), "segment " + std::to_string(k)});
+  }
+  for (int k = 0; k + 1 < count; ++k) t.seams.push_back(find_held_seam(t.zones, k, k + 1, 1e-9));
+  merge_union(t);
+  // In the union the seams are interior: only the links hold it.
+  t.union_fixed.clear();
+  for (int k = 0; k < count; ++k)
+    for (int v : t.own_support[k]) t.union_fixed.push_back(t.node_map[k][v]);
+  std::sort(t.union_fixed.begin(), t.union_fixed.end());
+  return cache.emplace(key, std::move(t)).first->second;
+}
+
+}  // namespace deformable_gf::test
