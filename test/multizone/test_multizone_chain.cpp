@@ -217,7 +217,7 @@ double position_difference(const Chain& t, const MultizoneSolution& sol, const s
 //     rigid motion (T - I) x. Linear (Cauchy) strain is not invariant under rotation
 //     (5.1.3): the rigid motion carries the spurious strain (cos theta - 1) ~ theta^2 / 2,
 //     so the two differ by O(theta^2 s) in position against O(theta s) of motion: relative
-//     difference below theta, and quadrupling when theta doubles.
+//     difference below theta / 2 (0.19 theta seen), quadrupling when theta doubles.
 TEST(MultizoneChain, TurnedJointMatchesTheFemOfTheBentConfiguration) {
   const Chain& t = cube_chain(3, 2, true);
   MultizoneSolver solver(t.zones, t.seams);
@@ -274,7 +274,18 @@ TEST(MultizoneChain, TurnedJointMatchesTheFemOfTheBentConfiguration) {
     const double rel = diff / max_norm(linear.u);
     std::printf("joint turned %.3f rad: chain vs its bent FEM %.3g; vs the union's linear FEM %.3g m (%.3g relative)\n",
                 theta, exact, diff, rel);
-    EXPECT_LT(rel, theta);
+    EXPECT_LT(rel, 0.5 * theta);
+    // Continuity of positions (5.13) and Newton's third law (5.14) across the turned seam.
+    const Seam& sm = t.seams[0];
+    const double fs = sol.seam_forces[0].norm();
+    EXPECT_GT(fs, 0);
+    for (size_t j = 0; j < sm.vertices_a.size(); ++j) {
+      const Eigen::Vector3d xa = zone_surface_m(t.zones[0]).vertices.col(sm.vertices_a[j]);
+      const Eigen::Vector3d xb = zone_surface_m(t.zones[1]).vertices.col(sm.vertices_b[j]);
+      EXPECT_LT((poses[0] * xa + sol.zones[0].displacements.col(sm.vertices_a[j]) -
+                 (poses[1] * xb + sol.zones[1].displacements.col(sm.vertices_b[j]))).norm(), 1e-15) << "pair " << j;
+      EXPECT_LT((sol.zones[0].seam_forces.col(j) + sol.zones[1].seam_forces.col(j)).norm(), 1e-12 * fs) << "pair " << j;
+    }
     if (previous > 0) {
       EXPECT_GT(diff / previous, 3.5);
       EXPECT_LT(diff / previous, 4.5);
