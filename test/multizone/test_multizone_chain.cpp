@@ -50,7 +50,9 @@ void expect_zone_alone(const Zone& z, const ZoneLoad& load, const std::vector<in
   const Eigen::Matrix3Xd prescribed = S.empty() ? Eigen::Matrix3Xd(3, 0) : Eigen::Matrix3Xd(R.transpose() * load.prescribed);
   const ContactSolution cs = cma.solve(prescribed, load.traction_ids, R.transpose() * load.tractions);
   EXPECT_LT(max_norm(R * cma.displacements(cs) - zs.displacements), 1e-10 * scale) << who;
-  if (!S.empty()) EXPECT_LT((R * cs.nodal_forces - zs.nodal_forces).norm(), 1e-9 * fscale) << who;
+  if (!S.empty()) {
+    EXPECT_LT((R * cs.nodal_forces - zs.nodal_forces).norm(), 1e-9 * fscale) << who;
+  }
   const Eigen::Matrix3Xd st = cma.support_tractions(cs);
   for (size_t i = 0; i < m.fixed.size(); ++i) {
     const int v = m.fixed[i];
@@ -208,6 +210,50 @@ double position_difference(const Chain& t, const MultizoneSolution& sol, const s
   return err;
 }
 
+// The chain's own model of the bent configuration solved directly: zone k's tetrahedra
+// placed by its pose, the seam nodes shared with zone 1's displacement offset by the gap
+// G its turn opens, (K_0 + K_1^placed) U = K_1^placed G, u_1 = U - G; contact vertices
+// displaced as prescribed. Returns the largest difference to the chain's displacements,
+// relative to the largest displacement.
+double bent_fem_error(const Chain& t, const std::vector<Eigen::Isometry3d>& poses, const MultizoneSolution& sol,
+                      std::vector<ZoneLoad> loads, const std::vector<std::vector<int>>& S) {
+  const int N = static_cast<int>(t.union_tets.nodes.cols());
+  std::vector<Eigen::Triplet<double>> trip;
+  Eigen::SparseMatrix<double> K1(3 * N, 3 * N);
+  for (int k = 0; k < 2; ++k) {
+    TetMesh placed = t.setup[k].tets;
+    placed.nodes = poses[k] * (placed.nodes * t.setup[k].length_scale_m);
+    const Eigen::SparseMatrix<double> Kk = assemble_stiffness(placed, kG, kNu);
+    std::vector<Eigen::Triplet<double>> tk;
+    for (int c = 0; c < Kk.outerSize(); ++c)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(Kk, c); it; ++it)
+        tk.emplace_back(3 * t.node_map[k][it.row() / 3] + it.row() % 3, 3 * t.node_map[k][it.col() / 3] + it.col() % 3,
+                        it.value());
+    trip.insert(trip.end(), tk.begin(), tk.end());
+    if (k == 1) K1.setFromTriplets(tk.begin(), tk.end());
+  }
+  Eigen::SparseMatrix<double> K(3 * N, 3 * N);
+  K.setFromTriplets(trip.begin(), trip.end());
+  Eigen::Matrix3Xd G = Eigen::Matrix3Xd::Zero(3, N);  // the gap at zone 1's seam nodes
+  for (int v : t.seams[0].vertices_b) {
+    const Eigen::Vector3d x = t.setup[1].length_scale_m * t.setup[1].tets.nodes.col(v);
+    G.col(t.node_map[1][v]) = poses[1] * x - x;
+  }
+  const Eigen::VectorXd KG = K1 * Eigen::Map<const Eigen::VectorXd>(G.data(), G.size());
+  const Eigen::Matrix3Xd extra = Eigen::Map<const Eigen::Matrix3Xd>(KG.data(), 3, N);
+  for (int k = 0; k < 2; ++k)  // U = u_k + G at a constrained vertex
+    for (size_t i = 0; i < S[k].size(); ++i) loads[k].prescribed.col(i) += G.col(t.node_map[k][S[k][i]]);
+  const UnionSolution bent = union_solve(t, loads, S, nullptr, &K, &extra);
+  double err = 0;
+  for (int k = 0; k < 2; ++k)
+    for (int v = 0; v < t.zones[k].model->num_vertices(); ++v) {
+      const int n = t.node_map[k][v];
+      const Eigen::Vector3d u = bent.u.col(n) - (k == 1 ? Eigen::Vector3d(G.col(n)) : Eigen::Vector3d::Zero());
+      err = std::max(err, (sol.zones[k].displacements.col(v) - u).norm());
+    }
+  return err / max_norm(bent.u);
+}
+
 // The bent chain against two direct FEM solves of the bent configuration (no GFs):
 // (a) the chain's own model of it: zone 0's tetrahedra in place, zone 1's turned with its
 //     link, the seam nodes shared with zone 1's displacement offset by the gap its turn
@@ -221,46 +267,13 @@ double position_difference(const Chain& t, const MultizoneSolution& sol, const s
 TEST(MultizoneChain, TurnedJointMatchesTheFemOfTheBentConfiguration) {
   const Chain& t = cube_chain(3, 2, true);
   MultizoneSolver solver(t.zones, t.seams);
-  const int N = static_cast<int>(t.union_tets.nodes.cols());
   double previous = 0;
   for (double theta : {0.02, 0.04}) {
     const std::vector<Eigen::Isometry3d> poses = {Eigen::Isometry3d::Identity(), joint_turn(theta)};
     EXPECT_TRUE(solver.set_zone_poses(poses));
     const MultizoneSolution sol = solver.solve({});
 
-    // (a) zone stiffnesses in their own placement, scattered into the union's nodes.
-    std::vector<Eigen::Triplet<double>> trip;
-    Eigen::SparseMatrix<double> K1(3 * N, 3 * N);
-    for (int k = 0; k < 2; ++k) {
-      TetMesh placed = t.setup[k].tets;
-      placed.nodes = poses[k] * (placed.nodes * t.setup[k].length_scale_m);
-      const Eigen::SparseMatrix<double> Kk = assemble_stiffness(placed, kG, kNu);
-      std::vector<Eigen::Triplet<double>> tk;
-      for (int c = 0; c < Kk.outerSize(); ++c)
-        for (Eigen::SparseMatrix<double>::InnerIterator it(Kk, c); it; ++it)
-          tk.emplace_back(3 * t.node_map[k][it.row() / 3] + it.row() % 3, 3 * t.node_map[k][it.col() / 3] + it.col() % 3,
-                          it.value());
-      trip.insert(trip.end(), tk.begin(), tk.end());
-      if (k == 1) K1.setFromTriplets(tk.begin(), tk.end());
-    }
-    Eigen::SparseMatrix<double> K(3 * N, 3 * N);
-    K.setFromTriplets(trip.begin(), trip.end());
-    Eigen::Matrix3Xd G = Eigen::Matrix3Xd::Zero(3, N);  // the gap at zone 1's seam nodes
-    for (int v : t.seams[0].vertices_b) {
-      const Eigen::Vector3d x = t.setup[1].length_scale_m * t.setup[1].tets.nodes.col(v);
-      G.col(t.node_map[1][v]) = poses[1] * x - x;
-    }
-    const Eigen::VectorXd KG = K1 * Eigen::Map<const Eigen::VectorXd>(G.data(), G.size());
-    const Eigen::Matrix3Xd extra = Eigen::Map<const Eigen::Matrix3Xd>(KG.data(), 3, N);
-    const UnionSolution bent = union_solve(t, std::vector<ZoneLoad>(2), {{}, {}}, nullptr, &K, &extra);
-    double exact = 0;
-    for (int k = 0; k < 2; ++k)
-      for (int v = 0; v < t.zones[k].model->num_vertices(); ++v) {
-        const int n = t.node_map[k][v];
-        const Eigen::Vector3d u = bent.u.col(n) - (k == 1 ? Eigen::Vector3d(G.col(n)) : Eigen::Vector3d::Zero());
-        exact = std::max(exact, (sol.zones[k].displacements.col(v) - u).norm());
-      }
-    exact /= max_norm(bent.u);
+    const double exact = bent_fem_error(t, poses, sol, std::vector<ZoneLoad>(2), {{}, {}});
     EXPECT_LT(exact, 1e-9) << "theta " << theta;
 
     // (b) the linear union, the tip link moved rigidly.
@@ -297,6 +310,24 @@ TEST(MultizoneChain, TurnedJointMatchesTheFemOfTheBentConfiguration) {
   EXPECT_TRUE(solver.set_zone_poses({Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity()}));
   EXPECT_EQ(solver.refactorisations(), 3);
   EXPECT_LT(max_norm(solver.solve({}).zones[1].displacements), 1e-18);
+
+  // Contact on zone 1's side x = s set first: turning the joint re-forms its Schur
+  // complement with the seam system; still the bent FEM's, now with the contact.
+  std::vector<int> side;
+  const Eigen::Matrix3Xd x1 = zone_surface_m(t.zones[1]).vertices;
+  for (int v : t.zones[1].model->free)
+    if (std::abs(x1(0, v) - kSide) < 1e-12 && std::abs(x1(1, v) - 0.5 * kSide) < 0.2 * kSide) side.push_back(v);
+  ASSERT_FALSE(side.empty());
+  const std::vector<std::vector<int>> S = {{}, side};
+  solver.set_constraints(S);
+  std::vector<ZoneLoad> loads(2);
+  loads[1].prescribed = Eigen::Vector3d(-4e-5, 1e-5, 0).replicate(1, side.size());
+  loads[0] = uniform_traction(t.zones[0].model->free, {50, 0, -100});
+  const std::vector<Eigen::Isometry3d> poses = {Eigen::Isometry3d::Identity(), joint_turn(0.03)};
+  EXPECT_TRUE(solver.set_zone_poses(poses));
+  const MultizoneSolution sol = solver.solve(loads);
+  EXPECT_LT(bent_fem_error(t, poses, sol, loads, S), 1e-9);
+  EXPECT_GT(sol.zones[1].nodal_forces.norm(), 0);
 }
 
 // Two rigid links (5.1.5) holding an elastic pad at its bottom and top faces; the top link

@@ -78,7 +78,7 @@ class MultizoneSolver {
  public:
   /// Checks the zones and seams and factors the seam system A_ss (eq. 5.8, 5.17-5.22). The
   /// poses given are the reference configuration, where every seam closes. Throws
-  /// std::invalid_argument naming the zone, seam or vertex for: no zones; a null or invalid
+  /// std::invalid_argument naming the zone, seam or vertex for: no zones, or only rigid ones; a null or invalid
   /// model (unless rigid), a model without dense GFs of every free vertex (wavelet-only,
   /// hierarchical columns or a contactable subset missing a seam vertex), a shear modulus
   /// that is not positive and finite, a pose that is not rigid, a rigid zone with a model
@@ -95,14 +95,14 @@ class MultizoneSolver {
 
   /// Constrained vertices per zone (one list per zone, may be empty): their displacement is
   /// prescribed in solve(). Forms and factors the Schur complement of the seam block.
-  /// Throws std::invalid_argument for a wrong number of lists or a vertex out of range,
-  /// fixed, repeated, without a GF column or on a seam, and std::runtime_error if the
+  /// Throws std::invalid_argument for a wrong number of lists, a list for a rigid zone, or
+  /// a vertex out of range, fixed, repeated, without a GF column or on a seam, and std::runtime_error if the
   /// constrained system is numerically singular; then the previous set stays in force.
   void set_constraints(const std::vector<std::vector<int>>& constrained);
 
   /// Solves for the prescribed displacements and tractions, one ZoneLoad per zone (an
   /// empty vector: no tractions and no constraints). Throws std::invalid_argument on a
-  /// wrong size, non-finite values, or a traction vertex that is fixed, constrained, on a
+  /// wrong size, a load on a rigid zone, non-finite values, or a traction vertex that is fixed, constrained, on a
   /// seam, repeated or without a GF column.
   MultizoneSolution solve(const std::vector<ZoneLoad>& loads) const;
 
