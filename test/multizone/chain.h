@@ -2,6 +2,7 @@
 // the cube [0, s]^2 x [k s, (k + 1) s], precomputed by FEM with its seam faces held (the
 // fixed-vertex columns computed), zone 0 also held at z = 0 (the base link) and, with
 // `tip_held`, the last zone at its top (the next link). Held seam k joins zones k, k + 1.
+// With SeamKind::Traction the seam faces are free instead (5.1.2) and only the links hold.
 // The union: the zones' own tetrahedra with the seam nodes merged, held at the base (and tip).
 #pragma once
 
@@ -23,15 +24,15 @@ struct Chain : CubeRow {
   std::vector<std::vector<int>> own_support;  // per zone: fixed vertices held by its own link
 };
 
-inline const Chain& cube_chain(int cells, int count, bool tip_held) {
-  static std::map<std::tuple<int, int, bool>, Chain> cache;
-  const auto key = std::make_tuple(cells, count, tip_held);
+inline const Chain& cube_chain(int cells, int count, bool tip_held, SeamKind kind = SeamKind::Held) {
+  static std::map<std::tuple<int, int, bool, SeamKind>, Chain> cache;
+  const auto key = std::make_tuple(cells, count, tip_held, kind);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   Chain t;
   FemOptions opt;
   opt.precision = GFPrecision::Float64;
-  opt.fixed_columns = true;
+  opt.fixed_columns = kind == SeamKind::Held;
   t.setup.resize(count);
   t.own_support.resize(count);
   for (int k = 0; k < count; ++k) {
@@ -41,7 +42,7 @@ inline const Chain& cube_chain(int cells, int count, bool tip_held) {
     for (double z : {k * kSide, (k + 1) * kSide}) {
       const std::vector<int> face = plane_z(surface, z);
       const bool own = (z == 0) || (tip_held && k + 1 == count && z == (k + 1) * kSide);
-      const bool seam = (k > 0 && z == k * kSide) || (k + 1 < count && z == (k + 1) * kSide);
+      const bool seam = kind == SeamKind::Held && ((k > 0 && z == k * kSide) || (k + 1 < count && z == (k + 1) * kSide));
       if (own) t.own_support[k] = face;
       if (own || seam) fixed.insert(fixed.end(), face.begin(), face.end());
     }
@@ -49,7 +50,8 @@ inline const Chain& cube_chain(int cells, int count, bool tip_held) {
     auto model = std::make_shared<GFModel>(precompute_fem(surface, fixed, kNu, opt, nullptr, &t.setup[k]));
     t.zones.push_back(Zone{model, kG, Eigen::Isometry3d::Identity(), "segment " + std::to_string(k)});
   }
-  for (int k = 0; k + 1 < count; ++k) t.seams.push_back(find_held_seam(t.zones, k, k + 1, 1e-9));
+  for (int k = 0; k + 1 < count; ++k)
+    t.seams.push_back(kind == SeamKind::Held ? find_held_seam(t.zones, k, k + 1, 1e-9) : find_seam(t.zones, k, k + 1, 1e-9));
   merge_union(t);
   // In the union the seams are interior: only the links hold it.
   t.union_fixed.clear();

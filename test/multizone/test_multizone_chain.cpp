@@ -330,6 +330,25 @@ TEST(MultizoneChain, TurnedJointMatchesTheFemOfTheBentConfiguration) {
   EXPECT_GT(sol.zones[1].nodal_forces.norm(), 0);
 }
 
+// The same bent finger with a traction seam (the seam faces free in each zone's RBVP, no
+// fixed-vertex columns): the gap enters the continuity rows (u_b - u_a = -g); equal to the
+// same bent FEM, and to the straight union when the joint is back in place.
+TEST(MultizoneChain, TractionSeamTurnedJointMatchesTheBentFem) {
+  const Chain& t = cube_chain(3, 2, true, SeamKind::Traction);
+  ASSERT_EQ(t.seams[0].kind, SeamKind::Traction);
+  EXPECT_EQ(t.seams[0].vertices_a.size(), 16u);
+  MultizoneSolver solver(t.zones, t.seams);
+  std::vector<int> sides;  // zone 0's free vertices off the seam face z = s
+  for (int v : t.zones[0].model->free)
+    if (zone_surface_m(t.zones[0]).vertices(2, v) < kSide - 1e-12) sides.push_back(v);
+  std::vector<ZoneLoad> loads = {uniform_traction(sides, {0, 80, -150}), ZoneLoad{}};
+  const MultizoneSolution straight = solver.solve(loads);
+  EXPECT_LT(union_error(t, straight, union_solve(t, loads, {{}, {}})), 1e-9);
+  const std::vector<Eigen::Isometry3d> poses = {Eigen::Isometry3d::Identity(), joint_turn(0.03)};
+  EXPECT_TRUE(solver.set_zone_poses(poses));
+  EXPECT_LT(bent_fem_error(t, poses, solver.solve(loads), loads, {{}, {}}), 1e-9);
+}
+
 // Two rigid links (5.1.5) holding an elastic pad at its bottom and top faces; the top link
 // moved: the pad is its own CMA solve with those support displacements, and each link
 // carries the opposite of the pad's support forces there, as force and torque.
