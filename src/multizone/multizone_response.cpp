@@ -39,13 +39,13 @@ MultizoneSolution MultizoneSolver::respond(const std::vector<ZoneLoad>& loads, c
     for (const Incidence& e : seam_inc_[k]) {
       const Eigen::Vector3d x = e.sign * (back * x_s.segment<3>(3 * e.unknown));
       if (e.displacement) {
-        D.col(m.fixed_index[e.vertex]) += x / sigma_;
+        D.col(m.fixed_index()[e.vertex]) += x / sigma_;
       } else {
         vertices.push_back(e.vertex);
         forces.push_back(x);
       }
     }
-    for (const KnownMotion& km : known_[k]) D.col(m.fixed_index[km.vertex]) += km.gap_sign * gap(km.seam, km.pair);
+    for (const KnownMotion& km : known_[k]) D.col(m.fixed_index()[km.vertex]) += km.gap_sign * gap(km.seam, km.pair);
     Eigen::Matrix3Xd F(3, forces.size());
     for (size_t i = 0; i < forces.size(); ++i) F.col(i) = forces[i];
     zone_response(zones_[k], vertices, F, zs.displacements, zs.support_forces, m.has_fixed_columns() ? &D : nullptr);
@@ -68,7 +68,7 @@ MultizoneSolution MultizoneSolver::respond(const std::vector<ZoneLoad>& loads, c
         Eigen::Vector3d f[2];
         for (int i = 0; i < 2; ++i)
           if (!is_rigid(zones_[side[i]]))
-            f[i] = sol.zones[side[i]].support_forces.col(zones_[side[i]].model->fixed_index[vert[i]]);
+            f[i] = sol.zones[side[i]].support_forces.col(zones_[side[i]].model->fixed_index()[vert[i]]);
         for (int i = 0; i < 2; ++i)
           if (is_rigid(zones_[side[i]])) f[i] = -f[1 - i];
         on_a = f[0];
@@ -92,7 +92,7 @@ MultizoneSolution MultizoneSolver::respond(const std::vector<ZoneLoad>& loads, c
       zs.seam_torque += (zone_point(z, z.pose, zs.seam_vertices[i]) - z.pose.translation()).cross(felt[k][i]);
       // A held seam vertex's support force is its seam force, reported there only.
       if (!is_rigid(z) && !z.model->is_free(zs.seam_vertices[i]))
-        zs.support_forces.col(z.model->fixed_index[zs.seam_vertices[i]]).setZero();
+        zs.support_forces.col(z.model->fixed_index()[zs.seam_vertices[i]]).setZero();
     }
   }
   return sol;

@@ -38,10 +38,10 @@ Eigen::MatrixXd zone_block(const Zone& zone, const std::vector<ZoneInput>& rows,
       std::vector<int> ri, ci, rpos, cpos;
       for (size_t i = 0; i < rows.size(); ++i)
         if (rows[i].displacement == (rk == 1))
-          ri.push_back(static_cast<int>(i)), rpos.push_back((rk ? m.fixed_index : m.free_index)[rows[i].vertex]);
+          ri.push_back(static_cast<int>(i)), rpos.push_back((rk ? m.fixed_index() : m.free_index())[rows[i].vertex]);
       for (size_t j = 0; j < cols.size(); ++j)
         if (cols[j].displacement == (ck == 1))
-          ci.push_back(static_cast<int>(j)), cpos.push_back((ck ? m.fixed_index : m.free_index)[cols[j].vertex]);
+          ci.push_back(static_cast<int>(j)), cpos.push_back((ck ? m.fixed_index() : m.free_index())[cols[j].vertex]);
       if (ri.empty() || ci.empty()) continue;
       const GFMatrix& X = rk ? (ck ? m.xi_uu : m.xi_up) : (ck ? m.xi_pu : m.xi_pp);
       const Eigen::MatrixXd B = X.gather(scalar_indices(rpos), scalar_indices(cpos));
