@@ -122,10 +122,12 @@ struct GFModel {
   /// (column_level): Xi_[l,k] rows are point values.
   bool reciprocal() const { return reciprocal_gf && !wavelet && column_level.empty(); }
   /// Set by the precompute that made the GFs: true when they satisfy Maxwell-Betti
-  /// reciprocity exactly (FEM), false for BEM and measured GFs. Model files record it
-  /// through their method (load_model: "fem" is reciprocal).
+  /// reciprocity exactly (FEM), false for BEM and measured GFs. Model files store it
+  /// (format 7, root attribute reciprocal_gf; older files: true for method "fem").
   bool reciprocal_gf = false;
-  bool is_free(int v) const { return v >= 0 && v < num_vertices() && free_index_[v] >= 0; }
+  bool is_free(int v) const {
+    return v >= 0 && v < static_cast<int>(free_index_.size()) && free_index_[v] >= 0;  // underived: none
+  }
   bool has_column(int v) const { return is_free(v) && column_mask_[v]; }
   /// Positions in `free` (ascending) of the vertices with a GF column: every position,
   /// or a contactable subset's.
@@ -146,7 +148,8 @@ struct GFModel {
 
 /// The one way to finish a model: derives the indices, validates every field
 /// (GFModel::validate) and throws std::invalid_argument("invalid GF model: <problem>")
-/// if anything is wrong. Loaders and precomputes return their models through it.
+/// if anything is wrong. load_model and the hierarchical-column and measured-model
+/// builders return through it; a precompute's streamed result is finished by its loading.
 GFModel build_model(GFModel draft);
 /// build_model, shared and immutable: the model every solver state holds.
 std::shared_ptr<const GFModel> share_model(GFModel draft);
