@@ -129,6 +129,7 @@ double run(const Case& c, int frames, const std::vector<double>& eps_list, int f
   // the user's step: the Simulation the node runs, one per GF representation
   SimulationConfig config = ball_simulation_config(m, r, G, ContactMode::Sticking);  // the finest level, as the FEM
   config.max_passes = 20;
+  config.max_penetration = 10 * size;  // the sequence presses the ball deep into a thin part; not the guard's test
   std::vector<std::unique_ptr<Simulation>> sims;
   auto add_sim = [&](std::shared_ptr<const GFModel> model) {
     sims.push_back(std::make_unique<Simulation>(config));
