@@ -40,7 +40,7 @@
   <depend>tf2_msgs</depend>
   <depend>liblapack-dev</depend>
   <depend>libopenblas-dev</depend>
-  <depend>libspectra-dev</depend>
+  <build_depend>libspectra-dev</build_depend>
 
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>

@@ -50,6 +50,7 @@ DEBIAN = {
     "python3-matplotlib": ["python3-matplotlib"],
     "python3-numpy": ["python3-numpy"],
     "calculix-ccx": ["calculix-ccx"],
+    "libspectra-dev": ["libspectra-dev"],
 }
 
 DEP_TAGS = ("depend", "build_depend", "build_export_depend", "exec_depend", "test_depend", "buildtool_depend")

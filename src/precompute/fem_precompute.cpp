@@ -87,9 +87,8 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   FemReport& rep = report ? *report : local_report;
   TetOptions tet = opt.tet;
   tet.second_order = opt.element == ElementOrder::Quadratic;
-  const bool subset = !opt.columns.vertices.empty() && opt.columns.vertices.size() + fixed.size() < static_cast<size_t>(n);
-  const bool graded = opt.interior == InteriorSizing::Graded ||
-                      (opt.interior == InteriorSizing::Default && subset && tet.max_volume == 0);
+  // opt-in: a contactable subset's columns must equal the full model's (same mesh)
+  const bool graded = opt.interior == InteriorSizing::Graded;
   if (graded) {
     if (opt.columns.vertices.empty())
       throw std::invalid_argument("a graded interior grades away from the contactable vertices: give a contactable subset");

@@ -57,8 +57,8 @@ Material and discretisation
                         tetrahedron on the mean surface edge; negative: no bound)
   --interior default|uniform|graded  fem interior sizing: uniform (the --max-volume
                         bound everywhere) or graded (TetGen sizing: the contactable
-                        vertices' spacing at them, coarser with distance); default:
-                        graded with a contactable subset and no --max-volume, else uniform
+                        vertices' spacing at them, coarser with distance; needs a
+                        contactable subset); default: uniform
   --precision P         GF storage: float32 (default) or float64
   --block-vertices K    free vertices (3K columns) solved and checkpointed together
                         (default 32); with the factorization, the memory bound

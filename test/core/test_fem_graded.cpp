@@ -78,14 +78,14 @@ TEST(GradedInterior, KeepsTheContactableComplianceWithFewerNodes) {
   FemReport uniform_rep, graded_rep, default_rep, fine_rep;
   const GFModel uniform = run(InteriorSizing::Uniform, 0, uniform_rep);
   const GFModel graded = run(InteriorSizing::Graded, 0, graded_rep);
-  const GFModel by_default = run(InteriorSizing::Default, 0, default_rep);  // a subset: graded
+  const GFModel by_default = run(InteriorSizing::Default, 0, default_rep);  // uniform: a subset keeps the full mesh
   // the reference: a uniform mesh of 0.6 of the default spacing (0.22 of its volume bound)
   double edge = 0;
   for (int f = 0; f < s.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) edge += (s.vertices.col(s.faces(k, f)) - s.vertices.col(s.faces((k + 1) % 3, f))).norm();
   edge /= 3.0 * s.num_faces();
   const GFModel fine = run(InteriorSizing::Uniform, std::pow(0.6 * edge, 3) / (6 * std::sqrt(2.0)), fine_rep);
-  EXPECT_EQ(default_rep.tet_nodes, graded_rep.tet_nodes);
+  EXPECT_EQ(default_rep.tet_nodes, uniform_rep.tet_nodes);
   EXPECT_NE(graded.provenance.details.find("graded from the contactable vertices"), std::string::npos)
       << graded.provenance.details;
   EXPECT_LT(graded_rep.tet_nodes, 0.7 * uniform_rep.tet_nodes)

@@ -38,8 +38,10 @@ cp -r "${here}/downstream" "${ws}/src/dgf_downstream"
 out="$("${ws}/devel/lib/dgf_downstream/one_solve" "${model}")"
 echo "downstream: ${out}"
 # the solve linked the installed core, not the build's
-ldd "${ws}/devel/lib/dgf_downstream/one_solve" | grep -q "${prefix}/lib/libdeformable_gf_core.so" ||
-  { echo "one_solve is not linked against the install space"; ldd "${ws}/devel/lib/dgf_downstream/one_solve"; exit 1; }
+# (through a file: with pipefail, grep -q leaving early can SIGPIPE ldd and fail the check)
+ldd "${ws}/devel/lib/dgf_downstream/one_solve" > "${tmp}/ldd.txt"
+grep -q "${prefix}/lib/libdeformable_gf_core.so" "${tmp}/ldd.txt" ||
+  { echo "one_solve is not linked against the install space"; cat "${tmp}/ldd.txt"; exit 1; }
 
 # the node from the install space on its default model
 port=$((20000 + RANDOM % 20000))

@@ -56,8 +56,8 @@ struct FemOptions {
   ElementOrder element = ElementOrder::Linear;
   /// Interior sizing. Graded: TetGen's sizing function (TetOptions::surface_sizes from
   /// graded_interior_sizes) fine at the contactable vertices, coarser with distance from
-  /// them, in place of the default uniform bound. Default: graded when a contactable
-  /// subset is given (columns.vertices) and tet.max_volume is 0, otherwise uniform.
+  /// them, in place of the default uniform bound; needs a contactable subset. Default:
+  /// uniform, so that a contactable subset's columns equal the full model's.
   InteriorSizing interior = InteriorSizing::Default;
   GFPrecision precision = GFPrecision::Float32; ///< GF storage
   int block_columns = 96;                       ///< right-hand sides solved together (rounded to whole vertices)
