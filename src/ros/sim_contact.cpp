@@ -22,19 +22,16 @@ bool DeformableSimNode::to_object_frame(int t, const std_msgs::Header& header, E
   if (frame.empty() || frame == params_.frame_id) return true;
   geometry_msgs::TransformStamped T;
   try {
-    T = tf_buffer_.lookupTransform(params_.frame_id, frame, header.stamp, ros::Duration(0));
-  } catch (const tf2::ExtrapolationException& e) {
     try {
+      T = tf_buffer_.lookupTransform(params_.frame_id, frame, header.stamp, ros::Duration(0));
+    } catch (const tf2::ExtrapolationException&) {
       T = tf_buffer_.lookupTransform(params_.frame_id, frame, ros::Time(0));
-    } catch (const tf2::TransformException& e2) {
-      refuse_pose(t, "no transform " + frame + " -> " + params_.frame_id + " (" + e2.what() + ")");
-      return false;
-    }
-    const double gap = std::abs((header.stamp - T.header.stamp).toSec());
-    if (!T.header.stamp.isZero() && !header.stamp.isZero() && gap > params_.tf_timeout) {
-      refuse_pose(t, "the newest transform " + frame + " -> " + params_.frame_id + " is " + std::to_string(gap) +
-                         " s from the pose's stamp (> ~tf_timeout)");
-      return false;
+      const double gap = std::abs((header.stamp - T.header.stamp).toSec());
+      if (!T.header.stamp.isZero() && !header.stamp.isZero() && gap > params_.tf_timeout) {
+        refuse_pose(t, "the newest transform " + frame + " -> " + params_.frame_id + " is " + std::to_string(gap) +
+                           " s from the pose's stamp (> ~tf_timeout)");
+        return false;
+      }
     }
   } catch (const tf2::TransformException& e) {
     refuse_pose(t, "no transform " + frame + " -> " + params_.frame_id + " (" + e.what() + ")");

@@ -117,8 +117,7 @@ bool DeformableSimNode::load(const std::string& path, std::string& err) {
   if (!loaded) return false;
   model_path_ = path;
   surface_dirty_ = true;
-  if (haptic_) haptic_->set_max_extrapolation(params_.haptic.max_extrapolation);
-  if (haptic_) haptic_->set_buffer(sim_->haptic_buffer());  // no stale forces from the old model
+  if (haptic_) haptic_->set_model(sim_->haptic_buffer(), params_.haptic.max_extrapolation);  // no stale forces
   return true;
 }
 

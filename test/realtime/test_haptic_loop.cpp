@@ -167,4 +167,11 @@ TEST(HapticLoopStep, TheExtrapolationClampFollowsTheLoadedModel) {
   EXPECT_THROW(loop.set_max_extrapolation(std::nan("")), std::invalid_argument);
   EXPECT_EQ(loop.max_extrapolation(), 0.002);  // a refused value changes nothing
   EXPECT_NEAR(force_z(3 * kMs), 1 + 1000 * 0.002, 1e-9);
+  // a model's buffer and clamp arrive together; a refused clamp keeps both
+  HapticBuffer none = b;
+  none.tool[0].in_contact = false;
+  EXPECT_THROW(loop.set_model(none, -1), std::invalid_argument);
+  EXPECT_NEAR(force_z(4 * kMs), 1 + 1000 * 0.002, 1e-9);
+  loop.set_model(b, 0.005);
+  EXPECT_NEAR(force_z(5 * kMs), 1 + 1000 * 0.005, 1e-9);
 }

@@ -56,6 +56,11 @@ class HapticLoop {
   /// it loads (about one mean edge), so a smaller object is not extrapolated as far as the
   /// one the loop started with. Throws std::invalid_argument unless positive and finite.
   void set_max_extrapolation(double m);
+  /// A newly loaded model's buffer and clamp together; a refused clamp changes neither.
+  void set_model(const HapticBuffer& b, double max_extrapolation) {
+    set_max_extrapolation(max_extrapolation);
+    set_buffer(b);
+  }
   double max_extrapolation() const { return max_extrapolation_.load(std::memory_order_relaxed); }
   /// One writer per tool (its pose source). Stamps the pose with its arrival time: a
   /// tool whose last pose is older than the options' pose_timeout is stale.
