@@ -1,9 +1,11 @@
 #include "deformable_gf/multires/definite_compression.h"
 
+#include <Eigen/Eigenvalues>
 #include <Spectra/SymEigsSolver.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include "deformable_gf/model/model_health.h"
@@ -128,11 +130,110 @@ SparseBlockColumns with_own_blocks(const WaveletRowSpace& rows, const SparseBloc
 // The thresholded columns `pp` with every contactable vertex softened by `shift` of its
 // own compliance d: Xi = M D_a, so the own block's diagonal gains shift d a_j.
 SparseBlockColumns softened(const GFModel& m, const WaveletRowSpace& rows, const SparseBlockColumns& pp,
-                            const std::vector<int>& pos, const Eigen::VectorXd& d, double shift) {
+                            const std::vector<int>& pos, const Eigen::VectorXd& d, const Eigen::VectorXd& shift) {
   std::vector<Eigen::Matrix3d> add(m.free.size(), Eigen::Matrix3d::Zero());
   for (size_t c = 0; c < pos.size(); ++c)
-    add[pos[c]] = (shift * m.areas(m.free[pos[c]]) * d.segment<3>(3 * c)).asDiagonal();
+    add[pos[c]] = (m.areas(m.free[pos[c]]) * d.segment<3>(3 * c).cwiseProduct(shift.segment<3>(3 * c))).asDiagonal();
   return with_own_blocks(rows, pp, add);
+}
+SparseBlockColumns softened(const GFModel& m, const WaveletRowSpace& rows, const SparseBlockColumns& pp,
+                            const std::vector<int>& pos, const Eigen::VectorXd& d, double shift) {
+  return softened(m, rows, pp, pos, d, Eigen::VectorXd::Constant(d.size(), shift));
+}
+
+// The lowest eigenpairs of the symmetric A (lower triangle read): exact (all pairs) up to
+// the eigenvalue limit; above it the converged ones of a few Lanczos restarts to a loose
+// tolerance (the repair needs only a direction and roughly how low it is).
+struct RitzPairs {
+  Eigen::VectorXd values;
+  Eigen::MatrixXd vectors;
+};
+RitzPairs lowest_pairs(const Eigen::MatrixXd& A, bool exact, DefiniteCompression& out) {
+  if (exact) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A.selfadjointView<Eigen::Lower>());
+    return {es.eigenvalues(), es.eigenvectors()};
+  }
+  constexpr int kPairs = 24, kBasis = 96, kRestarts = 10;
+  Spectra::DenseSymMatProd<double> op(A);
+  Spectra::SymEigsSolver<Spectra::DenseSymMatProd<double>> eigs(op, std::min<Eigen::Index>(kPairs, A.rows() - 1),
+                                                                std::min<Eigen::Index>(kBasis, A.rows()));
+  eigs.init();
+  eigs.compute(Spectra::SortRule::SmallestAlge, kRestarts, 1e-2, Spectra::SortRule::SmallestAlge);
+  out.products += eigs.num_operations();
+  return {eigs.eigenvalues(), eigs.eigenvectors()};
+}
+
+// For every pair (lambda, v) below the target, the smallest diagonal change (least
+// squares) that lifts v's Rayleigh quotient by 1.05 (target - lambda): e += 1.05 (target -
+// lambda) v.^2 / |v.^2|^2. A vector confined to a few scalars softens those; one spread
+// over all gets the uniform shift. Returns how many pairs were below.
+int lift_low_pairs(const RitzPairs& p, double target, Eigen::VectorXd& de) {
+  de.setZero();
+  int low = 0;
+  for (Eigen::Index i = 0; i < p.values.size(); ++i) {
+    if (!(p.values(i) < target)) continue;
+    const Eigen::VectorXd v2 = p.vectors.col(i).cwiseAbs2();
+    de += 1.05 * (target - p.values(i)) / v2.squaredNorm() * v2;
+    ++low;
+  }
+  return low;
+}
+
+// The local repair (DefiniteRepair::Local) of the scaled compressed block A (filled): rounds
+// of lifting the lowest pairs on A itself, then the softening stored and what is stored
+// certified (exact eigenvalues, or a Cholesky factorisation and Lanczos on its inverse).
+// A certificate that fails (Lanczos missed a low mode) starts the rounds again on what is
+// stored, with a uniform 2^k target added if they find nothing.
+template <class Fill>
+void repair_locally(const GFModel& dense, const WaveletRowSpace& rows, const std::vector<int>& pos,
+                    const Eigen::VectorXd& d, double target, bool exact, int max_attempts, WaveletGF& w,
+                    Eigen::MatrixXd& A, const Fill& fill, DefiniteCompression& out) {
+  constexpr int kRounds = 20;
+  const SparseBlockColumns thresholded = w.pp;
+  out.softening = Eigen::VectorXd::Zero(A.rows());
+  Eigen::VectorXd de(A.rows());
+  for (int attempt = 1;; ++attempt) {
+    if (!exact) out.cholesky_attempts = attempt;  // (exact: eigenvalues certify)
+    for (int round = 0;; ++round) {
+      if (round == kRounds)
+        throw std::runtime_error("keep_compression_definite: the compressed compliance (" + std::to_string(out.size) +
+                                 " scalars) still has eigenvalues below the target after " + std::to_string(kRounds) +
+                                 " rounds of local softening");
+      ++out.rounds;
+      const int low = lift_low_pairs(lowest_pairs(A, exact, out), target, de);
+      if (low == 0 && round == 0 && attempt > 1)
+        de.setConstant(std::ldexp(target, attempt - 1));
+      else if (low == 0)
+        break;
+      out.softening += de;
+      A.diagonal() += de;
+    }
+    if (out.softening.maxCoeff() > 0) {
+      w.pp = softened(dense, rows, thresholded, pos, d, out.softening);
+      fill(w.pp);
+    }
+    out.shift = out.softening.maxCoeff();
+    out.softened_scalars = (out.softening.array() > 0).count();
+    if (exact) {
+      out.after_min = symmetric_part_eigenvalues(A)(0);
+      if (out.after_min >= 0.5 * target) return;
+    } else {
+      const auto t0 = std::chrono::steady_clock::now();
+      const bool definite = cholesky_certifies(A);
+      out.certificate_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (definite) {
+        out.after_min = smallest_from_factor(A, out);
+        return;
+      }
+      fill(w.pp);
+    }
+    if (attempt == max_attempts) {
+      w.pp = thresholded;
+      throw std::runtime_error("keep_compression_definite: the locally softened compressed compliance (" +
+                               std::to_string(out.size) + " scalars) is still not positive definite after " +
+                               std::to_string(max_attempts) + " certificates");
+    }
+  }
 }
 
 }  // namespace
@@ -143,7 +244,7 @@ const char* method_name(DefiniteCompression::Method m) {
 
 DefiniteCompression keep_compression_definite(const GFModel& dense, const SubdivisionHierarchy& h, WaveletGF& w,
                                               double relative_target, Eigen::Index eigen_limit,
-                                              Eigen::Index certificate_limit, int max_attempts) {
+                                              Eigen::Index certificate_limit, int max_attempts, DefiniteRepair repair) {
   if (!(relative_target > 0 && relative_target < 1))
     throw std::invalid_argument("keep_compression_definite: the relative target must be in (0, 1)");
   if (max_attempts < 1) throw std::invalid_argument("keep_compression_definite: max_attempts must be at least 1");
@@ -194,6 +295,11 @@ DefiniteCompression keep_compression_definite(const GFModel& dense, const Subdiv
   fill(w.pp);
   out.compressed_min = out.after_min = exact ? symmetric_part_eigenvalues(A)(0) : lanczos_min(A, out);
   const double target = std::min(out.input_min, relative_target);
+  if (repair == DefiniteRepair::Local) {
+    if (exact && out.compressed_min >= target) return out;
+    repair_locally(dense, rows, pos, d, target, exact, max_attempts, w, A, fill, out);
+    return out;
+  }
   out.shift = out.compressed_min >= target ? 0 : target - out.compressed_min;
   if (exact) {
     if (out.shift == 0) return out;

@@ -11,13 +11,16 @@ using namespace deformable_gf;
 
 int main(int argc, char** argv) {
   const char* usage =
-      "usage: gf_compress --epsilon E --basis linear|butterfly [--unlifted] [--threshold-base] [--allow-indefinite] IN.h5 OUT.h5\n"
+      "usage: gf_compress --epsilon E --basis linear|butterfly [--unlifted] [--threshold-base]\n"
+      "                   [--repair local|uniform | --allow-indefinite] IN.h5 OUT.h5\n"
       "  OUT.h5 is written atomically; it may replace a complete model, never IN.h5, a checkpoint or another file\n"
       "  E in (0, 1): relative block threshold, eps_l = 2^(l-L) E on level l (thesis 3.49-3.51)\n"
-      "  a definite model stays definite: a point compliance is added at every contactable vertex if the\n"
-      "  thresholding made it indefinite (--allow-indefinite: not)\n";
+      "  a definite model stays definite: if the thresholding made it indefinite, point compliances are\n"
+      "  added where its low modes live (--repair local, default) or the same fraction at every\n"
+      "  contactable vertex (--repair uniform); --allow-indefinite: not\n";
   try {
-    const auto a = cli::parse(argc, argv, {"--unlifted", "--threshold-base", "--allow-indefinite", "--help"}, {"--epsilon", "--basis"});
+    const auto a = cli::parse(argc, argv, {"--unlifted", "--threshold-base", "--allow-indefinite", "--help"},
+                               {"--epsilon", "--basis", "--repair"});
     if (a.count("--help")) {
       std::fputs(usage, stdout);
       return 0;
@@ -38,9 +41,15 @@ int main(int argc, char** argv) {
     if (m.wavelet) throw std::invalid_argument("'" + in + "' is already wavelet-compressed");
     const SubdivisionHierarchy h = model_hierarchy(m);
     auto w = compress_gf(m, h, o);
+    const std::string repair = a.count("--repair") ? a.at("--repair") : "local";
+    if (repair != "local" && repair != "uniform")
+      throw std::invalid_argument("--repair must be local or uniform, got '" + repair + "'");
+    if (a.count("--repair") && a.count("--allow-indefinite"))
+      throw std::invalid_argument("--repair and --allow-indefinite exclude each other");
+    const DefiniteRepair how_repaired = repair == "local" ? DefiniteRepair::Local : DefiniteRepair::Uniform;
     std::string definite;
     if (!a.count("--allow-indefinite")) {
-      const DefiniteCompression d = keep_compression_definite(m, h, *w);
+      const DefiniteCompression d = keep_compression_definite(m, h, *w, 1e-3, 3000, 32768, 4, how_repaired);
       char line[640];
       const std::string how = std::string(method_name(d.method)) + " on " + std::to_string(d.size) + " scalars" +
                               (d.method == DefiniteCompression::Method::Lanczos
@@ -54,6 +63,14 @@ int main(int argc, char** argv) {
                       d.cholesky_attempts, d.cholesky_attempts == 1 ? "" : "s", d.certificate_seconds, d.input_seconds);
       if (!d.checked)
         std::snprintf(line, sizeof(line), "definiteness not kept: %s", d.why.c_str());
+      else if (d.shift > 0 && how_repaired == DefiniteRepair::Local)
+        std::snprintf(line, sizeof(line),
+                      "thresholding made the compliance indefinite (smallest eigenvalue of the Jacobi-scaled "
+                      "symmetric part %.3g, uncompressed %.3g; %s): %lld of %lld contactable scalars softened where "
+                      "the low modes live (%d eigen-searches), by %.3g of their own compliance on average over the "
+                      "set, at most %.3g; smallest now %.3g%s",
+                      d.compressed_min, d.input_min, how.c_str(), static_cast<long long>(d.softened_scalars),
+                      static_cast<long long>(d.size), d.rounds, d.softening.mean(), d.shift, d.after_min, cert);
       else if (d.shift > 0)
         std::snprintf(line, sizeof(line),
                       "thresholding made the compliance indefinite (smallest eigenvalue of the Jacobi-scaled "

@@ -18,6 +18,17 @@
 
 namespace deformable_gf {
 
+/// How a compression made indefinite is repaired.
+enum class DefiniteRepair {
+  /// each contactable scalar softened by its own fraction e_j of its own compliance, e
+  /// lifting each eigenvector below the target where it lives: zero where no low mode
+  /// reaches, so a vertex far from the defect keeps its compressed GFs
+  Local,
+  /// every contactable vertex softened by the same fraction delta (the smallest
+  /// eigenvalue's shortfall): exact for a defect spread over the whole set
+  Uniform,
+};
+
 struct DefiniteCompression {
   /// false: not measured (the contactable set is above certificate_limit scalars, or the
   /// uncompressed model is itself indefinite: a repair would hide its error); `why` says which
@@ -31,7 +42,12 @@ struct DefiniteCompression {
   Eigen::Index size = 0;     ///< scalars of the contactable set
   double input_min = 0;      ///< smallest eigenvalue of D^-1/2 sym(M0) D^-1/2 (uncompressed)
   double compressed_min = 0; ///< the same for the compressed compliance, before the shift
-  double shift = 0;          ///< delta (0: already definite enough)
+  double shift = 0;          ///< delta (0: already definite enough); Local: the largest e_j
+  /// Local only: e per contactable scalar (column_positions order, 3 per vertex) and
+  /// how many are above zero
+  Eigen::VectorXd softening;
+  Eigen::Index softened_scalars = 0;
+  int rounds = 0;  ///< Local: eigen-searches (each lifts every pair found below the target)
   /// after the shift, measured again (Lanczos: on the inverse, through the certificate's factor)
   double after_min = 0;
   // Lanczos only
@@ -66,6 +82,7 @@ const char* method_name(DefiniteCompression::Method m);
 /// left as thresholded). Above certificate_limit: not checked.
 DefiniteCompression keep_compression_definite(const GFModel& dense, const SubdivisionHierarchy& h, WaveletGF& w,
                                               double relative_target = 1e-3, Eigen::Index eigen_limit = 3000,
-                                              Eigen::Index certificate_limit = 32768, int max_attempts = 4);
+                                              Eigen::Index certificate_limit = 32768, int max_attempts = 4,
+                                              DefiniteRepair repair = DefiniteRepair::Local);
 
 }  // namespace deformable_gf
