@@ -35,7 +35,7 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 # Public headers include Eigen; the libraries' other dependencies are private.
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_measured deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh deformable_gf_multizone
+  LIBRARIES deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_measured deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh deformable_gf_multizone deformable_gf_zonecut
   CATKIN_DEPENDS message_runtime std_msgs geometry_msgs visualization_msgs shape_msgs diagnostic_msgs
   DEPENDS EIGEN3
 )
@@ -86,6 +86,7 @@ add_library(deformable_gf_core
   src/io/model_file.cpp
   src/io/wavelet_gf_file.cpp
   src/io/model_checkpoint.cpp
+  src/io/yaml_checks.cpp
   src/io/constraint_file.cpp
   src/io/solution_file.cpp
 )
@@ -366,11 +367,11 @@ include(cmake/multizone.cmake)
 # the tools, what roslaunch needs, and the default model (the node finds it through the
 # package path at run time).
 install(TARGETS deformable_gf_core deformable_gf_precompute deformable_gf_contact deformable_gf_measured deformable_gf_realtime deformable_gf_simulation deformable_gf_remesh
-  deformable_gf_multizone
+  deformable_gf_multizone deformable_gf_zonecut
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh gf_estimate
+install(TARGETS deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh gf_estimate gf_zones
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config urdf rviz data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

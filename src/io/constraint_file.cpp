@@ -1,82 +1,17 @@
 #include "deformable_gf/io/constraint_file.h"
 
-#include <yaml-cpp/yaml.h>
+#include "deformable_gf/io/yaml_checks.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 #include <stdexcept>
 
 namespace deformable_gf {
-namespace {
-
-struct Ctx {
-  std::string path;
-  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-    throw std::runtime_error("constraint file '" + path + "': " + where + ": " + what);
-  }
-  double number(const YAML::Node& n, const std::string& where) const {
-    if (!n || !n.IsScalar()) fail(where, "missing or not a number");
-    double v = 0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(where, "'" + n.Scalar() + "' is not a number");
-    }
-    if (!std::isfinite(v)) fail(where, "is not finite");
-    return v;
-  }
-  Eigen::Vector3d vec3(const YAML::Node& n, const std::string& where) const {
-    if (!n || !n.IsSequence() || n.size() != 3) fail(where, "must be a list of 3 numbers");
-    return {number(n[0], where + "[0]"), number(n[1], where + "[1]"), number(n[2], where + "[2]")};
-  }
-  int index(const YAML::Node& n, const std::string& where, int count, const char* what) const {
-    const double v = number(n, where);
-    if (v != std::floor(v) || v < 0 || v >= count)
-      fail(where, std::string(what) + " id " + n.Scalar() + " is outside [0, " + std::to_string(count) + ")");
-    return static_cast<int>(v);
-  }
-  // A key given twice is refused anywhere in the file: YAML readers differ in which one
-  // they keep, so either would be a guess.
-  void no_duplicate_keys(const YAML::Node& n, const std::string& where) const {
-    if (n.IsMap()) {
-      std::set<std::string> seen;
-      for (const auto& kv : n) {
-        const std::string k = kv.first.Scalar();
-        if (!seen.insert(k).second) fail(where, "key '" + k + "' is given twice");
-        no_duplicate_keys(kv.second, where == "top level" ? k : where + "." + k);
-      }
-    } else if (n.IsSequence()) {
-      for (size_t i = 0; i < n.size(); ++i) no_duplicate_keys(n[i], where + "[" + std::to_string(i) + "]");
-    }
-  }
-  // Only `keys` in the mapping `n`, so that a misspelt or misplaced key is not ignored.
-  void only_keys(const YAML::Node& n, const std::string& where, const std::vector<std::string>& keys) const {
-    if (!n.IsMap()) fail(where, "must be a mapping");
-    for (const auto& kv : n) {
-      const std::string k = kv.first.Scalar();
-      if (std::find(keys.begin(), keys.end(), k) == keys.end()) {
-        std::string allowed;
-        for (const auto& a : keys) allowed += (allowed.empty() ? "" : ", ") + a;
-        fail(where, "unknown key '" + k + "' (allowed: " + allowed + ")");
-      }
-    }
-  }
-};
-
-}  // namespace
 
 ConstraintFile read_constraint_file(const std::string& path, const GFModel& model) {
-  Ctx ctx{path};
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error("cannot read constraint file '" + path + "'");
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error("constraint file '" + path + "' is not valid YAML/JSON: " + e.what());
-  }
+  const YamlChecks ctx{"constraint file", path};
+  const YAML::Node root = ctx.load();
   if (!root.IsMap()) ctx.fail("top level", "must be a mapping");
   ctx.no_duplicate_keys(root, "top level");
   ctx.only_keys(root, "top level", {"shear_modulus", "density", "gravity", "displacements", "tractions", "point_loads"});

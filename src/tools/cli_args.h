@@ -50,6 +50,24 @@ inline Args parse(int argc, char** argv, const std::vector<std::string>& flags,
   return out;
 }
 
+/// The values of an option that may be given several times ("--plane A --plane B"), in
+/// order, taken out of argv (argc updated) so that parse() sees only the rest. A last
+/// occurrence without a value is refused.
+inline std::vector<std::string> take_repeated(int& argc, char** argv, const std::string& option) {
+  std::vector<std::string> values;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (argv[i] != option) {
+      argv[kept++] = argv[i];
+      continue;
+    }
+    if (i + 1 >= argc) throw std::invalid_argument("option " + option + " needs a value");
+    values.emplace_back(argv[++i]);
+  }
+  argc = kept;
+  return values;
+}
+
 inline double to_double(const std::string& opt, const std::string& s) {
   size_t used = 0;
   double v = 0;

@@ -1,0 +1,58 @@
+// Cutting one closed surface along planes into closed zone surfaces (thesis 5.1.1: zones
+// with conforming interfaces). The two zones on either side of a cut share one
+// triangulation of the cross-section (the cap, with interior points), each with its own
+// orientation, so that every seam vertex of one zone coincides exactly with one of the
+// other's: the seam bonds the whole interface, not only its boundary ring.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "deformable_gf/mesh/triangle_mesh.h"
+#include "deformable_gf/multizone/zone.h"
+
+namespace deformable_gf {
+
+/// The plane n . (x - point) = 0; the side n . (x - point) > 0 is its positive side.
+struct CutPlane {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+};
+
+struct PlaneCutOptions {
+  /// Target edge length of the cap triangles [mesh units]; 0: the mean edge length of the
+  /// input surface.
+  double cap_spacing = 0;
+  /// Vertices closer to a plane than this fraction of the mean edge length are moved onto
+  /// it, so that the cut makes no sliver triangles.
+  double snap_fraction = 0.05;
+};
+
+struct ZoneCut {
+  /// The input surface with the cut's boundary-ring vertices added: the input's vertices
+  /// first, with their ids (those snapped onto a plane moved there), then the new ones;
+  /// faces split along the rings. A closed surface of the input's shape, with no caps.
+  TriangleMesh surface;
+  /// The closed zone surfaces: surface faces of one side of the cuts plus the caps.
+  std::vector<TriangleMesh> zones;
+  /// Per zone, per zone vertex: its id in `surface`, or -1 for a cap's interior vertex.
+  /// Zone vertices are ordered by their id in `surface`, cap interior vertices last.
+  std::vector<std::vector<int>> surface_vertex;
+  /// One seam per pair of zones that share a cap: every cap vertex (ring and interior),
+  /// zone_a < zone_b, pairs ordered by zone_a's vertex; kind Traction.
+  std::vector<Seam> seams;
+};
+
+/// Cuts the closed surface `mesh` along `planes`. Zones are the connected pieces of the
+/// surface between the cuts; a plane may cut the solid into several pieces (each
+/// cross-section loop bonds its own two zones) and several planes may cut it, as long as
+/// their cross-sections do not meet inside the solid. Throws std::invalid_argument naming
+/// the plane and the problem for: a mesh that is not closed and manifold
+/// (check_closed_manifold), a plane with a zero or non-finite normal, a plane that does
+/// not cut the mesh (misses it, or only touches it), a face lying in a plane, a surface
+/// touching a plane at a vertex of its cut (more than two cut edges there), two planes
+/// whose cuts meet, and a zone surface that does not come out closed and manifold.
+ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& planes,
+                      const PlaneCutOptions& options = {});
+
+}  // namespace deformable_gf

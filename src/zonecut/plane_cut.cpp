@@ -1,0 +1,382 @@
+// The cut: split the faces along each plane (one shared vertex per crossed edge), find
+// the cut edges (both ends on the plane, the two faces on opposite sides), group the
+// faces into zones across the other edges, mesh each cross-section once (cap_mesh.h)
+// and give its triangles to the zones on either side, with opposite orientations.
+#include "deformable_gf/zonecut/plane_cut.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+#include "cap_mesh.h"
+
+namespace deformable_gf {
+namespace {
+
+using Edge = std::pair<int, int>;
+Edge undirected(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
+
+std::string plane_label(int k) { return "plane " + std::to_string(k); }
+
+std::string point_text(const Eigen::Vector3d& x) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "(%.6g, %.6g, %.6g)", x.x(), x.y(), x.z());
+  return buf;
+}
+
+double mean_edge_length(const TriangleMesh& m) {
+  double sum = 0;
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int i = 0; i < 3; ++i) sum += (m.vertices.col(m.faces(i, f)) - m.vertices.col(m.faces((i + 1) % 3, f))).norm();
+  return sum / (3.0 * m.num_faces());
+}
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int a) { return parent[a] == a ? a : parent[a] = find(parent[a]); }
+  void join(int a, int b) { parent[find(a)] = find(b); }
+};
+
+struct Cutter {
+  std::vector<Eigen::Vector3d> x;
+  std::vector<std::array<int, 3>> faces;
+  std::vector<std::vector<int>> side;  // side[k][v]: -1, 0 (on plane k), +1
+  std::vector<char> interior;          // a cap's interior vertex (not on the surface)
+
+  int add_vertex(const Eigen::Vector3d& p, bool cap_interior) {
+    x.push_back(p);
+    interior.push_back(cap_interior);
+    for (auto& s : side) s.push_back(0);
+    return static_cast<int>(x.size()) - 1;
+  }
+
+  // Splits every face that has vertices strictly on both sides of plane k.
+  void split(int k, const CutPlane& plane, double snap) {
+    const Eigen::Vector3d n = plane.normal.normalized();
+    std::vector<double> d(x.size());
+    side.emplace_back(x.size(), 0);
+    std::vector<int>& s = side[k];
+    for (size_t v = 0; v < x.size(); ++v) {
+      d[v] = n.dot(x[v] - plane.point);
+      if (std::abs(d[v]) < snap) {
+        x[v] -= d[v] * n;  // onto the plane: no sliver next to the cut
+        d[v] = 0;
+      }
+      s[v] = (d[v] > 0) - (d[v] < 0);
+    }
+    std::map<Edge, int> crossing;
+    auto point_on = [&](int a, int b) {
+      const Edge e = undirected(a, b);
+      auto it = crossing.find(e);
+      if (it != crossing.end()) return it->second;
+      const double t = d[e.first] / (d[e.first] - d[e.second]);
+      const int m = add_vertex(x[e.first] + t * (x[e.second] - x[e.first]), false);
+      for (int j = 0; j < k; ++j)  // strictly inside the edge: on the side of its ends off plane j
+        side[j][m] = side[j][e.first] != 0 ? side[j][e.first] : side[j][e.second];
+      return crossing[e] = m;
+    };
+    std::vector<std::array<int, 3>> out;
+    for (size_t f = 0; f < faces.size(); ++f) {
+      const auto& t = faces[f];
+      int plus = 0, minus = 0;
+      for (int v : t) plus += s[v] > 0, minus += s[v] < 0;
+      if (plus == 0 && minus == 0)
+        throw std::invalid_argument(plane_label(k) + " contains face " + std::to_string(f) + " of the mesh: move the plane off it");
+      if (plus == 0 || minus == 0) {
+        out.push_back(t);
+        continue;
+      }
+      std::vector<int> poly[2];  // [0]: negative side, [1]: positive side
+      for (int i = 0; i < 3; ++i) {
+        const int a = t[i], b = t[(i + 1) % 3];
+        if (s[a] <= 0) poly[0].push_back(a);
+        if (s[a] >= 0) poly[1].push_back(a);
+        if (s[a] * s[b] < 0) {
+          const int m = point_on(a, b);
+          poly[0].push_back(m);
+          poly[1].push_back(m);
+        }
+      }
+      for (const auto& p : poly) {
+        if (p.size() == 3) out.push_back({p[0], p[1], p[2]});
+        else if (p.size() == 4) {  // the shorter diagonal
+          if ((x[p[0]] - x[p[2]]).squaredNorm() <= (x[p[1]] - x[p[3]]).squaredNorm())
+            out.push_back({p[0], p[1], p[2]}), out.push_back({p[0], p[2], p[3]});
+          else
+            out.push_back({p[1], p[2], p[3]}), out.push_back({p[1], p[3], p[0]});
+        }
+      }
+    }
+    faces = std::move(out);
+  }
+
+  int face_side(int k, int f) const {
+    for (int v : faces[f])
+      if (side[k][v] != 0) return side[k][v];
+    return 0;
+  }
+};
+
+// A cap region: cap triangles connected across non-boundary edges, between two zones.
+struct Region {
+  std::vector<std::array<int, 3>> triangles;  // counter-clockwise about the plane normal
+  int minus = -1, plus = -1;                  // zones on the negative and positive side
+  int plane = -1;
+};
+
+}  // namespace
+
+ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& planes, const PlaneCutOptions& options) {
+  const std::string bad = check_closed_manifold(mesh);
+  if (!bad.empty()) throw std::invalid_argument("the mesh to cut is not a closed manifold surface: " + bad);
+  if (planes.empty()) throw std::invalid_argument("no cutting plane given");
+  for (size_t k = 0; k < planes.size(); ++k)
+    if (!planes[k].point.allFinite() || !planes[k].normal.allFinite() || !(planes[k].normal.norm() > 0))
+      throw std::invalid_argument(plane_label(static_cast<int>(k)) + ": its point and normal must be finite, the normal non-zero");
+  const double h = mean_edge_length(mesh);
+  const double spacing = options.cap_spacing > 0 ? options.cap_spacing : h;
+  const int K = static_cast<int>(planes.size());
+
+  Cutter c;
+  for (int v = 0; v < mesh.num_vertices(); ++v) c.add_vertex(mesh.vertices.col(v), false);
+  for (int f = 0; f < mesh.num_faces(); ++f) c.faces.push_back({mesh.faces(0, f), mesh.faces(1, f), mesh.faces(2, f)});
+  for (int k = 0; k < K; ++k) c.split(k, planes[k], options.snap_fraction * h);
+
+  // Edges and the faces on either side (a -> b in faces_of[{a, b}].first's order).
+  std::map<Edge, std::pair<int, int>> faces_of;
+  for (int f = 0; f < static_cast<int>(c.faces.size()); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int a = c.faces[f][i], b = c.faces[f][(i + 1) % 3];
+      auto& slot = faces_of.emplace(undirected(a, b), std::make_pair(-1, -1)).first->second;
+      (a < b ? slot.first : slot.second) = f;
+    }
+  std::vector<int> cut_plane_of_vertex(c.x.size(), -1);
+  std::vector<std::vector<Edge>> cuts(K);
+  std::map<Edge, int> cut_edge_plane;
+  for (const auto& [e, fs] : faces_of)
+    for (int k = 0; k < K; ++k) {
+      if (c.side[k][e.first] != 0 || c.side[k][e.second] != 0) continue;
+      if (c.face_side(k, fs.first) * c.face_side(k, fs.second) >= 0) continue;
+      cuts[k].push_back(e);
+      cut_edge_plane[e] = k;
+      for (int v : {e.first, e.second}) {
+        if (cut_plane_of_vertex[v] >= 0 && cut_plane_of_vertex[v] != k)
+          throw std::invalid_argument("the cuts of " + plane_label(cut_plane_of_vertex[v]) + " and " + plane_label(k) +
+                                      " meet at " + point_text(c.x[v]) +
+                                      ": cross-sections that meet inside the solid are not supported");
+        cut_plane_of_vertex[v] = k;
+      }
+    }
+  for (int k = 0; k < K; ++k) {
+    if (cuts[k].empty())
+      throw std::invalid_argument(plane_label(k) + " does not cut the mesh (it misses the surface or only touches it)");
+    std::map<int, int> degree;
+    for (const Edge& e : cuts[k]) ++degree[e.first], ++degree[e.second];
+    for (const auto& [v, n] : degree)
+      if (n != 2)
+        throw std::invalid_argument(plane_label(k) + ": the surface touches the plane at " + point_text(c.x[v]) + " (" +
+                                    std::to_string(n) + " cut edges meet there): move the plane");
+  }
+
+  // Zones: faces connected across edges that are not cut.
+  const int nf = static_cast<int>(c.faces.size());
+  UnionFind uf(nf);
+  for (const auto& [e, fs] : faces_of)
+    if (!cut_edge_plane.count(e)) uf.join(fs.first, fs.second);
+  std::vector<int> zone_of_face(nf, -1);
+  std::map<int, int> zone_of_root;
+  for (int f = 0; f < nf; ++f)
+    zone_of_face[f] = zone_of_root.emplace(uf.find(f), static_cast<int>(zone_of_root.size())).first->second;
+  const int nz = static_cast<int>(zone_of_root.size());
+
+  // Caps: one triangulation per cross-section, split into regions between two zones.
+  std::vector<Region> regions;
+  std::map<Edge, std::vector<int>> inserted;  // cut edge (a < b) -> points added on it, from a to b
+  for (int k = 0; k < K; ++k) {
+    const Eigen::Vector3d n = planes[k].normal.normalized();
+    const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    std::map<int, int> local;
+    std::vector<int> global;
+    std::vector<Eigen::Vector2d> pts;
+    std::vector<std::array<int, 2>> segs;
+    for (const Edge& e : cuts[k]) {
+      std::array<int, 2> s{};
+      for (int i = 0; i < 2; ++i) {
+        const int v = i == 0 ? e.first : e.second;
+        auto it = local.find(v);
+        if (it == local.end()) {
+          it = local.emplace(v, static_cast<int>(pts.size())).first;
+          global.push_back(v);
+          const Eigen::Vector3d r = c.x[v] - planes[k].point;
+          pts.emplace_back(r.dot(e1), r.dot(e2));
+        }
+        s[i] = it->second;
+      }
+      segs.push_back(s);
+    }
+    CapMesh cap;
+    try {
+      cap = mesh_cap(pts, segs, spacing);
+    } catch (const std::invalid_argument& ex) {
+      throw std::invalid_argument(plane_label(k) + ": " + ex.what());
+    }
+    std::vector<char> on_boundary(cap.points.size(), 0);
+    for (const auto& chain : cap.segment_points)
+      for (int p : chain) on_boundary[p] = 1;
+    for (size_t p = pts.size(); p < cap.points.size(); ++p)
+      global.push_back(c.add_vertex(planes[k].point + cap.points[p].x() * e1 + cap.points[p].y() * e2, !on_boundary[p]));
+    // Boundary sub-edges -> their cut edge; points on a cut edge placed on the 3D edge.
+    std::map<Edge, Edge> boundary;
+    for (size_t s = 0; s < segs.size(); ++s) {
+      const int a = global[segs[s][0]], b = global[segs[s][1]];
+      std::vector<int> chain{a};
+      for (int p : cap.segment_points[s]) {
+        const double t = (cap.points[p] - pts[segs[s][0]]).norm() / (pts[segs[s][1]] - pts[segs[s][0]]).norm();
+        c.x[global[p]] = c.x[a] + t * (c.x[b] - c.x[a]);
+        chain.push_back(global[p]);
+      }
+      chain.push_back(b);
+      for (size_t i = 0; i + 1 < chain.size(); ++i) boundary[undirected(chain[i], chain[i + 1])] = undirected(a, b);
+      std::vector<int> between(chain.begin() + 1, chain.end() - 1);
+      if (a > b) std::reverse(between.begin(), between.end());
+      if (!between.empty()) inserted[undirected(a, b)] = between;
+    }
+    // Regions: cap triangles connected across edges off the boundary.
+    const int nt = static_cast<int>(cap.triangles.size());
+    UnionFind tuf(nt);
+    std::map<Edge, int> first_triangle;
+    for (int t = 0; t < nt; ++t)
+      for (int i = 0; i < 3; ++i) {
+        const Edge e = undirected(global[cap.triangles[t][i]], global[cap.triangles[t][(i + 1) % 3]]);
+        if (boundary.count(e)) continue;
+        auto [it, fresh] = first_triangle.emplace(e, t);
+        if (!fresh) tuf.join(t, it->second);
+      }
+    std::map<int, int> region_of_root;
+    for (int t = 0; t < nt; ++t) {
+      const auto [it, fresh] = region_of_root.emplace(tuf.find(t), static_cast<int>(regions.size()));
+      if (fresh) regions.push_back(Region{{}, -1, -1, k});
+      Region& r = regions[it->second];
+      std::array<int, 3> g{global[cap.triangles[t][0]], global[cap.triangles[t][1]], global[cap.triangles[t][2]]};
+      r.triangles.push_back(g);
+      for (int i = 0; i < 3; ++i) {
+        const auto b = boundary.find(undirected(g[i], g[(i + 1) % 3]));
+        if (b == boundary.end()) continue;
+        const auto& fs = faces_of.at(b->second);
+        int minus = zone_of_face[fs.first], plus = zone_of_face[fs.second];
+        if (c.face_side(k, fs.first) > 0) std::swap(minus, plus);
+        if (r.minus < 0) r.minus = minus, r.plus = plus;
+        else if (r.minus != minus || r.plus != plus)
+          throw std::logic_error(plane_label(k) + ": a cap region borders more than two zones");
+      }
+    }
+    for (auto& [root, id] : region_of_root) {
+      const Region& r = regions[id];
+      if (r.minus < 0) throw std::logic_error(plane_label(k) + ": a cap region has no boundary");
+      if (r.minus == r.plus)
+        throw std::invalid_argument(plane_label(k) + ": the cut does not separate the solid (the same piece is on both "
+                                                     "sides of its cross-section near " +
+                                    point_text(c.x[r.triangles[0][0]]) + ")");
+    }
+  }
+
+  // The surface faces on cut edges with added points, split at them.
+  std::vector<std::array<int, 3>> faces;
+  std::vector<int> face_zone;
+  for (int f = 0; f < nf; ++f) {
+    std::array<int, 3> t = c.faces[f];
+    std::vector<int> between;
+    int rot = 0;
+    for (; rot < 3; ++rot) {
+      const auto it = inserted.find(undirected(t[rot], t[(rot + 1) % 3]));
+      if (it == inserted.end()) continue;
+      between = it->second;
+      if (t[rot] > t[(rot + 1) % 3]) std::reverse(between.begin(), between.end());
+      break;
+    }
+    if (between.empty()) {
+      faces.push_back(t);
+      face_zone.push_back(zone_of_face[f]);
+      continue;
+    }
+    const int a = t[rot], b = t[(rot + 1) % 3], apex = t[(rot + 2) % 3];
+    std::vector<int> chain{a};
+    chain.insert(chain.end(), between.begin(), between.end());
+    chain.push_back(b);
+    for (size_t i = 0; i + 1 < chain.size(); ++i) {
+      faces.push_back({chain[i], chain[i + 1], apex});
+      face_zone.push_back(zone_of_face[f]);
+    }
+  }
+
+  // Surface ids: vertices on the surface in their order (the input's first), then caps'.
+  ZoneCut out;
+  std::vector<int> surface_id(c.x.size(), -1);
+  int ns = 0;
+  for (size_t v = 0; v < c.x.size(); ++v)
+    if (!c.interior[v]) surface_id[v] = ns++;
+  out.surface.vertices.resize(3, ns);
+  for (size_t v = 0; v < c.x.size(); ++v)
+    if (surface_id[v] >= 0) out.surface.vertices.col(surface_id[v]) = c.x[v];
+  out.surface.faces.resize(3, faces.size());
+  for (size_t f = 0; f < faces.size(); ++f)
+    for (int i = 0; i < 3; ++i) out.surface.faces(i, f) = surface_id[faces[f][i]];
+
+  // Zone surfaces.
+  std::vector<std::vector<std::array<int, 3>>> zone_faces(nz);
+  for (size_t f = 0; f < faces.size(); ++f) zone_faces[face_zone[f]].push_back(faces[f]);
+  for (const Region& r : regions)
+    for (const auto& t : r.triangles) {
+      zone_faces[r.minus].push_back(t);                 // the negative side's outward normal is +n
+      zone_faces[r.plus].push_back({t[0], t[2], t[1]});  // the positive side's is -n
+    }
+  std::vector<std::map<int, int>> local(nz);
+  out.zones.resize(nz);
+  out.surface_vertex.resize(nz);
+  for (int z = 0; z < nz; ++z) {
+    std::vector<int> used;
+    for (const auto& t : zone_faces[z]) used.insert(used.end(), t.begin(), t.end());
+    std::sort(used.begin(), used.end(), [&](int a, int b) {
+      return std::make_pair(c.interior[a] != 0, a) < std::make_pair(c.interior[b] != 0, b);
+    });
+    used.erase(std::unique(used.begin(), used.end()), used.end());
+    TriangleMesh& m = out.zones[z];
+    m.vertices.resize(3, used.size());
+    for (size_t i = 0; i < used.size(); ++i) {
+      local[z][used[i]] = static_cast<int>(i);
+      m.vertices.col(i) = c.x[used[i]];
+      out.surface_vertex[z].push_back(surface_id[used[i]]);
+    }
+    m.faces.resize(3, zone_faces[z].size());
+    for (size_t f = 0; f < zone_faces[z].size(); ++f)
+      for (int i = 0; i < 3; ++i) m.faces(i, f) = local[z].at(zone_faces[z][f][i]);
+    const std::string why = check_closed_manifold(m);
+    if (!why.empty()) throw std::invalid_argument("zone " + std::to_string(z) + " of the cut is not closed and manifold: " + why);
+  }
+
+  // Seams: every cap vertex, once per pair of zones.
+  std::map<Edge, std::vector<int>> cap_vertices;  // (zone_a < zone_b) -> global ids
+  for (const Region& r : regions) {
+    auto& vs = cap_vertices[undirected(r.minus, r.plus)];
+    for (const auto& t : r.triangles) vs.insert(vs.end(), t.begin(), t.end());
+  }
+  for (auto& [zones, vs] : cap_vertices) {
+    Seam s;
+    s.zone_a = zones.first;
+    s.zone_b = zones.second;
+    std::vector<std::pair<int, int>> pairs;
+    for (int v : vs) pairs.emplace_back(local[zones.first].at(v), local[zones.second].at(v));
+    std::sort(pairs.begin(), pairs.end());
+    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+    for (const auto& [a, b] : pairs) s.vertices_a.push_back(a), s.vertices_b.push_back(b);
+    out.seams.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace deformable_gf
