@@ -22,7 +22,8 @@ PKGS=(
   libshape-msgs-dev ros-shape-msgs python3-shape-msgs
   # core numerics, model files, mesh I/O
   libeigen3-dev libhdf5-dev hdf5-tools libassimp-dev zlib1g-dev libssl-dev libyaml-cpp-dev
-  # gf_remesh: decimation, hole filling, exact self-intersection tests, Hausdorff distance
+  # gf_remesh: decimation, hole filling, exact self-intersection tests, Hausdorff distance;
+  # gf_zones: constrained Delaunay meshing of cross-sections
   libcgal-dev
   # registering a probed object's rest pose: point-to-plane ICP of a depth cloud on the mesh
   libopen3d-dev

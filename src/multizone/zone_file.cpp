@@ -29,7 +29,7 @@ Eigen::Matrix3d rpy_rotation(const Eigen::Vector3d& rpy) {
 
 Eigen::Vector3d rotation_rpy(const Eigen::Matrix3d& R) {
   const Eigen::Vector3d ypr = R.eulerAngles(2, 1, 0);
-  return {ypr.z(), ypr.y(), ypr.x()};
+  return Eigen::Vector3d(ypr.z(), ypr.y(), ypr.x()) + Eigen::Vector3d::Zero();  // + 0: no "-0" in the file
 }
 
 std::string zone_where(int i, const std::string& name) {

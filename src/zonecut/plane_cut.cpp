@@ -192,7 +192,9 @@ ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& pla
   std::map<int, int> zone_of_root;
   for (int f = 0; f < nf; ++f)
     zone_of_face[f] = zone_of_root.emplace(uf.find(f), static_cast<int>(zone_of_root.size())).first->second;
-  const int nz = static_cast<int>(zone_of_root.size());
+  // Pieces that one cap region bounds on the same side are one zone (the outer and inner
+  // walls of a hollow part, bonded by an annular cap).
+  UnionFind pieces(static_cast<int>(zone_of_root.size()));
 
   // Caps: one triangulation per cross-section, split into regions between two zones.
   std::vector<Region> regions;
@@ -271,18 +273,23 @@ ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& pla
         int minus = zone_of_face[fs.first], plus = zone_of_face[fs.second];
         if (c.face_side(k, fs.first) > 0) std::swap(minus, plus);
         if (r.minus < 0) r.minus = minus, r.plus = plus;
-        else if (r.minus != minus || r.plus != plus)
-          throw std::logic_error(plane_label(k) + ": a cap region borders more than two zones");
+        pieces.join(r.minus, minus);
+        pieces.join(r.plus, plus);
       }
     }
-    for (auto& [root, id] : region_of_root) {
-      const Region& r = regions[id];
-      if (r.minus < 0) throw std::logic_error(plane_label(k) + ": a cap region has no boundary");
-      if (r.minus == r.plus)
-        throw std::invalid_argument(plane_label(k) + ": the cut does not separate the solid (the same piece is on both "
-                                                     "sides of its cross-section near " +
-                                    point_text(c.x[r.triangles[0][0]]) + ")");
-    }
+  }
+  std::map<int, int> zone_of_piece;
+  for (int f = 0; f < nf; ++f)
+    zone_of_face[f] = zone_of_piece.emplace(pieces.find(zone_of_face[f]), static_cast<int>(zone_of_piece.size())).first->second;
+  const int nz = static_cast<int>(zone_of_piece.size());
+  for (Region& r : regions) {
+    if (r.minus < 0) throw std::logic_error(plane_label(r.plane) + ": a cap region has no boundary");
+    r.minus = zone_of_piece.at(pieces.find(r.minus));
+    r.plus = zone_of_piece.at(pieces.find(r.plus));
+    if (r.minus == r.plus)
+      throw std::invalid_argument(plane_label(r.plane) + ": the cut does not separate the solid (the same zone is on both "
+                                                         "sides of its cross-section near " +
+                                  point_text(c.x[r.triangles[0][0]]) + ")");
   }
 
   // The surface faces on cut edges with added points, split at them.

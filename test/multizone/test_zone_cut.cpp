@@ -76,6 +76,37 @@ TEST(ZoneCut, TwoPlanesMakeThreeZones) {
   }
 }
 
+// A hollow bar (an inward cavity inside it): the cross-section is an annulus, a loop with
+// a hole, and each zone is the outer and inner walls of its side joined by that cap.
+TEST(ZoneCut, HollowBarCutThroughItsCavity) {
+  const TriangleMesh outer = bar_surface(4);
+  TriangleMesh inner = box_surface(Eigen::Vector3d(1.2 * kSide, 0.5 * kSide, 0.5 * kSide), Eigen::Vector3i(5, 2, 2));
+  inner.vertices.colwise() += Eigen::Vector3d(0.4 * kSide, 0.25 * kSide, 0.25 * kSide);
+  inner.faces.row(1).swap(inner.faces.row(2));  // inward: a cavity
+  TriangleMesh hollow = outer;
+  hollow.vertices.conservativeResize(3, outer.num_vertices() + inner.num_vertices());
+  hollow.vertices.rightCols(inner.num_vertices()) = inner.vertices;
+  hollow.faces.conservativeResize(3, outer.num_faces() + inner.num_faces());
+  hollow.faces.rightCols(inner.num_faces()) = inner.faces.array() + outer.num_vertices();
+  const ZoneCut cut = cut_by_planes(hollow, {cut_plane_at(kCutX)});
+  ASSERT_EQ(cut.zones.size(), 2u);
+  ASSERT_EQ(cut.seams.size(), 1u);
+  const double cavity = 0.25 * kSide * kSide;  // the cavity's cross-section
+  for (int z = 0; z < 2; ++z) EXPECT_TRUE(check_closed_manifold(cut.zones[z]).empty()) << "zone " << z;
+  const double v0 = kCutX * kSide * kSide - (kCutX - 0.4 * kSide) * cavity;
+  EXPECT_NEAR(enclosed_volume(cut.zones[0]), v0, 1e-12 * v0);
+  EXPECT_NEAR(enclosed_volume(cut.zones[1]), enclosed_volume(hollow) - v0, 1e-12 * v0);
+  const VertexMatch m = match_coincident_vertices(cut.zones[0], cut.zones[1], 1e-9 * kSide);
+  EXPECT_EQ(m.vertices_a, cut.seams[0].vertices_a);
+  EXPECT_EQ(m.vertices_b, cut.seams[0].vertices_b);
+  // No cap triangle over the cavity: the cap's points all lie in the annulus.
+  for (int v : cut.seams[0].vertices_a) {
+    const Eigen::Vector3d x = cut.zones[0].vertices.col(v);
+    const bool in_cavity = (x.tail<2>().array() > 0.25 * kSide + 1e-12).all() && (x.tail<2>().array() < 0.75 * kSide - 1e-12).all();
+    EXPECT_FALSE(in_cavity) << x.transpose();
+  }
+}
+
 TEST(ZoneCut, Refusals) {
   const TriangleMesh bar = bar_surface(3);
   expect_msg([&] { cut_by_planes(bar, {cut_plane_at(3 * kSide)}); }, "plane 0 does not cut the mesh");
@@ -222,6 +253,13 @@ TEST(ZoneCut, ToolWritesZonesThatReadBack) {
   EXPECT_EQ(f.seams[0].vertices_a, b.problems.seams[0].vertices_a);
   EXPECT_EQ(f.seams[0].vertices_b, b.problems.seams[0].vertices_b);
   EXPECT_EQ(f.seams[0].kind, SeamKind::Traction);
+  // The zones read from the file bond as the library's: the same solution.
+  const std::vector<ZoneLoad> loads = far_end_load(b);
+  const MultizoneSolution from_file = MultizoneSolver(f.zones, f.seams).solve(loads);
+  const MultizoneSolution from_library = MultizoneSolver(b.zones, b.problems.seams).solve(loads);  // kG = 1e4
+  for (int k = 0; k < 2; ++k)
+    EXPECT_LT(max_norm(from_file.zones[k].displacements - from_library.zones[k].displacements),
+              1e-9 * max_norm(from_library.zones[1].displacements));
 
   // Refusals before any work: a zone without support, a plane missing the mesh, a bad seam kind.
   const ToolRun nosup = run(common + "--plane 0.018,0,0,1,0,0 --fix-below 1,0,0,0.001 --out " + (dir / "b").string());
