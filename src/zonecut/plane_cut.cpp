@@ -61,10 +61,20 @@ struct Cutter {
     std::vector<double> d(x.size());
     side.emplace_back(x.size(), 0);
     std::vector<int>& s = side[k];
+    // Vertices near the plane move onto it (no sliver next to the cut), except those of
+    // faces lying wholly that near it (where the plane grazes the surface): snapped, such
+    // a face would lie in the plane.
+    std::vector<char> near(x.size());
     for (size_t v = 0; v < x.size(); ++v) {
       d[v] = n.dot(x[v] - plane.point);
-      if (std::abs(d[v]) < snap) {
-        x[v] -= d[v] * n;  // onto the plane: no sliver next to the cut
+      near[v] = std::abs(d[v]) < snap && d[v] != 0;
+    }
+    std::vector<char> keep(x.size(), 0);
+    for (const auto& t : faces)
+      if (near[t[0]] && near[t[1]] && near[t[2]]) keep[t[0]] = keep[t[1]] = keep[t[2]] = 1;
+    for (size_t v = 0; v < x.size(); ++v) {
+      if (near[v] && !keep[v]) {
+        x[v] -= d[v] * n;
         d[v] = 0;
       }
       s[v] = (d[v] > 0) - (d[v] < 0);

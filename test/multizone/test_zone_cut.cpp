@@ -10,6 +10,7 @@
 #include "../core/tool_run.h"
 #include "cut_bar.h"
 #include "deformable_gf/cma/capacitance_solver.h"
+#include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/mesh/off_file.h"
 #include "deformable_gf/multizone/multizone_solver.h"
 #include "deformable_gf/multizone/zone_file.h"
@@ -104,6 +105,29 @@ TEST(ZoneCut, HollowBarCutThroughItsCavity) {
     const Eigen::Vector3d x = cut.zones[0].vertices.col(v);
     const bool in_cavity = (x.tail<2>().array() > 0.25 * kSide + 1e-12).all() && (x.tail<2>().array() < 0.75 * kSide - 1e-12).all();
     EXPECT_FALSE(in_cavity) << x.transpose();
+  }
+}
+
+// A curved surface cut by two oblique planes: the nodule (a subdivided octahedron) in
+// three zones, every cap shared whole, the zones' volumes adding up to the nodule's. The
+// second plane passes where faces lie almost parallel to it, wholly within the snapping
+// distance: they are split, not snapped into the plane (which would refuse them).
+TEST(ZoneCut, NoduleCutByObliquePlanes) {
+  const TriangleMesh n = nodule(3).mesh;
+  const Eigen::Vector3d dir = Eigen::Vector3d(1, 0.4, -0.3).normalized();
+  const ZoneCut cut = cut_by_planes(n, {CutPlane{-0.013 * dir, dir}, CutPlane{0.021 * dir, dir}});
+  ASSERT_EQ(cut.zones.size(), 3u);
+  ASSERT_EQ(cut.seams.size(), 2u);
+  double volume = 0;
+  for (size_t z = 0; z < 3; ++z) {
+    EXPECT_TRUE(check_closed_manifold(cut.zones[z]).empty()) << "zone " << z;
+    volume += enclosed_volume(cut.zones[z]);
+  }
+  EXPECT_NEAR(volume, enclosed_volume(cut.surface), 1e-12 * volume);
+  for (const Seam& s : cut.seams) {
+    const VertexMatch m = match_coincident_vertices(cut.zones[s.zone_a], cut.zones[s.zone_b], 1e-12);
+    EXPECT_EQ(m.vertices_a, s.vertices_a);
+    EXPECT_EQ(m.vertices_b, s.vertices_b);
   }
 }
 

@@ -24,7 +24,8 @@ struct PlaneCutOptions {
   /// input surface.
   double cap_spacing = 0;
   /// Vertices closer to a plane than this fraction of the mean edge length are moved onto
-  /// it, so that the cut makes no sliver triangles.
+  /// it, so that the cut makes no sliver triangles (not those of a face lying wholly that
+  /// close: it would end up in the plane).
   double snap_fraction = 0.05;
 };
 
