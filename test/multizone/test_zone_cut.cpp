@@ -77,6 +77,35 @@ TEST(ZoneCut, TwoPlanesMakeThreeZones) {
   }
 }
 
+// One mesh of the surfaces a and b (their vertices and faces side by side).
+TriangleMesh joined(const TriangleMesh& a, const TriangleMesh& b) {
+  TriangleMesh m = a;
+  m.vertices.conservativeResize(3, a.num_vertices() + b.num_vertices());
+  m.vertices.rightCols(b.num_vertices()) = b.vertices;
+  m.faces.conservativeResize(3, a.num_faces() + b.num_faces());
+  m.faces.rightCols(b.num_faces()) = b.faces.array() + a.num_vertices();
+  return m;
+}
+
+// Two separate bars cut by one plane: its cross-section has two loops, each bonding its
+// own pair of zones.
+TEST(ZoneCut, OnePlaneThroughTwoBodies) {
+  TriangleMesh second = bar_surface(3);
+  second.vertices.row(1).array() += 2 * kSide;
+  const ZoneCut cut = cut_by_planes(joined(bar_surface(3), second), {cut_plane_at(kCutX)});
+  ASSERT_EQ(cut.zones.size(), 4u);
+  ASSERT_EQ(cut.seams.size(), 2u);
+  for (const Seam& s : cut.seams) {
+    EXPECT_TRUE(check_closed_manifold(cut.zones[s.zone_a]).empty());
+    const VertexMatch m = match_coincident_vertices(cut.zones[s.zone_a], cut.zones[s.zone_b], 1e-9 * kSide);
+    EXPECT_EQ(m.vertices_a, s.vertices_a);
+    // Both zones of a seam on one body: their points on the same side of y = 1.5 s.
+    EXPECT_EQ(cut.zones[s.zone_a].vertices(1, s.vertices_a[0]) > 1.5 * kSide,
+              cut.zones[s.zone_b].vertices(1, s.vertices_b[0]) > 1.5 * kSide);
+  }
+  EXPECT_NE(cut.seams[0].zone_a, cut.seams[1].zone_a);
+}
+
 // A hollow bar (an inward cavity inside it): the cross-section is an annulus, a loop with
 // a hole, and each zone is the outer and inner walls of its side joined by that cap.
 TEST(ZoneCut, HollowBarCutThroughItsCavity) {
@@ -84,11 +113,7 @@ TEST(ZoneCut, HollowBarCutThroughItsCavity) {
   TriangleMesh inner = box_surface(Eigen::Vector3d(1.2 * kSide, 0.5 * kSide, 0.5 * kSide), Eigen::Vector3i(5, 2, 2));
   inner.vertices.colwise() += Eigen::Vector3d(0.4 * kSide, 0.25 * kSide, 0.25 * kSide);
   inner.faces.row(1).swap(inner.faces.row(2));  // inward: a cavity
-  TriangleMesh hollow = outer;
-  hollow.vertices.conservativeResize(3, outer.num_vertices() + inner.num_vertices());
-  hollow.vertices.rightCols(inner.num_vertices()) = inner.vertices;
-  hollow.faces.conservativeResize(3, outer.num_faces() + inner.num_faces());
-  hollow.faces.rightCols(inner.num_faces()) = inner.faces.array() + outer.num_vertices();
+  const TriangleMesh hollow = joined(outer, inner);
   const ZoneCut cut = cut_by_planes(hollow, {cut_plane_at(kCutX)});
   ASSERT_EQ(cut.zones.size(), 2u);
   ASSERT_EQ(cut.seams.size(), 1u);
