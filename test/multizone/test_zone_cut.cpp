@@ -61,6 +61,33 @@ TEST(ZoneCut, CapsCoincideAndEverySeamVertexIsPaired) {
   EXPECT_EQ(m.vertices_b, s.vertices_b);
 }
 
+// A cut along a grid line of the surface: its ring is input vertices only, none added
+// at the default cap spacing.
+TEST(ZoneCut, CutAlongExistingVertices) {
+  const TriangleMesh bar = bar_surface(4);
+  const ZoneCut cut = cut_by_planes(bar, {cut_plane_at(kSide)});
+  ASSERT_EQ(cut.zones.size(), 2u);
+  EXPECT_EQ(cut.surface.num_vertices(), bar.num_vertices());
+  for (int z = 0; z < 2; ++z) EXPECT_TRUE(check_closed_manifold(cut.zones[z]).empty()) << "zone " << z;
+  const VertexMatch m = match_coincident_vertices(cut.zones[0], cut.zones[1], 1e-9 * kSide);
+  EXPECT_EQ(m.vertices_a, cut.seams[0].vertices_a);
+  EXPECT_EQ(vertices_at_x(cut.zones[0], kSide).size(), cut.seams[0].vertices_a.size());
+
+  // A cap finer than the surface: the mesher splits the ring's edges, and the surface
+  // faces on them are split at the same points, on both sides.
+  PlaneCutOptions fine;
+  fine.cap_spacing = 0.25 * kSide / 3;
+  const ZoneCut split = cut_by_planes(bar, {cut_plane_at(kSide)}, fine);
+  EXPECT_GT(split.surface.num_vertices(), bar.num_vertices());
+  EXPECT_TRUE(check_closed_manifold(split.surface).empty());
+  EXPECT_NEAR(enclosed_volume(split.surface), enclosed_volume(bar), 1e-12 * enclosed_volume(bar));
+  for (int z = 0; z < 2; ++z) EXPECT_TRUE(check_closed_manifold(split.zones[z]).empty()) << "zone " << z;
+  const VertexMatch f = match_coincident_vertices(split.zones[0], split.zones[1], 1e-9 * kSide);
+  EXPECT_EQ(f.vertices_a, split.seams[0].vertices_a);
+  EXPECT_EQ(f.vertices_b, split.seams[0].vertices_b);
+  EXPECT_GT(split.seams[0].vertices_a.size(), 2 * cut.seams[0].vertices_a.size());
+}
+
 // Two parallel planes: three zones in a row, each cap shared by its two neighbours.
 TEST(ZoneCut, TwoPlanesMakeThreeZones) {
   const TriangleMesh u = box_surface(Eigen::Vector3d(3 * kSide, kSide, 2 * kSide), Eigen::Vector3i(6, 2, 4));
