@@ -16,7 +16,9 @@ target_link_libraries(deformable_gf_multizone PUBLIC deformable_gf_core PRIVATE 
 
 # Zones cut from one mesh along planes and precomputed by FEM (gf_zones). CGAL
 # (header-only) meshes the cross-sections, in src/zonecut/cap_mesh_cgal.cpp only.
-find_package(CGAL REQUIRED)
+if(NOT TARGET CGAL::CGAL)  # cmake/remesh.cmake may have found it already
+  find_package(CGAL REQUIRED)
+endif()
 add_library(deformable_gf_zonecut
   src/zonecut/plane_cut.cpp
   src/zonecut/cap_mesh_cgal.cpp
