@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "deformable_gf/model/model_health.h"
@@ -179,6 +180,65 @@ int lift_low_pairs(const RitzPairs& p, double target, Eigen::VectorXd& de) {
   return low;
 }
 
+// Each contactable vertex's patch: itself and the contactable vertices within two edge
+// rings, as column positions (indices into pos).
+std::vector<std::vector<int>> vertex_patches(const GFModel& m, const std::vector<int>& pos) {
+  std::vector<int> column(m.num_vertices(), -1);
+  for (size_t c = 0; c < pos.size(); ++c) column[m.free[pos[c]]] = static_cast<int>(c);
+  std::vector<std::vector<int>> ring(m.num_vertices());
+  for (int f = 0; f < m.mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) ring[m.mesh.faces(k, f)].push_back(m.mesh.faces((k + 1) % 3, f));
+  std::vector<std::vector<int>> patches(pos.size());
+  for (size_t c = 0; c < pos.size(); ++c) {
+    std::vector<int> vs{m.free[pos[c]]};
+    for (int hop = 0; hop < 2; ++hop)
+      for (size_t i = 0, n = vs.size(); i < n; ++i)
+        for (const int v : ring[vs[i]]) vs.push_back(v);
+    std::sort(vs.begin(), vs.end());
+    vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+    for (const int v : vs)
+      if (column[v] >= 0) patches[c].push_back(column[v]);
+  }
+  return patches;
+}
+
+// Sweeps over the patches (Gauss-Seidel: each sees the lifts before it): every
+// eigenpair of the patch's principal block of A below the target is lifted as above, on
+// A's diagonal at once. A patch vector's Rayleigh quotient in A is its patch eigenvalue
+// (a principal block), and by interlacing a low patch eigenvalue means A is that low, so
+// these are modes the whole-set search would find, for the cost of small eigenproblems.
+// Until a sweep lifts nothing (at most kSweeps); returns the pairs lifted.
+int lift_patches(Eigen::MatrixXd& A, const std::vector<std::vector<int>>& patches, double target,
+                 Eigen::VectorXd& softening, double& lowest) {
+  constexpr int kSweeps = 10;
+  int lifted = 0;
+  for (int sweep = 0; sweep < kSweeps; ++sweep) {
+    int this_sweep = 0;
+    for (const std::vector<int>& p : patches) {
+      const Eigen::Index n = 3 * static_cast<Eigen::Index>(p.size());
+      Eigen::MatrixXd B(n, n);
+      for (Eigen::Index j = 0; j < n; ++j)
+        for (Eigen::Index i = j; i < n; ++i) {
+          const Eigen::Index r = 3 * p[i / 3] + i % 3, c = 3 * p[j / 3] + j % 3;
+          B(i, j) = r >= c ? A(r, c) : A(c, r);
+        }
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(B.selfadjointView<Eigen::Lower>());
+      if (sweep == 0) lowest = std::min(lowest, es.eigenvalues()(0));
+      if (!(es.eigenvalues()(0) < target)) continue;
+      Eigen::VectorXd de(n);
+      this_sweep += lift_low_pairs({es.eigenvalues(), es.eigenvectors()}, target, de);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const Eigen::Index r = 3 * p[i / 3] + i % 3;
+        A(r, r) += de(i);
+        softening(r) += de(i);
+      }
+    }
+    lifted += this_sweep;
+    if (this_sweep == 0) break;
+  }
+  return lifted;
+}
+
 // The local repair (DefiniteRepair::Local) of the scaled compressed block A (filled): rounds
 // of lifting the lowest pairs on A itself, then the softening stored and what is stored
 // certified (exact eigenvalues, or a Cholesky factorisation and Lanczos on its inverse).
@@ -192,9 +252,16 @@ void repair_locally(const GFModel& dense, const WaveletRowSpace& rows, const std
   const SparseBlockColumns thresholded = w.pp;
   out.softening = Eigen::VectorXd::Zero(A.rows());
   Eigen::VectorXd de(A.rows());
+  // above the eigenvalue limit a whole-set search costs hundreds of products with A: the
+  // local modes first, from small patch problems, then the whole set only if the
+  // certificate fails
+  if (!exact) {
+    out.compressed_min = out.after_min = std::numeric_limits<double>::infinity();
+    out.patch_lifts = lift_patches(A, vertex_patches(dense, pos), target, out.softening, out.compressed_min);
+  }
   for (int attempt = 1;; ++attempt) {
     if (!exact) out.cholesky_attempts = attempt;  // (exact: eigenvalues certify)
-    for (int round = 0;; ++round) {
+    for (int round = 0; exact || attempt > 1; ++round) {
       if (round == kRounds)
         throw std::runtime_error("keep_compression_definite: the compressed compliance (" + std::to_string(out.size) +
                                  " scalars) still has eigenvalues below the target after " + std::to_string(kRounds) +
@@ -293,7 +360,9 @@ DefiniteCompression keep_compression_definite(const GFModel& dense, const Subdiv
   };
   out.checked = true;
   fill(w.pp);
-  out.compressed_min = out.after_min = exact ? symmetric_part_eigenvalues(A)(0) : lanczos_min(A, out);
+  // (the local repair above the limit bounds it from its patches instead, see there)
+  if (exact || repair == DefiniteRepair::Uniform)
+    out.compressed_min = out.after_min = exact ? symmetric_part_eigenvalues(A)(0) : lanczos_min(A, out);
   const double target = std::min(out.input_min, relative_target);
   if (repair == DefiniteRepair::Local) {
     if (exact && out.compressed_min >= target) return out;

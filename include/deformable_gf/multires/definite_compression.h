@@ -41,13 +41,16 @@ struct DefiniteCompression {
   Method method = Method::Exact;
   Eigen::Index size = 0;     ///< scalars of the contactable set
   double input_min = 0;      ///< smallest eigenvalue of D^-1/2 sym(M0) D^-1/2 (uncompressed)
-  double compressed_min = 0; ///< the same for the compressed compliance, before the shift
+  /// the same for the compressed compliance, before the shift (Local above the eigenvalue
+  /// limit: the smallest eigenvalue of its two-ring patches, an upper bound by interlacing)
+  double compressed_min = 0;
   double shift = 0;          ///< delta (0: already definite enough); Local: the largest e_j
   /// Local only: e per contactable scalar (column_positions order, 3 per vertex) and
   /// how many are above zero
   Eigen::VectorXd softening;
   Eigen::Index softened_scalars = 0;
-  int rounds = 0;  ///< Local: eigen-searches (each lifts every pair found below the target)
+  int rounds = 0;  ///< Local: whole-set eigen-searches (each lifts every pair found below the target)
+  int patch_lifts = 0;  ///< Local, above the eigenvalue limit: eigenpairs lifted on two-ring patches
   /// after the shift, measured again (Lanczos: on the inverse, through the certificate's factor)
   double after_min = 0;
   // Lanczos only
