@@ -105,6 +105,8 @@ add_library(deformable_gf_precompute
   src/precompute/quadratic_tet.cpp
   src/precompute/fem_loads.cpp
   src/precompute/support_factor.cpp
+  src/precompute/free_dof_solver.cpp
+  src/precompute/schur_columns.cpp
   src/precompute/fem_precompute.cpp
   src/precompute/rbvp_setup.cpp
   src/precompute/column_plan.cpp
@@ -224,6 +226,8 @@ add_executable(bench_capacitance_updating bench/bench_capacitance_updating.cpp)
 target_link_libraries(bench_capacitance_updating deformable_gf_precompute)
 add_executable(bench_fem_baseline bench/bench_fem_baseline.cpp)
 target_link_libraries(bench_fem_baseline deformable_gf_precompute deformable_gf_contact deformable_gf_simulation)
+add_executable(bench_fem_columns bench/bench_fem_columns.cpp)
+target_link_libraries(bench_fem_columns deformable_gf_precompute)
 add_executable(bench_element_order bench/bench_element_order.cpp)
 target_link_libraries(bench_element_order deformable_gf_precompute)
 target_include_directories(bench_element_order PRIVATE test/core)  # cantilever_beam.h, shared with the tests
@@ -242,6 +246,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_fem.cpp
     test/core/test_fem_quadratic.cpp
     test/core/test_fem_graded.cpp
+    test/core/test_fem_schur.cpp
     test/core/test_support_factor.cpp
     test/core/test_bem.cpp
     test/core/test_model_health.cpp

@@ -167,9 +167,20 @@ std::string volume_mesh(const GFModel& m) {
   return d.substr(from, semi == std::string::npos ? std::string::npos : semi - from);
 }
 
+// The factorisation / column method the details name after their first ';' (e.g. "CHOLMOD
+// supernodal LLT" for FEM column solves), or empty: columns of different methods agree
+// only to rounding, and a file says which one made all of its columns.
+std::string column_method(const GFModel& m) {
+  const std::string& d = m.provenance.details;
+  const size_t semi = d.find(';');
+  if (semi == std::string::npos) return {};
+  const size_t from = d.find_first_not_of(' ', semi + 1);
+  return from == std::string::npos ? std::string() : d.substr(from);
+}
+
 // Empty if `b` belongs to the same problem as `a` as far as known before the columns are
-// planned (mesh and support, material, method, discretisation where both name one,
-// precision, length scale), otherwise what differs.
+// planned (mesh and support, material, method, discretisation, volume mesh and column
+// method where both name one, precision, length scale), otherwise what differs.
 std::string problem_mismatch(const GFModel& a, GFPrecision pa, const GFModel& b, GFPrecision pb) {
   if (a.provenance.mesh_hash != b.provenance.mesh_hash) return "mesh hash (a different mesh or fixed region)";
   if (a.poisson_ratio != b.poisson_ratio)
@@ -180,6 +191,8 @@ std::string problem_mismatch(const GFModel& a, GFPrecision pa, const GFModel& b,
   if (!da.empty() && !db.empty() && da != db) return "discretisation (" + db + " vs " + da + ")";
   const std::string va = volume_mesh(a), vb = volume_mesh(b);
   if (!va.empty() && !vb.empty() && va != vb) return "volume mesh (" + vb + " vs " + va + ")";
+  const std::string ca = column_method(a), cb = column_method(b);
+  if (!ca.empty() && !cb.empty() && ca != cb) return "column method (" + cb + " vs " + ca + ")";
   if (pa != pb) return "GF precision";
   if (a.length_scale_m != b.length_scale_m) return "length scale";
   return {};

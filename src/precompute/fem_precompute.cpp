@@ -1,6 +1,5 @@
 #include "deformable_gf/precompute/fem_precompute.h"
 
-#include <Eigen/CholmodSupport>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -8,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "deformable_gf/precompute/free_dof_solver.h"
 #include "deformable_gf/precompute/linear_elasticity.h"
 #include "deformable_gf/precompute/column_plan.h"
 #include "deformable_gf/precompute/hierarchical_columns.h"
@@ -128,31 +128,36 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
       else tuf.emplace_back(dof_to_fixed[it.row()], cf, it.value());
     }
   const Eigen::Index nf = static_cast<Eigen::Index>(free_dofs.size());
-  // K_ff with 64-bit indices: CHOLMOD's long interface (cholmod_l_*), because the int32 one
-  // refuses large supernodal factors ("problem too large": the 16,386-vertex nodule).
-  Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long> Kff(nf, nf);
+  CholmodSparse Kff(nf, nf);
   Eigen::SparseMatrix<double> Kuf(fixed_dofs.size(), nf), Kuu(fixed_dofs.size(), fixed_dofs.size());
   Kff.setFromTriplets(tff.begin(), tff.end());
   Kuf.setFromTriplets(tuf.begin(), tuf.end());
   Kuu.setFromTriplets(tuu.begin(), tuu.end());
-  Eigen::CholmodSupernodalLLT<decltype(Kff)> chol;
-  // CHOLMOD tries several fill-reducing orderings and prints "CHOLMOD error: out of memory"
-  // for one it abandons (seen on the 16,386-vertex nodule, which then factors fine): no
-  // printing; a real failure is reported below with CHOLMOD's status.
-  chol.cholmod().print = 0;
-  chol.compute(Kff);
-  if (chol.info() != Eigen::Success) {
-    const int status = const_cast<decltype(chol)&>(chol).cholmod().status;
-    if (status == CHOLMOD_TOO_LARGE || status == CHOLMOD_OUT_OF_MEMORY)
-      throw std::runtime_error("sparse Cholesky of the free stiffness block failed: CHOLMOD " +
-                               std::string(status == CHOLMOD_TOO_LARGE ? "found the problem too large"
-                                                                       : "ran out of memory") +
-                               " for " + std::to_string(nf) + " unknowns (" + std::to_string(N) +
-                               " tetrahedral nodes); a larger --max-volume makes the interior coarser");
-    throw std::runtime_error("sparse Cholesky of the free stiffness block failed: the fixed "
-                             "region does not hold the object against rigid motion");
+  // Kept DOFs (free_dof_solver.h): every free DOF a load, a read-out or a support reaction
+  // touches, i.e. of the nodes of the free vertices' hat loads and the columns of K_uf.
+  std::vector<Eigen::Index> kept;
+  {
+    std::vector<char> touched(nf, 0);
+    for (int v : model.free)
+      for (const auto& [a, f] : setup.hat_loads[v])
+        for (int k = 0; k < 3; ++k)
+          if (dof_to_free[3 * a + k] >= 0) touched[dof_to_free[3 * a + k]] = 1;
+    for (Eigen::Index c = 0; c < Kuf.outerSize(); ++c)
+      if (Eigen::SparseMatrix<double>::InnerIterator(Kuf, c)) touched[c] = 1;
+    for (Eigen::Index q = 0; q < nf; ++q)
+      if (touched[q]) kept.push_back(q);
   }
-  rep.factor_seconds = seconds_since(t0);
+  const int list_vertices = static_cast<int>(model.columns.empty() ? model.free.size() : model.columns.size());
+  const auto [range_first, range_last] = column_range(plan, list_vertices);
+  const FemColumnMethod method =
+      choose_column_method(opt.column_method, opt.schur_memory_limit, static_cast<Eigen::Index>(kept.size()),
+                           3LL * list_vertices, range_first != 0 || range_last != list_vertices, &rep.column_note);
+  rep.column_method = fem_column_method_name(method);
+  rep.schur_dofs = method == FemColumnMethod::Schur ? static_cast<int>(kept.size()) : 0;
+  const std::unique_ptr<FreeDofSolver> solver =
+      method == FemColumnMethod::Schur ? factor_for_schur(Kff, kept, N) : factor_for_solves(Kff, N);
+  rep.dense_seconds = solver->dense_seconds();
+  rep.factor_seconds = seconds_since(t0) - rep.dense_seconds;
 
   const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(model.free.size());
   const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(fixed.size());
@@ -192,14 +197,14 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   if (opt.tet.max_volume > 0) details << opt.tet.max_volume << " m^3";
   else details << (opt.tet.max_volume != 0 ? "none" : graded ? "none" : "from the surface spacing");
   if (graded) details << ", graded from the contactable vertices";
-  details << "); CHOLMOD supernodal LLT";
+  details << "); " << solver->description();
   stamp_provenance(model, "fem", opt.source, details.str());
   // Maxwell-Betti: Xi D_a^-1 = D_a^-1 F^T K_ff^-1 F D_a^-1 is symmetric (F: hat loads)
   model.reciprocal_gf = true;
   t0 = std::chrono::steady_clock::now();
   const auto solve_block = [&](const std::vector<int>& block, Eigen::MatrixXd& pp, Eigen::MatrixXd& up) {
     const Eigen::Index nb = 3 * static_cast<Eigen::Index>(block.size());
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, nb);
+    std::vector<Eigen::Triplet<double>> loads;
     Eigen::MatrixXd held_load = Eigen::MatrixXd::Zero(nh3, nb);  // (quadratic) hat loads on held midside nodes
     for (Eigen::Index c = 0; c < nb; ++c) {  // free vertex block[c/3], direction c%3
       // the hat loads of phi_k e_d: the point GF's, or (3.84) w_j-weighted over the hat's support
@@ -207,11 +212,13 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
       for (const auto& [j, w] : hier.load(model, block[c / 3]))
         for (const auto& [a, f] : setup.hat_loads[j]) {
           const int q = 3 * a + d;
-          if (dof_to_free[q] >= 0) rhs(dof_to_free[q], c) += f * w;
+          if (dof_to_free[q] >= 0) loads.emplace_back(dof_to_free[q], c, f * w);
           else held_load(dof_to_fixed[q], c) += f * w;
         }
     }
-    const Eigen::MatrixXd U = chol.solve(rhs);
+    Eigen::SparseMatrix<double> rhs(nf, nb);
+    rhs.setFromTriplets(loads.begin(), loads.end());  // sums repeated entries
+    const Eigen::MatrixXd U = solver->solve_kept(rhs);
     const Eigen::MatrixXd R = Kuf * U - held_load;  // support nodal forces: (K u)_u - f_u
     read_surface(U, pp);
     support_tractions(R, up);
@@ -230,12 +237,12 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
         for (int k = 0; k < 3; ++k) ts.emplace_back(3 * h + k, 3 * i + k, w);
     Eigen::SparseMatrix<double> S(nh3, nu3);
     S.setFromTriplets(ts.begin(), ts.end());
-    const Eigen::MatrixXd KfuS = Eigen::MatrixXd(Eigen::SparseMatrix<double>(Kuf.transpose()) * S);
+    const Eigen::SparseMatrix<double> KfuS = Eigen::SparseMatrix<double>(Kuf.transpose()) * S;
     const Eigen::SparseMatrix<double> KuuS = Kuu * S;
     Eigen::MatrixXd pu(np3, nu3), uu(nu3, nu3), pb, ub;
     for (Eigen::Index c0 = 0; c0 < nu3; c0 += opt.block_columns) {
       const Eigen::Index nb = std::min<Eigen::Index>(opt.block_columns, nu3 - c0);
-      const Eigen::MatrixXd U = chol.solve(-KfuS.middleCols(c0, nb));
+      const Eigen::MatrixXd U = solver->solve_kept(-KfuS.middleCols(c0, nb));
       const Eigen::MatrixXd R = Eigen::MatrixXd(KuuS.middleCols(c0, nb)) + Kuf * U;
       const Eigen::MatrixXd held = Eigen::MatrixXd(S.middleCols(c0, nb));
       read_surface(U, pb, &held);
@@ -254,7 +261,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < 3; ++k)
         if (dof_to_free[3 * i + k] >= 0) rhs(dof_to_free[3 * i + k], k) = node_load(i);
-    const Eigen::MatrixXd U = chol.solve(rhs);
+    const Eigen::MatrixXd U = solver->solve(rhs);  // loads on every node: a full solve
     // support nodal force = (K u)_u - f_u: subtract the body load carried by the fixed nodes
     Eigen::MatrixXd R = Kuf * U;
     for (int i = 0; i < N; ++i)
@@ -266,7 +273,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     model.gravity_pp = pp;
     model.gravity_up = up;
   }
-  rep.solve_seconds = seconds_since(t0);
+  rep.solve_seconds = seconds_since(t0) + rep.dense_seconds;
 
   if (setup_out) *setup_out = std::move(setup);
   return model;

@@ -51,6 +51,14 @@ Material and discretisation
   --element linear|quadratic  fem tetrahedra: linear 4-node (default) or quadratic
                         10-node (TetGen -o2; no locking in bending on thin parts, several
                         times the nodes of the same mesh)
+  --fem-columns auto|schur|solves  how fem obtains the GF columns from the factorised
+                        free stiffness: schur forms the dense inverse of the surface
+                        block's Schur complement once (16 bytes per surface DOF squared;
+                        refused above half the available memory), solves runs one
+                        sparse solve per column; auto (default): schur when it fits, the
+                        run computes the whole column list (no --shard/--columns) and it
+                        has at least a quarter as many columns as surface DOFs, else
+                        solves. Partial files resume and merge only with their method
   --poisson NU          Poisson's ratio, fixed in the model (default 0.4)
   --quality Q           TetGen radius-edge bound (default 1.5; fem only)
   --max-volume V        TetGen maximum tetrahedron volume in m^3 (default: a regular
@@ -95,7 +103,7 @@ int main(int argc, char** argv) {
                             "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below",
                             "--contactable-vertices", "--columns", "--shard", "--block-vertices", "--poisson",
                             "--quality", "--max-volume", "--precision", "--output", "--hierarchical-level",
-                            "--element", "--interior"});
+                            "--element", "--interior", "--fem-columns"});
     if (args.count("--help") || argc == 1) {
       std::cout << kUsage;
       return args.count("--help") ? 0 : 2;
@@ -231,8 +239,8 @@ int main(int argc, char** argv) {
     const std::string method = args.count("--method") ? args["--method"] : "fem";
     if (method != "fem" && method != "bem") throw std::invalid_argument("--method must be fem or bem");
     if (method == "bem" && (args.count("--quality") || args.count("--max-volume") || args.count("--element") ||
-                            args.count("--interior")))
-      throw std::invalid_argument("--quality, --max-volume, --element and --interior set the tetrahedral mesh: fem only");
+                            args.count("--interior") || args.count("--fem-columns")))
+      throw std::invalid_argument("--quality, --max-volume, --element, --interior and --fem-columns are fem options");
     FemOptions opt;
     opt.source = source;
     const double nu = args.count("--poisson") ? cli::to_double("--poisson", args["--poisson"]) : 0.4;
@@ -240,6 +248,7 @@ int main(int argc, char** argv) {
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
     if (args.count("--element")) opt.element = parse_element_order(args["--element"]);
     if (args.count("--interior")) opt.interior = parse_interior_sizing(args["--interior"]);
+    if (args.count("--fem-columns")) opt.column_method = parse_fem_column_method(args["--fem-columns"]);
     opt.precision = precision;
     opt.columns = plan;
     opt.fixed_columns = fixed_columns;
@@ -279,7 +288,9 @@ int main(int argc, char** argv) {
       const TriangleMesh unit = unit_surface(mesh, &L);  // sets L: before model_skeleton reads it
       GFModel probe = model_skeleton(unit, L, nu, checked_fixed_set(fixed, mesh.num_vertices()));
       probe.provenance.method = method;
-      if (method == "fem") probe.provenance.details = fem_discretisation(opt.element) + ":";
+      // (Auto's column method is known only once the volume mesh is)
+      if (method == "fem")
+        probe.provenance.details = fem_discretisation(opt.element) + ":; " + column_method_description(opt.column_method);
       probe.provenance.mesh_hash = mesh_hash(probe.mesh, probe.fixed);
       const std::string stale = partial_problem_mismatch(output, probe, precision);
       if (!stale.empty()) throw std::invalid_argument("cannot resume " + stale);
@@ -289,9 +300,11 @@ int main(int argc, char** argv) {
     if (method == "fem") {
       FemReport rep;
       model = precompute_fem(mesh, fixed, nu, opt, &rep);
-      std::snprintf(timing, sizeof(timing), "%d tet nodes, %d tets; mesh %.2fs, assemble %.2fs, factor %.2fs, %d solves %.2fs",
+      std::snprintf(timing, sizeof(timing),
+                    "%d tet nodes, %d tets; mesh %.2fs, assemble %.2fs, factor %.2fs, %d columns by %s %.2fs",
                     rep.tet_nodes, rep.tets, rep.mesh_seconds, rep.assemble_seconds, rep.factor_seconds,
-                    rep.gf_columns, rep.solve_seconds);
+                    rep.gf_columns, rep.column_method.c_str(), rep.solve_seconds);
+      if (!rep.column_note.empty() && !quiet) std::fprintf(stderr, "gf_precompute: %s\n", rep.column_note.c_str());
     } else {
       BemOptions bopt;
       bopt.precision = opt.precision;

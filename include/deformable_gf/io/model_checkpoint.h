@@ -61,6 +61,7 @@ class ModelCheckpoint {
 
 /// Before any work: the reason a partial file at `path` (or `path`.partial) cannot be
 /// resumed by a run of the problem `skeleton` (mesh hash, Poisson's ratio, method,
+/// discretisation, volume mesh and column method where both details name one,
 /// precision and length scale; the column list is checked by ModelCheckpoint once
 /// planned), or empty. Reads only metadata, so a tool refuses a stale partial before
 /// meshing and factorising instead of after.
@@ -68,7 +69,8 @@ std::string partial_problem_mismatch(const std::string& path, const GFModel& ske
 
 /// Joins partial files (shards) of the same problem that together cover every column
 /// exactly once into a complete model file at `out`. Throws ModelFileError naming the
-/// part and what does not match (mesh hash, material, method, precision, column list),
+/// part and what does not match (mesh hash, material, method, discretisation, volume
+/// mesh, column method, precision, column list),
 /// a column done in two parts, or the first column no part has done.
 void merge_models(const std::vector<std::string>& parts, const std::string& out);
 

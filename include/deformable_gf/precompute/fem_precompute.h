@@ -18,6 +18,7 @@
 #include <memory>
 #include "deformable_gf/precompute/column_plan.h"
 #include "deformable_gf/precompute/fem_loads.h"
+#include "deformable_gf/precompute/free_dof_solver.h"
 #include "deformable_gf/precompute/tet_mesh.h"
 #include <Eigen/Sparse>
 
@@ -63,6 +64,10 @@ struct FemOptions {
   int block_columns = 96;                       ///< right-hand sides solved together (rounded to whole vertices)
   ColumnPlan columns;                           ///< subset / shard / resume / streaming (all columns in memory by default)
   bool fixed_columns = false;                   ///< also Xi_pu, Xi_uu (responses to support displacements)
+  /// How K_ff^-1 reaches the loads (free_dof_solver.h): column solves, or the dense inverse
+  /// of the surface block's Schur complement; Auto picks by choose_column_method.
+  FemColumnMethod column_method = FemColumnMethod::Auto;
+  double schur_memory_limit = 0;                ///< bytes for the Schur method's dense blocks; 0: default_schur_memory_limit()
   std::string source;                           ///< recorded in the provenance
   std::function<void(int done, int total)> progress;  ///< called after every block
   /// Hierarchical GFs computed directly (thesis 3.83-3.84, 6.1.3): with a hierarchy of the
@@ -77,7 +82,12 @@ struct FemOptions {
 struct FemReport {
   int tet_nodes = 0, tets = 0, gf_columns = 0;
   int resumed_columns = 0;  ///< scalar columns skipped as already done (ColumnPlan::done)
-  double mesh_seconds = 0, assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0;
+  /// factor: CHOLMOD ordering and factorisation; solve: all GF columns after it (Schur:
+  /// including dense_seconds, the dense inverse of the surface block)
+  double mesh_seconds = 0, assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0, dense_seconds = 0;
+  std::string column_method;  ///< "schur" or "solves": the method used
+  std::string column_note;    ///< why Auto chose solves (empty otherwise)
+  int schur_dofs = 0;         ///< kept DOFs of the Schur method (0 for solves)
 };
 
 /// Checks the input and builds the nondimensional FemSetup (TetGen + assembly), with

@@ -1,0 +1,114 @@
+#include "deformable_gf/precompute/free_dof_solver.h"
+
+#include <Eigen/CholmodSupport>
+#include <unistd.h>
+
+#include <fstream>
+#include <stdexcept>
+
+namespace deformable_gf {
+namespace {
+
+// CHOLMOD's own fill-reducing ordering, one solve per block of right-hand sides.
+class ColumnSolves : public FreeDofSolver {
+ public:
+  ColumnSolves(const CholmodSparse& Kff, int tet_nodes) {
+    // CHOLMOD tries several fill-reducing orderings and prints "CHOLMOD error: out of memory"
+    // for one it abandons (seen on the 16,386-vertex nodule, which then factors fine): no
+    // printing; a real failure is reported with CHOLMOD's status.
+    chol_.cholmod().print = 0;
+    chol_.compute(Kff);
+    if (chol_.info() != Eigen::Success) throw_factor_failure(chol_.cholmod().status, Kff.rows(), tet_nodes);
+  }
+  Eigen::MatrixXd solve_kept(const Eigen::SparseMatrix<double>& F) const override {
+    return chol_.solve(Eigen::MatrixXd(F));
+  }
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& F) const override { return chol_.solve(F); }
+  std::string description() const override { return column_method_description(FemColumnMethod::Solves); }
+
+ private:
+  // 64-bit indices: CHOLMOD's long interface (cholmod_l_*), because the int32 one refuses
+  // large supernodal factors ("problem too large": the 16,386-vertex nodule).
+  mutable Eigen::CholmodSupernodalLLT<CholmodSparse> chol_;
+};
+
+}  // namespace
+
+const char* fem_column_method_name(FemColumnMethod m) {
+  return m == FemColumnMethod::Schur ? "schur" : m == FemColumnMethod::Solves ? "solves" : "auto";
+}
+
+FemColumnMethod parse_fem_column_method(const std::string& name) {
+  if (name == "auto") return FemColumnMethod::Auto;
+  if (name == "schur") return FemColumnMethod::Schur;
+  if (name == "solves") return FemColumnMethod::Solves;
+  throw std::invalid_argument("FEM column method must be auto, schur or solves, got '" + name + "'");
+}
+
+std::string column_method_description(FemColumnMethod m) {
+  if (m == FemColumnMethod::Solves) return "CHOLMOD supernodal LLT";
+  if (m == FemColumnMethod::Schur)
+    return "CHOLMOD supernodal LLT with the surface-coupled DOFs last, their Schur complement inverted by LAPACK dpotri";
+  return {};
+}
+
+double schur_dense_bytes(Eigen::Index kept_dofs) {
+  return 16.0 * static_cast<double>(kept_dofs) * static_cast<double>(kept_dofs);
+}
+
+double default_schur_memory_limit() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kib = 0;
+  while (in >> key >> kib) {
+    if (key == "MemAvailable:") return 0.5 * 1024.0 * kib;
+    in.ignore(256, '\n');
+  }
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? 0.5 * static_cast<double>(pages) * static_cast<double>(page) : 0;
+}
+
+FemColumnMethod choose_column_method(FemColumnMethod requested, double memory_limit, Eigen::Index kept_dofs,
+                                     long long columns, bool share, std::string* note) {
+  if (note) note->clear();
+  if (requested == FemColumnMethod::Solves) return requested;
+  const double need = schur_dense_bytes(kept_dofs);
+  const double limit = memory_limit > 0 ? memory_limit : default_schur_memory_limit();
+  const auto mib = [](double b) { return std::to_string(static_cast<long long>(b / (1 << 20))) + " MiB"; };
+  if (!(need <= limit)) {
+    const std::string why = "the Schur column method needs " + mib(need) + " of dense memory for its " +
+                            std::to_string(kept_dofs) + " surface-coupled DOFs (16 bytes per DOF squared), above the " +
+                            (memory_limit > 0 ? "given limit of " : "limit (half the available memory) of ") + mib(limit);
+    if (requested == FemColumnMethod::Schur) throw std::invalid_argument(why + "; use the column solves (--fem-columns solves)");
+    if (note) *note = why + ": column solves instead";
+    return FemColumnMethod::Solves;
+  }
+  if (requested == FemColumnMethod::Auto && share) {
+    if (note) *note = "a share of the column list (shard or range): column solves, as every share resolves 'auto'";
+    return FemColumnMethod::Solves;
+  }
+  if (requested == FemColumnMethod::Auto && columns < kAutoSchurColumnsPerKeptDof * kept_dofs) {
+    if (note)
+      *note = std::to_string(columns) + " columns for " + std::to_string(kept_dofs) +
+              " surface-coupled DOFs: fewer column solves cost less than the dense Schur inverse";
+    return FemColumnMethod::Solves;
+  }
+  return FemColumnMethod::Schur;
+}
+
+void throw_factor_failure(int status, Eigen::Index free_dofs, int tet_nodes) {
+  if (status == CHOLMOD_TOO_LARGE || status == CHOLMOD_OUT_OF_MEMORY)
+    throw std::runtime_error("sparse Cholesky of the free stiffness block failed: CHOLMOD " +
+                             std::string(status == CHOLMOD_TOO_LARGE ? "found the problem too large"
+                                                                     : "ran out of memory") +
+                             " for " + std::to_string(free_dofs) + " unknowns (" + std::to_string(tet_nodes) +
+                             " tetrahedral nodes); a larger --max-volume makes the interior coarser");
+  throw std::runtime_error("sparse Cholesky of the free stiffness block failed: the fixed "
+                           "region does not hold the object against rigid motion");
+}
+
+std::unique_ptr<FreeDofSolver> factor_for_solves(const CholmodSparse& Kff, int tet_nodes) {
+  return std::make_unique<ColumnSolves>(Kff, tet_nodes);
+}
+
+}  // namespace deformable_gf

@@ -1,0 +1,209 @@
+// The Schur column method (free_dof_solver.h) against the column solves: the same GF
+// columns from the same volume mesh, through a differently ordered factorisation and a
+// dense inverse instead of sparse solves, for every kind of column precompute_fem makes;
+// shards merged, resume and refusals.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+
+#include "deformable_gf/io/model_file.h"
+#include "fixtures.h"
+#include "tool_run.h"
+
+using namespace deformable_gf;
+
+namespace {
+
+// max |a - b| / max |b|
+double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  EXPECT_EQ(a.rows(), b.rows());
+  EXPECT_EQ(a.cols(), b.cols());
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return 1;
+  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+}
+double rel_diff(const GFMatrix& a, const GFMatrix& b) { return rel_diff(a.to_double(), b.to_double()); }
+
+struct Both {
+  GFModel schur, solves;
+  FemReport schur_rep, solves_rep;
+};
+
+Both both_methods(const TriangleMesh& mesh, FemOptions opt) {
+  opt.precision = GFPrecision::Float64;
+  Both b;
+  opt.column_method = FemColumnMethod::Schur;
+  b.schur = precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &b.schur_rep);
+  opt.column_method = FemColumnMethod::Solves;
+  b.solves = precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &b.solves_rep);
+  EXPECT_EQ(b.schur_rep.column_method, "schur");
+  EXPECT_EQ(b.solves_rep.column_method, "solves");
+  EXPECT_EQ(b.schur_rep.tet_nodes, b.solves_rep.tet_nodes) << "not the same volume mesh";
+  return b;
+}
+
+void expect_same_columns(const Both& b) {
+  EXPECT_EQ(b.schur.columns, b.solves.columns);
+  EXPECT_EQ(b.schur.column_level, b.solves.column_level);
+  EXPECT_LT(rel_diff(b.schur.xi_pp, b.solves.xi_pp), 1e-10);
+  EXPECT_LT(rel_diff(b.schur.xi_up, b.solves.xi_up), 1e-10);
+  EXPECT_LT(rel_diff(b.schur.gravity_pp, b.solves.gravity_pp), 1e-10);
+  EXPECT_LT(rel_diff(b.schur.gravity_up, b.solves.gravity_up), 1e-10);
+  EXPECT_EQ(b.schur.has_fixed_columns(), b.solves.has_fixed_columns());
+  if (b.solves.has_fixed_columns()) {
+    EXPECT_LT(rel_diff(b.schur.xi_pu, b.solves.xi_pu), 1e-10);
+    EXPECT_LT(rel_diff(b.schur.xi_uu, b.solves.xi_uu), 1e-10);
+  }
+}
+
+}  // namespace
+
+// Every column, the fixed-vertex columns and gravity on a mesh with interior nodes: the
+// kept block holds the free surface DOFs and the interior DOFs coupled to the support.
+TEST(FemSchur, AllColumnsFixedColumnsAndGravityEqualColumnSolves) {
+  const TriangleMesh mesh = nodule(3).mesh;
+  FemOptions opt;
+  opt.fixed_columns = true;
+  const Both b = both_methods(mesh, opt);
+  ASSERT_GT(b.schur_rep.tet_nodes, mesh.num_vertices() + 50) << "too few interior nodes for a real Schur complement";
+  const int free3 = 3 * static_cast<int>(b.schur.free.size());
+  EXPECT_GT(b.schur_rep.schur_dofs, free3);                       // and support-coupled interior DOFs
+  EXPECT_LT(b.schur_rep.schur_dofs, 3 * b.schur_rep.tet_nodes / 2);  // but not the interior
+  expect_same_columns(b);
+  // the provenance says which method made the columns
+  EXPECT_NE(b.schur.provenance.details.find("Schur complement"), std::string::npos) << b.schur.provenance.details;
+  EXPECT_EQ(b.solves.provenance.details.find("Schur"), std::string::npos) << b.solves.provenance.details;
+  // all columns: Auto takes the Schur method
+  FemOptions autom;
+  FemReport rep;
+  precompute_fem(nodule(2).mesh, nodule_fixed_vertices(nodule(2).mesh), 0.4, autom, &rep);
+  EXPECT_EQ(rep.column_method, "schur") << rep.column_note;
+}
+
+TEST(FemSchur, ContactableSubsetAndHierarchicalColumnsEqualColumnSolves) {
+  const SubdivisionHierarchy h = nodule(3);
+  const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
+  FemOptions opt;
+  opt.columns.vertices = test::top_vertices(*f.model, 20);
+  {
+    SCOPED_TRACE("contactable subset");
+    const Both b = both_methods(h.mesh, opt);
+    EXPECT_EQ(b.schur.columns.size(), 20u);
+    expect_same_columns(b);
+  }
+  opt.columns.vertices.clear();
+  opt.hierarchy = std::make_shared<const HierarchicalBasis>(h);
+  for (int level : {0, 1}) {
+    SCOPED_TRACE("hierarchical level " + std::to_string(level));
+    opt.hierarchical_level = level;
+    const Both b = both_methods(h.mesh, opt);
+    EXPECT_FALSE(b.schur.columns.empty());
+    EXPECT_EQ(b.schur.column_level[b.schur.columns[0]], level);
+    expect_same_columns(b);
+  }
+}
+
+// Quadratic tets: loads and read-outs on surface midside nodes, held midside nodes.
+TEST(FemSchur, QuadraticTetsEqualColumnSolves) {
+  FemOptions opt;
+  opt.element = ElementOrder::Quadratic;
+  opt.fixed_columns = true;
+  const Both b = both_methods(nodule(2).mesh, opt);
+  EXPECT_GT(b.schur_rep.schur_dofs, 2 * 3 * static_cast<int>(b.schur.free.size()));  // midside nodes kept too
+  expect_same_columns(b);
+}
+
+// In-process shards (each its own Schur factorisation and inverse) joined by the sink
+// equal one column-solve run.
+TEST(FemSchur, ShardsEqualOneRun) {
+  const TriangleMesh mesh = nodule(2).mesh;
+  FemOptions ref_opt;
+  ref_opt.precision = GFPrecision::Float64;
+  ref_opt.column_method = FemColumnMethod::Solves;
+  const GFModel ref = precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, ref_opt);
+  const Eigen::MatrixXd ref_pp = ref.xi_pp.to_double(), ref_up = ref.xi_up.to_double();
+  Eigen::MatrixXd pp = Eigen::MatrixXd::Constant(ref_pp.rows(), ref_pp.cols(), NAN);
+  Eigen::MatrixXd up = Eigen::MatrixXd::Constant(ref_up.rows(), ref_up.cols(), NAN);
+  for (int k = 0; k < 3; ++k) {
+    FemOptions opt;
+    opt.precision = GFPrecision::Float64;
+    opt.column_method = FemColumnMethod::Schur;
+    opt.block_columns = 12;
+    opt.columns.shard = k;
+    opt.columns.shards = 3;
+    opt.columns.sink = [&](int first, const Eigen::MatrixXd& bp, const Eigen::MatrixXd& bu) {
+      pp.middleCols(3 * first, bp.cols()) = bp;
+      up.middleCols(3 * first, bu.cols()) = bu;
+    };
+    FemReport rep;
+    precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep);
+    EXPECT_EQ(rep.column_method, "schur");
+  }
+  ASSERT_FALSE(pp.hasNaN() || up.hasNaN()) << "the shards left columns out";
+  EXPECT_LT(rel_diff(pp, ref_pp), 1e-10);
+  EXPECT_LT(rel_diff(up, ref_up), 1e-10);
+}
+
+// The tool: Schur shards merged equal a column-solve run; files of the two methods are
+// not mixed, neither by resuming nor by merging.
+TEST(FemSchur, ToolShardsMergeAndMethodsAreNotMixed) {
+  const std::string pre = std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 2 --quiet --precision float64";
+  const std::string single = "/tmp/dgf_schur_single.h5", s0 = "/tmp/dgf_schur_s0.h5", s1 = "/tmp/dgf_schur_s1.h5",
+                    merged = "/tmp/dgf_schur_merged.h5", other = "/tmp/dgf_schur_other.h5";
+  for (const auto& p : {single, s0, s1, merged, other}) std::remove(p.c_str());
+  auto r = test::run(pre + " --fem-columns solves --fixed-columns --output " + single);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = test::run(pre + " --fem-columns schur --fixed-columns --shard 0/2 --output " + s0);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("by schur"), std::string::npos) << r.output;
+  r = test::run(pre + " --fem-columns schur --shard 1/2 --output " + s1);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = test::run(std::string(DGF_GF_MERGE) + " " + merged + " " + s0 + " " + s1);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const GFModel ref = load_model(single), got = load_model(merged);
+  EXPECT_LT(rel_diff(got.xi_pp, ref.xi_pp), 1e-10);
+  EXPECT_LT(rel_diff(got.xi_up, ref.xi_up), 1e-10);
+  EXPECT_LT(rel_diff(got.xi_pu, ref.xi_pu), 1e-10);
+  EXPECT_LT(rel_diff(got.xi_uu, ref.xi_uu), 1e-10);
+  EXPECT_LT(rel_diff(got.gravity_pp, ref.gravity_pp), 1e-10);
+  // a column-solve shard does not join Schur shards
+  r = test::run(pre + " --fem-columns solves --shard 1/2 --output " + other);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = test::run(std::string(DGF_GF_MERGE) + " " + merged + " " + s0 + " " + other);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("different column method"), std::string::npos) << r.output;
+  // and a Schur partial file is not resumed by column solves (refused before meshing)
+  r = test::run(pre + " --fem-columns solves --fixed-columns --shard 0/2 --output " + s0);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("partial model of another problem (different column method"), std::string::npos)
+      << r.output;
+  for (const auto& p : {single, s0, s1, merged, other}) std::remove(p.c_str());
+}
+
+// The memory rule: 16 bytes per kept DOF squared, against the limit.
+TEST(FemSchur, RefusedOrAvoidedWhenTheDenseBlockDoesNotFit) {
+  EXPECT_DOUBLE_EQ(schur_dense_bytes(1000), 16e6);
+  std::string note;
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6, 1000, 250, false, &note), FemColumnMethod::Schur);
+  EXPECT_TRUE(note.empty()) << note;
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6 - 1, 1000, 1000, false, &note), FemColumnMethod::Solves);
+  EXPECT_NE(note.find("15 MiB"), std::string::npos) << note;
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6, 1000, 249, false, &note), FemColumnMethod::Solves);
+  EXPECT_NE(note.find("249 columns"), std::string::npos) << note;
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6, 1000, 1000, true, &note), FemColumnMethod::Solves);
+  EXPECT_NE(note.find("a share of the column list"), std::string::npos) << note;
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Schur, 16e6, 1000, 1, true, &note), FemColumnMethod::Schur);
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Solves, 1, 1000, 1000, false, &note), FemColumnMethod::Solves);
+  const TriangleMesh mesh = nodule(2).mesh;
+  FemOptions opt;
+  opt.schur_memory_limit = 1e4;
+  opt.column_method = FemColumnMethod::Schur;
+  test::expect_msg([&] { precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt); },
+                   "the Schur column method needs");
+  opt.column_method = FemColumnMethod::Auto;
+  FemReport rep;
+  precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep);
+  EXPECT_EQ(rep.column_method, "solves");
+  EXPECT_NE(rep.column_note.find("given limit of 0 MiB"), std::string::npos) << rep.column_note;
+  test::expect_msg([] { parse_fem_column_method("dense"); }, "auto, schur or solves, got 'dense'");
+}
