@@ -147,6 +147,11 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     for (Eigen::Index q = 0; q < nf; ++q)
       if (touched[q]) kept.push_back(q);
   }
+  // Solutions come as their kept rows (free_dof_solver.h): K_uf on those columns
+  const std::vector<Eigen::Index> kept_of = kept_index(kept, nf);
+  Eigen::SparseMatrix<double> Kuk(fixed_dofs.size(), kept.size());
+  for (auto& t : tuf) t = Eigen::Triplet<double>(t.row(), static_cast<int>(kept_of[t.col()]), t.value());
+  Kuk.setFromTriplets(tuf.begin(), tuf.end());
   const int list_vertices = static_cast<int>(model.columns.empty() ? model.free.size() : model.columns.size());
   const auto [range_first, range_last] = column_range(plan, list_vertices);
   const FemColumnMethod method =
@@ -155,7 +160,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   rep.column_method = fem_column_method_name(method);
   rep.schur_dofs = method == FemColumnMethod::Schur ? static_cast<int>(kept.size()) : 0;
   const std::unique_ptr<FreeDofSolver> solver =
-      method == FemColumnMethod::Schur ? factor_for_schur(Kff, kept, N) : factor_for_solves(Kff, N);
+      method == FemColumnMethod::Schur ? factor_for_schur(Kff, kept, N) : factor_for_solves(Kff, kept, N);
   rep.dense_seconds = solver->dense_seconds();
   rep.factor_seconds = seconds_since(t0) - rep.dense_seconds;
 
@@ -163,7 +168,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(fixed.size());
   const Eigen::Index nh3 = static_cast<Eigen::Index>(fixed_dofs.size());  // held DOFs (nodes of `support`)
   // Surface read u_i = int phi_i u dA / a_i = sum_a (f_a(phi_i) / a_i) u_a: the nodal
-  // value for linear tets (weight 1). U: free DOFs; `held`: the held DOFs' displacements
+  // value for linear tets (weight 1). U: the kept DOFs' rows; `held`: the held DOFs' displacements
   // (moving-support columns), or none (at rest).
   std::vector<std::vector<std::pair<int, double>>> read(model.free.size());
   for (size_t i = 0; i < model.free.size(); ++i) {
@@ -177,7 +182,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
       for (const auto& [a, w] : read[i])
         for (int k = 0; k < 3; ++k) {
           const int q = 3 * a + k;
-          if (dof_to_free[q] >= 0) out.row(3 * i + k) += w * U.row(dof_to_free[q]);
+          if (dof_to_free[q] >= 0) out.row(3 * i + k) += w * U.row(kept_of[dof_to_free[q]]);
           else if (held) out.row(3 * i + k) += w * held->row(dof_to_fixed[q]);
         }
   };
@@ -219,7 +224,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     Eigen::SparseMatrix<double> rhs(nf, nb);
     rhs.setFromTriplets(loads.begin(), loads.end());  // sums repeated entries
     const Eigen::MatrixXd U = solver->solve_kept(rhs);
-    const Eigen::MatrixXd R = Kuf * U - held_load;  // support nodal forces: (K u)_u - f_u
+    const Eigen::MatrixXd R = Kuk * U - held_load;  // support nodal forces: (K u)_u - f_u
     read_surface(U, pp);
     support_tractions(R, up);
   };
@@ -243,7 +248,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     for (Eigen::Index c0 = 0; c0 < nu3; c0 += opt.block_columns) {
       const Eigen::Index nb = std::min<Eigen::Index>(opt.block_columns, nu3 - c0);
       const Eigen::MatrixXd U = solver->solve_kept(-KfuS.middleCols(c0, nb));
-      const Eigen::MatrixXd R = Eigen::MatrixXd(KuuS.middleCols(c0, nb)) + Kuf * U;
+      const Eigen::MatrixXd R = Eigen::MatrixXd(KuuS.middleCols(c0, nb)) + Kuk * U;
       const Eigen::MatrixXd held = Eigen::MatrixXd(S.middleCols(c0, nb));
       read_surface(U, pb, &held);
       support_tractions(R, ub);
@@ -263,7 +268,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
         if (dof_to_free[3 * i + k] >= 0) rhs(dof_to_free[3 * i + k], k) = node_load(i);
     const Eigen::MatrixXd U = solver->solve(rhs);  // loads on every node: a full solve
     // support nodal force = (K u)_u - f_u: subtract the body load carried by the fixed nodes
-    Eigen::MatrixXd R = Kuf * U;
+    Eigen::MatrixXd R = Kuk * U;
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < 3; ++k)
         if (dof_to_fixed[3 * i + k] >= 0) R(dof_to_fixed[3 * i + k], k) -= node_load(i);

@@ -12,7 +12,8 @@ namespace {
 // CHOLMOD's own fill-reducing ordering, one solve per block of right-hand sides.
 class ColumnSolves : public FreeDofSolver {
  public:
-  ColumnSolves(const CholmodSparse& Kff, int tet_nodes) {
+  ColumnSolves(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept, int tet_nodes) : kept_(kept) {
+    kept_index(kept, Kff.rows());
     // CHOLMOD tries several fill-reducing orderings and prints "CHOLMOD error: out of memory"
     // for one it abandons (seen on the 16,386-vertex nodule, which then factors fine): no
     // printing; a real failure is reported with CHOLMOD's status.
@@ -20,13 +21,15 @@ class ColumnSolves : public FreeDofSolver {
     chol_.compute(Kff);
     if (chol_.info() != Eigen::Success) throw_factor_failure(chol_.cholmod().status, Kff.rows(), tet_nodes);
   }
-  Eigen::MatrixXd solve_kept(const Eigen::SparseMatrix<double>& F) const override {
-    return chol_.solve(Eigen::MatrixXd(F));
+  Eigen::MatrixXd solve_kept(const Eigen::SparseMatrix<double>& F) const override { return solve(Eigen::MatrixXd(F)); }
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& F) const override {
+    const Eigen::MatrixXd U = chol_.solve(F);
+    return U(kept_, Eigen::all);
   }
-  Eigen::MatrixXd solve(const Eigen::MatrixXd& F) const override { return chol_.solve(F); }
   std::string description() const override { return column_method_description(FemColumnMethod::Solves); }
 
  private:
+  std::vector<Eigen::Index> kept_;
   // 64-bit indices: CHOLMOD's long interface (cholmod_l_*), because the int32 one refuses
   // large supernodal factors ("problem too large": the 16,386-vertex nodule).
   mutable Eigen::CholmodSupernodalLLT<CholmodSparse> chol_;
@@ -107,8 +110,21 @@ void throw_factor_failure(int status, Eigen::Index free_dofs, int tet_nodes) {
                            "region does not hold the object against rigid motion");
 }
 
-std::unique_ptr<FreeDofSolver> factor_for_solves(const CholmodSparse& Kff, int tet_nodes) {
-  return std::make_unique<ColumnSolves>(Kff, tet_nodes);
+std::unique_ptr<FreeDofSolver> factor_for_solves(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
+                                                 int tet_nodes) {
+  return std::make_unique<ColumnSolves>(Kff, kept, tet_nodes);
+}
+
+std::vector<Eigen::Index> kept_index(const std::vector<Eigen::Index>& kept, Eigen::Index nf) {
+  std::vector<Eigen::Index> at(nf, -1);
+  if (kept.empty()) throw std::invalid_argument("kept DOFs: none given");
+  for (size_t a = 0; a < kept.size(); ++a) {
+    if (kept[a] < 0 || kept[a] >= nf || (a && kept[a] <= kept[a - 1]))
+      throw std::invalid_argument("kept DOFs must be sorted, unique free DOFs (entry " + std::to_string(a) + " is " +
+                                  std::to_string(kept[a]) + " of " + std::to_string(nf) + ")");
+    at[kept[a]] = static_cast<Eigen::Index>(a);
+  }
+  return at;
 }
 
 }  // namespace deformable_gf

@@ -36,15 +36,8 @@ struct Factor {
 class SchurColumns : public FreeDofSolver {
  public:
   SchurColumns(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept, int tet_nodes)
-      : nf_(Kff.rows()), kept_(kept), kept_of_(Kff.rows(), -1) {
-    const Eigen::Index nk = static_cast<Eigen::Index>(kept.size());
-    if (nk == 0 || nk > INT_MAX / 2) throw std::invalid_argument("Schur columns: " + std::to_string(nk) + " kept DOFs");
-    for (Eigen::Index a = 0; a < nk; ++a) {
-      if (kept[a] < 0 || kept[a] >= nf_ || (a && kept[a] <= kept[a - 1]))
-        throw std::invalid_argument("Schur columns: kept DOFs must be sorted, unique free DOFs (entry " +
-                                    std::to_string(a) + " is " + std::to_string(kept[a]) + ")");
-      kept_of_[kept[a]] = a;
-    }
+      : nf_(Kff.rows()), kept_(kept), kept_of_(kept_index(kept, Kff.rows())) {
+    if (kept.size() > INT_MAX / 2) throw std::invalid_argument("Schur columns: too many kept DOFs for LAPACK");
     factor(Kff, tet_nodes);
     const auto t0 = std::chrono::steady_clock::now();
     invert_trailing_block();
@@ -54,9 +47,8 @@ class SchurColumns : public FreeDofSolver {
   SchurColumns& operator=(const SchurColumns&) = delete;
 
   Eigen::MatrixXd solve_kept(const Eigen::SparseMatrix<double>& F) const override {
-    // F's nonzeros are on kept DOFs: U_k = (K_ff^-1)_kk F_k, a sum of columns of inv_
-    const Eigen::Index nk = static_cast<Eigen::Index>(kept_.size());
-    Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(nk, F.cols());
+    // F's nonzeros are on kept DOFs: (K_ff^-1 F)_k = (K_ff^-1)_kk F_k, a sum of columns of inv_
+    Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(kept_.size(), F.cols());
     for (Eigen::Index c = 0; c < F.outerSize(); ++c)
       for (Eigen::SparseMatrix<double>::InnerIterator it(F, c); it; ++it) {
         const Eigen::Index a = kept_of_[it.row()];
@@ -65,10 +57,7 @@ class SchurColumns : public FreeDofSolver {
                                  ", which is not a kept (surface or support-coupled) DOF");
         Y.col(c) += it.value() * inv_.col(a);
       }
-    Eigen::MatrixXd U = Eigen::MatrixXd::Zero(nf_, F.cols());
-    for (Eigen::Index c = 0; c < F.cols(); ++c)
-      for (Eigen::Index a = 0; a < nk; ++a) U(kept_[a], c) = Y(a, c);
-    return U;
+    return Y;
   }
 
   Eigen::MatrixXd solve(const Eigen::MatrixXd& F) const override {
@@ -76,7 +65,8 @@ class SchurColumns : public FreeDofSolver {
     cholmod_dense b = Eigen::viewAsCholmod(B);
     cholmod_dense* X = cholmod_l_solve(CHOLMOD_A, L_, &b, &c_);
     if (!X) throw std::runtime_error("Schur columns: CHOLMOD solve failed (status " + std::to_string(c_.status) + ")");
-    Eigen::MatrixXd out = Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(X->x), nf_, F.cols());
+    const Eigen::Map<const Eigen::MatrixXd> U(static_cast<const double*>(X->x), nf_, F.cols());
+    Eigen::MatrixXd out = U(kept_, Eigen::all);
     cholmod_l_free_dense(&X, &c_);
     return out;
   }

@@ -52,15 +52,15 @@ FemColumnMethod choose_column_method(FemColumnMethod requested, double memory_li
 
 using CholmodSparse = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
 
+/// K_ff^-1 on loads, read on the kept DOFs only (sorted, unique free-DOF indices given
+/// at factorisation): results are kept.size() x nb, row a for DOF kept[a].
 class FreeDofSolver {
  public:
   virtual ~FreeDofSolver() = default;
-  /// K_ff^-1 F for loads F (nf x nb) that are nonzero only on the kept DOFs. Exact on
-  /// the kept DOFs; the Schur solver leaves the other rows 0 (callers read only kept
-  /// rows: surface read-outs and the support rows of K). Throws std::logic_error if F
-  /// has a nonzero outside the kept DOFs (Schur).
+  /// (K_ff^-1 F)_kept for loads F (nf x nb) that are nonzero only on kept DOFs. Throws
+  /// std::logic_error if F has a nonzero elsewhere (Schur; the solves do not need it).
   virtual Eigen::MatrixXd solve_kept(const Eigen::SparseMatrix<double>& F) const = 0;
-  /// K_ff^-1 F for any loads, by a solve with the sparse factor.
+  /// (K_ff^-1 F)_kept for any loads, by a solve with the sparse factor.
   virtual Eigen::MatrixXd solve(const Eigen::MatrixXd& F) const = 0;
   /// column_method_description of the method.
   virtual std::string description() const = 0;
@@ -70,13 +70,19 @@ class FreeDofSolver {
 
 /// Solves: CHOLMOD supernodal LLT of K_ff (both triangles stored). `tet_nodes` is for the
 /// error message. Throws std::runtime_error naming the failure (too large / out of
-/// memory, or not positive definite: the support does not hold the object).
-std::unique_ptr<FreeDofSolver> factor_for_solves(const CholmodSparse& Kff, int tet_nodes);
-
-/// Schur: `kept` are sorted, unique free-DOF indices. Throws as factor_for_solves, and
+/// memory, or not positive definite: the support does not hold the object), and
 /// std::invalid_argument for a bad kept list.
+std::unique_ptr<FreeDofSolver> factor_for_solves(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
+                                                 int tet_nodes);
+
+/// Schur: K_ff factored with the kept DOFs last, (K_ff^-1)_kk formed. Throws as
+/// factor_for_solves.
 std::unique_ptr<FreeDofSolver> factor_for_schur(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
                                                 int tet_nodes);
+
+/// Checks that `kept` are sorted, unique indices below nf (std::invalid_argument naming
+/// the first bad entry); returns the map free DOF -> index in kept, or -1.
+std::vector<Eigen::Index> kept_index(const std::vector<Eigen::Index>& kept, Eigen::Index nf);
 
 /// The error thrown for a failed factorisation with CHOLMOD status `status` (shared by both).
 [[noreturn]] void throw_factor_failure(int status, Eigen::Index free_dofs, int tet_nodes);
