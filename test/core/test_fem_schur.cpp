@@ -113,6 +113,31 @@ TEST(FemSchur, QuadraticTetsEqualColumnSolves) {
   expect_same_columns(b);
 }
 
+// Two separate bodies: the Schur complement is block diagonal (its factor has structural
+// zeros), and the kept DOFs must still be ordered last.
+TEST(FemSchur, TwoBodiesEqualColumnSolves) {
+  const TriangleMesh one = nodule(2).mesh;
+  TriangleMesh two;
+  const int n = one.num_vertices();
+  two.vertices.resize(3, 2 * n);
+  two.vertices << one.vertices, (one.vertices.colwise() + Eigen::Vector3d(0.2, 0, 0));
+  two.faces.resize(3, 2 * one.faces.cols());
+  two.faces << one.faces, (one.faces.array() + n).matrix();
+  std::vector<int> fixed = nodule_fixed_vertices(one);
+  for (int v : nodule_fixed_vertices(one)) fixed.push_back(v + n);
+  FemOptions opt;
+  opt.precision = GFPrecision::Float64;
+  opt.fixed_columns = true;
+  opt.column_method = FemColumnMethod::Schur;
+  const GFModel schur = precompute_fem(two, fixed, 0.4, opt);
+  opt.column_method = FemColumnMethod::Solves;
+  const GFModel solves = precompute_fem(two, fixed, 0.4, opt);
+  EXPECT_LT(rel_diff(schur.xi_pp, solves.xi_pp), 1e-10);
+  EXPECT_LT(rel_diff(schur.xi_up, solves.xi_up), 1e-10);
+  EXPECT_LT(rel_diff(schur.xi_pu, solves.xi_pu), 1e-10);
+  EXPECT_LT(rel_diff(schur.gravity_pp, solves.gravity_pp), 1e-10);
+}
+
 // In-process shards (each its own Schur factorisation and inverse) joined by the sink
 // equal one column-solve run.
 TEST(FemSchur, ShardsEqualOneRun) {
