@@ -167,6 +167,17 @@ std::string volume_mesh(const GFModel& m) {
   return d.substr(from, semi == std::string::npos ? std::string::npos : semi - from);
 }
 
+// The clause of the details that names a held volume whose interior nodes are held too
+// ("interior nodes held in ...", precompute/fem_precompute.h), or empty: those columns
+// solve another problem than the ones made without it, or with another volume.
+std::string held_interior(const GFModel& m) {
+  const std::string& d = m.provenance.details;
+  const size_t at = d.find("; interior nodes held in ");
+  if (at == std::string::npos) return {};
+  const size_t end = d.find(';', at + 1);
+  return d.substr(at + 2, end == std::string::npos ? std::string::npos : end - at - 2);
+}
+
 // Empty if `b` belongs to the same problem as `a` as far as known before the columns are
 // planned (mesh and support, material, method, discretisation where both name one,
 // precision, length scale), otherwise what differs.
@@ -180,6 +191,10 @@ std::string problem_mismatch(const GFModel& a, GFPrecision pa, const GFModel& b,
   if (!da.empty() && !db.empty() && da != db) return "discretisation (" + db + " vs " + da + ")";
   const std::string va = volume_mesh(a), vb = volume_mesh(b);
   if (!va.empty() && !vb.empty() && va != vb) return "volume mesh (" + vb + " vs " + va + ")";
+  const std::string ha = held_interior(a), hb = held_interior(b);
+  if (ha != hb)
+    return "held interior (" + (hb.empty() ? std::string("surface holds only") : hb) + " vs " +
+           (ha.empty() ? std::string("surface holds only") : ha) + ")";
   if (pa != pb) return "GF precision";
   if (a.length_scale_m != b.length_scale_m) return "length scale";
   return {};

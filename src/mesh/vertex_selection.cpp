@@ -7,31 +7,72 @@
 
 namespace deformable_gf {
 
-std::vector<int> select_below_plane(const TriangleMesh& mesh, const Eigen::Vector3d& normal,
-                                    double offset) {
-  std::vector<int> ids;
-  for (int v = 0; v < mesh.num_vertices(); ++v)
-    if (normal.dot(mesh.vertices.col(v)) <= offset) ids.push_back(v);
-  return ids;
+bool RegionVolume::contains(const Eigen::Vector3d& x) const {
+  if (box) return (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all();
+  return normal.dot(x) <= offset;
 }
 
-std::vector<int> select_in_box(const TriangleMesh& mesh, const Eigen::Vector3d& lo,
-                               const Eigen::Vector3d& hi) {
-  std::vector<int> ids;
-  for (int v = 0; v < mesh.num_vertices(); ++v) {
-    const Eigen::Vector3d p = mesh.vertices.col(v);
-    if ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all()) ids.push_back(v);
+std::string RegionVolume::describe() const {
+  std::ostringstream o;
+  o.precision(17);
+  const auto vec = [&](const Eigen::Vector3d& v) { o << "(" << v(0) << ", " << v(1) << ", " << v(2) << ")"; };
+  if (box) {
+    o << "box ";
+    vec(lo);
+    o << "-";
+    vec(hi);
+  } else {
+    o << "n.x <= " << offset << ", n = ";
+    vec(normal);
   }
-  return ids;
+  return o.str();
 }
 
-std::vector<int> select_bottom_fraction(const TriangleMesh& mesh, int axis, double fraction) {
+RegionVolume below_plane_volume(const Eigen::Vector3d& normal, double offset) {
+  RegionVolume r;
+  r.normal = normal;
+  r.offset = offset;
+  return r;
+}
+
+RegionVolume box_volume(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  RegionVolume r;
+  r.box = true;
+  r.lo = lo;
+  r.hi = hi;
+  return r;
+}
+
+RegionVolume bottom_fraction_volume(const TriangleMesh& mesh, int axis, double fraction) {
   if (axis < 0 || axis > 2) throw std::invalid_argument("axis must be 0, 1 or 2");
   Eigen::Vector3d lo, hi;
   bounding_box(mesh, lo, hi);
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
   n(axis) = 1.0;
-  return select_below_plane(mesh, n, lo(axis) + fraction * (hi(axis) - lo(axis)));
+  return below_plane_volume(n, lo(axis) + fraction * (hi(axis) - lo(axis)));
+}
+
+namespace {
+std::vector<int> select_inside(const TriangleMesh& mesh, const RegionVolume& region) {
+  std::vector<int> ids;
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (region.contains(mesh.vertices.col(v))) ids.push_back(v);
+  return ids;
+}
+}  // namespace
+
+std::vector<int> select_below_plane(const TriangleMesh& mesh, const Eigen::Vector3d& normal,
+                                    double offset) {
+  return select_inside(mesh, below_plane_volume(normal, offset));
+}
+
+std::vector<int> select_in_box(const TriangleMesh& mesh, const Eigen::Vector3d& lo,
+                               const Eigen::Vector3d& hi) {
+  return select_inside(mesh, box_volume(lo, hi));
+}
+
+std::vector<int> select_bottom_fraction(const TriangleMesh& mesh, int axis, double fraction) {
+  return select_inside(mesh, bottom_fraction_volume(mesh, axis, fraction));
 }
 
 std::vector<int> read_vertex_list(const std::string& path, int num_vertices) {

@@ -1,6 +1,9 @@
 #include "deformable_gf/precompute/fem_loads.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -107,6 +110,44 @@ SupportNodes support_nodes(const TetMesh& mesh, const std::vector<int>& fixed) {
       s.spread.push_back({{a->second, 0.5}, {b->second, 0.5}});
     }
   return s;
+}
+
+int hold_nodes_inside(const TetMesh& mesh, const std::vector<int>& fixed,
+                      const std::function<bool(const Eigen::Vector3d&)>& inside, SupportNodes& s) {
+  const std::unordered_set<int> held(s.nodes.begin(), s.nodes.end());
+  const int nf = static_cast<int>(fixed.size());
+  std::vector<int> order(nf);
+  std::vector<double> dist(nf);
+  int added = 0;
+  for (int a = mesh.num_surface_nodes; a < mesh.nodes.cols(); ++a) {
+    const Eigen::Vector3d x = mesh.nodes.col(a);
+    if (held.count(a) || !inside(x)) continue;
+    for (int i = 0; i < nf; ++i) dist[i] = (mesh.nodes.col(fixed[i]) - x).squaredNorm();
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int p, int q) { return dist[p] < dist[q]; });
+    // w = 1/k + X^T M^+ (x - c): X the vertices about their centroid c, M = X X^T
+    Eigen::Matrix3Xd X;
+    Eigen::Vector3d c;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    for (int k = std::min(8, nf);; k = std::min(2 * k, nf)) {
+      X.resize(3, k);
+      for (int i = 0; i < k; ++i) X.col(i) = mesh.nodes.col(fixed[order[i]]);
+      c = X.rowwise().mean();
+      X.colwise() -= c;
+      es.compute(X * X.transpose());
+      if (k == nf || es.eigenvalues()(0) > 1e-4 * es.eigenvalues()(2)) break;  // spans a volume
+    }
+    Eigen::Vector3d inv = Eigen::Vector3d::Zero();
+    for (int e = 0; e < 3; ++e)
+      if (es.eigenvalues()(e) > 1e-10 * es.eigenvalues()(2)) inv(e) = 1 / es.eigenvalues()(e);
+    const Eigen::Vector3d y = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose() * (x - c);
+    NodalWeights spread;
+    for (Eigen::Index i = 0; i < X.cols(); ++i) spread.emplace_back(order[i], 1.0 / X.cols() + X.col(i).dot(y));
+    s.nodes.push_back(a);
+    s.spread.push_back(std::move(spread));
+    ++added;
+  }
+  return added;
 }
 
 }  // namespace deformable_gf

@@ -42,6 +42,10 @@ std::string fem_discretisation(ElementOrder order) {
   return order == ElementOrder::Quadratic ? "quadratic tetrahedra (10-node)" : "linear tetrahedra";
 }
 
+std::string held_interior_details(const std::optional<RegionVolume>& volume) {
+  return volume ? "; interior nodes held in " + volume->describe() : std::string();
+}
+
 FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions& tet,
                      FemReport* report, const std::vector<int>* fixed) {
   check_precompute_input(surface_m, nu);
@@ -107,7 +111,12 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
 
   const int N = static_cast<int>(setup.tets.nodes.cols());
   // held nodes: the fixed vertices and (quadratic) the midside nodes of their edges
-  const SupportNodes support = support_nodes(setup.tets, fixed);
+  SupportNodes support = support_nodes(setup.tets, fixed);
+  if (opt.hold_interior) {
+    const double L = setup.length_scale_m;
+    rep.held_interior_nodes = hold_nodes_inside(
+        setup.tets, fixed, [&](const Eigen::Vector3d& x) { return opt.hold_interior->contains(L * x); }, support);
+  }
   std::vector<int> free_dofs, fixed_dofs, dof_to_free;
   partition_dofs(N, support.nodes, free_dofs, fixed_dofs, dof_to_free);
 
@@ -192,7 +201,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   if (opt.tet.max_volume > 0) details << opt.tet.max_volume << " m^3";
   else details << (opt.tet.max_volume != 0 ? "none" : graded ? "none" : "from the surface spacing");
   if (graded) details << ", graded from the contactable vertices";
-  details << "); CHOLMOD supernodal LLT";
+  details << "); CHOLMOD supernodal LLT" << held_interior_details(opt.hold_interior);
   stamp_provenance(model, "fem", opt.source, details.str());
   // Maxwell-Betti: Xi D_a^-1 = D_a^-1 F^T K_ff^-1 F D_a^-1 is symmetric (F: hat loads)
   model.reciprocal_gf = true;

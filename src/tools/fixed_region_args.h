@@ -2,6 +2,7 @@
 // --fix-below nx,ny,nz,d, --fix-box x0,y0,z0,x1,y1,z1, --fix-vertices FILE.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,26 @@ inline std::vector<int> fixed_region(Args& args, const TriangleMesh& mesh, bool&
   }
   if (args.count("--fix-vertices")) return read_vertex_list(args["--fix-vertices"], mesh.num_vertices());
   return {};
+}
+
+/// The volume of the given region option (the one fixed_region selected from), for
+/// --hold-interior; nothing when no option is given. --fix-vertices has no volume: refused.
+inline std::optional<RegionVolume> fixed_region_volume(Args& args, const TriangleMesh& mesh) {
+  if (args.count("--fix-vertices"))
+    throw std::invalid_argument("--hold-interior needs a fixed region with a volume (--fix-bottom, --fix-below or "
+                                "--fix-box): --fix-vertices lists surface vertices only");
+  if (args.count("--fix-bottom"))
+    return bottom_fraction_volume(mesh, (args.count("--axis") ? args["--axis"] : "z")[0] - 'x',
+                                  to_double("--fix-bottom", args["--fix-bottom"]));
+  if (args.count("--fix-below")) {
+    const Eigen::VectorXd p = to_vector("--fix-below", args["--fix-below"], 4);
+    return below_plane_volume(p.head<3>(), p(3));
+  }
+  if (args.count("--fix-box")) {
+    const Eigen::VectorXd b = to_vector("--fix-box", args["--fix-box"], 6);
+    return box_volume(b.head<3>(), b.tail<3>());
+  }
+  return std::nullopt;
 }
 
 }  // namespace deformable_gf::cli

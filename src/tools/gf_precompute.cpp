@@ -41,6 +41,9 @@ Fixed region (the support of the reference BVP; pick one; builtins default to th
   --fix-below nx,ny,nz,d   vertices with n.x <= d (metres)
   --fix-box x0,y0,z0,x1,y1,z1   vertices inside the box (metres)
   --fix-vertices FILE   text file of vertex ids
+  --hold-interior       fem: also hold every tetrahedral node inside the region's volume
+                        (the half-space, box or bottom slab; not --fix-vertices): a base
+                        clamped through its thickness, not only on its surface
 Contactable subset (thesis 2.1.6: GF columns only for vertices that can be touched)
   --contactable-box x0,y0,z0,x1,y1,z1   free vertices inside the box (metres)
   --contactable-below nx,ny,nz,d        free vertices with n.x <= d (metres)
@@ -80,6 +83,9 @@ Output
   --quiet               no progress bar or start-up lines (the final summary stays)
 )";
 
+// The builtins' default fixed region: the bottom 15% in z.
+constexpr double kBuiltinFixedBottom = 0.15;
+
 double peak_rss_mib() {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
@@ -90,7 +96,7 @@ double peak_rss_mib() {
 
 int main(int argc, char** argv) {
   try {
-    auto args = cli::parse(argc, argv, {"--quiet", "--help", "--fixed-columns"},
+    auto args = cli::parse(argc, argv, {"--quiet", "--help", "--fixed-columns", "--hold-interior"},
                            {"--mesh", "--scale", "--builtin", "--levels", "--fix-bottom", "--axis", "--fix-below",
                             "--fix-box", "--fix-vertices", "--method", "--contactable-box", "--contactable-below",
                             "--contactable-vertices", "--columns", "--shard", "--block-vertices", "--poisson",
@@ -154,7 +160,7 @@ int main(int argc, char** argv) {
     if (!fixed_given) {
       if (!default_fixed)
         throw std::invalid_argument("no fixed region: give --fix-bottom, --fix-below, --fix-box or --fix-vertices");
-      fixed = select_bottom_fraction(mesh, 2, 0.15);
+      fixed = select_bottom_fraction(mesh, 2, kBuiltinFixedBottom);
     }
     if (fixed.empty())
       throw std::invalid_argument("the fixed region selects no vertex: the reference problem needs at "
@@ -240,6 +246,10 @@ int main(int argc, char** argv) {
     if (args.count("--max-volume")) opt.tet.max_volume = cli::to_double("--max-volume", args["--max-volume"]);
     if (args.count("--element")) opt.element = parse_element_order(args["--element"]);
     if (args.count("--interior")) opt.interior = parse_interior_sizing(args["--interior"]);
+    if (args.count("--hold-interior")) {
+      if (method != "fem") throw std::invalid_argument("--hold-interior holds tetrahedral nodes: fem only");
+      opt.hold_interior = fixed_given ? cli::fixed_region_volume(args, mesh) : bottom_fraction_volume(mesh, 2, kBuiltinFixedBottom);
+    }
     opt.precision = precision;
     opt.columns = plan;
     opt.fixed_columns = fixed_columns;
@@ -279,7 +289,8 @@ int main(int argc, char** argv) {
       const TriangleMesh unit = unit_surface(mesh, &L);  // sets L: before model_skeleton reads it
       GFModel probe = model_skeleton(unit, L, nu, checked_fixed_set(fixed, mesh.num_vertices()));
       probe.provenance.method = method;
-      if (method == "fem") probe.provenance.details = fem_discretisation(opt.element) + ":";
+      if (method == "fem")
+        probe.provenance.details = fem_discretisation(opt.element) + ":" + held_interior_details(opt.hold_interior);
       probe.provenance.mesh_hash = mesh_hash(probe.mesh, probe.fixed);
       const std::string stale = partial_problem_mismatch(output, probe, precision);
       if (!stale.empty()) throw std::invalid_argument("cannot resume " + stale);
@@ -289,9 +300,12 @@ int main(int argc, char** argv) {
     if (method == "fem") {
       FemReport rep;
       model = precompute_fem(mesh, fixed, nu, opt, &rep);
-      std::snprintf(timing, sizeof(timing), "%d tet nodes, %d tets; mesh %.2fs, assemble %.2fs, factor %.2fs, %d solves %.2fs",
-                    rep.tet_nodes, rep.tets, rep.mesh_seconds, rep.assemble_seconds, rep.factor_seconds,
-                    rep.gf_columns, rep.solve_seconds);
+      const std::string held =
+          opt.hold_interior ? " (" + std::to_string(rep.held_interior_nodes) + " held inside the region)" : "";
+      std::snprintf(timing, sizeof(timing), "%d tet nodes%s, %d tets; mesh %.2fs, assemble %.2fs, factor %.2fs, "
+                    "%d solves %.2fs",
+                    rep.tet_nodes, held.c_str(), rep.tets, rep.mesh_seconds, rep.assemble_seconds,
+                    rep.factor_seconds, rep.gf_columns, rep.solve_seconds);
     } else {
       BemOptions bopt;
       bopt.precision = opt.precision;

@@ -20,8 +20,8 @@ class ModelCheckpoint {
  public:
   /// Opens `path` for the columns [first, last) of the column list of `skeleton` (mesh,
   /// partition, areas, columns, provenance; no GF blocks needed). An existing partial
-  /// file of the same problem (mesh hash, Poisson's ratio, method, precision, column list
-  /// and range) is resumed: its done columns are kept. Throws ModelFileError naming what
+  /// file of the same problem (mesh hash, Poisson's ratio, method, discretisation, volume
+  /// mesh, held interior, precision, column list and range) is resumed: its done columns are kept. Throws ModelFileError naming what
   /// differs if the file is a partial of another problem or range, or not a model file.
   /// A complete model file at `path` is replaced (recomputed), as save_model would, but
   /// only once its successor is complete: for the whole column list the new model is
@@ -61,7 +61,7 @@ class ModelCheckpoint {
 
 /// Before any work: the reason a partial file at `path` (or `path`.partial) cannot be
 /// resumed by a run of the problem `skeleton` (mesh hash, Poisson's ratio, method,
-/// precision and length scale; the column list is checked by ModelCheckpoint once
+/// held interior, precision and length scale; the column list is checked by ModelCheckpoint once
 /// planned), or empty. Reads only metadata, so a tool refuses a stale partial before
 /// meshing and factorising instead of after.
 std::string partial_problem_mismatch(const std::string& path, const GFModel& skeleton, GFPrecision precision);

@@ -21,6 +21,22 @@ std::vector<int> select_in_box(const TriangleMesh& mesh, const Eigen::Vector3d& 
 /// mesh's extent along that axis (e.g. the bottom 10% in z).
 std::vector<int> select_bottom_fraction(const TriangleMesh& mesh, int axis, double fraction);
 
+/// A selection's region as a volume, in the mesh's units: the half-space n . x <= offset
+/// or the box [lo, hi] (the FEM precompute can hold the tetrahedral nodes inside it).
+struct RegionVolume {
+  bool box = false;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(), lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+  double offset = 0;
+  /// The same test the selections above make on the vertices.
+  bool contains(const Eigen::Vector3d& x) const;
+  /// "n.x <= d, n = (a, b, c), d = ..." or "box (x0, y0, z0)-(x1, y1, z1)", all digits kept.
+  std::string describe() const;
+};
+RegionVolume below_plane_volume(const Eigen::Vector3d& normal, double offset);
+RegionVolume box_volume(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
+/// The half-space select_bottom_fraction selects.
+RegionVolume bottom_fraction_volume(const TriangleMesh& mesh, int axis, double fraction);
+
 /// Reads whitespace- or comma-separated vertex ids from a text file ('#' starts a comment).
 /// Throws std::runtime_error naming the file, the bad token, or an id outside [0, n).
 std::vector<int> read_vertex_list(const std::string& path, int num_vertices);

@@ -3,6 +3,7 @@
 // and the nodes a held set of surface vertices holds.
 #pragma once
 
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -40,5 +41,16 @@ struct SupportNodes {
   std::vector<NodalWeights> spread;
 };
 SupportNodes support_nodes(const TetMesh& mesh, const std::vector<int>& fixed);
+
+/// Adds to `s` every node that is not a surface vertex, not held yet, and `inside` (given
+/// its position): the interior nodes of a held volume (quadratic tets: with the midside
+/// nodes there). Each is spread over the fixed vertices nearest to it (the 8 nearest, more
+/// until they span a volume) with the least-norm affine weights: sum w = 1 and
+/// sum w x_i = x, so a reaction's resultant is kept exactly and its moment too (where no
+/// volume can be spanned, as for a flat fixed set, x is replaced by its projection onto
+/// their plane: the resultant is still kept). Moving the fixed vertices affinely (a rigid
+/// support motion) moves the node with them. Returns the number of nodes added.
+int hold_nodes_inside(const TetMesh& mesh, const std::vector<int>& fixed,
+                      const std::function<bool(const Eigen::Vector3d&)>& inside, SupportNodes& s);
 
 }  // namespace deformable_gf

@@ -10,12 +10,14 @@
 #pragma once
 
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "deformable_gf/mesh/vertex_selection.h"
 #include "deformable_gf/model/gf_model.h"
 #include "deformable_gf/multires/hierarchical_basis.h"
-#include <memory>
 #include "deformable_gf/precompute/column_plan.h"
 #include "deformable_gf/precompute/fem_loads.h"
 #include "deformable_gf/precompute/tet_mesh.h"
@@ -63,6 +65,11 @@ struct FemOptions {
   int block_columns = 96;                       ///< right-hand sides solved together (rounded to whole vertices)
   ColumnPlan columns;                           ///< subset / shard / resume / streaming (all columns in memory by default)
   bool fixed_columns = false;                   ///< also Xi_pu, Xi_uu (responses to support displacements)
+  /// The held region's volume (metres), to hold every tetrahedral node inside it as well,
+  /// not only the fixed surface vertices (and their midside nodes): a base clamped through
+  /// its thickness. Their reactions are spread to the fixed vertices (hold_nodes_inside);
+  /// recorded in the provenance details (held_interior_details). None: surface holds only.
+  std::optional<RegionVolume> hold_interior;
   std::string source;                           ///< recorded in the provenance
   std::function<void(int done, int total)> progress;  ///< called after every block
   /// Hierarchical GFs computed directly (thesis 3.83-3.84, 6.1.3): with a hierarchy of the
@@ -74,8 +81,13 @@ struct FemOptions {
   int hierarchical_level = -1;
 };
 
+/// The provenance details clause of FemOptions::hold_interior ("; interior nodes held in
+/// <volume>"), or empty: partial files and shards with another clause are refused.
+std::string held_interior_details(const std::optional<RegionVolume>& volume);
+
 struct FemReport {
   int tet_nodes = 0, tets = 0, gf_columns = 0;
+  int held_interior_nodes = 0;  ///< nodes held by FemOptions::hold_interior
   int resumed_columns = 0;  ///< scalar columns skipped as already done (ColumnPlan::done)
   double mesh_seconds = 0, assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0;
 };
