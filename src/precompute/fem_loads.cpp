@@ -124,12 +124,14 @@ int hold_nodes_inside(const TetMesh& mesh, const std::vector<int>& fixed,
     if (held.count(a) || !inside(x)) continue;
     for (int i = 0; i < nf; ++i) dist[i] = (mesh.nodes.col(fixed[i]) - x).squaredNorm();
     std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int p, int q) { return dist[p] < dist[q]; });
     // w = 1/k + X^T M^+ (x - c): X the vertices about their centroid c, M = X X^T
     Eigen::Matrix3Xd X;
     Eigen::Vector3d c;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
     for (int k = std::min(8, nf);; k = std::min(2 * k, nf)) {
+      // the k nearest, in order (only as many sorted as are used; ties by index)
+      std::partial_sort(order.begin(), order.begin() + k, order.end(),
+                        [&](int p, int q) { return dist[p] < dist[q] || (dist[p] == dist[q] && p < q); });
       X.resize(3, k);
       for (int i = 0; i < k; ++i) X.col(i) = mesh.nodes.col(fixed[order[i]]);
       c = X.rowwise().mean();
