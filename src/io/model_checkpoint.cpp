@@ -175,7 +175,20 @@ std::string column_method(const GFModel& m) {
   const size_t semi = d.find(';');
   if (semi == std::string::npos) return {};
   const size_t from = d.find_first_not_of(' ', semi + 1);
-  return from == std::string::npos ? std::string() : d.substr(from);
+  if (from == std::string::npos) return {};
+  const size_t end = d.find(';', from);  // the held-interior clause follows
+  return d.substr(from, end == std::string::npos ? std::string::npos : end - from);
+}
+
+// The clause of the details that names a held volume whose interior nodes are held too
+// ("interior nodes held in ...", precompute/fem_precompute.h), or empty: those columns
+// solve another problem than the ones made without it, or with another volume.
+std::string held_interior(const GFModel& m) {
+  const std::string& d = m.provenance.details;
+  const size_t at = d.find("; interior nodes held in ");
+  if (at == std::string::npos) return {};
+  const size_t end = d.find(';', at + 1);
+  return d.substr(at + 2, end == std::string::npos ? std::string::npos : end - at - 2);
 }
 
 // Empty if `b` belongs to the same problem as `a` as far as known before the columns are
@@ -191,6 +204,10 @@ std::string problem_mismatch(const GFModel& a, GFPrecision pa, const GFModel& b,
   if (!da.empty() && !db.empty() && da != db) return "discretisation (" + db + " vs " + da + ")";
   const std::string va = volume_mesh(a), vb = volume_mesh(b);
   if (!va.empty() && !vb.empty() && va != vb) return "volume mesh (" + vb + " vs " + va + ")";
+  const std::string ha = held_interior(a), hb = held_interior(b);
+  if (ha != hb)
+    return "held interior (" + (hb.empty() ? std::string("surface holds only") : hb) + " vs " +
+           (ha.empty() ? std::string("surface holds only") : ha) + ")";
   const std::string ca = column_method(a), cb = column_method(b);
   if (!ca.empty() && !cb.empty() && ca != cb) return "column method (" + cb + " vs " + ca + ")";
   if (pa != pb) return "GF precision";

@@ -16,8 +16,8 @@ int main(int argc, char** argv) {
       "  OUT.h5 is written atomically; it may replace a complete model, never IN.h5, a checkpoint or another file\n"
       "  E in (0, 1): relative block threshold, eps_l = 2^(l-L) E on level l (thesis 3.49-3.51)\n"
       "  a definite model stays definite: if the thresholding made it indefinite, point compliances are\n"
-      "  added where its low modes live (--repair local, default) or the same fraction at every\n"
-      "  contactable vertex (--repair uniform); --allow-indefinite: not\n";
+      "  added, the same fraction at every contactable vertex (--repair uniform, default) or only where\n"
+      "  its low modes live (--repair local); --allow-indefinite: not\n";
   try {
     const auto a = cli::parse(argc, argv, {"--unlifted", "--threshold-base", "--allow-indefinite", "--help"},
                                {"--epsilon", "--basis", "--repair"});
@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
     if (m.wavelet) throw std::invalid_argument("'" + in + "' is already wavelet-compressed");
     const SubdivisionHierarchy h = model_hierarchy(m);
     auto w = compress_gf(m, h, o);
-    const std::string repair = a.count("--repair") ? a.at("--repair") : "local";
+    const std::string repair = a.count("--repair") ? a.at("--repair") : "uniform";
     if (repair != "local" && repair != "uniform")
       throw std::invalid_argument("--repair must be local or uniform, got '" + repair + "'");
     if (a.count("--repair") && a.count("--allow-indefinite"))

@@ -150,7 +150,7 @@ TEST(DefiniteCompression, LocalRepairIsTheStatedSofteningAndReachesTheTarget) {
   for (const Eigen::Index limit : {Eigen::Index(3000), M0.rows() / 3}) {
     SCOPED_TRACE(limit);
     auto w = compress_gf(m, h, o);
-    const DefiniteCompression d = keep_compression_definite(m, h, *w, 1e-3, limit);
+    const DefiniteCompression d = keep_compression_definite(m, h, *w, 1e-3, limit, 32768, 4, DefiniteRepair::Local);
     ASSERT_TRUE(d.checked) << d.why;
     ASSERT_EQ(d.softening.size(), M0.rows());
     EXPECT_GE(d.softening.minCoeff(), 0);
@@ -209,7 +209,7 @@ TEST(DefiniteCompression, LocalRepairSoftensWhereTheDefectIs) {
   auto w = compress_gf(m, h, o);
   const double uniform_need = std::min(scaled_min(M0, M0), 1e-3) - scaled_min(compliance_of(decompressed(m, h, *w), m), M0);
   ASSERT_GT(uniform_need, 0) << "the planted case must be indefinite after thresholding";
-  const DefiniteCompression d = keep_compression_definite(m, h, *w);
+  const DefiniteCompression d = keep_compression_definite(m, h, *w, 1e-3, 3000, 32768, 4, DefiniteRepair::Local);
   ASSERT_TRUE(d.checked) << d.why;
   double planted = 0;
   for (const int c : near) planted += d.softening.segment<3>(3 * c).sum();
@@ -230,7 +230,7 @@ TEST(DefiniteCompression, LeavesAWellConditionedCompressionAndAnIndefiniteInputA
   EXPECT_EQ(d.shift, 0);
   EXPECT_EQ(w->pp.blocks, pp.blocks);
   // the same above the eigenvalue limit: certified as it is, nothing added
-  const DefiniteCompression dl = keep_compression_definite(*f.model, h, *w, 1e-3, 30);
+  const DefiniteCompression dl = keep_compression_definite(*f.model, h, *w, 1e-3, 30, 32768, 4, DefiniteRepair::Local);
   EXPECT_TRUE(dl.checked) << dl.why;
   EXPECT_EQ(dl.method, DefiniteCompression::Method::Lanczos);
   EXPECT_EQ(dl.shift, 0);

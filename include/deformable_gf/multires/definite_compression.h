@@ -22,10 +22,12 @@ namespace deformable_gf {
 enum class DefiniteRepair {
   /// each contactable scalar softened by its own fraction e_j of its own compliance, e
   /// lifting each eigenvector below the target where it lives: zero where no low mode
-  /// reaches, so a vertex far from the defect keeps its compressed GFs
+  /// reaches, so a vertex far from the defect keeps its compressed GFs; above the
+  /// eigenvalue limit it may run out of certificates where the low modes are wide
   Local,
   /// every contactable vertex softened by the same fraction delta (the smallest
-  /// eigenvalue's shortfall): exact for a defect spread over the whole set
+  /// eigenvalue's shortfall): exact for a defect spread over the whole set; the default,
+  /// because it always reaches a certificate within its attempts
   Uniform,
 };
 
@@ -86,6 +88,6 @@ const char* method_name(DefiniteCompression::Method m);
 DefiniteCompression keep_compression_definite(const GFModel& dense, const SubdivisionHierarchy& h, WaveletGF& w,
                                               double relative_target = 1e-3, Eigen::Index eigen_limit = 3000,
                                               Eigen::Index certificate_limit = 32768, int max_attempts = 4,
-                                              DefiniteRepair repair = DefiniteRepair::Local);
+                                              DefiniteRepair repair = DefiniteRepair::Uniform);
 
 }  // namespace deformable_gf

@@ -10,12 +10,14 @@
 #pragma once
 
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "deformable_gf/mesh/vertex_selection.h"
 #include "deformable_gf/model/gf_model.h"
 #include "deformable_gf/multires/hierarchical_basis.h"
-#include <memory>
 #include "deformable_gf/precompute/column_plan.h"
 #include "deformable_gf/precompute/fem_loads.h"
 #include "deformable_gf/precompute/free_dof_solver.h"
@@ -68,6 +70,11 @@ struct FemOptions {
   /// of the surface block's Schur complement; Auto picks by choose_column_method.
   FemColumnMethod column_method = FemColumnMethod::Auto;
   double schur_memory_limit = 0;                ///< bytes for the Schur method's dense blocks; 0: default_schur_memory_limit()
+  /// The held region's volume (metres), to hold every tetrahedral node inside it as well,
+  /// not only the fixed surface vertices (and their midside nodes): a base clamped through
+  /// its thickness. Their reactions are spread to the fixed vertices (hold_nodes_inside);
+  /// recorded in the provenance details (held_interior_details). None: surface holds only.
+  std::optional<RegionVolume> hold_interior;
   std::string source;                           ///< recorded in the provenance
   std::function<void(int done, int total)> progress;  ///< called after every block
   /// Hierarchical GFs computed directly (thesis 3.83-3.84, 6.1.3): with a hierarchy of the
@@ -79,8 +86,13 @@ struct FemOptions {
   int hierarchical_level = -1;
 };
 
+/// The provenance details clause of FemOptions::hold_interior ("; interior nodes held in
+/// <volume>"), or empty: partial files and shards with another clause are refused.
+std::string held_interior_details(const std::optional<RegionVolume>& volume);
+
 struct FemReport {
   int tet_nodes = 0, tets = 0, gf_columns = 0;
+  int held_interior_nodes = 0;  ///< nodes held by FemOptions::hold_interior
   int resumed_columns = 0;  ///< scalar columns skipped as already done (ColumnPlan::done)
   /// factor: CHOLMOD ordering and factorisation; solve: all GF columns after it (Schur:
   /// including dense_seconds, the dense inverse of the surface block)
