@@ -262,10 +262,12 @@ void repair_locally(const GFModel& dense, const WaveletRowSpace& rows, const std
   for (int attempt = 1;; ++attempt) {
     if (!exact) out.cholesky_attempts = attempt;  // (exact: eigenvalues certify)
     for (int round = 0; exact || attempt > 1; ++round) {
-      if (round == kRounds)
+      if (round == kRounds) {
+        w.pp = thresholded;  // as on every failure: the thresholded coefficients, not a partial repair
         throw std::runtime_error("keep_compression_definite: the compressed compliance (" + std::to_string(out.size) +
                                  " scalars) still has eigenvalues below the target after " + std::to_string(kRounds) +
                                  " rounds of local softening");
+      }
       ++out.rounds;
       const int low = lift_low_pairs(lowest_pairs(A, exact, out), target, de);
       if (low == 0 && round == 0 && attempt > 1)
