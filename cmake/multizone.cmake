@@ -11,6 +11,7 @@ add_library(deformable_gf_multizone
   src/multizone/multizone_solver.cpp
   src/multizone/multizone_response.cpp
   src/multizone/zone_file.cpp
+  src/multizone/union_model.cpp
 )
 target_link_libraries(deformable_gf_multizone PUBLIC deformable_gf_core PRIVATE yaml-cpp)
 
@@ -36,6 +37,7 @@ if(CATKIN_ENABLE_TESTING)
   # the precompute, and builds without test_core).
   catkin_add_gtest(test_multizone test/multizone/test_multizone_union.cpp test/multizone/test_multizone_seams.cpp
     test/multizone/test_multizone_chain.cpp test/multizone/test_zone_file.cpp test/multizone/test_zone_cut.cpp
+    test/multizone/test_union_model.cpp
     test/multizone/main.cpp)
   target_link_libraries(test_multizone deformable_gf_zonecut deformable_gf_multizone deformable_gf_precompute)
   target_compile_definitions(test_multizone PRIVATE DGF_GF_ZONES="$<TARGET_FILE:gf_zones>")

@@ -170,7 +170,6 @@ MultizoneSolution MultizoneSolver::solve(const std::vector<ZoneLoad>& loads_in) 
       check_loadable(m, v, who + " tractions");
       if (seen[v] == 2) refuse(who + " tractions: vertex " + std::to_string(v) + " is constrained");
       if (seen[v]++) refuse(who + " tractions: vertex " + std::to_string(v) + " is listed twice");
-      if (on_seam_[k][v]) refuse(who + " tractions: vertex " + std::to_string(v) + " is a seam vertex");
       const double L = m.length_scale_m;
       ext[k].col(i) = m.areas(v) * L * L * ld.tractions.col(i);
     }

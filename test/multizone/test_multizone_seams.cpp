@@ -135,10 +135,6 @@ TEST(MultizoneSolver, RefusesBadConstraintsAndLoads) {
   std::vector<ZoneLoad> loads(2);
   expect_msg([&] { solver.solve(loads); }, "zone 'cube 1' prescribed displacements has 0 columns, expected 1");
   loads[1].prescribed = Eigen::Matrix3Xd::Zero(3, 1);
-  loads[0].traction_ids = {t.seams[0].vertices_a[0]};
-  loads[0].tractions = Eigen::Matrix3Xd::Zero(3, 1);
-  expect_msg([&] { solver.solve(loads); }, "is a seam vertex");
-  loads[0] = ZoneLoad{};
   loads[1].traction_ids = {top};
   loads[1].tractions = Eigen::Matrix3Xd::Zero(3, 1);
   expect_msg([&] { solver.solve(loads); }, "is constrained");

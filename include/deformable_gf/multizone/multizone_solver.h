@@ -102,8 +102,9 @@ class MultizoneSolver {
 
   /// Solves for the prescribed displacements and tractions, one ZoneLoad per zone (an
   /// empty vector: no tractions and no constraints). Throws std::invalid_argument on a
-  /// wrong size, a load on a rigid zone, non-finite values, or a traction vertex that is fixed, constrained, on a
-  /// seam, repeated or without a GF column.
+  /// wrong size, a load on a rigid zone, non-finite values, or a traction vertex that is fixed (a held seam's
+  /// too), constrained, repeated or without a GF column. A traction at a traction seam vertex acts on its zone's
+  /// side of the seam; the pair's seam force takes it up as it would on the other side.
   MultizoneSolution solve(const std::vector<ZoneLoad>& loads) const;
 
   /// Moves the zones (one pose per zone, object frame; rigid zones are driven this way).

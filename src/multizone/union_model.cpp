@@ -1,0 +1,236 @@
+#include "deformable_gf/multizone/union_model.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include "multizone_checks.h"
+
+namespace deformable_gf {
+
+using namespace multizone_detail;
+
+namespace {
+
+// Every zone vertex as one node (node_id[k] + v), merged over the seam pairs between
+// elastic zones and over coincident vertices both zones' supports hold (find_seam leaves
+// those out of the seam, but they are one point of the union all the same).
+std::vector<int> merged_nodes(const MultizoneSolver& s, const std::vector<int>& node_id, std::vector<char>& held_pair) {
+  const std::vector<Zone>& zones = s.zones();
+  std::vector<int> parent(node_id.back());
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  held_pair.assign(parent.size(), 0);
+  auto unite = [&](int a, int b) {
+    const int ra = find_root(parent, a), rb = find_root(parent, b);
+    parent[std::max(ra, rb)] = std::min(ra, rb);
+  };
+  for (const Seam& sm : s.seams()) {
+    if (is_rigid(zones[sm.zone_a]) || is_rigid(zones[sm.zone_b])) continue;
+    for (size_t j = 0; j < sm.vertices_a.size(); ++j) {
+      const int a = node_id[sm.zone_a] + sm.vertices_a[j], b = node_id[sm.zone_b] + sm.vertices_b[j];
+      unite(a, b);
+      if (sm.kind == SeamKind::Held) held_pair[a] = held_pair[b] = 1;
+    }
+    const Zone &za = zones[sm.zone_a], &zb = zones[sm.zone_b];
+    const double tol = 1e-9 * std::max(za.model->length_scale_m, zb.model->length_scale_m);
+    for (int va : za.model->fixed)
+      for (int vb : zb.model->fixed)
+        if ((zone_point(za, za.pose, va) - zone_point(zb, zb.pose, vb)).norm() <= tol)
+          unite(node_id[sm.zone_a] + va, node_id[sm.zone_b] + vb);
+  }
+  for (size_t i = 0; i < parent.size(); ++i) {
+    const int r = find_root(parent, static_cast<int>(i));
+    held_pair[r] = held_pair[r] || held_pair[i];
+  }
+  return parent;
+}
+
+}  // namespace
+
+UnionModel build_union_model(const MultizoneSolver& solver, double G) {
+  if (!(std::isfinite(G) && G > 0))
+    throw std::invalid_argument("build_union_model: the reference shear modulus must be positive and finite, got " +
+                                std::to_string(G));
+  MultizoneSolver s = solver;
+  const std::vector<Zone>& zones = s.zones();
+  const int nz = static_cast<int>(zones.size());
+  s.set_constraints(std::vector<std::vector<int>>(nz));
+  const MultizoneSolution rest = s.solve({});  // the gaps' deformation at the current poses
+
+  std::vector<int> node_id(nz + 1, 0);
+  for (int k = 0; k < nz; ++k) node_id[k + 1] = node_id[k] + (is_rigid(zones[k]) ? 0 : zone_points(zones[k]));
+  std::vector<char> held_pair;
+  std::vector<int> parent = merged_nodes(s, node_id, held_pair);
+  auto root = [&](int k, int v) { return find_root(parent, node_id[k] + v); };
+
+  // Faces by their merged corners: a triangle two zones share is a seam cap, inside.
+  std::map<std::array<int, 3>, std::vector<int>> owners;  // sorted corners -> zones
+  for (int k = 0; k < nz; ++k) {
+    if (is_rigid(zones[k])) continue;
+    const Eigen::Matrix3Xi& F = zones[k].model->mesh.faces;
+    for (int f = 0; f < F.cols(); ++f) {
+      std::array<int, 3> c = {root(k, F(0, f)), root(k, F(1, f)), root(k, F(2, f))};
+      std::sort(c.begin(), c.end());
+      owners[c].push_back(k);
+    }
+  }
+  UnionModel u;
+  u.shear_modulus_pa = G;
+  u.union_vertex.resize(nz);
+  std::vector<int> id_of_root(parent.size(), -1);
+  std::vector<std::array<int, 3>> faces;
+  double L = 0;
+  for (int k = 0; k < nz; ++k) {
+    if (is_rigid(zones[k])) continue;
+    const GFModel& m = *zones[k].model;
+    if (L == 0) L = m.length_scale_m;
+    u.union_vertex[k].assign(m.num_vertices(), -1);
+    for (int f = 0; f < m.mesh.num_faces(); ++f) {
+      std::array<int, 3> c = {root(k, m.mesh.faces(0, f)), root(k, m.mesh.faces(1, f)), root(k, m.mesh.faces(2, f))};
+      std::array<int, 3> key = c;
+      std::sort(key.begin(), key.end());
+      const std::vector<int>& o = owners[key];
+      if (std::any_of(o.begin(), o.end(), [&](int z) { return z != k; })) continue;
+      for (int& r : c) {
+        if (id_of_root[r] < 0) {
+          id_of_root[r] = static_cast<int>(u.sources.size());
+          u.sources.emplace_back();
+        }
+        r = id_of_root[r];
+      }
+      faces.push_back(c);
+    }
+  }
+  for (int k = 0; k < nz; ++k)
+    for (int v = 0; v < static_cast<int>(u.union_vertex[k].size()); ++v) {
+      const int id = id_of_root[root(k, v)];
+      u.union_vertex[k][v] = id;
+      if (id >= 0) u.sources[id].push_back({k, v});
+    }
+  const int n = static_cast<int>(u.sources.size());
+
+  GFModel d;
+  d.length_scale_m = L;
+  d.mesh.vertices.resize(3, n);
+  d.mesh.faces.resize(3, faces.size());
+  for (size_t f = 0; f < faces.size(); ++f) d.mesh.faces.col(f) << faces[f][0], faces[f][1], faces[f][2];
+  u.base_displacement.resize(3, n);
+  std::vector<char> fixed(n, 0), column(n, 0);
+  std::vector<std::pair<int, int>> load_at(n, {-1, -1});
+  bool reciprocal = true;
+  for (int i = 0; i < n; ++i) {
+    const auto [k, v] = u.sources[i][0];
+    const Zone& z = zones[k];
+    u.base_displacement.col(i) = rest.zones[k].displacements.col(v);
+    d.mesh.vertices.col(i) = (zone_point(z, z.pose, v) + u.base_displacement.col(i)) / L;
+    const bool held = held_pair[root(k, v)];
+    fixed[i] = !held && !z.model->is_free(v);
+    for (const auto& [zk, zv] : u.sources[i])
+      if (!fixed[i] && !held && load_at[i].first < 0 && zones[zk].model->has_column(zv)) load_at[i] = {zk, zv};
+    column[i] = load_at[i].first >= 0;
+  }
+  for (int k = 0; k < nz; ++k) reciprocal = reciprocal && (is_rigid(zones[k]) || zones[k].model->reciprocal_gf);
+  d.areas = vertex_areas(d.mesh);
+  for (int i = 0; i < n; ++i) (fixed[i] ? d.fixed : d.free).push_back(i);
+  std::vector<int> col_pos;  // positions in `free` with a column
+  for (size_t f = 0; f < d.free.size(); ++f)
+    if (column[d.free[f]]) col_pos.push_back(static_cast<int>(f)), d.columns.push_back(d.free[f]);
+  if (col_pos.empty()) throw std::invalid_argument("build_union_model: no vertex of the union can be loaded");
+  if (d.columns.size() == d.free.size()) d.columns.clear();
+
+  // Where each fixed union vertex's reaction is reported: support forces at own-support
+  // vertices, seam forces at vertices a rigid zone holds.
+  std::vector<std::vector<int>> seam_slot(nz);
+  for (int k = 0; k < nz; ++k) {
+    seam_slot[k].assign(zone_points(zones[k]), -1);
+    const std::vector<int>& sv = rest.zones[k].seam_vertices;
+    for (size_t i = 0; i < sv.size(); ++i) seam_slot[k][sv[i]] = static_cast<int>(i);
+  }
+  const Eigen::Index np = static_cast<Eigen::Index>(d.free.size()), nf = static_cast<Eigen::Index>(d.fixed.size());
+  Eigen::MatrixXd pp(3 * np, 3 * col_pos.size()), up(3 * nf, 3 * col_pos.size());
+  for (size_t c = 0; c < col_pos.size(); ++c) {
+    const int j = d.free[col_pos[c]];
+    const auto [k, v] = load_at[j];
+    const GFModel& m = *zones[k].model;
+    for (int e = 0; e < 3; ++e) {
+      // nodal force G L^2 a_j e (a unit nondimensional traction on the union), as a traction on the zone
+      std::vector<ZoneLoad> loads(nz);
+      loads[k].traction_ids = {v};
+      loads[k].tractions = Eigen::Vector3d::Unit(e) * (G * L * L * d.areas(j)) /
+                           (m.areas(v) * m.length_scale_m * m.length_scale_m);
+      const MultizoneSolution sol = s.solve(loads);
+      const Eigen::Index col = 3 * static_cast<Eigen::Index>(c) + e;
+      for (Eigen::Index f = 0; f < np; ++f) {
+        const auto [zk, zv] = u.sources[d.free[f]][0];
+        pp.block<3, 1>(3 * f, col) = (sol.zones[zk].displacements.col(zv) - rest.zones[zk].displacements.col(zv)) / L;
+      }
+      for (Eigen::Index f = 0; f < nf; ++f) {
+        const int i = d.fixed[f];
+        Eigen::Vector3d force = Eigen::Vector3d::Zero();
+        for (const auto& [zk, zv] : u.sources[i]) {
+          const ZoneSolution& zs = sol.zones[zk];
+          const ZoneSolution& z0 = rest.zones[zk];
+          if (seam_slot[zk][zv] >= 0) force += zs.seam_forces.col(seam_slot[zk][zv]) - z0.seam_forces.col(seam_slot[zk][zv]);
+          else force += zs.support_forces.col(zones[zk].model->fixed_index()[zv]) -
+                        z0.support_forces.col(zones[zk].model->fixed_index()[zv]);
+        }
+        up.block<3, 1>(3 * f, col) = force / (G * L * L * d.areas(i));
+      }
+    }
+  }
+  if (d.columns.empty()) {
+    d.xi_pp = GFMatrix(std::move(pp));
+    d.xi_up = GFMatrix(std::move(up));
+  } else {
+    const std::vector<Eigen::Index> cols = scalar_indices(col_pos);
+    d.xi_pp = GFMatrix::with_columns(std::move(pp), cols, 3 * np);
+    d.xi_up = GFMatrix::with_columns(std::move(up), cols, 3 * np);
+  }
+  d.poisson_ratio = zones[u.sources[0][0].first].model->poisson_ratio;
+  d.reciprocal_gf = reciprocal;
+  d.provenance.method = "multizone";
+  d.provenance.mesh_hash = mesh_hash(d.mesh, d.fixed);
+  d.provenance.tool_version = tool_version();
+  for (int k = 0; k < nz; ++k) d.provenance.source += (k ? ", " : "") + zone_label(zones[k], k);
+  d.provenance.details = "union of " + std::to_string(nz) + " zones and " + std::to_string(s.seams().size()) +
+                         " seams, GFs in units of G = " + std::to_string(G) + " Pa";
+  u.model = share_model(std::move(d));
+  return u;
+}
+
+std::vector<ZoneLoad> union_loads(const UnionModel& u, const MultizoneSolver& solver, const std::vector<int>& vertices,
+                                  const Eigen::Matrix3Xd& forces) {
+  if (forces.cols() != static_cast<Eigen::Index>(vertices.size()))
+    throw std::invalid_argument("union_loads: " + std::to_string(forces.cols()) + " forces for " +
+                                std::to_string(vertices.size()) + " vertices");
+  std::vector<ZoneLoad> loads(solver.zones().size());
+  std::vector<std::vector<Eigen::Vector3d>> t(loads.size());
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    const int j = vertices[i];
+    if (j < 0 || j >= u.model->num_vertices() || !u.model->has_column(j))
+      throw std::invalid_argument("union_loads: union vertex " + std::to_string(j) + " is out of range or has no column");
+    int k = -1, v = -1;
+    for (const auto& [zk, zv] : u.sources[j])
+      if (k < 0 && solver.zones()[zk].model->has_column(zv)) k = zk, v = zv;
+    const GFModel& m = *solver.zones()[k].model;
+    auto& ids = loads[k].traction_ids;
+    const auto at = std::find(ids.begin(), ids.end(), v);
+    const Eigen::Vector3d p = forces.col(i) / (m.areas(v) * m.length_scale_m * m.length_scale_m);
+    if (at != ids.end()) {
+      t[k][at - ids.begin()] += p;
+    } else {
+      ids.push_back(v);
+      t[k].push_back(p);
+    }
+  }
+  for (size_t k = 0; k < loads.size(); ++k) {
+    loads[k].tractions.resize(3, t[k].size());
+    for (size_t i = 0; i < t[k].size(); ++i) loads[k].tractions.col(i) = t[k][i];
+  }
+  return loads;
+}
+
+}  // namespace deformable_gf
