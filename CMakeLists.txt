@@ -194,8 +194,9 @@ add_library(deformable_gf_simulation
   src/simulation/simulation_diagnostics.cpp
   src/simulation/simulation_step.cpp
   src/simulation/tool_specs.cpp
+  src/simulation/zoned_object.cpp
 )
-target_link_libraries(deformable_gf_simulation PUBLIC deformable_gf_contact deformable_gf_core yaml-cpp)
+target_link_libraries(deformable_gf_simulation PUBLIC deformable_gf_contact deformable_gf_multizone deformable_gf_core yaml-cpp)
 
 # ---------------------------------------------------------------------------
 # ros: the thin node.

@@ -1,0 +1,71 @@
+// A multizone object (thesis 5.1) for the Simulation: the zone file's zones posed by the
+// frames they ride on (URDF links through tf2 in the node), bonded by the multizone
+// solver, presented to the Simulation as one GF model (multizone/union_model.h), and the
+// seam wrenches a contact solve puts through the seams (what a joint torque or a wrist
+// force/torque sensor between two zones reads).
+//
+// The seams close in the configuration of the first frame poses given (the reference
+// poses of MultizoneSolver): start with the chain in its unloaded, unbent configuration.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "deformable_gf/cma/capacitance_solver.h"
+#include "deformable_gf/multizone/union_model.h"
+#include "deformable_gf/multizone/zone_file.h"
+#include "deformable_gf/simulation/simulation.h"
+
+namespace deformable_gf {
+
+/// The force zone_a exerts on zone_b through one seam [N, object frame] and its torque
+/// about `point`, the centroid of the seam's vertices at their posed rest positions [m].
+struct SeamWrench {
+  int zone_a = -1, zone_b = -1;
+  Wrench wrench;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+};
+
+class ZonedObject {
+ public:
+  /// Reads the zone file (read_zone_file; zones without a shear modulus take
+  /// `default_shear_modulus_pa`). Throws std::runtime_error as read_zone_file does.
+  ZonedObject(const std::string& zone_file, double default_shear_modulus_pa);
+
+  const ZoneFile& file() const { return file_; }
+  /// The frame each zone rides on ("" : the object frame), one per zone.
+  std::vector<std::string> frames() const;
+
+  /// The pose of each zone's frame in the object frame, one per zone (identity for the
+  /// object frame); a zone's pose is its frame's pose times its offset. The first call
+  /// bonds the zones (MultizoneSolver, which checks them: std::invalid_argument or
+  /// std::runtime_error naming the zone or seam) with these as the reference poses.
+  /// Later calls move the zones. Returns whether the union must be made again: the first
+  /// call, or a zone moved by more than `tolerance_m` (at its vertices) in the object
+  /// frame. On a throw nothing changes.
+  bool set_frame_poses(const std::vector<Eigen::Isometry3d>& frame_poses, double tolerance_m = 1e-9);
+  bool bonded() const { return solver_ != nullptr; }
+  const MultizoneSolver& solver() const;
+  /// Unions made (make_union) and seam-system refactorisations (relative orientation
+  /// changes, MultizoneSolver::refactorisations).
+  int unions_made() const { return unions_; }
+  int refactorisations() const { return solver_ ? solver_->refactorisations() : 0; }
+
+  /// The union at the current poses, its GFs in units of `shear_modulus_pa` (the
+  /// Simulation's). Throws std::logic_error before set_frame_poses.
+  std::shared_ptr<const UnionModel> make_union(double shear_modulus_pa);
+
+  /// The seam wrenches of a contact solution on `u`'s model (the solution's nodal forces
+  /// as loads on the zones, with the poses' own bend), one per seam in file order.
+  /// Throws std::invalid_argument for a solution of another model.
+  std::vector<SeamWrench> seam_wrenches(const UnionModel& u, const ContactSolution& sol) const;
+
+ private:
+  ZoneFile file_;
+  std::unique_ptr<MultizoneSolver> solver_;
+  std::vector<Eigen::Isometry3d> poses_;  // of the zones, object frame, at the last union
+  int unions_ = 0;
+};
+
+}  // namespace deformable_gf

@@ -1,0 +1,96 @@
+#include "deformable_gf/simulation/zoned_object.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace deformable_gf {
+
+namespace {
+
+// The largest motion between two poses of a zone's points: |D x| is convex in x for the
+// affine D = T1 - T0, so the corners of the points' bounding box bound it.
+double largest_motion(const Zone& z, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  const Eigen::Matrix3Xd X = z.model ? Eigen::Matrix3Xd(z.model->length_scale_m * z.model->mesh.vertices) : z.rigid_points;
+  const Eigen::Vector3d lo = X.rowwise().minCoeff(), hi = X.rowwise().maxCoeff();
+  double d = 0;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d x((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+    d = std::max(d, (a * x - b * x).norm());
+  }
+  return d;
+}
+
+}  // namespace
+
+ZonedObject::ZonedObject(const std::string& zone_file, double default_shear_modulus_pa) {
+  ZoneFileOptions o;
+  o.default_shear_modulus_pa = default_shear_modulus_pa;
+  file_ = read_zone_file(zone_file, o);
+}
+
+std::vector<std::string> ZonedObject::frames() const {
+  std::vector<std::string> f;
+  for (const ZoneFileEntry& e : file_.entries) f.push_back(e.frame);
+  return f;
+}
+
+const MultizoneSolver& ZonedObject::solver() const {
+  if (!solver_) throw std::logic_error("ZonedObject: the zones are not bonded yet (no frame poses given)");
+  return *solver_;
+}
+
+bool ZonedObject::set_frame_poses(const std::vector<Eigen::Isometry3d>& frame_poses, double tolerance_m) {
+  const size_t nz = file_.zones.size();
+  if (frame_poses.size() != nz)
+    throw std::invalid_argument("ZonedObject: " + std::to_string(frame_poses.size()) + " frame poses for " +
+                                std::to_string(nz) + " zones");
+  std::vector<Eigen::Isometry3d> poses(nz);
+  for (size_t k = 0; k < nz; ++k) poses[k] = frame_poses[k] * file_.entries[k].offset;
+  if (!solver_) {
+    std::vector<Zone> zones = file_.zones;
+    for (size_t k = 0; k < nz; ++k) zones[k].pose = poses[k];
+    solver_ = std::make_unique<MultizoneSolver>(std::move(zones), file_.seams);
+    poses_ = poses;
+    return true;
+  }
+  bool moved = false;
+  for (size_t k = 0; k < nz; ++k) moved = moved || largest_motion(file_.zones[k], poses[k], poses_[k]) > tolerance_m;
+  if (!moved) return false;
+  solver_->set_zone_poses(poses);  // throws for a pose that is not rigid, keeping the last ones
+  poses_ = poses;
+  return true;
+}
+
+std::shared_ptr<const UnionModel> ZonedObject::make_union(double shear_modulus_pa) {
+  auto u = std::make_shared<const UnionModel>(build_union_model(solver(), shear_modulus_pa));
+  ++unions_;
+  return u;
+}
+
+std::vector<SeamWrench> ZonedObject::seam_wrenches(const UnionModel& u, const ContactSolution& sol) const {
+  const MultizoneSolver& s = solver();
+  for (int v : sol.constrained)
+    if (v < 0 || v >= u.model->num_vertices())
+      throw std::invalid_argument("ZonedObject::seam_wrenches: vertex " + std::to_string(v) + " is not on the union");
+  const MultizoneSolution m = s.solve(union_loads(u, s, sol.constrained, sol.nodal_forces));
+  std::vector<SeamWrench> out;
+  for (size_t j = 0; j < s.seams().size(); ++j) {
+    const Seam& sm = s.seams()[j];
+    const Zone& zb = s.zones()[sm.zone_b];
+    SeamWrench w;
+    w.zone_a = sm.zone_a;
+    w.zone_b = sm.zone_b;
+    const TriangleMesh b = zone_surface_m(zb);
+    for (int v : sm.vertices_b) w.point += b.vertices.col(v);
+    w.point /= static_cast<double>(sm.vertices_b.size());
+    for (size_t i = 0; i < sm.vertices_b.size(); ++i) {
+      const Eigen::Vector3d f = m.seam_forces[j].col(i);
+      w.wrench.force += f;
+      w.wrench.torque += (b.vertices.col(sm.vertices_b[i]) - w.point).cross(f);
+    }
+    out.push_back(w);
+  }
+  return out;
+}
+
+}  // namespace deformable_gf

@@ -1,0 +1,119 @@
+// A zone file as the Simulation's object (simulation/zoned_object.h): the seam wrench of a
+// press against the multizone solver's own constrained solve, and a sphere tool pressing
+// two bonded cubes through the Simulation: physics of the force and of the seam.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "cubes.h"
+#include "deformable_gf/io/model_file.h"
+#include "deformable_gf/simulation/zoned_object.h"
+
+namespace deformable_gf::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The two cubes written as a zone file (models beside it, explicit seam pairs).
+std::string two_cube_zone_file() {
+  static std::string path;
+  if (!path.empty()) return path;
+  const TwoCubes& t = two_cubes(4);
+  const fs::path dir = fs::temp_directory_path() / ("dgf_zoned_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::vector<ZoneFileEntry> entries(2);
+  for (int k = 0; k < 2; ++k) {
+    entries[k].name = "cube" + std::to_string(k);
+    entries[k].model = "cube" + std::to_string(k) + ".h5";
+    entries[k].shear_modulus_pa = kG;
+    save_model(*t.zones[k].model, (dir / entries[k].model).string());
+  }
+  path = (dir / "zones.yaml").string();
+  write_zone_file(path, entries, t.seams);
+  return path;
+}
+
+// Union vertices on the top face (z = s) within `half` of (cx, s/2) in x and y.
+std::vector<int> top(const UnionModel& u, double cx, double half) {
+  const GFModel& m = *u.model;
+  std::vector<int> out;
+  for (int i : m.free) {
+    const Eigen::Vector3d x = m.length_scale_m * m.mesh.vertices.col(i);
+    if (std::abs(x.z() - kSide) < 1e-9 && std::abs(x.x() - cx) <= half + 1e-9 && std::abs(x.y() - 0.5 * kSide) <= half + 1e-9)
+      out.push_back(i);
+  }
+  return out;
+}
+
+TEST(ZonedObject, SeamWrenchEqualsTheMultizoneConstrainedSolve) {
+  ZonedObject obj(two_cube_zone_file(), 0);
+  EXPECT_THROW(obj.make_union(kG), std::logic_error);
+  EXPECT_THROW(obj.set_frame_poses({Eigen::Isometry3d::Identity()}), std::invalid_argument);
+  EXPECT_TRUE(obj.set_frame_poses(std::vector<Eigen::Isometry3d>(2, Eigen::Isometry3d::Identity())));
+  EXPECT_FALSE(obj.set_frame_poses(std::vector<Eigen::Isometry3d>(2, Eigen::Isometry3d::Identity())));
+  const std::shared_ptr<const UnionModel> u = obj.make_union(kG);
+  // A press on zone 1 only, off the seam.
+  const std::vector<int> S = top(*u, 1.5 * kSide, 0.25 * kSide);
+  ASSERT_EQ(S.size(), 9u);
+  const Eigen::Matrix3Xd U = Eigen::Vector3d(0, 0, -1e-4).replicate(1, S.size());
+  CapacitanceSolver cma(u->model, kG);
+  cma.set_constraints(S);
+  const ContactSolution sol = cma.solve(U);
+  const std::vector<SeamWrench> w = obj.seam_wrenches(*u, sol);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].zone_a, 0);
+  EXPECT_EQ(w[0].zone_b, 1);
+
+  MultizoneSolver direct = obj.solver();
+  std::vector<int> S1;
+  for (int i : S) S1.push_back(u->sources[i][0].second);
+  direct.set_constraints({{}, S1});
+  std::vector<ZoneLoad> loads(2);
+  loads[1].prescribed = U;
+  const MultizoneSolution ref = direct.solve(loads);
+  const Eigen::Vector3d f = ref.seam_forces[0].rowwise().sum();
+  EXPECT_LT((w[0].wrench.force - f).norm(), 1e-9 * f.norm());
+  // Pressed down on zone 1, the seam holds zone 1 up (zone 0's support shares the load)...
+  EXPECT_GT(w[0].wrench.force.z(), 0.05 * sol.force.norm());
+  // ...and zone 1 is in balance: its support, the seam, the press.
+  const Eigen::Vector3d support1 = ref.zones[1].support_forces.rowwise().sum();
+  EXPECT_LT((support1 + w[0].wrench.force + sol.force).norm(), 1e-9 * sol.force.norm());
+}
+
+// A sphere pressed ever deeper across the seam through the Simulation on the union: the
+// object pushes the tool out (+z), more with depth, and the seam carries a growing share.
+TEST(ZonedObject, SpherePressedAcrossTheSeamThroughTheSimulation) {
+  ZonedObject obj(two_cube_zone_file(), 0);
+  obj.set_frame_poses(std::vector<Eigen::Isometry3d>(2, Eigen::Isometry3d::Identity()));
+  SimulationConfig config;
+  config.shear_modulus = kG;
+  SimulationTool tool;
+  tool.name = "ball";
+  tool.parts.push_back({RigidTool::sphere(0.006), Eigen::Isometry3d::Identity(), "ball"});
+  config.tools = {tool};
+  Simulation sim(config);
+  const std::shared_ptr<const UnionModel> u = obj.make_union(config.shear_modulus);
+  sim.load_model(u->model, "zones.yaml");
+  double last = 0, last_seam = -1;
+  for (int i = 1; i <= 4; ++i) {
+    const double depth = 2e-4 * i;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() << kSide + 0.001, 0.5 * kSide, kSide + 0.006 - depth;  // centred near the seam
+    sim.set_tool_pose(0, pose, i);
+    const StepResult r = sim.step(i);
+    ASSERT_TRUE(r.solved);
+    const Eigen::Vector3d f = r.tool_force_object[0];
+    EXPECT_GT(f.z(), 0) << "depth " << depth;                    // pushes the tool out
+    EXPECT_LT(f.head<2>().norm(), 0.2 * f.z()) << "depth " << depth;  // mostly normal
+    EXPECT_GT(f.z(), last) << "depth " << depth;                 // stiffer with depth
+    last = f.z();
+    const std::vector<SeamWrench> w = obj.seam_wrenches(*u, sim.solution());
+    EXPECT_LT(w[0].wrench.force.norm(), f.norm()) << "the seam carries part of the press";
+    EXPECT_GT(std::abs(w[0].wrench.force.z()), last_seam);
+    last_seam = std::abs(w[0].wrench.force.z());
+  }
+}
+
+}  // namespace
+}  // namespace deformable_gf::test
