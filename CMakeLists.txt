@@ -204,6 +204,7 @@ add_executable(deformable_sim
   src/ros/sim_node.cpp
   src/ros/sim_contact.cpp
   src/ros/sim_publish.cpp
+  src/ros/sim_zones.cpp
   src/ros/sim_services.cpp
   src/ros/ros_conversions.cpp)
 target_include_directories(deformable_sim PRIVATE ${catkin_INCLUDE_DIRS})

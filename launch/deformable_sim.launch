@@ -7,6 +7,7 @@
   <arg name="tools" default=""           doc="yaml file with a ~tools list; empty: no tools (~contacts input)"/>
   <arg name="tool_description" default="" doc="URDF file of the tool links; empty: none"/>
   <arg name="model_path" default=""      doc="GF model file; empty: the config's (default: embedded nodule)"/>
+  <arg name="zones" default=""           doc="zone file of a multizone object, instead of model_path"/>
   <arg name="frame_id" default=""        doc="object frame"/>
   <arg name="shear_modulus" default=""   doc="shear modulus G [Pa]"/>
   <arg name="publish_rate" default=""    doc="graphics rate [Hz]; 0: after every solve"/>
@@ -21,6 +22,7 @@
     <rosparam if="$(eval tools != '')" command="load" file="$(arg tools)"/>
     <param if="$(eval tool_description != '')" name="tool_description" textfile="$(arg tool_description)"/>
     <param if="$(eval model_path != '')" name="model_path" value="$(arg model_path)"/>
+    <param if="$(eval zones != '')" name="zones" value="$(arg zones)"/>
     <param if="$(eval frame_id != '')" name="frame_id" value="$(arg frame_id)"/>
     <param if="$(eval shear_modulus != '')" name="shear_modulus" type="double" value="$(arg shear_modulus)"/>
     <param if="$(eval publish_rate != '')" name="publish_rate" type="double" value="$(arg publish_rate)"/>

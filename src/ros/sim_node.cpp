@@ -58,8 +58,12 @@ DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) 
   if (!warning.empty()) ROS_WARN("deformable_sim: %s", warning.c_str());
   sim_ = std::make_unique<Simulation>(std::move(config));
   std::string err;
-  if (!load(model_path_, err))  // keep running: ~load_model can bring one
+  if (!params_.zones_path.empty()) {
+    model_path_ = params_.zones_path;
+    start_zones();  // a bad zone file ends the node; missing frames are retried
+  } else if (!load(model_path_, err)) {  // keep running: ~load_model can bring one
     ROS_ERROR("deformable_sim: no model loaded (%s); waiting for ~load_model", err.c_str());
+  }
 
   // One answer per input frame: a burst of ~contacts frames (a bag played fast) must not
   // overflow the queues of a slower subscriber and lose answers.
@@ -139,7 +143,7 @@ void DeformableSimNode::start_tools() {
   if (params_.broadcast_tool_frames) tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   for (size_t t = 0; t < nt; ++t)
     tool_wrench_pub_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>(params_.tools[t].tool.name + "/wrench", 100));
-  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
+  if (!tf_listener_) tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
   // Pose topics: in deterministic mode on the main queue (each pose is solved in
   // order); otherwise on their own thread so that a slow solve never delays the haptic
   // loop's view of the device.

@@ -32,6 +32,7 @@
 #include "deformable_gf/realtime/haptic_loop.h"
 #include "deformable_gf/simulation/node_parameters.h"
 #include "deformable_gf/simulation/simulation.h"
+#include "deformable_gf/simulation/zoned_object.h"
 
 
 namespace deformable_gf {
@@ -65,6 +66,11 @@ class DeformableSimNode {
   void publish_topology();
   void start_tools();
 
+  // --- a multizone object, ~zones (sim_zones.cpp)
+  void start_zones();
+  void update_zones(const ros::Duration& timeout);
+  void publish_seam_wrenches(const ros::Time& stamp);
+
   // --- contact (sim_contact.cpp; publishing in sim_publish.cpp)
   void accept_pose(int tool, const std_msgs::Header& header, Eigen::Isometry3d pose);
   bool to_object_frame(int tool, const std_msgs::Header& header, Eigen::Isometry3d& pose);
@@ -89,6 +95,9 @@ class DeformableSimNode {
   NodeParameters params_;    // read once at start (simulation/node_parameters.h)
   std::string model_path_;   // of the model in force (or the last one tried)
   std::unique_ptr<Simulation> sim_;  // main thread, but for its pose calls
+  std::unique_ptr<ZonedObject> zoned_;  // ~zones: the object sim_ runs on the union of
+  std::vector<ros::Publisher> seam_pubs_;
+  long zone_tf_failures_ = 0;
   std::vector<ros::Time> tf_stamp_;         // stamp of each tf-driven tool's last transform
   bool surface_dirty_ = true;
   ros::Time stamp_;
@@ -109,7 +118,7 @@ class DeformableSimNode {
   std::vector<ros::Subscriber> pose_subs_;
   ros::Subscriber contacts_sub_;
   ros::ServiceServer load_srv_, level_srv_, reset_srv_, stiffness_srv_;
-  ros::Timer surface_timer_, contact_timer_, diag_timer_;
+  ros::Timer surface_timer_, contact_timer_, diag_timer_, zone_timer_;
 };
 
 }  // namespace deformable_gf

@@ -17,6 +17,7 @@ void DeformableSimNode::publish_solve_outputs(const ros::Time& stamp) {
   w.header.frame_id = params_.frame_id;
   w.wrench = wrench_msg(sim_->solution());
   wrench_pub_.publish(w);
+  publish_seam_wrenches(stamp);
   if (!haptic_)  // without a haptic loop every solve gives each tool its wrench, within the force limit
     for (size_t t = 0; t < params_.tools.size(); ++t) {
       geometry_msgs::WrenchStamped tw;

@@ -11,6 +11,8 @@ bool DeformableSimNode::on_load_model(LoadModel::Request& req, LoadModel::Respon
   res.success = false;
   if (req.path.empty()) {
     res.message = "load_model: empty path";
+  } else if (zoned_) {
+    res.message = "load_model: the node runs the zone file " + params_.zones_path + "; restart it to change models";
   } else if (load(req.path, err)) {
     res.success = true;
     res.message = "loaded " + req.path + " (" + sim_->model().provenance.source + ")";
@@ -97,6 +99,7 @@ void DeformableSimNode::publish_diagnostics() {
   std::vector<bool> haptic_stale(params_.tools.size(), false);
   for (size_t t = 0; haptic_ && t < haptic_stale.size(); ++t) haptic_stale[t] = haptic_->stale(static_cast<int>(t));
   Diagnostics d = sim_->diagnostics(haptic_stale, params_.tool_problems);
+  if (zoned_) zoned_->diagnostics(d, zone_tf_failures_);
   if (sim_->has_model()) {
     d.values.emplace_back("callback errors", std::to_string(callback_errors_));
     if (haptic_) haptic_->diagnostics(d.values, d.problems);

@@ -81,6 +81,10 @@ NodeParameters read_node_parameters(const YAML::Node& params, const PathResolver
   NodeParameters p;
   SimulationConfig& c = p.simulation;
   p.model_path = r.get<std::string>("model_path", "");
+  p.zones_path = r.get<std::string>("zones", "");
+  if (!p.model_path.empty() && !p.zones_path.empty())
+    throw std::invalid_argument("parameters ~model_path and ~zones: give one model or one zone file, not both");
+  p.zone_update_rate = r.positive("zone_update_rate", 2.0, true, "Hz (0: the zones' frames are read once)");
   p.frame_id = r.get<std::string>("frame_id", p.frame_id);
   if (p.frame_id.empty()) throw std::invalid_argument("parameter ~frame_id must not be empty");
   p.cost_model_file = r.get<std::string>("cost_model_file", "");

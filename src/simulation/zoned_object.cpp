@@ -67,6 +67,29 @@ std::shared_ptr<const UnionModel> ZonedObject::make_union(double shear_modulus_p
   return u;
 }
 
+bool ZonedObject::update(Simulation& sim, const std::vector<Eigen::Isometry3d>& frame_poses, const std::string& name) {
+  pending_ = set_frame_poses(frame_poses) || pending_;
+  if (!pending_) return false;
+  std::shared_ptr<const UnionModel> u = make_union(sim.config().shear_modulus);
+  sim.load_model(u->model, name);
+  current_ = std::move(u);
+  pending_ = false;
+  return true;
+}
+
+std::string ZonedObject::seam_name(int seam) const {
+  const Seam& sm = file_.seams.at(seam);
+  return file_.entries[sm.zone_a].name + "_" + file_.entries[sm.zone_b].name;
+}
+
+void ZonedObject::diagnostics(Diagnostics& d, long frame_failures) const {
+  d.values.emplace_back("zones", std::to_string(file_.zones.size()) + " zones, " + std::to_string(file_.seams.size()) + " seams");
+  d.values.emplace_back("zone unions made", std::to_string(unions_));
+  d.values.emplace_back("seam refactorisations", std::to_string(refactorisations()));
+  d.values.emplace_back("zone frame lookups failed", std::to_string(frame_failures));
+  if (!current_) d.problems.insert(d.problems.begin(), "the zones are not bonded: their frames have no transform yet");
+}
+
 std::vector<SeamWrench> ZonedObject::seam_wrenches(const UnionModel& u, const ContactSolution& sol) const {
   const MultizoneSolver& s = solver();
   for (int v : sol.constrained)

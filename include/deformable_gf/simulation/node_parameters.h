@@ -18,7 +18,9 @@ struct NodeParameters {
   SimulationConfig simulation;     ///< validated (SimulationConfig::validate)
   HapticRenderOptions haptic;      ///< safety limits, blending, staleness of the haptic loop
   double max_extrapolation = 0;    ///< ~haptic_max_extrapolation [m]; 0: the model's mean edge length
-  std::string model_path;          ///< empty: the embedded default model
+  std::string model_path;          ///< empty: the embedded default model (or the zones)
+  std::string zones_path;          ///< ~zones: a zone file (multizone object) instead of a model
+  double zone_update_rate = 2;     ///< [Hz] how often the zones' frames are read (0: once)
   std::string frame_id = "deformable_object";
   std::string cost_model_file;     ///< empty: not given (cost_model_path picks one under ROS_HOME)
   double publish_rate = 30, contact_rate = 100, haptic_rate = 1000, tf_timeout = 0.5;

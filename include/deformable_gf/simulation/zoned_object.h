@@ -56,6 +56,20 @@ class ZonedObject {
   /// Simulation's). Throws std::logic_error before set_frame_poses.
   std::shared_ptr<const UnionModel> make_union(double shear_modulus_pa);
 
+  /// set_frame_poses, then, when the union must be made again (or the last load failed),
+  /// the union in `sim`'s shear modulus loaded into `sim` (Simulation::load_model: the
+  /// contact restarts from rest). Returns whether it loaded one. Throws as those do; then
+  /// `sim` keeps its model and the next call tries again.
+  bool update(Simulation& sim, const std::vector<Eigen::Isometry3d>& frame_poses, const std::string& name);
+  /// The union `sim` runs on (after update), or null.
+  std::shared_ptr<const UnionModel> current() const { return current_; }
+
+  /// "<zone a>_<zone b>": the seam's name in the node's topics.
+  std::string seam_name(int seam) const;
+  /// Zones, seams, unions made, seam refactorisations and `frame_failures` (frame poses
+  /// that could not be had) as diagnostics values; not bonded yet is a problem.
+  void diagnostics(Diagnostics& d, long frame_failures) const;
+
   /// The seam wrenches of a contact solution on `u`'s model (the solution's nodal forces
   /// as loads on the zones, with the poses' own bend), one per seam in file order.
   /// Throws std::invalid_argument for a solution of another model.
@@ -66,6 +80,8 @@ class ZonedObject {
   std::unique_ptr<MultizoneSolver> solver_;
   std::vector<Eigen::Isometry3d> poses_;  // of the zones, object frame, at the last union
   int unions_ = 0;
+  std::shared_ptr<const UnionModel> current_;
+  bool pending_ = true;  // a union to load
 };
 
 }  // namespace deformable_gf

@@ -1,0 +1,70 @@
+// deformable_sim: a multizone object (~zones): the zones' frames from tf2, the union the
+// Simulation runs on, and the seam wrenches.
+#include <geometry_msgs/WrenchStamped.h>
+#include <tf2_eigen/tf2_eigen.h>
+
+#include "ros_conversions.h"
+#include "sim_node.h"
+
+namespace deformable_gf {
+
+void DeformableSimNode::start_zones() {
+  zoned_ = std::make_unique<ZonedObject>(params_.zones_path, params_.simulation.shear_modulus);
+  for (int s = 0; s < static_cast<int>(zoned_->file().seams.size()); ++s) {
+    std::string name = zoned_->seam_name(s), err;
+    if (!ros::names::validate(name, err)) name = std::to_string(s);  // zone names need not be topic names
+    seam_pubs_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>("seam/" + name + "/wrench", 100));
+    ROS_INFO("deformable_sim: seam %d (%s): %s", s, zoned_->seam_name(s).c_str(), seam_pubs_.back().getTopic().c_str());
+  }
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
+  // The frames' first transforms may lag; bad zones or seams end the node here.
+  update_zones(ros::Duration(std::max(2.0, 4 * params_.tf_timeout)));
+  const double rate = params_.zone_update_rate > 0 ? params_.zone_update_rate : 1.0;  // 0: until bonded
+  zone_timer_ = nh_.createTimer(ros::Duration(1.0 / rate), [this](const ros::TimerEvent&) {
+    if (params_.zone_update_rate > 0 || !zoned_->current())
+      guarded("updating the zones' frames", [this] { update_zones(ros::Duration(0)); });
+  });
+}
+
+// The zones' frame poses in the object frame; a changed configuration makes the union
+// again (MultizoneSolver refactors when a relative orientation changed). A missing
+// transform leaves everything as it is.
+void DeformableSimNode::update_zones(const ros::Duration& timeout) {
+  std::vector<Eigen::Isometry3d> poses;
+  for (const std::string& frame : zoned_->frames()) {
+    if (frame.empty() || frame == params_.frame_id) {
+      poses.push_back(Eigen::Isometry3d::Identity());
+      continue;
+    }
+    try {
+      poses.push_back(tf2::transformToEigen(tf_buffer_.lookupTransform(params_.frame_id, frame, ros::Time(0), timeout)));
+    } catch (const tf2::TransformException& e) {  // retried at the next update; the last union stays
+      ++zone_tf_failures_;
+      ROS_ERROR_THROTTLE(1.0, "deformable_sim: no transform from zone frame '%s' to '%s' (%s)%s", frame.c_str(),
+                         params_.frame_id.c_str(), e.what(), zoned_->current() ? "; keeping the zones where they were" : "");
+      return;
+    }
+  }
+  if (!zoned_->update(*sim_, poses, params_.zones_path)) return;
+  params_.haptic.max_extrapolation = sim_->haptic_extrapolation_m(params_.max_extrapolation);
+  if (haptic_) haptic_->set_model(sim_->haptic_buffer(), params_.haptic.max_extrapolation);  // no stale forces
+  surface_dirty_ = true;
+  publish_topology();
+}
+
+void DeformableSimNode::publish_seam_wrenches(const ros::Time& stamp) {
+  if (!zoned_ || !zoned_->current()) return;
+  bool wanted = false;
+  for (const ros::Publisher& p : seam_pubs_) wanted = wanted || p.getNumSubscribers() > 0;
+  if (!wanted) return;
+  const std::vector<SeamWrench> w = zoned_->seam_wrenches(*zoned_->current(), sim_->solution());
+  for (size_t s = 0; s < w.size(); ++s) {
+    geometry_msgs::WrenchStamped m;
+    m.header.stamp = stamp;
+    m.header.frame_id = params_.frame_id;
+    m.wrench = wrench_msg(w[s].wrench.force, w[s].wrench.torque);
+    seam_pubs_[s].publish(m);
+  }
+}
+
+}  // namespace deformable_gf
