@@ -20,6 +20,8 @@ PKGS=(
   ros-tf2-msgs python3-tf2-msgs python3-tf2-ros python3-tf2-geometry-msgs
   libdiagnostic-msgs-dev ros-diagnostic-msgs python3-diagnostic-msgs
   libshape-msgs-dev ros-shape-msgs python3-shape-msgs
+  # the elastic finger example: its links posed from joint_states
+  ros-robot-state-publisher python3-yaml
   # core numerics, model files, mesh I/O
   libeigen3-dev libhdf5-dev hdf5-tools libassimp-dev zlib1g-dev libssl-dev libyaml-cpp-dev
   # gf_remesh: decimation, hole filling, exact self-intersection tests, Hausdorff distance;

@@ -1,6 +1,7 @@
 #include "deformable_gf/simulation/zoned_object.h"
 
 #include <algorithm>
+#include <chrono>
 #include <stdexcept>
 
 namespace deformable_gf {
@@ -62,7 +63,9 @@ bool ZonedObject::set_frame_poses(const std::vector<Eigen::Isometry3d>& frame_po
 }
 
 std::shared_ptr<const UnionModel> ZonedObject::make_union(double shear_modulus_pa) {
+  const auto t0 = std::chrono::steady_clock::now();
   auto u = std::make_shared<const UnionModel>(build_union_model(solver(), shear_modulus_pa));
+  union_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ++unions_;
   return u;
 }
@@ -85,6 +88,7 @@ std::string ZonedObject::seam_name(int seam) const {
 void ZonedObject::diagnostics(Diagnostics& d, long frame_failures) const {
   d.values.emplace_back("zones", std::to_string(file_.zones.size()) + " zones, " + std::to_string(file_.seams.size()) + " seams");
   d.values.emplace_back("zone unions made", std::to_string(unions_));
+  d.values.emplace_back("zone union seconds (last)", std::to_string(union_seconds_));
   d.values.emplace_back("seam refactorisations", std::to_string(refactorisations()));
   d.values.emplace_back("zone frame lookups failed", std::to_string(frame_failures));
   if (!current_) d.problems.insert(d.problems.begin(), "the zones are not bonded: their frames have no transform yet");

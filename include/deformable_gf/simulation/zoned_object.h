@@ -66,7 +66,7 @@ class ZonedObject {
 
   /// "<zone a>_<zone b>": the seam's name in the node's topics.
   std::string seam_name(int seam) const;
-  /// Zones, seams, unions made, seam refactorisations and `frame_failures` (frame poses
+  /// Zones, seams, unions made and the last one's time, seam refactorisations and `frame_failures` (frame poses
   /// that could not be had) as diagnostics values; not bonded yet is a problem.
   void diagnostics(Diagnostics& d, long frame_failures) const;
 
@@ -80,6 +80,7 @@ class ZonedObject {
   std::unique_ptr<MultizoneSolver> solver_;
   std::vector<Eigen::Isometry3d> poses_;  // of the zones, object frame, at the last union
   int unions_ = 0;
+  double union_seconds_ = 0;  // wall time of the last make_union
   std::shared_ptr<const UnionModel> current_;
   bool pending_ = true;  // a union to load
 };
