@@ -385,4 +385,5 @@ install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_
 install(DIRECTORY launch config urdf rviz data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES ${DGF_DEFAULT_MODEL} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/models)
 catkin_install_python(PROGRAMS scripts/play_contact_bag.py scripts/make_tool_bag.py scripts/publish_rest_pose.py
+  scripts/finger_picture.py scripts/make_finger_bag.py scripts/set_zone_frame.py scripts/make_box_off.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

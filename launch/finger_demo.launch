@@ -12,6 +12,7 @@
   <arg name="rviz" default="false"/>
   <arg name="output" default="screen"/>
   <arg name="bag_required" default="true" doc="the launch ends when the bag has played"/>
+  <arg name="picture" default="" doc="PNG written once the finger has let go: straight and curled onto the obstacle"/>
   <param name="use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find deformable_gf)/urdf/elastic_finger.urdf"/>
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
@@ -28,6 +29,9 @@
   <!-- rosbag play's clock remapped to the global /clock (see demo_tool.launch) -->
   <node pkg="rosbag" type="play" name="play_joint_states" args="--clock -r $(arg rate) -d 3 $(arg bag)" required="$(arg bag_required)">
     <remap from="clock" to="/clock"/>
+  </node>
+  <node if="$(eval picture != '')" pkg="deformable_gf" type="finger_picture.py" name="finger_picture" output="screen">
+    <param name="png" value="$(arg picture)"/>
   </node>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find deformable_gf)/rviz/deformable_gf.rviz"/>
 </launch>

@@ -8,6 +8,7 @@
   - the node bonded the zones anew as the knuckle turned (unions made, seam
     refactorisations counted in the diagnostics).
 """
+import os
 import sys
 import threading
 import time
@@ -55,6 +56,7 @@ class FingerTest(unittest.TestCase):
         subs = [rospy.Subscriber("/joint_states", JointState, on_joint),
                 rospy.Subscriber(SIM + "/seam/zone0_zone1/wrench", WrenchStamped, on_seam),
                 rospy.Subscriber(SIM + "/contact_state", sc.ContactState, on_state)]
+        start = time.time()
         # Diagnostics come once a second of simulated time, which stops with the bag:
         # listen from the start and keep the last.
         diag = sc.DiagLog(SIM)
@@ -99,6 +101,13 @@ class FingerTest(unittest.TestCase):
         final = data[-1]
         self.assertLess(sc.norm(final[2:5]), 1e-3, "force left on after the finger opened:\n" + table)
 
+        # The example's picture is written once the finger has let go.
+        png = rospy.get_param("~picture", "")
+        if png:
+            self.assertTrue(sc.wait_for(lambda: os.path.exists(png) and os.path.getmtime(png) > start, 30),
+                            "the picture %s was not written" % png)
+            with open(png, "rb") as f:
+                self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n", png + " is not a PNG")
         self.assertIsNotNone(st, "no diagnostics")
         values = {kv.key: kv.value for kv in st.values}
         self.assertGreater(int(values.get("zone unions made", "0")), 5, values)
