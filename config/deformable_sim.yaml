@@ -1,6 +1,8 @@
 # Default parameters of deformable_sim (loaded by launch/deformable_sim.launch;
 # launch args that are not empty override them). Units: SI.
 model_path: ""              # GF model file; empty: the embedded default nodule
+zones: ""                   # zone file of a multizone object instead of model_path (docs/ros_api.md)
+zone_update_rate: 2.0       # [Hz] how often the zones' frames are read from tf2 (0: until bonded)
 frame_id: deformable_object # object frame of contacts, wrenches, surface and marker (REP 103)
 shear_modulus: 10000.0      # G [Pa]; GFs are stored for G = 1 and scaled at run time
 density: 0.0                # [kg/m^3]; > 0 turns on gravity as a body force (eq. 2.38)

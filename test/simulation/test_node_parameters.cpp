@@ -47,6 +47,8 @@ TEST(NodeParameters, ShippedConfigIsReadWholeAndStatesTheDefaults) {
   EXPECT_EQ(file.haptic.safety.max_force_rate, none.haptic.safety.max_force_rate);
   EXPECT_EQ(file.haptic.pose_timeout, none.haptic.pose_timeout);
   EXPECT_EQ(file.simulation.pose_timeout, file.haptic.pose_timeout);
+  EXPECT_EQ(file.zones_path, none.zones_path);
+  EXPECT_EQ(file.zone_update_rate, none.zone_update_rate);
   EXPECT_TRUE(file.tools.empty());
 }
 
@@ -67,6 +69,13 @@ TEST(NodeParameters, ShippedToolFilesGiveTheirTools) {
   ASSERT_EQ(p.tools.size(), 1u) << (p.tool_problems.empty() ? "" : p.tool_problems.front());
   EXPECT_EQ(p.tools[0].frame, "probe_link");  // the link's name by default
   EXPECT_FALSE(p.tools[0].tool.parts.empty());
+
+  YAML::Node finger = YAML::LoadFile(kSource + "/config/tools_finger.yaml");
+  finger["tool_description"] = read_text(kSource + "/urdf/elastic_finger.urdf");
+  p = read_node_parameters(finger);
+  ASSERT_EQ(p.tools.size(), 1u) << (p.tool_problems.empty() ? "" : p.tool_problems.front());
+  EXPECT_EQ(p.tools[0].frame, "obstacle");
+  EXPECT_TRUE(p.tools[0].pose_topic.empty());  // from tf2: robot_state_publisher
 }
 
 TEST(NodeParameters, BadValuesAreRefusedNamingTheParameter) {
@@ -84,6 +93,8 @@ TEST(NodeParameters, BadValuesAreRefusedNamingTheParameter) {
   EXPECT_NE(refusal("frame_id: ''").find("~frame_id must not be empty"), std::string::npos);
   EXPECT_NE(refusal("tools: {name: probe}").find("~tools must be a list"), std::string::npos);
   EXPECT_NE(refusal("[1, 2]").find("must be a map"), std::string::npos);
+  EXPECT_NE(refusal("zone_update_rate: -1").find("~zone_update_rate"), std::string::npos);
+  EXPECT_NE(refusal("model_path: a.h5\nzones: z.yaml").find("~model_path and ~zones"), std::string::npos);
   EXPECT_EQ(refusal("indefinite_model: symmetrise"), "");
 }
 
