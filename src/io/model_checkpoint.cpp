@@ -167,28 +167,26 @@ std::string volume_mesh(const GFModel& m) {
   return d.substr(from, semi == std::string::npos ? std::string::npos : semi - from);
 }
 
-// The factorisation / column method the details name after their first ';' (e.g. "CHOLMOD
-// supernodal LLT" for FEM column solves), or empty: columns of different methods agree
-// only to rounding, and a file says which one made all of its columns.
-std::string column_method(const GFModel& m) {
-  const std::string& d = m.provenance.details;
-  const size_t semi = d.find(';');
+// The clause of the details that follows the ';' at `semi` (leading spaces skipped, up to
+// the next ';'), or empty when there is no such ';' (semi = npos).
+std::string clause_after(const std::string& d, size_t semi) {
   if (semi == std::string::npos) return {};
   const size_t from = d.find_first_not_of(' ', semi + 1);
   if (from == std::string::npos) return {};
-  const size_t end = d.find(';', from);  // the held-interior clause follows
+  const size_t end = d.find(';', from);
   return d.substr(from, end == std::string::npos ? std::string::npos : end - from);
 }
+
+// The factorisation / column method the details name after their first ';' (e.g. "CHOLMOD
+// supernodal LLT" for FEM column solves), or empty: columns of different methods agree
+// only to rounding, and a file says which one made all of its columns.
+std::string column_method(const GFModel& m) { return clause_after(m.provenance.details, m.provenance.details.find(';')); }
 
 // The clause of the details that names a held volume whose interior nodes are held too
 // ("interior nodes held in ...", precompute/fem_precompute.h), or empty: those columns
 // solve another problem than the ones made without it, or with another volume.
 std::string held_interior(const GFModel& m) {
-  const std::string& d = m.provenance.details;
-  const size_t at = d.find("; interior nodes held in ");
-  if (at == std::string::npos) return {};
-  const size_t end = d.find(';', at + 1);
-  return d.substr(at + 2, end == std::string::npos ? std::string::npos : end - at - 2);
+  return clause_after(m.provenance.details, m.provenance.details.find("; interior nodes held in "));
 }
 
 // Empty if `b` belongs to the same problem as `a` as far as known before the columns are
