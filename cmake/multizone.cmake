@@ -36,7 +36,7 @@ if(CATKIN_ENABLE_TESTING)
   # the precompute, and builds without test_core).
   catkin_add_gtest(test_multizone test/multizone/test_multizone_union.cpp test/multizone/test_multizone_seams.cpp
     test/multizone/test_multizone_chain.cpp test/multizone/test_zone_file.cpp test/multizone/test_zone_cut.cpp
-    test/multizone/main.cpp)
+    test/multizone/test_zone_hold_interior.cpp test/multizone/main.cpp)
   target_link_libraries(test_multizone deformable_gf_zonecut deformable_gf_multizone deformable_gf_precompute)
   target_compile_definitions(test_multizone PRIVATE DGF_GF_ZONES="$<TARGET_FILE:gf_zones>")
   add_dependencies(test_multizone gf_zones)

@@ -46,6 +46,12 @@ std::string held_interior_details(const std::optional<RegionVolume>& volume) {
   return volume ? "; interior nodes held in " + volume->describe() : std::string();
 }
 
+std::string held_interior_warning(const RegionVolume& volume, int held_nodes) {
+  if (held_nodes > 0) return {};
+  return "no tetrahedral node lies inside the held region " + volume.describe() +
+         " (it is thinner than the volume mesh there): its interior holds nothing, only its surface vertices are held";
+}
+
 FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions& tet,
                      FemReport* report, const std::vector<int>* fixed) {
   check_precompute_input(surface_m, nu);
@@ -86,6 +92,9 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   const int n = surface_m.num_vertices();
   const std::vector<int> fixed = checked_fixed_set(fixed_in, n);
   if (opt.block_columns < 1) throw std::invalid_argument("block_columns must be >= 1");
+  for (int v : opt.hold_interior_on)
+    if (!std::binary_search(fixed.begin(), fixed.end(), v))
+      throw std::invalid_argument("hold_interior_on: vertex " + std::to_string(v) + " is not a fixed vertex");
 
   FemReport local_report;
   FemReport& rep = report ? *report : local_report;
@@ -114,8 +123,22 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   SupportNodes support = support_nodes(setup.tets, fixed);
   if (opt.hold_interior) {
     const double L = setup.length_scale_m;
-    rep.held_interior_nodes = hold_nodes_inside(
-        setup.tets, fixed, [&](const Eigen::Vector3d& x) { return opt.hold_interior->contains(L * x); }, support);
+    const auto inside = [&](const Eigen::Vector3d& x) { return opt.hold_interior->contains(L * x); };
+    if (opt.hold_interior_on.empty()) {
+      rep.held_interior_nodes = hold_nodes_inside(setup.tets, fixed, inside, support);
+    } else {
+      // spread over the subset, then renumber the spread into `fixed`
+      std::vector<int> on = opt.hold_interior_on;
+      std::sort(on.begin(), on.end());
+      on.erase(std::unique(on.begin(), on.end()), on.end());
+      const size_t first = support.nodes.size();
+      rep.held_interior_nodes = hold_nodes_inside(setup.tets, on, inside, support);
+      for (size_t h = first; h < support.spread.size(); ++h)
+        for (auto& iw : support.spread[h])
+          iw.first = static_cast<int>(std::lower_bound(fixed.begin(), fixed.end(), on[iw.first]) - fixed.begin());
+    }
+    const std::string warning = held_interior_warning(*opt.hold_interior, rep.held_interior_nodes);
+    if (!warning.empty()) rep.warnings.push_back(warning);
   }
   std::vector<int> free_dofs, fixed_dofs, dof_to_free;
   partition_dofs(N, support.nodes, free_dofs, fixed_dofs, dof_to_free);

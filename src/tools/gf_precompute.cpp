@@ -318,6 +318,7 @@ int main(int argc, char** argv) {
                     rep.tet_nodes, held.c_str(), rep.tets, rep.mesh_seconds, rep.assemble_seconds, rep.factor_seconds,
                     rep.gf_columns, rep.column_method.c_str(), rep.solve_seconds);
       if (!rep.column_note.empty() && !quiet) std::fprintf(stderr, "gf_precompute: %s\n", rep.column_note.c_str());
+      for (const std::string& w : rep.warnings) std::fprintf(stderr, "gf_precompute: warning: %s\n", w.c_str());
     } else {
       BemOptions bopt;
       bopt.precision = opt.precision;

@@ -29,6 +29,8 @@ Input
 Fixed region (the object's support, as gf_precompute; each zone holds the part on it)
   --fix-bottom F [--axis x|y|z], --fix-below nx,ny,nz,d, --fix-box x0,y0,z0,x1,y1,z1,
   --fix-vertices FILE (ids of the input mesh)
+  --hold-interior       also hold every tetrahedral node inside the region's volume (each
+                        zone's own, hung on its support); not with --fix-vertices
 Seams
   --seam traction|held  traction (default): seam vertices free in each zone's reference
                         problem (every zone needs a support of its own); held: fixed,
@@ -58,7 +60,7 @@ CutPlane parse_plane(const std::string& text) {
 int main(int argc, char** argv) {
   try {
     const std::vector<std::string> plane_args = cli::take_repeated(argc, argv, "--plane");
-    auto args = cli::parse(argc, argv, {"--quiet", "--help"},
+    auto args = cli::parse(argc, argv, {"--quiet", "--help", "--hold-interior"},
                            {"--mesh", "--scale", "--cap-spacing", "--fix-bottom", "--axis", "--fix-below", "--fix-box",
                             "--fix-vertices", "--seam", "--poisson", "--element", "--quality", "--max-volume",
                             "--precision", "--frame", "--shear-modulus", "--out"});
@@ -110,6 +112,7 @@ int main(int argc, char** argv) {
     // cut surface, whose ring vertices lie on the input's surface too.
     const std::vector<int> support = cli::fixed_region(args, args.count("--fix-vertices") ? mesh : cut.surface, given);
     if (!given) throw std::invalid_argument("no fixed region: give --fix-bottom, --fix-below, --fix-box or --fix-vertices");
+    if (args.count("--hold-interior")) opt.hold_interior = cli::fixed_region_volume(args, cut.surface);
     const ZoneProblems problems = zone_problems(cut, support, kind);
     std::filesystem::create_directories(out);
     check_zone_set_output(out, "zones.yaml", static_cast<int>(cut.zones.size()), inputs);
@@ -117,11 +120,20 @@ int main(int argc, char** argv) {
     if (!quiet)
       std::fprintf(stderr, "gf_zones: %s: %d vertices cut into %zu zones, %zu %s seams\n", args["--mesh"].c_str(),
                    mesh.num_vertices(), cut.zones.size(), problems.seams.size(), seam_name.c_str());
-    const std::vector<Zone> zones = precompute_zones(cut, problems, kind, nu, opt, [&](int z, int n) {
-      if (!quiet)
-        std::fprintf(stderr, "  zone%d (%d of %d): %d vertices, %zu fixed\n", z, z + 1, n, cut.zones[z].num_vertices(),
-                     problems.fixed[z].size());
-    });
+    std::vector<FemReport> reports;
+    const std::vector<Zone> zones = precompute_zones(
+        cut, problems, kind, nu, opt,
+        [&](int z, int n) {
+          if (!quiet)
+            std::fprintf(stderr, "  zone%d (%d of %d): %d vertices, %zu fixed\n", z, z + 1, n,
+                         cut.zones[z].num_vertices(), problems.fixed[z].size());
+        },
+        nullptr, &reports);
+    for (size_t z = 0; z < reports.size(); ++z) {
+      if (opt.hold_interior && !quiet && reports[z].held_interior_nodes > 0)
+        std::fprintf(stderr, "  zone%zu: %d tet nodes held inside the region\n", z, reports[z].held_interior_nodes);
+      for (const std::string& w : reports[z].warnings) std::fprintf(stderr, "gf_zones: warning: zone%zu: %s\n", z, w.c_str());
+    }
     const std::string yaml = write_zone_set(out, "zones.yaml", zones, problems.seams,
                                             args.count("--frame") ? args["--frame"] : "", shear, inputs);
     std::printf("  wrote %s and %zu zone models\n", yaml.c_str(), zones.size());

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -96,15 +97,23 @@ ZoneProblems zone_problems(const ZoneCut& cut, const std::vector<int>& support, 
 std::vector<Zone> precompute_zones(const ZoneCut& cut, const ZoneProblems& problems, SeamKind kind,
                                    double poisson_ratio, FemOptions options,
                                    const std::function<void(int zone, int count)>& progress,
-                                   std::vector<FemSetup>* setups) {
+                                   std::vector<FemSetup>* setups, std::vector<FemReport>* reports) {
   options.fixed_columns = kind == SeamKind::Held;
+  const std::optional<RegionVolume> volume = options.hold_interior;
   const int nz = static_cast<int>(cut.zones.size());
   std::vector<Zone> zones;
   if (setups) setups->assign(nz, FemSetup{});
+  if (reports) reports->assign(nz, FemReport{});
   for (int z = 0; z < nz; ++z) {
     if (progress) progress(z, nz);
+    // The support's volume holds the nodes of the zones it reaches, hung on their support
+    // (a held seam's vertices are fixed too, but its reactions are the seam's).
+    const bool hold = volume && !problems.support[z].empty();
+    options.hold_interior = hold ? volume : std::nullopt;
+    options.hold_interior_on = hold ? problems.support[z] : std::vector<int>{};
     auto model = std::make_shared<const GFModel>(precompute_fem(cut.zones[z], problems.fixed[z], poisson_ratio, options,
-                                                                nullptr, setups ? &(*setups)[z] : nullptr));
+                                                                reports ? &(*reports)[z] : nullptr,
+                                                                setups ? &(*setups)[z] : nullptr));
     zones.emplace_back(model, 0.0, Eigen::Isometry3d::Identity(), zone_name(z));
   }
   return zones;

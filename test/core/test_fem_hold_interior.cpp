@@ -12,6 +12,7 @@
 #include <fstream>
 
 #include "deformable_gf/mesh/box_surface.h"
+#include "deformable_gf/mesh/off_file.h"
 #include "deformable_gf/mesh/vertex_selection.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 #include "fixtures.h"
@@ -157,6 +158,45 @@ TEST(FemHoldInterior, QuadraticTetsBalanceTheirReactions) {
   EXPECT_LT(q.model.xi_pp.to_double()(3 * j, 3 * j), 0.99 * without.model.xi_pp.to_double()(3 * j, 3 * j));
 }
 
+TEST(FemHoldInterior, AVolumeThatHoldsNoNodeIsWarnedAbout) {
+  const RegionVolume thin = below_plane_volume(Eigen::Vector3d::UnitZ(), 1e-9), slab = below_plane_volume(Eigen::Vector3d::UnitZ(), kBase);
+  const std::string w = held_interior_warning(thin, 0);
+  EXPECT_NE(w.find(thin.describe()), std::string::npos) << w;
+  EXPECT_NE(w.find("only its surface vertices are held"), std::string::npos) << w;
+  EXPECT_EQ(held_interior_warning(thin, 1), "");
+  // the bottom face of the cube: no interior node at z <= 1e-9 (counted from the nodes)
+  const TriangleMesh surface = box_surface(Eigen::Vector3d::Ones(), Eigen::Vector3i(4, 4, 4));
+  FemOptions opt;
+  opt.hold_interior = thin;
+  FemReport report;
+  FemSetup setup;
+  precompute_fem(surface, select_below_plane(surface, Eigen::Vector3d::UnitZ(), 1e-9), 0.3, opt, &report, &setup);
+  int inside = 0;
+  for (Eigen::Index a = setup.tets.num_surface_nodes; a < setup.tets.nodes.cols(); ++a) inside += setup.tets.nodes(2, a) <= 1e-9;
+  ASSERT_EQ(inside, 0);
+  EXPECT_EQ(report.held_interior_nodes, 0);
+  ASSERT_EQ(report.warnings.size(), 1u);
+  EXPECT_EQ(report.warnings[0], held_interior_warning(thin, 0));
+  // a volume that holds nodes: no warning
+  EXPECT_GT(held_cube().report.held_interior_nodes, 0);
+  EXPECT_TRUE(held_cube().report.warnings.empty());
+  EXPECT_EQ(held_interior_warning(slab, held_cube().report.held_interior_nodes), "");
+}
+
+TEST(FemHoldInterior, TheSpreadVerticesMustBeFixed) {
+  const HeldCube& c = held_cube();
+  FemOptions opt;
+  opt.hold_interior = below_plane_volume(Eigen::Vector3d::UnitZ(), kBase);
+  opt.hold_interior_on = {c.model.free[0]};
+  try {
+    precompute_fem(c.surface, c.fixed, 0.3, opt);
+    FAIL() << "a free vertex to spread over was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("vertex " + std::to_string(c.model.free[0]) + " is not a fixed vertex"),
+              std::string::npos) << e.what();
+  }
+}
+
 TEST(FemHoldInterior, TheToolRefusesAListOfVerticesAndMixingAcrossTheOption) {
   const std::string d = "/tmp/dgf_hold_interior";
   fs::remove_all(d);
@@ -188,5 +228,19 @@ TEST(FemHoldInterior, TheToolRefusesAListOfVerticesAndMixingAcrossTheOption) {
   ASSERT_EQ(test::run(pre + " --hold-interior --shard 1/2 --output " + s1h).status, 0);
   const test::ToolRun ok = test::run(std::string(DGF_GF_MERGE) + " " + d + "/m.h5 " + s0 + " " + s1h);
   EXPECT_EQ(ok.status, 0) << ok.output;
+  fs::remove_all(d);
+}
+
+TEST(FemHoldInterior, TheToolWarnsOfARegionThatHoldsNoNode) {
+  const std::string d = "/tmp/dgf_hold_interior_thin";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  write_off(d + "/cube.off", box_surface(Eigen::Vector3d::Ones(), Eigen::Vector3i(3, 3, 3)));
+  const test::ToolRun r = test::run(std::string(DGF_GF_PRECOMPUTE) + " --mesh " + d +
+                                    "/cube.off --fix-below 0,0,1,1e-9 --hold-interior --quiet --output " + d + "/m.h5");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("gf_precompute: warning: no tetrahedral node lies inside the held region"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("only its surface vertices are held"), std::string::npos) << r.output;
   fs::remove_all(d);
 }

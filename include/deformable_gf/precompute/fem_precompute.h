@@ -75,6 +75,10 @@ struct FemOptions {
   /// its thickness. Their reactions are spread to the fixed vertices (hold_nodes_inside);
   /// recorded in the provenance details (held_interior_details). None: surface holds only.
   std::optional<RegionVolume> hold_interior;
+  /// The fixed vertices (surface ids, all in the fixed set) those reactions are spread
+  /// over; empty: all of them. A zone's held seam vertices are fixed too (gf_zones), but
+  /// the interior of the object's support must not hang on its seam.
+  std::vector<int> hold_interior_on;
   std::string source;                           ///< recorded in the provenance
   std::function<void(int done, int total)> progress;  ///< called after every block
   /// Hierarchical GFs computed directly (thesis 3.83-3.84, 6.1.3): with a hierarchy of the
@@ -90,9 +94,15 @@ struct FemOptions {
 /// <volume>"), or empty: partial files and shards with another clause are refused.
 std::string held_interior_details(const std::optional<RegionVolume>& volume);
 
+/// The warning for FemOptions::hold_interior when the volume holds `held_nodes` = 0
+/// tetrahedral nodes (a region thinner than the volume mesh there): it names the region
+/// and says that only its surface vertices are held. Empty when `held_nodes` > 0.
+std::string held_interior_warning(const RegionVolume& volume, int held_nodes);
+
 struct FemReport {
   int tet_nodes = 0, tets = 0, gf_columns = 0;
   int held_interior_nodes = 0;  ///< nodes held by FemOptions::hold_interior
+  std::vector<std::string> warnings;  ///< for the user (held_interior_warning), in order
   int resumed_columns = 0;  ///< scalar columns skipped as already done (ColumnPlan::done)
   /// factor: CHOLMOD ordering and factorisation; solve: all GF columns after it (Schur:
   /// including dense_seconds, the dense inverse of the surface block)

@@ -31,12 +31,16 @@ ZoneProblems zone_problems(const ZoneCut& cut, const std::vector<int>& support, 
 
 /// The zones' GF models by FEM (precompute_fem; fixed-vertex columns on for held seams),
 /// zone k named "zone<k>"; `progress(k, count)` is called before each zone. The zones'
-/// shear modulus is left 0 (the GFs are for G = 1). `setups`, if given, receives each
-/// zone's FEM problem (for direct-solve verification).
+/// shear modulus is left 0 (the GFs are for G = 1). With options.hold_interior (the
+/// support's volume), each zone with a support of its own also holds its tetrahedral
+/// nodes inside the volume, their reactions spread over its support vertices only (not
+/// its held seam); a zone without support holds none. `setups` and `reports`, if
+/// given, receive each zone's FEM problem (for direct-solve verification) and report
+/// (held interior nodes, warnings).
 std::vector<Zone> precompute_zones(const ZoneCut& cut, const ZoneProblems& problems, SeamKind kind,
                                    double poisson_ratio, FemOptions options,
                                    const std::function<void(int zone, int count)>& progress = {},
-                                   std::vector<FemSetup>* setups = nullptr);
+                                   std::vector<FemSetup>* setups = nullptr, std::vector<FemReport>* reports = nullptr);
 
 /// The checks write_zone_set makes before it writes, for `count` zones named "zone<k>":
 /// callable before the precompute, so that a bad output is refused before the work.
