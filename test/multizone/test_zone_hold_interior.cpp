@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCholesky>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
@@ -179,16 +180,19 @@ TEST(ZoneHoldInterior, ARegionThatHoldsNoNodeWarns) {
   EXPECT_TRUE(b.reports[1].warnings.empty());
 }
 
-// gf_zones --hold-interior: the zone on the block records its volume, the hanging one
-// does not, and no warning; a thin region is warned about; --fix-vertices has no volume.
+// gf_zones --hold-interior: the library's zones, the one on the block recording its
+// volume, the hanging one not, and no warning; a thin region is warned about; --fix-vertices has no volume.
 TEST(ZoneHoldInterior, TheToolHoldsTheInterior) {
   const fs::path dir = fs::temp_directory_path() / ("dgf_gf_zones_hold_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string off = (dir / "bar.off").string();
   write_off(off, bar_surface(5));
+  char plane[64];  // kCutX to the last digit: the cap's triangulation changes with the last bit
+  std::snprintf(plane, sizeof(plane), "%.17g,0,0,1,0,0", kCutX);
   const std::string common = std::string(DGF_GF_ZONES) + " --mesh " + off +
-                             " --quiet --poisson 0.3 --precision float64 --shear-modulus 1e4 --seam held --plane 0.018,0,0,1,0,0 --hold-interior ";
+                             " --quiet --poisson 0.3 --precision float64 --shear-modulus 1e4 --seam held --plane " +
+                             plane + " --hold-interior ";
   const ToolRun r = run(common + "--fix-below 1,0,0,0.01 --out " + (dir / "out").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
@@ -196,6 +200,8 @@ TEST(ZoneHoldInterior, TheToolHoldsTheInterior) {
   ASSERT_EQ(f.zones.size(), 2u);
   EXPECT_NE(f.zones[0].model->provenance.details.find(held_interior_details(held_block(true).volume)), std::string::npos);
   EXPECT_EQ(f.zones[1].model->provenance.details.find("interior nodes held"), std::string::npos);
+  const Eigen::MatrixXd lib = held_block(true).zones[0].model->xi_pp.to_double();
+  EXPECT_LT((f.zones[0].model->xi_pp.to_double() - lib).cwiseAbs().maxCoeff(), 1e-12 * lib.cwiseAbs().maxCoeff());
 
   const ToolRun thin = run(common + "--fix-below 1,0,0,1e-9 --out " + (dir / "thin").string());
   EXPECT_EQ(thin.status, 0) << thin.output;
