@@ -32,6 +32,11 @@ target_link_libraries(gf_zones deformable_gf_zonecut)
 set_target_properties(gf_zones PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# Multizone chains against one FEM precompute of the whole (bench/suite.list).
+add_executable(bench_multizone bench/bench_multizone.cpp)
+target_link_libraries(bench_multizone deformable_gf_simulation deformable_gf_precompute)
+add_dependencies(benchmarks bench_multizone)
+
 if(CATKIN_ENABLE_TESTING)
   # Zones precomputed by FEM against the FEM of their union (its own binary: it needs only
   # the precompute, and builds without test_core).
