@@ -96,7 +96,7 @@ class DeformableSimNode {
   std::string model_path_;   // of the model in force (or the last one tried)
   std::unique_ptr<Simulation> sim_;  // main thread, but for its pose calls
   std::unique_ptr<ZonedObject> zoned_;  // ~zones: the object sim_ runs on the union of
-  std::vector<ros::Publisher> seam_pubs_;
+  std::vector<ros::Publisher> seam_pubs_;  // ~seam/<a>_<b>/wrench per seam, then ~zone/<name>/wrench per zone
   long zone_tf_failures_ = 0;
   std::vector<ros::Time> tf_stamp_;         // stamp of each tf-driven tool's last transform
   bool surface_dirty_ = true;

@@ -16,6 +16,12 @@ void DeformableSimNode::start_zones() {
     seam_pubs_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>("seam/" + name + "/wrench", 100));
     ROS_INFO("deformable_sim: seam %d (%s): %s", s, zoned_->seam_name(s).c_str(), seam_pubs_.back().getTopic().c_str());
   }
+  // then per zone what its carrier (the link it rides on, or a rigid zone) reads
+  for (size_t k = 0; k < zoned_->file().entries.size(); ++k) {
+    std::string err, name = zoned_->file().entries[k].name;
+    if (!ros::names::validate(name, err)) name = std::to_string(k);
+    seam_pubs_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>("zone/" + name + "/wrench", 100));
+  }
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
   // The frames' first transforms may lag; bad zones or seams end the node here.
   update_zones(ros::Duration(std::max(2.0, 4 * params_.tf_timeout)));
@@ -57,13 +63,14 @@ void DeformableSimNode::publish_seam_wrenches(const ros::Time& stamp) {
   bool wanted = false;
   for (const ros::Publisher& p : seam_pubs_) wanted = wanted || p.getNumSubscribers() > 0;
   if (!wanted) return;
-  const std::vector<SeamWrench> w = zoned_->seam_wrenches(*zoned_->current(), sim_->solution());
-  for (size_t s = 0; s < w.size(); ++s) {
-    geometry_msgs::WrenchStamped m;
-    m.header.stamp = stamp;
-    m.header.frame_id = params_.frame_id;
-    m.wrench = wrench_msg(w[s].wrench.force, w[s].wrench.torque);
-    seam_pubs_[s].publish(m);
+  const ZonedObject::Wrenches w = zoned_->wrenches(*zoned_->current(), sim_->solution());
+  geometry_msgs::WrenchStamped m;
+  m.header.stamp = stamp;
+  m.header.frame_id = params_.frame_id;
+  for (size_t i = 0; i < seam_pubs_.size(); ++i) {
+    const Wrench& x = i < w.seams.size() ? w.seams[i].wrench : w.zones[i - w.seams.size()];
+    m.wrench = wrench_msg(x.force, x.torque);
+    seam_pubs_[i].publish(m);
   }
 }
 

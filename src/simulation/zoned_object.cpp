@@ -94,20 +94,19 @@ void ZonedObject::diagnostics(Diagnostics& d, long frame_failures) const {
   if (!current_) d.problems.insert(d.problems.begin(), "the zones are not bonded: their frames have no transform yet");
 }
 
-std::vector<SeamWrench> ZonedObject::seam_wrenches(const UnionModel& u, const ContactSolution& sol) const {
+ZonedObject::Wrenches ZonedObject::wrenches(const UnionModel& u, const ContactSolution& sol) const {
   const MultizoneSolver& s = solver();
   for (int v : sol.constrained)
     if (v < 0 || v >= u.model->num_vertices())
-      throw std::invalid_argument("ZonedObject::seam_wrenches: vertex " + std::to_string(v) + " is not on the union");
+      throw std::invalid_argument("ZonedObject::wrenches: vertex " + std::to_string(v) + " is not on the union");
   const MultizoneSolution m = s.solve(union_loads(u, s, sol.constrained, sol.nodal_forces));
-  std::vector<SeamWrench> out;
+  Wrenches out;
   for (size_t j = 0; j < s.seams().size(); ++j) {
     const Seam& sm = s.seams()[j];
-    const Zone& zb = s.zones()[sm.zone_b];
     SeamWrench w;
     w.zone_a = sm.zone_a;
     w.zone_b = sm.zone_b;
-    const TriangleMesh b = zone_surface_m(zb);
+    const TriangleMesh b = zone_surface_m(s.zones()[sm.zone_b]);
     for (int v : sm.vertices_b) w.point += b.vertices.col(v);
     w.point /= static_cast<double>(sm.vertices_b.size());
     for (size_t i = 0; i < sm.vertices_b.size(); ++i) {
@@ -115,7 +114,24 @@ std::vector<SeamWrench> ZonedObject::seam_wrenches(const UnionModel& u, const Co
       w.wrench.force += f;
       w.wrench.torque += (b.vertices.col(sm.vertices_b[i]) - w.point).cross(f);
     }
-    out.push_back(w);
+    out.seams.push_back(w);
+  }
+  for (size_t k = 0; k < s.zones().size(); ++k) {
+    const Zone& z = s.zones()[k];
+    const ZoneSolution& zs = m.zones[k];
+    Wrench w;
+    if (is_rigid(z)) {
+      w.force = zs.seam_force;
+      w.torque = zs.seam_torque;
+    } else {
+      const TriangleMesh x = zone_surface_m(z);
+      for (size_t i = 0; i < z.model->fixed.size(); ++i) {
+        const Eigen::Vector3d f = -zs.support_forces.col(i);  // the zone on its support
+        w.force += f;
+        w.torque += (x.vertices.col(z.model->fixed[i]) - z.pose.translation()).cross(f);
+      }
+    }
+    out.zones.push_back(w);
   }
   return out;
 }

@@ -61,4 +61,22 @@ inline const Chain& cube_chain(int cells, int count, bool tip_held, SeamKind kin
   return cache.emplace(key, std::move(t)).first->second;
 }
 
+/// The middle zone of a three-cube chain (held at z = s and z = 2 s, nothing else) between
+/// two rigid links holding those faces (5.1.5): zones {lower link, pad, upper link} and the
+/// two held seams.
+inline std::pair<std::vector<Zone>, std::vector<Seam>> pad_between_links(const Chain& c) {
+  const Zone pad = c.zones[1];
+  const Eigen::Matrix3Xd xs = zone_surface_m(pad).vertices;
+  std::vector<Zone> zones(3);
+  zones[1] = pad;
+  for (int i : {0, 2}) {
+    const std::vector<int> face = plane_z(zone_surface_m(pad), (i == 0 ? 1 : 2) * kSide);
+    zones[i].name = i == 0 ? "lower link" : "upper link";
+    zones[i].rigid_points.resize(3, face.size());
+    for (size_t j = 0; j < face.size(); ++j) zones[i].rigid_points.col(j) = xs.col(face[j]);
+  }
+  std::vector<Seam> seams = {find_held_seam(zones, 0, 1, 1e-9), find_held_seam(zones, 1, 2, 1e-9)};
+  return {zones, seams};
+}
+
 }  // namespace deformable_gf::test

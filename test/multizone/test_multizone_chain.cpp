@@ -354,17 +354,9 @@ TEST(MultizoneChain, TractionSeamTurnedJointMatchesTheBentFem) {
 // carries the opposite of the pad's support forces there, as force and torque.
 TEST(MultizoneRigid, RigidLinksDriveAnElasticZone) {
   const Chain& c = cube_chain(3, 3, false);
-  const Zone pad = c.zones[1];  // held at z = s and z = 2 s, nothing else
+  const auto [zones, seams] = pad_between_links(c);
+  const Zone& pad = zones[1];  // held at z = s and z = 2 s, nothing else
   const Eigen::Matrix3Xd xs = zone_surface_m(pad).vertices;
-  std::vector<Zone> zones(3);
-  zones[1] = pad;
-  for (int i : {0, 2}) {
-    const std::vector<int> face = plane_z(zone_surface_m(pad), (i == 0 ? 1 : 2) * kSide);
-    zones[i].name = i == 0 ? "lower link" : "upper link";
-    zones[i].rigid_points.resize(3, face.size());
-    for (size_t j = 0; j < face.size(); ++j) zones[i].rigid_points.col(j) = xs.col(face[j]);
-  }
-  const std::vector<Seam> seams = {find_held_seam(zones, 0, 1, 1e-9), find_held_seam(zones, 1, 2, 1e-9)};
   MultizoneSolver solver(zones, seams);
   EXPECT_EQ(solver.seam_unknowns(), 0);  // rigid seams are prescribed motions
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

@@ -202,6 +202,68 @@ TEST(UnionModel, TurnedChainPressedOnTheTipEqualsTheMultizoneSolve) {
   EXPECT_LT((back.seam_forces[0] - ref.seam_forces[0]).norm(), 1e-9 * ref.seam_forces[0].norm());
 }
 
+// Rigid links (5.1.5) holding a pad, the upper one moved: the union is the pad in the
+// configuration the links put it in, its link-held faces fixed; a press on a side face by
+// the CMA on the union equals the multizone constrained solve less that configuration's
+// deformation, and the union's support reactions at each link's face are the forces the
+// pad exerts on that link through the seam (less the configuration's own).
+TEST(UnionModel, PadBetweenRigidLinksEqualsTheMultizoneSolve) {
+  const Chain& c = cube_chain(3, 3, false);
+  const auto [zones, seams] = pad_between_links(c);
+  MultizoneSolver solver(zones, seams);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d top(0.5 * kSide, 0.5 * kSide, 2 * kSide);
+  T.linear() = Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T.translation() = top - T.linear() * top;
+  solver.set_zone_poses({Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity(), T});
+  const UnionModel u = build_union_model(solver, kG);
+  const GFModel& m = *u.model;
+  EXPECT_EQ(m.num_vertices(), zones[1].model->num_vertices());  // nothing merged: the links have no surface
+  EXPECT_EQ(m.fixed.size(), zones[1].model->fixed.size());      // the faces the links hold
+  EXPECT_GT(u.base_displacement.colwise().norm().maxCoeff(), 1e-5);
+
+  // The side face y = s pushed in at its middle row.
+  std::vector<int> S, side;
+  for (int i : m.free) {
+    const Eigen::Vector3d x = m.length_scale_m * m.mesh.vertices.col(i) - u.base_displacement.col(i);
+    if (std::abs(x.y() - kSide) < 1e-9 && std::abs(x.z() - 1.5 * kSide) < 0.2 * kSide && m.has_column(i))
+      S.push_back(i), side.push_back(u.sources[i][0].second);
+  }
+  ASSERT_FALSE(S.empty());
+  const Eigen::Matrix3Xd U = Eigen::Vector3d(0, -1e-4, 0).replicate(1, S.size());
+  CapacitanceSolver cma(u.model, kG);
+  cma.set_constraints(S);
+  const ContactSolution sol = cma.solve(U);
+  const MultizoneSolution bent = solver.solve({});
+  MultizoneSolver direct = solver;
+  direct.set_constraints({{}, side, {}});
+  std::vector<ZoneLoad> loads(3);
+  loads[1].prescribed.resize(3, side.size());
+  for (size_t i = 0; i < side.size(); ++i) loads[1].prescribed.col(i) = U.col(i) + bent.zones[1].displacements.col(side[i]);
+  const MultizoneSolution ref = direct.solve(loads);
+  const Eigen::Matrix3Xd disp = cma.displacements(sol);
+  double err = 0, scale = 0;
+  for (int i = 0; i < m.num_vertices(); ++i) {
+    const int v = u.sources[i][0].second;
+    const Eigen::Vector3d r = ref.zones[1].displacements.col(v) - bent.zones[1].displacements.col(v);
+    err = std::max(err, (disp.col(i) - r).norm());
+    scale = std::max(scale, r.norm());
+  }
+  EXPECT_LT(err, 1e-9 * scale);
+  EXPECT_LT((sol.nodal_forces - ref.zones[1].nodal_forces).norm(), 1e-9 * sol.nodal_forces.norm());
+  const Eigen::Matrix3Xd p = cma.support_tractions(sol);
+  const double L = m.length_scale_m;
+  for (int link : {0, 2}) {
+    Eigen::Vector3d on_link = Eigen::Vector3d::Zero();  // from the union: minus the reaction on the pad
+    for (size_t f = 0; f < m.fixed.size(); ++f) {
+      const Eigen::Vector3d x = L * m.mesh.vertices.col(m.fixed[f]) - u.base_displacement.col(m.fixed[f]);
+      if ((link == 0) == (x.z() < 1.5 * kSide)) on_link -= L * L * m.areas(m.fixed[f]) * p.col(f);
+    }
+    const Eigen::Vector3d want = ref.zones[link].seam_force - bent.zones[link].seam_force;
+    EXPECT_LT((on_link - want).norm(), 1e-9 * sol.force.norm()) << zones[link].name;
+  }
+}
+
 TEST(UnionModel, RefusesABadModulusAndBadLoads) {
   const TwoCubes& t = two_cubes(4);
   const MultizoneSolver solver(t.zones, t.seams);

@@ -60,7 +60,8 @@ TEST(ZonedObject, SeamWrenchEqualsTheMultizoneConstrainedSolve) {
   CapacitanceSolver cma(u->model, kG);
   cma.set_constraints(S);
   const ContactSolution sol = cma.solve(U);
-  const std::vector<SeamWrench> w = obj.seam_wrenches(*u, sol);
+  const ZonedObject::Wrenches all = obj.wrenches(*u, sol);
+  const std::vector<SeamWrench>& w = all.seams;
   ASSERT_EQ(w.size(), 1u);
   EXPECT_EQ(w[0].zone_a, 0);
   EXPECT_EQ(w[0].zone_b, 1);
@@ -79,6 +80,20 @@ TEST(ZonedObject, SeamWrenchEqualsTheMultizoneConstrainedSolve) {
   // ...and zone 1 is in balance: its support, the seam, the press.
   const Eigen::Vector3d support1 = ref.zones[1].support_forces.rowwise().sum();
   EXPECT_LT((support1 + w[0].wrench.force + sol.force).norm(), 1e-9 * sol.force.norm());
+  // What each zone's support receives, against the direct solve; together, the press.
+  ASSERT_EQ(all.zones.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector3d f = -ref.zones[k].support_forces.rowwise().sum();
+    EXPECT_LT((all.zones[k].force - f).norm(), 1e-9 * sol.force.norm()) << "zone " << k;
+  }
+  EXPECT_LT((all.zones[0].force + all.zones[1].force - sol.force).norm(), 1e-9 * sol.force.norm());
+  EXPECT_GT(all.zones[0].force.norm(), 0.05 * sol.force.norm());  // the untouched zone's support shares it
+  // Torque of zone 1's support reaction about its origin, from the direct solve's forces.
+  Eigen::Vector3d tq = Eigen::Vector3d::Zero();
+  const GFModel& m1 = *obj.solver().zones()[1].model;
+  for (size_t i = 0; i < m1.fixed.size(); ++i)
+    tq += (m1.length_scale_m * m1.mesh.vertices.col(m1.fixed[i])).cross(Eigen::Vector3d(-ref.zones[1].support_forces.col(i)));
+  EXPECT_LT((all.zones[1].torque - tq).norm(), 1e-9 * sol.force.norm() * kSide);
 }
 
 // A sphere pressed ever deeper across the seam through the Simulation on the union: the
@@ -108,7 +123,7 @@ TEST(ZonedObject, SpherePressedAcrossTheSeamThroughTheSimulation) {
     EXPECT_LT(f.head<2>().norm(), 0.2 * f.z()) << "depth " << depth;  // mostly normal
     EXPECT_GT(f.z(), last) << "depth " << depth;                 // stiffer with depth
     last = f.z();
-    const std::vector<SeamWrench> w = obj.seam_wrenches(*u, sim.solution());
+    const std::vector<SeamWrench> w = obj.wrenches(*u, sim.solution()).seams;
     EXPECT_LT(w[0].wrench.force.norm(), f.norm()) << "the seam carries part of the press";
     EXPECT_GT(std::abs(w[0].wrench.force.z()), last_seam);
     last_seam = std::abs(w[0].wrench.force.z());

@@ -6,6 +6,7 @@ whole block (~model_path); a sphere presses across the seam, one pose per step:
   - on both, the force pushes the probe out and grows with depth; the zoned object's
     force is the whole block's within the two meshes' discretisation difference;
   - the seam wrench is published with every solve, carries part of the press and grows;
+  - the zones' support wrenches together balance the press;
   - the diagnostics count one union and no seam refactorisation (nothing moved).
 """
 import sys
@@ -36,6 +37,7 @@ class ZonesTest(unittest.TestCase):
         body = sc.Nodule(sim)
         states = sc.StateLog(sim + "/contact_state")
         seam = sc.WrenchLog(seam_topic) if seam_topic else None
+        parts = [sc.WrenchLog(sim + "/zone/zone%d/wrench" % k) for k in (0, 1)] if seam_topic else []
         pub = rospy.Publisher(sim.rsplit("/", 1)[0] + "/phantom/pose", PoseStamped, queue_size=10, tcp_nodelay=True)
         rows = []
         try:
@@ -55,12 +57,26 @@ class ZonesTest(unittest.TestCase):
                     got = [r for r in seam.snapshot(sc.stamp_sec(stamp)) if abs(r[0] - sc.stamp_sec(stamp)) < 1e-9]
                     self.assertTrue(got, "%s: no seam wrench for the solve at depth %.4f m" % (seam_topic, d))
                     s = got[0][2:5]
+                    z = []
+                    for log in parts:
+                        sc.wait_for(lambda: [r for r in log.snapshot(sc.stamp_sec(stamp)) if abs(r[0] - sc.stamp_sec(stamp)) < 1e-9],
+                                    2.0, 0.002)
+                        mine = [r for r in log.snapshot(sc.stamp_sec(stamp)) if abs(r[0] - sc.stamp_sec(stamp)) < 1e-9]
+                        self.assertTrue(mine, "%s: no zone wrench for the solve at depth %.4f m" % (log.topic, d))
+                        z.append(mine[0][2:5])
+                    # the zones' supports carry the press together: sum = force on the object = -(force on the probe)
+                    total = [z[0][i] + z[1][i] + (f.x, f.y, f.z)[i] for i in range(3)]
+                    self.assertLess(sc.norm(total), 1e-6 * max(sc.norm((f.x, f.y, f.z)), 1e-9) + 1e-12,
+                                    "the zones' support wrenches %s do not balance the press %s at depth %.4f m"
+                                    % (z, (f.x, f.y, f.z), d))
                 rows.append((d, (f.x, f.y, f.z), s))
                 rospy.loginfo("%s depth %.4f: force %s seam %s", sim, d, (f.x, f.y, f.z), s)
         finally:
             states.close()
             if seam:
                 seam.close()
+            for log in parts:
+                log.close()
             pub.unregister()
         return body, rows
 

@@ -2,7 +2,7 @@
 // frames they ride on (URDF links through tf2 in the node), bonded by the multizone
 // solver, presented to the Simulation as one GF model (multizone/union_model.h), and the
 // seam wrenches a contact solve puts through the seams (what a joint torque or a wrist
-// force/torque sensor between two zones reads).
+// force/torque sensor between two zones reads) and what each zone's carrier reads.
 //
 // The seams close in the configuration of the first frame poses given (the reference
 // poses of MultizoneSolver): start with the chain in its unloaded, unbent configuration.
@@ -70,10 +70,18 @@ class ZonedObject {
   /// that could not be had) as diagnostics values; not bonded yet is a problem.
   void diagnostics(Diagnostics& d, long frame_failures) const;
 
-  /// The seam wrenches of a contact solution on `u`'s model (the solution's nodal forces
-  /// as loads on the zones, with the poses' own bend), one per seam in file order.
-  /// Throws std::invalid_argument for a solution of another model.
-  std::vector<SeamWrench> seam_wrenches(const UnionModel& u, const ContactSolution& sol) const;
+  /// What a contact solution on `u`'s model puts through the object's parts (its nodal
+  /// forces as loads on the zones, with the poses' own bend): per seam in file order its
+  /// SeamWrench; per zone in file order the wrench its carrier reads, object frame, torque
+  /// about the zone's origin (its pose's translation): for an elastic zone the force it
+  /// exerts on its own support (the link holding it; zero without one), for a rigid zone
+  /// the force its elastic neighbours exert on it. One multizone solve. Throws
+  /// std::invalid_argument for a solution of another model.
+  struct Wrenches {
+    std::vector<SeamWrench> seams;
+    std::vector<Wrench> zones;
+  };
+  Wrenches wrenches(const UnionModel& u, const ContactSolution& sol) const;
 
  private:
   ZoneFile file_;
