@@ -12,7 +12,9 @@
 //  - the peer: precompute_fem of the same surface (the union's) with the same support,
 //    which a user without zones redoes for every configuration, and the same step on it;
 //    the force difference between the two at the same pose (the two tetrahedral meshes'
-//    discretisation difference; the zones are meshed separately).
+//    discretisation difference; the zones are meshed separately);
+// then traction seams bonded in full or by surface-only seam unknowns (the cut's rim):
+// seam size, union and press times, and the rim bond's force error.
 //
 // usage: bench_multizone [--quick] [--out DIR]
 #include <algorithm>
@@ -187,6 +189,62 @@ int main(int argc, char** argv) {
               "between two depths; the FEM precompute is what a user without zones redoes for every "
               "configuration of the chain (the node makes the union again instead: refactor + make union).\n",
               reps, union_reps);
+  // Surface-only seam unknowns (surface_only_seam): two cubes side by side, each held at
+  // its base, bonded at their shared face in full or at its rim only, pressed beside the
+  // seam; the union model of each, and the press force against the fully bonded one's.
+  std::printf("\n| cells per edge | seam pairs (full / rim) | make union [ms] (full / rim) | multizone press [ms] (full / rim) | "
+              "rim press force / full |\n|---|---|---|---|---|\n");
+  double last_rim = NAN;
+  for (int cells : args.quick ? std::vector<int>{3} : std::vector<int>{4, 6, 8}) {
+    std::vector<Zone> zones;
+    for (int k = 0; k < 2; ++k) {
+      TriangleMesh m = box_surface(Eigen::Vector3d::Constant(kSide), Eigen::Vector3i::Constant(cells));
+      m.vertices.row(0).array() += k * kSide;
+      FemOptions opt;
+      opt.precision = GFPrecision::Float64;
+      zones.push_back(Zone{std::make_shared<GFModel>(precompute_fem(m, on_plane_z(m, 0), kNu, opt)), kG,
+                           Eigen::Isometry3d::Identity(), "cube " + std::to_string(k)});
+    }
+    const Seam full = find_seam(zones, 0, 1, 1e-9), rim = surface_only_seam(zones, full);
+    double union_ms[2], press_ms[2], force[2];
+    for (int r = 0; r < 2; ++r) {
+      MultizoneSolver s(zones, {r ? rim : full});
+      std::shared_ptr<const UnionModel> u;
+      std::vector<double> t;
+      for (int i = 0; i < union_reps; ++i)
+        t.push_back(bench::time_seconds([&] { u = std::make_shared<const UnionModel>(build_union_model(s, kG)); }));
+      union_ms[r] = 1e3 * bench::stats(t).median;
+      // the top vertices of zone 1 within a quarter edge of x = 1.3 s, y = s / 2, pushed down
+      std::vector<int> patch;
+      const GFModel& m1 = *zones[1].model;
+      for (int v : m1.free) {
+        const Eigen::Vector3d x = m1.length_scale_m * m1.mesh.vertices.col(v);
+        if (std::abs(x.z() - kSide) < 1e-12 && std::abs(x.x() - 1.3 * kSide) <= 0.25 * kSide &&
+            std::abs(x.y() - 0.5 * kSide) <= 0.25 * kSide && x.x() > kSide + 1e-9)
+          patch.push_back(v);
+      }
+      std::vector<ZoneLoad> loads(2);
+      loads[1].prescribed = Eigen::Vector3d(0, 0, -1e-4).replicate(1, patch.size());
+      std::vector<double> tp;
+      MultizoneSolution sol;
+      for (int i = 0; i < reps; ++i) {
+        s.set_constraints({{}, {}});  // each press forms its Schur complement afresh
+        tp.push_back(bench::time_seconds([&] {
+          s.set_constraints({{}, patch});
+          sol = s.solve(loads);
+        }));
+      }
+      press_ms[r] = 1e3 * bench::stats(tp).median;
+      force[r] = sol.zones[1].nodal_forces.rowwise().sum().z();
+    }
+    last_rim = force[1] / force[0];
+    std::printf("| %d | %zu / %zu | %.3g / %.3g | %.3g / %.3g | %.4f |\n", cells, full.vertices_a.size(), rim.vertices_a.size(),
+                union_ms[0], union_ms[1], press_ms[0], press_ms[1], last_rim);
+  }
+  std::printf("\nThe rim bond leaves the cap's interior free: fewer seam unknowns, a softer object (the last column "
+              "is that error for a press beside the seam).\n");
+  summary.set("multizone_surface_only_force_ratio", last_rim,
+              "press force with the seam bonded at its rim only / fully bonded, finest cubes of the run");
   summary.set("multizone_fem_precompute_over_rebond", last_ratio,
               "FEM precompute of the whole chain / (seam refactorisation + union), largest chain of the run");
   summary.write();

@@ -1,6 +1,9 @@
 #include "deformable_gf/multizone/seam_matching.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <set>
 #include <stdexcept>
 #include <unsupported/Eigen/BVH>
 
@@ -228,6 +231,49 @@ Seam find_held_seam(const std::vector<Zone>& zones, int a, int b, double toleran
     }
   Seam s{a, b, m.vertices_a, m.vertices_b, SeamKind::Held};
   return s;
+}
+
+Seam surface_only_seam(const std::vector<Zone>& zones, const Seam& seam) {
+  check_zone_pair(zones, seam.zone_a, seam.zone_b, "surface_only_seam");
+  if (seam.kind != SeamKind::Traction)
+    throw std::invalid_argument("surface_only_seam: a held seam's interior vertices would be clamped by each zone's "
+                                "support; only traction seams can be bonded at their rim alone");
+  const Zone &za = zones[seam.zone_a], &zb = zones[seam.zone_b];
+  if (!za.model || !zb.model) throw std::invalid_argument("surface_only_seam: a seam on a rigid zone is a held seam");
+  // A cap face of zone a is one zone b has too (the same three points): the rim is where
+  // the seam's vertices meet the other faces.
+  const double grid = 1e-9 * za.model->length_scale_m;
+  auto keys = [&](const Zone& z) {
+    const TriangleMesh m = zone_surface_m(z);
+    std::vector<std::array<long long, 9>> out(m.num_faces());
+    for (int f = 0; f < m.num_faces(); ++f) {
+      std::array<std::array<long long, 3>, 3> c;
+      for (int i = 0; i < 3; ++i)
+        for (int d = 0; d < 3; ++d) c[i][d] = std::llround(m.vertices(d, m.faces(i, f)) / grid);
+      std::sort(c.begin(), c.end());
+      for (int i = 0; i < 9; ++i) out[f][i] = c[i / 3][i % 3];
+    }
+    return out;
+  };
+  const std::vector<std::array<long long, 9>> ka = keys(za), kb = keys(zb);
+  const std::set<std::array<long long, 9>> caps(kb.begin(), kb.end());
+  const GFModel& m = *za.model;
+  std::vector<char> rim(m.num_vertices(), 0);
+  for (int f = 0; f < m.mesh.num_faces(); ++f)
+    if (!caps.count(ka[f]))
+      for (int i = 0; i < 3; ++i) rim[m.mesh.faces(i, f)] = 1;
+  Seam out = seam;
+  out.vertices_a.clear();
+  out.vertices_b.clear();
+  for (size_t j = 0; j < seam.vertices_a.size(); ++j) {
+    const int v = seam.vertices_a[j];
+    if (v < 0 || v >= m.num_vertices()) throw std::invalid_argument("surface_only_seam: vertex " + std::to_string(v) + " out of range");
+    if (rim[v]) out.vertices_a.push_back(v), out.vertices_b.push_back(seam.vertices_b[j]);
+  }
+  if (out.vertices_a.empty())
+    throw std::invalid_argument("surface_only_seam: no pair of the seam between " + zone_label(za, seam.zone_a) + " and " +
+                                zone_label(zb, seam.zone_b) + " is on the outer surface");
+  return out;
 }
 
 }  // namespace deformable_gf

@@ -66,17 +66,31 @@ UnionModel build_union_model(const MultizoneSolver& solver, double G) {
   std::vector<int> parent = merged_nodes(s, node_id, held_pair);
   auto root = [&](int k, int v) { return find_root(parent, node_id[k] + v); };
 
-  // Faces by their merged corners: a triangle two zones share is a seam cap, inside.
-  std::map<std::array<int, 3>, std::vector<int>> owners;  // sorted corners -> zones
-  for (int k = 0; k < nz; ++k) {
-    if (is_rigid(zones[k])) continue;
+  // Faces by their corners: a triangle two zones share is a seam cap, inside. A corner is
+  // its merged node, or, for a vertex on no seam pair, its position (surface_only_seam
+  // leaves a cap's interior unbonded: its two copies coincide but are not merged).
+  std::vector<int> group_size(parent.size(), 0);
+  for (size_t i = 0; i < parent.size(); ++i) ++group_size[find_root(parent, static_cast<int>(i))];
+  std::map<std::array<long long, 3>, int> point_id;  // position on a 1e-9 L grid -> id beyond the nodes
+  auto corner = [&](int k, int v) {
+    const int r = root(k, v);
+    if (group_size[r] > 1) return r;
+    const Eigen::Vector3d x = zone_point(zones[k], zones[k].pose, v) / (1e-9 * zones[k].model->length_scale_m);
+    return static_cast<int>(parent.size()) +
+           point_id.emplace(std::array<long long, 3>{std::llround(x.x()), std::llround(x.y()), std::llround(x.z())},
+                            static_cast<int>(point_id.size()))
+               .first->second;
+  };
+  auto face_key = [&](int k, int f) {
     const Eigen::Matrix3Xi& F = zones[k].model->mesh.faces;
-    for (int f = 0; f < F.cols(); ++f) {
-      std::array<int, 3> c = {root(k, F(0, f)), root(k, F(1, f)), root(k, F(2, f))};
-      std::sort(c.begin(), c.end());
-      owners[c].push_back(k);
-    }
-  }
+    std::array<int, 3> c = {corner(k, F(0, f)), corner(k, F(1, f)), corner(k, F(2, f))};
+    std::sort(c.begin(), c.end());
+    return c;
+  };
+  std::map<std::array<int, 3>, std::vector<int>> owners;  // sorted corners -> zones
+  for (int k = 0; k < nz; ++k)
+    if (!is_rigid(zones[k]))
+      for (int f = 0; f < zones[k].model->mesh.num_faces(); ++f) owners[face_key(k, f)].push_back(k);
   UnionModel u;
   u.shear_modulus_pa = G;
   u.union_vertex.resize(nz);
@@ -90,9 +104,7 @@ UnionModel build_union_model(const MultizoneSolver& solver, double G) {
     u.union_vertex[k].assign(m.num_vertices(), -1);
     for (int f = 0; f < m.mesh.num_faces(); ++f) {
       std::array<int, 3> c = {root(k, m.mesh.faces(0, f)), root(k, m.mesh.faces(1, f)), root(k, m.mesh.faces(2, f))};
-      std::array<int, 3> key = c;
-      std::sort(key.begin(), key.end());
-      const std::vector<int>& o = owners[key];
+      const std::vector<int>& o = owners[face_key(k, f)];
       if (std::any_of(o.begin(), o.end(), [&](int z) { return z != k; })) continue;
       for (int& r : c) {
         if (id_of_root[r] < 0) {

@@ -76,9 +76,9 @@ int vertex_count(const Zone& z) {
   return is_rigid(z) ? static_cast<int>(z.rigid_points.cols()) : z.model->num_vertices();
 }
 
-Seam read_seam(const YamlChecks& ctx, const YAML::Node& s, const std::string& w, const ZoneFile& f,
-               const std::map<std::string, int>& by_name) {
-  ctx.only_keys(s, w, {"zones", "kind", "pairs", "match_tolerance"});
+Seam read_pairs(const YamlChecks& ctx, const YAML::Node& s, const std::string& w, const ZoneFile& f,
+               const std::map<std::string, int>& by_name, std::string& label) {
+  ctx.only_keys(s, w, {"zones", "kind", "pairs", "match_tolerance", "bond"});
   const YAML::Node zn = s["zones"];
   if (!zn || !zn.IsSequence() || zn.size() != 2) ctx.fail(w + ".zones", "must be a list of two zone names");
   Seam seam;
@@ -89,7 +89,7 @@ Seam read_seam(const YamlChecks& ctx, const YAML::Node& s, const std::string& w,
     if (it == by_name.end()) ctx.fail(w + ".zones[" + std::to_string(k) + "]", "no zone is named '" + name + "'");
     *ends[k] = it->second;
   }
-  const std::string label = w + " (" + f.entries[seam.zone_a].name + ", " + f.entries[seam.zone_b].name + ")";
+  label = w + " (" + f.entries[seam.zone_a].name + ", " + f.entries[seam.zone_b].name + ")";
   if (seam.zone_a == seam.zone_b) ctx.fail(label + ".zones", "names the same zone twice");
   const std::string kind = ctx.text(s["kind"], label + ".kind");
   if (kind == "traction") seam.kind = SeamKind::Traction;
@@ -131,6 +131,21 @@ Seam read_seam(const YamlChecks& ctx, const YAML::Node& s, const std::string& w,
     ctx.fail(label + ".match_tolerance", e.what());
   }
   return seam;
+}
+
+// A seam's pairs, then `bond: surface` (surface-only seam unknowns) applied.
+Seam read_seam(const YamlChecks& ctx, const YAML::Node& s, const std::string& w, const ZoneFile& f,
+               const std::map<std::string, int>& by_name) {
+  std::string label;
+  const Seam seam = read_pairs(ctx, s, w, f, by_name, label);
+  const std::string bond = s["bond"] ? ctx.text(s["bond"], label + ".bond") : "all";
+  if (bond == "all") return seam;
+  if (bond != "surface") ctx.fail(label + ".bond", "'" + bond + "' is not all or surface");
+  try {
+    return surface_only_seam(f.zones, seam);
+  } catch (const std::invalid_argument& e) {
+    ctx.fail(label + ".bond", e.what());
+  }
 }
 
 void check_entries(const std::vector<ZoneFileEntry>& entries, const std::vector<Seam>& seams) {

@@ -6,6 +6,7 @@
 #include "chain.h"
 #include "deformable_gf/cma/capacitance_solver.h"
 #include "deformable_gf/mesh/triangle_mesh.h"
+#include "deformable_gf/multizone/seam_matching.h"
 #include "deformable_gf/multizone/union_model.h"
 #include "union_solve.h"
 
@@ -262,6 +263,44 @@ TEST(UnionModel, PadBetweenRigidLinksEqualsTheMultizoneSolve) {
     const Eigen::Vector3d want = ref.zones[link].seam_force - bent.zones[link].seam_force;
     EXPECT_LT((on_link - want).norm(), 1e-9 * sol.force.norm()) << zones[link].name;
   }
+}
+
+// Surface-only seam unknowns (surface_only_seam): two cubes bonded at the rim of their
+// shared face only. The union is still the closed box (the caps are inside, their interior
+// unbonded), the CMA on it equals the multizone solver's constrained solve with that seam
+// exactly, and against the fully bonded cubes the press is softer but within a bound.
+TEST(UnionModel, SurfaceOnlySeamBondsTheRim) {
+  const TwoCubes& t = two_cubes(4);
+  const Seam rim = surface_only_seam(t.zones, t.seams[0]);
+  EXPECT_EQ(rim.vertices_a.size(), 4u * 4 - 5);  // the face's 16 boundary vertices but the 5 on the support
+  EXPECT_THROW(surface_only_seam(t.zones, Seam{0, 1, {}, {}, SeamKind::Held}), std::invalid_argument);
+  const MultizoneSolver full(t.zones, t.seams), solver(t.zones, {rim});
+  EXPECT_LT(solver.seam_unknowns(), full.seam_unknowns());
+  const UnionModel u = build_union_model(solver, kG), uf = build_union_model(full, kG);
+  EXPECT_EQ(check_closed_manifold(u.model->mesh), "");
+  EXPECT_EQ(u.model->num_vertices(), uf.model->num_vertices());
+
+  // beside the seam, on zone 1 (the multizone solver constrains no seam vertex)
+  const std::vector<int> S = union_patch(u, kSide, 1.3 * kSide, 0.5 * kSide, 0.25 * kSide);
+  ASSERT_EQ(S.size(), 6u);
+  const Eigen::Matrix3Xd U = Eigen::Vector3d(0, 0, -1e-4).replicate(1, S.size());
+  CapacitanceSolver cma(u.model, kG), cma_full(uf.model, kG);
+  cma.set_constraints(S);
+  cma_full.set_constraints(S);  // the same vertex ids: both unions are built in the same order
+  const ContactSolution sol = cma.solve(U), sol_full = cma_full.solve(U);
+  // The reference: the constraints on the zones' vertices, solved by the multizone solver.
+  MultizoneSolver direct = solver;
+  const ZoneConstraints zc = on_zones(u, 2, S, U, 0);
+  direct.set_constraints(zc.S);
+  const MultizoneSolution ref = direct.solve(zc.loads);
+  Eigen::Vector3d ref_force = Eigen::Vector3d::Zero();
+  for (const ZoneSolution& z : ref.zones) ref_force += z.nodal_forces.rowwise().sum();
+  EXPECT_LT((sol.force - ref_force).norm(), 1e-9 * ref_force.norm());
+  const double softer = sol.force.z() / sol_full.force.z();
+  std::printf("surface-only seam: %zu of %zu pairs, press force %.4g of the fully bonded one\n", rim.vertices_a.size(),
+              t.seams[0].vertices_a.size(), softer);
+  EXPECT_LT(softer, 1.0);   // less bond, a softer object
+  EXPECT_GT(softer, 0.5);   // the press is beside the seam: the rim carries most of it
 }
 
 TEST(UnionModel, RefusesABadModulusAndBadLoads) {

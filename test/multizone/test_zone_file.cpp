@@ -3,6 +3,8 @@
 // refused naming the file, the zone or seam and the field.
 #include <gtest/gtest.h>
 
+#include "deformable_gf/multizone/seam_matching.h"
+
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
@@ -115,15 +117,25 @@ TEST(ZoneFile, RoundTripOfEveryField) {
 
 // match_tolerance finds the pairs the cut made (find_seam: coincident vertices, the
 // support's left out), an independent route to the same seam.
+// match_tolerance finds the cut's pairs; with bond: surface only its rim pairs
+// (surface_only_seam), and another bond is refused.
 TEST(ZoneFile, MatchToleranceFindsTheCutsPairs) {
   const CutBar& b = cut_bar(3, SeamKind::Traction);
-  const std::string p = write_text("matched.yaml",
-                                   "format: deformable_gf_zones\nversion: 1\nzones:\n"
-                                   "  - {name: left, model: zone0.h5}\n  - {name: right, model: zone1.h5, frame: \"\"}\n"
-                                   "seams:\n  - {zones: [left, right], kind: traction, match_tolerance: 1.0e-6}\n");
-  const ZoneFile f = read_zone_file(p, {1e4});
-  ASSERT_EQ(f.seams.size(), 1u);
-  expect_same_seam(f.seams[0], b.problems.seams[0], "matched");
+  for (const std::string bond : {"", ", bond: surface"}) {
+    const std::string p = write_text("matched.yaml",
+                                     "format: deformable_gf_zones\nversion: 1\nzones:\n"
+                                     "  - {name: left, model: zone0.h5}\n  - {name: right, model: zone1.h5, frame: \"\"}\n"
+                                     "seams:\n  - {zones: [left, right], kind: traction, match_tolerance: 1.0e-6" + bond + "}\n");
+    const ZoneFile f = read_zone_file(p, {1e4});
+    ASSERT_EQ(f.seams.size(), 1u);
+    expect_same_seam(f.seams[0], bond.empty() ? b.problems.seams[0] : surface_only_seam(b.zones, b.problems.seams[0]),
+                     "matched" + bond);
+  }
+  EXPECT_LT(surface_only_seam(b.zones, b.problems.seams[0]).vertices_a.size(), b.problems.seams[0].vertices_a.size());
+  expect_file_refused("format: deformable_gf_zones\nversion: 1\nzones:\n  - {name: a, model: zone0.h5}\n"
+                      "  - {name: b, model: zone1.h5}\nseams:\n  - {zones: [a, b], kind: traction, match_tolerance: 1.0e-6, "
+                      "bond: some}\n",
+                      "'some' is not all or surface");
 }
 
 TEST(ZoneFile, BadFieldsAreRefused) {

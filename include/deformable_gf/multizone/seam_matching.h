@@ -39,4 +39,13 @@ Seam find_seam(const std::vector<Zone>& zones, int a, int b, double tolerance_m)
 /// touch the seam: their coincident vertices would be taken as seam vertices.
 Seam find_held_seam(const std::vector<Zone>& zones, int a, int b, double tolerance_m);
 
+/// Surface-only seam unknowns: the pairs of a traction seam on the object's outer surface
+/// (the rim of the cut: a vertex of zone_a on a face of zone_a that has a vertex off the
+/// seam). The cap's interior is left unbonded, free on both sides: a seam system of the
+/// rim's size instead of the cap's, at the cost of the bond inside (the error is
+/// bench_multizone's). Throws std::invalid_argument for a held seam (its interior would be
+/// clamped by each zone's support), a zone index out of range or a rigid zone, and a seam
+/// without a rim pair.
+Seam surface_only_seam(const std::vector<Zone>& zones, const Seam& seam);
+
 }  // namespace deformable_gf
