@@ -10,6 +10,7 @@ add_library(deformable_gf_multizone
   src/multizone/held_seams.cpp
   src/multizone/multizone_solver.cpp
   src/multizone/multizone_response.cpp
+  src/multizone/multizone_responses.cpp
   src/multizone/zone_file.cpp
   src/multizone/union_model.cpp
 )

@@ -153,44 +153,40 @@ UnionModel build_union_model(const MultizoneSolver& solver, double G) {
   if (col_pos.empty()) throw std::invalid_argument("build_union_model: no vertex of the union can be loaded");
   if (d.columns.size() == d.free.size()) d.columns.clear();
 
-  // Where each fixed union vertex's reaction is reported: support forces at own-support
-  // vertices, seam forces at vertices a rigid zone holds.
-  std::vector<std::vector<int>> seam_slot(nz);
-  for (int k = 0; k < nz; ++k) {
-    seam_slot[k].assign(zone_points(zones[k]), -1);
-    const std::vector<int>& sv = rest.zones[k].seam_vertices;
-    for (size_t i = 0; i < sv.size(); ++i) seam_slot[k][sv[i]] = static_cast<int>(i);
-  }
+  // All columns at once: three loads per column vertex, read at every free union vertex
+  // (its first source's displacement) and every fixed one (the reactions at all its
+  // sources, summed).
   const Eigen::Index np = static_cast<Eigen::Index>(d.free.size()), nf = static_cast<Eigen::Index>(d.fixed.size());
-  Eigen::MatrixXd pp(3 * np, 3 * col_pos.size()), up(3 * nf, 3 * col_pos.size());
+  std::vector<int> load_zone, load_vertex;
+  Eigen::Matrix3Xd forces(3, 3 * col_pos.size());
   for (size_t c = 0; c < col_pos.size(); ++c) {
     const int j = d.free[col_pos[c]];
-    const auto [k, v] = load_at[j];
-    const GFModel& m = *zones[k].model;
     for (int e = 0; e < 3; ++e) {
-      // nodal force G L^2 a_j e (a unit nondimensional traction on the union), as a traction on the zone
-      std::vector<ZoneLoad> loads(nz);
-      loads[k].traction_ids = {v};
-      loads[k].tractions = Eigen::Vector3d::Unit(e) * (G * L * L * d.areas(j)) /
-                           (m.areas(v) * m.length_scale_m * m.length_scale_m);
-      const MultizoneSolution sol = s.solve(loads);
-      const Eigen::Index col = 3 * static_cast<Eigen::Index>(c) + e;
-      for (Eigen::Index f = 0; f < np; ++f) {
-        const auto [zk, zv] = u.sources[d.free[f]][0];
-        pp.block<3, 1>(3 * f, col) = (sol.zones[zk].displacements.col(zv) - rest.zones[zk].displacements.col(zv)) / L;
-      }
-      for (Eigen::Index f = 0; f < nf; ++f) {
-        const int i = d.fixed[f];
-        Eigen::Vector3d force = Eigen::Vector3d::Zero();
-        for (const auto& [zk, zv] : u.sources[i]) {
-          const ZoneSolution& zs = sol.zones[zk];
-          const ZoneSolution& z0 = rest.zones[zk];
-          if (seam_slot[zk][zv] >= 0) force += zs.seam_forces.col(seam_slot[zk][zv]) - z0.seam_forces.col(seam_slot[zk][zv]);
-          else force += zs.support_forces.col(zones[zk].model->fixed_index()[zv]) -
-                        z0.support_forces.col(zones[zk].model->fixed_index()[zv]);
-        }
-        up.block<3, 1>(3 * f, col) = force / (G * L * L * d.areas(i));
-      }
+      load_zone.push_back(load_at[j].first);
+      load_vertex.push_back(load_at[j].second);
+      forces.col(3 * c + e) = Eigen::Vector3d::Unit(e) * (G * L * L * d.areas(j));  // a unit nondimensional traction
+    }
+  }
+  std::vector<MultizoneSolver::ResponsePoint> at;
+  std::vector<Eigen::Index> row;  // per point: the scalar row of pp (free) or up (fixed, offset by 3 np)
+  for (Eigen::Index f = 0; f < np; ++f) {
+    const auto [k, v] = u.sources[d.free[f]][0];
+    at.push_back({k, v, false});
+    row.push_back(3 * f);
+  }
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (const auto& [k, v] : u.sources[d.fixed[f]]) {
+      at.push_back({k, v, true});
+      row.push_back(3 * (np + f));
+    }
+  const Eigen::MatrixXd R = s.responses(load_zone, load_vertex, forces, at);
+  Eigen::MatrixXd pp = Eigen::MatrixXd::Zero(3 * np, forces.cols()), up = Eigen::MatrixXd::Zero(3 * nf, forces.cols());
+  for (size_t i = 0; i < at.size(); ++i) {
+    if (row[i] < 3 * np) {
+      pp.middleRows<3>(row[i]) = R.middleRows<3>(3 * i) / L;
+    } else {
+      const Eigen::Index f = row[i] / 3 - np;
+      up.middleRows<3>(3 * f) += R.middleRows<3>(3 * i) / (G * L * L * d.areas(d.fixed[f]));
     }
   }
   if (d.columns.empty()) {

@@ -142,6 +142,14 @@ TEST(MultizoneSolver, RefusesBadConstraintsAndLoads) {
   loads[1].tractions.resize(3, 0);
   loads[1].prescribed(0, 0) = std::nan("");
   expect_msg([&] { solver.solve(loads); }, "is not finite");
+
+  // Many loads at once: the sizes, the load and the points are checked.
+  const int free0 = t.zones[0].model->free.front(), fixed0 = t.zones[0].model->fixed.front();
+  const Eigen::Matrix3Xd f = Eigen::Matrix3Xd::Ones(3, 1);
+  expect_msg([&] { solver.responses({0, 1}, {free0}, f, {}); }, "2 load zones and 1 load vertices for 1 forces");
+  expect_msg([&] { solver.responses({0}, {fixed0}, f, {}); }, "fixed");
+  expect_msg([&] { solver.responses({0}, {free0}, f, {{0, free0, true}}); }, "a force is asked at free vertex");
+  expect_msg([&] { solver.responses({0}, {free0}, f, {{2, 0, false}}); }, "is not on an elastic zone");
 }
 
 }  // namespace

@@ -107,6 +107,25 @@ class MultizoneSolver {
   /// side of the seam; the pair's seam force takes it up as it would on the other side.
   MultizoneSolution solve(const std::vector<ZoneLoad>& loads) const;
 
+  /// Where responses() reads: the displacement [m] of zone `zone`'s vertex (a free vertex
+  /// through its GFs, a fixed one its own motion: a held seam's displacement, else zero), or
+  /// with `force` the force [N] its support (or a rigid neighbour, or the other side of a
+  /// held seam) exerts on the zone at that fixed vertex. Object frame.
+  struct ResponsePoint {
+    int zone, vertex;
+    bool force = false;
+  };
+  /// The linear response to many loads at once, with the current constraints ignored and
+  /// without the poses' gaps: column c is the response at `at` (3 rows each) to the nodal
+  /// force `forces.col(c)` [N, object frame] alone at zone `load_zone[c]`'s vertex
+  /// `load_vertex[c]`, all seams bonded (eq. 5.8, 5.17-5.22). One seam solve for all loads
+  /// and dense products: the GF columns of a bonded object at the cost of a few matrix
+  /// multiplications. Throws std::invalid_argument for sizes that do not match, a load on a
+  /// rigid zone or at a vertex a traction could not act on, a point out of range, a rigid
+  /// zone's point, or a force asked at a free vertex.
+  Eigen::MatrixXd responses(const std::vector<int>& load_zone, const std::vector<int>& load_vertex,
+                            const Eigen::Matrix3Xd& forces, const std::vector<ResponsePoint>& at) const;
+
   /// Moves the zones (one pose per zone, object frame; rigid zones are driven this way).
   /// Refactors the seam system and the constraint set's Schur complement only when the
   /// orientation of a zone relative to the root of its seam-connected group changes (by

@@ -44,7 +44,7 @@ struct UnionModel {
 
 /// The union of the solver's zones at their current poses, with GFs in units of
 /// `shear_modulus_pa` (the zones keep their own moduli: this only fixes the unit).
-/// Costs three multizone solves per union vertex with a column. The solver's constraint
+/// All columns from one MultizoneSolver::responses call. The solver's constraint
 /// set is not used (a copy without constraints solves). Throws std::invalid_argument for
 /// a shear modulus that is not positive and finite, and for zones whose union has no
 /// vertex with a column.
