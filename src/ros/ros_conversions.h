@@ -46,7 +46,7 @@ geometry_msgs::Wrench wrench_msg(const Eigen::Vector3d& force, const Eigen::Vect
 shape_msgs::Mesh shape_mesh(const GFModel& model);
 
 /// A pose message as an isometry; returns false (out untouched) for NaN/Inf entries or
-/// a quaternion far from unit length (|q| outside [0.9, 1.1]); a near-unit q is normalised.
+/// a quaternion whose norm is not 1 within 1e-3; a near-unit q is normalised.
 bool pose_from_msg(const geometry_msgs::Pose& msg, Eigen::Isometry3d& out);
 
 /// A parameter-server value (e.g. a whole namespace) as a YAML tree, for

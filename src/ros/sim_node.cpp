@@ -29,15 +29,6 @@ std::string default_model_path() {
   return DGF_DEFAULT_MODEL;
 }
 
-// models://PATH: a file in the folder of the embedded default model (the package's
-// models, where the build puts the examples' zone files too).
-std::string resolve_models(const std::string& path) {
-  const std::string prefix = "models://";
-  if (path.compare(0, prefix.size(), prefix) != 0) return path;
-  const std::string d = default_model_path();
-  return d.substr(0, d.rfind('/') + 1) + path.substr(prefix.size());
-}
-
 // package://pkg/path through rospack, as robot_state_publisher and RViz resolve meshes.
 std::string resolve_package(const std::string& uri) {
   const std::string prefix = "package://";
@@ -57,8 +48,10 @@ DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) 
   params_ = read_node_parameters(yaml_from_xmlrpc(all), resolve_package);
   for (const std::string& p : params_.tool_problems) ROS_ERROR("deformable_sim: tool left out: %s", p.c_str());
   for (const std::string& p : params_.unknown) ROS_WARN("deformable_sim: parameter ~%s is not one of the node's; ignored", p.c_str());
-  model_path_ = params_.model_path.empty() ? default_model_path() : resolve_models(params_.model_path);
-  params_.zones_path = resolve_models(params_.zones_path);
+  // models://: the folder of the default model, where the build puts the examples' zones too
+  const std::string models = default_model_path().substr(0, default_model_path().rfind('/'));
+  model_path_ = params_.model_path.empty() ? default_model_path() : resolve_models_path(params_.model_path, models);
+  params_.zones_path = resolve_models_path(params_.zones_path, models);
   // Before the cost model is calibrated: it must time the updates as they will run.
   if (set_blas_threads(params_.blas_threads) < 0)
     ROS_INFO("deformable_sim: the BLAS in use has no thread control; ~blas_threads has no effect");

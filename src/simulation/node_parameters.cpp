@@ -147,6 +147,12 @@ NodeParameters read_node_parameters(const YAML::Node& params, const PathResolver
   return p;
 }
 
+std::string resolve_models_path(const std::string& path, const std::string& models_dir) {
+  const std::string prefix = "models://";
+  if (path.compare(0, prefix.size(), prefix) != 0) return path;
+  return models_dir + "/" + path.substr(prefix.size());
+}
+
 std::string cost_model_path(const NodeParameters& p, const char* ros_home, const char* home) {
   if (!p.cost_model_file.empty()) return p.cost_model_file;
   const std::string dir = ros_home ? ros_home : std::string(home ? home : "/tmp") + "/.ros";

@@ -98,6 +98,14 @@ TEST(NodeParameters, BadValuesAreRefusedNamingTheParameter) {
   EXPECT_EQ(refusal("indefinite_model: symmetrise"), "");
 }
 
+TEST(NodeParameters, ModelsPathsAreInThePackagesModelsFolder) {
+  EXPECT_EQ(resolve_models_path("models://finger/zones.yaml", "/opt/share/deformable_gf/models"),
+            "/opt/share/deformable_gf/models/finger/zones.yaml");
+  EXPECT_EQ(resolve_models_path("/data/zones.yaml", "/x"), "/data/zones.yaml");
+  EXPECT_EQ(resolve_models_path("relative/models://a", "/x"), "relative/models://a");
+  EXPECT_EQ(resolve_models_path("", "/x"), "");
+}
+
 TEST(NodeParameters, UnknownNamesAreReportedNotRead) {
   const NodeParameters p = read_node_parameters(YAML::Load("shear_modulos: 3\nshear_modulus: 5000"));
   EXPECT_EQ(p.simulation.shear_modulus, 5000);

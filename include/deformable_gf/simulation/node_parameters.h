@@ -37,6 +37,10 @@ struct NodeParameters {
 /// `resolve` maps package:// URIs of URDF meshes to files.
 NodeParameters read_node_parameters(const YAML::Node& params, const PathResolver& resolve = {});
 
+/// `path` with a leading models:// replaced by `models_dir` (the package's models folder:
+/// where the default model is); any other path unchanged.
+std::string resolve_models_path(const std::string& path, const std::string& models_dir);
+
 /// The cost model files' path (SimulationConfig::load_cost_models): ~cost_model_file, or
 /// deformable_gf_cost_model in ROS's home for such files, `ros_home` ($ROS_HOME), else
 /// `home`/.ros ($HOME), else /tmp/.ros; either may be null (unset).
