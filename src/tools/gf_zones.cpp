@@ -16,7 +16,7 @@ namespace {
 const char* kUsage = R"(usage: gf_zones --mesh FILE --plane px,py,pz,nx,ny,nz [--plane ...] <fixed region> --out DIR [options]
 
 Cuts the closed surface along the planes into closed zones (the two sides of a cut share
-one triangulation of the cross-section), precomputes each zone by FEM and writes
+one triangulation of the cross-section), precomputes each zone (FEM or BEM) and writes
 DIR/zone<k>.h5 and the zone file DIR/zones.yaml.
 
 Input
@@ -36,6 +36,7 @@ Seams
                         problem (every zone needs a support of its own); held: fixed,
                         with the fixed-vertex columns (a zone may hang on a held seam)
 Material and discretisation (as gf_precompute)
+  --method fem|bem      FEM on each zone's tetrahedral mesh (default), or BEM on its surface
   --poisson NU          Poisson's ratio (default 0.4)
   --element linear|quadratic, --quality Q, --max-volume V, --precision float32|float64
 Zone file
@@ -62,7 +63,7 @@ int main(int argc, char** argv) {
     const std::vector<std::string> plane_args = cli::take_repeated(argc, argv, "--plane");
     auto args = cli::parse(argc, argv, {"--quiet", "--help", "--hold-interior"},
                            {"--mesh", "--scale", "--cap-spacing", "--fix-bottom", "--axis", "--fix-below", "--fix-box",
-                            "--fix-vertices", "--seam", "--poisson", "--element", "--quality", "--max-volume",
+                            "--fix-vertices", "--seam", "--method", "--poisson", "--element", "--quality", "--max-volume",
                             "--precision", "--frame", "--shear-modulus", "--out"});
     if (args.count("--help") || (argc == 1 && plane_args.empty())) {
       std::cout << kUsage;
@@ -80,6 +81,11 @@ int main(int argc, char** argv) {
     const double scale = args.count("--scale") ? cli::to_double("--scale", args["--scale"]) : 1.0;
     if (!(scale > 0)) throw std::invalid_argument("--scale must be positive");
     const double nu = args.count("--poisson") ? cli::to_double("--poisson", args["--poisson"]) : 0.4;
+    const std::string method = args.count("--method") ? args["--method"] : "fem";
+    if (method != "fem" && method != "bem") throw std::invalid_argument("--method must be fem or bem, got '" + method + "'");
+    if (method == "bem")
+      for (const char* o : {"--element", "--quality", "--max-volume", "--hold-interior"})
+        if (args.count(o)) throw std::invalid_argument(std::string(o) + " is for the FEM precompute (tetrahedra); --method bem has none");
     double shear = 0;
     if (args.count("--shear-modulus")) {
       shear = cli::to_double("--shear-modulus", args["--shear-modulus"]);
@@ -121,14 +127,15 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "gf_zones: %s: %d vertices cut into %zu zones, %zu %s seams\n", args["--mesh"].c_str(),
                    mesh.num_vertices(), cut.zones.size(), problems.seams.size(), seam_name.c_str());
     std::vector<FemReport> reports;
-    const std::vector<Zone> zones = precompute_zones(
-        cut, problems, kind, nu, opt,
-        [&](int z, int n) {
-          if (!quiet)
-            std::fprintf(stderr, "  zone%d (%d of %d): %d vertices, %zu fixed\n", z, z + 1, n,
-                         cut.zones[z].num_vertices(), problems.fixed[z].size());
-        },
-        nullptr, &reports);
+    const auto progress = [&](int z, int n) {
+      if (!quiet)
+        std::fprintf(stderr, "  zone%d (%d of %d, %s): %d vertices, %zu fixed\n", z, z + 1, n, method.c_str(),
+                     cut.zones[z].num_vertices(), problems.fixed[z].size());
+    };
+    BemOptions bem;
+    bem.precision = opt.precision;
+    const std::vector<Zone> zones = method == "bem" ? precompute_zones_bem(cut, problems, kind, nu, bem, progress)
+                                                    : precompute_zones(cut, problems, kind, nu, opt, progress, nullptr, &reports);
     for (size_t z = 0; z < reports.size(); ++z) {
       if (opt.hold_interior && !quiet && reports[z].held_interior_nodes > 0)
         std::fprintf(stderr, "  zone%zu: %d tet nodes held inside the region\n", z, reports[z].held_interior_nodes);

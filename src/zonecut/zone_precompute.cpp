@@ -119,6 +119,20 @@ std::vector<Zone> precompute_zones(const ZoneCut& cut, const ZoneProblems& probl
   return zones;
 }
 
+std::vector<Zone> precompute_zones_bem(const ZoneCut& cut, const ZoneProblems& problems, SeamKind kind,
+                                       double poisson_ratio, BemOptions options,
+                                       const std::function<void(int zone, int count)>& progress) {
+  options.fixed_columns = kind == SeamKind::Held;
+  const int nz = static_cast<int>(cut.zones.size());
+  std::vector<Zone> zones;
+  for (int z = 0; z < nz; ++z) {
+    if (progress) progress(z, nz);
+    zones.emplace_back(std::make_shared<const GFModel>(precompute_bem(cut.zones[z], problems.fixed[z], poisson_ratio, options)),
+                       0.0, Eigen::Isometry3d::Identity(), zone_name(z));
+  }
+  return zones;
+}
+
 void check_zone_set_output(const std::string& folder, const std::string& zone_file, int count,
                            const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;

@@ -214,12 +214,23 @@ TEST(ZoneCut, Refusals) {
 // not split at the cut). Returns the largest displacement difference relative to the
 // largest displacement, and the relative difference of the loaded end's mean
 // displacement (the bar's compliance under the load).
-std::pair<double, double> bar_difference(int cells, SeamKind kind) {
+// With `bem` both the zones (precompute_zones_bem) and the uncut surface are BEM models.
+std::pair<double, double> bar_difference(int cells, SeamKind kind, bool bem = false) {
   const CutBar& b = cut_bar(cells, kind);
-  FemOptions opt;
-  opt.precision = GFPrecision::Float64;
-  auto whole = std::make_shared<GFModel>(precompute_fem(b.cut.surface, b.support, kNu, opt));
-  MultizoneSolver solver(b.zones, b.problems.seams);
+  std::shared_ptr<GFModel> whole;
+  std::vector<Zone> zones = b.zones;
+  if (bem) {
+    BemOptions opt;
+    opt.precision = GFPrecision::Float64;
+    whole = std::make_shared<GFModel>(precompute_bem(b.cut.surface, b.support, kNu, opt));
+    zones = precompute_zones_bem(b.cut, b.problems, kind, kNu, opt);
+    for (Zone& z : zones) z.shear_modulus_pa = kG;
+  } else {
+    FemOptions opt;
+    opt.precision = GFPrecision::Float64;
+    whole = std::make_shared<GFModel>(precompute_fem(b.cut.surface, b.support, kNu, opt));
+  }
+  MultizoneSolver solver(zones, b.problems.seams);
   std::vector<int> far;  // the far end off the support
   for (int v : vertices_at_x(b.cut.zones[1], 2 * kSide))
     if (kind == SeamKind::Held || b.cut.zones[1].vertices(2, v) > 1e-12) far.push_back(v);
@@ -243,8 +254,8 @@ std::pair<double, double> bar_difference(int cells, SeamKind kind) {
   }
   err /= max_norm(u);
   const double end_err = (mean_zone - mean_whole).norm() / mean_whole.norm();
-  std::printf("%s seam, %d cells per bar side: cut zones vs uncut precompute: displacement %.3g, loaded end %.3g "
-              "(relative)\n", kind == SeamKind::Held ? "held" : "traction", cells, err, end_err);
+  std::printf("%s %s seam, %d cells per bar side: cut zones vs uncut precompute: displacement %.3g, loaded end %.3g "
+              "(relative)\n", bem ? "BEM" : "FEM", kind == SeamKind::Held ? "held" : "traction", cells, err, end_err);
   return {err, end_err};
 }
 
@@ -301,6 +312,19 @@ TEST(ZoneCut, BondedZonesMatchTheUncutPrecompute) {
     }
 }
 
+// BEM zones (precompute_zones_bem) of the same bar against one BEM precompute of the
+// uncut surface: the zones' surfaces add the cap, discretised on both sides, so the
+// difference is the BEM's own discretisation error at the interface, measured at 0.6 and
+// 1.2 % of the largest displacement (traction, held) and 0.2 and 1.1 % at the loaded end
+// on 3 cells per side; the bound is 3 %, about 2.5 times the largest.
+TEST(ZoneCut, BemZonesMatchTheUncutBemPrecompute) {
+  for (SeamKind kind : {SeamKind::Traction, SeamKind::Held}) {
+    const auto [disp, end] = bar_difference(3, kind, true);
+    EXPECT_LT(disp, 0.03);
+    EXPECT_LT(end, 0.03);
+  }
+}
+
 // gf_zones end to end: its zone file reads back to the library's zones and seams.
 TEST(ZoneCut, ToolWritesZonesThatReadBack) {
   const fs::path dir = fs::temp_directory_path() / ("dgf_gf_zones_" + std::to_string(::getpid()));
@@ -345,7 +369,18 @@ TEST(ZoneCut, ToolWritesZonesThatReadBack) {
   EXPECT_NE(miss.output.find("plane 0 does not cut the mesh"), std::string::npos) << miss.output;
   const ToolRun kind = run(common + "--plane 0.018,0,0,1,0,0 --fix-below 0,0,1,1e-9 --seam glued --out " + (dir / "b").string());
   EXPECT_NE(kind.output.find("--seam must be traction or held"), std::string::npos) << kind.output;
+  const ToolRun method = run(common + "--plane 0.018,0,0,1,0,0 --fix-below 0,0,1,1e-9 --method fdm --out " + (dir / "b").string());
+  EXPECT_NE(method.output.find("--method must be fem or bem, got 'fdm'"), std::string::npos) << method.output;
+  const ToolRun bem_tets = run(common + "--plane 0.018,0,0,1,0,0 --fix-below 0,0,1,1e-9 --method bem --max-volume 1e-8 --out " +
+                               (dir / "b").string());
+  EXPECT_NE(bem_tets.output.find("--max-volume is for the FEM precompute"), std::string::npos) << bem_tets.output;
   EXPECT_FALSE(fs::exists(dir / "b" / "zones.yaml"));
+  // BEM zones end to end: written, read back, their models made by the BEM.
+  const ToolRun bem = run(common + "--plane 0.018,0,0,1,0,0 --fix-below 0,0,1,1e-9 --method bem --out " + (dir / "bem").string());
+  ASSERT_EQ(bem.status, 0) << bem.output;
+  const ZoneFile fb = read_zone_file((dir / "bem" / "zones.yaml").string(), {1e4});
+  ASSERT_EQ(fb.zones.size(), 2u);
+  for (const Zone& z : fb.zones) EXPECT_EQ(z.model->provenance.method, "bem");
   fs::remove_all(dir);
 }
 

@@ -1,4 +1,4 @@
-// The zones of a cut precomputed by FEM (gf_zones): each zone's reference BVP holds the
+// The zones of a cut precomputed by FEM or BEM (gf_zones): each zone's reference BVP holds the
 // object's own support where it falls on the zone, and its seam vertices free (traction
 // seams, 5.1.2) or held (held seams, 5.1.3, with the fixed-vertex columns).
 #pragma once
@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "deformable_gf/multizone/zone_file.h"
+#include "deformable_gf/precompute/bem_precompute.h"
 #include "deformable_gf/precompute/fem_precompute.h"
 #include "deformable_gf/zonecut/plane_cut.h"
 
@@ -41,6 +42,12 @@ std::vector<Zone> precompute_zones(const ZoneCut& cut, const ZoneProblems& probl
                                    double poisson_ratio, FemOptions options,
                                    const std::function<void(int zone, int count)>& progress = {},
                                    std::vector<FemSetup>* setups = nullptr, std::vector<FemReport>* reports = nullptr);
+
+/// The zones' GF models by BEM (precompute_bem, which refuses a zone its support does not
+/// hold; fixed-vertex columns on for held seams), as precompute_zones.
+std::vector<Zone> precompute_zones_bem(const ZoneCut& cut, const ZoneProblems& problems, SeamKind kind,
+                                       double poisson_ratio, BemOptions options,
+                                       const std::function<void(int zone, int count)>& progress = {});
 
 /// The checks write_zone_set makes before it writes, for `count` zones named "zone<k>":
 /// callable before the precompute, so that a bad output is refused before the work.
