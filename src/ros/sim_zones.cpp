@@ -56,6 +56,7 @@ void DeformableSimNode::update_zones(const ros::Duration& timeout) {
   if (haptic_) haptic_->set_model(sim_->haptic_buffer(), params_.haptic.max_extrapolation);  // no stale forces
   surface_dirty_ = true;
   publish_topology();
+  if (contact_timer_.isValid()) solve_contact(ros::Time::now());  // the tools' forces on the new union at once (not at start)
 }
 
 void DeformableSimNode::publish_seam_wrenches(const ros::Time& stamp) {
