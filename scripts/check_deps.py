@@ -17,6 +17,7 @@ DEBIAN = {
     "roslib": ["libroslib-dev"],
     "rospy": ["python3-rospy"],
     "rosbag": ["librosbag-dev", "python3-rosbag"],
+    "robot_state_publisher": ["ros-robot-state-publisher"],
     "rostest": ["librostest-dev", "python3-rostest"],
     "message_generation": ["ros-message-generation"],
     "message_runtime": ["ros-message-runtime"],

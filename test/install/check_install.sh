@@ -60,3 +60,22 @@ kill -INT "${node_pid}" 2>/dev/null || true
 wait "${node_pid}" 2>/dev/null || true
 grep -q "deformable_sim: model ${model} " "${tmp}/node.log" || { echo "the installed node did not load the installed model:"; cat "${tmp}/node.log"; exit 1; }
 echo "installed node: $(grep -o 'deformable_sim: model [^,]*' "${tmp}/node.log")"
+
+# The finger example's zones are installed beside the default model and found as
+# models://finger/zones.yaml (its link frames are absent here: the node says so and runs).
+zones="${prefix}/share/deformable_gf/models/finger/zones.yaml"
+[ -f "${zones}" ] && [ -f "${prefix}/share/deformable_gf/models/finger/zone1.h5" ] || { echo "the finger's zones are not installed"; exit 1; }
+for f in launch/finger_demo.launch urdf/elastic_finger.urdf config/tools_finger.yaml data/finger_close.bag; do
+  [ -f "${prefix}/share/deformable_gf/${f}" ] || { echo "not installed: ${f}"; exit 1; }
+done
+timeout 60 "${node}" __name:=installed_zones _zones:=models://finger/zones.yaml _tf_timeout:=0.1 > "${tmp}/zones.log" 2>&1 &
+node_pid=$!
+for _ in $(seq 1 300); do
+  grep -q "deformable_sim: model" "${tmp}/zones.log" && break
+  sleep 0.1
+done
+kill -INT "${node_pid}" 2>/dev/null || true
+wait "${node_pid}" 2>/dev/null || true
+grep -q "deformable_sim: model ${zones} " "${tmp}/zones.log" || { echo "the installed node did not read the installed zones:"; cat "${tmp}/zones.log"; exit 1; }
+grep -q "no transform from zone frame 'phalanx'" "${tmp}/zones.log" || { echo "the zones' frame was not looked up:"; cat "${tmp}/zones.log"; exit 1; }
+echo "installed zones: $(grep -o 'deformable_sim: model [^,]*' "${tmp}/zones.log")"
