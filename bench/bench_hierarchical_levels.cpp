@@ -1,6 +1,8 @@
 // Hierarchical levels as a second axis (thesis 3.5-3.6, 6.1.3):
 //  1. precompute time of the direct hierarchical GFs of a coarse level (3.83) against the
-//     full point-GF precompute of the same nodule, side by side;
+//     full point-GF precompute of the same nodule, side by side, each by both FEM column
+//     methods (FemOptions::column_method; the ratios are between rows of one method), and
+//     which method the default (auto) picks for each;
 //  2. for one smooth press, the deformation error of coarser constraint levels against
 //     the finest (point constraints) and the time of a capacitance set-up + solve there.
 // Usage: bench_hierarchical_levels [--levels L] [--coarse C] [--no-full] [--quick] [--csv FILE]
@@ -11,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "deformable_gf/mesh/default_models.h"
@@ -32,10 +35,37 @@ Stat stat(std::vector<double> v) {
   auto q = [&](double f) { return v[static_cast<size_t>(f * (v.size() - 1))]; };
   return {q(0.5), q(0.25), q(0.75)};
 }
+double median(const std::vector<double>& v) { return stat(v).median; }
+
+// One precompute configuration of part 1 and its times over the repetitions.
+struct Variant {
+  Variant(std::string n, FemColumnMethod m, FemOptions o) : name(std::move(n)), method(m), options(std::move(o)) {}
+  std::string name;
+  FemColumnMethod method;
+  FemOptions options;
+  std::vector<double> total, factor, columns;
+  FemReport report;  // of the last run
+  GFModel model;     // of the last run
+};
+
+void run_variant(const TriangleMesh& mesh, const std::vector<int>& fixed, Variant& v) {
+  v.options.column_method = v.method;
+  v.report = FemReport{};
+  const auto t0 = Clock::now();
+  v.model = precompute_fem(mesh, fixed, 0.4, v.options, &v.report);
+  v.total.push_back(since(t0));
+  v.factor.push_back(v.report.factor_seconds);
+  v.columns.push_back(v.report.solve_seconds);
+}
+
+// " (auto's reason)" when auto chose the column solves, else empty
+std::string note(const Variant& v) {
+  return v.report.column_note.empty() ? "" : " (" + v.report.column_note + ")";
+}
 }  // namespace
 
 int main(int argc, char** argv) {
-  int L = 3, coarse = 1, reps = 21;
+  int L = 3, coarse = 1, reps = 21, pre_reps = 5;
   bool full = true;
   std::string csv_path;
   for (int i = 1; i < argc; ++i) {
@@ -43,6 +73,7 @@ int main(int argc, char** argv) {
       L = 2;
       coarse = 1;
       reps = 5;
+      pre_reps = 2;
     } else if (!std::strcmp(argv[i], "--levels") && i + 1 < argc) {
       L = std::stoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--coarse") && i + 1 < argc) {
@@ -66,32 +97,63 @@ int main(int argc, char** argv) {
   std::printf("nodule L = %d: %d vertices (%zu fixed); level %d has %d vertices\n", L, h.mesh.num_vertices(),
               fixed.size(), coarse, h.level_vertex_count[coarse]);
 
-  // 1. precompute: direct hierarchical columns vs every point GF column (same run)
+  // 1. precompute: direct hierarchical columns vs every point GF column, each by both FEM
+  // column methods (their costs differ: the Schur method's dense inverse is the same for
+  // any number of columns), alternating, so that every ratio is between rows of one method
   FemOptions opt;
   opt.precision = GFPrecision::Float64;
   FemOptions hopt = opt;
   hopt.hierarchy = basis;
   hopt.hierarchical_level = coarse;
-  FemReport hr;
-  auto t0 = Clock::now();
-  const GFModel direct = precompute_fem(h.mesh, fixed, 0.4, hopt, &hr);
-  const double t_direct = since(t0);
-  std::printf("\nprecompute (FEM, %d tet nodes):\n", hr.tet_nodes);
-  std::printf("  %-28s %8s %10s %10s %10s\n", "", "columns", "total [s]", "factor [s]", "solves [s]");
-  std::printf("  %-28s %8d %10.2f %10.2f %10.2f\n", ("hierarchical level " + std::to_string(coarse)).c_str(),
-              hr.gf_columns, t_direct, hr.factor_seconds, hr.solve_seconds);
+  const std::string hname = "hierarchical level " + std::to_string(coarse);
+  std::vector<Variant> variants;
+  for (FemColumnMethod m : {FemColumnMethod::Solves, FemColumnMethod::Schur}) {
+    variants.emplace_back(hname, m, hopt);
+    if (full) variants.emplace_back("point GFs (every column)", m, opt);
+  }
+  for (int r = 0; r < pre_reps; ++r)
+    for (Variant& v : variants) run_variant(h.mesh, fixed, v);
+  const FemReport& any = variants[0].report;
+  std::printf("\nprecompute (FEM, %d tet nodes), medians over %d runs of each, alternating; "
+              "columns: all after the factorisation (the GF columns and the body-force solve; Schur: with its "
+              "dense inverse):\n",
+              any.tet_nodes, pre_reps);
+  std::printf("  %-28s %-7s %8s %10s %10s %12s\n", "", "method", "columns", "total [s]", "factor [s]", "columns [s]");
+  for (const Variant& v : variants)
+    std::printf("  %-28s %-7s %8d %10.2f %10.2f %12.2f\n", v.name.c_str(), v.report.column_method.c_str(),
+                v.report.gf_columns, median(v.total), median(v.factor), median(v.columns));
   if (!full) return 0;
-  FemReport fr;
-  t0 = Clock::now();
-  auto fine = std::make_shared<const GFModel>(precompute_fem(h.mesh, fixed, 0.4, opt, &fr));
-  const double t_full = since(t0);
-  std::printf("  %-28s %8d %10.2f %10.2f %10.2f\n", "point GFs (every column)", fr.gf_columns, t_full,
-              fr.factor_seconds, fr.solve_seconds);
-  std::printf("  ratio full / hierarchical: %.2f in total, %.2f in the column solves\n", t_full / t_direct,
-              fr.solve_seconds / std::max(1e-9, hr.solve_seconds));
-  const GFModel refined = level_model(*fine, *basis, coarse);
-  const double diff = (direct.xi_pp.to_double() - refined.xi_pp.to_double()).norm() / refined.xi_pp.to_double().norm();
-  std::printf("  direct (3.83) vs refinement relation (3.79): relative difference %.2e\n", diff);
+  // variants: [hierarchical solves, point solves, hierarchical schur, point schur]
+  for (size_t m = 0; m < variants.size(); m += 2) {
+    const Variant &hv = variants[m], &pv = variants[m + 1];
+    std::printf("  ratio point / hierarchical, both by %s: %.2f in total, %.2f in the columns\n",
+                hv.report.column_method.c_str(), median(pv.total) / median(hv.total),
+                median(pv.columns) / std::max(1e-9, median(hv.columns)));
+  }
+  // what the default (--fem-columns auto) picks for each, and the ratio of those rows
+  Variant ah(hname, FemColumnMethod::Auto, hopt), ap("point GFs", FemColumnMethod::Auto, opt);
+  run_variant(h.mesh, fixed, ah);
+  run_variant(h.mesh, fixed, ap);
+  const auto row_of = [&](const Variant& a, size_t first) -> const Variant& {
+    return variants[first + (a.report.column_method == "schur" ? 2 : 0)];
+  };
+  const Variant &dh = row_of(ah, 0), &dp = row_of(ap, 1);
+  std::printf("  default (auto): %s by %s%s, point GFs by %s%s; their ratio point / hierarchical: %.2f in total%s\n",
+              hname.c_str(), ah.report.column_method.c_str(), note(ah).c_str(), ap.report.column_method.c_str(),
+              note(ap).c_str(), median(dp.total) / median(dh.total),
+              dh.method == dp.method ? "" : " (it compares two column methods too)");
+  for (size_t m = 0; m < variants.size(); m += 2) {
+    const GFModel refined = level_model(variants[m + 1].model, *basis, coarse);
+    const double diff = (variants[m].model.xi_pp.to_double() - refined.xi_pp.to_double()).norm() /
+                        refined.xi_pp.to_double().norm();
+    std::printf("  direct (3.83) vs refinement relation (3.79), both by %s: relative difference %.2e\n",
+                variants[m].report.column_method.c_str(), diff);
+    if (!(diff < 1e-10)) {  // the two are the same columns up to rounding
+      std::fprintf(stderr, "bench_hierarchical_levels: direct and refined hierarchical GFs differ by %.2e\n", diff);
+      return 1;
+    }
+  }
+  auto fine = std::make_shared<const GFModel>(dp.model);
 
   // 2. one smooth press on the top: u_z = -d (1 - r^2 / R^2) on the free vertices within R
   const double Lm = fine->length_scale_m, R = 0.35, d = 1e-3;
@@ -132,7 +194,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k < reps; ++k) {
       hs.solver(l).set_constraints({});
       hs.solver(l).set_inverse_cache(0);
-      t0 = Clock::now();
+      const auto t0 = Clock::now();
       out = hs.solve(S, u);
       t.push_back(1e3 * since(t0));
     }

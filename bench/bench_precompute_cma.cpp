@@ -1,7 +1,9 @@
 // Benchmark: FEM precompute time and peak memory, and CMA time (factor, force, full
 // deformation) for s = 1, 10, 100 constrained vertices, each against the error and
 // run time of a fresh direct FEM solve of the same contact problem (the baseline the
-// GFs replace). All numbers are measured in this run; times are medians [p25, p75].
+// GFs replace). All numbers are measured in this run; times are medians [p25, p75]. The
+// precompute uses the default options: its column method is what `auto` picks, named per
+// row (bench_fem_columns compares the two methods).
 //
 // usage: bench_precompute_cma [--quick]   (--quick: nodule and a 642-vertex sphere only)
 #include <sys/resource.h>
@@ -67,6 +69,7 @@ Stats time_it(int reps, const std::function<void()>& f, const std::function<void
 bool precompute_in_child(const Case& c, const std::string& path, std::string& line) {
   int fd[2];
   if (pipe(fd) != 0) return false;
+  std::fflush(stdout);  // else the child inherits the buffered table header and may print it again
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
@@ -78,9 +81,9 @@ bool precompute_in_child(const Case& c, const std::string& path, std::string& li
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     char b[512];
-    const int n = std::snprintf(b, sizeof b, "| %s | %d | %zu | %d / %d | %.2f | %.2f | %.2f | %.0f |",
+    const int n = std::snprintf(b, sizeof b, "| %s | %d | %zu | %d / %d | %s | %.2f | %.2f | %.2f | %.0f |",
                                 c.name.c_str(), m.num_vertices(), m.free.size(), rep.tet_nodes, rep.tets,
-                                rep.factor_seconds, rep.solve_seconds, total, ru.ru_maxrss / 1024.0);
+                                rep.column_method.c_str(), rep.factor_seconds, rep.solve_seconds, total, ru.ru_maxrss / 1024.0);
     if (write(fd[1], b, n) != n) _exit(1);
     _exit(0);
   }
@@ -128,8 +131,12 @@ int main(int argc, char** argv) {
   }
 
   std::printf("## FEM precompute (float32 GFs; TetGen + CHOLMOD; peak RSS of a child process per model)\n\n");
-  std::printf("| model | vertices | free | tet nodes / tets | factor [s] | GF solves [s] | total [s] | peak memory [MiB] |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::printf("Column method: the one the default (`--fem-columns auto`) picked for the model; GF columns: all "
+              "after the factorisation (the columns and the body-force solve; schur: with the dense inverse of the "
+              "surface block).\n\n");
+  std::printf("| model | vertices | free | tet nodes / tets | column method | factor [s] | GF columns [s] | total [s] | "
+              "peak memory [MiB] |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   std::vector<std::string> paths;
   for (size_t i = 0; i < cases.size(); ++i) {
     const std::string path = "/tmp/dgf_bench_model_" + std::to_string(i) + ".h5";

@@ -1,7 +1,9 @@
 // Benchmark: FEM and BEM precompute side by side (a Table 7.7-like table): vertices,
 // tetrahedra (FEM), total precompute time, the share of it spent factorising (CHOLMOD
 // LLT for FEM, LAPACK LU for BEM), the BEM/FEM time ratio, and peak memory. Each run is a
-// child process, so its peak RSS is its own. All GF columns of every free vertex.
+// child process, so its peak RSS is its own. All GF columns of every free vertex. FEM runs
+// with the default options, so its column method is what `auto` picks (named per row;
+// bench_fem_columns compares the two methods).
 //
 // usage: bench_precompute_methods [--quick]   (--quick: nodule levels 1-3 and a 642-vertex sphere)
 #include <sys/resource.h>
@@ -29,6 +31,7 @@ namespace {
 struct Run {
   bool ok = false;
   int tets = 0;
+  char method[8] = {};  // FemReport::column_method (FEM)
   double total = 0, factor = 0, peak_mib = 0;
 };
 
@@ -49,9 +52,11 @@ int main(int argc, char** argv) {
   for (int l = 3; l <= (quick ? 3 : 4); ++l)
     cases.push_back({"icosphere L" + std::to_string(l), loop_subdivide(ico, l).mesh});
   const double nu = 0.4;
-  std::printf("| model | vertices | free | FEM tets | FEM time [s] | FEM factor share | FEM peak [MiB] | "
+  std::printf("FEM columns: the column method the default (`--fem-columns auto`) picked for the model; with "
+              "schur the dense inverse of the surface block counts as columns, not as factorisation.\n\n");
+  std::printf("| model | vertices | free | FEM tets | FEM columns | FEM time [s] | FEM factor share | FEM peak [MiB] | "
               "BEM time [s] | BEM factor share | BEM peak [MiB] | BEM/FEM time |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     const std::vector<int> fixed = select_bottom_fraction(c.mesh, 2, 0.15);
     const Run fem = bench::in_child<Run>([&](Run& r) {
@@ -61,6 +66,7 @@ int main(int argc, char** argv) {
       r.total = since(t0);
       r.factor = rep.factor_seconds;
       r.tets = rep.tets;
+      std::snprintf(r.method, sizeof r.method, "%s", rep.column_method.c_str());
     });
     const Run bem = bench::in_child<Run>([&](Run& r) {
       BemReport rep;
@@ -73,8 +79,8 @@ int main(int argc, char** argv) {
       std::printf("| %s | failed |\n", c.name.c_str());
       continue;
     }
-    std::printf("| %s | %d | %zu | %d | %.2f | %.0f%% | %.0f | %.2f | %.0f%% | %.0f | %.2f |\n", c.name.c_str(),
-                c.mesh.num_vertices(), c.mesh.num_vertices() - fixed.size(), fem.tets, fem.total,
+    std::printf("| %s | %d | %zu | %d | %s | %.2f | %.0f%% | %.0f | %.2f | %.0f%% | %.0f | %.2f |\n", c.name.c_str(),
+                c.mesh.num_vertices(), c.mesh.num_vertices() - fixed.size(), fem.tets, fem.method, fem.total,
                 100 * fem.factor / fem.total, fem.peak_mib, bem.total, 100 * bem.factor / bem.total, bem.peak_mib,
                 bem.total / fem.total);
     std::fflush(stdout);

@@ -1,7 +1,8 @@
 // Scaling (benchmark suite): how each cost grows with the number of vertices n and of
 // constrained vertices s; scripts/bench_report.py draws them log-log with fitted slopes.
-//  - precompute time and peak memory vs n, FEM and BEM (small sizes; a child per run),
-//    and the model file size vs n (save_model of the FEM model, float32);
+//  - precompute time and peak memory vs n, FEM (by each column method: solves, schur) and
+//    BEM (small sizes; a child per run), and the model file size vs n (save_model of the
+//    FEM model, float32);
 //  - dense GF summation (the full deformation, eq. 2.15, O(n s)) vs n and s;
 //  - capacitance factorisation (fresh inversion of C, O(s^3)) and a single-vertex
 //    update (bordering, thesis 2.3, O(s^2)) vs s;
@@ -51,6 +52,7 @@ namespace {
 struct Run {
   bool ok;
   double seconds, peak_mib, file_mib;
+  int schur_dofs;  // FemReport::schur_dofs (the kept DOFs; schur runs)
 };
 
 struct Case {
@@ -71,32 +73,47 @@ void precompute(const Args& args, Csv& csv) {
   std::vector<Case> cases;
   for (int l = 1; l <= (args.quick ? 2 : 4); ++l) cases.push_back({"nodule L" + std::to_string(l), nodule(l).mesh});
   for (int l = 1; l <= (args.quick ? 1 : 3); ++l) cases.push_back({"icosphere L" + std::to_string(l), icosphere(l)});
-  std::printf("| model | n | FEM [s] | FEM peak [MiB] | model file [MiB] | BEM [s] | BEM peak [MiB] |\n"
-              "|---|---|---|---|---|---|---|\n");
+  std::printf("FEM by both column methods (FemOptions::column_method; \"auto picks\": the one the default, "
+              "`--fem-columns auto`, resolves to for the model), all columns; BEM; peaks of a child process per "
+              "run.\n\n"
+              "| model | n | FEM solves [s] | FEM solves peak [MiB] | FEM schur [s] | FEM schur peak [MiB] | auto picks | "
+              "model file [MiB] | BEM [s] | BEM peak [MiB] |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n");
   const std::string file = (args.out.empty() ? std::string("/tmp") : args.out) + "/scaling_model_" + std::to_string(getpid()) + ".h5";
   for (const Case& c : cases) {
     const std::vector<int> fixed = select_bottom_fraction(c.mesh, 2, 0.15);
-    const Run fem = in_child<Run>([&](Run& r) {
-      const auto t0 = Clock::now();
-      const GFModel m = precompute_fem(c.mesh, fixed, 0.4, FemOptions{});
-      r.seconds = seconds_since(t0);
-      save_model(m, file);
-      struct stat st{};
-      stat(file.c_str(), &st);
-      r.file_mib = st.st_size / (1024.0 * 1024.0);
-    });
+    std::vector<Run> fem;
+    for (FemColumnMethod method : {FemColumnMethod::Solves, FemColumnMethod::Schur})
+      fem.push_back(in_child<Run>([&](Run& r) {
+        FemOptions opt;
+        opt.column_method = method;
+        FemReport rep;
+        const auto t0 = Clock::now();
+        const GFModel m = precompute_fem(c.mesh, fixed, 0.4, opt, &rep);
+        r.seconds = seconds_since(t0);
+        r.schur_dofs = rep.schur_dofs;
+        save_model(m, file);
+        struct stat st{};
+        stat(file.c_str(), &st);
+        r.file_mib = st.st_size / (1024.0 * 1024.0);
+      }));
     const Run bem = in_child<Run>([&](Run& r) {
       const auto t0 = Clock::now();
       precompute_bem(c.mesh, fixed, 0.4, BemOptions{});
       r.seconds = seconds_since(t0);
     });
     std::remove(file.c_str());
-    if (!fem.ok || !bem.ok) throw std::runtime_error("precompute of " + c.name + " failed");
+    if (!fem[0].ok || !fem[1].ok || !bem.ok) throw std::runtime_error("precompute of " + c.name + " failed");
     const int n = c.mesh.num_vertices();
-    csv.row({c.name, num(n), "fem", num(fem.seconds), num(fem.peak_mib), num(fem.file_mib)});
+    const long long columns = 3LL * (n - static_cast<long long>(fixed.size()));
+    const char* pick = fem_column_method_name(
+        choose_column_method(FemColumnMethod::Auto, 0, fem[1].schur_dofs, columns, false, nullptr));
+    csv.row({c.name, num(n), "fem solves", num(fem[0].seconds), num(fem[0].peak_mib), num(fem[0].file_mib)});
+    csv.row({c.name, num(n), "fem schur", num(fem[1].seconds), num(fem[1].peak_mib), num(fem[1].file_mib)});
     csv.row({c.name, num(n), "bem", num(bem.seconds), num(bem.peak_mib), ""});
-    std::printf("| %s | %d | %.3f | %.0f | %.2f | %.3f | %.0f |\n", c.name.c_str(), n, fem.seconds, fem.peak_mib,
-                fem.file_mib, bem.seconds, bem.peak_mib);
+    std::printf("| %s | %d | %.3f | %.0f | %.3f | %.0f | %s | %.2f | %.3f | %.0f |\n", c.name.c_str(), n,
+                fem[0].seconds, fem[0].peak_mib, fem[1].seconds, fem[1].peak_mib, pick, fem[1].file_mib, bem.seconds,
+                bem.peak_mib);
     std::fflush(stdout);
   }
 }

@@ -104,7 +104,8 @@ def slope(x, y, last=None):
 
 # Slopes the algorithms predict (thesis 2.2-2.3; precompute: n^3 dense BEM LU and one
 # solve per column; FEM: sparse solves, between n^1.5 and n^2), for the results table.
-EXPECTED = {"precompute time": "BEM 2-3, FEM 1.5-2", "peak memory": "2 (dense GFs)",
+EXPECTED = {"Schur precompute time": "up to 3 (the sparse factor, then the dense O(k^3) inverse of the k ~ 3n kept DOFs)",
+            "precompute time": "BEM 2-3, FEM 1.5-2", "peak memory": "2 (dense GFs)",
             "model file size": "2", "dense summation": "1", "fresh factorisation": "3",
             "single-vertex update": "2", "inverse FWT's share": "below 1 (the O(n) inverse FWT does not grow with nnz)",
             "fast summation, all": "1 (thesis Fig. 7.11: time ~ nnz)",
@@ -209,14 +210,18 @@ def plot_scaling(raw, out):
     pre = read_csv(raw, "scaling_precompute")
     if pre:
         fig, axes = plt.subplots(1, 3, figsize=(15, 4))
-        for method in ("fem", "bem"):
+        # FEM by each column method ("fem solves", "fem schur"), BEM
+        for method in ("fem solves", "fem schur", "bem"):
             rows = sorted([r for r in pre if r["method"] == method], key=lambda r: fl(r["n"]))
+            if not rows:
+                continue
             n = [fl(r["n"]) for r in rows]
+            name = method.upper().replace("SOLVES", "solves").replace("SCHUR", "Schur")
             for ax, key, what in ((axes[0], "seconds", "precompute time"), (axes[1], "peak_mib", "peak memory")):
                 y = [fl(r[key]) for r in rows]
-                k = slope_row(lines, "%s %s" % (method.upper(), what), "n", n, y)
-                ax.loglog(n, y, marker="o", label="%s (slope %.2f)" % (method.upper(), k))
-            if method == "fem":
+                k = slope_row(lines, "%s %s" % (name, what), "n", n, y)
+                ax.loglog(n, y, marker="o", label="%s (slope %.2f)" % (name, k))
+            if method == "fem schur":  # the same file by either method
                 y = [fl(r["file_mib"]) for r in rows]
                 k = slope_row(lines, "model file size", "n", n, y)
                 axes[2].loglog(n, y, marker="o", label="float32 model file (slope %.2f)" % k)
@@ -665,10 +670,10 @@ def results(raw, runs, logs, mode):
             if r[0] in nv and first_number(r[1]) == 1:
                 cma_sim.setdefault(nv[r[0]], []).append(first_number(r[col(hc, "full deformation")]) / 1e3)
     if rows:
-        iv, ib, ifm = col(h, "vertices"), col(h, "BEM time"), col(h, "FEM time")
+        iv, ib, ifm, imc = col(h, "vertices"), col(h, "BEM time"), col(h, "FEM time"), col(h, "FEM columns")
         L += ["", "Table 7.7 (BEM precompute of every free vertex's GFs; \"Sim\": the point-contact deformation "
               "response, here the full deformation sum for s = 1 from bench_scaling, else bench_precompute_cma):", "",
-              "| thesis model | n | thesis precompute | ours: BEM [s] | ratio | ours: FEM [s] | thesis Sim [ms] | "
+              "| thesis model | n | thesis precompute | ours: BEM [s] | ratio | ours: FEM [s] (column method) | thesis Sim [ms] | "
               "ours [ms] | ratio |", "|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             n = int(first_number(r[iv]))
@@ -677,8 +682,9 @@ def results(raw, runs, logs, mode):
             tp, tsim, name = THESIS_77[n]
             bem, fem = first_number(r[ib]), first_number(r[ifm])
             sim = [fl(x["median_us"]) / 1e3 for x in summ if int(x["n"]) == n and x["s"] == "1"] + cma_sim.get(n, [])
-            L.append("| %s | %d | %s s | %s | %s | %s | %s | %s | %s |" % (
-                name, n, g(tp), g(bem), g(tp / bem), g(fem), g(tsim), g(sim[0]) if sim else "n/a",
+            how = " (%s)" % r[imc].strip() if imc is not None else ""
+            L.append("| %s | %d | %s s | %s | %s | %s%s | %s | %s | %s |" % (
+                name, n, g(tp), g(bem), g(tp / bem), g(fem), how, g(tsim), g(sim[0]) if sim else "n/a",
                 g(tsim / sim[0]) if sim else "n/a"))
     else:
         L += ["", "Table 7.7: bench_precompute_methods not run in this mode."]
