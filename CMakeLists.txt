@@ -115,6 +115,7 @@ add_library(deformable_gf_precompute
   src/precompute/child_process.cpp
   src/precompute/bem_integrals.cpp
   src/precompute/bem_precompute.cpp
+  src/precompute/thin_parts.cpp
 )
 target_include_directories(deformable_gf_precompute PUBLIC ${CHOLMOD_INCLUDE_DIR}
   PRIVATE ${TETGEN_INCLUDE_DIR})

@@ -42,7 +42,11 @@ const double kTriA2 = 0.7974269853530873, kTriB2 = 0.1012865073234563, kTriW2 = 
 constexpr double kThreePoint = 30;  // degree 2 at and beyond
 constexpr double kSevenPoint = 4;   // degree 5 at and beyond, the Gauss product below
 constexpr double kSubdivide = 1.5;  // split below
-constexpr int kMaxDepth = 10;
+// Depth bound only: the split stops by itself once sub-triangles are smaller than about
+// d / 1.5 (d = distance from x to the element), i.e. at depth log2(1.5 h / d). 30 levels
+// reach d / h ~ 1e-9; a fixed bound of 10 levels (h / 1024) stopped too early below
+// d / h ~ 1.5e-3, leaving errors of up to tens of percent in H at d / h = 1e-4.
+constexpr int kMaxDepth = 30;
 constexpr int kProductOrder = 6;    // points per direction of the product rule
 
 struct Accumulator {
@@ -86,9 +90,14 @@ void gauss_product(Accumulator& acc, const Eigen::Matrix3d& Q, const Eigen::Vect
 //   6x6 product     1.6e-8  5.1e-10 3.2e-13
 // so the 3-point rule (error falling only like rho^-2) is kept for rho >= 30, the 7-point
 // for 4 <= rho < 30, the product rule for 1.5 <= rho < 4, and below 1.5 the triangle is
-// split into four, down to kMaxDepth levels (1/1024 of the element): the nearly singular
-// integrals of close, non-adjacent elements (the two faces of a thin part), whose peak
-// of width d at distance d from x needs sub-triangles of that size.
+// split into four (midpoints), recursively: the nearly singular integrals of close,
+// non-adjacent elements (the two faces of a thin part), whose peak of width d at
+// distance d from x needs sub-triangles of that size, so the split goes about
+// log2(1.5 h / d) levels deep, and only the sub-triangles near x split (a bounded number
+// per level). The centroid distance is a safe stand-in for the distance from x to the
+// sub-triangle: every point of a triangle lies within 2/3 of its diameter of its
+// centroid, so rho >= 1.5 keeps x at least 0.83 diameters from every point of it, also
+// for x near an edge or corner of a large element whose centroid is far.
 void regular(Accumulator& acc, const Eigen::Matrix3d& Q, const Eigen::Vector3d& b0,
              const Eigen::Vector3d& b1, const Eigen::Vector3d& b2, double parent_area, int depth) {
   const Eigen::Vector3d p0 = Q * b0, p1 = Q * b1, p2 = Q * b2;

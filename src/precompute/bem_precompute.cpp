@@ -180,6 +180,7 @@ GFModel precompute_bem(const TriangleMesh& surface_m, const std::vector<int>& fi
   check_support_holds(surface_m, fixed);
   BemReport local_report;
   BemReport& rep = report ? *report : local_report;
+  rep.thin_parts = under_resolved_thin_parts(surface_m);
   double L = 1;
   const TriangleMesh unit = unit_surface(surface_m, &L);
   GFModel model = model_skeleton(unit, L, nu, fixed);

@@ -331,6 +331,12 @@ int main(int argc, char** argv) {
       bopt.hierarchical_level = opt.hierarchical_level;
       BemReport rep;
       model = precompute_bem(mesh, fixed, nu, bopt, &rep);
+      if (rep.thin_parts.vertices > 0)
+        std::fprintf(stderr,
+                     "gf_precompute: warning: %d vertices are closer to the opposite side of a thin part than "
+                     "their element size (vertex %d: %.2g of it); BEM is close to degenerate there and its "
+                     "columns need not balance: use --method fem or a surface finer than the thickness\n",
+                     rep.thin_parts.vertices, rep.thin_parts.worst_vertex, rep.thin_parts.worst_ratio);
       std::snprintf(timing, sizeof(timing), "%d boundary elements; assemble %.2fs, LU %.2fs, %d solves %.2fs",
                     model.mesh.num_faces(), rep.assemble_seconds, rep.factor_seconds, rep.gf_columns,
                     rep.solve_seconds);

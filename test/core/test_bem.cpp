@@ -221,14 +221,15 @@ double relative_error(const bem::ElementIntegrals& a, const bem::ElementIntegral
 
 // Close, non-adjacent elements (the two faces of a thin part, a point near the middle or
 // an edge of a triangle): the element integrals against the independent reference, at
-// distances from 2 element sizes down to a thousandth of one.
+// distances from 2 element sizes down to a millionth of one (a subdivision stopped at a
+// fixed depth of 10 levels is off by up to tens of percent in h from 1e-4 down).
 TEST(BemKernel, NearlySingularIntegralsOfCloseElementsAreAccurate) {
   const Eigen::Vector3d q[3] = {{0, 0, 0}, {1, 0, 0}, {0.3, 0.9, 0}};
   const double nu = 0.3;
   double worst = 0;
   for (const Eigen::Vector3d foot : {Eigen::Vector3d(0.43, 0.3, 0), Eigen::Vector3d(0.5, 0.02, 0),
                                      Eigen::Vector3d(0.2, 0.1, 0), Eigen::Vector3d(1.3, 0.4, 0)})
-    for (double height : {2.0, 0.5, 0.1, 0.02, 0.004, 0.001}) {
+    for (double height : {2.0, 0.5, 0.1, 0.02, 0.004, 0.001, 1e-4, 1e-5, 1e-6}) {
       const Eigen::Vector3d x = foot + Eigen::Vector3d(0, 0, height);
       const bem::ElementIntegrals ref = reference_integrals(x, q, nu);
       const bem::ElementIntegrals got = bem::integrate_element(x, q[0], q[1], q[2], -1, nu);
@@ -239,4 +240,52 @@ TEST(BemKernel, NearlySingularIntegralsOfCloseElementsAreAccurate) {
       }
     }
   RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+// trace p*(x, y) = -3 / (4 pi) dr/dn / r^2 for any nu (eq. A.8: the skew term is
+// traceless), so trace of int_e p* dGamma = -3 / (4 pi) times the solid angle of the
+// triangle seen from x: a closed form (Van Oosterom and Strackee) independent of any
+// quadrature, checked from a tenth of an element size down to 1e-6 of one, above the
+// middle, near an edge, near a corner, and outside the triangle.
+TEST(BemKernel, TractionTraceOfCloseElementsIsTheSolidAngle) {
+  const Eigen::Vector3d q[3] = {{0, 0, 0}, {1, 0, 0}, {0.3, 0.9, 0}};
+  for (const Eigen::Vector3d foot : {Eigen::Vector3d(0.43, 0.3, 0), Eigen::Vector3d(0.5, 0.005, 0),
+                                     Eigen::Vector3d(0.99, 0.004, 0), Eigen::Vector3d(0.5, -0.01, 0)})
+    for (double height : {0.1, 1e-3, 1e-4, 1e-5, 1e-6})
+      for (double nu : {0.0, 0.4}) {
+        const Eigen::Vector3d x = foot + Eigen::Vector3d(0, 0, height);
+        const Eigen::Vector3d A = q[0] - x, B = q[1] - x, C = q[2] - x;
+        const double a = A.norm(), b = B.norm(), c = C.norm();
+        const double omega = 2 * std::atan2(A.dot(B.cross(C)), a * b * c + A.dot(B) * c + A.dot(C) * b + B.dot(C) * a);
+        const bem::ElementIntegrals got = bem::integrate_element(x, q[0], q[1], q[2], -1, nu);
+        const double trace = (got.h[0] + got.h[1] + got.h[2]).trace();
+        EXPECT_NEAR(trace, -3 / (4 * M_PI) * omega, 1e-7 * std::max(1.0, std::abs(omega)))
+            << "foot " << foot.transpose() << " height " << height << " nu " << nu;
+      }
+}
+
+// The thin-part check on a slab 1 x 0.25 x 0.05: with 10 x 3 x 1 cells every vertex has
+// the opposite face 0.05 away (straight across the thickness) and edges longer than
+// that, so all are reported; a top-face vertex inside has the ratio 0.05 / mean of its
+// six edges (0.1, 0.1, 1/12, 1/12 and two diagonals). With 40 x 10 x 2 cells (edges no
+// longer than half the thickness, diagonals 0.035) and on the nodule none is.
+TEST(BemThinParts, SlabThinnerThanItsElementsIsReportedFinerSlabAndNoduleAreNot) {
+  const TriangleMesh coarse = box_surface({1, 0.25, 0.05}, {10, 3, 1});
+  const ThinPartCheck c = under_resolved_thin_parts(coarse);
+  EXPECT_EQ(c.vertices, coarse.num_vertices());
+  const double diagonal = std::hypot(0.1, 0.25 / 3);
+  EXPECT_NEAR(c.worst_ratio, 0.05 / ((2 * 0.1 + 2 * 0.25 / 3 + 2 * diagonal) / 6), 1e-9);
+  ASSERT_GE(c.worst_vertex, 0);
+  EXPECT_NEAR(coarse.vertices(2, c.worst_vertex), 0.05 * (coarse.vertices(2, c.worst_vertex) > 0.025), 1e-12);
+  // precompute_bem reports the same
+  std::vector<int> end;
+  for (int v = 0; v < coarse.num_vertices(); ++v)
+    if (coarse.vertices(0, v) < 1e-9) end.push_back(v);
+  BemReport rep;
+  precompute_bem(coarse, end, 0.3, {}, &rep);
+  EXPECT_EQ(rep.thin_parts.vertices, c.vertices);
+  EXPECT_EQ(under_resolved_thin_parts(box_surface({1, 0.25, 0.05}, {40, 10, 2})).vertices, 0);
+  const ThinPartCheck round = under_resolved_thin_parts(nodule(3).mesh);
+  EXPECT_EQ(round.vertices, 0);
+  EXPECT_EQ(round.worst_vertex, -1);
 }

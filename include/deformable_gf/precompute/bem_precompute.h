@@ -31,6 +31,7 @@
 #include "deformable_gf/model/gf_model.h"
 #include "deformable_gf/multires/hierarchical_basis.h"
 #include "deformable_gf/precompute/column_plan.h"
+#include "deformable_gf/precompute/thin_parts.h"
 
 namespace deformable_gf {
 
@@ -58,6 +59,9 @@ struct BemReport {
   /// error shows here.
   std::vector<double> force_imbalance;
   std::vector<int> force_imbalance_vertex;
+  /// Vertices closer to the opposite side of a thin part than an element size, where
+  /// the collocation system is close to degenerate and the imbalance grows (thin_parts.h).
+  ThinPartCheck thin_parts;
 };
 
 /// The factored BEM system of one RBVP on the unit surface: what precompute_bem uses,
