@@ -10,7 +10,9 @@
 #include "deformable_gf/mesh/default_models.h"
 #include "deformable_gf/precompute/bem_precompute.h"
 #include "deformable_gf/precompute/rbvp_setup.h"
+#include "deformable_gf/mesh/off_file.h"
 #include "fixtures.h"
+#include "tool_run.h"
 
 using namespace deformable_gf;
 
@@ -288,4 +290,25 @@ TEST(BemThinParts, SlabThinnerThanItsElementsIsReportedFinerSlabAndNoduleAreNot)
   const ThinPartCheck round = under_resolved_thin_parts(nodule(3).mesh);
   EXPECT_EQ(round.vertices, 0);
   EXPECT_EQ(round.worst_vertex, -1);
+}
+
+// gf_precompute names them: the coarse slab's 88 vertices, the nodule's none.
+TEST(BemThinParts, GfPrecomputeWarnsAboutThemForBemOnly) {
+  const std::string off = "/tmp/dgf_bem_thin_slab.off", out = "/tmp/dgf_bem_thin_slab.h5";
+  write_off(off, box_surface({1, 0.25, 0.05}, {10, 3, 1}));
+  const std::string slab = std::string(DGF_GF_PRECOMPUTE) + " --mesh " + off +
+                           " --axis x --fix-bottom 0.01 --quiet --output " + out + " --method ";
+  const test::ToolRun bem = test::run(slab + "bem");
+  EXPECT_EQ(bem.status, 0) << bem.output;
+  EXPECT_NE(bem.output.find("warning: 88 vertices are closer to the opposite side of a thin part"), std::string::npos)
+      << bem.output;
+  const test::ToolRun fem = test::run(slab + "fem");
+  EXPECT_EQ(fem.status, 0) << fem.output;
+  EXPECT_EQ(fem.output.find("thin part"), std::string::npos) << fem.output;
+  const test::ToolRun round = test::run(std::string(DGF_GF_PRECOMPUTE) +
+                                        " --builtin nodule --levels 1 --method bem --quiet --output " + out);
+  EXPECT_EQ(round.status, 0) << round.output;
+  EXPECT_EQ(round.output.find("thin part"), std::string::npos) << round.output;
+  std::remove(off.c_str());
+  std::remove(out.c_str());
 }
