@@ -35,7 +35,7 @@ struct UnionModel {
   double shear_modulus_pa = 0;
   /// Per union vertex, the zone vertices it stands for, (zone, vertex), lowest zone first
   std::vector<std::vector<std::pair<int, int>>> sources;
-  /// Per zone, per zone vertex: its union vertex, or -1 (inside the union, or a rigid zone)
+  /// Per zone, per zone vertex: its union vertex, or -1 (inside the union); empty for a rigid zone
   std::vector<std::vector<int>> union_vertex;
   /// [m] displacement of every union vertex in the configuration the union is taken at,
   /// from the zones' reference poses (zero at the reference; included in the rest surface)
