@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <unsupported/Eigen/BVH>
 
+#include "deformable_gf/haptics/surface_point.h"
+
 namespace deformable_gf {
 
 namespace {
@@ -16,28 +18,6 @@ using Tree = Eigen::KdBVH<double, 3, int>;
 
 std::string point(const Eigen::Vector3d& x) {
   return "(" + std::to_string(x.x()) + ", " + std::to_string(x.y()) + ", " + std::to_string(x.z()) + ")";
-}
-
-// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
-Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                    const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
-  const double denom = 1 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
 // Objects of a KdBVH whose boxes meet `query`.
@@ -85,8 +65,9 @@ void check_conforming(const TriangleMesh& a, const std::vector<int>& partner, co
     if (partner[v] >= 0) continue;
     const Eigen::Vector3d x = a.vertices.col(v);
     for (int f : hits(faces, Box(x, x))) {
-      const Eigen::Vector3d c =
-          closest_on_triangle(x, b.vertices.col(b.faces(0, f)), b.vertices.col(b.faces(1, f)), b.vertices.col(b.faces(2, f)));
+      const Eigen::Vector3d w = closest_point_barycentric(b, f, x);
+      const Eigen::Vector3d c = w(0) * b.vertices.col(b.faces(0, f)) + w(1) * b.vertices.col(b.faces(1, f)) +
+                                w(2) * b.vertices.col(b.faces(2, f));
       if ((c - x).norm() <= tolerance)
         throw std::invalid_argument("non-conforming seam: vertex " + std::to_string(v) + " of " + name_a + " at " +
                                     point(x) + " lies on face " + std::to_string(f) + " of " + name_b +

@@ -68,7 +68,7 @@ class DeformableSimNode {
 
   // --- a multizone object, ~zones (sim_zones.cpp)
   void start_zones();
-  void update_zones(const ros::Duration& timeout);
+  void update_zones();
   void publish_seam_wrenches(const ros::Time& stamp);
 
   // --- contact (sim_contact.cpp; publishing in sim_publish.cpp)

@@ -23,19 +23,25 @@ void DeformableSimNode::start_zones() {
     seam_pubs_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>("zone/" + name + "/wrench", 100));
   }
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
-  // The frames' first transforms may lag; bad zones or seams end the node here.
-  update_zones(ros::Duration(std::max(2.0, 4 * params_.tf_timeout)));
+  // The frames' first transforms may lag: waited for in wall time (a simulated clock may
+  // not run yet). Bad zones or seams end the node here.
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(std::max(2.0, 4 * params_.tf_timeout));
+  for (const std::string& f : zoned_->frames())
+    while (!f.empty() && f != params_.frame_id && !tf_buffer_.canTransform(params_.frame_id, f, ros::Time(0)) &&
+           ros::WallTime::now() < end)
+      ros::WallDuration(0.01).sleep();
+  update_zones();
   const double rate = params_.zone_update_rate > 0 ? params_.zone_update_rate : 1.0;  // 0: until bonded
   zone_timer_ = nh_.createTimer(ros::Duration(1.0 / rate), [this](const ros::TimerEvent&) {
     if (params_.zone_update_rate > 0 || !zoned_->current())
-      guarded("updating the zones' frames", [this] { update_zones(ros::Duration(0)); });
+      guarded("updating the zones' frames", [this] { update_zones(); });
   });
 }
 
 // The zones' frame poses in the object frame; a changed configuration makes the union
 // again (MultizoneSolver refactors when a relative orientation changed). A missing
 // transform leaves everything as it is.
-void DeformableSimNode::update_zones(const ros::Duration& timeout) {
+void DeformableSimNode::update_zones() {
   std::vector<Eigen::Isometry3d> poses;
   for (const std::string& frame : zoned_->frames()) {
     if (frame.empty() || frame == params_.frame_id) {
@@ -43,7 +49,7 @@ void DeformableSimNode::update_zones(const ros::Duration& timeout) {
       continue;
     }
     try {
-      poses.push_back(tf2::transformToEigen(tf_buffer_.lookupTransform(params_.frame_id, frame, ros::Time(0), timeout)));
+      poses.push_back(tf2::transformToEigen(tf_buffer_.lookupTransform(params_.frame_id, frame, ros::Time(0))));
     } catch (const tf2::TransformException& e) {  // retried at the next update; the last union stays
       ++zone_tf_failures_;
       ROS_ERROR_THROTTLE(1.0, "deformable_sim: no transform from zone frame '%s' to '%s' (%s)%s", frame.c_str(),
