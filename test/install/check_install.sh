@@ -50,14 +50,20 @@ rosmaster --core -p "${port}" > "${tmp}/master.log" 2>&1 &
 master_pid=$!
 sleep 2
 node="${prefix}/lib/deformable_gf/deformable_sim"
-timeout 60 "${node}" __name:=installed_sim > "${tmp}/node.log" 2>&1 &
-node_pid=$!
-for _ in $(seq 1 300); do
-  grep -q "deformable_sim: model" "${tmp}/node.log" && break
-  sleep 0.1
-done
-kill -INT "${node_pid}" 2>/dev/null || true
-wait "${node_pid}" 2>/dev/null || true
+# run_node LOG ARGS...: the installed node until it has said what it loaded (at most 30 s)
+run_node() {
+  local log="$1"
+  shift
+  timeout 60 "${node}" "$@" > "${log}" 2>&1 &
+  local pid=$!
+  for _ in $(seq 1 300); do
+    grep -q "deformable_sim: model" "${log}" && break
+    sleep 0.1
+  done
+  kill -INT "${pid}" 2>/dev/null || true
+  wait "${pid}" 2>/dev/null || true
+}
+run_node "${tmp}/node.log" __name:=installed_sim
 grep -q "deformable_sim: model ${model} " "${tmp}/node.log" || { echo "the installed node did not load the installed model:"; cat "${tmp}/node.log"; exit 1; }
 echo "installed node: $(grep -o 'deformable_sim: model [^,]*' "${tmp}/node.log")"
 
@@ -68,14 +74,7 @@ zones="${prefix}/share/deformable_gf/models/finger/zones.yaml"
 for f in launch/finger_demo.launch urdf/elastic_finger.urdf config/tools_finger.yaml data/finger_close.bag; do
   [ -f "${prefix}/share/deformable_gf/${f}" ] || { echo "not installed: ${f}"; exit 1; }
 done
-timeout 60 "${node}" __name:=installed_zones _zones:=models://finger/zones.yaml _tf_timeout:=0.1 > "${tmp}/zones.log" 2>&1 &
-node_pid=$!
-for _ in $(seq 1 300); do
-  grep -q "deformable_sim: model" "${tmp}/zones.log" && break
-  sleep 0.1
-done
-kill -INT "${node_pid}" 2>/dev/null || true
-wait "${node_pid}" 2>/dev/null || true
+run_node "${tmp}/zones.log" __name:=installed_zones _zones:=models://finger/zones.yaml _tf_timeout:=0.1
 grep -q "deformable_sim: model ${zones} " "${tmp}/zones.log" || { echo "the installed node did not read the installed zones:"; cat "${tmp}/zones.log"; exit 1; }
 grep -q "no transform from zone frame 'phalanx'" "${tmp}/zones.log" || { echo "the zones' frame was not looked up:"; cat "${tmp}/zones.log"; exit 1; }
 echo "installed zones: $(grep -o 'deformable_sim: model [^,]*' "${tmp}/zones.log")"
