@@ -23,6 +23,8 @@ if(NOT TARGET CGAL::CGAL)  # cmake/remesh.cmake may have found it already
 endif()
 add_library(deformable_gf_zonecut
   src/zonecut/plane_cut.cpp
+  src/zonecut/cutter.cpp
+  src/zonecut/cap_lift.cpp
   src/zonecut/cap_mesh_cgal.cpp
   src/zonecut/zone_precompute.cpp
 )
@@ -44,6 +46,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_multizone test/multizone/test_multizone_union.cpp test/multizone/test_multizone_seams.cpp
     test/multizone/test_multizone_chain.cpp test/multizone/test_zone_file.cpp test/multizone/test_zone_cut.cpp
     test/multizone/test_union_model.cpp test/multizone/test_zoned_object.cpp test/multizone/test_zone_hold_interior.cpp
+    test/multizone/test_zone_group_cut.cpp
     test/multizone/main.cpp)
   target_link_libraries(test_multizone deformable_gf_zonecut deformable_gf_multizone deformable_gf_precompute deformable_gf_simulation)
   target_compile_definitions(test_multizone PRIVATE DGF_GF_ZONES="$<TARGET_FILE:gf_zones>")

@@ -1,5 +1,5 @@
-// gf_zones: one closed surface mesh + cutting planes + the object's support -> the zones'
-// GF models and their zone file (thesis 5.1; docs/multizone.md).
+// gf_zones: one closed surface mesh + cutting planes or vertex groups + the object's
+// support -> the zones' GF models and their zone file (thesis 5.1; docs/multizone.md).
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -13,17 +13,23 @@ using namespace deformable_gf;
 
 namespace {
 
-const char* kUsage = R"(usage: gf_zones --mesh FILE --plane px,py,pz,nx,ny,nz [--plane ...] <fixed region> --out DIR [options]
+const char* kUsage = R"(usage: gf_zones --mesh FILE (--plane p,n | --group FILE) [...] <fixed region> --out DIR [options]
 
-Cuts the closed surface along the planes into closed zones (the two sides of a cut share
-one triangulation of the cross-section), precomputes each zone (FEM or BEM) and writes
-DIR/zone<k>.h5 and the zone file DIR/zones.yaml.
+Cuts the closed surface along the planes and vertex-group boundaries into closed zones
+(the two sides of a cut share one triangulation of the cross-section), precomputes each
+zone (FEM or BEM) and writes DIR/zone<k>.h5 and the zone file DIR/zones.yaml.
 
 Input
   --mesh FILE           closed triangle mesh (OBJ, PLY, STL, OFF, ... via assimp)
   --scale S             multiply mesh coordinates by S to get metres (default 1)
   --plane p,n           a cutting plane through point p (metres) with normal n; repeat
                         for more cuts (their cross-sections must not meet in the solid)
+  --group FILE          a vertex group: ids of input-mesh vertices (as --fix-vertices);
+                        repeat for more (disjoint) groups, numbered 0, 1, ... as given;
+                        vertices in none are the rest.
+                        Each boundary between two of them is cut at the midpoints of the
+                        edges that cross it, its cap meshed on the boundary's best-fit
+                        plane and lifted onto the boundary; boundaries must not meet
   --cap-spacing H       edge length of the cross-section triangles in metres (default:
                         the mean edge length of the surface)
 Fixed region (the object's support, as gf_precompute; each zone holds the part on it)
@@ -61,18 +67,20 @@ CutPlane parse_plane(const std::string& text) {
 int main(int argc, char** argv) {
   try {
     const std::vector<std::string> plane_args = cli::take_repeated(argc, argv, "--plane");
+    const std::vector<std::string> group_args = cli::take_repeated(argc, argv, "--group");
     auto args = cli::parse(argc, argv, {"--quiet", "--help", "--hold-interior"},
                            {"--mesh", "--scale", "--cap-spacing", "--fix-bottom", "--axis", "--fix-below", "--fix-box",
                             "--fix-vertices", "--seam", "--method", "--poisson", "--element", "--quality", "--max-volume",
                             "--precision", "--frame", "--shear-modulus", "--out"});
-    if (args.count("--help") || (argc == 1 && plane_args.empty())) {
+    if (args.count("--help") || (argc == 1 && plane_args.empty() && group_args.empty())) {
       std::cout << kUsage;
       return args.count("--help") ? 0 : 2;
     }
     if (!args.positional.empty()) throw std::invalid_argument("unexpected argument '" + args.positional[0] + "'");
     if (!args.count("--mesh")) throw std::invalid_argument("--mesh FILE is required");
     if (!args.count("--out")) throw std::invalid_argument("--out DIR is required");
-    if (plane_args.empty()) throw std::invalid_argument("give at least one --plane px,py,pz,nx,ny,nz");
+    if (plane_args.empty() && group_args.empty())
+      throw std::invalid_argument("give at least one --plane px,py,pz,nx,ny,nz or --group FILE");
     std::vector<CutPlane> planes;
     for (const std::string& p : plane_args) planes.push_back(parse_plane(p));
     const std::string seam_name = args.count("--seam") ? args["--seam"] : "traction";
@@ -109,10 +117,19 @@ int main(int argc, char** argv) {
     std::error_code ec;
     if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec))
       throw std::invalid_argument("--out " + out + " exists and is not a folder");
-    const std::vector<std::string> inputs = {args["--mesh"], args.count("--fix-vertices") ? args["--fix-vertices"] : ""};
+    std::vector<std::string> inputs = {args["--mesh"], args.count("--fix-vertices") ? args["--fix-vertices"] : ""};
+    inputs.insert(inputs.end(), group_args.begin(), group_args.end());
 
     const TriangleMesh mesh = read_mesh(args["--mesh"], scale);
-    const ZoneCut cut = cut_by_planes(mesh, planes, cut_opt);
+    std::vector<std::vector<int>> groups;
+    for (size_t g = 0; g < group_args.size(); ++g) {
+      try {
+        groups.push_back(read_vertex_list(group_args[g], mesh.num_vertices()));
+      } catch (const std::exception& e) {
+        throw std::invalid_argument("--group " + group_args[g] + " (group " + std::to_string(g) + "): " + e.what());
+      }
+    }
+    const ZoneCut cut = cut_zones(mesh, planes, groups, cut_opt);
     bool given = false;
     // Vertex ids name the input mesh (its ids are kept by the cut); regions select on the
     // cut surface, whose ring vertices lie on the input's surface too.

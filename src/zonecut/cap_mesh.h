@@ -6,6 +6,8 @@
 #include <array>
 #include <vector>
 
+#include "deformable_gf/mesh/triangle_mesh.h"
+
 namespace deformable_gf {
 
 struct CapMesh {
@@ -26,5 +28,15 @@ struct CapMesh {
 /// std::invalid_argument if the segments cross each other.
 CapMesh mesh_cap(const std::vector<Eigen::Vector2d>& points, const std::vector<std::array<int, 2>>& segments,
                  double spacing);
+
+/// Heights of the cap's points off its plane, `height` given where `known`: the rest
+/// harmonic on the triangulation (cotangent weights of the planar triangles, which
+/// reproduce heights linear in the plane exactly; a lifted cap so stays between its
+/// boundary's lowest and highest points).
+std::vector<double> harmonic_heights(const CapMesh& cap, const std::vector<char>& known, std::vector<double> height);
+
+/// Whether two faces of the closed surface intersect other than at a shared vertex or
+/// edge (CGAL's Polygon_mesh_processing::does_self_intersect).
+bool self_intersects(const TriangleMesh& mesh);
 
 }  // namespace deformable_gf

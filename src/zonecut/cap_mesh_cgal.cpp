@@ -5,6 +5,8 @@
 #include <CGAL/Delaunay_mesh_vertex_base_2.h>
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
 
 #include <list>
 #include <map>
@@ -120,6 +122,18 @@ CapMesh mesh_cap(const std::vector<Eigen::Vector2d>& points, const std::vector<s
     out.segment_points.push_back(chain);
   }
   return out;
+}
+
+bool self_intersects(const TriangleMesh& mesh) {
+  using Point = K::Point_3;
+  CGAL::Surface_mesh<Point> sm;
+  std::vector<CGAL::Surface_mesh<Point>::Vertex_index> v;
+  for (int i = 0; i < mesh.num_vertices(); ++i)
+    v.push_back(sm.add_vertex(Point(mesh.vertices(0, i), mesh.vertices(1, i), mesh.vertices(2, i))));
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (sm.add_face(v[mesh.faces(0, f)], v[mesh.faces(1, f)], v[mesh.faces(2, f)]) == sm.null_face())
+      throw std::logic_error("self-intersection check: face " + std::to_string(f) + " is not manifold");
+  return CGAL::Polygon_mesh_processing::does_self_intersect(sm);
 }
 
 }  // namespace deformable_gf

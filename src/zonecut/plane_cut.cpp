@@ -14,20 +14,14 @@
 #include <string>
 
 #include "cap_mesh.h"
+#include "cutter.h"
 
 namespace deformable_gf {
 namespace {
 
-using Edge = std::pair<int, int>;
-Edge undirected(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
+using namespace zonecut_detail;
 
 std::string plane_label(int k) { return "plane " + std::to_string(k); }
-
-std::string point_text(const Eigen::Vector3d& x) {
-  char buf[96];
-  std::snprintf(buf, sizeof(buf), "(%.6g, %.6g, %.6g)", x.x(), x.y(), x.z());
-  return buf;
-}
 
 double mean_edge_length(const TriangleMesh& m) {
   double sum = 0;
@@ -43,95 +37,32 @@ struct UnionFind {
   void join(int a, int b) { parent[find(a)] = find(b); }
 };
 
-struct Cutter {
-  std::vector<Eigen::Vector3d> x;
-  std::vector<std::array<int, 3>> faces;
-  std::vector<std::vector<int>> side;  // side[k][v]: -1, 0 (on plane k), +1
-  std::vector<char> interior;          // a cap's interior vertex (not on the surface)
-
-  int add_vertex(const Eigen::Vector3d& p, bool cap_interior) {
-    x.push_back(p);
-    interior.push_back(cap_interior);
-    for (auto& s : side) s.push_back(0);
-    return static_cast<int>(x.size()) - 1;
-  }
-
-  // Splits every face that has vertices strictly on both sides of plane k.
-  void split(int k, const CutPlane& plane, double snap) {
-    const Eigen::Vector3d n = plane.normal.normalized();
-    std::vector<double> d(x.size());
-    side.emplace_back(x.size(), 0);
-    std::vector<int>& s = side[k];
-    // Vertices near the plane move onto it (no sliver next to the cut), except those of
-    // faces lying wholly that near it (where the plane grazes the surface): snapped, such
-    // a face would lie in the plane.
-    std::vector<char> near(x.size());
-    for (size_t v = 0; v < x.size(); ++v) {
-      d[v] = n.dot(x[v] - plane.point);
-      near[v] = std::abs(d[v]) < snap && d[v] != 0;
+// Per input vertex: 0 for the rest, g + 1 in group g; the labels' names.
+std::vector<int> group_labels(int num_vertices, const std::vector<std::vector<int>>& groups,
+                              std::vector<std::string>& names) {
+  std::vector<int> label(num_vertices, 0);
+  names = {"the rest"};
+  for (size_t g = 0; g < groups.size(); ++g) {
+    names.push_back("group " + std::to_string(g));
+    if (groups[g].empty()) throw std::invalid_argument(names.back() + " is empty");
+    for (int v : groups[g]) {
+      if (v < 0 || v >= num_vertices)
+        throw std::invalid_argument(names.back() + ": vertex " + std::to_string(v) + " is not a vertex of the mesh (it has " +
+                                    std::to_string(num_vertices) + ")");
+      if (label[v] != 0 && label[v] != static_cast<int>(g) + 1)
+        throw std::invalid_argument("vertex " + std::to_string(v) + " is in " + names[label[v]] + " and in " + names.back() +
+                                    ": groups must not overlap");
+      label[v] = static_cast<int>(g) + 1;
     }
-    std::vector<char> keep(x.size(), 0);
-    for (const auto& t : faces)
-      if (near[t[0]] && near[t[1]] && near[t[2]]) keep[t[0]] = keep[t[1]] = keep[t[2]] = 1;
-    for (size_t v = 0; v < x.size(); ++v) {
-      if (near[v] && !keep[v]) {
-        x[v] -= d[v] * n;
-        d[v] = 0;
-      }
-      s[v] = (d[v] > 0) - (d[v] < 0);
-    }
-    std::map<Edge, int> crossing;
-    auto point_on = [&](int a, int b) {
-      const Edge e = undirected(a, b);
-      auto it = crossing.find(e);
-      if (it != crossing.end()) return it->second;
-      const double t = d[e.first] / (d[e.first] - d[e.second]);
-      const int m = add_vertex(x[e.first] + t * (x[e.second] - x[e.first]), false);
-      for (int j = 0; j < k; ++j)  // strictly inside the edge: on the side of its ends off plane j
-        side[j][m] = side[j][e.first] != 0 ? side[j][e.first] : side[j][e.second];
-      return crossing[e] = m;
-    };
-    std::vector<std::array<int, 3>> out;
-    for (size_t f = 0; f < faces.size(); ++f) {
-      const auto& t = faces[f];
-      int plus = 0, minus = 0;
-      for (int v : t) plus += s[v] > 0, minus += s[v] < 0;
-      if (plus == 0 && minus == 0)
-        throw std::invalid_argument(plane_label(k) + " contains face " + std::to_string(f) + " of the mesh: move the plane off it");
-      if (plus == 0 || minus == 0) {
-        out.push_back(t);
-        continue;
-      }
-      std::vector<int> poly[2];  // [0]: negative side, [1]: positive side
-      for (int i = 0; i < 3; ++i) {
-        const int a = t[i], b = t[(i + 1) % 3];
-        if (s[a] <= 0) poly[0].push_back(a);
-        if (s[a] >= 0) poly[1].push_back(a);
-        if (s[a] * s[b] < 0) {
-          const int m = point_on(a, b);
-          poly[0].push_back(m);
-          poly[1].push_back(m);
-        }
-      }
-      for (const auto& p : poly) {
-        if (p.size() == 3) out.push_back({p[0], p[1], p[2]});
-        else if (p.size() == 4) {  // the shorter diagonal
-          if ((x[p[0]] - x[p[2]]).squaredNorm() <= (x[p[1]] - x[p[3]]).squaredNorm())
-            out.push_back({p[0], p[1], p[2]}), out.push_back({p[0], p[2], p[3]});
-          else
-            out.push_back({p[1], p[2], p[3]}), out.push_back({p[1], p[3], p[0]});
-        }
-      }
-    }
-    faces = std::move(out);
+    if (static_cast<int>(groups[g].size()) >= num_vertices)
+      throw std::invalid_argument(names.back() + " holds every vertex: it cuts nothing");
   }
+  return label;
+}
 
-  int face_side(int k, int f) const {
-    for (int v : faces[f])
-      if (side[k][v] != 0) return side[k][v];
-    return 0;
-  }
-};
+}  // namespace
+
+namespace {
 
 // A cap region: cap triangles connected across non-boundary edges, between two zones.
 struct Region {
@@ -143,20 +74,32 @@ struct Region {
 }  // namespace
 
 ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& planes, const PlaneCutOptions& options) {
+  if (planes.empty()) throw std::invalid_argument("no cutting plane given");
+  return cut_zones(mesh, planes, {}, options);
+}
+
+ZoneCut cut_zones(const TriangleMesh& mesh, const std::vector<CutPlane>& planes,
+                  const std::vector<std::vector<int>>& groups, const PlaneCutOptions& options) {
   const std::string bad = check_closed_manifold(mesh);
   if (!bad.empty()) throw std::invalid_argument("the mesh to cut is not a closed manifold surface: " + bad);
-  if (planes.empty()) throw std::invalid_argument("no cutting plane given");
+  if (planes.empty() && groups.empty()) throw std::invalid_argument("no cutting plane and no vertex group given");
   for (size_t k = 0; k < planes.size(); ++k)
     if (!planes[k].point.allFinite() || !planes[k].normal.allFinite() || !(planes[k].normal.norm() > 0))
       throw std::invalid_argument(plane_label(static_cast<int>(k)) + ": its point and normal must be finite, the normal non-zero");
   const double h = mean_edge_length(mesh);
   const double spacing = options.cap_spacing > 0 ? options.cap_spacing : h;
-  const int K = static_cast<int>(planes.size());
 
   Cutter c;
   for (int v = 0; v < mesh.num_vertices(); ++v) c.add_vertex(mesh.vertices.col(v), false);
   for (int f = 0; f < mesh.num_faces(); ++f) c.faces.push_back({mesh.faces(0, f), mesh.faces(1, f), mesh.faces(2, f)});
-  for (int k = 0; k < K; ++k) c.split(k, planes[k], options.snap_fraction * h);
+  // Groups first: their cuts lie at edge midpoints of the input, which plane cuts move.
+  if (!groups.empty()) {
+    std::vector<std::string> names;
+    c.split_groups(group_labels(mesh.num_vertices(), groups, names), names);
+  }
+  for (size_t k = 0; k < planes.size(); ++k) c.split_plane(planes[k], plane_label(static_cast<int>(k)), options.snap_fraction * h);
+  const int K = static_cast<int>(c.cuts.size());
+  if (K == 0) throw std::invalid_argument("no vertex group has a boundary on the mesh: the groups cut nothing");
 
   // Edges and the faces on either side (a -> b in faces_of[{a, b}].first's order).
   std::map<Edge, std::pair<int, int>> faces_of;
@@ -177,7 +120,7 @@ ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& pla
       cut_edge_plane[e] = k;
       for (int v : {e.first, e.second}) {
         if (cut_plane_of_vertex[v] >= 0 && cut_plane_of_vertex[v] != k)
-          throw std::invalid_argument("the cuts of " + plane_label(cut_plane_of_vertex[v]) + " and " + plane_label(k) +
+          throw std::invalid_argument("the cuts of " + c.cuts[cut_plane_of_vertex[v]].name + " and " + c.cuts[k].name +
                                       " meet at " + point_text(c.x[v]) +
                                       ": cross-sections that meet inside the solid are not supported");
         cut_plane_of_vertex[v] = k;
@@ -185,12 +128,12 @@ ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& pla
     }
   for (int k = 0; k < K; ++k) {
     if (cuts[k].empty())
-      throw std::invalid_argument(plane_label(k) + " does not cut the mesh (it misses the surface or only touches it)");
+      throw std::invalid_argument(c.cuts[k].name + " does not cut the mesh (it misses the surface or only touches it)");
     std::map<int, int> degree;
     for (const Edge& e : cuts[k]) ++degree[e.first], ++degree[e.second];
     for (const auto& [v, n] : degree)
       if (n != 2)
-        throw std::invalid_argument(plane_label(k) + ": the surface touches the plane at " + point_text(c.x[v]) + " (" +
+        throw std::invalid_argument(c.cuts[k].name + ": the surface touches the plane at " + point_text(c.x[v]) + " (" +
                                     std::to_string(n) + " cut edges meet there): move the plane");
   }
 
@@ -211,7 +154,13 @@ ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& pla
   std::vector<Region> regions;
   std::map<Edge, std::vector<int>> inserted;  // cut edge (a < b) -> points added on it, from a to b
   for (int k = 0; k < K; ++k) {
-    const Eigen::Vector3d n = planes[k].normal.normalized();
+    CutInfo& info = c.cuts[k];
+    if (!info.planar) {
+      std::vector<Eigen::Vector3d> ring;
+      for (const Edge& e : cuts[k]) ring.push_back(c.x[e.first]), ring.push_back(c.x[e.second]);
+      fit_cap_plane(info, ring);
+    }
+    const Eigen::Vector3d n = info.normal;
     const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
     std::map<int, int> local;
     std::vector<int> global;
@@ -225,7 +174,7 @@ ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& pla
         if (it == local.end()) {
           it = local.emplace(v, static_cast<int>(pts.size())).first;
           global.push_back(v);
-          const Eigen::Vector3d r = c.x[v] - planes[k].point;
+          const Eigen::Vector3d r = c.x[v] - info.point;
           pts.emplace_back(r.dot(e1), r.dot(e2));
         }
         s[i] = it->second;
@@ -236,13 +185,29 @@ ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& pla
     try {
       cap = mesh_cap(pts, segs, spacing);
     } catch (const std::invalid_argument& ex) {
-      throw std::invalid_argument(plane_label(k) + ": " + ex.what());
+      throw std::invalid_argument(info.name + ": " + ex.what() +
+                                  (info.planar ? "" : " (seen along the boundary's mean normal: it is too far from flat for "
+                                                      "one cap; cut there with a plane, move the boundary, or give each part of a group in "
+                                                      "two parts its own group)"));
     }
     std::vector<char> on_boundary(cap.points.size(), 0);
     for (const auto& chain : cap.segment_points)
       for (int p : chain) on_boundary[p] = 1;
+    // A group cut's ring is not flat: its cap's points are lifted off the fitted plane,
+    // the ring's own heights kept and the rest harmonic.
+    std::vector<double> lift(cap.points.size(), 0.0);
+    if (!info.planar) {
+      std::vector<char> known(cap.points.size(), 0);
+      for (size_t p = 0; p < pts.size(); ++p) known[p] = 1, lift[p] = n.dot(c.x[global[p]] - info.point);
+      for (size_t s = 0; s < segs.size(); ++s)
+        for (int p : cap.segment_points[s]) {
+          const double t = (cap.points[p] - pts[segs[s][0]]).norm() / (pts[segs[s][1]] - pts[segs[s][0]]).norm();
+          known[p] = 1, lift[p] = (1 - t) * lift[segs[s][0]] + t * lift[segs[s][1]];
+        }
+      lift = harmonic_heights(cap, known, lift);
+    }
     for (size_t p = pts.size(); p < cap.points.size(); ++p)
-      global.push_back(c.add_vertex(planes[k].point + cap.points[p].x() * e1 + cap.points[p].y() * e2, !on_boundary[p]));
+      global.push_back(c.add_vertex(info.point + cap.points[p].x() * e1 + cap.points[p].y() * e2 + lift[p] * n, !on_boundary[p]));
     // Boundary sub-edges -> their cut edge; points on a cut edge placed on the 3D edge.
     std::map<Edge, Edge> boundary;
     for (size_t s = 0; s < segs.size(); ++s) {
@@ -294,11 +259,11 @@ ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& pla
     zone_of_face[f] = zone_of_piece.emplace(pieces.find(zone_of_face[f]), static_cast<int>(zone_of_piece.size())).first->second;
   const int nz = static_cast<int>(zone_of_piece.size());
   for (Region& r : regions) {
-    if (r.minus < 0) throw std::logic_error(plane_label(r.plane) + ": a cap region has no boundary");
+    if (r.minus < 0) throw std::logic_error(c.cuts[r.plane].name + ": a cap region has no boundary");
     r.minus = zone_of_piece.at(pieces.find(r.minus));
     r.plus = zone_of_piece.at(pieces.find(r.plus));
     if (r.minus == r.plus)
-      throw std::invalid_argument(plane_label(r.plane) + ": the cut does not separate the solid (the same zone is on both "
+      throw std::invalid_argument(c.cuts[r.plane].name + ": the cut does not separate the solid (the same zone is on both "
                                                          "sides of its cross-section near " +
                                   point_text(c.x[r.triangles[0][0]]) + ")");
   }
@@ -376,6 +341,21 @@ ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& pla
     const std::string why = check_closed_manifold(m);
     if (!why.empty()) throw std::invalid_argument("zone " + std::to_string(z) + " of the cut is not closed and manifold: " + why);
   }
+  // A lifted cap may pass through the surface where a group's boundary is far from flat
+  // (a plane's cap cannot: it lies in the cross-section).
+  std::vector<char> lifted(nz, 0);
+  for (const Region& r : regions)
+    if (!c.cuts[r.plane].planar) lifted[r.minus] = lifted[r.plus] = 1;
+  for (int z = 0; z < nz; ++z)
+    if (lifted[z] && self_intersects(out.zones[z])) {
+      std::string names;
+      for (const Region& r : regions)
+        if (!c.cuts[r.plane].planar && (r.minus == z || r.plus == z) && names.find(c.cuts[r.plane].name) == std::string::npos)
+          names += (names.empty() ? "" : "; ") + c.cuts[r.plane].name;
+      throw std::invalid_argument("zone " + std::to_string(z) + ": the cap of " + names +
+                                  " passes through the surface (the boundary is too far from flat for one cap): cut "
+                                  "there with a plane, or move the boundary");
+    }
 
   // Seams: every cap vertex, once per pair of zones.
   std::map<Edge, std::vector<int>> cap_vertices;  // (zone_a < zone_b) -> global ids

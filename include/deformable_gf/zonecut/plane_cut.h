@@ -1,6 +1,6 @@
-// Cutting one closed surface along planes into closed zone surfaces (thesis 5.1.1: zones
-// with conforming interfaces). The two zones on either side of a cut share one
-// triangulation of the cross-section (the cap, with interior points), each with its own
+// Cutting one closed surface along planes or vertex-group boundaries into closed zone
+// surfaces (thesis 5.1.1: zones with conforming interfaces). The two zones on either side
+// of a cut share one triangulation of the cross-section (the cap, with interior points), each with its own
 // orientation, so that every seam vertex of one zone coincides exactly with one of the
 // other's: the seam bonds the whole interface, not only its boundary ring.
 #pragma once
@@ -55,5 +55,18 @@ struct ZoneCut {
 /// whose cuts meet, and a zone surface that does not come out closed and manifold.
 ZoneCut cut_by_planes(const TriangleMesh& mesh, const std::vector<CutPlane>& planes,
                       const PlaneCutOptions& options = {});
+
+/// Cuts the closed surface `mesh` along `planes` and along the boundaries of vertex
+/// `groups` (disjoint sets of the mesh's vertex ids; vertices in no group are "the rest").
+/// Each boundary between two labels (a group and the rest, or two groups) is cut at the
+/// midpoints of the edges joining them; its cap is meshed on the boundary's best-fit plane
+/// and lifted off it (harmonic heights), so a boundary that is a graph over that plane
+/// needs no planarity. The zones are the connected pieces, as with planes. Throws
+/// std::invalid_argument as cut_by_planes, and naming the group for: an empty group, a
+/// group holding every vertex, a vertex out of range or in two groups, boundaries of
+/// three labels that meet at a face, a boundary that crosses itself seen along its mean
+/// normal, and a lifted cap that passes through the surface.
+ZoneCut cut_zones(const TriangleMesh& mesh, const std::vector<CutPlane>& planes,
+                  const std::vector<std::vector<int>>& groups, const PlaneCutOptions& options = {});
 
 }  // namespace deformable_gf
