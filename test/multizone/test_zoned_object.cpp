@@ -1,12 +1,14 @@
 // A zone file as the Simulation's object (simulation/zoned_object.h): the seam wrench of a
 // press against the multizone solver's own constrained solve, and a sphere tool pressing
-// two bonded cubes through the Simulation: physics of the force and of the seam.
+// two bonded cubes through the Simulation: physics of the force and of the seam; with FEM
+// and with BEM zones.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 
 #include "cubes.h"
+#include "deformable_gf/precompute/bem_precompute.h"
 #include "deformable_gf/io/model_file.h"
 #include "deformable_gf/simulation/zoned_object.h"
 
@@ -15,24 +17,38 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The two cubes written as a zone file (models beside it, explicit seam pairs).
-std::string two_cube_zone_file() {
-  static std::string path;
-  if (!path.empty()) return path;
+// The two cubes written as a zone file (models beside it, explicit seam pairs): the FEM
+// models of cubes.h, or with `bem` each cube by the BEM (the node's other precompute).
+std::string two_cube_zone_file(bool bem) {
+  static std::string path[2];
+  if (!path[bem].empty()) return path[bem];
   const TwoCubes& t = two_cubes(4);
-  const fs::path dir = fs::temp_directory_path() / ("dgf_zoned_" + std::to_string(::getpid()));
+  std::vector<Zone> zones = t.zones;
+  std::vector<Seam> seams = t.seams;
+  if (bem) {
+    BemOptions opt;
+    opt.precision = GFPrecision::Float64;
+    for (int k = 0; k < 2; ++k) {
+      const TriangleMesh surface = cube_at(k * kSide, 4);
+      zones[k].model = std::make_shared<GFModel>(precompute_bem(surface, bottom_vertices(surface), kNu, opt));
+    }
+    seams = {find_seam(zones, 0, 1, 1e-9)};
+  }
+  const fs::path dir = fs::temp_directory_path() / ("dgf_zoned_" + std::to_string(::getpid()) + (bem ? "_bem" : ""));
   fs::create_directories(dir);
   std::vector<ZoneFileEntry> entries(2);
   for (int k = 0; k < 2; ++k) {
     entries[k].name = "cube" + std::to_string(k);
     entries[k].model = "cube" + std::to_string(k) + ".h5";
     entries[k].shear_modulus_pa = kG;
-    save_model(*t.zones[k].model, (dir / entries[k].model).string());
+    save_model(*zones[k].model, (dir / entries[k].model).string());
   }
-  path = (dir / "zones.yaml").string();
-  write_zone_file(path, entries, t.seams);
-  return path;
+  path[bem] = (dir / "zones.yaml").string();
+  write_zone_file(path[bem], entries, seams);
+  return path[bem];
 }
+
+class ZonedObjectOf : public ::testing::TestWithParam<bool> {};  // BEM zones?
 
 // Union vertices on the top face (z = s) within `half` of (cx, s/2) in x and y.
 std::vector<int> top(const UnionModel& u, double cx, double half) {
@@ -46,8 +62,9 @@ std::vector<int> top(const UnionModel& u, double cx, double half) {
   return out;
 }
 
-TEST(ZonedObject, SeamWrenchEqualsTheMultizoneConstrainedSolve) {
-  ZonedObject obj(two_cube_zone_file(), 0);
+TEST_P(ZonedObjectOf, SeamWrenchEqualsTheMultizoneConstrainedSolve) {
+  const bool bem = GetParam();
+  ZonedObject obj(two_cube_zone_file(bem), 0);
   EXPECT_THROW(obj.make_union(kG), std::logic_error);
   EXPECT_THROW(obj.set_frame_poses({Eigen::Isometry3d::Identity()}), std::invalid_argument);
   EXPECT_TRUE(obj.set_frame_poses(std::vector<Eigen::Isometry3d>(2, Eigen::Isometry3d::Identity())));
@@ -78,15 +95,18 @@ TEST(ZonedObject, SeamWrenchEqualsTheMultizoneConstrainedSolve) {
   // Pressed down on zone 1, the seam holds zone 1 up (zone 0's support shares the load)...
   EXPECT_GT(w[0].wrench.force.z(), 0.05 * sol.force.norm());
   // ...and zone 1 is in balance: its support, the seam, the press.
+  // (BEM reactions balance the loads only to its discretisation error: measured 1.0 % of
+  // the press here, bounded at 3 %; the FEM's balance to round-off.)
+  const double balance = bem ? 0.03 : 1e-9;
   const Eigen::Vector3d support1 = ref.zones[1].support_forces.rowwise().sum();
-  EXPECT_LT((support1 + w[0].wrench.force + sol.force).norm(), 1e-9 * sol.force.norm());
+  EXPECT_LT((support1 + w[0].wrench.force + sol.force).norm(), balance * sol.force.norm());
   // What each zone's support receives, against the direct solve; together, the press.
   ASSERT_EQ(all.zones.size(), 2u);
   for (int k = 0; k < 2; ++k) {
     const Eigen::Vector3d f = -ref.zones[k].support_forces.rowwise().sum();
     EXPECT_LT((all.zones[k].force - f).norm(), 1e-9 * sol.force.norm()) << "zone " << k;
   }
-  EXPECT_LT((all.zones[0].force + all.zones[1].force - sol.force).norm(), 1e-9 * sol.force.norm());
+  EXPECT_LT((all.zones[0].force + all.zones[1].force - sol.force).norm(), balance * sol.force.norm());
   EXPECT_GT(all.zones[0].force.norm(), 0.05 * sol.force.norm());  // the untouched zone's support shares it
   // Torque of zone 1's support reaction about its origin, from the direct solve's forces.
   Eigen::Vector3d tq = Eigen::Vector3d::Zero();
@@ -98,8 +118,8 @@ TEST(ZonedObject, SeamWrenchEqualsTheMultizoneConstrainedSolve) {
 
 // A sphere pressed ever deeper across the seam through the Simulation on the union: the
 // object pushes the tool out (+z), more with depth, and the seam carries a growing share.
-TEST(ZonedObject, SpherePressedAcrossTheSeamThroughTheSimulation) {
-  ZonedObject obj(two_cube_zone_file(), 0);
+TEST_P(ZonedObjectOf, SpherePressedAcrossTheSeamThroughTheSimulation) {
+  ZonedObject obj(two_cube_zone_file(GetParam()), 0);
   obj.set_frame_poses(std::vector<Eigen::Isometry3d>(2, Eigen::Isometry3d::Identity()));
   SimulationConfig config;
   config.shear_modulus = kG;
@@ -129,6 +149,9 @@ TEST(ZonedObject, SpherePressedAcrossTheSeamThroughTheSimulation) {
     last_seam = std::abs(w[0].wrench.force.z());
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(FemAndBem, ZonedObjectOf, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "bem" : "fem"; });
 
 }  // namespace
 }  // namespace deformable_gf::test

@@ -7,7 +7,9 @@ whole block (~model_path); a sphere presses across the seam, one pose per step:
     force is the whole block's within the two meshes' discretisation difference;
   - the seam wrench is published with every solve, carries part of the press and grows;
   - the zones' support wrenches together balance the press;
-  - the diagnostics count one union and no seam refactorisation (nothing moved).
+  - the diagnostics count one union and no seam refactorisation (nothing moved);
+  - the same block cut into BEM zones (gf_zones --method bem) presses like the whole
+    block too, its supports balancing the press within the BEM's own balance error.
 """
 import sys
 import unittest
@@ -22,7 +24,9 @@ RADIUS = 0.008                       # [m] the probe of tools_probe.yaml
 X, Y = 0.021, 0.010                  # [m] just beside the seam plane x = 0.02, mid-width
 DEPTHS = [-0.0004 + 0.0002 * i for i in range(9)]  # [m] from 0.4 mm above contact to 1.2 mm deep
 AGREE = 0.2                          # relative force difference allowed between the two meshes
-ZONED, WHOLE = "/zoned/deformable_sim", "/whole/deformable_sim"
+AGREE_BEM = 0.15                     # ... BEM zones against the whole block's FEM model (measured 5-6 %)
+BALANCE_BEM = 0.05                   # BEM reactions balance a load to its discretisation error
+ZONED, WHOLE, ZONED_BEM = "/zoned/deformable_sim", "/whole/deformable_sim", "/zoned_bem/deformable_sim"
 
 
 def read_off(path):
@@ -33,7 +37,7 @@ def read_off(path):
 
 
 class ZonesTest(unittest.TestCase):
-    def press(self, sim, seam_topic=None):
+    def press(self, sim, seam_topic=None, balance=1e-6):
         body = sc.Nodule(sim)
         states = sc.StateLog(sim + "/contact_state")
         seam = sc.WrenchLog(seam_topic) if seam_topic else None
@@ -66,7 +70,7 @@ class ZonesTest(unittest.TestCase):
                         z.append(mine[0][2:5])
                     # the zones' supports carry the press together: sum = force on the object = -(force on the probe)
                     total = [z[0][i] + z[1][i] + (f.x, f.y, f.z)[i] for i in range(3)]
-                    self.assertLess(sc.norm(total), 1e-6 * max(sc.norm((f.x, f.y, f.z)), 1e-9) + 1e-12,
+                    self.assertLess(sc.norm(total), balance * max(sc.norm((f.x, f.y, f.z)), 1e-9) + 1e-12,
                                     "the zones' support wrenches %s do not balance the press %s at depth %.4f m"
                                     % (z, (f.x, f.y, f.z), d))
                 rows.append((d, (f.x, f.y, f.z), s))
@@ -79,6 +83,31 @@ class ZonesTest(unittest.TestCase):
                 log.close()
             pub.unregister()
         return body, rows
+
+    def check_physics(self, zoned, whole, agree):
+        """Both push the probe out, more with depth; they agree within `agree`; the seam
+        carries a growing part of the press."""
+        table = "\n".join("  d=%+.4f zoned fz=%.5f whole fz=%.5f seam=%s" % (z[0], z[1][2], w[1][2], z[2])
+                          for z, w in zip(zoned, whole))
+        last = {"zoned": 0.0, "whole": 0.0}
+        last_seam = 0.0
+        for z, w in zip(zoned, whole):
+            d = z[0]
+            for name, f in (("zoned", z[1]), ("whole", w[1])):
+                self.assertGreaterEqual(f[2], -1e-6, "%s pulls the probe at depth %.4f m:\n%s" % (name, d, table))
+                self.assertGreaterEqual(f[2], 0.98 * last[name], "%s force drops at depth %.4f m:\n%s" % (name, d, table))
+                last[name] = max(last[name], f[2])
+            if d >= 0.0004:
+                self.assertGreater(z[1][2], 0, "no contact force at depth %.4f m:\n%s" % (d, table))
+                self.assertLess(abs(z[1][2] - w[1][2]), agree * w[1][2],
+                                "zoned and whole block differ by more than %.0f %% at depth %.4f m:\n%s"
+                                % (100 * agree, d, table))
+                seam_norm = sc.norm(z[2])
+                self.assertGreater(seam_norm, 0.02 * z[1][2], "the seam carries nothing at %.4f m:\n%s" % (d, table))
+                self.assertLess(seam_norm, sc.norm(z[1]), "the seam carries more than the press at %.4f m:\n%s"
+                                % (d, table))
+                self.assertGreater(seam_norm, last_seam, "the seam force does not grow at %.4f m:\n%s" % (d, table))
+                last_seam = seam_norm
 
     def test_zoned_block_presses_like_the_whole_block(self):
         zoned_body, zoned = self.press(ZONED, ZONED + "/seam/zone0_zone1/wrench")
@@ -99,27 +128,7 @@ class ZonesTest(unittest.TestCase):
                                 "a zoned surface vertex off the block's surface or the seam rim: %s" % (p,))
         self.assertEqual(len(rest), len(block) + len(extra))
 
-        table = "\n".join("  d=%+.4f zoned fz=%.5f whole fz=%.5f seam=%s" % (z[0], z[1][2], w[1][2], z[2])
-                          for z, w in zip(zoned, whole))
-        last = {"zoned": 0.0, "whole": 0.0}
-        last_seam = 0.0
-        for z, w in zip(zoned, whole):
-            d = z[0]
-            for name, f in (("zoned", z[1]), ("whole", w[1])):
-                self.assertGreaterEqual(f[2], -1e-6, "%s pulls the probe at depth %.4f m:\n%s" % (name, d, table))
-                self.assertGreaterEqual(f[2], 0.98 * last[name], "%s force drops at depth %.4f m:\n%s" % (name, d, table))
-                last[name] = max(last[name], f[2])
-            if d >= 0.0004:
-                self.assertGreater(z[1][2], 0, "no contact force at depth %.4f m:\n%s" % (d, table))
-                self.assertLess(abs(z[1][2] - w[1][2]), AGREE * w[1][2],
-                                "zoned and whole block differ by more than %.0f %% at depth %.4f m:\n%s"
-                                % (100 * AGREE, d, table))
-                seam_norm = sc.norm(z[2])
-                self.assertGreater(seam_norm, 0.02 * z[1][2], "the seam carries nothing at %.4f m:\n%s" % (d, table))
-                self.assertLess(seam_norm, sc.norm(z[1]), "the seam carries more than the press at %.4f m:\n%s"
-                                % (d, table))
-                self.assertGreater(seam_norm, last_seam, "the seam force does not grow at %.4f m:\n%s" % (d, table))
-                last_seam = seam_norm
+        self.check_physics(zoned, whole, AGREE)
 
         diag = sc.DiagLog(ZONED)
         try:
@@ -130,6 +139,11 @@ class ZonesTest(unittest.TestCase):
         values = {kv.key: kv.value for kv in st.values}
         self.assertEqual(values.get("zone unions made"), "1", values)
         self.assertEqual(values.get("seam refactorisations"), "0", values)
+
+    def test_bem_zones_press_like_the_whole_block(self):
+        _, zoned = self.press(ZONED_BEM, ZONED_BEM + "/seam/zone0_zone1/wrench", BALANCE_BEM)
+        _, whole = self.press(WHOLE)
+        self.check_physics(zoned, whole, AGREE_BEM)
 
 
 if __name__ == "__main__":
