@@ -17,7 +17,7 @@ add_dependencies(bench_model_memory default_model)
 # measured GF models from a synthetic probing session (thesis 6.2)
 add_executable(bench_measured_estimation bench/bench_measured_estimation.cpp)
 target_link_libraries(bench_measured_estimation deformable_gf_measured deformable_gf_precompute)
-add_custom_target(benchmarks DEPENDS bench_model_memory bench_measured_estimation bench_element_order ${DGF_SUITE_BENCHES} bench_fem_baseline bench_capacitance_updating
+add_custom_target(benchmarks DEPENDS bench_model_memory bench_measured_estimation bench_element_order bench_interior_sizing ${DGF_SUITE_BENCHES} bench_fem_baseline bench_capacitance_updating
   bench_precompute_cma bench_precompute_methods bench_fem_columns)
 
 if(CATKIN_ENABLE_TESTING)

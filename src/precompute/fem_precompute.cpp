@@ -32,6 +32,13 @@ InteriorSizing parse_interior_sizing(const std::string& name) {
   throw std::invalid_argument("interior sizing must be default, uniform or graded, got '" + name + "'");
 }
 
+InteriorSizing resolve_interior_sizing(InteriorSizing asked, int surface_vertices, int free_vertices, int contactable) {
+  if (asked != InteriorSizing::Default) return asked;
+  const bool large = surface_vertices >= kGradedDefaultVertices;
+  const bool few = contactable > 0 && 4L * contactable <= free_vertices;
+  return large && few ? InteriorSizing::Graded : InteriorSizing::Uniform;
+}
+
 ElementOrder parse_element_order(const std::string& name) {
   if (name == "linear") return ElementOrder::Linear;
   if (name == "quadratic") return ElementOrder::Quadratic;
@@ -100,8 +107,16 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   FemReport& rep = report ? *report : local_report;
   TetOptions tet = opt.tet;
   tet.second_order = opt.element == ElementOrder::Quadratic;
-  // opt-in: a contactable subset's columns must equal the full model's (same mesh)
-  const bool graded = opt.interior == InteriorSizing::Graded;
+  const int free_count = n - static_cast<int>(fixed.size());
+  // an explicit volume bound asks for that density everywhere
+  const InteriorSizing asked =
+      opt.interior == InteriorSizing::Default && opt.tet.max_volume != 0 ? InteriorSizing::Uniform : opt.interior;
+  const bool graded = resolve_interior_sizing(asked, n, free_count, static_cast<int>(opt.columns.vertices.size())) ==
+                      InteriorSizing::Graded;
+  if (graded && asked == InteriorSizing::Default)
+    rep.interior_note = "interior graded from the contactable vertices (the default for " +
+                       std::to_string(opt.columns.vertices.size()) + " of " + std::to_string(free_count) +
+                       " free vertices on a surface this large; --interior uniform for the full model's mesh)";
   if (graded) {
     if (opt.columns.vertices.empty())
       throw std::invalid_argument("a graded interior grades away from the contactable vertices: give a contactable subset");

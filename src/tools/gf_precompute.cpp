@@ -69,7 +69,9 @@ Material and discretisation
   --interior default|uniform|graded  fem interior sizing: uniform (the --max-volume
                         bound everywhere) or graded (TetGen sizing: the contactable
                         vertices' spacing at them, coarser with distance; needs a
-                        contactable subset); default: uniform
+                        contactable subset); default: graded for a surface of 4000 or
+                        more vertices with a contactable subset of at most a quarter
+                        of its free vertices and no --max-volume, else uniform
   --precision P         GF storage: float32 (default) or float64
   --block-vertices K    free vertices (3K columns) solved and checkpointed together
                         (default 32); with the factorization, the memory bound
@@ -318,6 +320,7 @@ int main(int argc, char** argv) {
                     rep.tet_nodes, held.c_str(), rep.tets, rep.mesh_seconds, rep.assemble_seconds, rep.factor_seconds,
                     rep.gf_columns, rep.column_method.c_str(), rep.solve_seconds);
       if (!rep.column_note.empty() && !quiet) std::fprintf(stderr, "gf_precompute: %s\n", rep.column_note.c_str());
+      if (!rep.interior_note.empty() && !quiet) std::fprintf(stderr, "gf_precompute: %s\n", rep.interior_note.c_str());
       for (const std::string& w : rep.warnings) std::fprintf(stderr, "gf_precompute: warning: %s\n", w.c_str());
     } else {
       BemOptions bopt;

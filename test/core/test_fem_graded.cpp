@@ -78,7 +78,7 @@ TEST(GradedInterior, KeepsTheContactableComplianceWithFewerNodes) {
   FemReport uniform_rep, graded_rep, default_rep, fine_rep;
   const GFModel uniform = run(InteriorSizing::Uniform, 0, uniform_rep);
   const GFModel graded = run(InteriorSizing::Graded, 0, graded_rep);
-  const GFModel by_default = run(InteriorSizing::Default, 0, default_rep);  // uniform: a subset keeps the full mesh
+  const GFModel by_default = run(InteriorSizing::Default, 0, default_rep);  // uniform: a small surface
   // the reference: a uniform mesh of 0.6 of the default spacing (0.22 of its volume bound)
   double edge = 0;
   for (int f = 0; f < s.num_faces(); ++f)
@@ -107,4 +107,36 @@ TEST(GradedInterior, KeepsTheContactableComplianceWithFewerNodes) {
   all.interior = InteriorSizing::Graded;
   EXPECT_THROW(precompute_fem(s, fixed, 0.4, all), std::invalid_argument);
   EXPECT_THROW(parse_interior_sizing("coarse"), std::invalid_argument);
+}
+
+// The default grades only where it pays (bench_interior_sizing): a large surface with a
+// contactable subset of at most a quarter of its free vertices; an explicit choice or a
+// volume bound is kept.
+TEST(GradedInterior, TheDefaultGradesLargeSurfacesWithFewContactableVertices) {
+  const int big = kGradedDefaultVertices;
+  EXPECT_EQ(resolve_interior_sizing(InteriorSizing::Default, big, 4000, 1000), InteriorSizing::Graded);
+  EXPECT_EQ(resolve_interior_sizing(InteriorSizing::Default, big, 4000, 1001), InteriorSizing::Uniform);
+  EXPECT_EQ(resolve_interior_sizing(InteriorSizing::Default, big - 1, 3000, 10), InteriorSizing::Uniform);
+  EXPECT_EQ(resolve_interior_sizing(InteriorSizing::Default, big, 4000, 0), InteriorSizing::Uniform);  // all columns
+  EXPECT_EQ(resolve_interior_sizing(InteriorSizing::Uniform, big, 4000, 10), InteriorSizing::Uniform);
+  EXPECT_EQ(resolve_interior_sizing(InteriorSizing::Graded, 100, 90, 80), InteriorSizing::Graded);
+
+  // The 4,098-vertex nodule with a crown patch: graded by default (the report says so),
+  // uniform with an explicit volume bound (the same one the default spacing would pick).
+  const TriangleMesh s = nodule(5).mesh;
+  ASSERT_GE(s.num_vertices(), big);
+  const std::vector<int> fixed = select_bottom_fraction(s, 2, 0.15);
+  FemOptions o;
+  o.columns.vertices = crown(s, 0.03);
+  ASSERT_GE(o.columns.vertices.size(), 5u);
+  FemReport rep;
+  const GFModel graded = precompute_fem(s, fixed, 0.4, o, &rep);
+  EXPECT_NE(graded.provenance.details.find("graded from the contactable vertices"), std::string::npos)
+      << graded.provenance.details;
+  EXPECT_NE(rep.interior_note.find("interior graded"), std::string::npos) << rep.interior_note;
+  o.tet.max_volume = 1e-6;  // coarse: the surface's own spacing decides near it
+  FemReport bounded_rep;
+  const GFModel bounded = precompute_fem(s, fixed, 0.4, o, &bounded_rep);
+  EXPECT_EQ(bounded.provenance.details.find("graded"), std::string::npos) << bounded.provenance.details;
+  EXPECT_TRUE(bounded_rep.interior_note.empty()) << bounded_rep.interior_note;
 }

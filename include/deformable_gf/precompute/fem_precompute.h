@@ -49,6 +49,17 @@ enum class InteriorSizing { Default, Uniform, Graded };
 /// "default", "uniform", "graded"; std::invalid_argument otherwise.
 InteriorSizing parse_interior_sizing(const std::string& name);
 
+/// What InteriorSizing::Default means for a surface of `surface_vertices` vertices with
+/// `free_vertices` free and a contactable subset of `contactable` vertices (0: none):
+/// graded when a subset is given, the surface has at least kGradedDefaultVertices and
+/// the subset is at most a quarter of the free vertices; uniform otherwise. On large
+/// surfaces the graded interior keeps the contactable compliance as close to a finer
+/// mesh as the uniform one at a fraction of the nodes, time and memory; on small ones
+/// (the 1,026-vertex nodule) it is several times less accurate (bench_interior_sizing).
+/// Uniform and Graded are returned as given.
+InteriorSizing resolve_interior_sizing(InteriorSizing asked, int surface_vertices, int free_vertices, int contactable);
+constexpr int kGradedDefaultVertices = 4000;
+
 struct FemOptions {
   /// Volume-mesh quality / size. max_volume is in m^3 here: 0 (default) picks a regular
   /// tetrahedron on the mean surface edge length; negative: no size bound.
@@ -59,8 +70,10 @@ struct FemOptions {
   ElementOrder element = ElementOrder::Linear;
   /// Interior sizing. Graded: TetGen's sizing function (TetOptions::surface_sizes from
   /// graded_interior_sizes) fine at the contactable vertices, coarser with distance from
-  /// them, in place of the default uniform bound; needs a contactable subset. Default:
-  /// uniform, so that a contactable subset's columns equal the full model's.
+  /// them, in place of the uniform bound; needs a contactable subset. Default: graded for
+  /// a large surface with a small contactable subset, else uniform
+  /// (resolve_interior_sizing; uniform whenever tet.max_volume is set); Uniform keeps a
+  /// subset's columns equal to the full model's (the same volume mesh).
   InteriorSizing interior = InteriorSizing::Default;
   GFPrecision precision = GFPrecision::Float32; ///< GF storage
   int block_columns = 96;                       ///< right-hand sides solved together (rounded to whole vertices)
@@ -109,6 +122,7 @@ struct FemReport {
   double mesh_seconds = 0, assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0, dense_seconds = 0;
   std::string column_method;  ///< "schur" or "solves": the method used
   std::string column_note;    ///< why Auto chose solves (empty otherwise)
+  std::string interior_note;  ///< what InteriorSizing::Default chose, when it graded (empty otherwise)
   int schur_dofs = 0;         ///< kept DOFs of the Schur method (0 for solves)
 };
 
