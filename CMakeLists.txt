@@ -190,14 +190,17 @@ target_link_libraries(deformable_gf_realtime PUBLIC deformable_gf_contact Thread
 add_library(deformable_gf_simulation
   src/simulation/constraint_levels.cpp
   src/simulation/node_parameters.cpp
+  src/simulation/node_replies.cpp
   src/simulation/simulation.cpp
   src/simulation/simulation_config.cpp
   src/simulation/simulation_diagnostics.cpp
   src/simulation/simulation_step.cpp
+  src/simulation/tool_poses.cpp
   src/simulation/tool_specs.cpp
   src/simulation/zoned_object.cpp
 )
-target_link_libraries(deformable_gf_simulation PUBLIC deformable_gf_contact deformable_gf_multizone deformable_gf_core yaml-cpp)
+target_link_libraries(deformable_gf_simulation PUBLIC deformable_gf_realtime deformable_gf_contact deformable_gf_multizone
+  deformable_gf_core yaml-cpp)
 
 # ---------------------------------------------------------------------------
 # ros: the thin node.
@@ -305,7 +308,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_simulation test/simulation/test_simulation.cpp test/simulation/test_simulation_levels.cpp
     test/simulation/test_simulation_sticking.cpp
     test/simulation/test_simulation_wavelet.cpp test/simulation/test_node_parameters.cpp test/simulation/test_simulation_probe_levels.cpp
-    test/simulation/test_simulation_reports.cpp)
+    test/simulation/test_simulation_reports.cpp test/simulation/test_tool_poses.cpp test/simulation/test_node_replies.cpp)
   target_link_libraries(test_simulation deformable_gf_simulation)
   target_compile_definitions(test_simulation PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}"
     DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

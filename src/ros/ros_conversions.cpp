@@ -2,7 +2,7 @@
 
 #include <tf2_eigen/tf2_eigen.h>
 
-#include <cmath>
+#include "deformable_gf/simulation/tool_poses.h"
 
 namespace deformable_gf {
 
@@ -79,17 +79,9 @@ shape_msgs::Mesh shape_mesh(const GFModel& model) {
   return m;
 }
 
-bool pose_from_msg(const geometry_msgs::Pose& p, Eigen::Isometry3d& out) {
-  const Eigen::Vector3d t(p.position.x, p.position.y, p.position.z);
-  Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
-  if (!t.allFinite() || !q.coeffs().allFinite()) return false;
-  const double n = q.norm();
-  if (!(std::abs(n - 1.0) <= 1e-3)) return false;  // a unit quaternion, up to a driver's rounding
-  q.normalize();
-  out = Eigen::Isometry3d::Identity();
-  out.linear() = q.toRotationMatrix();
-  out.translation() = t;
-  return true;
+std::optional<Eigen::Isometry3d> pose_from_msg(const geometry_msgs::Pose& p) {
+  return pose_from_quaternion(Eigen::Vector3d(p.position.x, p.position.y, p.position.z),
+                              Eigen::Quaterniond(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z));
 }
 
 YAML::Node yaml_from_xmlrpc(XmlRpc::XmlRpcValue& v) {

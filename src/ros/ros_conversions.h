@@ -11,6 +11,7 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 #include <yaml-cpp/yaml.h>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,9 +46,8 @@ geometry_msgs::Wrench wrench_msg(const Eigen::Vector3d& force, const Eigen::Vect
 /// The rest surface as a shape_msgs/Mesh [m].
 shape_msgs::Mesh shape_mesh(const GFModel& model);
 
-/// A pose message as an isometry; returns false (out untouched) for NaN/Inf entries or
-/// a quaternion whose norm is not 1 within 1e-3; a near-unit q is normalised.
-bool pose_from_msg(const geometry_msgs::Pose& msg, Eigen::Isometry3d& out);
+/// A pose message as an isometry, if pose_from_quaternion takes it.
+std::optional<Eigen::Isometry3d> pose_from_msg(const geometry_msgs::Pose& msg);
 
 /// A parameter-server value (e.g. a whole namespace) as a YAML tree, for
 /// read_node_parameters; values of types YAML has no word for (date, binary) are null.

@@ -2,8 +2,6 @@
 #include <deformable_gf/SolveStats.h>
 #include <tf2_eigen/tf2_eigen.h>
 
-#include <cmath>
-
 #include "ros_conversions.h"
 #include "sim_node.h"
 
@@ -19,17 +17,16 @@ void DeformableSimNode::refuse_pose(int t, const std::string& why) {
 // newest transform if it is within ~tf_timeout of the stamp. Stale transforms are refused.
 bool DeformableSimNode::to_object_frame(int t, const std_msgs::Header& header, Eigen::Isometry3d& pose) {
   const std::string& frame = header.frame_id;
-  if (frame.empty() || frame == params_.frame_id) return true;
+  if (in_object_frame(frame, params_.frame_id)) return true;
   geometry_msgs::TransformStamped T;
   try {
     try {
       T = tf_buffer_.lookupTransform(params_.frame_id, frame, header.stamp, ros::Duration(0));
     } catch (const tf2::ExtrapolationException&) {
       T = tf_buffer_.lookupTransform(params_.frame_id, frame, ros::Time(0));
-      const double gap = std::abs((header.stamp - T.header.stamp).toSec());
-      if (!T.header.stamp.isZero() && !header.stamp.isZero() && gap > params_.tf_timeout) {
-        refuse_pose(t, "the newest transform " + frame + " -> " + params_.frame_id + " is " + std::to_string(gap) +
-                           " s from the pose's stamp (> ~tf_timeout)");
+      const std::string why = poses_->newest_transform_refusal(frame, header.stamp.toSec(), T.header.stamp.toSec());
+      if (!why.empty()) {
+        refuse_pose(t, why);
         return false;
       }
     }
@@ -45,12 +42,11 @@ void DeformableSimNode::accept_pose(int t, const std_msgs::Header& header, Eigen
   try {
     if (!to_object_frame(t, header, pose)) return;
     try {
-      sim_->set_tool_pose(t, pose, now_s());
+      poses_->set(t, pose, now_s());
     } catch (const std::invalid_argument& e) {  // counted by the simulation
       ROS_WARN_THROTTLE(1.0, "deformable_sim: %s; keeping its last good pose", e.what());
       return;
     }
-    if (haptic_) haptic_->set_pose(t, ToolPose{pose.translation(), pose.linear(), true});
     if (params_.solve_on_pose) solve_contact(header.stamp.isZero() ? ros::Time::now() : header.stamp);
   } catch (const std::exception& e) {  // nothing a message carries may end the node
     ++callback_errors_;
@@ -59,7 +55,7 @@ void DeformableSimNode::accept_pose(int t, const std_msgs::Header& header, Eigen
 }
 
 void DeformableSimNode::update_tf_poses() {
-  for (size_t t = 0; t < params_.tools.size(); ++t) {
+  for (int t = 0; t < static_cast<int>(params_.tools.size()); ++t) {
     if (!params_.tools[t].from_tf()) continue;
     const char* name = params_.tools[t].tool.name.c_str();
     geometry_msgs::TransformStamped T;
@@ -70,24 +66,13 @@ void DeformableSimNode::update_tf_poses() {
                         params_.frame_id.c_str(), e.what());
       continue;
     }
-    // A static transform has stamp 0 and never goes stale.
-    const double age = (ros::Time::now() - T.header.stamp).toSec();
-    if (!T.header.stamp.isZero() && age > params_.tf_timeout) {
-      ROS_WARN_THROTTLE(2.0, "deformable_sim: tool '%s': transform %s -> %s is %.2f s old (> ~tf_timeout); keeping its "
-                        "last good pose", name, params_.tools[t].frame.c_str(), params_.frame_id.c_str(), age);
-      continue;
-    }
-    const Eigen::Isometry3d pose = tf2::transformToEigen(T);
-    const int ti = static_cast<int>(t);
     try {
-      // a fresh transform keeps the tool alive even when it does not move
-      if (tf_stamp_[t] != T.header.stamp || !sim_->refresh_tool_if_at(ti, pose, now_s())) sim_->set_tool_pose(ti, pose, now_s());
+      const std::string why =
+          poses_->apply_transform(t, tf2::transformToEigen(T), T.header.stamp.toSec(), ros::Time::now().toSec(), now_s());
+      if (!why.empty()) ROS_WARN_THROTTLE(2.0, "deformable_sim: tool '%s': %s; keeping its last good pose", name, why.c_str());
     } catch (const std::invalid_argument& e) {
       ROS_WARN_THROTTLE(2.0, "deformable_sim: %s; keeping its last good pose", e.what());
-      continue;
     }
-    tf_stamp_[t] = T.header.stamp;
-    if (haptic_) haptic_->set_pose(ti, ToolPose{pose.translation(), pose.linear(), true});
   }
 }
 
@@ -108,12 +93,8 @@ void DeformableSimNode::broadcast_tool_frames(const ros::Time& stamp) {
   if (!tf_broadcaster_ || stamp == last_tf_stamp_) return;
   last_tf_stamp_ = stamp;
   std::vector<geometry_msgs::TransformStamped> out;
-  for (size_t t = 0; t < params_.tools.size(); ++t) {
-    const int ti = static_cast<int>(t);
-    // tf-driven tools' frames are someone else's; the object frame is never a tool frame
-    if (!sim_->tool_seen(ti) || sim_->tool_stale(ti) || params_.tools[t].from_tf() || params_.tools[t].frame == params_.frame_id)
-      continue;
-    geometry_msgs::TransformStamped T = tf2::eigenToTransform(sim_->tool_pose(ti));
+  for (int t : poses_->frames_to_broadcast()) {
+    geometry_msgs::TransformStamped T = tf2::eigenToTransform(sim_->tool_pose(t));
     T.header.stamp = stamp;
     T.header.frame_id = params_.frame_id;
     T.child_frame_id = params_.tools[t].frame;
@@ -152,7 +133,7 @@ void DeformableSimNode::on_contacts(const ContactConstraints::ConstPtr& msg) {
   ContactInput in;
   std::string err = contacts_from_msg(*msg, in);
   // Without a transform the displacements would be misread in another frame.
-  if (err.empty() && !msg->header.frame_id.empty() && msg->header.frame_id != params_.frame_id)
+  if (err.empty() && !in_object_frame(msg->header.frame_id, params_.frame_id))
     err = "contacts message in frame '" + msg->header.frame_id + "', but the object frame is '" + params_.frame_id +
           "' (send it in the object frame or leave frame_id empty)";
   if (!err.empty()) {

@@ -12,46 +12,22 @@
 #include <visualization_msgs/Marker.h>
 
 #include <cstdlib>
-#include <fstream>
 
 #include "deformable_gf/capacitance/blas_threads.h"
 #include "ros_conversions.h"
 
 namespace deformable_gf {
-namespace {
-
-// The embedded default model: installed in the package's share directory; in a devel
-// space, where the package path is the source tree, the build's output.
-std::string default_model_path() {
-  const std::string share = ros::package::getPath("deformable_gf");
-  const std::string installed = share + "/models/nodule.h5";
-  if (!share.empty() && std::ifstream(installed).good()) return installed;
-  return DGF_DEFAULT_MODEL;
-}
-
-// package://pkg/path through rospack, as robot_state_publisher and RViz resolve meshes.
-std::string resolve_package(const std::string& uri) {
-  const std::string prefix = "package://";
-  if (uri.compare(0, prefix.size(), prefix) != 0) return "";  // another scheme: cannot resolve
-  const std::string rest = uri.substr(prefix.size());
-  const size_t slash = rest.find('/');
-  const std::string dir = ros::package::getPath(rest.substr(0, slash));
-  if (dir.empty()) return "";  // tools_from_urdf names the URI it could not resolve
-  return dir + (slash == std::string::npos ? "" : rest.substr(slash));
-}
-
-}  // namespace
 
 DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
   XmlRpc::XmlRpcValue all;
   ros::param::get(pnh.getNamespace(), all);
-  params_ = read_node_parameters(yaml_from_xmlrpc(all), resolve_package);
+  // package:// URIs of URDF meshes through rospack, as robot_state_publisher and RViz resolve them
+  params_ = read_node_parameters(yaml_from_xmlrpc(all), package_resolver(ros::package::getPath));
   for (const std::string& p : params_.tool_problems) ROS_ERROR("deformable_sim: tool left out: %s", p.c_str());
   for (const std::string& p : params_.unknown) ROS_WARN("deformable_sim: parameter ~%s is not one of the node's; ignored", p.c_str());
-  // models://: the folder of the default model, where the build puts the examples' zones too
-  const std::string models = default_model_path().substr(0, default_model_path().rfind('/'));
-  model_path_ = params_.model_path.empty() ? default_model_path() : resolve_models_path(params_.model_path, models);
-  params_.zones_path = resolve_models_path(params_.zones_path, models);
+  // models://: the default model's folder, where the build puts the examples' zones too
+  resolve_model_paths(params_, default_model_file(ros::package::getPath("deformable_gf"), DGF_DEFAULT_MODEL));
+  model_path_ = params_.model_path;
   // Before the cost model is calibrated: it must time the updates as they will run.
   if (set_blas_threads(params_.blas_threads) < 0)
     ROS_INFO("deformable_sim: the BLAS in use has no thread control; ~blas_threads has no effect");
@@ -60,12 +36,12 @@ DeformableSimNode::DeformableSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) 
   const std::string warning = config.load_cost_models(cost_model_path(params_, std::getenv("ROS_HOME"), std::getenv("HOME")));
   if (!warning.empty()) ROS_WARN("deformable_sim: %s", warning.c_str());
   sim_ = std::make_unique<Simulation>(std::move(config));
-  std::string err;
+  poses_ = std::make_unique<ToolPoses>(*sim_, params_.tools, params_.frame_id, params_.tf_timeout);
   if (!params_.zones_path.empty()) {
     model_path_ = params_.zones_path;
     start_zones();  // a bad zone file ends the node; missing frames are retried
-  } else if (!load(model_path_, err)) {  // keep running: ~load_model can bring one
-    ROS_ERROR("deformable_sim: no model loaded (%s); waiting for ~load_model", err.c_str());
+  } else if (const ServiceReply r = load(model_path_); !r.success) {  // keep running: ~load_model can bring one
+    ROS_ERROR("deformable_sim: %s; waiting for ~load_model", r.message.c_str());
   }
 
   // One answer per input frame: a burst of ~contacts frames (a bag played fast) must not
@@ -109,23 +85,22 @@ DeformableSimNode::~DeformableSimNode() {
   if (pose_spinner_) pose_spinner_->stop();
 }
 
-// Loads and swaps in a model; on failure nothing changes and `err` says why.
-bool DeformableSimNode::load(const std::string& path, std::string& err) {
-  bool loaded = false;
-  try {
-    const std::string warning = sim_->load_model(path);
-    if (!warning.empty()) ROS_WARN("deformable_sim: %s", warning.c_str());
-    loaded = true;
-  } catch (const std::exception& e) {
-    err = e.what();
-  }
-  // the extrapolation clamp of the model in use (about its mean edge), loaded or kept
-  params_.haptic.max_extrapolation = sim_->haptic_extrapolation_m(params_.max_extrapolation);
-  if (!loaded) return false;
+// Loads and swaps in a model (load_model_reply); on failure nothing changes.
+ServiceReply DeformableSimNode::load(const std::string& path) {
+  std::string warning;
+  const ServiceReply r = load_model_reply(*sim_, path, zoned_ ? params_.zones_path : "", warning);
+  if (!warning.empty()) ROS_WARN("deformable_sim: %s", warning.c_str());
+  if (!r.success) return r;
   model_path_ = path;
+  model_changed();
+  return r;
+}
+
+// A new model in force: the haptic loop gets its buffer and its extrapolation clamp
+// (about its mean edge) together, so no stale force is rendered.
+void DeformableSimNode::model_changed() {
   surface_dirty_ = true;
-  if (haptic_) haptic_->set_model(sim_->haptic_buffer(), params_.haptic.max_extrapolation);  // no stale forces
-  return true;
+  if (haptic_) haptic_->set_model(sim_->haptic_buffer(), sim_->haptic_extrapolation_m(params_.max_extrapolation));
 }
 
 void DeformableSimNode::publish_topology() {
@@ -140,9 +115,11 @@ void DeformableSimNode::publish_topology() {
 void DeformableSimNode::start_tools() {
   if (params_.tools.empty()) return;
   const size_t nt = params_.tools.size();
-  tf_stamp_.assign(nt, ros::Time());
+  // the extrapolation clamp of the model in use, or the default one before a model is loaded
+  params_.haptic.max_extrapolation = sim_->haptic_extrapolation_m(params_.max_extrapolation);
   if (params_.haptic_rate > 0)
     haptic_ = std::make_unique<HapticLoop>(params_.haptic_rate, params_.haptic, [this](const HapticOutput& o) { publish_haptic(o); });
+  poses_->set_haptic(haptic_.get());
   if (params_.broadcast_tool_frames) tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   for (size_t t = 0; t < nt; ++t)
     tool_wrench_pub_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>(params_.tools[t].tool.name + "/wrench", 100));
@@ -167,8 +144,7 @@ void DeformableSimNode::start_tools() {
     pose_subs_.push_back(pose_nh.subscribe<geometry_msgs::PoseStamped>(
         params_.tools[t].pose_topic, 100,
         [this, ti](const geometry_msgs::PoseStamped::ConstPtr& m) {
-          Eigen::Isometry3d pose;
-          if (pose_from_msg(m->pose, pose)) accept_pose(ti, m->header, pose);
+          if (const auto pose = pose_from_msg(m->pose)) accept_pose(ti, m->header, *pose);
           else refuse_pose(ti, "pose on " + params_.tools[ti].pose_topic + " has NaN/Inf or a quaternion whose norm is not 1 within 1e-3");
         },
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));

@@ -31,7 +31,9 @@
 
 #include "deformable_gf/realtime/haptic_loop.h"
 #include "deformable_gf/simulation/node_parameters.h"
+#include "deformable_gf/simulation/node_replies.h"
 #include "deformable_gf/simulation/simulation.h"
+#include "deformable_gf/simulation/tool_poses.h"
 #include "deformable_gf/simulation/zoned_object.h"
 
 
@@ -62,7 +64,8 @@ class DeformableSimNode {
   }
 
   // --- setup (sim_node.cpp)
-  bool load(const std::string& path, std::string& err);
+  ServiceReply load(const std::string& path);
+  void model_changed();
   void publish_topology();
   void start_tools();
 
@@ -95,10 +98,9 @@ class DeformableSimNode {
   NodeParameters params_;    // read once at start (simulation/node_parameters.h)
   std::string model_path_;   // of the model in force (or the last one tried)
   std::unique_ptr<Simulation> sim_;  // main thread, but for its pose calls
+  std::unique_ptr<ToolPoses> poses_;    // the tools' poses into sim_ and the haptic loop
   std::unique_ptr<ZonedObject> zoned_;  // ~zones: the object sim_ runs on the union of
-  std::vector<ros::Publisher> seam_pubs_;  // ~seam/<a>_<b>/wrench per seam, then ~zone/<name>/wrench per zone
-  long zone_tf_failures_ = 0;
-  std::vector<ros::Time> tf_stamp_;         // stamp of each tf-driven tool's last transform
+  std::vector<ros::Publisher> seam_pubs_;  // per seam, then per zone: ZonedObject::carrier_names
   bool surface_dirty_ = true;
   ros::Time stamp_;
   std::unique_ptr<HapticLoop> haptic_;

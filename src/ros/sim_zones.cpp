@@ -10,25 +10,18 @@ namespace deformable_gf {
 
 void DeformableSimNode::start_zones() {
   zoned_ = std::make_unique<ZonedObject>(params_.zones_path, params_.simulation.shear_modulus);
-  for (int s = 0; s < static_cast<int>(zoned_->file().seams.size()); ++s) {
-    std::string name = zoned_->seam_name(s), err;
-    if (!ros::names::validate(name, err)) name = std::to_string(s);  // zone names need not be topic names
-    seam_pubs_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>("seam/" + name + "/wrench", 100));
-    ROS_INFO("deformable_sim: seam %d (%s): %s", s, zoned_->seam_name(s).c_str(), seam_pubs_.back().getTopic().c_str());
-  }
-  // then per zone what its carrier (the link it rides on, or a rigid zone) reads
-  for (size_t k = 0; k < zoned_->file().entries.size(); ++k) {
-    std::string err, name = zoned_->file().entries[k].name;
-    if (!ros::names::validate(name, err)) name = std::to_string(k);
-    seam_pubs_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>("zone/" + name + "/wrench", 100));
-  }
+  // per seam what it carries, then per zone what its carrier (the link it rides on, or a rigid zone) reads
+  const auto valid = [](const std::string& name) { std::string err; return ros::names::validate(name, err); };
+  for (const std::string& name : zoned_->carrier_names(valid))
+    seam_pubs_.push_back(pnh_.advertise<geometry_msgs::WrenchStamped>(name + "/wrench", 100));
+  for (int s = 0; s < static_cast<int>(zoned_->file().seams.size()); ++s)
+    ROS_INFO("deformable_sim: seam %d (%s): %s", s, zoned_->seam_name(s).c_str(), seam_pubs_[s].getTopic().c_str());
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_buffer_, nh_);
   // The frames' first transforms may lag: waited for in wall time (a simulated clock may
   // not run yet). Bad zones or seams end the node here.
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(std::max(2.0, 4 * params_.tf_timeout));
-  for (const std::string& f : zoned_->frames())
-    while (!f.empty() && f != params_.frame_id && !tf_buffer_.canTransform(params_.frame_id, f, ros::Time(0)) &&
-           ros::WallTime::now() < end)
+  for (const std::string& f : zoned_->frames_to_look_up(params_.frame_id))
+    while (!tf_buffer_.canTransform(params_.frame_id, f, ros::Time(0)) && ros::WallTime::now() < end)
       ros::WallDuration(0.01).sleep();
   update_zones();
   const double rate = params_.zone_update_rate > 0 ? params_.zone_update_rate : 1.0;  // 0: until bonded
@@ -42,25 +35,17 @@ void DeformableSimNode::start_zones() {
 // again (MultizoneSolver refactors when a relative orientation changed). A missing
 // transform leaves everything as it is.
 void DeformableSimNode::update_zones() {
-  std::vector<Eigen::Isometry3d> poses;
-  for (const std::string& frame : zoned_->frames()) {
-    if (frame.empty() || frame == params_.frame_id) {
-      poses.push_back(Eigen::Isometry3d::Identity());
-      continue;
-    }
+  const auto lookup = [this](const std::string& frame) -> std::optional<Eigen::Isometry3d> {
     try {
-      poses.push_back(tf2::transformToEigen(tf_buffer_.lookupTransform(params_.frame_id, frame, ros::Time(0))));
+      return tf2::transformToEigen(tf_buffer_.lookupTransform(params_.frame_id, frame, ros::Time(0)));
     } catch (const tf2::TransformException& e) {  // retried at the next update; the last union stays
-      ++zone_tf_failures_;
       ROS_ERROR_THROTTLE(1.0, "deformable_sim: no transform from zone frame '%s' to '%s' (%s)%s", frame.c_str(),
                          params_.frame_id.c_str(), e.what(), zoned_->current() ? "; keeping the zones where they were" : "");
-      return;
+      return std::nullopt;
     }
-  }
-  if (!zoned_->update(*sim_, poses, params_.zones_path)) return;
-  params_.haptic.max_extrapolation = sim_->haptic_extrapolation_m(params_.max_extrapolation);
-  if (haptic_) haptic_->set_model(sim_->haptic_buffer(), params_.haptic.max_extrapolation);  // no stale forces
-  surface_dirty_ = true;
+  };
+  if (!zoned_->update(*sim_, params_.frame_id, lookup, params_.zones_path)) return;
+  model_changed();
   publish_topology();
   if (contact_timer_.isValid()) solve_contact(ros::Time::now());  // the tools' forces on the new union at once (not at start)
 }
@@ -70,13 +55,12 @@ void DeformableSimNode::publish_seam_wrenches(const ros::Time& stamp) {
   bool wanted = false;
   for (const ros::Publisher& p : seam_pubs_) wanted = wanted || p.getNumSubscribers() > 0;
   if (!wanted) return;
-  const ZonedObject::Wrenches w = zoned_->wrenches(*zoned_->current(), sim_->solution());
+  const std::vector<Wrench> w = zoned_->carrier_wrenches(sim_->solution());
   geometry_msgs::WrenchStamped m;
   m.header.stamp = stamp;
   m.header.frame_id = params_.frame_id;
   for (size_t i = 0; i < seam_pubs_.size(); ++i) {
-    const Wrench& x = i < w.seams.size() ? w.seams[i].wrench : w.zones[i - w.seams.size()];
-    m.wrench = wrench_msg(x.force, x.torque);
+    m.wrench = wrench_msg(w[i].force, w[i].torque);
     seam_pubs_[i].publish(m);
   }
 }

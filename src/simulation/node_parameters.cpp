@@ -1,6 +1,7 @@
 #include "deformable_gf/simulation/node_parameters.h"
 
 #include <cmath>
+#include <fstream>
 #include <set>
 #include <stdexcept>
 
@@ -151,6 +152,18 @@ std::string resolve_models_path(const std::string& path, const std::string& mode
   const std::string prefix = "models://";
   if (path.compare(0, prefix.size(), prefix) != 0) return path;
   return models_dir + "/" + path.substr(prefix.size());
+}
+
+std::string default_model_file(const std::string& share_dir, const std::string& built) {
+  const std::string installed = share_dir + "/models/nodule.h5";
+  if (!share_dir.empty() && std::ifstream(installed).good()) return installed;
+  return built;
+}
+
+void resolve_model_paths(NodeParameters& p, const std::string& default_model) {
+  const std::string models = default_model.substr(0, default_model.rfind('/'));
+  p.model_path = p.model_path.empty() ? default_model : resolve_models_path(p.model_path, models);
+  p.zones_path = resolve_models_path(p.zones_path, models);
 }
 
 std::string cost_model_path(const NodeParameters& p, const char* ros_home, const char* home) {

@@ -107,4 +107,16 @@ std::vector<ToolSpec> parse_tools(const YAML::Node& tools, const std::string& ur
   return out;
 }
 
+PathResolver package_resolver(std::function<std::string(const std::string& package)> package_dir) {
+  return [package_dir = std::move(package_dir)](const std::string& uri) -> std::string {
+    const std::string prefix = "package://";
+    if (uri.compare(0, prefix.size(), prefix) != 0) return "";  // another scheme: cannot resolve
+    const std::string rest = uri.substr(prefix.size());
+    const size_t slash = rest.find('/');
+    const std::string dir = package_dir(rest.substr(0, slash));
+    if (dir.empty()) return "";  // tools_from_urdf names the URI it could not resolve
+    return dir + (slash == std::string::npos ? "" : rest.substr(slash));
+  };
+}
+
 }  // namespace deformable_gf

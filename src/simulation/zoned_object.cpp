@@ -4,6 +4,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "deformable_gf/simulation/tool_poses.h"
+
 namespace deformable_gf {
 
 namespace {
@@ -80,17 +82,39 @@ bool ZonedObject::update(Simulation& sim, const std::vector<Eigen::Isometry3d>& 
   return true;
 }
 
+bool ZonedObject::update(Simulation& sim, const std::string& object_frame, const FrameLookup& lookup,
+                         const std::string& name) {
+  std::vector<Eigen::Isometry3d> poses;
+  for (const std::string& frame : frames()) {
+    const std::optional<Eigen::Isometry3d> p =
+        in_object_frame(frame, object_frame) ? Eigen::Isometry3d::Identity() : lookup(frame);
+    if (!p) {  // retried at the next update
+      ++frame_failures_;
+      return false;
+    }
+    poses.push_back(*p);
+  }
+  return update(sim, poses, name);
+}
+
+std::vector<std::string> ZonedObject::frames_to_look_up(const std::string& object_frame) const {
+  std::vector<std::string> out;
+  for (const std::string& f : frames())
+    if (!in_object_frame(f, object_frame) && std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);
+  return out;
+}
+
 std::string ZonedObject::seam_name(int seam) const {
   const Seam& sm = file_.seams.at(seam);
   return file_.entries[sm.zone_a].name + "_" + file_.entries[sm.zone_b].name;
 }
 
-void ZonedObject::diagnostics(Diagnostics& d, long frame_failures) const {
+void ZonedObject::diagnostics(Diagnostics& d) const {
   d.values.emplace_back("zones", std::to_string(file_.zones.size()) + " zones, " + std::to_string(file_.seams.size()) + " seams");
   d.values.emplace_back("zone unions made", std::to_string(unions_));
   d.values.emplace_back("zone union seconds (last)", std::to_string(union_seconds_));
   d.values.emplace_back("seam refactorisations", std::to_string(refactorisations()));
-  d.values.emplace_back("zone frame lookups failed", std::to_string(frame_failures));
+  d.values.emplace_back("zone frame lookups failed", std::to_string(frame_failures_));
   if (!current_) d.problems.insert(d.problems.begin(), "the zones are not bonded: their frames have no transform yet");
 }
 
@@ -133,6 +157,26 @@ ZonedObject::Wrenches ZonedObject::wrenches(const UnionModel& u, const ContactSo
     }
     out.zones.push_back(w);
   }
+  return out;
+}
+
+std::vector<Wrench> ZonedObject::carrier_wrenches(const ContactSolution& sol) const {
+  if (!current_) throw std::logic_error("ZonedObject: no union loaded yet");
+  const Wrenches w = wrenches(*current_, sol);
+  std::vector<Wrench> out;
+  for (const SeamWrench& s : w.seams) out.push_back(s.wrench);
+  out.insert(out.end(), w.zones.begin(), w.zones.end());
+  return out;
+}
+
+std::vector<std::string> ZonedObject::carrier_names(const std::function<bool(const std::string&)>& valid) const {
+  std::vector<std::string> out;
+  for (size_t s = 0; s < file_.seams.size(); ++s) {
+    const std::string name = seam_name(static_cast<int>(s));
+    out.push_back("seam/" + (valid(name) ? name : std::to_string(s)));  // zone names need not be topic names
+  }
+  for (size_t k = 0; k < file_.entries.size(); ++k)
+    out.push_back("zone/" + (valid(file_.entries[k].name) ? file_.entries[k].name : std::to_string(k)));
   return out;
 }
 

@@ -1,7 +1,8 @@
 // A zone file as the Simulation's object (simulation/zoned_object.h): the seam wrench of a
 // press against the multizone solver's own constrained solve, and a sphere tool pressing
 // two bonded cubes through the Simulation: physics of the force and of the seam; with FEM
-// and with BEM zones.
+// and with BEM zones. Then what the node relies on: the zones' frames read through a
+// lookup, and the seams' and carriers' names and wrenches in one order.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -18,10 +19,12 @@ namespace {
 namespace fs = std::filesystem;
 
 // The two cubes written as a zone file (models beside it, explicit seam pairs): the FEM
-// models of cubes.h, or with `bem` each cube by the BEM (the node's other precompute).
-std::string two_cube_zone_file(bool bem) {
-  static std::string path[2];
-  if (!path[bem].empty()) return path[bem];
+// models of cubes.h, or with `bem` each cube by the BEM (the node's other precompute);
+// each zone riding on its frame of `frames`.
+std::string two_cube_zone_file(bool bem, const std::vector<std::string>& frames = {"", ""}) {
+  const fs::path dir = fs::temp_directory_path() / ("dgf_zoned_" + std::to_string(::getpid()) + (bem ? "_bem" : ""));
+  const std::string path = (dir / ("zones_" + frames[0] + "_" + frames[1] + ".yaml")).string();
+  if (fs::exists(path)) return path;
   const TwoCubes& t = two_cubes(4);
   std::vector<Zone> zones = t.zones;
   std::vector<Seam> seams = t.seams;
@@ -34,18 +37,23 @@ std::string two_cube_zone_file(bool bem) {
     }
     seams = {find_seam(zones, 0, 1, 1e-9)};
   }
-  const fs::path dir = fs::temp_directory_path() / ("dgf_zoned_" + std::to_string(::getpid()) + (bem ? "_bem" : ""));
   fs::create_directories(dir);
   std::vector<ZoneFileEntry> entries(2);
   for (int k = 0; k < 2; ++k) {
     entries[k].name = "cube" + std::to_string(k);
     entries[k].model = "cube" + std::to_string(k) + ".h5";
+    entries[k].frame = frames[k];
     entries[k].shear_modulus_pa = kG;
     save_model(*zones[k].model, (dir / entries[k].model).string());
   }
-  path[bem] = (dir / "zones.yaml").string();
-  write_zone_file(path[bem], entries, seams);
-  return path[bem];
+  write_zone_file(path, entries, seams);
+  return path;
+}
+
+std::string value(const Diagnostics& d, const std::string& key) {
+  for (const auto& [k, v] : d.values)
+    if (k == key) return v;
+  return "(missing)";
 }
 
 class ZonedObjectOf : public ::testing::TestWithParam<bool> {};  // BEM zones?
@@ -152,6 +160,80 @@ TEST_P(ZonedObjectOf, SpherePressedAcrossTheSeamThroughTheSimulation) {
 
 INSTANTIATE_TEST_SUITE_P(FemAndBem, ZonedObjectOf, ::testing::Bool(),
                          [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "bem" : "fem"; });
+
+// The zones' frames read through a lookup (a transform tree): only the frames outside the
+// object frame are asked for; a frame without a pose is counted and changes nothing.
+TEST(ZonedObject, FramePosesComeFromALookupAndAMissingOneChangesNothing) {
+  ZonedObject obj(two_cube_zone_file(false, {"object", "link1"}), 0);
+  EXPECT_EQ(obj.frames_to_look_up("object"), std::vector<std::string>{"link1"});
+  EXPECT_EQ(obj.frames_to_look_up("world"), (std::vector<std::string>{"object", "link1"}));
+  SimulationConfig config;
+  config.shear_modulus = kG;
+  Simulation sim(config);
+  std::vector<std::string> asked;
+  bool known = false;
+  const ZonedObject::FrameLookup lookup = [&](const std::string& frame) -> std::optional<Eigen::Isometry3d> {
+    asked.push_back(frame);
+    if (!known) return std::nullopt;
+    return Eigen::Isometry3d::Identity();
+  };
+  EXPECT_FALSE(obj.update(sim, "object", lookup, "zones.yaml"));
+  EXPECT_EQ(asked, std::vector<std::string>{"link1"});
+  EXPECT_FALSE(obj.bonded());
+  EXPECT_FALSE(sim.has_model());
+  Diagnostics d;
+  obj.diagnostics(d);
+  EXPECT_EQ(value(d, "zone frame lookups failed"), "1");
+  ASSERT_FALSE(d.problems.empty());
+  EXPECT_EQ(d.problems.front(), "the zones are not bonded: their frames have no transform yet");
+
+  known = true;
+  EXPECT_TRUE(obj.update(sim, "object", lookup, "zones.yaml"));
+  ASSERT_TRUE(obj.current());
+  EXPECT_TRUE(sim.has_model());
+  EXPECT_EQ(sim.model().num_vertices(), obj.current()->model->num_vertices());
+  EXPECT_EQ(sim.model_path(), "zones.yaml");
+  EXPECT_FALSE(obj.update(sim, "object", lookup, "zones.yaml"));  // nothing moved: the same union
+  EXPECT_EQ(obj.unions_made(), 1);
+  known = false;
+  const std::shared_ptr<const UnionModel> u = obj.current();
+  EXPECT_FALSE(obj.update(sim, "object", lookup, "zones.yaml"));
+  EXPECT_EQ(obj.current(), u);  // the last union stays
+  d = Diagnostics();
+  obj.diagnostics(d);
+  EXPECT_EQ(value(d, "zone frame lookups failed"), "2");
+  EXPECT_TRUE(d.problems.empty());
+}
+
+// What the node publishes per seam and per zone carrier: names in topic order, and the
+// wrenches in the same order, seams' then zones'.
+TEST(ZonedObject, CarrierNamesAndWrenchesComeInOneOrder) {
+  ZonedObject obj(two_cube_zone_file(false), 0);
+  const auto all = [](const std::string&) { return true; };
+  const auto no_ones = [](const std::string& name) { return name.find('1') == std::string::npos; };
+  EXPECT_EQ(obj.carrier_names(all), (std::vector<std::string>{"seam/cube0_cube1", "zone/cube0", "zone/cube1"}));
+  EXPECT_EQ(obj.carrier_names(no_ones), (std::vector<std::string>{"seam/0", "zone/cube0", "zone/1"}));
+
+  SimulationConfig config;
+  config.shear_modulus = kG;
+  Simulation sim(config);
+  EXPECT_THROW(obj.carrier_wrenches(sim.solution()), std::logic_error);  // no union yet
+  ASSERT_TRUE(obj.update(sim, std::vector<Eigen::Isometry3d>(2, Eigen::Isometry3d::Identity()), "zones.yaml"));
+  const std::vector<int> S = top(*obj.current(), 1.5 * kSide, 0.25 * kSide);  // a press on zone 1, off the seam
+  sim.set_prescribed_contacts(S, Eigen::Vector3d(0, 0, -1e-4).replicate(1, S.size()));
+  const ContactSolution& sol = sim.solution();
+  const std::vector<Wrench> w = obj.carrier_wrenches(sol);
+  const ZonedObject::Wrenches parts = obj.wrenches(*obj.current(), sol);
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_EQ(w[0].force, parts.seams[0].wrench.force);
+  EXPECT_EQ(w[0].torque, parts.seams[0].wrench.torque);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(w[1 + k].force, parts.zones[k].force) << "zone " << k;
+    EXPECT_EQ(w[1 + k].torque, parts.zones[k].torque) << "zone " << k;
+  }
+  // the two zones' supports take the press between them
+  EXPECT_LT((w[1].force + w[2].force - sol.force).norm(), 1e-9 * sol.force.norm());
+}
 
 }  // namespace
 }  // namespace deformable_gf::test

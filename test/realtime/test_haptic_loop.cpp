@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "deformable_gf/realtime/haptic_loop.h"
+#include "unlimited_options.h"
 
 using namespace deformable_gf;
 
@@ -29,15 +30,7 @@ HapticBuffer pressed_buffer() {
   return b;
 }
 
-HapticRenderOptions no_limits() {
-  HapticRenderOptions o;
-  o.safety.max_force = 100;
-  o.safety.max_force_rate = 1e9;
-  o.safety.passivity = false;
-  o.blend_time = 0;
-  o.max_extrapolation = 0.01;
-  return o;
-}
+using test::no_limits;
 
 struct Collected {
   std::vector<HapticOutput> out;

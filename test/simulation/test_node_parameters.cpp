@@ -2,6 +2,9 @@
 // shipped files, defaults, refusals naming the parameter, and the ~tools list.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -104,6 +107,42 @@ TEST(NodeParameters, ModelsPathsAreInThePackagesModelsFolder) {
   EXPECT_EQ(resolve_models_path("/data/zones.yaml", "/x"), "/data/zones.yaml");
   EXPECT_EQ(resolve_models_path("relative/models://a", "/x"), "relative/models://a");
   EXPECT_EQ(resolve_models_path("", "/x"), "");
+}
+
+TEST(NodeParameters, TheDefaultModelIsTheInstalledOneIfThereElseTheBuilt) {
+  const std::string share = ::testing::TempDir() + "/dgf_share_" + std::to_string(::getpid());
+  EXPECT_EQ(default_model_file(share, "/build/nodule.h5"), "/build/nodule.h5");  // nothing installed there
+  EXPECT_EQ(default_model_file("", "/build/nodule.h5"), "/build/nodule.h5");     // no package folder known
+  std::filesystem::create_directories(share + "/models");
+  std::ofstream(share + "/models/nodule.h5") << "x";
+  EXPECT_EQ(default_model_file(share, "/build/nodule.h5"), share + "/models/nodule.h5");
+  std::filesystem::remove_all(share);
+}
+
+TEST(NodeParameters, ModelPathsDefaultToTheDefaultModelAndResolveModelsUris) {
+  NodeParameters p = read_node_parameters(YAML::Node());
+  resolve_model_paths(p, "/share/models/nodule.h5");
+  EXPECT_EQ(p.model_path, "/share/models/nodule.h5");
+  EXPECT_EQ(p.zones_path, "");
+  p = read_node_parameters(YAML::Load("model_path: models://big.h5"));
+  resolve_model_paths(p, "/share/models/nodule.h5");
+  EXPECT_EQ(p.model_path, "/share/models/big.h5");
+  p = read_node_parameters(YAML::Load("zones: models://finger/zones.yaml"));
+  resolve_model_paths(p, "/share/models/nodule.h5");
+  EXPECT_EQ(p.zones_path, "/share/models/finger/zones.yaml");
+  p = read_node_parameters(YAML::Load("model_path: /data/part.h5"));
+  resolve_model_paths(p, "/share/models/nodule.h5");
+  EXPECT_EQ(p.model_path, "/data/part.h5");
+}
+
+TEST(NodeParameters, PackageUrisResolveThroughThePackagesFolder) {
+  const PathResolver resolve = package_resolver([](const std::string& package) {
+    return package == "probe_description" ? std::string("/opt/ros/share/probe_description") : std::string();
+  });
+  EXPECT_EQ(resolve("package://probe_description/meshes/tip.stl"), "/opt/ros/share/probe_description/meshes/tip.stl");
+  EXPECT_EQ(resolve("package://probe_description"), "/opt/ros/share/probe_description");
+  EXPECT_EQ(resolve("package://unknown_pkg/meshes/tip.stl"), "");  // the package is not known
+  EXPECT_EQ(resolve("http://example.org/tip.stl"), "");            // another scheme
 }
 
 TEST(NodeParameters, UnknownNamesAreReportedNotRead) {

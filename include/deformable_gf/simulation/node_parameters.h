@@ -41,6 +41,15 @@ NodeParameters read_node_parameters(const YAML::Node& params, const PathResolver
 /// where the default model is); any other path unchanged.
 std::string resolve_models_path(const std::string& path, const std::string& models_dir);
 
+/// The embedded default model: installed in the package's share folder `share_dir`
+/// (models/nodule.h5), if it is there; else `built`, the build's output (a devel space,
+/// where the package's folder is the source tree).
+std::string default_model_file(const std::string& share_dir, const std::string& built);
+
+/// `p.model_path` (empty: `default_model`) and `p.zones_path` with models:// resolved to
+/// the folder of `default_model`, where the examples' zones are too.
+void resolve_model_paths(NodeParameters& p, const std::string& default_model);
+
 /// The cost model files' path (SimulationConfig::load_cost_models): ~cost_model_file, or
 /// deformable_gf_cost_model in ROS's home for such files, `ros_home` ($ROS_HOME), else
 /// `home`/.ros ($HOME), else /tmp/.ros; either may be null (unset).

@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,11 @@ struct ToolSpec {
 
 /// "tool '<name>' (point probe | N convex piece(s)), frame '<frame>', pose from <topic | tf2>".
 std::string describe(const ToolSpec& t);
+
+/// A PathResolver for package://<package>/<path> URIs (URDF meshes): the folder
+/// `package_dir` gives for the package (rospack's in the node; "" if it does not know
+/// it) and the path within it. Any other scheme, or an unknown package, resolves to "".
+PathResolver package_resolver(std::function<std::string(const std::string& package)> package_dir);
 
 /// Parses `tools` (a list of maps; null: no tools) with `urdf_xml` (may be empty when no
 /// entry uses urdf_link). A bad entry (e.g. a URDF link without collision geometry) is

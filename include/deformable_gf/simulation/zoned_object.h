@@ -8,7 +8,9 @@
 // poses of MultizoneSolver): start with the chain in its unloaded, unbent configuration.
 #pragma once
 
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,14 +63,23 @@ class ZonedObject {
   /// contact restarts from rest). Returns whether it loaded one. Throws as those do; then
   /// `sim` keeps its model and the next call tries again.
   bool update(Simulation& sim, const std::vector<Eigen::Isometry3d>& frame_poses, const std::string& name);
+  /// The pose of a frame in the object frame, or none (yet): how update() reads the
+  /// zones' frames from a transform tree (the caller reports why it has none).
+  using FrameLookup = std::function<std::optional<Eigen::Isometry3d>(const std::string& frame)>;
+  /// update() with the frame poses from `lookup`, asked for each frame not in
+  /// `object_frame` (in_object_frame; those are the identity). A frame without a pose is
+  /// counted (diagnostics) and ends the call: nothing changes, the last union stays.
+  bool update(Simulation& sim, const std::string& object_frame, const FrameLookup& lookup, const std::string& name);
+  /// The zones' frames a transform tree must provide: those not in `object_frame`.
+  std::vector<std::string> frames_to_look_up(const std::string& object_frame) const;
   /// The union `sim` runs on (after update), or null.
   std::shared_ptr<const UnionModel> current() const { return current_; }
 
   /// "<zone a>_<zone b>": the seam's name in the node's topics.
   std::string seam_name(int seam) const;
-  /// Zones, seams, unions made and the last one's time, seam refactorisations and `frame_failures` (frame poses
-  /// that could not be had) as diagnostics values; not bonded yet is a problem.
-  void diagnostics(Diagnostics& d, long frame_failures) const;
+  /// Zones, seams, unions made and the last one's time, seam refactorisations and the
+  /// frame poses update() could not have, as diagnostics values; not bonded yet is a problem.
+  void diagnostics(Diagnostics& d) const;
 
   /// What a contact solution on `u`'s model puts through the object's parts (its nodal
   /// forces as loads on the zones, with the poses' own bend): per seam in file order its
@@ -82,6 +93,13 @@ class ZonedObject {
     std::vector<Wrench> zones;
   };
   Wrenches wrenches(const UnionModel& u, const ContactSolution& sol) const;
+  /// What each seam and each zone's carrier reads, flattened in the order of
+  /// carrier_names: wrenches() of `sol` on the current union, the seams' then the zones'.
+  /// Throws std::logic_error before a union is loaded (update).
+  std::vector<Wrench> carrier_wrenches(const ContactSolution& sol) const;
+  /// "seam/<zone a>_<zone b>" per seam, then "zone/<name>" per zone (the node's topics
+  /// ~<name>/wrench); a seam or zone name `valid` refuses is replaced by its index.
+  std::vector<std::string> carrier_names(const std::function<bool(const std::string&)>& valid) const;
 
  private:
   ZoneFile file_;
@@ -91,6 +109,7 @@ class ZonedObject {
   double union_seconds_ = 0;  // wall time of the last make_union
   std::shared_ptr<const UnionModel> current_;
   bool pending_ = true;  // a union to load
+  long frame_failures_ = 0;
 };
 
 }  // namespace deformable_gf
