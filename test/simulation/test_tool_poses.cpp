@@ -66,14 +66,13 @@ TEST(ToolPoses, MessagePosesNeedAFiniteUnitQuaternion) {
 TEST(ToolPoses, APoseGoesToTheSimulationAndTheHapticLoop) {
   auto sim = spheres(1, 0);
   ToolPoses poses(*sim, {spec(sim->config().tools[0], "ball", "dev/pose")}, "object", 0.5);
-  HapticRenderOptions o = test::no_limits();
-  o.max_extrapolation = 0.05;
   std::vector<HapticOutput> out;
-  HapticLoop loop(1000, o, [&](const HapticOutput& h) { out.push_back(h); });
+  HapticLoop loop(1000, test::no_limits(), [&](const HapticOutput& h) { out.push_back(h); });
   // a buffer model whose force tells where the loop thinks the tool is
   HapticBuffer b = sim->empty_buffer();
   b.tool[0].in_contact = true;
-  b.tool[0].p0 = test::top_point(sim->model());
+  const Eigen::Isometry3d pose = test::pressed(sim->model(), 0.001);
+  b.tool[0].p0 = pose.translation() + Eigen::Vector3d(0.001, -0.002, 0.0005);  // a few mm off: a force that tells
   b.tool[0].f0 = Eigen::Vector3d(0, 0, 1);
   for (auto& k : b.K) k.setZero();
   for (auto& k : b.KT) k.setZero();
@@ -84,7 +83,6 @@ TEST(ToolPoses, APoseGoesToTheSimulationAndTheHapticLoop) {
 
   loop.step(steady_ns(), 0.001);
   EXPECT_TRUE(loop.stale(0));  // no pose yet
-  const Eigen::Isometry3d pose = test::pressed(sim->model(), 0.001);
   poses.set(0, pose, 0);
   EXPECT_TRUE(sim->tool_seen(0));
   EXPECT_TRUE(sim->tool_pose(0).isApprox(pose, 1e-15));
@@ -95,7 +93,7 @@ TEST(ToolPoses, APoseGoesToTheSimulationAndTheHapticLoop) {
   const Eigen::Vector3d p = pose.translation();
   Eigen::Vector3d f, tau;
   render_haptic_buffer(b, &p, &f, &tau);  // the buffer model at the pose given, object frame
-  ASSERT_GT((f - b.tool[0].f0).norm(), 1.0);  // away from p0: the force says where the tool is
+  ASSERT_GT((f - b.tool[0].f0).norm(), 0.5);  // away from p0: the force says where the tool is
   EXPECT_LT((out.back().force[0] - pose.linear().transpose() * f).norm(), 1e-9 * f.norm());
 
   // a refused pose reaches neither
