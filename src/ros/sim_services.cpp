@@ -21,7 +21,7 @@ bool DeformableSimNode::on_load_model(LoadModel::Request& req, LoadModel::Respon
 }
 
 bool DeformableSimNode::on_set_level(SetConstraintLevel::Request& req, SetConstraintLevel::Response& res) {
-  const ServiceReply r = set_level_reply(*sim_, req.level);  // in force from the next solve (the next contact tick)
+  const ServiceReply r = set_level_reply(*sim_, req.level);  // in force from the next solve (re-solved at the next contact tick)
   res.success = r.success;
   res.message = r.message;
   if (!sim_->has_model()) return true;
