@@ -90,9 +90,14 @@ class FingerTest(unittest.TestCase):
             self.assertGreater(fy, 2 * max(abs(fx), abs(fz)), "the force is not along the pad's normal:\n" + table)
             self.assertIsNotNone(s, "no seam wrench during contact")
             self.assertGreater(s, 0, "the seam carries nothing during contact:\n" + table)
-        # Grows as the knuckle curls (binned by angle while closing; the union is made
-        # again at most 20 times a second, so neighbouring states may share one).
-        closing = sorted((r for r in data if r[1] and r[0] < CONTACT), key=lambda r: -r[0])
+        # Grows as the knuckle curls: in the order the states came, while closing. (The
+        # union is made again at most 20 times a second and lags the joint angle, by more
+        # on a loaded machine, so the force is compared over time, not binned by the
+        # latest angle.)
+        # The closing phase is every state before the knuckle first reached its deepest
+        # angle (the bag may repeat an angle while opening, which the flag takes for closing).
+        deepest = next(i for i, r in enumerate(data) if r[0] < CLOSED + 0.02)
+        closing = [r for r in data[:deepest + 1] if r[0] < CONTACT]
         run = 0.0
         for q, _, _, fy, _, _ in closing:
             self.assertGreater(fy, 0.9 * run - 1e-4, "the force falls to %.4f N at q = %.3f while curling:\n%s"
