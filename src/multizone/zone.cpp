@@ -13,6 +13,11 @@ TriangleMesh zone_surface_m(const Zone& zone) {
   return m;
 }
 
+Eigen::Vector3d zone_point_m(const Zone& zone, int vertex) {
+  if (!zone.model) return zone.pose * zone.rigid_points.col(vertex);
+  return zone.pose * (zone.model->length_scale_m * zone.model->mesh.vertices.col(vertex));
+}
+
 std::string zone_label(const Zone& zone, int index) {
   return zone.name.empty() ? "zone " + std::to_string(index) : "zone '" + zone.name + "'";
 }

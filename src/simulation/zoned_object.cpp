@@ -130,13 +130,13 @@ ZonedObject::Wrenches ZonedObject::wrenches(const UnionModel& u, const ContactSo
     SeamWrench w;
     w.zone_a = sm.zone_a;
     w.zone_b = sm.zone_b;
-    const TriangleMesh b = zone_surface_m(s.zones()[sm.zone_b]);
-    for (int v : sm.vertices_b) w.point += b.vertices.col(v);
+    const Zone& b = s.zones()[sm.zone_b];  // points, not whole surfaces: this runs with every solve
+    for (int v : sm.vertices_b) w.point += zone_point_m(b, v);
     w.point /= static_cast<double>(sm.vertices_b.size());
     for (size_t i = 0; i < sm.vertices_b.size(); ++i) {
       const Eigen::Vector3d f = m.seam_forces[j].col(i);
       w.wrench.force += f;
-      w.wrench.torque += (b.vertices.col(sm.vertices_b[i]) - w.point).cross(f);
+      w.wrench.torque += (zone_point_m(b, sm.vertices_b[i]) - w.point).cross(f);
     }
     out.seams.push_back(w);
   }
@@ -148,11 +148,10 @@ ZonedObject::Wrenches ZonedObject::wrenches(const UnionModel& u, const ContactSo
       w.force = zs.seam_force;
       w.torque = zs.seam_torque;
     } else {
-      const TriangleMesh x = zone_surface_m(z);
       for (size_t i = 0; i < z.model->fixed.size(); ++i) {
         const Eigen::Vector3d f = -zs.support_forces.col(i);  // the zone on its support
         w.force += f;
-        w.torque += (x.vertices.col(z.model->fixed[i]) - z.pose.translation()).cross(f);
+        w.torque += (zone_point_m(z, z.model->fixed[i]) - z.pose.translation()).cross(f);
       }
     }
     out.zones.push_back(w);

@@ -53,6 +53,9 @@ struct Seam {
 /// faces).
 TriangleMesh zone_surface_m(const Zone& zone);
 
+/// One vertex (a rigid zone: one point) of zone_surface_m, without copying the surface.
+Eigen::Vector3d zone_point_m(const Zone& zone, int vertex);
+
 /// The zone's name for messages: its name, or "zone <index>".
 std::string zone_label(const Zone& zone, int index);
 
