@@ -148,7 +148,6 @@ void Cutter::split_groups(const std::vector<int>& label, const std::vector<std::
       out.push_back(t);
       continue;
     }
-    s.resize(x.size());
     for (int v : t) s[v] = label[v] == low ? -1 : 1;
     split_face(t, s, point_on, out);
   }

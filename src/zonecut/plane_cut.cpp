@@ -1,7 +1,8 @@
-// The cut: split the faces along each plane (one shared vertex per crossed edge), find
-// the cut edges (both ends on the plane, the two faces on opposite sides), group the
-// faces into zones across the other edges, mesh each cross-section once (cap_mesh.h)
-// and give its triangles to the zones on either side, with opposite orientations.
+// The cut: split the faces at every vertex-group boundary, then along each plane (one
+// shared vertex per crossed edge; cutter.h), find the cut edges (both ends on the cut,
+// the two faces on opposite sides), group the faces into zones across the other edges,
+// mesh each cross-section once (cap_mesh.h; a group boundary's cap lifted off its fitted
+// plane) and give its triangles to the zones on either side, with opposite orientations.
 #include "deformable_gf/zonecut/plane_cut.h"
 
 #include <algorithm>
