@@ -12,7 +12,8 @@
 #                                        $DGF_MODELS, default ~/.cache/deformable_gf/models)
 # Options: --out DIR (where the tables, plots and RESULTS.md go), --bin DIR (the bench
 # binaries; skips the build), --only B1,B2 (rerun only these benches of the list, keep the
-# other benches' outputs of the last run in DIR/raw, and rewrite the report from all of them). Exits non-zero if any bench fails, naming it.
+# other benches' outputs of the last run in DIR/raw, and rewrite the report from all of them;
+# with --large, make only the models these benches read). Exits non-zero if any bench fails, naming it.
 set -euo pipefail
 command_line="scripts/run_benchmarks.sh${*:+ $*}"  # for summary.json
 started="$(date -u +%Y-%m-%dT%H:%M:%SZ)"
@@ -39,10 +40,36 @@ if [ -z "${bin}" ]; then
 fi
 if [ ${quick} = 1 ] && [ ${large} = 1 ]; then echo "run_benchmarks: --quick and --large exclude each other" >&2; exit 2; fi
 models="${DGF_MODELS:-${HOME}/.cache/deformable_gf/models}"
+trim() { local s="$1"; s="${s#"${s%%[![:space:]]*}"}"; echo "${s%"${s##*[![:space:]]}"}"; }
+# The name an entry of the list is reported under: "binary@tag" -> binary_tag; a script
+# of the repository (an entry with a "/", e.g. bench/node/bench_node_haptics.py) -> its
+# file name without extension and "bench_" prefix (node_haptics).
+bench_name() {
+  local exe="${1%%@*}" tag=""
+  [[ "$1" == *@* ]] && tag="_${1#*@}"
+  if [[ "${exe}" == */* ]]; then
+    exe="${exe##*/}"
+    exe="${exe%.*}"
+    exe="${exe#bench_}"
+  fi
+  echo "${exe}${tag}"
+}
 list="${DGF_REPO}/bench/suite.list"
 if [ ${large} = 1 ]; then
-  bash "${DGF_REPO}/scripts/make_bench_models.sh" "${models}" "${bin}"
   list="${DGF_REPO}/bench/suite_large.list"
+  # with --only, just the models those benches read (a full set takes an hour and more)
+  needed=()
+  if [ -n "${only}" ]; then
+    while IFS='|' read -r entry full _; do
+      entry="$(trim "${entry}")"
+      case "${entry}" in ""|\#*) continue ;; esac
+      [[ "${only}" == *",$(bench_name "${entry}"),"* ]] || continue
+      for f in $(grep -o '{models}/[^ ]*' <<< "${full}" || true); do needed+=("${f#\{models\}/}"); done
+    done < "${list}"
+  fi
+  if [ -z "${only}" ] || [ ${#needed[@]} -gt 0 ]; then
+    bash "${DGF_REPO}/scripts/make_bench_models.sh" "${models}" "${bin}" "${needed[@]}"
+  fi
 fi
 if [ -z "${out}" ]; then
   if [ ${quick} = 1 ]; then out="$(mktemp -d /tmp/dgf_benchmarks_XXXXXX)"
@@ -58,20 +85,6 @@ if [ -z "${only}" ] || [ ! -f "${raw}/runs.csv" ]; then
   echo "bench,status,seconds,arguments,binary" > "${raw}/runs.csv"
 fi
 failed=()
-trim() { local s="$1"; s="${s#"${s%%[![:space:]]*}"}"; echo "${s%"${s##*[![:space:]]}"}"; }
-# The name an entry of the list is reported under: "binary@tag" -> binary_tag; a script
-# of the repository (an entry with a "/", e.g. bench/node/bench_node_haptics.py) -> its
-# file name without extension and "bench_" prefix (node_haptics).
-bench_name() {
-  local exe="${1%%@*}" tag=""
-  [[ "$1" == *@* ]] && tag="_${1#*@}"
-  if [[ "${exe}" == */* ]]; then
-    exe="${exe##*/}"
-    exe="${exe%.*}"
-    exe="${exe#bench_}"
-  fi
-  echo "${exe}${tag}"
-}
 while IFS='|' read -r entry full quickargs; do
   entry="$(trim "${entry}")"
   [ -z "${entry}" ] && continue
