@@ -8,7 +8,7 @@
 #   scripts/run_benchmarks.sh --large    only bench/suite_large.list, into docs/benchmarks/large/: the
 #                                        benches on the remeshed bunny's dense BEM models (5,122 and 10,242
 #                                        vertices), which scripts/make_bench_models.sh makes first if they
-#                                        are missing (about 45 min and 8 GB the first time; kept in
+#                                        are missing (two hours and more, up to 12 GB, the first time; kept in
 #                                        $DGF_MODELS, default ~/.cache/deformable_gf/models)
 # Options: --out DIR (where the tables, plots and RESULTS.md go), --bin DIR (the bench
 # binaries; skips the build), --only B1,B2 (rerun only these benches of the list, keep the
