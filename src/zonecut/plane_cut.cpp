@@ -196,13 +196,17 @@ ZoneCut cut_zones(const TriangleMesh& mesh, const std::vector<CutPlane>& planes,
       for (int p : chain) on_boundary[p] = 1;
     // A group cut's ring is not flat: its cap's points are lifted off the fitted plane,
     // the ring's own heights kept and the rest harmonic.
+    // where a point the refinement put on segment s lies along it (0 at its start, 1 at its end)
+    const auto along = [&](size_t s, int p) {
+      return (cap.points[p] - pts[segs[s][0]]).norm() / (pts[segs[s][1]] - pts[segs[s][0]]).norm();
+    };
     std::vector<double> lift(cap.points.size(), 0.0);
     if (!info.planar) {
       std::vector<char> known(cap.points.size(), 0);
       for (size_t p = 0; p < pts.size(); ++p) known[p] = 1, lift[p] = n.dot(c.x[global[p]] - info.point);
       for (size_t s = 0; s < segs.size(); ++s)
         for (int p : cap.segment_points[s]) {
-          const double t = (cap.points[p] - pts[segs[s][0]]).norm() / (pts[segs[s][1]] - pts[segs[s][0]]).norm();
+          const double t = along(s, p);
           known[p] = 1, lift[p] = (1 - t) * lift[segs[s][0]] + t * lift[segs[s][1]];
         }
       lift = harmonic_heights(cap, known, lift);
@@ -215,8 +219,7 @@ ZoneCut cut_zones(const TriangleMesh& mesh, const std::vector<CutPlane>& planes,
       const int a = global[segs[s][0]], b = global[segs[s][1]];
       std::vector<int> chain{a};
       for (int p : cap.segment_points[s]) {
-        const double t = (cap.points[p] - pts[segs[s][0]]).norm() / (pts[segs[s][1]] - pts[segs[s][0]]).norm();
-        c.x[global[p]] = c.x[a] + t * (c.x[b] - c.x[a]);
+        c.x[global[p]] = c.x[a] + along(s, p) * (c.x[b] - c.x[a]);
         chain.push_back(global[p]);
       }
       chain.push_back(b);
