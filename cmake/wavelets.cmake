@@ -17,7 +17,8 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_wavelet_gf.cpp
     test/core/test_fast_summation.cpp
     test/core/test_wavelet_file.cpp
-    test/core/test_definite_compression.cpp)
+    test/core/test_definite_compression.cpp
+    test/core/test_symmetric_rendering.cpp)
   target_compile_definitions(test_core PRIVATE DGF_GF_COMPRESS="$<TARGET_FILE:gf_compress>"
     DGF_BENCH_WAVELET="$<TARGET_FILE:bench_wavelet_compression>")
   add_dependencies(test_core gf_compress bench_wavelet_compression)

@@ -5,8 +5,9 @@
 # are made from; without them every model below:
 # DIR/bunny5122_bem.h5 (measured: 4 min, 1.9 GB RAM, 0.8 GB file) and DIR/bunny10242_bem.h5
 # (2,365 s CPU: 20-55 min, 7.5 GB RAM, 3.2 GB file), DIR/bunny10242_fem.h5 (FEM, all columns;
-# measured 67 min on 2 shared cores, 5.5 GB peak, 3.2 GB file) with its compression
-# DIR/bunny10242_fem_w02.h5, unless a complete model is already there (gf_info reads it). Then the FEM models of hierarchical GFs computed directly (3.83: one solve per
+# measured 67 min on 2 shared cores, 5.5 GB peak, 3.2 GB file) with its compressions
+# DIR/bunny10242_fem_w02.h5 (kept definite) and DIR/bunny10242_fem_w02_indefinite.h5 (not
+# repaired; 80 s, 3.6 GB peak), unless a complete model is already there (gf_info reads it). Then the FEM models of hierarchical GFs computed directly (3.83: one solve per
 # coarse vertex and direction, as the thesis did for its dragon): DIR/bunny10242_fem_h0.h5
 # (the 10,242 bunny's 137 level-0 GFs; measured 1 min 47 s), DIR/ico10242_fem_h2.h5 (the
 # 10,242-vertex icosphere's 139 level-2 GFs; 5 min 28 s) and DIR/bunny15362_fem_h1.h5 (the
@@ -61,7 +62,7 @@ done
 # where thresholding alone keeps the full-surface deformation within the bench's error goal
 # (bench_scaling); the definiteness repair below adds an error of its own
 # (docs/benchmarks.md#large-models).
-if wanted bunny10242_fem.h5 bunny10242_fem_w02.h5; then
+if wanted bunny10242_fem.h5 bunny10242_fem_w02.h5 bunny10242_fem_w02_indefinite.h5; then
   precompute_once bunny10242_fem.h5 "FEM precompute of data/bunny_remeshed_10242.off" \
     --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" "${bunny[@]}" --method fem
 fi
@@ -77,6 +78,17 @@ elif [ -f "${w02}" ] && "${bin}/gf_info" --check "${w02}" > /dev/null 2>&1; then
 else
   echo "== ${w02}: gf_compress of bunny10242_fem.h5, eps 0.02, kept definite"
   "${bin}/gf_compress" --epsilon 0.02 --basis linear "${dir}/bunny10242_fem.h5" "${w02}"
+fi
+# The same thresholding without the repair, for a node with ~indefinite_model symmetrize
+# (rendered from its symmetric part, each contact set certified by Cholesky; multiresolution.md).
+w02i="${dir}/bunny10242_fem_w02_indefinite.h5"
+if ! wanted bunny10242_fem_w02_indefinite.h5; then
+  :
+elif [ -f "${w02i}" ] && "${bin}/gf_info" "${w02i}" > /dev/null 2>&1; then
+  echo "== ${w02i}: present"
+else
+  echo "== ${w02i}: gf_compress of bunny10242_fem.h5, eps 0.02, not repaired"
+  "${bin}/gf_compress" --epsilon 0.02 --basis linear --allow-indefinite "${dir}/bunny10242_fem.h5" "${w02i}"
 fi
 # a base gf_remesh fits with 4 levels: 120 faces (4.2% Hausdorff; with 80 or 96 the fit misses the default --max-hausdorff)
 if wanted bunny15362_fem_h1.h5; then

@@ -145,9 +145,13 @@ void PrincipalInverse::schur_inverse(Eigen::Ref<Eigen::MatrixXd> s, Eigen::Ref<c
     const double scale = m_aa.diagonal().cwiseAbs().maxCoeff();
     double dmin = 0, dmax = 0;
     const bool pd = cholesky(s, &dmin, &dmax);
-    if (!pd || !(dmin * dmin > opt_.min_rcond * scale))
+    if (!pd)
+      throw SingularCapacitanceError(
+          "capacitance matrix is not positive definite (adding vertices: a non-positive pivot of the added block's "
+          "Schur complement; scalar indices " + list(add) + ")");
+    if (!(dmin * dmin > opt_.min_rcond * scale))
       throw SingularCapacitanceError("capacitance matrix is numerically singular (adding vertices: Schur pivot " +
-                                     std::to_string(pd ? dmin * dmin / scale : 0.0) +
+                                     std::to_string(dmin * dmin / scale) +
                                      " of the added block's scale, below " + std::to_string(opt_.min_rcond) +
                                      "; scalar indices " + list(add) + ")");
     inverse_from_cholesky(s, what);

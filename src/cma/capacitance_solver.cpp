@@ -2,6 +2,7 @@
 
 #include "deformable_gf/cma/constraint_ids.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -88,6 +89,10 @@ void CapacitanceSolver::capacitance_block(const std::vector<Eigen::Index>& r, co
       for (size_t i = 0; i < r.size(); ++i) out(i, j) = dir(r[i]).dot(g.block<3, 3>(3 * i, 3 * j) * dj);
     }
   }
+  if (softening_ > 0)  // own compliances raised (definiteness_softening)
+    for (size_t j = 0; j < c.size(); ++j)
+      for (size_t i = 0; i < r.size(); ++i)
+        if (r[i] == c[j]) out(i, j) *= 1 + softening_;
   if (spd_)
     for (size_t j = 0; j < c.size(); ++j) out.col(j) /= area(c[j]);
 }
@@ -104,7 +109,7 @@ CapacitanceSolver::CapacitanceSolver(std::shared_ptr<const GFModel> model, doubl
                       3 * static_cast<Eigen::Index>(model_->free.size()), "Xi_pp")),
       up_(sized_block(std::move(up), 3 * static_cast<Eigen::Index>(model_->fixed.size()),
                       3 * static_cast<Eigen::Index>(model_->free.size()), "Xi_up")),
-      spd_(model_->reciprocal() && pp_->keeps_symmetry()),
+      spd_(pp_->keeps_symmetry() && (model_->reciprocal() || pp_->imposes_symmetry())),
       normal_(model_->free.size(), Eigen::Vector3d::Zero()),
       inv_(PrincipalInverse::BlockIntoFn([this](const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c,
                                                 Eigen::Ref<Eigen::MatrixXd> out) { capacitance_block(r, c, out); }),
@@ -170,6 +175,53 @@ void CapacitanceSolver::set_constraints(const std::vector<int>& S, const std::ve
 
 void CapacitanceSolver::set_constraint_ids(const std::vector<Eigen::Index>& cols, const std::vector<int>& S,
                                            const std::vector<int>& S_normal) {
+  try {
+    set_constraint_ids_once(cols, S, S_normal);
+  } catch (const SingularCapacitanceError&) {
+    if (!pp_->imposes_symmetry()) throw;
+    const double before = softening_;
+    PrincipalInverse backup = inv_;
+    if (!raise_softening_for(cols)) throw;
+    try {
+      set_constraint_ids_once(cols, S, S_normal);
+    } catch (...) {
+      softening_ = before;  // the previous set and its inverse stay in force
+      --softening_raises_;
+      inv_ = std::move(backup);
+      throw;
+    }
+  }
+}
+
+// The least uniform raise of the own compliances that makes this set's Jacobi-scaled
+// symmetric capacitance reach the target: its eigenvalues rise by exactly that fraction
+// (D^-1/2 (M + delta D) D^-1/2 = J + delta I). False if the current softening already
+// suffices (the failure is numerical singularity, not indefiniteness) or the set is
+// too large for an exact eigen-solve.
+bool CapacitanceSolver::raise_softening_for(const std::vector<Eigen::Index>& cols) {
+  const Eigen::Index n = static_cast<Eigen::Index>(cols.size());
+  if (n == 0 || n > kSofteningLimit) return false;
+  const double current = softening_;
+  softening_ = 0;
+  Eigen::MatrixXd M(n, n);
+  capacitance_block(cols, cols, M);
+  softening_ = current;
+  const Eigen::VectorXd d = M.diagonal();
+  if (!(d.minCoeff() > 0)) return false;
+  const Eigen::VectorXd s = d.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd J = s.asDiagonal() * (0.5 * (M + M.transpose())) * s.asDiagonal();
+  const double lambda = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(J, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  const double needed = 1.05 * (kSofteningTarget - lambda);  // a margin over the rounding of the factorisation
+  if (!(needed > current)) return false;
+  softening_ = needed;
+  ++softening_raises_;
+  inv_.reset({});
+  if (cache_) cache_->clear();
+  return true;
+}
+
+void CapacitanceSolver::set_constraint_ids_once(const std::vector<Eigen::Index>& cols, const std::vector<int>& S,
+                                                const std::vector<int>& S_normal) {
   // Start from whichever is predicted cheapest (thesis 2.3.7-2.3.8): the current
   // inverse, a cached inverse of this or a nearby set, or a fresh inversion. Without a
   // cache this is O(s) bookkeeping plus the update itself, and allocates nothing.

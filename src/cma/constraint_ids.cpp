@@ -48,7 +48,7 @@ std::string first_ids(const std::vector<int>& ids) {
 SingularCapacitanceError with_vertices(const SingularCapacitanceError& e, const std::vector<int>& ids,
                                        const std::vector<int>& added) {
   std::string what = std::string(e.what()) + " for constrained vertices [" + first_ids(ids) + "]";
-  if (!added.empty()) what += "; singular on adding vertices [" + first_ids(added) + "]";
+  if (!added.empty()) what += "; refused on adding vertices [" + first_ids(added) + "]";
   return SingularCapacitanceError(what);
 }
 

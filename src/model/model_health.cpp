@@ -358,6 +358,19 @@ RenderingCheck check_model_health_for_rendering(GFModel& m, IndefinitePolicy pol
   if (h.verdict != HealthVerdict::Indefinite) return out;
   if (policy == IndefinitePolicy::Refuse)
     throw std::runtime_error("the model's compliance is indefinite; refused before rendering forces from it\n" + report);
+  if (m.wavelet && m.xi_pp.cols() == 0) {
+    // No dense block to replace: the solver symmetrises what it gathers, and its Cholesky
+    // certifies the set actually in contact (Cauchy interlacing does not help here: the
+    // whole set is what is indefinite).
+    m.render_symmetric_part = true;
+    out.symmetrised = true;
+    out.report = report +
+                 "symmetrised     rendered from the symmetric part of the compressed compliance Xi_SS D_a^-1, "
+                 "entry by entry; each contact set's capacitance is certified positive definite by its Cholesky "
+                 "factorisation as it is factored or updated, and a set that is not raises the own compliances of "
+                 "the constrained vertices by the least fraction that makes it definite (definiteness softening)\n";
+    return out;
+  }
   SymmetrisedCompliance sc;
   try {
     sc = symmetrise_compliance(m, o);

@@ -52,7 +52,14 @@ FastSummationSolver::Blocks FastSummationSolver::make_blocks(const std::shared_p
                                                              const SubdivisionHierarchy& h) {
   const GFModel& m = *non_null(model);
   check_matching(m, w, h);
-  return {wavelet_block(m, w, h, WaveletGFColumns::Block::pp), wavelet_block(m, w, h, WaveletGFColumns::Block::up)};
+  Blocks b{wavelet_block(m, w, h, WaveletGFColumns::Block::pp), wavelet_block(m, w, h, WaveletGFColumns::Block::up)};
+  if (m.render_symmetric_part) {
+    Eigen::VectorXd a = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.free.size()));
+    for (size_t k = 0; k < m.free.size(); ++k)
+      if (m.has_column(m.free[k])) a(static_cast<Eigen::Index>(k)) = m.areas(m.free[k]);
+    static_cast<WaveletGFColumns&>(*b.pp).symmetrise(std::move(a));
+  }
+  return b;
 }
 
 FastSummationSolver::FastSummationSolver(std::shared_ptr<const GFModel> model, const SubdivisionHierarchy& h,

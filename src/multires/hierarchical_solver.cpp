@@ -109,7 +109,9 @@ void HierarchicalSolver::set_cost_models(const CostModel& spd, const CostModel& 
 }
 
 const CostModel& HierarchicalSolver::cost_of(int level) const {
-  return models_[level] && models_[level]->reciprocal() ? cost_spd_ : cost_general_;
+  // the Cholesky path: reciprocal GFs, or a compression rendered from its symmetric part
+  const GFModel* m = models_[level].get();
+  return m && (m->reciprocal() || m->render_symmetric_part) ? cost_spd_ : cost_general_;
 }
 
 void HierarchicalSolver::set_gravity(const Eigen::Vector3d& g, double rho) {

@@ -1,6 +1,7 @@
 #include "deformable_gf/multires/wavelet_gf_columns.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -48,8 +49,26 @@ void WaveletGFColumns::gather_into(const std::vector<Eigen::Index>& r, const std
                                    Eigen::Ref<Eigen::MatrixXd> out) const {
   if (cache_entries_ > max_cache_) clear_cache();
   for (size_t j = 0; j < c.size(); ++j)
-    for (size_t i = 0; i < r.size(); ++i)
-      out(i, j) = block(static_cast<int>(r[i] / 3), static_cast<int>(c[j] / 3))(r[i] % 3, c[j] % 3);
+    for (size_t i = 0; i < r.size(); ++i) {
+      const int ri = static_cast<int>(r[i] / 3), cj = static_cast<int>(c[j] / 3);
+      double v = block(ri, cj)(r[i] % 3, c[j] % 3);
+      if (sym_areas_.size() > 0 && sym_areas_(ri) > 0 && sym_areas_(cj) > 0)
+        v = 0.5 * (v + block(cj, ri)(c[j] % 3, r[i] % 3) * sym_areas_(cj) / sym_areas_(ri));
+      out(i, j) = v;
+    }
+}
+
+void WaveletGFColumns::symmetrise(Eigen::VectorXd column_areas) {
+  if (column_areas.size() != c_->cols())
+    throw std::invalid_argument("WaveletGFColumns::symmetrise: " + std::to_string(column_areas.size()) +
+                                " areas for " + std::to_string(c_->cols()) + " column vertices");
+  if (c_->block_rows != c_->cols())
+    throw std::invalid_argument("WaveletGFColumns::symmetrise: only the square block Xi_pp has a symmetric part");
+  for (Eigen::Index k = 0; k < column_areas.size(); ++k)
+    if (!std::isfinite(column_areas(k)) || column_areas(k) < 0)
+      throw std::invalid_argument("WaveletGFColumns::symmetrise: the area of column vertex " + std::to_string(k) +
+                                  " is negative or not finite");
+  sym_areas_ = std::move(column_areas);
 }
 
 void WaveletGFColumns::add_columns(const std::vector<Eigen::Index>& cols, const Eigen::VectorXd& x,

@@ -48,6 +48,9 @@ Diagnostics Simulation::diagnostics(const std::vector<bool>& stale_elsewhere,
   kv("unconverged in-contact solves", std::to_string(n.unconverged));
   kv("converged fraction", n.contact_solves ? num(1.0 - double(n.unconverged) / n.contact_solves) : "n/a");
   kv("contact budget exceeded", std::to_string(n.budget_exceeded));
+  if (solver_->gf_pp().imposes_symmetry())  // a compression rendered from its symmetric part
+    kv("definiteness softening (fraction of own compliance)",
+       num(solver_->definiteness_softening()) + " (raised " + std::to_string(solver_->softening_raises()) + " times)");
   std::string stale;
   for (size_t t = 0; t < config_.tools.size(); ++t) {
     const int ti = static_cast<int>(t);

@@ -208,6 +208,13 @@ StepResult Simulation::step(double now) {
     hold_haptic_force();
     throw;
   }
+  if (softening_solver_ != solver_) softening_solver_ = solver_, softening_raises_seen_ = 0;
+  if (solver_->softening_raises() > softening_raises_seen_) {
+    softening_raises_seen_ = solver_->softening_raises();
+    r.warnings.push_back(format("a contact set's capacitance was not positive definite: every constrained vertex's own "
+                                "compliance is now raised by %.3g of itself (definiteness softening)",
+                                solver_->definiteness_softening()));
+  }
   std::vector<int> before = contact_.vertices, after = res.vertices;
   std::sort(before.begin(), before.end());
   std::sort(after.begin(), after.end());

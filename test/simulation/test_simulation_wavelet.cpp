@@ -3,6 +3,7 @@
 // as a sphere presses and slides; no dense GF block is held.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <filesystem>
 
 #include "deformable_gf/multires/fast_summation_solver.h"
@@ -56,4 +57,104 @@ TEST(SimulationWavelet, CompressedModelGivesTheForcesOfItsDecompressedBlocks) {
   // the displayed surface agrees too
   EXPECT_LT((a.deformation() - b.deformation()).cwiseAbs().maxCoeff(), 1e-7 * b.deformation().cwiseAbs().maxCoeff());
   std::filesystem::remove(compressed_file());
+}
+
+namespace {
+
+// A compression that thresholding left indefinite, as gf_compress --allow-indefinite writes
+// it: the default model brought near singular (its compliance less a multiple of the nodal
+// areas, definite by 1e-5 of its largest eigenvalue), then thresholded at eps 0.1.
+struct IndefiniteFiles {
+  std::string dense, compressed;
+  double compressed_min = 0;  // smallest eigenvalue of the compression's sym(Xi D_a^-1)
+};
+
+const IndefiniteFiles& indefinite_files() {
+  static const IndefiniteFiles f = [] {
+    GFModel m = *test::default_model();
+    const SubdivisionHierarchy h = model_hierarchy(m);
+    auto scaled_sym = [&](const Eigen::MatrixXd& xi) {
+      Eigen::MatrixXd M = xi;
+      for (Eigen::Index j = 0; j < M.cols(); ++j) M.col(j) /= m.areas(m.free[j / 3]);
+      return Eigen::MatrixXd(0.5 * (M + M.transpose()));
+    };
+    Eigen::MatrixXd xi = m.xi_pp.to_double();
+    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(scaled_sym(xi)).eigenvalues();
+    const double shift = ev(0) - 1e-5 * ev(ev.size() - 1);
+    for (Eigen::Index j = 0; j < xi.cols(); ++j) xi(j, j) -= shift * m.areas(m.free[j / 3]);
+    m.xi_pp = GFMatrix(xi, GFPrecision::Float64);
+    m.xi_up = GFMatrix(m.xi_up.to_double(), GFPrecision::Float64);  // a file holds one precision
+    CompressOptions o;
+    o.epsilon = 0.1;
+    auto w = compress_gf(m, h, o);
+    IndefiniteFiles out;
+    const GFModel thresholded = with_wavelet_gf(m, h, w, GFPrecision::Float64);
+    out.compressed_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(scaled_sym(thresholded.xi_pp.to_double()))
+                             .eigenvalues()(0);
+    const std::string stem = "/tmp/dgf_sim_indefinite_" + std::to_string(::getpid());
+    out.dense = stem + "_dense.h5";
+    out.compressed = stem + "_w.h5";
+    save_model(m, out.dense);
+    save_model(with_wavelet_gf(m, h, w, GFPrecision::Float32), out.compressed);
+    return out;
+  }();
+  return f;
+}
+
+}  // namespace
+
+// The node's default ~indefinite_model (refuse) keeps the model it had; symmetrize renders
+// the compression from its symmetric part: a press pushes the ball out, more with depth,
+// near the definite model it was compressed from, and every accepted contact set does
+// positive work (its capacitance was certified by Cholesky).
+TEST(SimulationWavelet, AnIndefiniteCompressionIsRefusedOrRenderedFromItsSymmetricPart) {
+  const IndefiniteFiles& f = indefinite_files();
+  ASSERT_LT(f.compressed_min, 0) << "the case must be indefinite after thresholding";
+  SimulationConfig refuse = test::sphere_config();
+  refuse.decompress_wavelet = false;
+  Simulation kept(refuse);
+  kept.load_model(test::default_model());
+  try {
+    kept.load_model(f.compressed);
+    ADD_FAILURE() << "an indefinite compression was loaded under ~indefinite_model refuse";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("indefinite"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(kept.model().xi_pp.cols(), test::default_model()->xi_pp.cols()) << "the previous model stays";
+
+  SimulationConfig sym = refuse;
+  sym.indefinite_model = IndefinitePolicy::Symmetrize;
+  Simulation a(sym), b(test::sphere_config());
+  const std::string warning = a.load_model(f.compressed);
+  EXPECT_NE(warning.find("symmetric part"), std::string::npos) << warning;
+  b.load_model(f.dense);
+  ASSERT_NE(dynamic_cast<const FastSummationSolver*>(&a.solver()), nullptr);
+  EXPECT_TRUE(a.solver().symmetric_path());
+  double last = 0;
+  int solved = 0;
+  for (int k = 0; k < 8; ++k) {
+    const double depth = 0.0004 * (k + 1), t = 0.01 * k;
+    a.set_tool_pose(0, test::pressed(a.model(), depth), t);
+    b.set_tool_pose(0, test::pressed(b.model(), depth), t);
+    ASSERT_TRUE(b.step(t).solved);
+    StepResult r;
+    try {
+      r = a.step(t);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "step " << k << ": " << e.what();
+      continue;
+    }
+    ASSERT_TRUE(r.solved);
+    ++solved;
+    const Eigen::Vector3d fa = a.tool_force()[0], fb = b.tool_force()[0];
+    EXPECT_GT(fa.z(), last) << "pushes up, more with depth: step " << k;
+    last = fa.z();
+    EXPECT_LT((fa - fb).norm(), 0.25 * fb.norm()) << "step " << k << ": " << fa.transpose() << " vs " << fb.transpose();
+    const ContactSolution& s = a.solution();
+    Eigen::Matrix3Xd u = a.deformation()(Eigen::all, s.constrained);
+    EXPECT_GT((u.array() * s.nodal_forces.array()).sum(), 0) << "positive work, step " << k;
+  }
+  EXPECT_EQ(solved, 8);
+  std::filesystem::remove(f.dense);
+  std::filesystem::remove(f.compressed);
 }

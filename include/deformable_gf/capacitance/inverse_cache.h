@@ -46,6 +46,12 @@ class InverseCache {
 
   /// Drops every entry whose set contains `index` (its meaning changed).
   void erase_containing(Eigen::Index index);
+  /// Drops every entry (the matrix they invert changed).
+  void clear() {
+    lru_.clear();
+    index_.clear();
+    bytes_ = 0;
+  }
 
   void count_near_hit() { ++counters_.near_hits; }
   void count_miss() { ++counters_.misses; }

@@ -167,8 +167,22 @@ class CapacitanceSolver {
   const GFColumns& gf_pp() const { return *pp_; }
   const GFColumns& gf_up() const { return *up_; }
   /// True when the SPD (Cholesky) path is used: a reciprocal model whose stored GFs keep
-  /// their symmetry.
+  /// their symmetry, or a GF block that imposes it (GFColumns::imposes_symmetry).
   bool symmetric_path() const { return spd_; }
+
+  /// Definiteness softening of a GF block that imposes symmetry (a compression rendered
+  /// from its symmetric part): delta >= 0, the fraction by which every constrained
+  /// scalar's own compliance (the capacitance's diagonal) is raised. It starts at 0. When
+  /// a contact set's capacitance is not positive definite, delta is raised to the least
+  /// value that makes that set's Jacobi-scaled capacitance reach kSofteningTarget, and
+  /// kept for every later set: the stored GFs are unchanged, and only sets that need it
+  /// are softened. Raising refactorises and empties the inverse cache. Sets above
+  /// kSofteningLimit scalars (its exact eigen-solve is too slow for a contact frame) are
+  /// refused instead, as on every other path.
+  double definiteness_softening() const { return softening_; }
+  long softening_raises() const { return softening_raises_; }
+  static constexpr double kSofteningTarget = 1e-3;
+  static constexpr Eigen::Index kSofteningLimit = 1500;
 
  protected:
   GFColumns& gf_pp_mutable() { return *pp_; }
@@ -176,6 +190,9 @@ class CapacitanceSolver {
  private:
   void set_constraint_ids(const std::vector<Eigen::Index>& cols, const std::vector<int>& S,
                           const std::vector<int>& S_normal);
+  void set_constraint_ids_once(const std::vector<Eigen::Index>& cols, const std::vector<int>& S,
+                               const std::vector<int>& S_normal);
+  bool raise_softening_for(const std::vector<Eigen::Index>& cols);
   void capacitance_block(const std::vector<Eigen::Index>& r, const std::vector<Eigen::Index>& c,
                          Eigen::Ref<Eigen::MatrixXd> out) const;
 
@@ -183,6 +200,8 @@ class CapacitanceSolver {
   double G_;
   std::unique_ptr<GFColumns> pp_, up_;  // before inv_, whose options read them
   bool spd_ = false;
+  double softening_ = 0;
+  long softening_raises_ = 0;
   std::vector<int> S_, S_normal_;
   std::vector<Eigen::Vector3d> normal_;  // direction of each free vertex's normal constraint id
   std::vector<Eigen::Index> S_cols_;  // constraint ids of S then S_normal (see the .cpp)

@@ -24,6 +24,10 @@ class GFColumns {
   /// Whether the stored values keep the Maxwell-Betti symmetry of a reciprocal model
   /// (thresholded wavelet GFs do not), so that the SPD path may be used.
   virtual bool keeps_symmetry() const = 0;
+  /// Whether the block returns the symmetric part of Xi D_a^-1 (times D_a) whatever the
+  /// model: a compression rendered from its symmetric part (WaveletGFColumns::symmetrise),
+  /// so the SPD path is used for a model that is not reciprocal as stored.
+  virtual bool imposes_symmetry() const { return false; }
 
   /// out = Xi(rows, cols) (scalar indices); `out` is rows x cols already.
   virtual void gather_into(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols,

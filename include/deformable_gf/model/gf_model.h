@@ -125,6 +125,12 @@ struct GFModel {
   /// reciprocity exactly (FEM), false for BEM and measured GFs. Model files store it
   /// (format 7, root attribute reciprocal_gf; older files: true for method "fem").
   bool reciprocal_gf = false;
+  /// Set at load by the health check (model_health.h, IndefinitePolicy::Symmetrize) on a
+  /// wavelet-only model whose compressed compliance is indefinite; not stored in files.
+  /// Its solvers then solve with the symmetric part of Xi_pp D_a^-1 (make_solver), on the
+  /// Cholesky path, whose pivots certify each contact set's capacitance positive
+  /// definite; a set that is not is softened (CapacitanceSolver::definiteness_softening).
+  bool render_symmetric_part = false;
   bool is_free(int v) const {
     return v >= 0 && v < static_cast<int>(free_index_.size()) && free_index_[v] >= 0;  // underived: none
   }

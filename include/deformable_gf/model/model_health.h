@@ -151,9 +151,11 @@ struct RenderingCheck {
 
 /// Checks a model before forces are rendered from it (the node's load). Healthy or with
 /// warnings: the model is unchanged. Indefinite and Refuse: throws std::runtime_error
-/// with the report. Indefinite and Symmetrize: symmetrise_compliance, which needs the
-/// whole set within eigen_limit and a dense (not wavelet) model: otherwise it throws as
-/// Refuse does.
+/// with the report. Indefinite and Symmetrize: a dense model gets symmetrise_compliance,
+/// which needs the whole set within eigen_limit (otherwise it throws as Refuse does); a
+/// wavelet-only model is marked GFModel::render_symmetric_part (its solvers symmetrise
+/// each gathered entry and certify every contact set by Cholesky). A wavelet model that
+/// also holds its decompressed Xi throws: its two copies would disagree.
 RenderingCheck check_model_health_for_rendering(GFModel& model, IndefinitePolicy policy,
                                                 const HealthOptions& options = {});
 

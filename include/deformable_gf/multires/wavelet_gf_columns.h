@@ -27,7 +27,18 @@ class WaveletGFColumns final : public GFColumns {
   // The matrix solved is the one the float coefficients represent, reconstructed in double:
   // its rounding is double's (thresholding changed the GFs, not the precision of this matrix).
   double unit_roundoff() const override { return 0x1p-53; }
-  bool keeps_symmetry() const override { return false; }     // thresholded: not reciprocal
+  // thresholded: not reciprocal, unless symmetrise() made the gathered entries so
+  bool keeps_symmetry() const override { return sym_areas_.size() > 0; }
+  bool imposes_symmetry() const override { return sym_areas_.size() > 0; }
+  /// From now on gather_into returns the symmetric part of the compressed compliance,
+  /// times the areas: (Xi_ij + Xi_ji a_j / a_i) / 2, so that Xi D_a^-1 is symmetric and the
+  /// CMA's Cholesky pivots certify each contact set's capacitance positive definite.
+  /// `column_areas`: per column vertex (free position) its nodal area, 0 for a vertex
+  /// without a GF column (its entries are then returned as stored). The sums
+  /// (multiply_block, multiply_columns) keep the stored columns. Throws
+  /// std::invalid_argument if the size is not the number of column vertices or an area
+  /// is negative or not finite.
+  void symmetrise(Eigen::VectorXd column_areas);
   void gather_into(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols,
                    Eigen::Ref<Eigen::MatrixXd> out) const override;
   Eigen::VectorXd multiply_block(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols,
@@ -63,6 +74,7 @@ class WaveletGFColumns final : public GFColumns {
 
   std::shared_ptr<const WaveletGF> w_;
   const SparseBlockColumns* c_;
+  Eigen::VectorXd sym_areas_;  // empty: entries as stored
   WaveletRowSpace rows_;
   // per GF column vertex and row domain: memoised reconstruction (one solver per thread)
   mutable std::vector<std::vector<std::unique_ptr<SelectiveReconstruction<Eigen::Matrix3d>>>> cache_;

@@ -238,6 +238,9 @@ class Simulation {
   std::vector<std::unique_ptr<PointProbe>> probes_;
   std::unique_ptr<SurfaceRayCaster> surface_rays_;
   int level_ = 0, requested_level_ = 0;
+  // definiteness softening raises already reported, and of which solver
+  const CapacitanceSolver* softening_solver_ = nullptr;
+  long softening_raises_seen_ = 0;
   double mean_edge_m_ = 0;
   Eigen::Vector3d extent_m_ = Eigen::Vector3d::Zero();
 
