@@ -202,6 +202,15 @@ std::string check_closed_manifold(const TriangleMesh& mesh) {
   return orientation_problem(mesh);
 }
 
+double mean_edge_length(const TriangleMesh& mesh) {
+  if (mesh.num_faces() == 0) return 0;
+  double sum = 0;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      sum += (mesh.vertices.col(mesh.faces(k, f)) - mesh.vertices.col(mesh.faces((k + 1) % 3, f))).norm();
+  return sum / (3.0 * mesh.num_faces());
+}
+
 double enclosed_volume(const TriangleMesh& mesh) {
   double vol = 0;
   for (int f = 0; f < mesh.num_faces(); ++f) {

@@ -72,11 +72,7 @@ FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions&
   } else if (tet.max_volume == 0 && tet.surface_sizes.empty()) {
     // Default interior resolution: a regular tetrahedron on the mean surface edge,
     // so the volume mesh is as fine inside as on the surface.
-    double edge = 0;
-    for (int f = 0; f < unit.num_faces(); ++f)
-      for (int k = 0; k < 3; ++k)
-        edge += (unit.vertices.col(unit.faces(k, f)) - unit.vertices.col(unit.faces((k + 1) % 3, f))).norm();
-    edge /= 3.0 * unit.num_faces();
+    const double edge = mean_edge_length(unit);
     tet_unit.max_volume = edge * edge * edge / (6.0 * std::sqrt(2.0));
   }
   auto t0 = std::chrono::steady_clock::now();

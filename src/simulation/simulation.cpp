@@ -87,10 +87,6 @@ std::string Simulation::load_model(std::shared_ptr<const GFModel> model, const s
   auto rays = std::make_unique<SurfaceRayCaster>(model->mesh, model->length_scale_m);
   const Eigen::Matrix3Xd& X = model->mesh.vertices;
   const double L = model->length_scale_m;
-  double edges = 0;
-  for (int f = 0; f < model->mesh.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k)
-      edges += (X.col(model->mesh.faces(k, f)) - X.col(model->mesh.faces((k + 1) % 3, f))).norm();
 
   // nothing below throws but the probes, which are reported and left out
   model_ = std::move(model);
@@ -106,7 +102,7 @@ std::string Simulation::load_model(std::shared_ptr<const GFModel> model, const s
   contact_options_.broadphase = std::move(broadphase);
   surface_rays_ = std::move(rays);
   extent_m_ = L * (X.rowwise().maxCoeff() - X.rowwise().minCoeff());
-  mean_edge_m_ = L * edges / (3.0 * model_->mesh.num_faces());
+  mean_edge_m_ = L * mean_edge_length(model_->mesh);
   requested_level_ = hier_->finest_level();
   use_level(requested_level_);
   {

@@ -24,13 +24,6 @@ using namespace zonecut_detail;
 
 std::string plane_label(int k) { return "plane " + std::to_string(k); }
 
-double mean_edge_length(const TriangleMesh& m) {
-  double sum = 0;
-  for (int f = 0; f < m.num_faces(); ++f)
-    for (int i = 0; i < 3; ++i) sum += (m.vertices.col(m.faces(i, f)) - m.vertices.col(m.faces((i + 1) % 3, f))).norm();
-  return sum / (3.0 * m.num_faces());
-}
-
 struct UnionFind {
   std::vector<int> parent;
   explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }

@@ -28,15 +28,6 @@ Eigen::Matrix3Xd direct_mask_displacements(const test::FemFixture& f, double G, 
   return u.leftCols(m.num_vertices()) * m.length_scale_m;
 }
 
-// In the mesh's own units (model meshes are nondimensional: multiply by L).
-double mean_edge_length(const TriangleMesh& mesh) {
-  double sum = 0;
-  for (int t = 0; t < mesh.num_faces(); ++t)
-    for (int k = 0; k < 3; ++k)
-      sum += (mesh.vertices.col(mesh.faces(k, t)) - mesh.vertices.col(mesh.faces((k + 1) % 3, t))).norm();
-  return sum / (3.0 * mesh.num_faces());
-}
-
 int top_vertex(const GFModel& m) {
   int best = 0;
   for (int v = 1; v < m.num_vertices(); ++v)

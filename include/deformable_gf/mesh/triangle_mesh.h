@@ -46,6 +46,10 @@ OutlierVertex farthest_outlier_vertex(const TriangleMesh& mesh);
 /// Signed enclosed volume (positive for outward-oriented closed meshes).
 double enclosed_volume(const TriangleMesh& mesh);
 
+/// Mean length of the faces' edges (an edge shared by two faces counts twice), in the
+/// mesh's units; 0 for a mesh without faces.
+double mean_edge_length(const TriangleMesh& mesh);
+
 /// Axis-aligned bounding box.
 void bounding_box(const TriangleMesh& mesh, Eigen::Vector3d& lo, Eigen::Vector3d& hi);
 
