@@ -39,13 +39,6 @@ struct Run {
   double blocks[9 * kMaxProbes] = {};  // the probes' diagonal compliance blocks
 };
 
-double mean_edge(const TriangleMesh& s) {
-  double e = 0;
-  for (int f = 0; f < s.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) e += (s.vertices.col(s.faces(k, f)) - s.vertices.col(s.faces((k + 1) % 3, f))).norm();
-  return e / (3.0 * s.num_faces());
-}
-
 Run compute(const TriangleMesh& s, const std::vector<int>& fixed, const std::vector<int>& columns,
             const std::vector<int>& probes, InteriorSizing sizing, double max_volume) {
   return bench::in_child<Run>([&](Run& r) {
@@ -92,8 +85,7 @@ bool table(const TriangleMesh& s, const std::string& name, int up) {
   const size_t largest = static_cast<size_t>(fractions.back() * order.size());
   for (size_t i = probes.size(); i < largest && probes.size() < kMaxProbes; i += 20) probes.push_back(order[i]);
   std::sort(probes.begin(), probes.end());
-  const double h = mean_edge(s);
-  const double fine_volume = std::pow(0.6 * h, 3) / (6 * std::sqrt(2.0));
+  const double fine_volume = std::pow(0.6, 3) * default_max_volume(s);  // 0.6 of the default's edge
   const Run ref = compute(s, fixed, probes, probes, InteriorSizing::Uniform, fine_volume);
   if (!ref.ok) {
     std::fprintf(stderr, "bench_interior_sizing: %s: the reference run failed\n", name.c_str());

@@ -59,6 +59,15 @@ std::string held_interior_warning(const RegionVolume& volume, int held_nodes) {
          " (it is thinner than the volume mesh there): its interior holds nothing, only its surface vertices are held";
 }
 
+double default_max_volume(const TriangleMesh& surface) {
+  double edge = 0;
+  for (int f = 0; f < surface.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      edge += (surface.vertices.col(surface.faces(k, f)) - surface.vertices.col(surface.faces((k + 1) % 3, f))).norm();
+  edge /= 3.0 * surface.num_faces();
+  return edge * edge * edge / (6.0 * std::sqrt(2.0));
+}
+
 FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions& tet,
                      FemReport* report, const std::vector<int>* fixed) {
   check_precompute_input(surface_m, nu);
@@ -70,14 +79,7 @@ FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions&
   if (tet.max_volume > 0) {
     tet_unit.max_volume = tet.max_volume / std::pow(s.length_scale_m, 3);
   } else if (tet.max_volume == 0 && tet.surface_sizes.empty()) {
-    // Default interior resolution: a regular tetrahedron on the mean surface edge,
-    // so the volume mesh is as fine inside as on the surface.
-    double edge = 0;
-    for (int f = 0; f < unit.num_faces(); ++f)
-      for (int k = 0; k < 3; ++k)
-        edge += (unit.vertices.col(unit.faces(k, f)) - unit.vertices.col(unit.faces((k + 1) % 3, f))).norm();
-    edge /= 3.0 * unit.num_faces();
-    tet_unit.max_volume = edge * edge * edge / (6.0 * std::sqrt(2.0));
+    tet_unit.max_volume = default_max_volume(unit);
   }
   auto t0 = std::chrono::steady_clock::now();
   s.tets = tetrahedralize_surface(unit, tet_unit);

@@ -37,6 +37,28 @@ TEST(FemPatchTest, UniformStretchIsReproducedExactly) {
   EXPECT_NEAR(sigma(0), 2 * G * (eps(0) + nu / (1 - 2 * nu) * (eps(0) + eps(1) + eps(2))), 1e-15);
 }
 
+TEST(FemPrecompute, TheDefaultVolumeBoundIsARegularTetrahedronOnTheMeanEdge) {
+  // a regular tetrahedron's own surface: every edge is the mean edge, so the bound is its volume
+  TriangleMesh tet;
+  tet.vertices.resize(3, 4);
+  tet.vertices << 1, 1, -1, -1, 1, -1, 1, -1, 1, -1, -1, 1;  // edge 2 sqrt(2)
+  tet.faces.resize(3, 4);
+  tet.faces << 0, 0, 0, 1, 1, 2, 3, 2, 2, 3, 1, 3;
+  const Eigen::Matrix3d edges = tet.vertices.rightCols<3>().colwise() - tet.vertices.col(0);
+  EXPECT_NEAR(default_max_volume(tet), std::abs(edges.determinant()) / 6, 1e-12);
+  EXPECT_NEAR(default_max_volume(tet), 8.0 / 3, 1e-12);
+  // and precompute_fem's max_volume = 0 meshes with that bound
+  const TriangleMesh s = nodule(2).mesh;
+  const std::vector<int> fixed = select_bottom_fraction(s, 2, 0.15);
+  FemOptions given;
+  given.tet.max_volume = default_max_volume(s);
+  FemReport by_default, explicitly;
+  precompute_fem(s, fixed, 0.4, {}, &by_default);
+  precompute_fem(s, fixed, 0.4, given, &explicitly);
+  EXPECT_EQ(by_default.tets, explicitly.tets);
+  EXPECT_EQ(by_default.tet_nodes, explicitly.tet_nodes);
+}
+
 TEST(FemPrecompute, GreensFunctionsAreReciprocalBeforeFloatStorage) {
   const auto& f = test::nodule_fixture(2, GFPrecision::Float64);
   const GFModel& m = *f.model;

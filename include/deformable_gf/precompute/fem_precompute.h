@@ -60,6 +60,11 @@ InteriorSizing parse_interior_sizing(const std::string& name);
 InteriorSizing resolve_interior_sizing(InteriorSizing asked, int surface_vertices, int free_vertices, int contactable);
 constexpr int kGradedDefaultVertices = 4000;
 
+/// The uniform interior bound FemOptions::tet.max_volume = 0 stands for: the volume of a
+/// regular tetrahedron on the mean surface edge, so the volume mesh is as fine inside as
+/// on the surface (in the surface's units, cubed).
+double default_max_volume(const TriangleMesh& surface);
+
 struct FemOptions {
   /// Volume-mesh quality / size. max_volume is in m^3 here: 0 (default) picks a regular
   /// tetrahedron on the mean surface edge length; negative: no size bound.
