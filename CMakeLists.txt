@@ -238,6 +238,7 @@ target_link_libraries(bench_fem_columns deformable_gf_precompute)
 add_executable(bench_element_order bench/bench_element_order.cpp)
 target_link_libraries(bench_element_order deformable_gf_precompute)
 target_include_directories(bench_element_order PRIVATE test/core)  # cantilever_beam.h, shared with the tests
+target_compile_definitions(bench_element_order PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_executable(bench_interior_sizing bench/bench_interior_sizing.cpp)
 target_link_libraries(bench_interior_sizing deformable_gf_precompute)
 target_compile_definitions(bench_interior_sizing PRIVATE DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
