@@ -202,10 +202,9 @@ bool CapacitanceSolver::raise_softening_for(const std::vector<Eigen::Index>& col
   const Eigen::Index n = static_cast<Eigen::Index>(cols.size());
   if (n == 0 || n > kSofteningLimit) return false;
   const double current = softening_;
-  softening_ = 0;
   Eigen::MatrixXd M(n, n);
   capacitance_block(cols, cols, M);
-  softening_ = current;
+  M.diagonal() /= 1 + current;  // the unsoftened capacitance: only its diagonal was raised
   const Eigen::VectorXd d = M.diagonal();
   if (!(d.minCoeff() > 0)) return false;
   const Eigen::VectorXd s = d.cwiseSqrt().cwiseInverse();
