@@ -2,44 +2,14 @@
 // definiteness tests check them against (Eigen on the decompressed GFs).
 #pragma once
 
-#include <Eigen/Eigenvalues>
-
-#include "deformable_gf/multires/wavelet_gf.h"
+#include "compliance_checks.h"
 #include "fixtures.h"
 
 namespace deformable_gf {
 namespace test {
 
-inline Eigen::MatrixXd compliance_of(const Eigen::MatrixXd& xi, const GFModel& m) {
-  Eigen::MatrixXd M = xi;
-  for (Eigen::Index j = 0; j < M.cols(); ++j) M.col(j) /= m.areas(m.free[j / 3]);
-  return M;
-}
-
-inline Eigen::VectorXd sym_eigenvalues(const Eigen::MatrixXd& M) {
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly).eigenvalues();
-}
-
-inline Eigen::MatrixXd decompressed(const GFModel& m, const SubdivisionHierarchy& h, const WaveletGF& w) {
-  return with_wavelet_gf(m, h, std::make_shared<const WaveletGF>(w)).xi_pp.to_double();
-}
-
-// The nodule made ill-conditioned but definite: M - c I, smallest eigenvalue 1e-5 of the largest.
-inline GFModel ill_conditioned_nodule() {
-  GFModel m = *nodule_fixture(3, GFPrecision::Float64).model;
-  Eigen::MatrixXd xi = m.xi_pp.to_double();
-  const Eigen::VectorXd ev = sym_eigenvalues(compliance_of(xi, m));
-  const double c = ev(0) - 1e-5 * ev(ev.size() - 1);
-  for (Eigen::Index j = 0; j < xi.cols(); ++j) xi(j, j) -= c * m.areas(m.free[j / 3]);
-  m.xi_pp = GFMatrix(xi, GFPrecision::Float64);
-  return m;
-}
-
-// Smallest eigenvalue of D^-1/2 sym(M) D^-1/2 (D the diagonal of M0), by Eigen.
-inline double scaled_min(const Eigen::MatrixXd& M, const Eigen::MatrixXd& M0) {
-  const Eigen::VectorXd s = M0.diagonal().cwiseSqrt().cwiseInverse();
-  return sym_eigenvalues(s.asDiagonal() * M * s.asDiagonal())(0);
-}
+// The nodule made ill-conditioned but definite (made_ill_conditioned).
+inline GFModel ill_conditioned_nodule() { return made_ill_conditioned(*nodule_fixture(3, GFPrecision::Float64).model); }
 
 }  // namespace test
 }  // namespace deformable_gf

@@ -157,13 +157,6 @@ std::shared_ptr<const GFModel> softened_reference(const IndefiniteCase& c, doubl
   return std::make_shared<const GFModel>(std::move(sym));
 }
 
-// Smallest eigenvalue of the Jacobi-scaled symmetric part of the set's compliance, by Eigen.
-double jacobi_min(const Eigen::MatrixXd& M) {
-  const Eigen::MatrixXd S = 0.5 * (M + M.transpose());
-  const Eigen::VectorXd s = S.diagonal().cwiseSqrt().cwiseInverse();
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(s.asDiagonal() * S * s.asDiagonal()).eigenvalues()(0);
-}
-
 // An indefinite set is softened by the least raise of the own compliances that makes it
 // definite (its Jacobi-scaled eigenvalues rise by exactly that fraction), found both
 // fresh and when the Schur update from a definite set fails; definite sets met before
@@ -172,7 +165,8 @@ TEST(SymmetricRendering, AnIndefiniteSetIsSoftenedByTheLeastFractionOfItsOwnComp
   const IndefiniteCase& c = indefinite_case();
   const Sets& s = sets_around_the_lowest_mode(c);
   ASSERT_FALSE(s.bad.empty());
-  const double lambda = jacobi_min(principal(c.M, scalars(c.dense, s.bad)));
+  const Eigen::MatrixXd Mbad = principal(c.M, scalars(c.dense, s.bad));
+  const double lambda = scaled_min(Mbad, Mbad);  // Jacobi-scaled, by Eigen
   ASSERT_LT(lambda, 0);
   const double expected = 1.05 * (CapacitanceSolver::kSofteningTarget - lambda);
   const Eigen::Matrix3Xd u = field(s.bad.size(), 2);
@@ -189,7 +183,7 @@ TEST(SymmetricRendering, AnIndefiniteSetIsSoftenedByTheLeastFractionOfItsOwnComp
     // the softened set is definite by Eigen, and the solve is the dense one on it
     Eigen::MatrixXd Mb = principal(c.M, scalars(c.dense, s.bad));
     Mb.diagonal() *= 1 + fast.definiteness_softening();
-    EXPECT_GT(jacobi_min(Mb), 0);
+    EXPECT_GT(scaled_min(Mb, Mb), 0);
     CapacitanceSolver dense(softened_reference(c, fast.definiteness_softening()), kG);
     dense.set_constraints(s.bad);
     const ContactSolution a = fast.solve(u), b = dense.solve(u);

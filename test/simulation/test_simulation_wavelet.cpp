@@ -3,11 +3,11 @@
 // as a sphere presses and slides; no dense GF block is held.
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <filesystem>
 
 #include "deformable_gf/multires/fast_summation_solver.h"
 #include "deformable_gf/multires/wavelet_gf.h"
+#include "../core/compliance_checks.h"
 #include "sim_fixture.h"
 
 using namespace deformable_gf;
@@ -62,8 +62,8 @@ TEST(SimulationWavelet, CompressedModelGivesTheForcesOfItsDecompressedBlocks) {
 namespace {
 
 // A compression that thresholding left indefinite, as gf_compress --allow-indefinite writes
-// it: the default model brought near singular (its compliance less a multiple of the nodal
-// areas, definite by 1e-5 of its largest eigenvalue), then thresholded at eps 0.1.
+// it: the default model brought near singular (made_ill_conditioned), then thresholded at
+// eps 0.1.
 struct IndefiniteFiles {
   std::string dense, compressed;
   double compressed_min = 0;  // smallest eigenvalue of the compression's sym(Xi D_a^-1)
@@ -71,26 +71,15 @@ struct IndefiniteFiles {
 
 const IndefiniteFiles& indefinite_files() {
   static const IndefiniteFiles f = [] {
-    GFModel m = *test::default_model();
+    GFModel m = test::made_ill_conditioned(*test::default_model());
     const SubdivisionHierarchy h = model_hierarchy(m);
-    auto scaled_sym = [&](const Eigen::MatrixXd& xi) {
-      Eigen::MatrixXd M = xi;
-      for (Eigen::Index j = 0; j < M.cols(); ++j) M.col(j) /= m.areas(m.free[j / 3]);
-      return Eigen::MatrixXd(0.5 * (M + M.transpose()));
-    };
-    Eigen::MatrixXd xi = m.xi_pp.to_double();
-    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(scaled_sym(xi)).eigenvalues();
-    const double shift = ev(0) - 1e-5 * ev(ev.size() - 1);
-    for (Eigen::Index j = 0; j < xi.cols(); ++j) xi(j, j) -= shift * m.areas(m.free[j / 3]);
-    m.xi_pp = GFMatrix(xi, GFPrecision::Float64);
     m.xi_up = GFMatrix(m.xi_up.to_double(), GFPrecision::Float64);  // a file holds one precision
     CompressOptions o;
     o.epsilon = 0.1;
     auto w = compress_gf(m, h, o);
     IndefiniteFiles out;
     const GFModel thresholded = with_wavelet_gf(m, h, w, GFPrecision::Float64);
-    out.compressed_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(scaled_sym(thresholded.xi_pp.to_double()))
-                             .eigenvalues()(0);
+    out.compressed_min = test::sym_eigenvalues(test::compliance_of(thresholded.xi_pp.to_double(), m))(0);
     const std::string stem = "/tmp/dgf_sim_indefinite_" + std::to_string(::getpid());
     out.dense = stem + "_dense.h5";
     out.compressed = stem + "_w.h5";
