@@ -168,7 +168,7 @@ bool bunny(bool quick) {
   const double v0 = default_max_volume(s);
   // multiples of v0
   std::vector<double> factors = {16, 4};
-  if (!quick) factors.insert(factors.end(), {1, 0.25, 1.0 / 16});
+  if (!quick) factors = {16, kQuadraticInteriorCoarsening, 4, 1, 0.25, 1.0 / 16};
   const double ref_factor = quick ? 4 : 1;
   const Eigen::Index n3 = 3 * static_cast<Eigen::Index>(s.num_vertices() - fixed.size());
   Run made;
@@ -194,9 +194,11 @@ bool bunny(bool quick) {
   const size_t free_count = n3 / 3, ear_count = on_ear.size() / 3;
   std::printf("\nbunny (data/bunny.off x 0.01 m), %d vertices, bottom 5 %% along y held (%zu), nu = %g; load: the ear tip "
               "(the highest vertex, %d; its 3 columns only); ear: the %zu free vertices the tip reaches over edges above "
-              "%.0f %% of the height, away: the other %zu; default interior (gf_precompute's) %.2e m^3; reference: "
+              "%.0f %% of the height, away: the other %zu; x default: multiples of the linear default interior "
+              "(default_max_volume) %.2e m^3, gf_precompute's default rows marked (quadratic at %g x); reference: "
               "quadratic at %g x the default, %d tets, %d nodes, %.1f s, %.0f MiB\n\n",
-              s.num_vertices(), fixed.size(), nu, tip, ear_count, 100 * ear_height, free_count - ear_count, v0, ref_factor,
+              s.num_vertices(), fixed.size(), nu, tip, ear_count, 100 * ear_height, free_count - ear_count, v0,
+              kQuadraticInteriorCoarsening, ref_factor,
               made.tets, made.nodes, made.total, made.peak_mib);
   print_header("x default | RMS away | RMS ear | ear norm / reference");
   for (ElementOrder order : {ElementOrder::Linear, ElementOrder::Quadratic})
@@ -211,7 +213,10 @@ bool bunny(bool quick) {
         r.rms_ear = rms(u, ear_mask);
         r.ear_norm = ear_mask.cwiseProduct(u).norm() / ear_mask.cwiseProduct(ref).norm();
       });
-      print_row(order, f * v0, r, cells("%g | %.2f %% | %.2f %% | %.3f", f, 100 * r.rms, 100 * r.rms_ear, r.ear_norm));
+      const bool is_default = f == default_max_volume(s, order) / v0;
+      print_row(order, f * v0, r,
+                cells("%g%s | %.2f %% | %.2f %% | %.3f", f, is_default ? " (default)" : "", 100 * r.rms, 100 * r.rms_ear,
+                      r.ear_norm));
     }
   return true;
 }

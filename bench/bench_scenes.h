@@ -35,6 +35,9 @@ inline FemScene fem_scene(const TriangleMesh& mesh, double nu, GFPrecision preci
                           std::vector<int> fixed = {}, std::vector<int> contactable = {}) {
   if (fixed.empty()) fixed = select_bottom_fraction(mesh, 2, 0.15);
   FemOptions opt;
+  // linear tets: the direct-solve references and the FEM baseline hold vertices as nodal
+  // Dirichlet conditions and load them with lumped nodal forces, linear tets' hat loads
+  opt.element = ElementOrder::Linear;
   opt.precision = precision;
   opt.columns.vertices = std::move(contactable);
   FemScene s;

@@ -64,6 +64,10 @@ double default_max_volume(const TriangleMesh& surface) {
   return edge * edge * edge / (6.0 * std::sqrt(2.0));
 }
 
+double default_max_volume(const TriangleMesh& surface, ElementOrder order) {
+  return default_max_volume(surface) * (order == ElementOrder::Quadratic ? kQuadraticInteriorCoarsening : 1.0);
+}
+
 FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions& tet,
                      FemReport* report, const std::vector<int>* fixed) {
   check_precompute_input(surface_m, nu);
@@ -75,7 +79,7 @@ FemSetup prepare_fem(const TriangleMesh& surface_m, double nu, const TetOptions&
   if (tet.max_volume > 0) {
     tet_unit.max_volume = tet.max_volume / std::pow(s.length_scale_m, 3);
   } else if (tet.max_volume == 0 && tet.surface_sizes.empty()) {
-    tet_unit.max_volume = default_max_volume(unit);
+    tet_unit.max_volume = default_max_volume(unit, tet.second_order ? ElementOrder::Quadratic : ElementOrder::Linear);
   }
   auto t0 = std::chrono::steady_clock::now();
   s.tets = tetrahedralize_surface(unit, tet_unit);
@@ -245,7 +249,8 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   details << fem_discretisation(opt.element) << ": " << rep.tet_nodes << " nodes, " << rep.tets << " tets (TetGen q"
           << opt.tet.max_radius_edge_ratio << (setup.tets.quadratic() ? " o2" : "") << ", max volume ";
   if (opt.tet.max_volume > 0) details << opt.tet.max_volume << " m^3";
-  else details << (opt.tet.max_volume != 0 ? "none" : graded ? "none" : "from the surface spacing");
+  else if (opt.tet.max_volume != 0 || graded) details << "none";
+  else details << "from the surface spacing" << (setup.tets.quadratic() ? ", coarsened for quadratic tets" : "");
   if (graded) details << ", graded from the contactable vertices";
   details << "); " << solver->description() << held_interior_details(opt.hold_interior);
   stamp_provenance(model, "fem", opt.source, details.str());

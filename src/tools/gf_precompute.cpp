@@ -51,9 +51,9 @@ Contactable subset (thesis 2.1.6: GF columns only for vertices that can be touch
 Material and discretisation
   --method fem|bem      fem (default): TetGen + tetrahedra + CHOLMOD;
                         bem: Kelvin boundary elements on the surface, dense LAPACK LU
-  --element linear|quadratic  fem tetrahedra: linear 4-node (default) or quadratic
-                        10-node (TetGen -o2; no locking in bending on thin parts, several
-                        times the nodes of the same mesh)
+  --element linear|quadratic  fem tetrahedra: quadratic 10-node (default; TetGen -o2,
+                        no locking in bending on thin parts) or linear 4-node (stiff on
+                        thin parts at any interior density; fewer nodes, faster columns)
   --fem-columns auto|schur|solves  how fem obtains the GF columns from the factorised
                         free stiffness: schur forms the dense inverse of the surface
                         block's Schur complement once (16 bytes per surface DOF squared;
@@ -65,7 +65,8 @@ Material and discretisation
   --poisson NU          Poisson's ratio, fixed in the model (default 0.4)
   --quality Q           TetGen radius-edge bound (default 1.5; fem only)
   --max-volume V        TetGen maximum tetrahedron volume in m^3 (default: a regular
-                        tetrahedron on the mean surface edge; negative: no bound)
+                        tetrahedron on the mean surface edge, 8 times that for quadratic
+                        tets; negative: no bound)
   --interior default|uniform|graded  fem interior sizing: uniform (the --max-volume
                         bound everywhere) or graded (TetGen sizing: the contactable
                         vertices' spacing at them, coarser with distance; needs a

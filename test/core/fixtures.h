@@ -30,6 +30,9 @@ inline const FemFixture& nodule_fixture(int levels, GFPrecision precision) {
   if (it != cache.end()) return it->second;
   const TriangleMesh mesh = nodule(levels).mesh;
   FemOptions opt;
+  // direct_solve below holds vertices as nodal Dirichlet conditions and loads them with
+  // lumped nodal forces: exactly the hat loads of linear tets (hat_traction_loads)
+  opt.element = ElementOrder::Linear;
   opt.precision = precision;
   FemFixture f;
   f.model = std::make_shared<GFModel>(precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, nullptr, &f.setup));

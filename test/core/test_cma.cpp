@@ -69,6 +69,7 @@ TEST(CMA, EqualsDirectSolveOnTheStanfordBunny) {
   static test::FemFixture f;
   const TriangleMesh bunny = read_mesh(std::string(DGF_TEST_DATA) + "/bunny.obj", 0.01);
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // test::direct_solve's discretisation (fixtures.h)
   opt.precision = GFPrecision::Float64;
   f.model = std::make_shared<GFModel>(precompute_fem(bunny, select_bottom_fraction(bunny, 1, 0.08), 0.45,
                                                      opt, nullptr, &f.setup));

@@ -47,16 +47,29 @@ TEST(FemPrecompute, TheDefaultVolumeBoundIsARegularTetrahedronOnTheMeanEdge) {
   const Eigen::Matrix3d edges = tet.vertices.rightCols<3>().colwise() - tet.vertices.col(0);
   EXPECT_NEAR(default_max_volume(tet), std::abs(edges.determinant()) / 6, 1e-12);
   EXPECT_NEAR(default_max_volume(tet), 8.0 / 3, 1e-12);
-  // and precompute_fem's max_volume = 0 meshes with that bound
+  EXPECT_NEAR(default_max_volume(tet, ElementOrder::Linear), 8.0 / 3, 1e-12);
+  EXPECT_NEAR(default_max_volume(tet, ElementOrder::Quadratic), kQuadraticInteriorCoarsening * 8.0 / 3, 1e-12);
+  // and precompute_fem's max_volume = 0 meshes with that bound, for either element
   const TriangleMesh s = nodule(2).mesh;
   const std::vector<int> fixed = select_bottom_fraction(s, 2, 0.15);
-  FemOptions given;
-  given.tet.max_volume = default_max_volume(s);
-  FemReport by_default, explicitly;
-  precompute_fem(s, fixed, 0.4, {}, &by_default);
-  precompute_fem(s, fixed, 0.4, given, &explicitly);
-  EXPECT_EQ(by_default.tets, explicitly.tets);
-  EXPECT_EQ(by_default.tet_nodes, explicitly.tet_nodes);
+  for (ElementOrder order : {ElementOrder::Linear, ElementOrder::Quadratic}) {
+    FemOptions by_default_opt, given;
+    by_default_opt.element = given.element = order;
+    given.tet.max_volume = default_max_volume(s, order);
+    FemReport by_default, explicitly;
+    precompute_fem(s, fixed, 0.4, by_default_opt, &by_default);
+    precompute_fem(s, fixed, 0.4, given, &explicitly);
+    EXPECT_EQ(by_default.tets, explicitly.tets) << element_order_name(order);
+    EXPECT_EQ(by_default.tet_nodes, explicitly.tet_nodes) << element_order_name(order);
+  }
+  // quadratic is the default
+  FemReport plain;
+  precompute_fem(s, fixed, 0.4, {}, &plain);
+  FemOptions quadratic;
+  quadratic.element = ElementOrder::Quadratic;
+  FemReport q;
+  precompute_fem(s, fixed, 0.4, quadratic, &q);
+  EXPECT_EQ(plain.tet_nodes, q.tet_nodes);
 }
 
 TEST(FemPrecompute, GreensFunctionsAreReciprocalBeforeFloatStorage) {

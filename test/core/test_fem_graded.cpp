@@ -70,6 +70,7 @@ TEST(GradedInterior, KeepsTheContactableComplianceWithFewerNodes) {
   ASSERT_GE(top.size(), 5u);
   auto run = [&](InteriorSizing sizing, double max_volume, FemReport& rep) {
     FemOptions o;
+    o.element = ElementOrder::Linear;  // the sizing under test; linear keeps the fine reference affordable
     o.columns.vertices = top;
     o.interior = sizing;
     o.tet.max_volume = max_volume;

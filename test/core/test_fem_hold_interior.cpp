@@ -167,6 +167,7 @@ TEST(FemHoldInterior, AVolumeThatHoldsNoNodeIsWarnedAbout) {
   // the bottom face of the cube: no interior node at z <= 1e-9 (counted from the nodes)
   const TriangleMesh surface = box_surface(Eigen::Vector3d::Ones(), Eigen::Vector3i(4, 4, 4));
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // quadratic tets have midside nodes on the bottom face itself
   opt.hold_interior = thin;
   FemReport report;
   FemSetup setup;

@@ -512,13 +512,14 @@ TEST(QuadraticTetTools, ElementOptionReachesTheModelAndBadValuesAreRefused) {
   // a partial file (shard) of the other element order is neither resumed nor merged
   const std::string a = "/tmp/dgf_quadratic_shard_a.h5", b = "/tmp/dgf_quadratic_shard_b.h5", merged = "/tmp/dgf_quadratic_merged.h5";
   const std::string pre_cmd = std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 1 --quiet ";
-  ASSERT_EQ(test::run(pre_cmd + "--shard 0/2 --output " + a).status, 0);
-  const test::ToolRun resume = test::run(pre_cmd + "--element quadratic --shard 0/2 --output " + a);
+  ASSERT_EQ(test::run(pre_cmd + "--element linear --shard 0/2 --output " + a).status, 0);
+  // the default is quadratic
+  const test::ToolRun resume = test::run(pre_cmd + "--shard 0/2 --output " + a);
   EXPECT_NE(resume.status, 0);
   EXPECT_NE(resume.output.find("different discretisation (linear tetrahedra vs quadratic tetrahedra (10-node))"),
             std::string::npos)
       << resume.output;
-  ASSERT_EQ(test::run(pre_cmd + "--element quadratic --shard 1/2 --output " + b).status, 0);
+  ASSERT_EQ(test::run(pre_cmd + "--shard 1/2 --output " + b).status, 0);
   const test::ToolRun merge = test::run(std::string(DGF_GF_MERGE) + " " + merged + " " + a + " " + b);
   EXPECT_NE(merge.status, 0);
   EXPECT_NE(merge.output.find("different discretisation"), std::string::npos) << merge.output;

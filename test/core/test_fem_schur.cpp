@@ -63,6 +63,9 @@ void expect_same_columns(const Both& b) {
 TEST(FemSchur, AllColumnsFixedColumnsAndGravityEqualColumnSolves) {
   const TriangleMesh mesh = nodule(3).mesh;
   FemOptions opt;
+  // linear: the kept-block bounds below count interior nodes, and quadratic tets put most
+  // nodes on the surface (midside nodes)
+  opt.element = ElementOrder::Linear;
   opt.fixed_columns = true;
   const Both b = both_methods(mesh, opt);
   ASSERT_GT(b.schur_rep.tet_nodes, mesh.num_vertices() + 50) << "too few interior nodes for a real Schur complement";
@@ -73,8 +76,9 @@ TEST(FemSchur, AllColumnsFixedColumnsAndGravityEqualColumnSolves) {
   // the provenance says which method made the columns
   EXPECT_NE(b.schur.provenance.details.find("Schur complement"), std::string::npos) << b.schur.provenance.details;
   EXPECT_EQ(b.solves.provenance.details.find("Schur"), std::string::npos) << b.solves.provenance.details;
-  // all columns: Auto takes the Schur method
+  // all columns of linear tets: Auto takes the Schur method
   FemOptions autom;
+  autom.element = ElementOrder::Linear;
   FemReport rep;
   precompute_fem(nodule(2).mesh, nodule_fixed_vertices(nodule(2).mesh), 0.4, autom, &rep);
   EXPECT_EQ(rep.column_method, "schur") << rep.column_note;

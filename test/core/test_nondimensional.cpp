@@ -38,6 +38,7 @@ TEST(Nondimensional, PoissonRatioUpToNearlyIncompressibleStaysStable) {
   for (double nu : {0.0, 0.3, 0.45, 0.49}) {
     FemSetup setup;
     FemOptions opt;
+    opt.element = ElementOrder::Linear;  // test::direct_solve's discretisation (fixtures.h)
     opt.precision = GFPrecision::Float32;
     auto model_rw = std::make_shared<GFModel>(precompute_fem(m, nodule_fixed_vertices(m), nu, opt, nullptr, &setup));
     std::shared_ptr<const GFModel> model = model_rw;

@@ -49,6 +49,7 @@ TEST(ContactableSubset, ColumnsMatchTheFullModelAndMissingOnesAreRefused) {
   const GFModel& full = *f.model;
   const std::vector<int> top = test::top_vertices(full, 12);
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // as the fixture's full model
   opt.precision = GFPrecision::Float64;
   opt.columns.vertices = top;
   const TriangleMesh mesh = nodule(2).mesh;
@@ -149,7 +150,8 @@ TEST(Sharding, MismatchedShardsAreNamed) {
   sh(kPre + " --max-volume 1e-8 --columns 10:20 --output " + b);
   out = sh(std::string(DGF_GF_MERGE) + " " + c + " " + a + " " + b, &st);
   EXPECT_EQ(st, 1);
-  EXPECT_NE(out.find("different volume mesh (490 nodes"), std::string::npos) << out;
+  EXPECT_NE(out.find("different volume mesh ("), std::string::npos) << out;
+  EXPECT_NE(out.find("max volume 1e-08 m^3) vs "), std::string::npos) << out;
   out = sh(kPre + " --max-volume 1e-8 --columns 0:10 --output " + a, &st);
   EXPECT_EQ(st, 1);
   EXPECT_NE(out.find("partial model of another problem (different volume mesh"), std::string::npos) << out;
@@ -229,6 +231,7 @@ TEST(Resume, KilledRunResumesToTheUninterruptedResult) {
 TEST(FixedColumns, MovingSupportMatchesADirectSolve) {
   const auto& f = test::nodule_fixture(2, GFPrecision::Float64);
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // the direct solve holds and loads vertices as nodes
   opt.precision = GFPrecision::Float64;
   opt.fixed_columns = true;
   const TriangleMesh mesh = nodule(2).mesh;

@@ -31,6 +31,7 @@ inline const Chain& cube_chain(int cells, int count, bool tip_held, SeamKind kin
   if (it != cache.end()) return it->second;
   Chain t;
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // the references assemble the union of the zones' linear tets
   opt.precision = GFPrecision::Float64;
   opt.fixed_columns = kind == SeamKind::Held;
   t.setup.resize(count);

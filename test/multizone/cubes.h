@@ -96,6 +96,7 @@ inline const CubeRow& cube_row(int cells, int count) {
   if (it != cache.end()) return it->second;
   CubeRow t;
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // the references assemble the union of the zones' linear tets
   opt.precision = GFPrecision::Float64;
   t.setup.resize(count);
   for (int k = 0; k < count; ++k) {
@@ -117,6 +118,7 @@ inline const CubeRow& turned_pair(int cells) {
   if (it != cache.end()) return it->second;
   CubeRow t;
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // the references assemble the union of the zones' linear tets
   opt.precision = GFPrecision::Float64;
   t.setup.resize(2);
   const TriangleMesh surface = cube_at(0, cells);

@@ -47,6 +47,7 @@ inline const CutBar& cut_bar(int cells, SeamKind kind) {
   b.support = kind == SeamKind::Traction ? bottom_vertices(b.cut.surface) : vertices_at_x(b.cut.surface, 0);
   b.problems = zone_problems(b.cut, b.support, kind);
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // the union references assemble the zones' linear tets (merge_union)
   opt.precision = GFPrecision::Float64;
   b.zones = precompute_zones(b.cut, b.problems, kind, kNu, opt, {}, &b.as_union.setup);
   for (Zone& z : b.zones) z.shear_modulus_pa = kG;

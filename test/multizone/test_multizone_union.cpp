@@ -231,6 +231,7 @@ std::pair<double, double> difference_to_union_precompute(int cells) {
   const TwoCubes& t = two_cubes(cells);
   const TriangleMesh whole = box_surface(Eigen::Vector3d(2 * kSide, kSide, kSide), Eigen::Vector3i(2 * cells, cells, cells));
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // linear, as the zones of two_cubes (cubes.h)
   opt.precision = GFPrecision::Float64;
   auto model = std::make_shared<GFModel>(precompute_fem(whole, bottom_vertices(whole), kNu, opt));
   MultizoneSolver solver(t.zones, t.seams);

@@ -227,6 +227,7 @@ std::pair<double, double> bar_difference(int cells, SeamKind kind, bool bem = fa
     for (Zone& z : zones) z.shear_modulus_pa = kG;
   } else {
     FemOptions opt;
+    opt.element = ElementOrder::Linear;  // linear, as the cut zones (cut_bar.h)
     opt.precision = GFPrecision::Float64;
     whole = std::make_shared<GFModel>(precompute_fem(b.cut.surface, b.support, kNu, opt));
   }
@@ -337,7 +338,8 @@ TEST(ZoneCut, ToolWritesZonesThatReadBack) {
   const ToolRun ok = run(common + "--plane 0.018,0,0,1,0,0 --fix-below -1,0,0,-0.0 --fix-below 1,0,0,1e-9 --out " +
                          (dir / "out").string());
   EXPECT_EQ(ok.status, 1) << ok.output;  // the option given twice
-  const ToolRun r = run(common + "--plane 0.018,0,0,1,0,0 --fix-below 0,0,1,1e-9 --shear-modulus 1e4 --out " +
+  // linear tets, as cut_bar.h's library zones
+  const ToolRun r = run(common + "--plane 0.018,0,0,1,0,0 --fix-below 0,0,1,1e-9 --shear-modulus 1e4 --element linear --out " +
                         (dir / "out").string());
   ASSERT_EQ(r.status, 0) << r.output;
   const ZoneFile f = read_zone_file((dir / "out" / "zones.yaml").string());

@@ -106,6 +106,7 @@ TEST(ZoneGroupCut, BondedCurvedCutZonesEqualTheUnionOfTheirTetrahedra) {
   const std::vector<int> support = bottom_vertices(cut.surface);
   const ZoneProblems problems = zone_problems(cut, support, SeamKind::Traction);
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // the union reference assembles the zones' linear tets
   opt.precision = GFPrecision::Float64;
   t.zones = precompute_zones(cut, problems, SeamKind::Traction, kNu, opt, {}, &t.setup);
   for (Zone& z : t.zones) z.shear_modulus_pa = kG;

@@ -38,6 +38,7 @@ struct HeldBlockBar {
   HeldBlockBar(bool hold, double block) : volume(below_plane_volume(Eigen::Vector3d::UnitX(), block)) {
     problems = zone_problems(cut, select_below_plane(cut.surface, Eigen::Vector3d::UnitX(), block), SeamKind::Held);
     FemOptions opt;
+    opt.element = ElementOrder::Linear;  // the direct solves hold the block's linear-tet nodes
     opt.precision = GFPrecision::Float64;
     if (hold) opt.hold_interior = volume;
     zones = precompute_zones(cut, problems, SeamKind::Held, kNu, opt, {}, &setups, &reports);
@@ -139,6 +140,7 @@ TEST(ZoneHoldInterior, TheSupportedZoneEqualsADirectSolveWithItsBlockHeld) {
   // The control: the same zone with the block's reactions spread over all its fixed
   // vertices, the seam's among them, puts support reactions on the seam.
   FemOptions opt;
+  opt.element = ElementOrder::Linear;  // the direct solves hold the block's linear-tet nodes
   opt.precision = GFPrecision::Float64;
   opt.fixed_columns = true;
   opt.hold_interior = b.volume;
@@ -191,7 +193,7 @@ TEST(ZoneHoldInterior, TheToolHoldsTheInterior) {
   char plane[64];  // kCutX to the last digit: the cap's triangulation changes with the last bit
   std::snprintf(plane, sizeof(plane), "%.17g,0,0,1,0,0", kCutX);
   const std::string common = std::string(DGF_GF_ZONES) + " --mesh " + off +
-                             " --quiet --poisson 0.3 --precision float64 --shear-modulus 1e4 --seam held --plane " +
+                             " --quiet --poisson 0.3 --element linear --precision float64 --shear-modulus 1e4 --seam held --plane " +
                              plane + " --hold-interior ";
   const ToolRun r = run(common + "--fix-below 1,0,0,0.01 --out " + (dir / "out").string());
   ASSERT_EQ(r.status, 0) << r.output;

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "deformable_gf/multires/definite_compression.h"
 #include "deformable_gf/multires/fast_summation_solver.h"
 #include "deformable_gf/multires/wavelet_gf.h"
 #include "../core/compliance_checks.h"
@@ -21,7 +22,9 @@ std::string compressed_file() {
     CompressOptions o;
     o.epsilon = 0.05;
     const std::string p = "/tmp/dgf_sim_wavelet_" + std::to_string(::getpid()) + ".h5";
-    save_model(with_wavelet_gf(m, h, compress_gf(m, h, o), GFPrecision::Float32), p);
+    const auto w = compress_gf(m, h, o);
+    keep_compression_definite(m, h, *w);  // as gf_compress does by default
+    save_model(with_wavelet_gf(m, h, w, GFPrecision::Float32), p);
     return p;
   }();
   return path;

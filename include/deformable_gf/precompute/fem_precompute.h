@@ -60,19 +60,26 @@ InteriorSizing parse_interior_sizing(const std::string& name);
 InteriorSizing resolve_interior_sizing(InteriorSizing asked, int surface_vertices, int free_vertices, int contactable);
 constexpr int kGradedDefaultVertices = 4000;
 
-/// The uniform interior bound FemOptions::tet.max_volume = 0 stands for: the volume of a
-/// regular tetrahedron on the mean surface edge, so the volume mesh is as fine inside as
-/// on the surface (in the surface's units, cubed).
+/// The uniform interior bound FemOptions::tet.max_volume = 0 stands for with linear tets:
+/// the volume of a regular tetrahedron on the mean surface edge, so the volume mesh is as
+/// fine inside as on the surface (in the surface's units, cubed).
 double default_max_volume(const TriangleMesh& surface);
+/// Quadratic tets reach a given accuracy on a much coarser interior than linear ones
+/// (bench_element_order), and their column cost is set by the surface's midside nodes, not
+/// the interior: their default bound is this many times default_max_volume.
+constexpr double kQuadraticInteriorCoarsening = 8;
+/// The default bound for `order`: default_max_volume, times kQuadraticInteriorCoarsening
+/// for quadratic tets.
+double default_max_volume(const TriangleMesh& surface, ElementOrder order);
 
 struct FemOptions {
-  /// Volume-mesh quality / size. max_volume is in m^3 here: 0 (default) picks a regular
-  /// tetrahedron on the mean surface edge length; negative: no size bound.
+  /// Volume-mesh quality / size. max_volume is in m^3 here: 0 (default) picks
+  /// default_max_volume(surface, element); negative: no size bound.
   /// TetOptions::second_order is set from `element`.
   TetOptions tet;
-  /// Linear (4-node) tets lock in bending: thin features come out too stiff. Quadratic
-  /// (10-node) tets on the same mesh (TetGen -o2) do not, at several times the nodes.
-  ElementOrder element = ElementOrder::Linear;
+  /// Quadratic (10-node, TetGen -o2) by default: linear (4-node) tets lock in bending, so
+  /// thin features come out too stiff at any interior density (bench_element_order).
+  ElementOrder element = ElementOrder::Quadratic;
   /// Interior sizing. Graded: TetGen's sizing function (TetOptions::surface_sizes from
   /// graded_interior_sizes) fine at the contactable vertices, coarser with distance from
   /// them, in place of the uniform bound; needs a contactable subset. Default: graded for
