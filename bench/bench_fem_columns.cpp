@@ -43,6 +43,9 @@ MethodRun run_method(const TriangleMesh& mesh, const std::vector<int>& fixed, Fe
   return bench::in_child<MethodRun>([&](MethodRun& r) {
     std::ofstream out(path, std::ios::binary);
     FemOptions opt;
+    // linear tets: quadratic ones put midside nodes on the surface, about four times the
+    // kept DOFs, where auto takes the solves and a forced Schur inverse does not pay
+    opt.element = ElementOrder::Linear;
     opt.column_method = method;
     opt.columns.sink = [&](int, const Eigen::MatrixXd& pp, const Eigen::MatrixXd& up) {
       for (Eigen::Index c = 0; c < pp.cols(); ++c) {

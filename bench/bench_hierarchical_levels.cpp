@@ -101,6 +101,8 @@ int main(int argc, char** argv) {
   // column methods (their costs differ: the Schur method's dense inverse is the same for
   // any number of columns), alternating, so that every ratio is between rows of one method
   FemOptions opt;
+  // linear tets: this bench measures hierarchical columns and constraints, not the element order (bench_element_order)
+  opt.element = ElementOrder::Linear;
   opt.precision = GFPrecision::Float64;
   FemOptions hopt = opt;
   hopt.hierarchy = basis;

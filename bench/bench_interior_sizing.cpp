@@ -43,6 +43,8 @@ Run compute(const TriangleMesh& s, const std::vector<int>& fixed, const std::vec
             const std::vector<int>& probes, InteriorSizing sizing, double max_volume) {
   return bench::in_child<Run>([&](Run& r) {
     FemOptions o;
+    // linear tets: this bench measures interior sizing, not the element order (bench_element_order)
+    o.element = ElementOrder::Linear;
     o.columns.vertices = columns;
     o.interior = sizing;
     o.tet.max_volume = max_volume;

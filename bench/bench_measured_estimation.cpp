@@ -90,6 +90,8 @@ int main(int argc, char** argv) {
   std::printf("```\n%s\n", use_blas_threads(1).c_str());  // plain text: a Markdown code block
   const TriangleMesh mesh = nodule(3).mesh;
   FemOptions fo;
+  // linear tets: this bench measures estimation from probing, not the element order (bench_element_order)
+  fo.element = ElementOrder::Linear;
   fo.precision = GFPrecision::Float64;
   const auto truth = std::make_shared<const GFModel>(precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, fo));
   const SubdivisionHierarchy h = model_hierarchy(*truth);

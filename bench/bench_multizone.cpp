@@ -33,6 +33,12 @@ using namespace deformable_gf;
 
 namespace {
 
+FemOptions linear_fem() {
+  FemOptions o;
+  o.element = ElementOrder::Linear;  // this bench measures multizone solves, not the element order
+  return o;
+}
+
 constexpr double kSide = 0.02, kG = 1e4, kNu = 0.4, kRadius = 0.006;
 
 std::vector<int> on_plane_z(const TriangleMesh& m, double z) {
@@ -47,6 +53,8 @@ std::vector<int> on_plane_z(const TriangleMesh& m, double z) {
 std::vector<Zone> chain(int count, int cells) {
   std::vector<Zone> zones;
   FemOptions opt;
+  // linear tets: this bench measures multizone solves, not the element order (bench_element_order)
+  opt.element = ElementOrder::Linear;
   opt.fixed_columns = true;
   opt.precision = GFPrecision::Float64;
   for (int k = 0; k < count; ++k) {
@@ -167,7 +175,7 @@ int main(int argc, char** argv) {
       whole.vertices *= u->model->length_scale_m;
       std::shared_ptr<const GFModel> fem;
       const double fem_s = bench::time_seconds([&] {
-        fem = share_model(precompute_fem(whole, on_plane_z(whole, 0), kNu, FemOptions()));
+        fem = share_model(precompute_fem(whole, on_plane_z(whole, 0), kNu, linear_fem()));
       });
       Simulation on_fem(sphere_config());
       on_fem.load_model(fem, "fem");
@@ -201,6 +209,7 @@ int main(int argc, char** argv) {
       TriangleMesh m = box_surface(Eigen::Vector3d::Constant(kSide), Eigen::Vector3i::Constant(cells));
       m.vertices.row(0).array() += k * kSide;
       FemOptions opt;
+      opt.element = ElementOrder::Linear;  // as chain() above
       opt.precision = GFPrecision::Float64;
       zones.push_back(Zone{std::make_shared<GFModel>(precompute_fem(m, on_plane_z(m, 0), kNu, opt)), kG,
                            Eigen::Isometry3d::Identity(), "cube " + std::to_string(k)});

@@ -75,7 +75,9 @@ bool precompute_in_child(const Case& c, const std::string& path, std::string& li
     close(fd[0]);
     FemReport rep;
     const auto t0 = Clock::now();
-    const GFModel m = precompute_fem(c.mesh, c.fixed, c.nu, FemOptions{}, &rep);
+    FemOptions linear;  // the direct FEM solve below assembles linear tets (prepare_fem, TetOptions{})
+    linear.element = ElementOrder::Linear;
+    const GFModel m = precompute_fem(c.mesh, c.fixed, c.nu, linear, &rep);
     const double total = std::chrono::duration<double>(Clock::now() - t0).count();
     save_model(m, path);
     rusage ru{};
