@@ -170,10 +170,14 @@ set_target_properties(gf_precompute gf_merge gf_info gf_solve gf_estimate PROPER
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # The embedded default model, made at build time and remade only when gf_precompute changes.
+# The build-time models (this one, the test models of cmake/model_kinds.cmake and
+# cmake/multizone.cmake, the finger example) use linear tets: compact shapes without thin
+# parts, on which the rostests' tolerances (measured against dense, BEM zones against the
+# FEM block, the hierarchical press sweep) are set.
 set(DGF_DEFAULT_MODEL ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/models/nodule.h5)
 add_custom_command(OUTPUT ${DGF_DEFAULT_MODEL}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/models
-  COMMAND $<TARGET_FILE:gf_precompute> --builtin nodule --output ${DGF_DEFAULT_MODEL} --quiet
+  COMMAND $<TARGET_FILE:gf_precompute> --builtin nodule --element linear --output ${DGF_DEFAULT_MODEL} --quiet
   DEPENDS gf_precompute
   COMMENT "Precomputing the default nodule GF model")
 add_custom_target(default_model ALL DEPENDS ${DGF_DEFAULT_MODEL})

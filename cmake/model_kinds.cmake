@@ -18,7 +18,7 @@ if(CATKIN_ENABLE_TESTING)
     COMMENT "Compressing the nodule model for the rostests")
   add_custom_command(OUTPUT ${DGF_MODEL_hierarchical}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${DGF_TEST_MODELS}
-    COMMAND $<TARGET_FILE:gf_precompute> --builtin nodule --hierarchical-level 2 --output ${DGF_MODEL_hierarchical} --quiet
+    COMMAND $<TARGET_FILE:gf_precompute> --builtin nodule --element linear --hierarchical-level 2 --output ${DGF_MODEL_hierarchical} --quiet
     DEPENDS gf_precompute
     COMMENT "Precomputing the nodule's level-2 hierarchical GFs for the rostests")
   # the robot presses every free vertex in three directions with 1 N (1 % force noise),

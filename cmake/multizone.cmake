@@ -64,7 +64,7 @@ add_custom_command(OUTPUT ${DGF_FINGER_ZONES}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${DGF_MODELS_DIR}/finger
   COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/make_box_off.py ${DGF_MODELS_DIR}/finger/finger.off
     --cells 4,4,12 --spacing 0.004
-  COMMAND $<TARGET_FILE:gf_zones> --mesh ${DGF_MODELS_DIR}/finger/finger.off --plane 0,0,0.024,0,0,1 --seam held
+  COMMAND $<TARGET_FILE:gf_zones> --mesh ${DGF_MODELS_DIR}/finger/finger.off --plane 0,0,0.024,0,0,1 --seam held --element linear
     --fix-below 0,1,0,1e-9 --out ${DGF_MODELS_DIR}/finger --quiet
   COMMAND ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/set_zone_frame.py ${DGF_FINGER_ZONES} --zone zone1 --frame phalanx
     --translation 0,0,-0.024
@@ -85,7 +85,7 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDS scripts/make_box_off.py
     COMMENT "Writing the test block's surface")
   add_custom_command(OUTPUT ${DGF_ZONES_block}
-    COMMAND $<TARGET_FILE:gf_zones> --mesh ${_block} --plane 0.02,0,0,1,0,0 --fix-below 0,0,1,1e-9
+    COMMAND $<TARGET_FILE:gf_zones> --mesh ${_block} --plane 0.02,0,0,1,0,0 --fix-below 0,0,1,1e-9 --element linear
       --out ${DGF_TEST_MODELS}/block_zones --quiet
     DEPENDS gf_zones ${_block}
     COMMENT "Cutting the test block into two zones for the rostests")
@@ -97,7 +97,7 @@ if(CATKIN_ENABLE_TESTING)
     COMMENT "Cutting the test block into two BEM zones for the rostests")
   add_custom_command(OUTPUT ${DGF_MODEL_block}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${DGF_TEST_MODELS}
-    COMMAND $<TARGET_FILE:gf_precompute> --mesh ${_block} --fix-below 0,0,1,1e-9 --output ${DGF_MODEL_block} --quiet
+    COMMAND $<TARGET_FILE:gf_precompute> --mesh ${_block} --fix-below 0,0,1,1e-9 --element linear --output ${DGF_MODEL_block} --quiet
     DEPENDS gf_precompute ${_block}
     COMMENT "Precomputing the whole test block for the rostests")
   add_custom_target(test_zone_models DEPENDS ${DGF_ZONES_block} ${DGF_ZONES_block_bem} ${DGF_MODEL_block})
