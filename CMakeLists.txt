@@ -92,7 +92,9 @@ add_library(deformable_gf_core
 )
 target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DIRS}
   PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(deformable_gf_core PRIVATE DEFORMABLE_GF_VERSION="${PROJECT_VERSION}")
+# on the one unit that reads it, so that the target's own flags are those of the libraries
+# that share its precompiled header (cmake/pch.cmake)
+set_source_files_properties(src/model/gf_model.cpp PROPERTIES COMPILE_DEFINITIONS DEFORMABLE_GF_VERSION="${PROJECT_VERSION}")
 # Spectra (header-only): Lanczos estimates of extreme eigenvalues (multires/definite_compression)
 find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsSolver.h REQUIRED)
 target_include_directories(deformable_gf_core PRIVATE ${SPECTRA_INCLUDE_DIR})
@@ -377,6 +379,7 @@ include(cmake/model_kinds.cmake)
 include(cmake/hier.cmake)
 include(cmake/measured_pipeline.cmake)
 include(cmake/multizone.cmake)
+include(cmake/pch.cmake)  # after every target exists
 
 # ---------------------------------------------------------------------------
 # install space: the libraries and headers other packages build against, the node and

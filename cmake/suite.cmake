@@ -1,5 +1,5 @@
 # The benchmark and stress suite (docs/benchmarks.md): scripts/run_benchmarks.sh runs every bench
-# listed in bench/suite.list; its --quick mode runs in test_core (Tools.BenchmarkSuiteQuickMode).
+# listed in bench/suite.list; its --quick mode runs in test_benchmarks (Tools.BenchmarkSuiteQuickMode).
 set(DGF_SUITE_BENCHES bench_stability bench_haptic_latency bench_scaling bench_skip)
 foreach(b ${DGF_SUITE_BENCHES})
   add_executable(${b} bench/${b}.cpp)
@@ -21,9 +21,13 @@ add_custom_target(benchmarks DEPENDS bench_model_memory bench_measured_estimatio
   bench_precompute_cma bench_precompute_methods bench_fem_columns)
 
 if(CATKIN_ENABLE_TESTING)
-  target_sources(test_core PRIVATE test/core/test_bench_suite.cpp test/core/test_float32_drift.cpp)
-  target_compile_definitions(test_core PRIVATE
+  target_sources(test_core PRIVATE test/core/test_float32_drift.cpp)
+  add_dependencies(test_core benchmarks)
+  # The quick suite in its own binary (it links none of the libraries): scripts/run_tests.sh
+  # runs it beside test_core.
+  catkin_add_gtest(test_benchmarks test/core/test_bench_suite.cpp test/core/main.cpp)
+  target_compile_definitions(test_benchmarks PRIVATE
     DGF_BENCH_DIR="$<TARGET_FILE_DIR:bench_stability>"
     DGF_RUN_BENCHMARKS="${CMAKE_CURRENT_SOURCE_DIR}/scripts/run_benchmarks.sh")
-  add_dependencies(test_core benchmarks)
+  add_dependencies(test_benchmarks benchmarks)
 endif()
