@@ -364,7 +364,9 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_install PRIVATE DGF_CHECK_INSTALL="${CMAKE_CURRENT_SOURCE_DIR}/test/install/check_install.sh"
     DGF_BUILD_DIR="${CMAKE_BINARY_DIR}" DGF_CHECK_DEPS="${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_deps.py"
     DGF_PACKAGE_XML="${CMAKE_CURRENT_SOURCE_DIR}/package.xml" DGF_INSTALL_DEPS="${CMAKE_CURRENT_SOURCE_DIR}/scripts/install_deps.sh")
-  add_dependencies(test_install deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh gf_estimate default_model)
+  # what the install rules copy (the generated messages of every language too)
+  add_dependencies(test_install deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh gf_estimate default_model
+    ${PROJECT_NAME}_generate_messages)
 
   add_rostest_gtest(test_bad_start test/ros/bad_start.test test/ros/test_bad_start.cpp)
   target_include_directories(test_bad_start PRIVATE ${catkin_INCLUDE_DIRS})

@@ -71,6 +71,9 @@ add_custom_command(OUTPUT ${DGF_FINGER_ZONES}
   DEPENDS gf_zones scripts/make_box_off.py scripts/set_zone_frame.py
   COMMENT "Cutting and precomputing the elastic finger example's zones")
 add_custom_target(finger_model ALL DEPENDS ${DGF_FINGER_ZONES})
+if(CATKIN_ENABLE_TESTING)
+  add_dependencies(test_install finger_model)  # installed: check_install.sh starts the node on it
+endif()
 install(DIRECTORY ${DGF_MODELS_DIR}/finger DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/models)
 
 if(CATKIN_ENABLE_TESTING)
