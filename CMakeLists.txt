@@ -92,7 +92,9 @@ add_library(deformable_gf_core
 )
 target_include_directories(deformable_gf_core PUBLIC include ${EIGEN3_INCLUDE_DIRS}
   PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(deformable_gf_core PRIVATE DEFORMABLE_GF_VERSION="${PROJECT_VERSION}")
+# on the one unit that reads it, so that the target's own flags are those of the libraries
+# that share its precompiled header (cmake/pch.cmake)
+set_source_files_properties(src/model/gf_model.cpp PROPERTIES COMPILE_DEFINITIONS DEFORMABLE_GF_VERSION="${PROJECT_VERSION}")
 # Spectra (header-only): Lanczos estimates of extreme eigenvalues (multires/definite_compression)
 find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsSolver.h REQUIRED)
 target_include_directories(deformable_gf_core PRIVATE ${SPECTRA_INCLUDE_DIR})
@@ -366,7 +368,9 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_install PRIVATE DGF_CHECK_INSTALL="${CMAKE_CURRENT_SOURCE_DIR}/test/install/check_install.sh"
     DGF_BUILD_DIR="${CMAKE_BINARY_DIR}" DGF_CHECK_DEPS="${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_deps.py"
     DGF_PACKAGE_XML="${CMAKE_CURRENT_SOURCE_DIR}/package.xml" DGF_INSTALL_DEPS="${CMAKE_CURRENT_SOURCE_DIR}/scripts/install_deps.sh")
-  add_dependencies(test_install deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh gf_estimate default_model)
+  # what the install rules copy (the generated messages of every language too)
+  add_dependencies(test_install deformable_sim gf_precompute gf_merge gf_info gf_solve gf_compress gf_remesh gf_estimate default_model
+    ${PROJECT_NAME}_generate_messages)
 
   add_rostest_gtest(test_bad_start test/ros/bad_start.test test/ros/test_bad_start.cpp)
   target_include_directories(test_bad_start PRIVATE ${catkin_INCLUDE_DIRS})
@@ -381,6 +385,7 @@ include(cmake/model_kinds.cmake)
 include(cmake/hier.cmake)
 include(cmake/measured_pipeline.cmake)
 include(cmake/multizone.cmake)
+include(cmake/pch.cmake)  # after every target exists
 
 # ---------------------------------------------------------------------------
 # install space: the libraries and headers other packages build against, the node and
