@@ -126,32 +126,7 @@ TEST(Simulation, SupportWrenchBalancesTheContactForce) {
   const double tol = 1e-5;  // the default model's GFs are float32
   EXPECT_LT((s.force - sol.force).norm(), tol * sol.force.norm());
   const double lever = sim.object_extent_m().norm();
-  // linear tets lump f_j at x_j, so the support balances sol.torque = sum x_j x f_j;
-  // quadratic ones spread f_j over the hat's nodes, whose lever differs from x_j by no
-  // more than the hat's extent about its centroid c_j = int phi_j x dA / a_j (over a
-  // triangle, int phi_j x = A (2 x_j + x_a + x_b) / 12): the bound takes |c_j - x_j|
-  const GFModel& m = sim.model();
-  const bool lumped = m.provenance.details.rfind("linear tetrahedra", 0) == 0;
-  double spread = 0;
-  for (size_t i = 0; i < sol.constrained.size() && !lumped; ++i) {
-    const int j = sol.constrained[i];
-    const Eigen::Vector3d xj = m.mesh.vertices.col(j);
-    Eigen::Vector3d moment = Eigen::Vector3d::Zero();
-    double area = 0;
-    for (int t = 0; t < m.mesh.num_faces(); ++t)
-      for (int k = 0; k < 3; ++k)
-        if (m.mesh.faces(k, t) == j) {
-          const Eigen::Vector3d xa = m.mesh.vertices.col(m.mesh.faces((k + 1) % 3, t)),
-                                xb = m.mesh.vertices.col(m.mesh.faces((k + 2) % 3, t));
-          const double A = 0.5 * (xa - xj).cross(xb - xj).norm();
-          moment += A / 12 * (2 * xj + xa + xb);
-          area += A / 3;
-        }
-    spread += (moment / area - xj).norm() * sol.nodal_forces.col(i).norm();
-  }
-  std::printf("support torque - contact torque %.3g N m, hat spread bound %.3g N m\n", (s.torque - sol.torque).norm(),
-              spread);
-  EXPECT_LT((s.torque - sol.torque).norm(), tol * sol.force.norm() * lever + spread);
+  EXPECT_LT((s.torque - sol.torque).norm(), tol * sol.force.norm() * lever);
 }
 
 TEST(Simulation, StaleToolLeavesTheContactAndComesBack) {
