@@ -35,7 +35,7 @@ namespace {
 
 FemOptions linear_fem() {
   FemOptions o;
-  o.element = ElementOrder::Linear;  // this bench measures multizone solves, not the element order
+  o.element = ElementOrder::Linear;  // this bench measures multizone solves, not the element order (bench_element_order)
   return o;
 }
 
@@ -52,9 +52,7 @@ std::vector<int> on_plane_z(const TriangleMesh& m, double z) {
 // its top (a seam, but for the last) fixed.
 std::vector<Zone> chain(int count, int cells) {
   std::vector<Zone> zones;
-  FemOptions opt;
-  // linear tets: this bench measures multizone solves, not the element order (bench_element_order)
-  opt.element = ElementOrder::Linear;
+  FemOptions opt = linear_fem();
   opt.fixed_columns = true;
   opt.precision = GFPrecision::Float64;
   for (int k = 0; k < count; ++k) {
@@ -208,8 +206,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k < 2; ++k) {
       TriangleMesh m = box_surface(Eigen::Vector3d::Constant(kSide), Eigen::Vector3i::Constant(cells));
       m.vertices.row(0).array() += k * kSide;
-      FemOptions opt;
-      opt.element = ElementOrder::Linear;  // as chain() above
+      FemOptions opt = linear_fem();
       opt.precision = GFPrecision::Float64;
       zones.push_back(Zone{std::make_shared<GFModel>(precompute_fem(m, on_plane_z(m, 0), kNu, opt)), kG,
                            Eigen::Isometry3d::Identity(), "cube " + std::to_string(k)});

@@ -62,14 +62,8 @@ TEST(FemPrecompute, TheDefaultVolumeBoundIsARegularTetrahedronOnTheMeanEdge) {
     EXPECT_EQ(by_default.tets, explicitly.tets) << element_order_name(order);
     EXPECT_EQ(by_default.tet_nodes, explicitly.tet_nodes) << element_order_name(order);
   }
-  // quadratic is the default
-  FemReport plain;
-  precompute_fem(s, fixed, 0.4, {}, &plain);
-  FemOptions quadratic;
-  quadratic.element = ElementOrder::Quadratic;
-  FemReport q;
-  precompute_fem(s, fixed, 0.4, quadratic, &q);
-  EXPECT_EQ(plain.tet_nodes, q.tet_nodes);
+  // quadratic is the default: the loop's quadratic options are {} and meshed as given
+  EXPECT_EQ(FemOptions{}.element, ElementOrder::Quadratic);
 }
 
 TEST(FemPrecompute, GreensFunctionsAreReciprocalBeforeFloatStorage) {

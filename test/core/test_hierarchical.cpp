@@ -316,7 +316,8 @@ TEST(HierarchicalGF, DirectPrecomputeEqualsRefinementRelationAndRoundTrips) {
   const HierSetup& s = setup();
   const GFModel& fine = *s.f.model;
   FemOptions opt;
-  opt.element = fine.provenance.details.rfind("linear tetrahedra", 0) == 0 ? ElementOrder::Linear : ElementOrder::Quadratic;
+  opt.element = fine.provenance.details.rfind(fem_discretisation(ElementOrder::Linear), 0) == 0 ? ElementOrder::Linear
+                                                                                               : ElementOrder::Quadratic;
   opt.precision = GFPrecision::Float64;
   opt.hierarchy = std::make_shared<const HierarchicalBasis>(s.h);
   opt.hierarchical_level = 1;
