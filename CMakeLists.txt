@@ -110,6 +110,7 @@ add_library(deformable_gf_precompute
   src/precompute/support_factor.cpp
   src/precompute/free_dof_solver.cpp
   src/precompute/schur_columns.cpp
+  src/precompute/forward_columns.cpp
   src/precompute/fem_precompute.cpp
   src/precompute/rbvp_setup.cpp
   src/precompute/column_plan.cpp

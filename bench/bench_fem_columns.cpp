@@ -1,13 +1,15 @@
-// Benchmark: the two FEM column methods (free_dof_solver.h) side by side on the same
-// models: column solves against the sparse factor, and the dense inverse of the surface
-// block's Schur complement. All GF columns of every free vertex and gravity, bottom 15%
-// fixed, nu = 0.4, streamed through a sink in double precision as gf_precompute streams
-// them to its checkpoint. Per method: the factorisation (CHOLMOD ordering + numeric),
-// the columns (Schur: including the dense inverse), the whole precompute, peak memory;
-// then the largest difference between the two methods' columns relative to the largest
-// column entry. Each run is a child process (its peak RSS its own) that writes its
-// columns to a temporary file; the parent compares them (it runs no BLAS: a child forked
-// after BLAS started threads can hang).
+// Benchmark: the FEM column methods (free_dof_solver.h) side by side on the same models
+// and volume meshes, for linear and quadratic tets: column solves against the sparse
+// factor, the dense inverse of the surface block's Schur complement, and products of
+// forward solves on their elimination-tree reach. All GF columns of every free vertex
+// and gravity, bottom 15% fixed, nu = 0.4, streamed through a sink in double precision
+// as gf_precompute streams them to its checkpoint. Per method: the factorisation
+// (CHOLMOD ordering + numeric), the columns (Schur: including the dense inverse;
+// forward: including the reads' forward solves), the whole precompute, peak memory, and
+// the largest difference to the column solves relative to the largest column entry.
+// Each run is a child process (its peak RSS its own) that writes its columns to a
+// temporary file; the parent compares them (it runs no BLAS: a child forked after BLAS
+// started threads can hang).
 //
 // usage: bench_fem_columns [--quick]   (--quick: nodule levels 2-3)
 #include <unistd.h>
@@ -38,14 +40,12 @@ struct MethodRun {
 };
 
 // Streams the columns (pp rows, then up rows, column by column) into `path`.
-MethodRun run_method(const TriangleMesh& mesh, const std::vector<int>& fixed, FemColumnMethod method,
-               const std::string& path) {
+MethodRun run_method(const TriangleMesh& mesh, const std::vector<int>& fixed, ElementOrder element,
+                     FemColumnMethod method, const std::string& path) {
   return bench::in_child<MethodRun>([&](MethodRun& r) {
     std::ofstream out(path, std::ios::binary);
     FemOptions opt;
-    // linear tets: quadratic ones put midside nodes on the surface, about four times the
-    // kept DOFs, where auto takes the solves and a forced Schur inverse does not pay
-    opt.element = ElementOrder::Linear;
+    opt.element = element;
     opt.column_method = method;
     opt.columns.sink = [&](int, const Eigen::MatrixXd& pp, const Eigen::MatrixXd& up) {
       for (Eigen::Index c = 0; c < pp.cols(); ++c) {
@@ -61,7 +61,7 @@ MethodRun run_method(const TriangleMesh& mesh, const std::vector<int>& fixed, Fe
     for (const Eigen::MatrixXd* g : {&m.gravity_pp, &m.gravity_up})
       out.write(reinterpret_cast<const char*>(g->data()), g->size() * sizeof(double));
     r.tet_nodes = rep.tet_nodes;
-    r.kept = rep.schur_dofs;
+    r.kept = rep.kept_dofs;
     r.factor = rep.factor_seconds;
     r.columns = rep.solve_seconds;
     r.dense = rep.dense_seconds;
@@ -87,6 +87,8 @@ double max_relative_difference(const std::string& a, const std::string& b, const
   return diff / scale;
 }
 
+constexpr double kSchurLimitGiB = 8;
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -101,28 +103,38 @@ int main(int argc, char** argv) {
   ico.vertices *= 0.05;
   if (!quick)
     for (int l = 3; l <= 4; ++l) cases.push_back({"icosphere L" + std::to_string(l), loop_subdivide(ico, l).mesh});
-  std::printf("| model | vertices | tet nodes | kept DOFs | solves: factor [s] | columns [s] | total [s] | peak [MiB] | "
-              "Schur: factor [s] | columns [s] | of which dense inverse [s] | total [s] | peak [MiB] | "
-              "columns solves/Schur | total solves/Schur | max rel. difference |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("Columns: everything after the factorisation (Schur: with the dense inverse of the surface block; "
+              "forward: with the reads' forward solves). Schur is left out where its dense inverse would need more "
+              "than %.0f GiB.\n\n", kSchurLimitGiB);
+  std::printf("| model | element | vertices | tet nodes | kept DOFs | method | factor [s] | columns [s] | "
+              "columns / factor | total [s] | peak [MiB] | columns: solves / method | max rel. difference to solves |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   const std::string tmp = "/tmp/bench_fem_columns_" + std::to_string(getpid());
-  for (const Case& c : cases) {
-    const std::vector<int> fixed = select_bottom_fraction(c.mesh, 2, 0.15);
-    const MethodRun solves = run_method(c.mesh, fixed, FemColumnMethod::Solves, tmp + "_solves.bin");
-    const MethodRun schur = run_method(c.mesh, fixed, FemColumnMethod::Schur, tmp + "_schur.bin");
-    const double diff = solves.ok && schur.ok ? max_relative_difference(tmp + "_schur.bin", tmp + "_solves.bin", solves)
-                                              : NAN;
-    std::remove((tmp + "_solves.bin").c_str());
-    std::remove((tmp + "_schur.bin").c_str());
-    if (!solves.ok || !schur.ok) {
-      std::printf("| %s | failed (%s) |\n", c.name.c_str(), solves.ok ? "schur" : "solves");
-      continue;
+  for (const Case& c : cases)
+    for (ElementOrder element : {ElementOrder::Linear, ElementOrder::Quadratic}) {
+      const std::vector<int> fixed = select_bottom_fraction(c.mesh, 2, 0.15);
+      const MethodRun solves = run_method(c.mesh, fixed, element, FemColumnMethod::Solves, tmp + "_solves.bin");
+      for (FemColumnMethod method : {FemColumnMethod::Solves, FemColumnMethod::Schur, FemColumnMethod::Forward}) {
+        const char* name = fem_column_method_name(method);
+        if (!solves.ok) {
+          std::printf("| %s | %s | failed (solves) |\n", c.name.c_str(), element_order_name(element));
+          break;
+        }
+        if (method == FemColumnMethod::Schur && schur_dense_bytes(solves.kept) > kSchurLimitGiB * (1 << 30)) continue;
+        const std::string path = tmp + "_" + name + ".bin";
+        const MethodRun r = method == FemColumnMethod::Solves ? solves : run_method(c.mesh, fixed, element, method, path);
+        if (!r.ok) {
+          std::printf("| %s | %s | failed (%s) |\n", c.name.c_str(), element_order_name(element), name);
+          continue;
+        }
+        const double diff = method == FemColumnMethod::Solves ? 0 : max_relative_difference(path, tmp + "_solves.bin", solves);
+        if (method != FemColumnMethod::Solves) std::remove(path.c_str());
+        std::printf("| %s | %s | %d | %d | %d | %s | %.2f | %.2f | %.1f | %.2f | %.0f | %.1f | %.1e |\n", c.name.c_str(),
+                    element_order_name(element), c.mesh.num_vertices(), r.tet_nodes, r.kept, name, r.factor, r.columns,
+                    r.columns / r.factor, r.total, r.peak_mib, solves.columns / r.columns, diff);
+        std::fflush(stdout);
+      }
+      std::remove((tmp + "_solves.bin").c_str());
     }
-    std::printf("| %s | %d | %d | %d | %.2f | %.2f | %.2f | %.0f | %.2f | %.2f | %.2f | %.2f | %.0f | %.1f | %.2f | %.1e |\n",
-                c.name.c_str(), c.mesh.num_vertices(), schur.tet_nodes, schur.kept, solves.factor, solves.columns,
-                solves.total, solves.peak_mib, schur.factor, schur.columns, schur.dense, schur.total, schur.peak_mib,
-                solves.columns / schur.columns, solves.total / schur.total, diff);
-    std::fflush(stdout);
-  }
   return 0;
 }

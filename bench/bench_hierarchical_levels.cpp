@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   hopt.hierarchical_level = coarse;
   const std::string hname = "hierarchical level " + std::to_string(coarse);
   std::vector<Variant> variants;
-  for (FemColumnMethod m : {FemColumnMethod::Solves, FemColumnMethod::Schur}) {
+  for (FemColumnMethod m : {FemColumnMethod::Solves, FemColumnMethod::Schur, FemColumnMethod::Forward}) {
     variants.emplace_back(hname, m, hopt);
     if (full) variants.emplace_back("point GFs (every column)", m, opt);
   }
@@ -118,14 +118,14 @@ int main(int argc, char** argv) {
   const FemReport& any = variants[0].report;
   std::printf("\nprecompute (FEM, %d tet nodes), medians over %d runs of each, alternating; "
               "columns: all after the factorisation (the GF columns and the body-force solve; Schur: with its "
-              "dense inverse):\n",
+              "dense inverse; forward: with the reads' forward solves):\n",
               any.tet_nodes, pre_reps);
   std::printf("  %-28s %-7s %8s %10s %10s %12s\n", "", "method", "columns", "total [s]", "factor [s]", "columns [s]");
   for (const Variant& v : variants)
     std::printf("  %-28s %-7s %8d %10.2f %10.2f %12.2f\n", v.name.c_str(), v.report.column_method.c_str(),
                 v.report.gf_columns, median(v.total), median(v.factor), median(v.columns));
   if (!full) return 0;
-  // variants: [hierarchical solves, point solves, hierarchical schur, point schur]
+  // variants: [hierarchical, point] by solves, then by schur, then by forward
   for (size_t m = 0; m < variants.size(); m += 2) {
     const Variant &hv = variants[m], &pv = variants[m + 1];
     std::printf("  ratio point / hierarchical, both by %s: %.2f in total, %.2f in the columns\n",
@@ -137,7 +137,9 @@ int main(int argc, char** argv) {
   run_variant(h.mesh, fixed, ah);
   run_variant(h.mesh, fixed, ap);
   const auto row_of = [&](const Variant& a, size_t first) -> const Variant& {
-    return variants[first + (a.report.column_method == "schur" ? 2 : 0)];
+    for (size_t m = first; m < variants.size(); m += 2)
+      if (a.report.column_method == fem_column_method_name(variants[m].method)) return variants[m];
+    return variants[first];
   };
   const Variant &dh = row_of(ah, 0), &dp = row_of(ap, 1);
   std::printf("  default (auto): %s by %s%s, point GFs by %s%s; their ratio point / hierarchical: %.2f in total%s\n",

@@ -52,7 +52,7 @@ namespace {
 struct Run {
   bool ok;
   double seconds, peak_mib, file_mib;
-  int schur_dofs;  // FemReport::schur_dofs (the kept DOFs; schur runs)
+  int kept_dofs, reads;  // FemReport's
 };
 
 struct Case {
@@ -73,17 +73,17 @@ void precompute(const Args& args, Csv& csv) {
   std::vector<Case> cases;
   for (int l = 1; l <= (args.quick ? 2 : 4); ++l) cases.push_back({"nodule L" + std::to_string(l), nodule(l).mesh});
   for (int l = 1; l <= (args.quick ? 1 : 3); ++l) cases.push_back({"icosphere L" + std::to_string(l), icosphere(l)});
-  std::printf("FEM by both column methods (FemOptions::column_method; \"auto picks\": the one the default, "
+  std::printf("FEM by each column method (FemOptions::column_method; \"auto picks\": the one the default, "
               "`--fem-columns auto`, resolves to for the model), all columns; BEM; peaks of a child process per "
               "run.\n\n"
-              "| model | n | FEM solves [s] | FEM solves peak [MiB] | FEM schur [s] | FEM schur peak [MiB] | auto picks | "
-              "model file [MiB] | BEM [s] | BEM peak [MiB] |\n"
-              "|---|---|---|---|---|---|---|---|---|---|\n");
+              "| model | n | FEM solves [s] | FEM solves peak [MiB] | FEM schur [s] | FEM schur peak [MiB] | "
+              "FEM forward [s] | FEM forward peak [MiB] | auto picks | model file [MiB] | BEM [s] | BEM peak [MiB] |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   const std::string file = (args.out.empty() ? std::string("/tmp") : args.out) + "/scaling_model_" + std::to_string(getpid()) + ".h5";
   for (const Case& c : cases) {
     const std::vector<int> fixed = select_bottom_fraction(c.mesh, 2, 0.15);
     std::vector<Run> fem;
-    for (FemColumnMethod method : {FemColumnMethod::Solves, FemColumnMethod::Schur})
+    for (FemColumnMethod method : {FemColumnMethod::Solves, FemColumnMethod::Schur, FemColumnMethod::Forward})
       fem.push_back(in_child<Run>([&](Run& r) {
         FemOptions opt;
         opt.column_method = method;
@@ -91,7 +91,8 @@ void precompute(const Args& args, Csv& csv) {
         const auto t0 = Clock::now();
         const GFModel m = precompute_fem(c.mesh, fixed, 0.4, opt, &rep);
         r.seconds = seconds_since(t0);
-        r.schur_dofs = rep.schur_dofs;
+        r.kept_dofs = rep.kept_dofs;
+        r.reads = rep.reads;
         save_model(m, file);
         struct stat st{};
         stat(file.c_str(), &st);
@@ -103,17 +104,18 @@ void precompute(const Args& args, Csv& csv) {
       r.seconds = seconds_since(t0);
     });
     std::remove(file.c_str());
-    if (!fem[0].ok || !fem[1].ok || !bem.ok) throw std::runtime_error("precompute of " + c.name + " failed");
+    if (!fem[0].ok || !fem[1].ok || !fem[2].ok || !bem.ok) throw std::runtime_error("precompute of " + c.name + " failed");
     const int n = c.mesh.num_vertices();
     const long long columns = 3LL * (n - static_cast<long long>(fixed.size()));
     const char* pick = fem_column_method_name(
-        choose_column_method(FemColumnMethod::Auto, 0, fem[1].schur_dofs, columns, false, nullptr));
+        choose_column_method(FemColumnMethod::Auto, 0, fem[0].kept_dofs, fem[0].reads, columns, false, nullptr));
     csv.row({c.name, num(n), "fem solves", num(fem[0].seconds), num(fem[0].peak_mib), num(fem[0].file_mib)});
     csv.row({c.name, num(n), "fem schur", num(fem[1].seconds), num(fem[1].peak_mib), num(fem[1].file_mib)});
+    csv.row({c.name, num(n), "fem forward", num(fem[2].seconds), num(fem[2].peak_mib), num(fem[2].file_mib)});
     csv.row({c.name, num(n), "bem", num(bem.seconds), num(bem.peak_mib), ""});
-    std::printf("| %s | %d | %.3f | %.0f | %.3f | %.0f | %s | %.2f | %.3f | %.0f |\n", c.name.c_str(), n,
-                fem[0].seconds, fem[0].peak_mib, fem[1].seconds, fem[1].peak_mib, pick, fem[1].file_mib, bem.seconds,
-                bem.peak_mib);
+    std::printf("| %s | %d | %.3f | %.0f | %.3f | %.0f | %.3f | %.0f | %s | %.2f | %.3f | %.0f |\n", c.name.c_str(), n,
+                fem[0].seconds, fem[0].peak_mib, fem[1].seconds, fem[1].peak_mib, fem[2].seconds, fem[2].peak_mib, pick,
+                fem[1].file_mib, bem.seconds, bem.peak_mib);
     std::fflush(stdout);
   }
 }

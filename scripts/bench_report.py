@@ -210,13 +210,13 @@ def plot_scaling(raw, out):
     pre = read_csv(raw, "scaling_precompute")
     if pre:
         fig, axes = plt.subplots(1, 3, figsize=(15, 4))
-        # FEM by each column method ("fem solves", "fem schur"), BEM
-        for method in ("fem solves", "fem schur", "bem"):
+        # FEM by each column method ("fem solves", "fem schur", "fem forward"), BEM
+        for method in ("fem solves", "fem schur", "fem forward", "bem"):
             rows = sorted([r for r in pre if r["method"] == method], key=lambda r: fl(r["n"]))
             if not rows:
                 continue
             n = [fl(r["n"]) for r in rows]
-            name = method.upper().replace("SOLVES", "solves").replace("SCHUR", "Schur")
+            name = method.upper().replace("SOLVES", "solves").replace("SCHUR", "Schur").replace("FORWARD", "forward")
             for ax, key, what in ((axes[0], "seconds", "precompute time"), (axes[1], "peak_mib", "peak memory")):
                 y = [fl(r[key]) for r in rows]
                 k = slope_row(lines, "%s %s" % (name, what), "n", n, y)

@@ -196,45 +196,56 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     for (Eigen::Index q = 0; q < nf; ++q)
       if (touched[q]) kept.push_back(q);
   }
-  // Solutions come as their kept rows (free_dof_solver.h): K_uf on those columns
-  const std::vector<Eigen::Index> kept_of = kept_index(kept, nf);
-  Eigen::SparseMatrix<double> Kuk(fixed_dofs.size(), kept.size());
-  for (auto& t : tuf) t = Eigen::Triplet<double>(t.row(), static_cast<int>(kept_of[t.col()]), t.value());
-  Kuk.setFromTriplets(tuf.begin(), tuf.end());
-  const int list_vertices = static_cast<int>(model.columns.empty() ? model.free.size() : model.columns.size());
-  const auto [range_first, range_last] = column_range(plan, list_vertices);
-  const FemColumnMethod method =
-      choose_column_method(opt.column_method, opt.schur_memory_limit, static_cast<Eigen::Index>(kept.size()),
-                           3LL * list_vertices, range_first != 0 || range_last != list_vertices, &rep.column_note);
-  rep.column_method = fem_column_method_name(method);
-  rep.schur_dofs = method == FemColumnMethod::Schur ? static_cast<int>(kept.size()) : 0;
-  const std::unique_ptr<FreeDofSolver> solver =
-      method == FemColumnMethod::Schur ? factor_for_schur(Kff, kept, N) : factor_for_solves(Kff, kept, N);
-  rep.dense_seconds = solver->dense_seconds();
-  rep.factor_seconds = seconds_since(t0) - rep.dense_seconds;
-
   const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(model.free.size());
   const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(fixed.size());
   const Eigen::Index nh3 = static_cast<Eigen::Index>(fixed_dofs.size());  // held DOFs (nodes of `support`)
-  // Surface read u_i = int phi_i u dA / a_i = sum_a (f_a(phi_i) / a_i) u_a: the nodal
-  // value for linear tets (weight 1). U: the kept DOFs' rows; `held`: the held DOFs' displacements
-  // (moving-support columns), or none (at rest).
-  std::vector<std::vector<std::pair<int, double>>> read(model.free.size());
-  for (size_t i = 0; i < model.free.size(); ++i) {
-    const int v = model.free[i];
-    for (const auto& [a, f] : setup.hat_loads[v])
-      read[i].emplace_back(a, setup.tets.quadratic() ? f / setup.areas(v) : 1.0);
-  }
-  const auto read_surface = [&](const Eigen::MatrixXd& U, Eigen::MatrixXd& out, const Eigen::MatrixXd* held = nullptr) {
-    out.setZero(np3, U.cols());
-    for (size_t i = 0; i < read.size(); ++i)
-      for (const auto& [a, w] : read[i])
+  // Reads of a solution u (free_dof_solver.h): rows [0, np3) the surface read u_i = int
+  // phi_i u dA / a_i = sum_a (f_a(phi_i) / a_i) u_a (the nodal value for linear tets,
+  // weight 1), rows [np3, np3 + nh3) the support nodal forces (K u)_u = K_uf u_f. The
+  // surface read's weights on held DOFs apply to moving-support columns (`held_read`).
+  Eigen::SparseMatrix<double> G(nf, np3 + nh3), held_read(np3, nh3);
+  {
+    std::vector<Eigen::Triplet<double>> tg, th;
+    for (size_t i = 0; i < model.free.size(); ++i) {
+      const int v = model.free[i];
+      for (const auto& [a, f] : setup.hat_loads[v]) {
+        const double w = setup.tets.quadratic() ? f / setup.areas(v) : 1.0;
         for (int k = 0; k < 3; ++k) {
-          const int q = 3 * a + k;
-          if (dof_to_free[q] >= 0) out.row(3 * i + k) += w * U.row(kept_of[dof_to_free[q]]);
-          else if (held) out.row(3 * i + k) += w * held->row(dof_to_fixed[q]);
+          const int q = 3 * a + k, r = 3 * static_cast<int>(i) + k;
+          if (dof_to_free[q] >= 0) tg.emplace_back(dof_to_free[q], r, w);
+          else th.emplace_back(r, dof_to_fixed[q], w);
         }
-  };
+      }
+    }
+    for (const auto& t : tuf) tg.emplace_back(t.col(), np3 + t.row(), t.value());
+    G.setFromTriplets(tg.begin(), tg.end());
+    held_read.setFromTriplets(th.begin(), th.end());
+  }
+  const int list_vertices = static_cast<int>(model.columns.empty() ? model.free.size() : model.columns.size());
+  const auto [range_first, range_last] = column_range(plan, list_vertices);
+  FemColumnMethod method = choose_column_method(opt.column_method, opt.dense_memory_limit,
+                                                static_cast<Eigen::Index>(kept.size()), G.cols(), 3LL * list_vertices,
+                                                range_first != 0 || range_last != list_vertices, &rep.column_note);
+  std::unique_ptr<FreeDofSolver> solver;
+  if (method == FemColumnMethod::Forward) {
+    try {
+      solver = factor_for_forward(Kff, kept, G, N, opt.dense_memory_limit);
+    } catch (const ForwardReadsTooLarge& e) {
+      if (opt.column_method == FemColumnMethod::Forward)
+        throw std::invalid_argument(std::string(e.what()) + "; use the column solves (--fem-columns solves)");
+      rep.column_note = std::string(e.what()) + ": column solves instead";
+      method = FemColumnMethod::Solves;
+    }
+  }
+  if (method == FemColumnMethod::Schur) solver = factor_for_schur(Kff, kept, G, N);
+  if (method == FemColumnMethod::Solves) solver = factor_for_solves(Kff, kept, G, N);
+  rep.column_method = fem_column_method_name(method);
+  rep.schur_dofs = method == FemColumnMethod::Schur ? static_cast<int>(kept.size()) : 0;
+  rep.kept_dofs = static_cast<int>(kept.size());
+  rep.reads = static_cast<int>(G.cols());
+  rep.dense_seconds = solver->dense_seconds();
+  rep.factor_seconds = seconds_since(t0) - rep.dense_seconds;
+
   // Nodal forces at the held DOFs -> tractions at the fixed vertices: spread by the
   // support weights (keeps resultant and moment), divided by the nodal areas.
   const auto support_tractions = [&](const Eigen::MatrixXd& R, Eigen::MatrixXd& out) {
@@ -273,10 +284,9 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     }
     Eigen::SparseMatrix<double> rhs(nf, nb);
     rhs.setFromTriplets(loads.begin(), loads.end());  // sums repeated entries
-    const Eigen::MatrixXd U = solver->solve_kept(rhs);
-    const Eigen::MatrixXd R = Kuk * U - held_load;  // support nodal forces: (K u)_u - f_u
-    read_surface(U, pp);
-    support_tractions(R, up);
+    const Eigen::MatrixXd P = solver->read(rhs);
+    pp = P.topRows(np3);
+    support_tractions(P.bottomRows(nh3) - held_load, up);  // support nodal forces: (K u)_u - f_u
   };
   const ColumnRunStats stats = run_columns(model, plan, std::max(1, opt.block_columns / 3),
                                            opt.precision, opt.progress, solve_block);
@@ -297,11 +307,9 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     Eigen::MatrixXd pu(np3, nu3), uu(nu3, nu3), pb, ub;
     for (Eigen::Index c0 = 0; c0 < nu3; c0 += opt.block_columns) {
       const Eigen::Index nb = std::min<Eigen::Index>(opt.block_columns, nu3 - c0);
-      const Eigen::MatrixXd U = solver->solve_kept(-KfuS.middleCols(c0, nb));
-      const Eigen::MatrixXd R = Eigen::MatrixXd(KuuS.middleCols(c0, nb)) + Kuk * U;
-      const Eigen::MatrixXd held = Eigen::MatrixXd(S.middleCols(c0, nb));
-      read_surface(U, pb, &held);
-      support_tractions(R, ub);
+      const Eigen::MatrixXd P = solver->read(-KfuS.middleCols(c0, nb));
+      pb = P.topRows(np3) + held_read * S.middleCols(c0, nb);
+      support_tractions(Eigen::MatrixXd(KuuS.middleCols(c0, nb)) + P.bottomRows(nh3), ub);
       pu.middleCols(c0, nb) = pb;
       uu.middleCols(c0, nb) = ub;
     }
@@ -312,18 +320,19 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   // int N_a dV per node, in each direction.
   {
     const Eigen::VectorXd node_load = nodal_volume_loads(setup.tets);
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nf, 3);
+    std::vector<Eigen::Triplet<double>> t;
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < 3; ++k)
-        if (dof_to_free[3 * i + k] >= 0) rhs(dof_to_free[3 * i + k], k) = node_load(i);
-    const Eigen::MatrixXd U = solver->solve(rhs);  // loads on every node: a full solve
+        if (dof_to_free[3 * i + k] >= 0) t.emplace_back(dof_to_free[3 * i + k], k, node_load(i));
+    Eigen::SparseMatrix<double> rhs(nf, 3);
+    rhs.setFromTriplets(t.begin(), t.end());
+    const Eigen::MatrixXd P = solver->read(rhs);  // loads on every node: a full solve
     // support nodal force = (K u)_u - f_u: subtract the body load carried by the fixed nodes
-    Eigen::MatrixXd R = Kuk * U;
+    Eigen::MatrixXd R = P.bottomRows(nh3);
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < 3; ++k)
         if (dof_to_fixed[3 * i + k] >= 0) R(dof_to_fixed[3 * i + k], k) -= node_load(i);
-    Eigen::MatrixXd pp, up;
-    read_surface(U, pp);
+    Eigen::MatrixXd pp = P.topRows(np3), up;
     support_tractions(R, up);
     model.gravity_pp = pp;
     model.gravity_up = up;

@@ -12,8 +12,9 @@ namespace {
 // CHOLMOD's own fill-reducing ordering, one solve per block of right-hand sides.
 class ColumnSolves : public FreeDofSolver {
  public:
-  ColumnSolves(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept, int tet_nodes) : kept_(kept) {
-    kept_index(kept, Kff.rows());
+  ColumnSolves(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept, const Eigen::SparseMatrix<double>& G,
+               int tet_nodes)
+      : FreeDofSolver(kept, G, Kff.rows()) {
     // CHOLMOD tries several fill-reducing orderings and prints "CHOLMOD error: out of memory"
     // for one it abandons (seen on the 16,386-vertex nodule, which then factors fine): no
     // printing; a real failure is reported with CHOLMOD's status.
@@ -24,12 +25,11 @@ class ColumnSolves : public FreeDofSolver {
   Eigen::MatrixXd solve_kept(const Eigen::SparseMatrix<double>& F) const override { return solve(Eigen::MatrixXd(F)); }
   Eigen::MatrixXd solve(const Eigen::MatrixXd& F) const override {
     const Eigen::MatrixXd U = chol_.solve(F);
-    return U(kept_, Eigen::all);
+    return U(kept(), Eigen::all);
   }
   std::string description() const override { return column_method_description(FemColumnMethod::Solves); }
 
  private:
-  std::vector<Eigen::Index> kept_;
   // 64-bit indices: CHOLMOD's long interface (cholmod_l_*), because the int32 one refuses
   // large supernodal factors ("problem too large": the 16,386-vertex nodule).
   mutable Eigen::CholmodSupernodalLLT<CholmodSparse> chol_;
@@ -37,19 +37,52 @@ class ColumnSolves : public FreeDofSolver {
 
 }  // namespace
 
+FreeDofSolver::FreeDofSolver(const std::vector<Eigen::Index>& kept, const Eigen::SparseMatrix<double>& G,
+                             Eigen::Index nf)
+    : kept_(kept), kept_of_(kept_index(kept, nf)) {
+  if (G.rows() != nf)
+    throw std::invalid_argument("reads: " + std::to_string(G.rows()) + " rows for " + std::to_string(nf) + " free DOFs");
+  std::vector<Eigen::Triplet<double>> t;
+  for (Eigen::Index c = 0; c < G.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(G, c); it; ++it) {
+      if (kept_of_[it.row()] < 0)
+        throw std::invalid_argument("reads: free DOF " + std::to_string(it.row()) +
+                                    " is read but is not a kept (surface or support-coupled) DOF");
+      t.emplace_back(c, kept_of_[it.row()], it.value());
+    }
+  reads_kept_.resize(G.cols(), static_cast<Eigen::Index>(kept_.size()));
+  reads_kept_.setFromTriplets(t.begin(), t.end());
+}
+
+Eigen::MatrixXd FreeDofSolver::read(const Eigen::SparseMatrix<double>& F) const {
+  bool on_kept = true;
+  for (Eigen::Index c = 0; c < F.outerSize() && on_kept; ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(F, c); it; ++it)
+      if (kept_of_[it.row()] < 0) on_kept = false;
+  return reads_kept_ * (on_kept ? solve_kept(F) : solve(Eigen::MatrixXd(F)));
+}
+
 const char* fem_column_method_name(FemColumnMethod m) {
-  return m == FemColumnMethod::Schur ? "schur" : m == FemColumnMethod::Solves ? "solves" : "auto";
+  switch (m) {
+    case FemColumnMethod::Schur: return "schur";
+    case FemColumnMethod::Solves: return "solves";
+    case FemColumnMethod::Forward: return "forward";
+    default: return "auto";
+  }
 }
 
 FemColumnMethod parse_fem_column_method(const std::string& name) {
   if (name == "auto") return FemColumnMethod::Auto;
   if (name == "schur") return FemColumnMethod::Schur;
   if (name == "solves") return FemColumnMethod::Solves;
-  throw std::invalid_argument("FEM column method must be auto, schur or solves, got '" + name + "'");
+  if (name == "forward") return FemColumnMethod::Forward;
+  throw std::invalid_argument("FEM column method must be auto, schur, solves or forward, got '" + name + "'");
 }
 
 std::string column_method_description(FemColumnMethod m) {
   if (m == FemColumnMethod::Solves) return "CHOLMOD supernodal LLT";
+  if (m == FemColumnMethod::Forward)
+    return "CHOLMOD supernodal LLT, columns as products of forward solves on their elimination-tree reach";
   if (m == FemColumnMethod::Schur)
     return "CHOLMOD supernodal LLT with the surface-coupled DOFs last, their Schur complement inverted by LAPACK dpotri";
   return {};
@@ -59,7 +92,7 @@ double schur_dense_bytes(Eigen::Index kept_dofs) {
   return 16.0 * static_cast<double>(kept_dofs) * static_cast<double>(kept_dofs);
 }
 
-double default_schur_memory_limit() {
+double default_dense_memory_limit() {
   std::ifstream in("/proc/meminfo");
   std::string key;
   double kib = 0;
@@ -72,31 +105,31 @@ double default_schur_memory_limit() {
 }
 
 FemColumnMethod choose_column_method(FemColumnMethod requested, double memory_limit, Eigen::Index kept_dofs,
-                                     long long columns, bool share, std::string* note) {
+                                     Eigen::Index reads, long long columns, bool share, std::string* note) {
   if (note) note->clear();
-  if (requested == FemColumnMethod::Solves) return requested;
-  const double need = schur_dense_bytes(kept_dofs);
-  const double limit = memory_limit > 0 ? memory_limit : default_schur_memory_limit();
-  const auto mib = [](double b) { return std::to_string(static_cast<long long>(b / (1 << 20))) + " MiB"; };
-  if (!(need <= limit)) {
-    const std::string why = "the Schur column method needs " + mib(need) + " of dense memory for its " +
-                            std::to_string(kept_dofs) + " surface-coupled DOFs (16 bytes per DOF squared), above the " +
-                            (memory_limit > 0 ? "given limit of " : "limit (half the available memory) of ") + mib(limit);
-    if (requested == FemColumnMethod::Schur) throw std::invalid_argument(why + "; use the column solves (--fem-columns solves)");
-    if (note) *note = why + ": column solves instead";
-    return FemColumnMethod::Solves;
+  if (requested == FemColumnMethod::Solves || requested == FemColumnMethod::Forward) return requested;
+  if (requested == FemColumnMethod::Schur) {
+    const double need = schur_dense_bytes(kept_dofs);
+    const double limit = memory_limit > 0 ? memory_limit : default_dense_memory_limit();
+    const auto mib = [](double b) { return std::to_string(static_cast<long long>(b / (1 << 20))) + " MiB"; };
+    if (!(need <= limit))
+      throw std::invalid_argument("the Schur column method needs " + mib(need) + " of dense memory for its " +
+                                  std::to_string(kept_dofs) + " surface-coupled DOFs (16 bytes per DOF squared), above the " +
+                                  (memory_limit > 0 ? "given limit of " : "limit (half the available memory) of ") + mib(limit) +
+                                  "; use the forward solves or the column solves (--fem-columns forward|solves)");
+    return requested;
   }
-  if (requested == FemColumnMethod::Auto && share) {
+  if (share) {
     if (note) *note = "a share of the column list (shard or range): column solves, as every share resolves 'auto'";
     return FemColumnMethod::Solves;
   }
-  if (requested == FemColumnMethod::Auto && columns < kAutoSchurColumnsPerKeptDof * kept_dofs) {
+  if (columns < kAutoForwardColumnsPerRead * reads) {
     if (note)
-      *note = std::to_string(columns) + " columns for " + std::to_string(kept_dofs) +
-              " surface-coupled DOFs: fewer column solves cost less than the dense Schur inverse";
+      *note = std::to_string(columns) + " columns for " + std::to_string(reads) +
+              " reads: fewer column solves cost less than the reads' forward solves";
     return FemColumnMethod::Solves;
   }
-  return FemColumnMethod::Schur;
+  return FemColumnMethod::Forward;
 }
 
 void throw_factor_failure(int status, Eigen::Index free_dofs, int tet_nodes) {
@@ -111,8 +144,8 @@ void throw_factor_failure(int status, Eigen::Index free_dofs, int tet_nodes) {
 }
 
 std::unique_ptr<FreeDofSolver> factor_for_solves(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
-                                                 int tet_nodes) {
-  return std::make_unique<ColumnSolves>(Kff, kept, tet_nodes);
+                                                 const Eigen::SparseMatrix<double>& G, int tet_nodes) {
+  return std::make_unique<ColumnSolves>(Kff, kept, G, tet_nodes);
 }
 
 std::vector<Eigen::Index> kept_index(const std::vector<Eigen::Index>& kept, Eigen::Index nf) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "deformable_gf/precompute/free_dof_solver.h"
+#include "cholmod_factor.h"
 
 extern "C" {  // LAPACK (OpenBLAS)
 void dpotri_(const char* uplo, const int* n, double* a, const int* lda, int* info);
@@ -16,27 +17,11 @@ void dpotri_(const char* uplo, const int* n, double* a, const int* lda, int* inf
 namespace deformable_gf {
 namespace {
 
-// Released even when the constructor throws (members are).
-struct Common {
-  cholmod_common c;
-  Common() {
-    cholmod_l_start(&c);
-    c.print = 0;  // abandoned orderings print "out of memory" (see ColumnSolves)
-  }
-  ~Common() { cholmod_l_finish(&c); }
-};
-struct Factor {
-  cholmod_factor* L = nullptr;
-  cholmod_common* c;
-  ~Factor() {
-    if (L) cholmod_l_free_factor(&L, c);
-  }
-};
-
 class SchurColumns : public FreeDofSolver {
  public:
-  SchurColumns(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept, int tet_nodes)
-      : nf_(Kff.rows()), kept_(kept), kept_of_(kept_index(kept, Kff.rows())) {
+  SchurColumns(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept, const Eigen::SparseMatrix<double>& G,
+               int tet_nodes)
+      : FreeDofSolver(kept, G, Kff.rows()), nf_(Kff.rows()) {
     if (kept.size() > INT_MAX / 2) throw std::invalid_argument("Schur columns: too many kept DOFs for LAPACK");
     factor(Kff, tet_nodes);
     const auto t0 = std::chrono::steady_clock::now();
@@ -48,10 +33,10 @@ class SchurColumns : public FreeDofSolver {
 
   Eigen::MatrixXd solve_kept(const Eigen::SparseMatrix<double>& F) const override {
     // F's nonzeros are on kept DOFs: (K_ff^-1 F)_k = (K_ff^-1)_kk F_k, a sum of columns of inv_
-    Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(kept_.size(), F.cols());
+    Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(kept().size(), F.cols());
     for (Eigen::Index c = 0; c < F.outerSize(); ++c)
       for (Eigen::SparseMatrix<double>::InnerIterator it(F, c); it; ++it) {
-        const Eigen::Index a = kept_of_[it.row()];
+        const Eigen::Index a = kept_of()[it.row()];
         if (a < 0)
           throw std::logic_error("Schur columns: a load on free DOF " + std::to_string(it.row()) +
                                  ", which is not a kept (surface or support-coupled) DOF");
@@ -61,14 +46,7 @@ class SchurColumns : public FreeDofSolver {
   }
 
   Eigen::MatrixXd solve(const Eigen::MatrixXd& F) const override {
-    Eigen::MatrixXd B = F;
-    cholmod_dense b = Eigen::viewAsCholmod(B);
-    cholmod_dense* X = cholmod_l_solve(CHOLMOD_A, L_, &b, &c_);
-    if (!X) throw std::runtime_error("Schur columns: CHOLMOD solve failed (status " + std::to_string(c_.status) + ")");
-    const Eigen::Map<const Eigen::MatrixXd> U(static_cast<const double*>(X->x), nf_, F.cols());
-    Eigen::MatrixXd out = U(kept_, Eigen::all);
-    cholmod_l_free_dense(&X, &c_);
-    return out;
+    return cholmod_solve_rows(L_, &c_, F, kept(), "Schur columns");
   }
 
   std::string description() const override { return column_method_description(FemColumnMethod::Schur); }
@@ -82,7 +60,7 @@ class SchurColumns : public FreeDofSolver {
     perm.reserve(nf_);
     std::vector<Eigen::Index> interior;
     for (Eigen::Index i = 0; i < nf_; ++i)
-      if (kept_of_[i] < 0) interior.push_back(i);
+      if (kept_of()[i] < 0) interior.push_back(i);
     if (!interior.empty()) {
       std::vector<Eigen::Index> at(nf_, -1);
       for (size_t i = 0; i < interior.size(); ++i) at[interior[i]] = static_cast<Eigen::Index>(i);
@@ -100,7 +78,7 @@ class SchurColumns : public FreeDofSolver {
       for (size_t k = 0; k < interior.size(); ++k) perm.push_back(interior[P[k]]);
       cholmod_l_free_factor(&Li, &c_);
     }
-    for (Eigen::Index q : kept_) perm.push_back(q);
+    for (Eigen::Index q : kept()) perm.push_back(q);
     c_.nmethods = 1;
     c_.method[0].ordering = CHOLMOD_GIVEN;
     c_.postorder = false;  // a postorder could move kept DOFs off the end (several bodies)
@@ -111,14 +89,14 @@ class SchurColumns : public FreeDofSolver {
     cholmod_l_factorize(&A, L_, &c_);
     if (c_.status != CHOLMOD_OK || L_->minor < L_->n) throw_factor_failure(c_.status, nf_, tet_nodes);
     const auto* P = static_cast<const SuiteSparse_long*>(L_->Perm);
-    const Eigen::Index n0 = nf_ - static_cast<Eigen::Index>(kept_.size());
-    for (size_t a = 0; a < kept_.size(); ++a)
-      if (P[n0 + a] != kept_[a]) throw std::logic_error("Schur columns: CHOLMOD did not keep the given ordering");
+    const Eigen::Index n0 = nf_ - static_cast<Eigen::Index>(kept().size());
+    for (size_t a = 0; a < kept().size(); ++a)
+      if (P[n0 + a] != kept()[a]) throw std::logic_error("Schur columns: CHOLMOD did not keep the given ordering");
   }
 
   // inv_ = (L_kk L_kk^T)^-1, both triangles.
   void invert_trailing_block() {
-    const Eigen::Index nk = static_cast<Eigen::Index>(kept_.size()), n0 = nf_ - nk;
+    const Eigen::Index nk = static_cast<Eigen::Index>(kept().size()), n0 = nf_ - nk;
     inv_.setZero(nk, nk);
     const auto* super = static_cast<const SuiteSparse_long*>(L_->super);
     const auto* pi = static_cast<const SuiteSparse_long*>(L_->pi);
@@ -144,11 +122,9 @@ class SchurColumns : public FreeDofSolver {
   }
 
   Eigen::Index nf_;
-  std::vector<Eigen::Index> kept_;
-  std::vector<Eigen::Index> kept_of_;  // free DOF -> index in kept_, or -1
-  mutable Common common_;
+  mutable CholmodCommon common_;
   cholmod_common& c_ = common_.c;
-  Factor factor_{nullptr, &common_.c};
+  CholmodFactor factor_{&common_.c};
   cholmod_factor*& L_ = factor_.L;
   Eigen::MatrixXd inv_;  // (K_ff^-1)_kk
   double dense_seconds_ = 0;
@@ -157,8 +133,8 @@ class SchurColumns : public FreeDofSolver {
 }  // namespace
 
 std::unique_ptr<FreeDofSolver> factor_for_schur(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
-                                                int tet_nodes) {
-  return std::make_unique<SchurColumns>(Kff, kept, tet_nodes);
+                                                const Eigen::SparseMatrix<double>& G, int tet_nodes) {
+  return std::make_unique<SchurColumns>(Kff, kept, G, tet_nodes);
 }
 
 }  // namespace deformable_gf

@@ -26,6 +26,9 @@ using namespace deformable_gf;
 
 namespace {
 
+// kUsage states the quadratic interior coarsening as a number
+static_assert(kQuadraticInteriorCoarsening == 8, "update --max-volume in kUsage");
+
 const char* kUsage = R"(usage: gf_precompute (--mesh FILE | --builtin nodule|icosphere) --output FILE [options]
 
 Input
@@ -54,14 +57,16 @@ Material and discretisation
   --element linear|quadratic  fem tetrahedra: quadratic 10-node (default; TetGen -o2,
                         no locking in bending on thin parts) or linear 4-node (stiff on
                         thin parts at any interior density; fewer nodes, faster columns)
-  --fem-columns auto|schur|solves  how fem obtains the GF columns from the factorised
-                        free stiffness: schur forms the dense inverse of the surface
-                        block's Schur complement once (16 bytes per surface DOF squared;
-                        refused above half the available memory), solves runs one
-                        sparse solve per column; auto (default): schur when it fits, the
-                        run computes the whole column list (no --shard/--columns) and it
-                        has at least a quarter as many columns as surface DOFs, else
-                        solves. Partial files resume and merge only with their method
+  --fem-columns auto|forward|schur|solves  how fem obtains the GF columns from the
+                        factorised free stiffness: forward multiplies forward solves
+                        restricted to their elimination-tree reach (the reads' kept in
+                        memory), solves runs one sparse solve per column, schur forms the
+                        dense inverse of the surface block's Schur complement (16 bytes
+                        per surface DOF squared); forward and schur are refused above
+                        half the available memory. auto (default): forward when the run
+                        computes the whole column list (no --shard/--columns) and it has
+                        at least a quarter as many columns as reads, and its reads fit;
+                        else solves. Partial files resume and merge only with their method
   --poisson NU          Poisson's ratio, fixed in the model (default 0.4)
   --quality Q           TetGen radius-edge bound (default 1.5; fem only)
   --max-volume V        TetGen maximum tetrahedron volume in m^3 (default: a regular

@@ -1,7 +1,8 @@
-// The Schur column method (free_dof_solver.h) against the column solves: the same GF
-// columns from the same volume mesh, through a differently ordered factorisation and a
-// dense inverse instead of sparse solves, for every kind of column precompute_fem makes;
-// shards merged, resume and refusals.
+// The Schur and forward column methods (free_dof_solver.h) against the column solves:
+// the same GF columns from the same volume mesh, through a differently ordered
+// factorisation and a dense inverse (Schur) or products of reach-restricted forward
+// solves (forward) instead of full sparse solves, for every kind of column
+// precompute_fem makes; shards merged, resume and refusals.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -25,18 +26,20 @@ double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 double rel_diff(const GFMatrix& a, const GFMatrix& b) { return rel_diff(a.to_double(), b.to_double()); }
 
 struct Both {
-  GFModel schur, solves;
+  GFModel schur, solves;  // `schur`: the method under test (Schur or forward)
   FemReport schur_rep, solves_rep;
 };
 
-Both both_methods(const TriangleMesh& mesh, FemOptions opt) {
+constexpr FemColumnMethod kMethods[] = {FemColumnMethod::Schur, FemColumnMethod::Forward};
+
+Both both_methods(const TriangleMesh& mesh, FemOptions opt, FemColumnMethod method) {
   opt.precision = GFPrecision::Float64;
   Both b;
-  opt.column_method = FemColumnMethod::Schur;
+  opt.column_method = method;
   b.schur = precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &b.schur_rep);
   opt.column_method = FemColumnMethod::Solves;
   b.solves = precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &b.solves_rep);
-  EXPECT_EQ(b.schur_rep.column_method, "schur");
+  EXPECT_EQ(b.schur_rep.column_method, fem_column_method_name(method));
   EXPECT_EQ(b.solves_rep.column_method, "solves");
   EXPECT_EQ(b.schur_rep.tet_nodes, b.solves_rep.tet_nodes) << "not the same volume mesh";
   return b;
@@ -67,43 +70,46 @@ TEST(FemSchur, AllColumnsFixedColumnsAndGravityEqualColumnSolves) {
   // nodes on the surface (midside nodes)
   opt.element = ElementOrder::Linear;
   opt.fixed_columns = true;
-  const Both b = both_methods(mesh, opt);
-  ASSERT_GT(b.schur_rep.tet_nodes, mesh.num_vertices() + 50) << "too few interior nodes for a real Schur complement";
-  const int free3 = 3 * static_cast<int>(b.schur.free.size());
-  EXPECT_GT(b.schur_rep.schur_dofs, free3);                       // and support-coupled interior DOFs
-  EXPECT_LT(b.schur_rep.schur_dofs, 3 * b.schur_rep.tet_nodes / 2);  // but not the interior
-  expect_same_columns(b);
-  // the provenance says which method made the columns
-  EXPECT_NE(b.schur.provenance.details.find("Schur complement"), std::string::npos) << b.schur.provenance.details;
-  EXPECT_EQ(b.solves.provenance.details.find("Schur"), std::string::npos) << b.solves.provenance.details;
-  // all columns of linear tets: Auto takes the Schur method
-  FemOptions autom;
-  autom.element = ElementOrder::Linear;
-  FemReport rep;
-  precompute_fem(nodule(2).mesh, nodule_fixed_vertices(nodule(2).mesh), 0.4, autom, &rep);
-  EXPECT_EQ(rep.column_method, "schur") << rep.column_note;
+  for (FemColumnMethod method : kMethods) {
+    SCOPED_TRACE(fem_column_method_name(method));
+    const Both b = both_methods(mesh, opt, method);
+    ASSERT_GT(b.schur_rep.tet_nodes, mesh.num_vertices() + 50) << "too few interior nodes for a real Schur complement";
+    const int free3 = 3 * static_cast<int>(b.schur.free.size());
+    EXPECT_GT(b.schur_rep.kept_dofs, free3);                       // and support-coupled interior DOFs
+    EXPECT_LT(b.schur_rep.kept_dofs, 3 * b.schur_rep.tet_nodes / 2);  // but not the interior
+    expect_same_columns(b);
+    // the provenance says which method made the columns
+    EXPECT_NE(b.schur.provenance.details.find(method == FemColumnMethod::Schur ? "Schur complement" : "forward solves"),
+              std::string::npos)
+        << b.schur.provenance.details;
+    EXPECT_EQ(b.solves.provenance.details.find("Schur"), std::string::npos) << b.solves.provenance.details;
+    EXPECT_EQ(b.solves.provenance.details.find("forward"), std::string::npos) << b.solves.provenance.details;
+  }
 }
 
 TEST(FemSchur, ContactableSubsetAndHierarchicalColumnsEqualColumnSolves) {
   const SubdivisionHierarchy h = nodule(3);
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
-  FemOptions opt;
-  opt.columns.vertices = test::top_vertices(*f.model, 20);
-  {
-    SCOPED_TRACE("contactable subset");
-    const Both b = both_methods(h.mesh, opt);
-    EXPECT_EQ(b.schur.columns.size(), 20u);
-    expect_same_columns(b);
-  }
-  opt.columns.vertices.clear();
-  opt.hierarchy = std::make_shared<const HierarchicalBasis>(h);
-  for (int level : {0, 1}) {
-    SCOPED_TRACE("hierarchical level " + std::to_string(level));
-    opt.hierarchical_level = level;
-    const Both b = both_methods(h.mesh, opt);
-    EXPECT_FALSE(b.schur.columns.empty());
-    EXPECT_EQ(b.schur.column_level[b.schur.columns[0]], level);
-    expect_same_columns(b);
+  for (FemColumnMethod method : kMethods) {
+    SCOPED_TRACE(fem_column_method_name(method));
+    FemOptions opt;
+    opt.columns.vertices = test::top_vertices(*f.model, 20);
+    {
+      SCOPED_TRACE("contactable subset");
+      const Both b = both_methods(h.mesh, opt, method);
+      EXPECT_EQ(b.schur.columns.size(), 20u);
+      expect_same_columns(b);
+    }
+    opt.columns.vertices.clear();
+    opt.hierarchy = std::make_shared<const HierarchicalBasis>(h);
+    for (int level : {0, 1}) {
+      SCOPED_TRACE("hierarchical level " + std::to_string(level));
+      opt.hierarchical_level = level;
+      const Both b = both_methods(h.mesh, opt, method);
+      EXPECT_FALSE(b.schur.columns.empty());
+      EXPECT_EQ(b.schur.column_level[b.schur.columns[0]], level);
+      expect_same_columns(b);
+    }
   }
 }
 
@@ -112,13 +118,17 @@ TEST(FemSchur, QuadraticTetsEqualColumnSolves) {
   FemOptions opt;
   opt.element = ElementOrder::Quadratic;
   opt.fixed_columns = true;
-  const Both b = both_methods(nodule(2).mesh, opt);
-  EXPECT_GT(b.schur_rep.schur_dofs, 2 * 3 * static_cast<int>(b.schur.free.size()));  // midside nodes kept too
-  expect_same_columns(b);
+  for (FemColumnMethod method : kMethods) {
+    SCOPED_TRACE(fem_column_method_name(method));
+    const Both b = both_methods(nodule(2).mesh, opt, method);
+    EXPECT_GT(b.schur_rep.kept_dofs, 2 * 3 * static_cast<int>(b.schur.free.size()));  // midside nodes kept too
+    expect_same_columns(b);
+  }
 }
 
 // Two separate bodies: the Schur complement is block diagonal (its factor has structural
-// zeros), and the kept DOFs must still be ordered last.
+// zeros), and the kept DOFs must still be ordered last; the forward solves' elimination
+// tree is a forest (a root per body).
 TEST(FemSchur, TwoBodiesEqualColumnSolves) {
   const TriangleMesh one = nodule(2).mesh;
   TriangleMesh two;
@@ -132,18 +142,21 @@ TEST(FemSchur, TwoBodiesEqualColumnSolves) {
   FemOptions opt;
   opt.precision = GFPrecision::Float64;
   opt.fixed_columns = true;
-  opt.column_method = FemColumnMethod::Schur;
-  const GFModel schur = precompute_fem(two, fixed, 0.4, opt);
   opt.column_method = FemColumnMethod::Solves;
   const GFModel solves = precompute_fem(two, fixed, 0.4, opt);
-  EXPECT_LT(rel_diff(schur.xi_pp, solves.xi_pp), 1e-10);
-  EXPECT_LT(rel_diff(schur.xi_up, solves.xi_up), 1e-10);
-  EXPECT_LT(rel_diff(schur.xi_pu, solves.xi_pu), 1e-10);
-  EXPECT_LT(rel_diff(schur.gravity_pp, solves.gravity_pp), 1e-10);
+  for (FemColumnMethod method : kMethods) {
+    SCOPED_TRACE(fem_column_method_name(method));
+    opt.column_method = method;
+    const GFModel schur = precompute_fem(two, fixed, 0.4, opt);
+    EXPECT_LT(rel_diff(schur.xi_pp, solves.xi_pp), 1e-10);
+    EXPECT_LT(rel_diff(schur.xi_up, solves.xi_up), 1e-10);
+    EXPECT_LT(rel_diff(schur.xi_pu, solves.xi_pu), 1e-10);
+    EXPECT_LT(rel_diff(schur.gravity_pp, solves.gravity_pp), 1e-10);
+  }
 }
 
-// In-process shards (each its own Schur factorisation and inverse) joined by the sink
-// equal one column-solve run.
+// In-process shards (each its own factorisation and Schur inverse or reads' forward
+// solves) joined by the sink equal one column-solve run.
 TEST(FemSchur, ShardsEqualOneRun) {
   const TriangleMesh mesh = nodule(2).mesh;
   FemOptions ref_opt;
@@ -151,26 +164,29 @@ TEST(FemSchur, ShardsEqualOneRun) {
   ref_opt.column_method = FemColumnMethod::Solves;
   const GFModel ref = precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, ref_opt);
   const Eigen::MatrixXd ref_pp = ref.xi_pp.to_double(), ref_up = ref.xi_up.to_double();
-  Eigen::MatrixXd pp = Eigen::MatrixXd::Constant(ref_pp.rows(), ref_pp.cols(), NAN);
-  Eigen::MatrixXd up = Eigen::MatrixXd::Constant(ref_up.rows(), ref_up.cols(), NAN);
-  for (int k = 0; k < 3; ++k) {
-    FemOptions opt;
-    opt.precision = GFPrecision::Float64;
-    opt.column_method = FemColumnMethod::Schur;
-    opt.block_columns = 12;
-    opt.columns.shard = k;
-    opt.columns.shards = 3;
-    opt.columns.sink = [&](int first, const Eigen::MatrixXd& bp, const Eigen::MatrixXd& bu) {
-      pp.middleCols(3 * first, bp.cols()) = bp;
-      up.middleCols(3 * first, bu.cols()) = bu;
-    };
-    FemReport rep;
-    precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep);
-    EXPECT_EQ(rep.column_method, "schur");
+  for (FemColumnMethod method : kMethods) {
+    SCOPED_TRACE(fem_column_method_name(method));
+    Eigen::MatrixXd pp = Eigen::MatrixXd::Constant(ref_pp.rows(), ref_pp.cols(), NAN);
+    Eigen::MatrixXd up = Eigen::MatrixXd::Constant(ref_up.rows(), ref_up.cols(), NAN);
+    for (int k = 0; k < 3; ++k) {
+      FemOptions opt;
+      opt.precision = GFPrecision::Float64;
+      opt.column_method = method;
+      opt.block_columns = 12;
+      opt.columns.shard = k;
+      opt.columns.shards = 3;
+      opt.columns.sink = [&](int first, const Eigen::MatrixXd& bp, const Eigen::MatrixXd& bu) {
+        pp.middleCols(3 * first, bp.cols()) = bp;
+        up.middleCols(3 * first, bu.cols()) = bu;
+      };
+      FemReport rep;
+      precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep);
+      EXPECT_EQ(rep.column_method, fem_column_method_name(method));
+    }
+    ASSERT_FALSE(pp.hasNaN() || up.hasNaN()) << "the shards left columns out";
+    EXPECT_LT(rel_diff(pp, ref_pp), 1e-10);
+    EXPECT_LT(rel_diff(up, ref_up), 1e-10);
   }
-  ASSERT_FALSE(pp.hasNaN() || up.hasNaN()) << "the shards left columns out";
-  EXPECT_LT(rel_diff(pp, ref_pp), 1e-10);
-  EXPECT_LT(rel_diff(up, ref_up), 1e-10);
 }
 
 // The tool: Schur shards merged equal a column-solve run; files of the two methods are
@@ -209,30 +225,42 @@ TEST(FemSchur, ToolShardsMergeAndMethodsAreNotMixed) {
   for (const auto& p : {single, s0, s1, merged, other}) std::remove(p.c_str());
 }
 
-// The memory rule: 16 bytes per kept DOF squared, against the limit.
+// The memory rules (Schur: 16 bytes per kept DOF squared; forward: its reads' forward
+// solutions) against the limit, and auto's choice.
 TEST(FemSchur, RefusedOrAvoidedWhenTheDenseBlockDoesNotFit) {
   EXPECT_DOUBLE_EQ(schur_dense_bytes(1000), 16e6);
   std::string note;
-  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6, 1000, 250, false, &note), FemColumnMethod::Schur);
+  // auto: forward for a whole list of at least a quarter as many columns as reads
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6, 1000, 400, 100, false, &note), FemColumnMethod::Forward);
   EXPECT_TRUE(note.empty()) << note;
-  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6 - 1, 1000, 1000, false, &note), FemColumnMethod::Solves);
-  EXPECT_NE(note.find("15 MiB"), std::string::npos) << note;
-  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6, 1000, 249, false, &note), FemColumnMethod::Solves);
-  EXPECT_NE(note.find("249 columns"), std::string::npos) << note;
-  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6, 1000, 1000, true, &note), FemColumnMethod::Solves);
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6, 1000, 400, 99, false, &note), FemColumnMethod::Solves);
+  EXPECT_NE(note.find("99 columns for 400 reads"), std::string::npos) << note;
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Auto, 16e6, 1000, 400, 1000, true, &note), FemColumnMethod::Solves);
   EXPECT_NE(note.find("a share of the column list"), std::string::npos) << note;
-  EXPECT_EQ(choose_column_method(FemColumnMethod::Schur, 16e6, 1000, 1, true, &note), FemColumnMethod::Schur);
-  EXPECT_EQ(choose_column_method(FemColumnMethod::Solves, 1, 1000, 1000, false, &note), FemColumnMethod::Solves);
+  // given methods are kept; Schur only within the limit
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Schur, 16e6, 1000, 400, 1, true, &note), FemColumnMethod::Schur);
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Forward, 1, 1000, 400, 1, true, &note), FemColumnMethod::Forward);
+  EXPECT_EQ(choose_column_method(FemColumnMethod::Solves, 1, 1000, 400, 1000, false, &note), FemColumnMethod::Solves);
+  test::expect_msg([] { choose_column_method(FemColumnMethod::Schur, 16e6 - 1, 1000, 400, 1000, false, nullptr); },
+                   "the Schur column method needs 15 MiB");
   const TriangleMesh mesh = nodule(2).mesh;
   FemOptions opt;
-  opt.schur_memory_limit = 1e4;
+  opt.dense_memory_limit = 1e4;
   opt.column_method = FemColumnMethod::Schur;
   test::expect_msg([&] { precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt); },
                    "the Schur column method needs");
+  opt.column_method = FemColumnMethod::Forward;
+  test::expect_msg([&] { precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt); },
+                   "the forward column method needs");
+  // auto falls back to the column solves, and says why
   opt.column_method = FemColumnMethod::Auto;
   FemReport rep;
   precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep);
   EXPECT_EQ(rep.column_method, "solves");
-  EXPECT_NE(rep.column_note.find("given limit of 0 MiB"), std::string::npos) << rep.column_note;
-  test::expect_msg([] { parse_fem_column_method("dense"); }, "auto, schur or solves, got 'dense'");
+  EXPECT_NE(rep.column_note.find("given limit of 0 MiB: column solves instead"), std::string::npos) << rep.column_note;
+  // and without a limit takes the forward solves for every column
+  opt.dense_memory_limit = 0;
+  precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep);
+  EXPECT_EQ(rep.column_method, "forward") << rep.column_note;
+  test::expect_msg([] { parse_fem_column_method("dense"); }, "auto, schur, solves or forward, got 'dense'");
 }

@@ -91,10 +91,12 @@ struct FemOptions {
   int block_columns = 96;                       ///< right-hand sides solved together (rounded to whole vertices)
   ColumnPlan columns;                           ///< subset / shard / resume / streaming (all columns in memory by default)
   bool fixed_columns = false;                   ///< also Xi_pu, Xi_uu (responses to support displacements)
-  /// How K_ff^-1 reaches the loads (free_dof_solver.h): column solves, or the dense inverse
-  /// of the surface block's Schur complement; Auto picks by choose_column_method.
+  /// How K_ff^-1 reaches the loads (free_dof_solver.h): column solves, the dense inverse
+  /// of the surface block's Schur complement, or products of reach-restricted forward
+  /// solves; Auto picks by choose_column_method (forward falls back to solves, with a
+  /// column_note, when its reads do not fit in dense_memory_limit).
   FemColumnMethod column_method = FemColumnMethod::Auto;
-  double schur_memory_limit = 0;                ///< bytes for the Schur method's dense blocks; 0: default_schur_memory_limit()
+  double dense_memory_limit = 0;  ///< bytes for the Schur and forward methods' dense blocks; 0: default_dense_memory_limit()
   /// The held region's volume (metres), to hold every tetrahedral node inside it as well,
   /// not only the fixed surface vertices (and their midside nodes): a base clamped through
   /// its thickness. Their reactions are spread to the fixed vertices (hold_nodes_inside);
@@ -129,13 +131,16 @@ struct FemReport {
   int held_interior_nodes = 0;  ///< nodes held by FemOptions::hold_interior
   std::vector<std::string> warnings;  ///< for the user (held_interior_warning), in order
   int resumed_columns = 0;  ///< scalar columns skipped as already done (ColumnPlan::done)
-  /// factor: CHOLMOD ordering and factorisation; solve: all GF columns after it (Schur:
-  /// including dense_seconds, the dense inverse of the surface block)
+  /// factor: CHOLMOD ordering and factorisation; solve: all GF columns after it,
+  /// including dense_seconds (Schur: the dense inverse of the surface block; every
+  /// method: setting up the reads, forward: with their forward solves)
   double mesh_seconds = 0, assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0, dense_seconds = 0;
-  std::string column_method;  ///< "schur" or "solves": the method used
+  std::string column_method;  ///< "schur", "solves" or "forward": the method used
   std::string column_note;    ///< why Auto chose solves (empty otherwise)
   std::string interior_note;  ///< what InteriorSizing::Default chose, when it graded (empty otherwise)
-  int schur_dofs = 0;         ///< kept DOFs of the Schur method (0 for solves)
+  int schur_dofs = 0;         ///< kept DOFs of the Schur method (0 for the others)
+  int kept_dofs = 0;          ///< free DOFs the loads and reads touch (free_dof_solver.h), for any method
+  int reads = 0;              ///< rows of a column before tractions: 3 per free vertex and the held DOFs
 };
 
 /// Checks the input and builds the nondimensional FemSetup (TetGen + assembly), with

@@ -1,5 +1,5 @@
 // K_ff^-1 applied to the FEM GF loads (free-DOF stiffness block, thesis 2.1.5-2.1.6),
-// two ways that give the same columns up to rounding:
+// three ways that give the same columns up to rounding:
 //
 // - Solves: one CHOLMOD supernodal LLT of K_ff (its own fill-reducing ordering), then
 //   a forward/backward solve per right-hand side.
@@ -9,6 +9,11 @@
 //   the Schur complement S = K_kk - K_ki K_ii^-1 K_ik, and (K_ff^-1)_kk = S^-1 =
 //   L_kk^-T L_kk^-1 (LAPACK dpotri) is formed once; a column is then a combination of
 //   columns of that dense inverse, with no sparse solve.
+// - Forward: the factorisation of Solves, P K_ff P^T = L L^T. A GF column is a set of
+//   reads G^T u of u = K_ff^-1 F, and G^T K_ff^-1 F = (L^-1 P G)^T (L^-1 P F): forward
+//   solves only, each on the supernodes above its nonzeros in the elimination tree
+//   (surface loads reach a path, not the whole factor). The reads' forward solutions are
+//   formed once; a block of loads costs its own forward solves and one product.
 #pragma once
 
 #include <Eigen/Core>
@@ -16,69 +21,102 @@
 #include <SuiteSparse_config.h>
 #include <cstddef>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace deformable_gf {
 
 /// How precompute_fem obtains its GF columns (choose_column_method resolves Auto).
-enum class FemColumnMethod { Auto, Schur, Solves };
-const char* fem_column_method_name(FemColumnMethod m);  ///< "auto", "schur", "solves"
-/// Parses "auto" / "schur" / "solves"; std::invalid_argument naming the bad value.
+enum class FemColumnMethod { Auto, Schur, Solves, Forward };
+const char* fem_column_method_name(FemColumnMethod m);  ///< "auto", "schur", "solves", "forward"
+/// Parses "auto" / "schur" / "solves" / "forward"; std::invalid_argument naming the bad value.
 FemColumnMethod parse_fem_column_method(const std::string& name);
 
 /// What the provenance details of a FEM model say after their first ';': the
-/// factorisation and column method (Schur or Solves; Auto has none). Partial files and
-/// shards of another column method are refused by it (io/model_checkpoint.h).
+/// factorisation and column method (Schur, Solves or Forward; Auto has none). Partial
+/// files and shards of another column method are refused by it (io/model_checkpoint.h).
 std::string column_method_description(FemColumnMethod m);
 
 /// Dense memory of the Schur method for k kept DOFs: 16 k^2 bytes (the factor's
 /// trailing k x k block and the k x k inverse, both double).
 double schur_dense_bytes(Eigen::Index kept_dofs);
 /// Half of the memory available now (MemAvailable of /proc/meminfo, else the physical
-/// memory): the default limit for schur_dense_bytes. 0 if unknown.
-double default_schur_memory_limit();
+/// memory): the default limit for the dense memory of the Schur and forward methods
+/// (schur_dense_bytes; the reads' forward solutions). 0 if unknown.
+double default_dense_memory_limit();
 
-/// The method a run uses. Schur and Solves are taken as given, except that Schur is
-/// refused (std::invalid_argument, naming the sizes) when schur_dense_bytes(kept_dofs)
-/// exceeds `memory_limit` (bytes; 0: default_schur_memory_limit()). Auto: Schur when it
-/// fits, the run computes the whole column list (`share` false: no shard or range, so
-/// that every shard of a run resolves Auto alike, to Solves) and that list has at least
-/// kAutoSchurColumnsPerKeptDof * kept_dofs scalar columns (`columns`); else Solves, with
-/// the reason in `note`.
-constexpr double kAutoSchurColumnsPerKeptDof = 0.25;
+/// The method a run uses. Schur, Solves and Forward are taken as given, except that
+/// Schur is refused (std::invalid_argument, naming the sizes) when
+/// schur_dense_bytes(kept_dofs) exceeds `memory_limit` (bytes; 0:
+/// default_dense_memory_limit()). Auto: Forward when the run computes the whole column
+/// list (`share` false: no shard or range, so that every shard of a run resolves Auto
+/// alike, to Solves) and that list has at least kAutoForwardColumnsPerRead * `reads`
+/// scalar columns (`columns`; the reads' forward solutions are paid once, whatever the
+/// number of columns); else Solves, with the reason in `note`. (Forward falls back to
+/// Solves in precompute_fem when its reads do not fit in memory, ForwardReadsTooLarge.)
+constexpr double kAutoForwardColumnsPerRead = 0.25;
 FemColumnMethod choose_column_method(FemColumnMethod requested, double memory_limit, Eigen::Index kept_dofs,
-                                     long long columns, bool share, std::string* note);
+                                     Eigen::Index reads, long long columns, bool share, std::string* note);
+
+/// Thrown by factor_for_forward, before the numeric factorisation, when the reads'
+/// forward solutions need more memory than its limit.
+struct ForwardReadsTooLarge : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 using CholmodSparse = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
 
 /// K_ff^-1 on loads, read on the kept DOFs only (sorted, unique free-DOF indices given
-/// at factorisation): results are kept.size() x nb, row a for DOF kept[a].
+/// at factorisation), and the reads G^T K_ff^-1 F of the reads G given there.
 class FreeDofSolver {
  public:
+  /// Checks `kept` as kept_index does, and that G (nf x m) is nonzero only on kept DOFs
+  /// (std::invalid_argument naming the first DOF that is not).
+  FreeDofSolver(const std::vector<Eigen::Index>& kept, const Eigen::SparseMatrix<double>& G, Eigen::Index nf);
   virtual ~FreeDofSolver() = default;
   /// (K_ff^-1 F)_kept for loads F (nf x nb) that are nonzero only on kept DOFs. Throws
-  /// std::logic_error if F has a nonzero elsewhere (Schur; the solves do not need it).
+  /// std::logic_error if F has a nonzero elsewhere (Schur; the others do not need it).
   virtual Eigen::MatrixXd solve_kept(const Eigen::SparseMatrix<double>& F) const = 0;
   /// (K_ff^-1 F)_kept for any loads, by a solve with the sparse factor.
   virtual Eigen::MatrixXd solve(const Eigen::MatrixXd& F) const = 0;
+  /// G^T K_ff^-1 F (m x nb) for any loads F (nf x nb).
+  virtual Eigen::MatrixXd read(const Eigen::SparseMatrix<double>& F) const;
   /// column_method_description of the method.
   virtual std::string description() const = 0;
-  /// Seconds of the one-off dense work (Schur: extracting L_kk and dpotri), 0 for Solves.
+  /// Seconds of the one-off dense work (Schur: extracting L_kk and dpotri; forward: the
+  /// reads' forward solves), 0 for Solves.
   virtual double dense_seconds() const { return 0; }
+  const std::vector<Eigen::Index>& kept() const { return kept_; }
+
+ protected:
+  const std::vector<Eigen::Index>& kept_of() const { return kept_of_; }
+
+ private:
+  std::vector<Eigen::Index> kept_;
+  std::vector<Eigen::Index> kept_of_;          // free DOF -> index in kept_, or -1
+  Eigen::SparseMatrix<double> reads_kept_;     // G^T on the kept DOFs (m x kept)
 };
 
-/// Solves: CHOLMOD supernodal LLT of K_ff (both triangles stored). `tet_nodes` is for the
-/// error message. Throws std::runtime_error naming the failure (too large / out of
-/// memory, or not positive definite: the support does not hold the object), and
-/// std::invalid_argument for a bad kept list.
+/// Solves: CHOLMOD supernodal LLT of K_ff (both triangles stored); `G`: the reads.
+/// `tet_nodes` is for the error message. Throws std::runtime_error naming the failure
+/// (too large / out of memory, or not positive definite: the support does not hold the
+/// object), and std::invalid_argument for a bad kept list or reads.
 std::unique_ptr<FreeDofSolver> factor_for_solves(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
-                                                 int tet_nodes);
+                                                 const Eigen::SparseMatrix<double>& G, int tet_nodes);
 
 /// Schur: K_ff factored with the kept DOFs last, (K_ff^-1)_kk formed. Throws as
 /// factor_for_solves.
 std::unique_ptr<FreeDofSolver> factor_for_schur(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
-                                                int tet_nodes);
+                                                const Eigen::SparseMatrix<double>& G, int tet_nodes);
+
+/// Forward: CHOLMOD supernodal LLT of K_ff and the reads' forward solutions on their
+/// reach. Throws as factor_for_solves, and ForwardReadsTooLarge (after the symbolic
+/// analysis, before the numeric factorisation) when those solutions need more than
+/// `memory_limit` bytes (0: default_dense_memory_limit()).
+std::unique_ptr<FreeDofSolver> factor_for_forward(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
+                                                  const Eigen::SparseMatrix<double>& G, int tet_nodes,
+                                                  double memory_limit);
 
 /// Checks that `kept` are sorted, unique indices below nf (std::invalid_argument naming
 /// the first bad entry); returns the map free DOF -> index in kept, or -1.
