@@ -5,6 +5,10 @@
 //   at x = 0, nu = 0.3), every GF column: the tip deflection under the tip-face hats
 //   against the Timoshenko beam (analytic), and the RMS (eq. 7.1) of Xi_pp against the
 //   run with quadratic tets and the finest interior;
+// - the same cantilever at three surface refinements (20 x 2 x 2, 40 x 4 x 4, 80 x 8 x 8
+//   cells), each on the default interior of each element order (default_max_volume of
+//   its surface): the tip deflection against the Timoshenko beam, which is defined the
+//   same way on every surface (the tip-face hats' total and lever arm);
 // - a whole body, the Stanford bunny (data/bunny.off in metres, bottom 5 % along y held as
 //   gf_precompute --fix-bottom does, nu = 0.4 as its default) loaded at an ear tip: the
 //   tip's 3 columns of Xi_pp over every free vertex, per unit nodal force, against
@@ -16,7 +20,7 @@
 // in a child of its own that stores it in a temporary file (the parent runs no BLAS or
 // OpenMP: a child forked after they started threads can hang).
 //
-// usage: bench_element_order [--quick]   (--quick: the two coarsest interiors only)
+// usage: bench_element_order [--quick]   (--quick: the two coarsest interiors and surfaces only)
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -134,6 +138,34 @@ bool cantilever(bool quick) {
   return true;
 }
 
+// Surface refinement: the default interior of each order on finer beam surfaces.
+void cantilever_surfaces(bool quick) {
+  const double nu = 0.3;
+  std::vector<Eigen::Vector3i> surfaces = {{20, 2, 2}, {40, 4, 4}};
+  if (!quick) surfaces.push_back({80, 8, 8});
+  std::printf("\ncantilever 1 x 0.1 x 0.1 by surface refinement, every column, each on the default interior of its "
+              "element order and surface (gf_precompute's defaults)\n\n"
+              "| element | surface cells | surface vertices | tets | nodes | mesh + assemble [s] | factor [s] | "
+              "columns [s] | total [s] | peak [MiB] | tip deflection / Timoshenko |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (ElementOrder order : {ElementOrder::Linear, ElementOrder::Quadratic})
+    for (const Eigen::Vector3i& cells : surfaces) {
+      const test::CantileverBeam beam = test::cantilever_beam(cells);
+      const Run r = bench::in_child<Run>([&](Run& r) {
+        const GFModel m = compute(beam.surface, beam.fixed, {}, order, 0, nu, &r);
+        r.tip_ratio = beam.tip_deflection(m) / beam.beam_deflection(nu);
+      });
+      if (!r.ok) {
+        std::printf("| %s | %d x %d x %d | failed |\n", element_order_name(order), cells.x(), cells.y(), cells.z());
+        continue;
+      }
+      std::printf("| %s | %d x %d x %d | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.0f | %.4f |\n",
+                  element_order_name(order), cells.x(), cells.y(), cells.z(), beam.surface.num_vertices(), r.tets,
+                  r.nodes, r.mesh, r.factor, r.solve, r.total, r.peak_mib, r.tip_ratio);
+      std::fflush(stdout);
+    }
+}
+
 // The tip's 3 columns of Xi_pp over every free vertex, divided by the tip's nodal area:
 // the response to a unit nodal force, comparable between runs.
 Eigen::MatrixXd tip_response(const GFModel& m, int tip) {
@@ -225,7 +257,12 @@ bool bunny(bool quick) {
 
 int main(int argc, char** argv) {
   const bool quick = bench::parse_args(argc, argv, "bench_element_order [--quick]").quick;
-  if (!cantilever(quick) || !bunny(quick)) {
+  if (!cantilever(quick)) {
+    std::fprintf(stderr, "bench_element_order: a reference run failed\n");
+    return 1;
+  }
+  cantilever_surfaces(quick);
+  if (!bunny(quick)) {
     std::fprintf(stderr, "bench_element_order: a reference run failed\n");
     return 1;
   }

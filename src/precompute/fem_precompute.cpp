@@ -199,11 +199,23 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   const Eigen::Index np3 = 3 * static_cast<Eigen::Index>(model.free.size());
   const Eigen::Index nu3 = 3 * static_cast<Eigen::Index>(fixed.size());
   const Eigen::Index nh3 = static_cast<Eigen::Index>(fixed_dofs.size());  // held DOFs (nodes of `support`)
+  // Nodal forces at the held DOFs -> tractions at the fixed vertices, T (nu3 x nh3): spread
+  // by the support weights (keeps resultant and moment), divided by the nodal areas.
+  Eigen::SparseMatrix<double> T(nu3, nh3);
+  {
+    std::vector<Eigen::Triplet<double>> tt;
+    for (size_t h = 0; h < support.nodes.size(); ++h)
+      for (const auto& [i, w] : support.spread[h])
+        for (int k = 0; k < 3; ++k) tt.emplace_back(3 * i + k, 3 * h + k, w / model.areas(fixed[i]));
+    T.setFromTriplets(tt.begin(), tt.end());
+  }
   // Reads of a solution u (free_dof_solver.h): rows [0, np3) the surface read u_i = int
   // phi_i u dA / a_i = sum_a (f_a(phi_i) / a_i) u_a (the nodal value for linear tets,
-  // weight 1), rows [np3, np3 + nh3) the support nodal forces (K u)_u = K_uf u_f. The
-  // surface read's weights on held DOFs apply to moving-support columns (`held_read`).
-  Eigen::SparseMatrix<double> G(nf, np3 + nh3), held_read(np3, nh3);
+  // weight 1), rows [np3, np3 + nu3) the support tractions of the nodal forces K_uf u_f,
+  // T K_uf u_f (one read per fixed-vertex DOF, not per held DOF: quadratic tets hold
+  // midside nodes too). The surface read's weights on held DOFs apply to moving-support
+  // columns (`held_read`).
+  Eigen::SparseMatrix<double> G(nf, np3 + nu3), held_read(np3, nh3);
   {
     std::vector<Eigen::Triplet<double>> tg, th;
     for (size_t i = 0; i < model.free.size(); ++i) {
@@ -217,7 +229,10 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
         }
       }
     }
-    for (const auto& t : tuf) tg.emplace_back(t.col(), np3 + t.row(), t.value());
+    const Eigen::SparseMatrix<double> TKuf = T * Kuf;  // nu3 x nf
+    for (Eigen::Index c = 0; c < TKuf.outerSize(); ++c)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(TKuf, c); it; ++it)
+        tg.emplace_back(c, np3 + it.row(), it.value());
     G.setFromTriplets(tg.begin(), tg.end());
     held_read.setFromTriplets(th.begin(), th.end());
   }
@@ -245,16 +260,6 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   rep.reads = static_cast<int>(G.cols());
   rep.dense_seconds = solver->dense_seconds();
   rep.factor_seconds = seconds_since(t0) - rep.dense_seconds;
-
-  // Nodal forces at the held DOFs -> tractions at the fixed vertices: spread by the
-  // support weights (keeps resultant and moment), divided by the nodal areas.
-  const auto support_tractions = [&](const Eigen::MatrixXd& R, Eigen::MatrixXd& out) {
-    out.setZero(nu3, R.cols());
-    for (size_t h = 0; h < support.nodes.size(); ++h)
-      for (const auto& [i, w] : support.spread[h])
-        for (int k = 0; k < 3; ++k) out.row(3 * i + k) += w * R.row(3 * h + k);
-    for (Eigen::Index r = 0; r < nu3; ++r) out.row(r) /= model.areas(fixed[r / 3]);  // traction = force / area
-  };
 
   std::ostringstream details;
   details << fem_discretisation(opt.element) << ": " << rep.tet_nodes << " nodes, " << rep.tets << " tets (TetGen q"
@@ -286,7 +291,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     rhs.setFromTriplets(loads.begin(), loads.end());  // sums repeated entries
     const Eigen::MatrixXd P = solver->read(rhs);
     pp = P.topRows(np3);
-    support_tractions(P.bottomRows(nh3) - held_load, up);  // support nodal forces: (K u)_u - f_u
+    up = P.bottomRows(nu3) - T * held_load;  // support nodal forces (K u)_u - f_u, as tractions
   };
   const ColumnRunStats stats = run_columns(model, plan, std::max(1, opt.block_columns / 3),
                                            opt.precision, opt.progress, solve_block);
@@ -309,7 +314,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
       const Eigen::Index nb = std::min<Eigen::Index>(opt.block_columns, nu3 - c0);
       const Eigen::MatrixXd P = solver->read(-KfuS.middleCols(c0, nb));
       pb = P.topRows(np3) + held_read * S.middleCols(c0, nb);
-      support_tractions(Eigen::MatrixXd(KuuS.middleCols(c0, nb)) + P.bottomRows(nh3), ub);
+      ub = Eigen::MatrixXd(T * KuuS.middleCols(c0, nb)) + P.bottomRows(nu3);
       pu.middleCols(c0, nb) = pb;
       uu.middleCols(c0, nb) = ub;
     }
@@ -327,15 +332,13 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     Eigen::SparseMatrix<double> rhs(nf, 3);
     rhs.setFromTriplets(t.begin(), t.end());
     const Eigen::MatrixXd P = solver->read(rhs);  // loads on every node: a full solve
-    // support nodal force = (K u)_u - f_u: subtract the body load carried by the fixed nodes
-    Eigen::MatrixXd R = P.bottomRows(nh3);
+    // support nodal force = (K u)_u - f_u: subtract the body load carried by the held nodes
+    Eigen::MatrixXd held_body = Eigen::MatrixXd::Zero(nh3, 3);
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < 3; ++k)
-        if (dof_to_fixed[3 * i + k] >= 0) R(dof_to_fixed[3 * i + k], k) -= node_load(i);
-    Eigen::MatrixXd pp = P.topRows(np3), up;
-    support_tractions(R, up);
-    model.gravity_pp = pp;
-    model.gravity_up = up;
+        if (dof_to_fixed[3 * i + k] >= 0) held_body(dof_to_fixed[3 * i + k], k) = node_load(i);
+    model.gravity_pp = P.topRows(np3);
+    model.gravity_up = P.bottomRows(nu3) - T * held_body;
   }
   rep.solve_seconds = seconds_since(t0) + rep.dense_seconds;
 

@@ -48,12 +48,16 @@ class ForwardColumns : public FreeDofSolver {
     double bytes = 0;
     for (Index k = 0; k < nsuper_; ++k)
       bytes += 8.0 * static_cast<double>(super_[k + 1] - super_[k]) * static_cast<double>(reads_.cols[k].size());
-    const double limit = memory_limit > 0 ? memory_limit : default_dense_memory_limit();
+    // the default: half of what the numeric factor (allocated next) leaves available
+    const double factor_bytes = 8.0 * static_cast<double>(L_->xsize);
+    const double limit = memory_limit > 0 ? memory_limit : 0.5 * (2 * default_dense_memory_limit() - factor_bytes);
+    const auto mib = [](double b) { return std::to_string(static_cast<long long>(b / (1 << 20))) + " MiB"; };
     if (!(bytes <= limit))
-      throw ForwardReadsTooLarge("the forward column method needs " + std::to_string(static_cast<long long>(bytes / (1 << 20))) +
-                                 " MiB for the forward solutions of its " + std::to_string(G.cols()) +
-                                 " reads, above the " + (memory_limit > 0 ? "given limit of " : "limit (half the available memory) of ") +
-                                 std::to_string(static_cast<long long>(limit / (1 << 20))) + " MiB");
+      throw ForwardReadsTooLarge("the forward column method needs " + mib(bytes) + " for the forward solutions of its " +
+                                 std::to_string(G.cols()) + " reads, above " +
+                                 (memory_limit > 0 ? "the given limit of " + mib(limit)
+                                                   : "half of the memory the " + mib(factor_bytes) +
+                                                         " sparse factor leaves available, " + mib(limit)));
     cholmod_l_factorize(&A, L_, &c_);
     if (c_.status != CHOLMOD_OK || L_->minor < L_->n || !L_->is_super || !L_->is_ll)
       throw_factor_failure(c_.status, nf_, tet_nodes);

@@ -140,7 +140,7 @@ struct FemReport {
   std::string interior_note;  ///< what InteriorSizing::Default chose, when it graded (empty otherwise)
   int schur_dofs = 0;         ///< kept DOFs of the Schur method (0 for the others)
   int kept_dofs = 0;          ///< free DOFs the loads and reads touch (free_dof_solver.h), for any method
-  int reads = 0;              ///< rows of a column before tractions: 3 per free vertex and the held DOFs
+  int reads = 0;              ///< rows of a column (free_dof_solver.h): 3 per free and per fixed vertex
 };
 
 /// Checks the input and builds the nondimensional FemSetup (TetGen + assembly), with

@@ -113,7 +113,7 @@ std::unique_ptr<FreeDofSolver> factor_for_schur(const CholmodSparse& Kff, const 
 /// Forward: CHOLMOD supernodal LLT of K_ff and the reads' forward solutions on their
 /// reach. Throws as factor_for_solves, and ForwardReadsTooLarge (after the symbolic
 /// analysis, before the numeric factorisation) when those solutions need more than
-/// `memory_limit` bytes (0: default_dense_memory_limit()).
+/// `memory_limit` bytes (0: half of the available memory less the numeric factor's).
 std::unique_ptr<FreeDofSolver> factor_for_forward(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
                                                   const Eigen::SparseMatrix<double>& G, int tet_nodes,
                                                   double memory_limit);
