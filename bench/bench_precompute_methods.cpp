@@ -3,7 +3,7 @@
 // LLT for FEM, LAPACK LU for BEM), the BEM/FEM time ratio, and peak memory. Each run is a
 // child process, so its peak RSS is its own. All GF columns of every free vertex. FEM runs
 // with the default options, so its column method is what `auto` picks (named per row;
-// bench_fem_columns compares the two methods).
+// bench_fem_columns compares the methods).
 //
 // usage: bench_precompute_methods [--quick]   (--quick: nodule levels 1-3 and a 642-vertex sphere)
 #include <sys/resource.h>
@@ -52,8 +52,9 @@ int main(int argc, char** argv) {
   for (int l = 3; l <= (quick ? 3 : 4); ++l)
     cases.push_back({"icosphere L" + std::to_string(l), loop_subdivide(ico, l).mesh});
   const double nu = 0.4;
-  std::printf("FEM columns: the column method the default (`--fem-columns auto`) picked for the model; with "
-              "schur the dense inverse of the surface block counts as columns, not as factorisation.\n\n");
+  std::printf("FEM columns: the column method the default (`--fem-columns auto`) picked for the model; the dense "
+              "work of schur (the inverse of the surface block) and forward (the reads' forward solves) counts as "
+              "columns, not as factorisation.\n\n");
   std::printf("| model | vertices | free | FEM tets | FEM columns | FEM time [s] | FEM factor share | FEM peak [MiB] | "
               "BEM time [s] | BEM factor share | BEM peak [MiB] | BEM/FEM time |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");

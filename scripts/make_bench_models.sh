@@ -52,6 +52,10 @@ precompute_once() {
   "${bin}/gf_precompute" "$@" --quiet --output "${out}"
 }
 bunny=(--scale 0.01 --fix-bottom 0.05 --axis y)
+# FEM models here use linear tets: the large benches measure compression, memory and load
+# time, not the discretisation, and quadratic tets on 10k-vertex surfaces need a factor
+# and forward solutions beyond a 24 GB machine (docs/tools.md#fem-column-methods)
+fem=(--method fem --element linear)
 for n in 5122 10242; do
   wanted "bunny${n}_bem.h5" || continue
   precompute_once "bunny${n}_bem.h5" "BEM precompute of data/bunny_remeshed_${n}.off" \
@@ -64,7 +68,7 @@ done
 # (docs/benchmarks.md#large-models).
 if wanted bunny10242_fem.h5 bunny10242_fem_w02.h5 bunny10242_fem_w02_indefinite.h5; then
   precompute_once bunny10242_fem.h5 "FEM precompute of data/bunny_remeshed_10242.off" \
-    --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" "${bunny[@]}" --method fem
+    --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" "${bunny[@]}" "${fem[@]}"
 fi
 # Thresholding may make its compliance indefinite; gf_compress then repairs that (Lanczos
 # estimate, dense Cholesky certificate: 5.5 GB besides the model; measured: 10 min, 9 GB
@@ -97,11 +101,11 @@ if wanted bunny15362_fem_h1.h5; then
 fi
 # hierarchical GFs by FEM, a few minutes each
 wanted bunny10242_fem_h0.h5 && precompute_once bunny10242_fem_h0.h5 "FEM precompute of hierarchical GFs" \
-  --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" "${bunny[@]}" --hierarchical-level 0 --method fem
+  --mesh "${DGF_REPO}/data/bunny_remeshed_10242.off" "${bunny[@]}" --hierarchical-level 0 "${fem[@]}"
 wanted ico10242_fem_h2.h5 && precompute_once ico10242_fem_h2.h5 "FEM precompute of hierarchical GFs" \
-  --builtin icosphere --levels 5 --hierarchical-level 2 --method fem
+  --builtin icosphere --levels 5 --hierarchical-level 2 "${fem[@]}"
 wanted bunny15362_fem_h1.h5 && precompute_once bunny15362_fem_h1.h5 "FEM precompute of hierarchical GFs" \
-  --mesh "${dir}/bunny_remeshed_15362.off" "${bunny[@]}" --hierarchical-level 1 --method fem
+  --mesh "${dir}/bunny_remeshed_15362.off" "${bunny[@]}" --hierarchical-level 1 "${fem[@]}"
 # A model whose dense Xi would not fit in memory (121 GB as float32): the bunny remeshed
 # with 5 levels on a 128-face base (65,538 vertices; 120 faces self-intersect at 5 levels)
 # and its 229 level-1 hierarchical GFs, on a coarse interior (--max-volume 1e-6: 410k
@@ -110,4 +114,4 @@ wanted bunny65538_fem_h1.h5 || exit 0
 [ -f "${dir}/bunny_remeshed_65538.off" ] ||
   "${bin}/gf_remesh" "${DGF_REPO}/data/bunny.off" "${dir}/bunny_remeshed_65538.off" --base-faces 128 --levels 5
 precompute_once bunny65538_fem_h1.h5 "FEM precompute of hierarchical GFs" \
-  --mesh "${dir}/bunny_remeshed_65538.off" "${bunny[@]}" --hierarchical-level 1 --max-volume 1e-6 --method fem
+  --mesh "${dir}/bunny_remeshed_65538.off" "${bunny[@]}" --hierarchical-level 1 --max-volume 1e-6 "${fem[@]}"
