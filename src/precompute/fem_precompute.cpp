@@ -273,23 +273,25 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   // Maxwell-Betti: Xi D_a^-1 = D_a^-1 F^T K_ff^-1 F D_a^-1 is symmetric (F: hat loads)
   model.reciprocal_gf = true;
   t0 = std::chrono::steady_clock::now();
+  // A free vertex's hat load is its area times its read on the free DOFs (the read's
+  // weights are f / a_j), so a block's loads are combinations W of the reads.
+  const std::vector<int>& free_index = model.free_index();
   const auto solve_block = [&](const std::vector<int>& block, Eigen::MatrixXd& pp, Eigen::MatrixXd& up) {
     const Eigen::Index nb = 3 * static_cast<Eigen::Index>(block.size());
-    std::vector<Eigen::Triplet<double>> loads;
+    std::vector<Eigen::Triplet<double>> combination;
     Eigen::MatrixXd held_load = Eigen::MatrixXd::Zero(nh3, nb);  // (quadratic) hat loads on held midside nodes
     for (Eigen::Index c = 0; c < nb; ++c) {  // free vertex block[c/3], direction c%3
       // the hat loads of phi_k e_d: the point GF's, or (3.84) w_j-weighted over the hat's support
       const int d = static_cast<int>(c % 3);
-      for (const auto& [j, w] : hier.load(model, block[c / 3]))
-        for (const auto& [a, f] : setup.hat_loads[j]) {
-          const int q = 3 * a + d;
-          if (dof_to_free[q] >= 0) loads.emplace_back(dof_to_free[q], c, f * w);
-          else held_load(dof_to_fixed[q], c) += f * w;
-        }
+      for (const auto& [j, w] : hier.load(model, block[c / 3])) {
+        combination.emplace_back(3 * free_index[j] + d, c, w * setup.areas(j));
+        for (const auto& [a, f] : setup.hat_loads[j])
+          if (dof_to_free[3 * a + d] < 0) held_load(dof_to_fixed[3 * a + d], c) += f * w;
+      }
     }
-    Eigen::SparseMatrix<double> rhs(nf, nb);
-    rhs.setFromTriplets(loads.begin(), loads.end());  // sums repeated entries
-    const Eigen::MatrixXd P = solver->read(rhs);
+    Eigen::SparseMatrix<double> W(np3 + nu3, nb);
+    W.setFromTriplets(combination.begin(), combination.end());  // sums repeated entries
+    const Eigen::MatrixXd P = solver->read_combination(W);
     pp = P.topRows(np3);
     up = P.bottomRows(nu3) - T * held_load;  // support nodal forces (K u)_u - f_u, as tractions
   };

@@ -44,10 +44,10 @@ class ForwardColumns : public FreeDofSolver {
     L_ = cholmod_l_analyze(&A, &c_);
     if (!L_ || !L_->is_super) throw_factor_failure(c_.status, nf_, tet_nodes);
     symbolic();
-    reads_.cols = reach(G);
+    reads_y_.cols = reach(G);
     double bytes = 0;
     for (Index k = 0; k < nsuper_; ++k)
-      bytes += 8.0 * static_cast<double>(super_[k + 1] - super_[k]) * static_cast<double>(reads_.cols[k].size());
+      bytes += 8.0 * static_cast<double>(super_[k + 1] - super_[k]) * static_cast<double>(reads_y_.cols[k].size());
     // the default: half of what the numeric factor (allocated next) leaves available
     const double factor_bytes = 8.0 * static_cast<double>(L_->xsize);
     const double limit = memory_limit > 0 ? memory_limit : 0.5 * (2 * default_dense_memory_limit() - factor_bytes);
@@ -64,7 +64,7 @@ class ForwardColumns : public FreeDofSolver {
     symbolic();
     x_ = static_cast<const double*>(L_->x);
     const auto t0 = std::chrono::steady_clock::now();
-    forward(G, reads_);
+    forward(G, reads_y_);
     reads_count_ = G.cols();
     dense_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
@@ -76,25 +76,32 @@ class ForwardColumns : public FreeDofSolver {
     ForwardSolution Y;
     Y.cols = reach(F);
     forward(F, Y);
-    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(reads_count_, F.cols());
-    std::vector<double> C;
+    return reads_times(Y, F.cols());
+  }
+
+  // L^-1 P (G W) = (L^-1 P G) W: combinations of the reads' forward solutions, on the
+  // reach of G W, with no forward solve.
+  Eigen::MatrixXd read_combination(const Eigen::SparseMatrix<double>& W) const override {
+    if (W.rows() != reads_count_) throw std::invalid_argument("forward columns: a combination of the wrong size");
+    ForwardSolution Y;
+    Y.cols = reach(reads() * W);
+    Y.values.assign(nsuper_, {});
     for (Index k = 0; k < nsuper_; ++k) {
-      const std::vector<Index>& rg = reads_.cols[k];
       const std::vector<Index>& rf = Y.cols[k];
-      if (rg.empty() || rf.empty()) continue;
-      const int m = static_cast<int>(rg.size()), n = static_cast<int>(rf.size());
-      const int nscol = static_cast<int>(super_[k + 1] - super_[k]);
-      C.assign(static_cast<size_t>(m) * n, 0.0);
-      const double one = 1, zero = 0;
-      dgemm_("T", "N", &m, &n, &nscol, &one, reads_.values[k].data(), &nscol, Y.values[k].data(), &nscol, &zero,
-             C.data(), &m);
-      for (int b = 0; b < n; ++b) {
-        double* o = out.col(rf[b]).data();
-        const double* c = C.data() + static_cast<size_t>(b) * m;
-        for (int a = 0; a < m; ++a) o[rg[a]] += c[a];
-      }
+      if (rf.empty()) continue;
+      const std::vector<Index>& rg = reads_y_.cols[k];
+      const Index nscol = super_[k + 1] - super_[k];
+      Y.values[k].assign(static_cast<size_t>(nscol) * rf.size(), 0.0);
+      for (size_t b = 0; b < rf.size(); ++b)
+        for (Eigen::SparseMatrix<double>::InnerIterator it(W, rf[b]); it; ++it) {
+          const auto at = std::lower_bound(rg.begin(), rg.end(), static_cast<Index>(it.row()));
+          if (at == rg.end() || *at != it.row()) continue;  // that read does not reach k
+          const double* y = reads_y_.values[k].data() + static_cast<size_t>(at - rg.begin()) * nscol;
+          double* z = Y.values[k].data() + b * nscol;
+          for (Index r = 0; r < nscol; ++r) z[r] += it.value() * y[r];
+        }
     }
-    return out;
+    return reads_times(Y, W.cols());
   }
 
   Eigen::MatrixXd solve_kept(const Eigen::SparseMatrix<double>& F) const override {
@@ -109,6 +116,29 @@ class ForwardColumns : public FreeDofSolver {
   double dense_seconds() const override { return dense_seconds_; }
 
  private:
+  // G^T K_ff^-1 F = Y_G^T Y, supernode by supernode, for Y = L^-1 P F of `cols` loads.
+  Eigen::MatrixXd reads_times(const ForwardSolution& Y, Eigen::Index cols) const {
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(reads_count_, cols);
+    std::vector<double> C;
+    for (Index k = 0; k < nsuper_; ++k) {
+      const std::vector<Index>& rg = reads_y_.cols[k];
+      const std::vector<Index>& rf = Y.cols[k];
+      if (rg.empty() || rf.empty()) continue;
+      const int m = static_cast<int>(rg.size()), n = static_cast<int>(rf.size());
+      const int nscol = static_cast<int>(super_[k + 1] - super_[k]);
+      C.assign(static_cast<size_t>(m) * n, 0.0);
+      const double one = 1, zero = 0;
+      dgemm_("T", "N", &m, &n, &nscol, &one, reads_y_.values[k].data(), &nscol, Y.values[k].data(), &nscol, &zero,
+             C.data(), &m);
+      for (int b = 0; b < n; ++b) {
+        double* o = out.col(rf[b]).data();
+        const double* c = C.data() + static_cast<size_t>(b) * m;
+        for (int a = 0; a < m; ++a) o[rg[a]] += c[a];
+      }
+    }
+    return out;
+  }
+
   // The supernodes and their tree (parent: the supernode of the first off-diagonal row),
   // from the symbolic factor (again after the numeric one, which may reallocate).
   void symbolic() {
@@ -203,7 +233,7 @@ class ForwardColumns : public FreeDofSolver {
   const double* x_ = nullptr;
   Index nsuper_ = 0;
   std::vector<Index> position_, super_of_, parent_;  // DOF -> row of L; row -> supernode; supernode tree
-  ForwardSolution reads_;
+  ForwardSolution reads_y_;  // L^-1 P G
   Eigen::Index reads_count_ = 0;
   double dense_seconds_ = 0;
 };

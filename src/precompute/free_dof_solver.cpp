@@ -39,7 +39,7 @@ class ColumnSolves : public FreeDofSolver {
 
 FreeDofSolver::FreeDofSolver(const std::vector<Eigen::Index>& kept, const Eigen::SparseMatrix<double>& G,
                              Eigen::Index nf)
-    : kept_(kept), kept_of_(kept_index(kept, nf)) {
+    : kept_(kept), kept_of_(kept_index(kept, nf)), reads_(G) {
   if (G.rows() != nf)
     throw std::invalid_argument("reads: " + std::to_string(G.rows()) + " rows for " + std::to_string(nf) + " free DOFs");
   std::vector<Eigen::Triplet<double>> t;

@@ -82,6 +82,9 @@ class FreeDofSolver {
   virtual Eigen::MatrixXd solve(const Eigen::MatrixXd& F) const = 0;
   /// G^T K_ff^-1 F (m x nb) for any loads F (nf x nb).
   virtual Eigen::MatrixXd read(const Eigen::SparseMatrix<double>& F) const;
+  /// read(G W) for loads that are combinations W (m x nb) of the reads (forward: from the
+  /// reads' forward solutions, with no forward solve of its own).
+  virtual Eigen::MatrixXd read_combination(const Eigen::SparseMatrix<double>& W) const { return read(reads_ * W); }
   /// column_method_description of the method.
   virtual std::string description() const = 0;
   /// Seconds of the one-off dense work (Schur: extracting L_kk and dpotri; forward: the
@@ -91,10 +94,12 @@ class FreeDofSolver {
 
  protected:
   const std::vector<Eigen::Index>& kept_of() const { return kept_of_; }
+  const Eigen::SparseMatrix<double>& reads() const { return reads_; }
 
  private:
   std::vector<Eigen::Index> kept_;
   std::vector<Eigen::Index> kept_of_;          // free DOF -> index in kept_, or -1
+  Eigen::SparseMatrix<double> reads_;          // G (nf x m)
   Eigen::SparseMatrix<double> reads_kept_;     // G^T on the kept DOFs (m x kept)
 };
 
