@@ -3,7 +3,8 @@
 // forward solve of a sparse column touches only the supernodes on the elimination-tree
 // path above its nonzeros (its reach). The reads' forward solutions Y_G are formed once,
 // stored per supernode for the columns reaching it; a block of loads is solved forward
-// on its own reach and multiplied into the reads supernode by supernode.
+// on its own reach (or, as combinations of reads, combined from theirs) and multiplied
+// into the reads supernode by supernode.
 #include <Eigen/CholmodSupport>
 
 #include <algorithm>

@@ -13,7 +13,8 @@
 //   reads G^T u of u = K_ff^-1 F, and G^T K_ff^-1 F = (L^-1 P G)^T (L^-1 P F): forward
 //   solves only, each on the supernodes above its nonzeros in the elimination tree
 //   (surface loads reach a path, not the whole factor). The reads' forward solutions are
-//   formed once; a block of loads costs its own forward solves and one product.
+//   formed once; a block of loads that are combinations of reads (the GF loads) costs one
+//   product with them, other loads their own forward solves too.
 #pragma once
 
 #include <Eigen/Core>
