@@ -132,8 +132,8 @@ struct FemReport {
   std::vector<std::string> warnings;  ///< for the user (held_interior_warning), in order
   int resumed_columns = 0;  ///< scalar columns skipped as already done (ColumnPlan::done)
   /// factor: CHOLMOD ordering and factorisation; solve: all GF columns after it,
-  /// including dense_seconds (Schur: the dense inverse of the surface block; every
-  /// method: setting up the reads, forward: with their forward solves)
+  /// including dense_seconds (Schur: the dense inverse of the surface block; forward:
+  /// the reads' forward solves; 0 for solves)
   double mesh_seconds = 0, assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0, dense_seconds = 0;
   std::string column_method;  ///< "schur", "solves" or "forward": the method used
   std::string column_note;    ///< why Auto chose solves (empty otherwise)
