@@ -264,7 +264,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_fem.cpp
     test/core/test_fem_quadratic.cpp
     test/core/test_fem_graded.cpp
-    test/core/test_fem_schur.cpp
+    test/core/test_fem_columns.cpp
     test/core/test_fem_hold_interior.cpp
     test/core/test_support_factor.cpp
     test/core/test_bem.cpp

@@ -63,7 +63,7 @@ void expect_same_columns(const Both& b) {
 
 // Every column, the fixed-vertex columns and gravity on a mesh with interior nodes: the
 // kept block holds the free surface DOFs and the interior DOFs coupled to the support.
-TEST(FemSchur, AllColumnsFixedColumnsAndGravityEqualColumnSolves) {
+TEST(FemColumns, AllColumnsFixedColumnsAndGravityEqualColumnSolves) {
   const TriangleMesh mesh = nodule(3).mesh;
   FemOptions opt;
   // linear: the kept-block bounds below count interior nodes, and quadratic tets put most
@@ -87,7 +87,7 @@ TEST(FemSchur, AllColumnsFixedColumnsAndGravityEqualColumnSolves) {
   }
 }
 
-TEST(FemSchur, ContactableSubsetAndHierarchicalColumnsEqualColumnSolves) {
+TEST(FemColumns, ContactableSubsetAndHierarchicalColumnsEqualColumnSolves) {
   const SubdivisionHierarchy h = nodule(3);
   const auto& f = test::nodule_fixture(3, GFPrecision::Float64);
   for (FemColumnMethod method : kMethods) {
@@ -114,7 +114,7 @@ TEST(FemSchur, ContactableSubsetAndHierarchicalColumnsEqualColumnSolves) {
 }
 
 // Quadratic tets: loads and read-outs on surface midside nodes, held midside nodes.
-TEST(FemSchur, QuadraticTetsEqualColumnSolves) {
+TEST(FemColumns, QuadraticTetsEqualColumnSolves) {
   FemOptions opt;
   opt.element = ElementOrder::Quadratic;
   opt.fixed_columns = true;
@@ -129,7 +129,7 @@ TEST(FemSchur, QuadraticTetsEqualColumnSolves) {
 // Two separate bodies: the Schur complement is block diagonal (its factor has structural
 // zeros), and the kept DOFs must still be ordered last; the forward solves' elimination
 // tree is a forest (a root per body).
-TEST(FemSchur, TwoBodiesEqualColumnSolves) {
+TEST(FemColumns, TwoBodiesEqualColumnSolves) {
   const TriangleMesh one = nodule(2).mesh;
   TriangleMesh two;
   const int n = one.num_vertices();
@@ -157,7 +157,7 @@ TEST(FemSchur, TwoBodiesEqualColumnSolves) {
 
 // In-process shards (each its own factorisation and Schur inverse or reads' forward
 // solves) joined by the sink equal one column-solve run.
-TEST(FemSchur, ShardsEqualOneRun) {
+TEST(FemColumns, ShardsEqualOneRun) {
   const TriangleMesh mesh = nodule(2).mesh;
   FemOptions ref_opt;
   ref_opt.precision = GFPrecision::Float64;
@@ -189,9 +189,9 @@ TEST(FemSchur, ShardsEqualOneRun) {
   }
 }
 
-// The tool: Schur shards merged equal a column-solve run; files of the two methods are
-// not mixed, neither by resuming nor by merging.
-TEST(FemSchur, ToolShardsMergeAndMethodsAreNotMixed) {
+// The tool: Schur shards merged equal a column-solve run, and so does a forward run;
+// files of two methods are not mixed, neither by resuming nor by merging.
+TEST(FemColumns, ToolShardsMergeAndMethodsAreNotMixed) {
   const std::string pre = std::string(DGF_GF_PRECOMPUTE) + " --builtin nodule --levels 2 --quiet --precision float64";
   const std::string single = "/tmp/dgf_schur_single.h5", s0 = "/tmp/dgf_schur_s0.h5", s1 = "/tmp/dgf_schur_s1.h5",
                     merged = "/tmp/dgf_schur_merged.h5", other = "/tmp/dgf_schur_other.h5";
@@ -211,6 +211,16 @@ TEST(FemSchur, ToolShardsMergeAndMethodsAreNotMixed) {
   EXPECT_LT(rel_diff(got.xi_pu, ref.xi_pu), 1e-10);
   EXPECT_LT(rel_diff(got.xi_uu, ref.xi_uu), 1e-10);
   EXPECT_LT(rel_diff(got.gravity_pp, ref.gravity_pp), 1e-10);
+  // the forward column method from the tool, and the default (auto) takes it for every column
+  for (const std::string method : {" --fem-columns forward", ""}) {
+    r = test::run(pre + method + " --fixed-columns --output " + other);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("by forward"), std::string::npos) << r.output;
+    const GFModel fwd = load_model(other);
+    EXPECT_LT(rel_diff(fwd.xi_pp, ref.xi_pp), 1e-10);
+    EXPECT_LT(rel_diff(fwd.xi_pu, ref.xi_pu), 1e-10);
+    std::remove(other.c_str());
+  }
   // a column-solve shard does not join Schur shards
   r = test::run(pre + " --fem-columns solves --shard 1/2 --output " + other);
   ASSERT_EQ(r.status, 0) << r.output;
@@ -227,7 +237,7 @@ TEST(FemSchur, ToolShardsMergeAndMethodsAreNotMixed) {
 
 // The memory rules (Schur: 16 bytes per kept DOF squared; forward: its reads' forward
 // solutions) against the limit, and auto's choice.
-TEST(FemSchur, RefusedOrAvoidedWhenTheDenseBlockDoesNotFit) {
+TEST(FemColumns, RefusedOrAvoidedWhenTheDenseBlockDoesNotFit) {
   EXPECT_DOUBLE_EQ(schur_dense_bytes(1000), 16e6);
   std::string note;
   // auto: forward for a whole list of at least a quarter as many columns as reads
