@@ -128,6 +128,7 @@ TEST(GradedInterior, TheDefaultGradesLargeSurfacesWithFewContactableVertices) {
   ASSERT_GE(s.num_vertices(), big);
   const std::vector<int> fixed = select_bottom_fraction(s, 2, 0.15);
   FemOptions o;
+  o.element = ElementOrder::Linear;  // the choice of sizing does not depend on it; linear is faster
   o.columns.vertices = crown(s, 0.03);
   ASSERT_GE(o.columns.vertices.size(), 5u);
   FemReport rep;
