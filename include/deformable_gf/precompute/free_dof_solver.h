@@ -43,8 +43,8 @@ std::string column_method_description(FemColumnMethod m);
 /// trailing k x k block and the k x k inverse, both double).
 double schur_dense_bytes(Eigen::Index kept_dofs);
 /// Half of the memory available now (MemAvailable of /proc/meminfo, else the physical
-/// memory): the default limit for the dense memory of the Schur and forward methods
-/// (schur_dense_bytes; the reads' forward solutions). 0 if unknown.
+/// memory): the default limit for schur_dense_bytes (forward's default is half of what
+/// its numeric factor will leave available, factor_for_forward). 0 if unknown.
 double default_dense_memory_limit();
 
 /// The method a run uses. Schur, Solves and Forward are taken as given, except that
