@@ -185,6 +185,9 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
   }
 
   res.vertices = res.solution.constrained;
+  // the deepest vertex inside a tool, in contact or not: a solution may leave the deepest
+  // one out of contact (its neighbours carry it clear), and a depth limit must still see it
+  for (const Candidate& c : cand) res.max_depth = std::max(res.max_depth, -c.gap);
   if (sticking) {  // a sliding vertex sticks next frame where it slid to
     const Eigen::Matrix3Xd u = solver.displacements(res.solution, res.vertices);
     for (size_t k = 0; k < active_idx.size(); ++k) {
@@ -201,7 +204,6 @@ ContactResult solve_unilateral_contact(CapacitanceSolver& solver, const std::vec
     res.gaps.push_back(c.gap);
     res.sliding.push_back(opt.mode == ContactMode::Frictionless || c.slides);
     res.stuck_tangential.push_back(c.anchor);
-    res.max_depth = std::max(res.max_depth, -c.gap);
     // reaction on the tool, in the tool frame, about its origin
     const Eigen::Matrix3d Rt = tools[c.tool].pose().linear().transpose();
     const Eigen::Vector3d f = -res.solution.nodal_forces.col(k);

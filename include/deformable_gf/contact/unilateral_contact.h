@@ -62,7 +62,7 @@ struct ContactResult {
   /// penetrating by more than the tolerance); 0 iff converged.
   int infeasible = 0;
   bool converged = false;
-  double max_depth = 0;            ///< largest -delta over the constrained vertices [m]
+  double max_depth = 0;            ///< largest -delta over the candidate vertices, in contact or not [m]
 };
 
 /// Solves contact of the model (at rest, in the object frame) with `tools` at their
