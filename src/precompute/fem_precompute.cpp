@@ -255,7 +255,6 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   if (method == FemColumnMethod::Schur) solver = factor_for_schur(Kff, kept, G, N);
   if (method == FemColumnMethod::Solves) solver = factor_for_solves(Kff, kept, G, N);
   rep.column_method = fem_column_method_name(method);
-  rep.schur_dofs = method == FemColumnMethod::Schur ? static_cast<int>(kept.size()) : 0;
   rep.kept_dofs = static_cast<int>(kept.size());
   rep.reads = static_cast<int>(G.cols());
   rep.dense_seconds = solver->dense_seconds();

@@ -138,7 +138,6 @@ struct FemReport {
   std::string column_method;  ///< "schur", "solves" or "forward": the method used
   std::string column_note;    ///< why Auto chose solves (empty otherwise)
   std::string interior_note;  ///< what InteriorSizing::Default chose, when it graded (empty otherwise)
-  int schur_dofs = 0;         ///< kept DOFs of the Schur method (0 for the others)
   int kept_dofs = 0;          ///< free DOFs the loads and reads touch (free_dof_solver.h), for any method
   int reads = 0;              ///< rows of a column (free_dof_solver.h): 3 per free and per fixed vertex
 };
