@@ -319,8 +319,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_simulation test/simulation/test_simulation.cpp test/simulation/test_simulation_levels.cpp
     test/simulation/test_simulation_sticking.cpp
     test/simulation/test_simulation_wavelet.cpp test/simulation/test_node_parameters.cpp test/simulation/test_simulation_probe_levels.cpp
-    test/simulation/test_simulation_reports.cpp test/simulation/test_tool_poses.cpp test/simulation/test_node_replies.cpp)
-  target_link_libraries(test_simulation deformable_gf_simulation)
+    test/simulation/test_simulation_reports.cpp test/simulation/test_tool_poses.cpp test/simulation/test_node_replies.cpp
+    test/simulation/test_simulation_depth_limit.cpp)
+  # precompute: the depth-limit test makes quadratic hierarchical GFs in process
+  target_link_libraries(test_simulation deformable_gf_simulation deformable_gf_precompute)
   target_compile_definitions(test_simulation PRIVATE DGF_DEFAULT_MODEL="${DGF_DEFAULT_MODEL}"
     DGF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_simulation default_model)

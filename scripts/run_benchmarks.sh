@@ -106,6 +106,7 @@ while IFS='|' read -r entry full quickargs; do
   args="${args//\{out\}/${raw}}"
   args="${args//\{models\}/${models}}"
   args="${args//\{bin\}/${bin}}"
+  args="${args//\{repo\}/${DGF_REPO}}"
   echo "== ${name} ${args}"
   rm -f "${raw}/summary_${name}.json"  # a bench's headline numbers are from its latest run only
   t0=$(date +%s%N)
@@ -116,6 +117,7 @@ while IFS='|' read -r entry full quickargs; do
   secs=$(printf '%d.%03d' $((ms / 1000)) $((ms % 1000)))
   shown="${args//${raw}/OUT}"
   shown="${shown//${bin}/BIN}"
+  shown="${shown//${DGF_REPO}/REPO}"
   echo "${name},${status},${secs},\"${shown//${models}/MODELS}\",${exe}" >> "${raw}/runs.csv"
   if [ ${status} != 0 ]; then
     failed+=("${name}")

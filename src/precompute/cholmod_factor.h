@@ -1,6 +1,6 @@
-// A CHOLMOD (64-bit) common and factor that release themselves, and a full solve read
-// on some rows: shared by the Schur and forward column methods, which work on the
-// supernodal factor directly.
+// A CHOLMOD (64-bit) common and factor that release themselves, a full solve read on
+// some rows, and the memory sizes in their messages: shared by the Schur and forward
+// column methods, which work on the supernodal factor directly.
 #pragma once
 
 #include <Eigen/CholmodSupport>
@@ -10,6 +10,9 @@
 #include <vector>
 
 namespace deformable_gf {
+
+// "<n> MiB", for the memory-limit messages.
+inline std::string mib(double bytes) { return std::to_string(static_cast<long long>(bytes / (1 << 20))) + " MiB"; }
 
 // Released even when a constructor throws (members are).
 struct CholmodCommon {

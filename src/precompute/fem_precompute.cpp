@@ -244,7 +244,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   std::unique_ptr<FreeDofSolver> solver;
   if (method == FemColumnMethod::Forward) {
     try {
-      solver = factor_for_forward(Kff, kept, G, N, opt.dense_memory_limit);
+      solver = factor_for_forward(Kff, kept, G, N, opt.dense_memory_limit, opt.precision);
     } catch (const ForwardReadsTooLarge& e) {
       if (opt.column_method == FemColumnMethod::Forward)
         throw std::invalid_argument(std::string(e.what()) + "; use the column solves (--fem-columns solves)");
@@ -258,6 +258,7 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   rep.kept_dofs = static_cast<int>(kept.size());
   rep.reads = static_cast<int>(G.cols());
   rep.dense_seconds = solver->dense_seconds();
+  rep.dense_bytes = solver->dense_bytes();
   rep.factor_seconds = seconds_since(t0) - rep.dense_seconds;
 
   std::ostringstream details;

@@ -4,7 +4,10 @@
 // path above its nonzeros (its reach). The reads' forward solutions Y_G are formed once,
 // stored per supernode for the columns reaching it; a block of loads is solved forward
 // on its own reach (or, as combinations of reads, combined from theirs) and multiplied
-// into the reads supernode by supernode.
+// into the reads supernode by supernode. For float32 models the reads' solutions are
+// kept in float (half the memory), formed in double in chunks of reads; every product
+// is still accumulated in double, so an entry y_a . y_b errs by at most 2^-23 |y_a||y_b|
+// = 2^-23 sqrt(R_aa R_bb) (R = G^T K_ff^-1 G), the order of its float32 storage.
 #include <Eigen/CholmodSupport>
 
 #include <algorithm>
@@ -33,28 +36,50 @@ using Index = SuiteSparse_long;
 struct ForwardSolution {
   std::vector<std::vector<Index>> cols;
   std::vector<std::vector<double>> values;
+  std::vector<std::vector<float>> single;  // the reads of a float32 model: `values` empty
 };
+
+// Float reads enter the products as doubles, this many columns of a supernode at a time.
+constexpr size_t kPanelColumns = 256;
+// Reads formed together (in double) before they are stored in float: enough columns for
+// BLAS-3 speed, few enough that the chunk's doubles stay a small part of the store.
+constexpr Eigen::Index kMinChunkReads = 512, kMinChunks = 4, kMaxChunks = 16;
 
 class ForwardColumns : public FreeDofSolver {
  public:
   ForwardColumns(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept, const Eigen::SparseMatrix<double>& G,
-                 int tet_nodes, double memory_limit)
-      : FreeDofSolver(kept, G, Kff.rows()), nf_(Kff.rows()) {
+                 int tet_nodes, double memory_limit, GFPrecision reads_precision)
+      : FreeDofSolver(kept, G, Kff.rows()), nf_(Kff.rows()), single_(reads_precision == GFPrecision::Float32) {
     c_.supernodal = CHOLMOD_SUPERNODAL;
     cholmod_sparse A = Eigen::viewAsCholmod(Kff.selfadjointView<Eigen::Lower>());
     L_ = cholmod_l_analyze(&A, &c_);
     if (!L_ || !L_->is_super) throw_factor_failure(c_.status, nf_, tet_nodes);
     symbolic();
     reads_y_.cols = reach(G);
-    double bytes = 0;
-    for (Index k = 0; k < nsuper_; ++k)
-      bytes += 8.0 * static_cast<double>(super_[k + 1] - super_[k]) * static_cast<double>(reads_y_.cols[k].size());
+    reads_count_ = G.cols();
+    // float storage is formed in chunks of reads, each in double first
+    const Eigen::Index chunks =
+        single_ ? std::min(reads_count_, std::clamp<Eigen::Index>(reads_count_ / kMinChunkReads, kMinChunks, kMaxChunks))
+                : 1;
+    for (Eigen::Index c = 0; c <= chunks; ++c) chunk_.push_back(reads_count_ * c / chunks);
+    double stored = 0, chunk_max = 0;
+    for (size_t c = 0; c + 1 < chunk_.size(); ++c) {
+      double chunk = 0;
+      for (Index k = 0; k < nsuper_; ++k) {
+        const auto& rk = reads_y_.cols[k];
+        const auto n = std::lower_bound(rk.begin(), rk.end(), chunk_[c + 1]) - std::lower_bound(rk.begin(), rk.end(), chunk_[c]);
+        chunk += 8.0 * static_cast<double>(super_[k + 1] - super_[k]) * static_cast<double>(n);
+      }
+      stored += chunk * (single_ ? 0.5 : 1.0);
+      chunk_max = std::max(chunk_max, chunk);
+    }
+    dense_bytes_ = stored + (single_ ? chunk_max : 0.0);
     // the default: half of what the numeric factor (allocated next) leaves available
     const double factor_bytes = 8.0 * static_cast<double>(L_->xsize);
     const double limit = memory_limit > 0 ? memory_limit : 0.5 * (2 * default_dense_memory_limit() - factor_bytes);
-    const auto mib = [](double b) { return std::to_string(static_cast<long long>(b / (1 << 20))) + " MiB"; };
-    if (!(bytes <= limit))
-      throw ForwardReadsTooLarge("the forward column method needs " + mib(bytes) + " for the forward solutions of its " +
+    if (!(dense_bytes_ <= limit))
+      throw ForwardReadsTooLarge("the forward column method needs " + mib(dense_bytes_) + " for the " +
+                                 (single_ ? "float32 " : "") + "forward solutions of its " +
                                  std::to_string(G.cols()) + " reads, above " +
                                  (memory_limit > 0 ? "the given limit of " + mib(limit)
                                                    : "half of the memory the " + mib(factor_bytes) +
@@ -65,8 +90,8 @@ class ForwardColumns : public FreeDofSolver {
     symbolic();
     x_ = static_cast<const double*>(L_->x);
     const auto t0 = std::chrono::steady_clock::now();
-    forward(G, reads_y_);
-    reads_count_ = G.cols();
+    if (single_) store_single(G);
+    else forward(G, reads_y_);
     dense_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   ForwardColumns(const ForwardColumns&) = delete;
@@ -97,9 +122,15 @@ class ForwardColumns : public FreeDofSolver {
         for (Eigen::SparseMatrix<double>::InnerIterator it(W, rf[b]); it; ++it) {
           const auto at = std::lower_bound(rg.begin(), rg.end(), static_cast<Index>(it.row()));
           if (at == rg.end() || *at != it.row()) continue;  // that read does not reach k
-          const double* y = reads_y_.values[k].data() + static_cast<size_t>(at - rg.begin()) * nscol;
+          const size_t y0 = static_cast<size_t>(at - rg.begin()) * nscol;
           double* z = Y.values[k].data() + b * nscol;
-          for (Index r = 0; r < nscol; ++r) z[r] += it.value() * y[r];
+          if (single_) {
+            const float* y = reads_y_.single[k].data() + y0;
+            for (Index r = 0; r < nscol; ++r) z[r] += it.value() * y[r];
+          } else {
+            const double* y = reads_y_.values[k].data() + y0;
+            for (Index r = 0; r < nscol; ++r) z[r] += it.value() * y[r];
+          }
         }
     }
     return reads_times(Y, W.cols());
@@ -115,29 +146,67 @@ class ForwardColumns : public FreeDofSolver {
 
   std::string description() const override { return column_method_description(FemColumnMethod::Forward); }
   double dense_seconds() const override { return dense_seconds_; }
+  double dense_bytes() const override { return dense_bytes_; }
 
  private:
-  // G^T K_ff^-1 F = Y_G^T Y, supernode by supernode, for Y = L^-1 P F of `cols` loads.
+  // G^T K_ff^-1 F = Y_G^T Y, supernode by supernode, for Y = L^-1 P F of `cols` loads
+  // (float reads: in double panels of their columns).
   Eigen::MatrixXd reads_times(const ForwardSolution& Y, Eigen::Index cols) const {
     Eigen::MatrixXd out = Eigen::MatrixXd::Zero(reads_count_, cols);
-    std::vector<double> C;
+    std::vector<double> C, panel;
     for (Index k = 0; k < nsuper_; ++k) {
       const std::vector<Index>& rg = reads_y_.cols[k];
       const std::vector<Index>& rf = Y.cols[k];
       if (rg.empty() || rf.empty()) continue;
-      const int m = static_cast<int>(rg.size()), n = static_cast<int>(rf.size());
+      const int n = static_cast<int>(rf.size());
       const int nscol = static_cast<int>(super_[k + 1] - super_[k]);
-      C.assign(static_cast<size_t>(m) * n, 0.0);
-      const double one = 1, zero = 0;
-      dgemm_("T", "N", &m, &n, &nscol, &one, reads_y_.values[k].data(), &nscol, Y.values[k].data(), &nscol, &zero,
-             C.data(), &m);
-      for (int b = 0; b < n; ++b) {
-        double* o = out.col(rf[b]).data();
-        const double* c = C.data() + static_cast<size_t>(b) * m;
-        for (int a = 0; a < m; ++a) o[rg[a]] += c[a];
+      const size_t width = single_ ? kPanelColumns : rg.size();
+      for (size_t a0 = 0; a0 < rg.size(); a0 += width) {
+        const int m = static_cast<int>(std::min(width, rg.size() - a0));
+        const double* A = nullptr;
+        if (single_) {
+          const float* y = reads_y_.single[k].data() + a0 * nscol;
+          panel.assign(y, y + static_cast<size_t>(m) * nscol);
+          A = panel.data();
+        } else {
+          A = reads_y_.values[k].data();
+        }
+        C.assign(static_cast<size_t>(m) * n, 0.0);
+        const double one = 1, zero = 0;
+        dgemm_("T", "N", &m, &n, &nscol, &one, A, &nscol, Y.values[k].data(), &nscol, &zero, C.data(), &m);
+        for (int b = 0; b < n; ++b) {
+          double* o = out.col(rf[b]).data();
+          const double* c = C.data() + static_cast<size_t>(b) * m;
+          for (int a = 0; a < m; ++a) o[rg[a0 + a]] += c[a];
+        }
       }
     }
     return out;
+  }
+
+  // The reads' forward solutions in float: each chunk of reads solved forward in double
+  // on its reach (the full reach restricted to the chunk) and rounded into the store.
+  void store_single(const Eigen::SparseMatrix<double>& G) {
+    reads_y_.single.assign(nsuper_, {});
+    for (Index k = 0; k < nsuper_; ++k)
+      reads_y_.single[k].resize(static_cast<size_t>(super_[k + 1] - super_[k]) * reads_y_.cols[k].size());
+    for (size_t c = 0; c + 1 < chunk_.size(); ++c) {
+      const Eigen::SparseMatrix<double> Gc = G.middleCols(chunk_[c], chunk_[c + 1] - chunk_[c]);
+      ForwardSolution Y;
+      Y.cols = reach(Gc);
+      forward(Gc, Y);
+      for (Index k = 0; k < nsuper_; ++k) {
+        if (Y.cols[k].empty()) continue;
+        const auto& rk = reads_y_.cols[k];
+        const size_t at = static_cast<size_t>(std::lower_bound(rk.begin(), rk.end(), chunk_[c]) - rk.begin());
+        if (at + Y.cols[k].size() > rk.size() || rk[at] != chunk_[c] + Y.cols[k].front() ||
+            rk[at + Y.cols[k].size() - 1] != chunk_[c] + Y.cols[k].back())
+          throw std::logic_error("forward columns: a chunk's reach differs from the reads' reach");
+        std::copy(Y.values[k].begin(), Y.values[k].end(),
+                  reads_y_.single[k].begin() + static_cast<std::ptrdiff_t>(at * (super_[k + 1] - super_[k])));
+        std::vector<double>().swap(Y.values[k]);
+      }
+    }
   }
 
   // The supernodes and their tree (parent: the supernode of the first off-diagonal row),
@@ -234,17 +303,19 @@ class ForwardColumns : public FreeDofSolver {
   const double* x_ = nullptr;
   Index nsuper_ = 0;
   std::vector<Index> position_, super_of_, parent_;  // DOF -> row of L; row -> supernode; supernode tree
+  bool single_ = false;      // reads_y_ in float (a float32 model)
   ForwardSolution reads_y_;  // L^-1 P G
   Eigen::Index reads_count_ = 0;
-  double dense_seconds_ = 0;
+  std::vector<Eigen::Index> chunk_;  // reads formed together: [chunk_[c], chunk_[c+1])
+  double dense_seconds_ = 0, dense_bytes_ = 0;
 };
 
 }  // namespace
 
 std::unique_ptr<FreeDofSolver> factor_for_forward(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
                                                   const Eigen::SparseMatrix<double>& G, int tet_nodes,
-                                                  double memory_limit) {
-  return std::make_unique<ForwardColumns>(Kff, kept, G, tet_nodes, memory_limit);
+                                                  double memory_limit, GFPrecision reads_precision) {
+  return std::make_unique<ForwardColumns>(Kff, kept, G, tet_nodes, memory_limit, reads_precision);
 }
 
 }  // namespace deformable_gf

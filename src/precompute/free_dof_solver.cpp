@@ -1,5 +1,7 @@
 #include "deformable_gf/precompute/free_dof_solver.h"
 
+#include "cholmod_factor.h"
+
 #include <Eigen/CholmodSupport>
 #include <unistd.h>
 
@@ -111,7 +113,6 @@ FemColumnMethod choose_column_method(FemColumnMethod requested, double memory_li
   if (requested == FemColumnMethod::Schur) {
     const double need = schur_dense_bytes(kept_dofs);
     const double limit = memory_limit > 0 ? memory_limit : default_dense_memory_limit();
-    const auto mib = [](double b) { return std::to_string(static_cast<long long>(b / (1 << 20))) + " MiB"; };
     if (!(need <= limit))
       throw std::invalid_argument("the Schur column method needs " + mib(need) + " of dense memory for its " +
                                   std::to_string(kept_dofs) + " surface-coupled DOFs (16 bytes per DOF squared), above the " +

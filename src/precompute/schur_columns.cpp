@@ -51,6 +51,7 @@ class SchurColumns : public FreeDofSolver {
 
   std::string description() const override { return column_method_description(FemColumnMethod::Schur); }
   double dense_seconds() const override { return dense_seconds_; }
+  double dense_bytes() const override { return schur_dense_bytes(static_cast<Eigen::Index>(kept().size())); }
 
  private:
   // P K_ff P^T = L L^T with the interior DOFs in the fill-reducing order CHOLMOD picks

@@ -60,7 +60,7 @@ Material and discretisation
   --fem-columns auto|forward|schur|solves  how fem obtains the GF columns from the
                         factorised free stiffness: forward multiplies forward solves
                         restricted to their elimination-tree reach (the reads' kept in
-                        memory), solves runs one sparse solve per column, schur forms the
+                        memory, in float for float32), solves runs one sparse solve per column, schur forms the
                         dense inverse of the surface block's Schur complement (16 bytes
                         per surface DOF squared); forward and schur are refused above
                         half the available memory. auto (default): forward when the run
@@ -315,16 +315,18 @@ int main(int argc, char** argv) {
       if (!stale.empty()) throw std::invalid_argument("cannot resume " + stale);
     }
     GFModel model;
-    char timing[256], balance[256] = "";
+    char timing[384], balance[256] = "";
     if (method == "fem") {
       FemReport rep;
       model = precompute_fem(mesh, fixed, nu, opt, &rep);
       const std::string held =
           opt.hold_interior ? " (" + std::to_string(rep.held_interior_nodes) + " held inside the region)" : "";
+      const std::string dense =
+          rep.dense_bytes > 0 ? " (dense store " + std::to_string(std::lround(rep.dense_bytes / (1 << 20))) + " MiB)" : "";
       std::snprintf(timing, sizeof(timing),
-                    "%d tet nodes%s, %d tets; mesh %.2fs, assemble %.2fs, factor %.2fs, %d columns by %s %.2fs",
+                    "%d tet nodes%s, %d tets; mesh %.2fs, assemble %.2fs, factor %.2fs, %d columns by %s %.2fs%s",
                     rep.tet_nodes, held.c_str(), rep.tets, rep.mesh_seconds, rep.assemble_seconds, rep.factor_seconds,
-                    rep.gf_columns, rep.column_method.c_str(), rep.solve_seconds);
+                    rep.gf_columns, rep.column_method.c_str(), rep.solve_seconds, dense.c_str());
       if (!rep.column_note.empty() && !quiet) std::fprintf(stderr, "gf_precompute: %s\n", rep.column_note.c_str());
       if (!rep.interior_note.empty() && !quiet) std::fprintf(stderr, "gf_precompute: %s\n", rep.interior_note.c_str());
       for (const std::string& w : rep.warnings) std::fprintf(stderr, "gf_precompute: warning: %s\n", w.c_str());

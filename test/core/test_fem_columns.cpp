@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 
 #include "deformable_gf/io/model_file.h"
@@ -233,6 +234,49 @@ TEST(FemColumns, ToolShardsMergeAndMethodsAreNotMixed) {
   EXPECT_NE(r.output.find("partial model of another problem (different column method"), std::string::npos)
       << r.output;
   for (const auto& p : {single, s0, s1, merged, other}) std::remove(p.c_str());
+}
+
+// A float32 model keeps the reads' forward solutions y_a in float. Every product is
+// accumulated in double, so a column entry y_a . y_b errs by at most 2^-23 |y_a||y_b| =
+// 2^-23 sqrt(R_aa R_bb) (R = G^T K_ff^-1 G; Xi's column b is a_b R_b, a_b its vertex's
+// area), before its own float32 rounding (2^-24 |Xi_ab|).
+TEST(FemColumns, Float32ModelsKeepTheForwardSolutionsInFloatWithinTheirRoundingBound) {
+  const TriangleMesh mesh = nodule(3).mesh;
+  FemOptions opt;
+  opt.element = ElementOrder::Linear;
+  opt.fixed_columns = true;
+  opt.column_method = FemColumnMethod::Solves;
+  opt.precision = GFPrecision::Float64;
+  const GFModel ref = precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt);
+  opt.column_method = FemColumnMethod::Forward;
+  FemReport rep64, rep32;
+  precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep64);
+  opt.precision = GFPrecision::Float32;
+  const GFModel m = precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep32);
+  ASSERT_EQ(rep32.column_method, "forward");
+  // half the store, and a double chunk of the reads while they are formed
+  EXPECT_GT(rep64.dense_bytes, 0);
+  EXPECT_LT(rep32.dense_bytes, 0.85 * rep64.dense_bytes);
+  EXPECT_GE(rep32.dense_bytes, 0.5 * rep64.dense_bytes);
+
+  const Eigen::MatrixXd X = m.xi_pp.to_double(), R = ref.xi_pp.to_double();
+  ASSERT_EQ(X.rows(), R.rows());
+  ASSERT_EQ(X.cols(), R.cols());
+  const double u = std::ldexp(1.0, -24);
+  const auto area = [&](Eigen::Index dof) { return ref.areas(ref.free[dof / 3]); };
+  double worst = 0;  // largest error over its bound
+  for (Eigen::Index b = 0; b < R.cols(); ++b)
+    for (Eigen::Index a = 0; a < R.rows(); ++a) {
+      const double bound = 2 * u * std::sqrt(R(a, a) * R(b, b) * area(b) / area(a)) + u * std::abs(R(a, b));
+      worst = std::max(worst, std::abs(X(a, b) - R(a, b)) / bound);
+    }
+  EXPECT_LT(worst, 1.0);
+  EXPECT_GT(worst, 0.0);  // rounded: not the double columns
+  // the support reactions and the gravity load through the same reads
+  EXPECT_LT(rel_diff(m.xi_up, ref.xi_up), 1e-6);
+  EXPECT_LT(rel_diff(m.xi_uu, ref.xi_uu), 1e-6);
+  EXPECT_LT(rel_diff(m.gravity_pp, ref.gravity_pp), 1e-6);
+  EXPECT_LT(rel_diff(m.gravity_up, ref.gravity_up), 1e-6);
 }
 
 // The memory rules (Schur: 16 bytes per kept DOF squared; forward: its reads' forward

@@ -135,6 +135,9 @@ struct FemReport {
   /// including dense_seconds (Schur: the dense inverse of the surface block; forward:
   /// the reads' forward solves; 0 for solves)
   double mesh_seconds = 0, assemble_seconds = 0, factor_seconds = 0, solve_seconds = 0, dense_seconds = 0;
+  /// Bytes of that dense work's store (FreeDofSolver::dense_bytes; forward: in float for
+  /// a float32 model), 0 for solves.
+  double dense_bytes = 0;
   std::string column_method;  ///< "schur", "solves" or "forward": the method used
   std::string column_note;    ///< why Auto chose solves (empty otherwise)
   std::string interior_note;  ///< what InteriorSizing::Default chose, when it graded (empty otherwise)

@@ -14,7 +14,9 @@
 //   solves only, each on the supernodes above its nonzeros in the elimination tree
 //   (surface loads reach a path, not the whole factor). The reads' forward solutions are
 //   formed once; a block of loads that are combinations of reads (the GF loads) costs one
-//   product with them, other loads their own forward solves too.
+//   product with them, other loads their own forward solves too. For float32 models
+//   those solutions are kept in float (half the memory; products still in double), which
+//   errs far less than the float32 columns' own rounding allows (forward_columns.cpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -25,6 +27,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "deformable_gf/model/gf_matrix.h"
 
 namespace deformable_gf {
 
@@ -91,6 +95,9 @@ class FreeDofSolver {
   /// Seconds of the one-off dense work (Schur: extracting L_kk and dpotri; forward: the
   /// reads' forward solves), 0 for Solves.
   virtual double dense_seconds() const { return 0; }
+  /// Bytes of the dense work's store (Schur: schur_dense_bytes; forward: the reads'
+  /// forward solutions and the double chunk they are formed in), 0 for Solves.
+  virtual double dense_bytes() const { return 0; }
   const std::vector<Eigen::Index>& kept() const { return kept_; }
 
  protected:
@@ -117,12 +124,14 @@ std::unique_ptr<FreeDofSolver> factor_for_schur(const CholmodSparse& Kff, const 
                                                 const Eigen::SparseMatrix<double>& G, int tet_nodes);
 
 /// Forward: CHOLMOD supernodal LLT of K_ff and the reads' forward solutions on their
-/// reach. Throws as factor_for_solves, and ForwardReadsTooLarge (after the symbolic
-/// analysis, before the numeric factorisation) when those solutions need more than
-/// `memory_limit` bytes (0: half of the available memory less the numeric factor's).
+/// reach, stored in `reads_precision` (Float32 for a float32 model: columns within
+/// 2^-23 sqrt(R_aa R_bb) of the double ones, R = G^T K_ff^-1 G). Throws as
+/// factor_for_solves, and ForwardReadsTooLarge (after the symbolic analysis, before the
+/// numeric factorisation) when those solutions need more than `memory_limit` bytes (0:
+/// half of the available memory less the numeric factor's).
 std::unique_ptr<FreeDofSolver> factor_for_forward(const CholmodSparse& Kff, const std::vector<Eigen::Index>& kept,
                                                   const Eigen::SparseMatrix<double>& G, int tet_nodes,
-                                                  double memory_limit);
+                                                  double memory_limit, GFPrecision reads_precision);
 
 /// Checks that `kept` are sorted, unique indices below nf (std::invalid_argument naming
 /// the first bad entry); returns the map free DOF -> index in kept, or -1.
