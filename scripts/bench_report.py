@@ -708,8 +708,8 @@ def rerun_note(raw):
 
 
 def results_large(raw, out, runs):
-    """--large: the bunny wavelet benches; their CSVs merged and plotted by plot_wavelet_bench.py."""
-    L = ["# Large benchmarks: wavelet GFs of 5k-10k-vertex models", "",
+    """--large: the bunny wavelet benches (their CSVs merged and plotted by plot_wavelet_bench.py) and the 10k FEM columns."""
+    L = ["# Large benchmarks: wavelet GFs of 5k-10k-vertex models, and every FEM column of one", "",
          "Written by `scripts/bench_report.py` from the outputs of one run of%s" % rerun_note(raw), "", "```bash",
          "bash scripts/run_benchmarks.sh --large", "```", "",
          "(models made by `scripts/make_bench_models.sh`: dense BEM point GFs of the remeshed bunny, and "
