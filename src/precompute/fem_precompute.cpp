@@ -276,6 +276,21 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
   // A free vertex's hat load is its area times its read on the free DOFs (the read's
   // weights are f / a_j), so a block's loads are combinations W of the reads.
   const std::vector<int>& free_index = model.free_index();
+  // Maxwell-Betti, Xi_ab / a_b = Xi_ba / a_a: when one forward run makes every point GF in
+  // order, a block's surface rows before its own first read are earlier blocks' rows,
+  // mirrored, and the product computes only the rest (about half of it overall). Their
+  // rows are kept: 4 np3^2 bytes. Columns resumed from a partial file are not there to
+  // mirror: from the first block that does not follow the last one on, every row is
+  // computed.
+  bool mirroring = method == FemColumnMethod::Forward && opt.hierarchical_level < 0 && model.columns.empty() &&
+                   range_first == 0 && range_last == list_vertices &&
+                   4.0 * static_cast<double>(np3) * static_cast<double>(np3) <= 0.5 * default_dense_memory_limit();
+  Eigen::Index next_read = 0;
+  struct Rows {  // an earlier block's surface rows [r0, np3) of its columns, reads r0, r0 + 1, ...
+    Eigen::Index r0;
+    Eigen::MatrixXd pp;
+  };
+  std::vector<Rows> earlier;
   const auto solve_block = [&](const std::vector<int>& block, Eigen::MatrixXd& pp, Eigen::MatrixXd& up) {
     const Eigen::Index nb = 3 * static_cast<Eigen::Index>(block.size());
     std::vector<Eigen::Triplet<double>> combination;
@@ -291,12 +306,29 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
     }
     Eigen::SparseMatrix<double> W(np3 + nu3, nb);
     W.setFromTriplets(combination.begin(), combination.end());  // sums repeated entries
-    const Eigen::MatrixXd P = solver->read_combination(W);
+    const Eigen::Index r0 = 3 * static_cast<Eigen::Index>(free_index[block[0]]);
+    if (mirroring && r0 != next_read) {
+      mirroring = false;
+      std::vector<Rows>().swap(earlier);
+    }
+    const Eigen::MatrixXd P = solver->read_combination_from(W, mirroring ? r0 : 0);
     pp = P.topRows(np3);
     up = P.bottomRows(nu3) - T * held_load;  // support nodal forces (K u)_u - f_u, as tractions
+    if (!mirroring) return;
+    if (r0 + nb > np3 || 3 * static_cast<Eigen::Index>(free_index[block.back()]) + 3 != r0 + nb)
+      throw std::logic_error("fem precompute: a mirrored GF block is not a run of reads");
+    const auto area = [&](Eigen::Index read) { return setup.areas(model.free[read / 3]); };
+    for (const Rows& e : earlier)
+      for (Eigen::Index a = 0; a < e.pp.cols(); ++a)
+        for (Eigen::Index b = 0; b < nb; ++b)
+          pp(e.r0 + a, b) = e.pp(r0 + b - e.r0, a) * area(r0 + b) / area(e.r0 + a);
+    earlier.push_back({r0, pp.bottomRows(np3 - r0)});
+    next_read = r0 + nb;
   };
   const ColumnRunStats stats = run_columns(model, plan, std::max(1, opt.block_columns / 3),
                                            opt.precision, opt.progress, solve_block);
+  rep.mirrored = mirroring && stats.computed > 0;
+  std::vector<Rows>().swap(earlier);
   rep.gf_columns = 3 * stats.computed;
   rep.resumed_columns = 3 * stats.resumed;
   // Fixed-vertex columns: unit displacement of support DOF r, K_ff u_f = -K_fu e_r, and

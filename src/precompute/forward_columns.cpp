@@ -108,6 +108,10 @@ class ForwardColumns : public FreeDofSolver {
   // L^-1 P (G W) = (L^-1 P G) W: combinations of the reads' forward solutions, on the
   // reach of G W, with no forward solve.
   Eigen::MatrixXd read_combination(const Eigen::SparseMatrix<double>& W) const override {
+    return read_combination_from(W, 0);
+  }
+
+  Eigen::MatrixXd read_combination_from(const Eigen::SparseMatrix<double>& W, Eigen::Index first_read) const override {
     if (W.rows() != reads_count_) throw std::invalid_argument("forward columns: a combination of the wrong size");
     ForwardSolution Y;
     Y.cols = reach(reads() * W);
@@ -133,7 +137,7 @@ class ForwardColumns : public FreeDofSolver {
           }
         }
     }
-    return reads_times(Y, W.cols());
+    return reads_times(Y, W.cols(), first_read);
   }
 
   Eigen::MatrixXd solve_kept(const Eigen::SparseMatrix<double>& F) const override {
@@ -150,8 +154,8 @@ class ForwardColumns : public FreeDofSolver {
 
  private:
   // G^T K_ff^-1 F = Y_G^T Y, supernode by supernode, for Y = L^-1 P F of `cols` loads
-  // (float reads: in double panels of their columns).
-  Eigen::MatrixXd reads_times(const ForwardSolution& Y, Eigen::Index cols) const {
+  // (float reads: in double panels of their columns); rows before `first_read` zero.
+  Eigen::MatrixXd reads_times(const ForwardSolution& Y, Eigen::Index cols, Eigen::Index first_read = 0) const {
     Eigen::MatrixXd out = Eigen::MatrixXd::Zero(reads_count_, cols);
     std::vector<double> C, panel;
     for (Index k = 0; k < nsuper_; ++k) {
@@ -161,7 +165,8 @@ class ForwardColumns : public FreeDofSolver {
       const int n = static_cast<int>(rf.size());
       const int nscol = static_cast<int>(super_[k + 1] - super_[k]);
       const size_t width = single_ ? kPanelColumns : rg.size();
-      for (size_t a0 = 0; a0 < rg.size(); a0 += width) {
+      const size_t first = static_cast<size_t>(std::lower_bound(rg.begin(), rg.end(), first_read) - rg.begin());
+      for (size_t a0 = first; a0 < rg.size(); a0 += width) {
         const int m = static_cast<int>(std::min(width, rg.size() - a0));
         const double* A = nullptr;
         if (single_) {
@@ -169,7 +174,7 @@ class ForwardColumns : public FreeDofSolver {
           panel.assign(y, y + static_cast<size_t>(m) * nscol);
           A = panel.data();
         } else {
-          A = reads_y_.values[k].data();
+          A = reads_y_.values[k].data() + a0 * nscol;
         }
         C.assign(static_cast<size_t>(m) * n, 0.0);
         const double one = 1, zero = 0;

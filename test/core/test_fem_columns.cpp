@@ -79,6 +79,9 @@ TEST(FemColumns, AllColumnsFixedColumnsAndGravityEqualColumnSolves) {
     EXPECT_GT(b.schur_rep.kept_dofs, free3);                       // and support-coupled interior DOFs
     EXPECT_LT(b.schur_rep.kept_dofs, 3 * b.schur_rep.tet_nodes / 2);  // but not the interior
     expect_same_columns(b);
+    // forward mirrors the rows reciprocity gives (every point GF in one run)
+    EXPECT_EQ(b.schur_rep.mirrored, method == FemColumnMethod::Forward);
+    EXPECT_FALSE(b.solves_rep.mirrored);
     // the provenance says which method made the columns
     EXPECT_NE(b.schur.provenance.details.find(method == FemColumnMethod::Schur ? "Schur complement" : "forward solves"),
               std::string::npos)
@@ -99,6 +102,7 @@ TEST(FemColumns, ContactableSubsetAndHierarchicalColumnsEqualColumnSolves) {
       SCOPED_TRACE("contactable subset");
       const Both b = both_methods(h.mesh, opt, method);
       EXPECT_EQ(b.schur.columns.size(), 20u);
+      EXPECT_FALSE(b.schur_rep.mirrored);
       expect_same_columns(b);
     }
     opt.columns.vertices.clear();
@@ -183,10 +187,29 @@ TEST(FemColumns, ShardsEqualOneRun) {
       FemReport rep;
       precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep);
       EXPECT_EQ(rep.column_method, fem_column_method_name(method));
+      EXPECT_FALSE(rep.mirrored);  // a share has no earlier blocks to mirror
     }
     ASSERT_FALSE(pp.hasNaN() || up.hasNaN()) << "the shards left columns out";
     EXPECT_LT(rel_diff(pp, ref_pp), 1e-10);
     EXPECT_LT(rel_diff(up, ref_up), 1e-10);
+    // resuming: the columns already done are not there to mirror from, so every row is computed
+    FemOptions opt;
+    opt.precision = GFPrecision::Float64;
+    opt.column_method = method;
+    opt.block_columns = 12;
+    const int done = 7;
+    opt.columns.done = [&](int i) { return i < done; };
+    pp.setConstant(NAN);
+    opt.columns.sink = [&](int first, const Eigen::MatrixXd& bp, const Eigen::MatrixXd&) {
+      pp.middleCols(3 * first, bp.cols()) = bp;
+    };
+    FemReport rep;
+    precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep);
+    EXPECT_FALSE(rep.mirrored);
+    EXPECT_EQ(rep.resumed_columns, 3 * done);
+    const Eigen::Index rest = pp.cols() - 3 * done;
+    ASSERT_FALSE(pp.rightCols(rest).hasNaN());
+    EXPECT_LT(rel_diff(Eigen::MatrixXd(pp.rightCols(rest)), Eigen::MatrixXd(ref_pp.rightCols(rest))), 1e-10);
   }
 }
 
@@ -254,6 +277,7 @@ TEST(FemColumns, Float32ModelsKeepTheForwardSolutionsInFloatWithinTheirRoundingB
   opt.precision = GFPrecision::Float32;
   const GFModel m = precompute_fem(mesh, nodule_fixed_vertices(mesh), 0.4, opt, &rep32);
   ASSERT_EQ(rep32.column_method, "forward");
+  EXPECT_TRUE(rep32.mirrored);  // and the bound holds for the mirrored entries too
   // half the store, and a double chunk of the reads while they are formed
   EXPECT_GT(rep64.dense_bytes, 0);
   EXPECT_LT(rep32.dense_bytes, 0.85 * rep64.dense_bytes);

@@ -140,6 +140,9 @@ struct FemReport {
   double dense_bytes = 0;
   std::string column_method;  ///< "schur", "solves" or "forward": the method used
   std::string column_note;    ///< why Auto chose solves (empty otherwise)
+  /// Forward, every point GF in one run: each block's surface rows before its first read
+  /// were mirrored from earlier blocks (Maxwell-Betti) instead of computed.
+  bool mirrored = false;
   std::string interior_note;  ///< what InteriorSizing::Default chose, when it graded (empty otherwise)
   int kept_dofs = 0;          ///< free DOFs the loads and reads touch (free_dof_solver.h), for any method
   int reads = 0;              ///< rows of a column (free_dof_solver.h): 3 per free and per fixed vertex

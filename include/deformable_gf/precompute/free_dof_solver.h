@@ -17,6 +17,8 @@
 //   product with them, other loads their own forward solves too. For float32 models
 //   those solutions are kept in float (half the memory; products still in double), which
 //   errs far less than the float32 columns' own rounding allows (forward_columns.cpp).
+//   precompute_fem asks it only for the rows reciprocity does not give
+//   (read_combination_from) when it makes every point GF in one run.
 #pragma once
 
 #include <Eigen/Core>
@@ -90,6 +92,12 @@ class FreeDofSolver {
   /// read(G W) for loads that are combinations W (m x nb) of the reads (forward: from the
   /// reads' forward solutions, with no forward solve of its own).
   virtual Eigen::MatrixXd read_combination(const Eigen::SparseMatrix<double>& W) const { return read(reads_ * W); }
+  /// read_combination(W) with only the reads from `first_read` on: the rows before it
+  /// may be left zero (forward skips them; the others compute every row). For a caller
+  /// that has those rows already, by reciprocity, from earlier columns.
+  virtual Eigen::MatrixXd read_combination_from(const Eigen::SparseMatrix<double>& W, Eigen::Index /*first_read*/) const {
+    return read_combination(W);
+  }
   /// column_method_description of the method.
   virtual std::string description() const = 0;
   /// Seconds of the one-off dense work (Schur: extracting L_kk and dpotri; forward: the
