@@ -53,8 +53,8 @@ precompute_once() {
 }
 bunny=(--scale 0.01 --fix-bottom 0.05 --axis y)
 # FEM models here use linear tets: the large benches measure compression, memory and load
-# time, not the discretisation, and quadratic tets on 10k-vertex surfaces need a factor
-# and forward solutions beyond a 24 GB machine (docs/tools.md#fem-column-methods)
+# time, not the discretisation, and the 10k models by quadratic tets take about twice the
+# memory (docs/benchmarks/large/bench_fem_columns_bunny10242q.md)
 fem=(--method fem --element linear)
 for n in 5122 10242; do
   wanted "bunny${n}_bem.h5" || continue

@@ -36,7 +36,7 @@ TEST(BemKernel, TractionOfRigidTranslationIsMinusIdentityInsideAndZeroOutside) {
   const TriangleMesh m = nodule(2, 1.0).mesh;
   for (double nu : {0.0, 0.3, 0.45}) {
     // and close to the surface (the limit surface meets the x axis at 0.45): the adaptive subdivision must cope
-    for (const Eigen::Vector3d x : {Eigen::Vector3d(0.1, -0.05, 0.2), Eigen::Vector3d(0.38, 0, 0)}) {
+    for (const Eigen::Vector3d& x : {Eigen::Vector3d(0.1, -0.05, 0.2), Eigen::Vector3d(0.38, 0, 0)}) {
       const Eigen::Matrix3d in = traction_integral(m, x, nu);
       EXPECT_LT((in + Eigen::Matrix3d::Identity()).norm(), 1e-5) << "nu " << nu << " x " << x.transpose();
     }
@@ -171,7 +171,6 @@ namespace {
 bem::ElementIntegrals reference_integrals(const Eigen::Vector3d& x, const Eigen::Vector3d q[3], double nu) {
   const Eigen::Vector3d cr = (q[1] - q[0]).cross(q[2] - q[0]);
   const Eigen::Vector3d n = cr.normalized();
-  const double area = 0.5 * cr.norm();
   const Eigen::Vector3d F = x - n.dot(x - q[0]) * n;
   // Gauss-Legendre on [0, 1] by Eigen's eigenvalues of the Jacobi matrix (Golub-Welsch)
   const int order = 12;
@@ -229,7 +228,7 @@ TEST(BemKernel, NearlySingularIntegralsOfCloseElementsAreAccurate) {
   const Eigen::Vector3d q[3] = {{0, 0, 0}, {1, 0, 0}, {0.3, 0.9, 0}};
   const double nu = 0.3;
   double worst = 0;
-  for (const Eigen::Vector3d foot : {Eigen::Vector3d(0.43, 0.3, 0), Eigen::Vector3d(0.5, 0.02, 0),
+  for (const Eigen::Vector3d& foot : {Eigen::Vector3d(0.43, 0.3, 0), Eigen::Vector3d(0.5, 0.02, 0),
                                      Eigen::Vector3d(0.2, 0.1, 0), Eigen::Vector3d(1.3, 0.4, 0)})
     for (double height : {2.0, 0.5, 0.1, 0.02, 0.004, 0.001, 1e-4, 1e-5, 1e-6}) {
       const Eigen::Vector3d x = foot + Eigen::Vector3d(0, 0, height);
@@ -251,7 +250,7 @@ TEST(BemKernel, NearlySingularIntegralsOfCloseElementsAreAccurate) {
 // middle, near an edge, near a corner, and outside the triangle.
 TEST(BemKernel, TractionTraceOfCloseElementsIsTheSolidAngle) {
   const Eigen::Vector3d q[3] = {{0, 0, 0}, {1, 0, 0}, {0.3, 0.9, 0}};
-  for (const Eigen::Vector3d foot : {Eigen::Vector3d(0.43, 0.3, 0), Eigen::Vector3d(0.5, 0.005, 0),
+  for (const Eigen::Vector3d& foot : {Eigen::Vector3d(0.43, 0.3, 0), Eigen::Vector3d(0.5, 0.005, 0),
                                      Eigen::Vector3d(0.99, 0.004, 0), Eigen::Vector3d(0.5, -0.01, 0)})
     for (double height : {0.1, 1e-3, 1e-4, 1e-5, 1e-6})
       for (double nu : {0.0, 0.4}) {
