@@ -58,9 +58,9 @@ class ForwardColumns : public FreeDofSolver {
     reads_y_.cols = reach(G);
     reads_count_ = G.cols();
     // float storage is formed in chunks of reads, each in double first
-    const Eigen::Index chunks =
-        single_ ? std::min(reads_count_, std::clamp<Eigen::Index>(reads_count_ / kMinChunkReads, kMinChunks, kMaxChunks))
-                : 1;
+    Eigen::Index chunks = 1;
+    if (single_) chunks = std::clamp(reads_count_ / kMinChunkReads, kMinChunks, kMaxChunks);
+    chunks = std::max<Eigen::Index>(1, std::min(chunks, reads_count_));  // no empty chunk
     for (Eigen::Index c = 0; c <= chunks; ++c) chunk_.push_back(reads_count_ * c / chunks);
     double stored = 0, chunk_max = 0;
     for (size_t c = 0; c + 1 < chunk_.size(); ++c) {
