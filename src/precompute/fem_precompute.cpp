@@ -319,9 +319,10 @@ GFModel precompute_fem(const TriangleMesh& surface_m, const std::vector<int>& fi
       throw std::logic_error("fem precompute: a mirrored GF block is not a run of reads");
     const auto area = [&](Eigen::Index read) { return setup.areas(model.free[read / 3]); };
     for (const Rows& e : earlier)
-      for (Eigen::Index a = 0; a < e.pp.cols(); ++a)
-        for (Eigen::Index b = 0; b < nb; ++b)
-          pp(e.r0 + a, b) = e.pp(r0 + b - e.r0, a) * area(r0 + b) / area(e.r0 + a);
+      for (Eigen::Index a = 0; a < e.pp.cols(); ++a) {
+        const double area_a = area(e.r0 + a);
+        for (Eigen::Index b = 0; b < nb; ++b) pp(e.r0 + a, b) = e.pp(r0 + b - e.r0, a) * area(r0 + b) / area_a;
+      }
     earlier.push_back({r0, pp.bottomRows(np3 - r0)});
     next_read = r0 + nb;
   };

@@ -56,12 +56,12 @@ class ForwardColumns : public FreeDofSolver {
     if (!L_ || !L_->is_super) throw_factor_failure(c_.status, nf_, tet_nodes);
     symbolic();
     reads_y_.cols = reach(G);
-    reads_count_ = G.cols();
     // float storage is formed in chunks of reads, each in double first
+    const Eigen::Index m = G.cols();
     Eigen::Index chunks = 1;
-    if (single_) chunks = std::clamp(reads_count_ / kMinChunkReads, kMinChunks, kMaxChunks);
-    chunks = std::max<Eigen::Index>(1, std::min(chunks, reads_count_));  // no empty chunk
-    for (Eigen::Index c = 0; c <= chunks; ++c) chunk_.push_back(reads_count_ * c / chunks);
+    if (single_) chunks = std::clamp(m / kMinChunkReads, kMinChunks, kMaxChunks);
+    chunks = std::max<Eigen::Index>(1, std::min(chunks, m));  // no empty chunk
+    for (Eigen::Index c = 0; c <= chunks; ++c) chunk_.push_back(m * c / chunks);
     double stored = 0, chunk_max = 0;
     for (size_t c = 0; c + 1 < chunk_.size(); ++c) {
       double chunk = 0;
@@ -112,7 +112,7 @@ class ForwardColumns : public FreeDofSolver {
   }
 
   Eigen::MatrixXd read_combination_from(const Eigen::SparseMatrix<double>& W, Eigen::Index first_read) const override {
-    if (W.rows() != reads_count_) throw std::invalid_argument("forward columns: a combination of the wrong size");
+    if (W.rows() != reads().cols()) throw std::invalid_argument("forward columns: a combination of the wrong size");
     ForwardSolution Y;
     Y.cols = reach(reads() * W);
     Y.values.assign(nsuper_, {});
@@ -128,13 +128,11 @@ class ForwardColumns : public FreeDofSolver {
           if (at == rg.end() || *at != it.row()) continue;  // that read does not reach k
           const size_t y0 = static_cast<size_t>(at - rg.begin()) * nscol;
           double* z = Y.values[k].data() + b * nscol;
-          if (single_) {
-            const float* y = reads_y_.single[k].data() + y0;
+          const auto add = [&](const auto* y) {  // float or double reads
             for (Index r = 0; r < nscol; ++r) z[r] += it.value() * y[r];
-          } else {
-            const double* y = reads_y_.values[k].data() + y0;
-            for (Index r = 0; r < nscol; ++r) z[r] += it.value() * y[r];
-          }
+          };
+          if (single_) add(reads_y_.single[k].data() + y0);
+          else add(reads_y_.values[k].data() + y0);
         }
     }
     return reads_times(Y, W.cols(), first_read);
@@ -156,7 +154,7 @@ class ForwardColumns : public FreeDofSolver {
   // G^T K_ff^-1 F = Y_G^T Y, supernode by supernode, for Y = L^-1 P F of `cols` loads
   // (float reads: in double panels of their columns); rows before `first_read` zero.
   Eigen::MatrixXd reads_times(const ForwardSolution& Y, Eigen::Index cols, Eigen::Index first_read = 0) const {
-    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(reads_count_, cols);
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(reads().cols(), cols);
     std::vector<double> C, panel;
     for (Index k = 0; k < nsuper_; ++k) {
       const std::vector<Index>& rg = reads_y_.cols[k];
@@ -310,7 +308,6 @@ class ForwardColumns : public FreeDofSolver {
   std::vector<Index> position_, super_of_, parent_;  // DOF -> row of L; row -> supernode; supernode tree
   bool single_ = false;      // reads_y_ in float (a float32 model)
   ForwardSolution reads_y_;  // L^-1 P G
-  Eigen::Index reads_count_ = 0;
   std::vector<Eigen::Index> chunk_;  // reads formed together: [chunk_[c], chunk_[c+1])
   double dense_seconds_ = 0, dense_bytes_ = 0;
 };
